@@ -1,0 +1,39 @@
+//! Integration speed on the paper's default run: ns per step and simulated seconds per wall
+//! second.
+//!
+//! ```text
+//! cargo bench --bench step
+//! ```
+//!
+//! `paper_default_10s/damped+baseline` is one whole default run (10 s simulated: 3 s spin-up
+//! and 7 s steady state, with every stick/slip transition located); criterion reports the time
+//! per run, and the ns per step is that time divided by the 1,000,000 steps.
+
+use blade_dynamics::config::Parameters;
+use blade_dynamics::integrator::Simulation;
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::hint::black_box;
+
+fn run(params: &Parameters, baseline: bool) -> f64 {
+    let mut sim = Simulation::new(params.model(), params.drive(), params.integration())
+        .with_baseline(baseline);
+    let mut acc = 0.0;
+    for _ in 0..params.steps() {
+        acc += sim.step().y1;
+    }
+    acc
+}
+
+fn paper_default(c: &mut Criterion) {
+    let params = Parameters::default();
+    let mut g = c.benchmark_group("paper_default_10s");
+    g.sample_size(10);
+    g.bench_function("damped+baseline", |b| {
+        b.iter(|| black_box(run(&params, true)))
+    });
+    g.bench_function("damped_only", |b| b.iter(|| black_box(run(&params, false))));
+    g.finish();
+}
+
+criterion_group!(benches, paper_default);
+criterion_main!(benches);

@@ -1,0 +1,346 @@
+//! Parameters: one typed structure with nested groups whose dotted names (`blade.mass`, ...)
+//! are the ROS 2 parameter names and the YAML keys. Names, defaults, units, allowed ranges and
+//! descriptions all come from the single table in this file.
+//!
+//! Data flow: YAML file / `name:=value` overrides -> [`Parameters`] -> [`Parameters::validate`]
+//! -> [`Parameters::model`], [`Parameters::drive`], [`Parameters::integration`] for the core.
+
+mod error;
+mod spec;
+mod value;
+pub mod yaml;
+
+pub use error::{ConfigError, ConfigErrors};
+pub use spec::{ParamSpec, Rule};
+pub use value::{DiscProfile, ParamType, Value};
+
+use crate::integrator::IntegrationSettings;
+use crate::model::{BladeDamper, DiscMotion, Drive, Excitation, Jenkins, Oscillator, PhaseForm};
+
+/// Largest `h ω_max` accepted: RK4 is stable up to 2.83 on the imaginary axis, but its phase
+/// and amplitude errors grow as `(h ω)^4`, so the step must resolve the stiffest mode well.
+pub const MAX_STEP_TIMES_STIFFEST_FREQUENCY: f64 = 0.5;
+
+macro_rules! define_parameters {
+    ($(
+        $(#[doc = $gdoc:literal])*
+        $group:ident : $gty:ident {
+            $(
+                $(#[doc = $doc:literal])+
+                $field:ident : $fty:ty = $default:expr, unit $unit:literal, $rule:expr, live $live:expr;
+            )+
+        }
+    )+) => {
+        $(
+            $(#[doc = $gdoc])*
+            #[derive(Debug, Clone, PartialEq)]
+            pub struct $gty {
+                $(
+                    $(#[doc = $doc])+
+                    #[doc = concat!("\n\nUnit: ", $unit, ". Default: `", stringify!($default), "`.")]
+                    pub $field: $fty,
+                )+
+            }
+
+            impl Default for $gty {
+                fn default() -> Self {
+                    Self { $($field: $default,)+ }
+                }
+            }
+        )+
+
+        /// All parameters, grouped as in the YAML file and the ROS 2 parameter names.
+        #[derive(Debug, Clone, PartialEq, Default)]
+        pub struct Parameters {
+            $(
+                $(#[doc = $gdoc])*
+                pub $group: $gty,
+            )+
+        }
+
+        /// The table of every parameter: name, unit, description, rule, accessors.
+        pub static PARAMETERS: &[ParamSpec] = &[
+            $($(
+                ParamSpec {
+                    name: concat!(stringify!($group), ".", stringify!($field)),
+                    description: concat!($($doc),+),
+                    unit: $unit,
+                    type_name: <$fty as ParamType>::TYPE_NAME,
+                    rule: $rule,
+                    live: $live,
+                    get: |p: &Parameters| ParamType::to_value(&p.$group.$field),
+                    set: |p: &mut Parameters, v: &Value| {
+                        p.$group.$field = <$fty as ParamType>::from_value(v)?;
+                        Ok(())
+                    },
+                },
+            )+)+
+        ];
+    };
+}
+
+define_parameters! {
+    /// The blade's first bending mode in y (paper Section 2, Table 1).
+    blade: BladeParams {
+        /// Equivalent blade mass m1 (Table 1).
+        mass: f64 = 0.5, unit "kg", Rule::Positive, live true;
+        /// Blade vibrational stiffness k1 (Table 1).
+        stiffness: f64 = 4.0e5, unit "N/m", Rule::Positive, live true;
+        /// Blade linear damping coefficient c1 (Table 1).
+        damping: f64 = 1.0, unit "N s/m", Rule::NonNegative, live true;
+        /// Rotation radius of the platform l1 (Table 1, eq. 4).
+        radius: f64 = 0.01, unit "m", Rule::NonNegative, live true;
+    }
+    /// The damper on its elastic beam (paper Section 2, Tables 1 and 5).
+    damper: DamperParams {
+        /// Total equivalent mass of damper and elastic beam m2 (Table 5).
+        equivalent_mass: f64 = 0.059, unit "kg", Rule::Positive, live true;
+        /// Damper mass m3 that presses on the platform (eq. 5, Table 5); must be < m2.
+        mass: f64 = 0.05, unit "kg", Rule::Positive, live true;
+        /// Damper vibrational stiffness k2 (Table 5).
+        stiffness: f64 = 8.0e5, unit "N/m", Rule::Positive, live true;
+        /// Damper linear damping coefficient c2 (Table 1).
+        damping: f64 = 1.0, unit "N s/m", Rule::NonNegative, live true;
+        /// Rotation radius of the damper l2 (Table 1, eq. 4 and 6).
+        radius: f64 = 0.01, unit "m", Rule::NonNegative, live true;
+    }
+    /// The friction contact between damper and platform (eq. 5-7, Fig. 4).
+    contact: ContactParams {
+        /// Contact stiffness kd of the Jenkins element (Table 1, eq. 7).
+        stiffness: f64 = 1.0e6, unit "N/m", Rule::Positive, live true;
+        /// Coefficient of kinetic friction mu (Table 1).
+        friction_coefficient: f64 = 0.2, unit "-", Rule::NonNegative, live true;
+        /// Include the Coriolis force in the normal load, N = m3 (l2 w^2 - 2 w v2) (eq. 5-6); false gives N = m3 l2 w^2.
+        coriolis: bool = true, unit "-", Rule::Any, live true;
+    }
+    /// The disc's rotation (paper Section 3).
+    disc: DiscParams {
+        /// Speed profile from t = 0: `spin_up` (the paper's cosine spin-up) or `constant`.
+        profile: DiscProfile = DiscProfile::SpinUp, unit "-", Rule::Any, live false;
+        /// Working angular speed w0 (Table 1).
+        speed: f64 = 600.0, unit "rad/s", Rule::NonNegative, live false;
+        /// Duration of the spin-up from rest to w0 (the paper's 3 s, Section 3).
+        spin_up_time: f64 = 3.0, unit "s", Rule::Positive, live false;
+        /// Duration of a commanded speed change (same cosine-shaped acceleration).
+        ramp_time: f64 = 1.0, unit "s", Rule::Positive, live true;
+        /// Highest speed accepted, for w0 and for speed commands.
+        max_speed: f64 = 3000.0, unit "rad/s", Rule::Positive, live false;
+    }
+    /// The aerodynamic excitation Q1 on the blade (Table 1).
+    excitation: ExcitationParams {
+        /// Excitation amplitude F0 (Tables 4-6).
+        amplitude: f64 = 400.0, unit "N", Rule::NonNegative, live true;
+        /// Phase form: `paper` for Q1 = F0 sin(EO w(t) t) (Table 1, literal), `integrated` for Q1 = F0 sin(EO theta(t)), theta = integral of w.
+        phase: PhaseForm = PhaseForm::Paper, unit "-", Rule::Any, live true;
+        /// Engine order EO: excitations per revolution.
+        engine_order: f64 = 1.0, unit "-", Rule::Positive, live true;
+    }
+    /// The integrator (Section 3: fourth-order Runge-Kutta).
+    integration: IntegrationParams {
+        /// Fixed RK4 time step h; the default comes from the convergence study in the README.
+        step: f64 = 1.0e-5, unit "s", Rule::Positive, live false;
+        /// Width to which contact transitions are located by bisection.
+        event_tolerance: f64 = 1.0e-12, unit "s", Rule::Positive, live false;
+        /// Keep every n-th step in the output (1 = every step).
+        output_every: i64 = 1, unit "-", Rule::IntegerAtLeast(1), live false;
+    }
+    /// The run.
+    simulation: SimulationParams {
+        /// Simulated duration of a `blade_sim run`.
+        duration: f64 = 10.0, unit "s", Rule::Positive, live false;
+        /// Also integrate the undamped blade (the baseline of the reduction rates).
+        baseline: bool = true, unit "-", Rule::Any, live false;
+    }
+}
+
+impl Parameters {
+    /// The table entry for dotted name `name`.
+    pub fn spec(name: &str) -> Option<&'static ParamSpec> {
+        PARAMETERS.iter().find(|s| s.name == name)
+    }
+
+    /// The closest parameter name to `name`, if it is close enough to be a likely typo.
+    pub fn suggest(name: &str) -> Option<String> {
+        PARAMETERS
+            .iter()
+            .map(|s| {
+                let last = s.name.rsplit('.').next().unwrap_or(s.name);
+                let score =
+                    strsim::jaro_winkler(name, s.name).max(strsim::jaro_winkler(name, last) - 0.05);
+                (score, s.name)
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .filter(|(score, _)| *score > 0.8)
+            .map(|(_, n)| n.to_string())
+    }
+
+    /// Value of parameter `name`.
+    pub fn get(&self, name: &str) -> Result<Value, ConfigError> {
+        let spec = Self::spec(name).ok_or_else(|| unknown(name))?;
+        Ok((spec.get)(self))
+    }
+
+    /// Sets parameter `name`, checking type and the parameter's own rule (but not the rules
+    /// between parameters: see [`Parameters::validate`]).
+    pub fn set(&mut self, name: &str, value: &Value) -> Result<(), ConfigError> {
+        let spec = Self::spec(name).ok_or_else(|| unknown(name))?;
+        spec.check(value)?;
+        (spec.set)(self, value).map_err(|m| m.into_error(name, value, spec.type_name))
+    }
+
+    /// Sets several parameters at once and validates the result as a whole; on any error
+    /// `self` is left unchanged and every error is reported.
+    pub fn with_values<'a>(
+        &self,
+        values: impl IntoIterator<Item = (&'a str, &'a Value)>,
+    ) -> Result<Parameters, ConfigErrors> {
+        let mut next = self.clone();
+        let mut errors = Vec::new();
+        for (name, value) in values {
+            if let Err(e) = next.set(name, value) {
+                errors.push(e);
+            }
+        }
+        if errors.is_empty() {
+            next.validate()?;
+            Ok(next)
+        } else {
+            Err(ConfigErrors(errors))
+        }
+    }
+
+    /// Checks every parameter's rule and the rules between parameters.
+    pub fn validate(&self) -> Result<(), ConfigErrors> {
+        let mut errors: Vec<ConfigError> = PARAMETERS
+            .iter()
+            .filter_map(|s| s.check(&(s.get)(self)).err())
+            .collect();
+        if !errors.is_empty() {
+            return Err(ConfigErrors(errors));
+        }
+        let d = &self.damper;
+        if d.mass >= d.equivalent_mass {
+            errors.push(invalid(
+                "damper.mass",
+                d.mass,
+                format!(
+                    "a damper mass m3 below damper.equivalent_mass m2 = {} kg (m3 is part of m2, eq. 5)",
+                    d.equivalent_mass
+                ),
+            ));
+        }
+        if self.disc.speed > self.disc.max_speed {
+            errors.push(invalid(
+                "disc.speed",
+                self.disc.speed,
+                format!("at most disc.max_speed = {} rad/s", self.disc.max_speed),
+            ));
+        }
+        let w_max = self.model().stuck_mode_frequencies()[1];
+        let h_max = MAX_STEP_TIMES_STIFFEST_FREQUENCY / w_max;
+        if self.integration.step > h_max {
+            errors.push(invalid(
+                "integration.step",
+                self.integration.step,
+                format!(
+                    "at most {h_max:.3e} s: {MAX_STEP_TIMES_STIFFEST_FREQUENCY} / w_max, where \
+                     w_max = {w_max:.1} rad/s is the stiffest mode with the contact stuck"
+                ),
+            ));
+        }
+        if self.integration.event_tolerance >= self.integration.step {
+            errors.push(invalid(
+                "integration.event_tolerance",
+                self.integration.event_tolerance,
+                format!("less than integration.step = {} s", self.integration.step),
+            ));
+        }
+        if self.simulation.duration < self.integration.step {
+            errors.push(invalid(
+                "simulation.duration",
+                self.simulation.duration,
+                format!("at least integration.step = {} s", self.integration.step),
+            ));
+        }
+        if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(ConfigErrors(errors))
+        }
+    }
+
+    /// The physical model (call after [`Parameters::validate`]).
+    pub fn model(&self) -> BladeDamper {
+        let (b, d, c) = (&self.blade, &self.damper, &self.contact);
+        BladeDamper {
+            blade: Oscillator {
+                mass: b.mass,
+                stiffness: b.stiffness,
+                damping: b.damping,
+                radius: b.radius,
+            },
+            damper: Oscillator {
+                mass: d.equivalent_mass,
+                stiffness: d.stiffness,
+                damping: d.damping,
+                radius: d.radius,
+            },
+            contact_mass: d.mass,
+            contact: Jenkins {
+                stiffness: c.stiffness,
+                friction_coefficient: c.friction_coefficient,
+            },
+            coriolis: c.coriolis,
+        }
+    }
+
+    /// The disc motion and excitation from t = 0.
+    pub fn drive(&self) -> Drive {
+        let disc = match self.disc.profile {
+            DiscProfile::SpinUp => DiscMotion::spin_up(self.disc.speed, self.disc.spin_up_time),
+            DiscProfile::Constant => DiscMotion::constant(self.disc.speed),
+        };
+        Drive {
+            disc,
+            excitation: self.excitation(),
+        }
+    }
+
+    /// The excitation.
+    pub fn excitation(&self) -> Excitation {
+        Excitation {
+            amplitude: self.excitation.amplitude,
+            engine_order: self.excitation.engine_order,
+            phase_form: self.excitation.phase,
+        }
+    }
+
+    /// Integrator settings.
+    pub fn integration(&self) -> IntegrationSettings {
+        IntegrationSettings {
+            step: self.integration.step,
+            event_tolerance: self.integration.event_tolerance,
+            ..IntegrationSettings::default()
+        }
+    }
+
+    /// Number of steps in `simulation.duration` (rounded to the nearest whole step).
+    pub fn steps(&self) -> u64 {
+        (self.simulation.duration / self.integration.step).round() as u64
+    }
+}
+
+fn unknown(name: &str) -> ConfigError {
+    ConfigError::UnknownParameter {
+        name: name.to_string(),
+        suggestion: Parameters::suggest(name),
+    }
+}
+
+fn invalid(name: &str, value: f64, allowed: String) -> ConfigError {
+    ConfigError::InvalidParameter {
+        name: name.to_string(),
+        value: format!("{value:?}"),
+        allowed,
+    }
+}

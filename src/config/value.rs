@@ -1,0 +1,201 @@
+//! Parameter values as ROS 2 types them (double, integer, bool, string), and the conversion of
+//! each typed field to and from them.
+
+use super::error::ConfigError;
+use crate::model::PhaseForm;
+use std::fmt;
+
+/// A parameter value, with the ROS 2 parameter types.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// `double`.
+    Double(f64),
+    /// `integer`.
+    Integer(i64),
+    /// `bool`.
+    Bool(bool),
+    /// `string`.
+    String(String),
+}
+
+impl Value {
+    /// The ROS 2 type name.
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            Value::Double(_) => "double",
+            Value::Integer(_) => "integer",
+            Value::Bool(_) => "bool",
+            Value::String(_) => "string",
+        }
+    }
+
+    /// Parses a scalar as YAML types it, as ROS 2 does for `-p name:=value`.
+    pub fn parse_scalar(text: &str) -> Value {
+        let t = text.trim();
+        if let Ok(i) = t.parse::<i64>() {
+            return Value::Integer(i);
+        }
+        if let Some(f) = parse_yaml_float(t) {
+            return Value::Double(f);
+        }
+        match t {
+            "true" | "True" | "TRUE" => Value::Bool(true),
+            "false" | "False" | "FALSE" => Value::Bool(false),
+            _ => Value::String(t.trim_matches(|c| c == '"' || c == '\'').to_string()),
+        }
+    }
+}
+
+/// YAML 1.2 core-schema floats, including `.nan` and `.inf` (so that a NaN can be given and
+/// then rejected by name rather than read as a string).
+pub(crate) fn parse_yaml_float(t: &str) -> Option<f64> {
+    match t {
+        ".nan" | ".NaN" | ".NAN" | "nan" | "NaN" => return Some(f64::NAN),
+        ".inf" | ".Inf" | ".INF" | "+.inf" | "inf" => return Some(f64::INFINITY),
+        "-.inf" | "-.Inf" | "-.INF" | "-inf" => return Some(f64::NEG_INFINITY),
+        _ => {}
+    }
+    let looks_numeric = t
+        .chars()
+        .all(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '+' | '-'))
+        && t.chars().any(|c| c.is_ascii_digit());
+    if looks_numeric { t.parse().ok() } else { None }
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Double(x) => write!(f, "{x:?}"),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::String(s) => write!(f, "{s:?}"),
+        }
+    }
+}
+
+/// A field type that parameters can have.
+pub trait ParamType: Sized {
+    /// The ROS 2 type name.
+    const TYPE_NAME: &'static str;
+    /// This value as a parameter value.
+    fn to_value(&self) -> Value;
+    /// Converts from a parameter value, or says why not (the name is filled in by the caller).
+    fn from_value(v: &Value) -> Result<Self, Mismatch>;
+}
+
+/// Why a value does not convert: wrong type, or a string not among the choices.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mismatch {
+    /// Different type.
+    Type,
+    /// A string not among `choices`.
+    Choice(&'static [&'static str]),
+}
+
+impl Mismatch {
+    pub(crate) fn into_error(self, name: &str, v: &Value, expected: &'static str) -> ConfigError {
+        match self {
+            Mismatch::Type => ConfigError::WrongType {
+                name: name.to_string(),
+                found: v.type_name(),
+                value: v.to_string(),
+                expected,
+            },
+            Mismatch::Choice(choices) => ConfigError::InvalidParameter {
+                name: name.to_string(),
+                value: v.to_string(),
+                allowed: format!("one of {}", choices.join(", ")),
+            },
+        }
+    }
+}
+
+impl ParamType for f64 {
+    const TYPE_NAME: &'static str = "double";
+    fn to_value(&self) -> Value {
+        Value::Double(*self)
+    }
+    fn from_value(v: &Value) -> Result<Self, Mismatch> {
+        match v {
+            Value::Double(x) => Ok(*x),
+            // `k1: 400000` in a file is an integer to YAML; a user means the number.
+            Value::Integer(i) => Ok(*i as f64),
+            _ => Err(Mismatch::Type),
+        }
+    }
+}
+
+impl ParamType for i64 {
+    const TYPE_NAME: &'static str = "integer";
+    fn to_value(&self) -> Value {
+        Value::Integer(*self)
+    }
+    fn from_value(v: &Value) -> Result<Self, Mismatch> {
+        match v {
+            Value::Integer(i) => Ok(*i),
+            _ => Err(Mismatch::Type),
+        }
+    }
+}
+
+impl ParamType for bool {
+    const TYPE_NAME: &'static str = "bool";
+    fn to_value(&self) -> Value {
+        Value::Bool(*self)
+    }
+    fn from_value(v: &Value) -> Result<Self, Mismatch> {
+        match v {
+            Value::Bool(b) => Ok(*b),
+            _ => Err(Mismatch::Type),
+        }
+    }
+}
+
+impl ParamType for PhaseForm {
+    const TYPE_NAME: &'static str = "string";
+    fn to_value(&self) -> Value {
+        Value::String(self.name().to_string())
+    }
+    fn from_value(v: &Value) -> Result<Self, Mismatch> {
+        match v {
+            Value::String(s) => PhaseForm::from_name(s).ok_or(Mismatch::Choice(PhaseForm::NAMES)),
+            _ => Err(Mismatch::Type),
+        }
+    }
+}
+
+/// How the disc moves from t = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DiscProfile {
+    /// The paper's spin-up from rest over `disc.spin_up_time`, then uniform rotation.
+    SpinUp,
+    /// Uniform rotation at `disc.speed` from t = 0.
+    Constant,
+}
+
+impl DiscProfile {
+    /// Names accepted in configuration.
+    pub const NAMES: &'static [&'static str] = &["spin_up", "constant"];
+    /// Configuration name.
+    pub fn name(self) -> &'static str {
+        match self {
+            DiscProfile::SpinUp => "spin_up",
+            DiscProfile::Constant => "constant",
+        }
+    }
+}
+
+impl ParamType for DiscProfile {
+    const TYPE_NAME: &'static str = "string";
+    fn to_value(&self) -> Value {
+        Value::String(self.name().to_string())
+    }
+    fn from_value(v: &Value) -> Result<Self, Mismatch> {
+        match v {
+            Value::String(s) if s == "spin_up" => Ok(DiscProfile::SpinUp),
+            Value::String(s) if s == "constant" => Ok(DiscProfile::Constant),
+            Value::String(_) => Err(Mismatch::Choice(DiscProfile::NAMES)),
+            _ => Err(Mismatch::Type),
+        }
+    }
+}

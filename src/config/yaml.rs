@@ -1,0 +1,175 @@
+//! The ROS 2 parameters file format, read and written:
+//!
+//! ```yaml
+//! /**:                      # or the node's name, e.g. blade_node or /ns/blade_node
+//!   ros__parameters:
+//!     blade:
+//!       mass: 0.5           # nested groups or dotted keys (blade.mass: 0.5) alike
+//! ```
+//!
+//! The text is parsed here; reading the file is the caller's business.
+
+use super::error::{ConfigError, ConfigErrors};
+use super::value::{Value, parse_yaml_float};
+use super::{PARAMETERS, Parameters};
+use yaml_rust2::{Yaml, YamlLoader};
+
+/// Does the top-level key `key` of a parameters file address the node `fqn`
+/// (fully qualified, e.g. `/blade_node` or `/disc/blade_00/blade_node`)?
+pub fn key_matches_node(key: &str, fqn: &str) -> bool {
+    let name = fqn.rsplit('/').next().unwrap_or(fqn);
+    key == "/**"
+        || key == fqn
+        || key.trim_start_matches('/') == fqn.trim_start_matches('/')
+        || key == format!("/**/{name}")
+}
+
+/// The `(dotted name, value)` pairs that a parameters file gives the node `fqn`, in file order
+/// (a later section overrides an earlier one when applied in order).
+pub fn parse(
+    text: &str,
+    source_name: &str,
+    fqn: &str,
+) -> Result<Vec<(String, Value)>, ConfigErrors> {
+    let file_error = |message: String| ConfigError::File {
+        source_name: source_name.to_string(),
+        message,
+    };
+    let docs =
+        YamlLoader::load_from_str(text).map_err(|e| file_error(format!("not valid YAML: {e}")))?;
+    let Some(Yaml::Hash(top)) = docs.first() else {
+        return Err(file_error(
+            "expected a mapping from node name (e.g. /** or blade_node) to `ros__parameters:`"
+                .into(),
+        )
+        .into());
+    };
+    let mut out = Vec::new();
+    let mut errors = Vec::new();
+    let mut sections = Vec::new();
+    let mut matched = false;
+    for (key, body) in top {
+        let key = yaml_key(key);
+        sections.push(key.clone());
+        if !key_matches_node(&key, fqn) {
+            continue;
+        }
+        matched = true;
+        let params = match body {
+            Yaml::Hash(h) => h
+                .iter()
+                .find(|(k, _)| yaml_key(k) == "ros__parameters")
+                .map(|(_, v)| v),
+            _ => None,
+        };
+        match params {
+            Some(Yaml::Hash(_)) => {
+                flatten("", params.unwrap_or(&Yaml::Null), &mut out, &mut errors)
+            }
+            Some(Yaml::Null) => {}
+            _ => errors.push(file_error(format!(
+                "section `{key}` has no `ros__parameters:` mapping"
+            ))),
+        }
+    }
+    if !matched {
+        errors.push(file_error(format!(
+            "no section for node `{fqn}`; the file has {}; use `/**:` to address every node",
+            if sections.is_empty() {
+                "none".to_string()
+            } else {
+                sections.join(", ")
+            }
+        )));
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(ConfigErrors(errors))
+    }
+}
+
+fn yaml_key(k: &Yaml) -> String {
+    match k {
+        Yaml::String(s) | Yaml::Real(s) => s.clone(),
+        Yaml::Integer(i) => i.to_string(),
+        Yaml::Boolean(b) => b.to_string(),
+        _ => String::from("?"),
+    }
+}
+
+fn flatten(
+    prefix: &str,
+    node: &Yaml,
+    out: &mut Vec<(String, Value)>,
+    errors: &mut Vec<ConfigError>,
+) {
+    let Yaml::Hash(h) = node else { return };
+    for (k, v) in h {
+        let name = if prefix.is_empty() {
+            yaml_key(k)
+        } else {
+            format!("{prefix}.{}", yaml_key(k))
+        };
+        match v {
+            Yaml::Hash(_) => flatten(&name, v, out, errors),
+            Yaml::Real(s) => {
+                out.push((name, Value::Double(parse_yaml_float(s).unwrap_or(f64::NAN))))
+            }
+            Yaml::Integer(i) => out.push((name, Value::Integer(*i))),
+            Yaml::Boolean(b) => out.push((name, Value::Bool(*b))),
+            Yaml::String(s) => out.push((name, Value::String(s.clone()))),
+            other => errors.push(ConfigError::WrongType {
+                name,
+                found: match other {
+                    Yaml::Array(_) => "array",
+                    Yaml::Null => "null",
+                    _ => "unsupported YAML value",
+                },
+                value: format!("{other:?}"),
+                expected: "a double, integer, bool or string",
+            }),
+        }
+    }
+}
+
+impl Parameters {
+    /// Applies a parameters file (text) for node `fqn` on top of `self`, validating the result.
+    /// Every error in the file is reported; on error nothing is applied.
+    pub fn with_yaml(
+        &self,
+        text: &str,
+        source_name: &str,
+        fqn: &str,
+    ) -> Result<Parameters, ConfigErrors> {
+        let pairs = parse(text, source_name, fqn)?;
+        self.with_values(pairs.iter().map(|(n, v)| (n.as_str(), v)))
+    }
+
+    /// This configuration as a ROS 2 parameters file for section `key` (e.g. `/**`).
+    pub fn to_yaml(&self, key: &str) -> String {
+        let mut s = format!("{key}:\n  ros__parameters:\n");
+        let mut group = "";
+        for spec in PARAMETERS {
+            let (g, field) = spec.name.split_once('.').unwrap_or(("", spec.name));
+            if g != group {
+                s.push_str(&format!("    {g}:\n"));
+                group = g;
+            }
+            let value = match (spec.get)(self) {
+                Value::String(v) => v,
+                other => other.to_string(),
+            };
+            let unit = if spec.unit == "-" {
+                String::new()
+            } else {
+                format!(" [{}]", spec.unit)
+            };
+            s.push_str(&format!(
+                "      {field}: {value}  #{unit} {}\n",
+                spec.description.trim()
+            ));
+        }
+        s
+    }
+}

@@ -1,0 +1,198 @@
+//! The drive (disc and excitation) on the integrator's half-step grid `t_k = k h / 2`.
+//!
+//! Times come from integer counts, never from summing `h`, so the grid is exact and a run is
+//! reproducible bit for bit. The value at the end of a step is the start of the next, so a step
+//! needs the drive at two new instants.
+//!
+//! `sin`/`cos` dominate a plain evaluation of the drive (the excitation phase reaches thousands
+//! of radians, where `sin` is slowest). On the grid the phases move by small increments, so the
+//! cursor carries `(sin, cos)` of each phase and rotates them by the increment, whose sine and
+//! cosine come from short Taylor series (error below 1e-17 for increments up to
+//! [`MAX_INCREMENT`]). Every [`RESYNC_EVERY`] instants, and for any larger increment, the
+//! values are recomputed exactly, so rounding cannot accumulate: the cursor agrees with
+//! [`Drive::at`] to about 1e-13 (tested).
+
+use crate::model::disc::DiscMotion;
+use crate::model::{Drive, DriveSample};
+use std::f64::consts::PI;
+
+/// Largest phase increment [rad] handled by the series; larger ones are computed exactly.
+pub(crate) const MAX_INCREMENT: f64 = 0.05;
+/// Instants between exact recomputations.
+pub(crate) const RESYNC_EVERY: u32 = 1024;
+
+/// `(sin x, cos x)` for `|x| ≤ MAX_INCREMENT`, by Taylor series.
+#[inline(always)]
+fn small_sin_cos(x: f64) -> (f64, f64) {
+    // Horner form with reciprocal constants (a division would cost more than the series).
+    const S3: f64 = 1.0 / 6.0;
+    const S5: f64 = 1.0 / 20.0;
+    const S7: f64 = 1.0 / 42.0;
+    const C4: f64 = 1.0 / 12.0;
+    const C6: f64 = 1.0 / 30.0;
+    const C8: f64 = 1.0 / 56.0;
+    let x2 = x * x;
+    let s = x * (1.0 - x2 * S3 * (1.0 - x2 * S5 * (1.0 - x2 * S7)));
+    let c = 1.0 - x2 * 0.5 * (1.0 - x2 * C4 * (1.0 - x2 * C6 * (1.0 - x2 * C8)));
+    (s, c)
+}
+
+/// `sin` and `cos` of a phase that is moved forward in small steps.
+#[derive(Debug, Clone, Copy)]
+struct Rotor {
+    phase: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl Rotor {
+    fn exact(phase: f64) -> Self {
+        let (sin, cos) = phase.sin_cos();
+        Self { phase, sin, cos }
+    }
+
+    #[inline(always)]
+    fn advance_to(&mut self, phase: f64, resync: bool) {
+        let d = phase - self.phase;
+        if resync || d.abs() > MAX_INCREMENT {
+            *self = Self::exact(phase);
+            return;
+        }
+        let (sd, cd) = small_sin_cos(d);
+        let (s, c) = (self.sin, self.cos);
+        self.sin = s * cd + c * sd;
+        self.cos = c * cd - s * sd;
+        self.phase = phase;
+    }
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct DriveCursor {
+    half_step: f64,
+    /// Index k of the current instant on the half-step grid (always even: a step boundary).
+    k: u64,
+    current: DriveSample,
+    /// Phase `π τ / T_r` of the disc's ramp (unused once the ramp is over).
+    ramp: Rotor,
+    /// Excitation phase ψ.
+    excitation: Rotor,
+    since_resync: u32,
+}
+
+impl DriveCursor {
+    pub(crate) fn new(drive: &Drive, step: f64) -> Self {
+        Self::resume(drive, step, 0)
+    }
+
+    /// A cursor at the start of step number `steps`.
+    pub(crate) fn resume(drive: &Drive, step: f64, steps: u64) -> Self {
+        let half_step = step / 2.0;
+        let k = 2 * steps;
+        let t = k as f64 * half_step;
+        let disc = drive.disc.state(t);
+        Self {
+            half_step,
+            k,
+            current: drive.at(t),
+            ramp: Rotor::exact(ramp_phase(&drive.disc, t)),
+            excitation: Rotor::exact(drive.excitation.phase(t, &disc)),
+            since_resync: 0,
+        }
+    }
+
+    /// The drive at the current step boundary.
+    #[inline]
+    pub(crate) fn sample(&self) -> DriveSample {
+        self.current
+    }
+
+    /// Moves to the next step boundary; returns the drive at the middle and at the end of the
+    /// step just crossed.
+    #[inline]
+    pub(crate) fn advance(&mut self, drive: &Drive) -> (DriveSample, DriveSample) {
+        let mid = self.at_index(drive, self.k + 1);
+        self.k += 2;
+        self.current = self.at_index(drive, self.k);
+        (mid, self.current)
+    }
+
+    #[inline(always)]
+    fn at_index(&mut self, drive: &Drive, k: u64) -> DriveSample {
+        let t = k as f64 * self.half_step;
+        self.since_resync += 1;
+        let resync = self.since_resync >= RESYNC_EVERY;
+        if resync {
+            self.since_resync = 0;
+        }
+        let (start, len, inv_len) = drive.disc.ramp_window();
+        let tau = t - start;
+        let disc = if tau >= 0.0 && tau < len {
+            self.ramp.advance_to(PI * tau * inv_len, resync);
+            let (s1, c1) = (self.ramp.sin, self.ramp.cos);
+            drive
+                .disc
+                .ramp_state(tau, s1, c1, 2.0 * s1 * c1, 2.0 * c1 * c1 - 1.0)
+        } else {
+            drive.disc.state(t)
+        };
+        self.excitation
+            .advance_to(drive.excitation.phase(t, &disc), resync);
+        DriveSample {
+            time: t,
+            disc,
+            force: drive.excitation.amplitude * self.excitation.sin,
+        }
+    }
+}
+
+fn ramp_phase(disc: &DiscMotion, t: f64) -> f64 {
+    let (start, _, inv_len) = disc.ramp_window();
+    PI * (t - start).max(0.0) * inv_len
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Excitation, PhaseForm};
+
+    #[test]
+    fn series_matches_libm() {
+        for i in -100..=100 {
+            let x = MAX_INCREMENT * i as f64 / 100.0;
+            let (s, c) = small_sin_cos(x);
+            assert!((s - x.sin()).abs() < 1e-17, "{x}");
+            assert!((c - x.cos()).abs() < 1e-16, "{x}");
+        }
+    }
+
+    /// The rotating cursor and direct evaluation agree over a spin-up and steady running,
+    /// for both phase forms and a commanded ramp that starts with the disc accelerating.
+    #[test]
+    fn cursor_agrees_with_direct_evaluation() {
+        for phase_form in [PhaseForm::Paper, PhaseForm::Integrated] {
+            let drive = Drive {
+                disc: DiscMotion::spin_up(600.0, 3.0).commanded(2.0, 900.0, 1.5),
+                excitation: Excitation {
+                    amplitude: 400.0,
+                    engine_order: 3.0,
+                    phase_form,
+                },
+            };
+            let h = 1e-5;
+            let mut cursor = DriveCursor::new(&drive, h);
+            let mut worst: f64 = 0.0;
+            for _ in 0..500_000 {
+                let (mid, end) = cursor.advance(&drive);
+                for d in [mid, end] {
+                    let exact = drive.at(d.time);
+                    worst = worst.max((d.force - exact.force).abs() / 400.0);
+                    assert!((d.disc.speed - exact.disc.speed).abs() < 1e-9);
+                }
+            }
+            assert!(
+                worst < 1e-11,
+                "{phase_form}: worst relative force error {worst:e}"
+            );
+        }
+    }
+}

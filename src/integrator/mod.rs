@@ -1,0 +1,473 @@
+//! The stepper: fixed-step classical RK4 (as in the paper) with the contact state frozen inside
+//! a step and every contact transition located inside the step by bisection.
+//!
+//! One call of [`Simulation::step`] advances the damped system and, alongside, the undamped
+//! baseline blade by the fixed step `h` and returns the [`Sample`] at the end of the step, so the
+//! output lies on a uniform time grid `t_n = n h`. Within a step:
+//!
+//! 1. RK4 over the whole step in the current contact state; the rates at the end are kept (they
+//!    are the first stage of the next step, so a step costs four evaluations of the equations).
+//! 2. If the contact law (`model::friction`) asks for a transition at the end of the step, the
+//!    instant where it first does is bracketed by bisection on the length `τ` of an RK4 sub-step
+//!    from the start, until the bracket is shorter than `event_tolerance` (about 1e-12 s). The
+//!    state at the upper end of the bracket is taken, the transition applied, and the rest of the
+//!    step integrated in the new state; this repeats if that part needs a transition too.
+//!
+//! Away from transitions the solution is fourth-order accurate; a transition costs about
+//! `log2(h / event_tolerance)` extra sub-steps. The step loop allocates nothing, does no I/O and
+//! calls nothing through a trait object.
+//! Position in the data flow: validated model + drive -> [`Simulation`] -> samples.
+
+mod drive_cursor;
+mod rk4;
+
+use crate::model::equations::{
+    Coefficients, DampedRates, DampedState, Powers, UndampedState, damped_rates, mechanical_energy,
+};
+use crate::model::friction::ContactKinematics;
+use crate::model::{
+    BladeDamper, Contact, ContactKind, DiscMotion, Drive, DriveSample, Excitation, Transition,
+};
+use drive_cursor::DriveCursor;
+use rk4::{DampedStep, damped_step, undamped_step};
+
+/// Integration settings (validated by `crate::config`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntegrationSettings {
+    /// Fixed time step h [s].
+    pub step: f64,
+    /// Width [s] to which a transition is located by bisection.
+    pub event_tolerance: f64,
+    /// Most transitions handled inside one step before the rest of the step is accepted as is
+    /// (guards against endless switching at a grazing contact; counted when it happens).
+    pub max_events_per_step: u32,
+}
+
+impl Default for IntegrationSettings {
+    fn default() -> Self {
+        Self {
+            step: 1e-5,
+            event_tolerance: 1e-12,
+            max_events_per_step: 16,
+        }
+    }
+}
+
+/// Counts of contact transitions by kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub struct TransitionCounts {
+    /// Stick → slip.
+    pub stick_to_slip: u64,
+    /// Slip → stick.
+    pub slip_to_stick: u64,
+    /// Stick or slip → separated.
+    pub separation: u64,
+    /// Separated → stick.
+    pub recontact: u64,
+    /// Steps in which `max_events_per_step` was reached (expected 0).
+    pub event_limit_reached: u64,
+}
+
+impl TransitionCounts {
+    fn count(&mut self, t: Transition) {
+        match t {
+            Transition::StickToSlip => self.stick_to_slip += 1,
+            Transition::SlipToStick => self.slip_to_stick += 1,
+            Transition::Separation => self.separation += 1,
+            Transition::Recontact => self.recontact += 1,
+        }
+    }
+
+    /// All transitions.
+    pub fn total(&self) -> u64 {
+        self.stick_to_slip + self.slip_to_stick + self.separation + self.recontact
+    }
+}
+
+/// Energy account of the damped system since t = 0 [J].
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct EnergyAccount {
+    /// Work of the excitation and of the tangential inertial forces.
+    pub input: f64,
+    /// Dissipated by the blade's viscous damping c1.
+    pub blade_damping: f64,
+    /// Dissipated by the damper's viscous damping c2.
+    pub damper_damping: f64,
+    /// Dissipated by sliding friction.
+    pub friction: f64,
+    /// Spring energy of the contact released at separations.
+    pub separation: f64,
+}
+
+impl EnergyAccount {
+    fn add(&mut self, w: &Powers) {
+        self.input += w.input;
+        self.blade_damping += w.blade_damping;
+        self.damper_damping += w.damper_damping;
+        self.friction += w.friction;
+    }
+
+    /// Everything dissipated.
+    pub fn dissipated(&self) -> f64 {
+        self.blade_damping + self.damper_damping + self.friction + self.separation
+    }
+}
+
+/// One output sample: the state of both blades and of the drive at one instant (SI units).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Time t [s].
+    pub time: f64,
+    /// Blade displacement relative to the disc y1 [m].
+    pub y1: f64,
+    /// Blade velocity ẏ1 [m/s].
+    pub v1: f64,
+    /// Damper displacement relative to the disc y2 [m].
+    pub y2: f64,
+    /// Damper velocity ẏ2 [m/s].
+    pub v2: f64,
+    /// Normal load N [N] (eq. 5).
+    pub normal_load: f64,
+    /// Friction force f1 [N] (eq. 7).
+    pub friction_force: f64,
+    /// Contact state.
+    pub contact: ContactKind,
+    /// Disc speed ω [rad/s].
+    pub disc_speed: f64,
+    /// Disc acceleration α [rad/s²].
+    pub disc_acceleration: f64,
+    /// Excitation force Q1 [N].
+    pub excitation_force: f64,
+    /// Undamped blade displacement y1' [m] (NaN when the baseline is off).
+    pub undamped_y1: f64,
+    /// Undamped blade velocity [m/s] (NaN when the baseline is off).
+    pub undamped_v1: f64,
+}
+
+impl Sample {
+    /// Relative displacement across the contact y1 − y2 [m].
+    pub fn relative_displacement(&self) -> f64 {
+        self.y1 - self.y2
+    }
+}
+
+/// The damped blade and its undamped baseline, advanced together under one drive.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    model: BladeDamper,
+    coefficients: Coefficients,
+    drive: Drive,
+    settings: IntegrationSettings,
+    steps: u64,
+    x: DampedState,
+    contact: Contact,
+    rates: DampedRates,
+    undamped: Option<UndampedState>,
+    cursor: DriveCursor,
+    counts: TransitionCounts,
+    energy: EnergyAccount,
+}
+
+impl Simulation {
+    /// A simulation at t = 0 with everything at rest (y = ẏ = 0). The contact starts separated
+    /// if the normal load is zero (a spin-up from rest), stuck with an unloaded spring if not.
+    pub fn new(model: BladeDamper, drive: Drive, settings: IntegrationSettings) -> Self {
+        let cursor = DriveCursor::new(&drive, settings.step);
+        let d0 = cursor.sample();
+        let x = [0.0; 4];
+        let contact = if model.normal_load(d0.disc.speed, 0.0) > 0.0 {
+            Contact::Stick { offset: 0.0 }
+        } else {
+            Contact::Separated
+        };
+        let coefficients = Coefficients::from(&model);
+        Self {
+            rates: damped_rates(&coefficients, contact, &x, &d0),
+            coefficients,
+            model,
+            drive,
+            settings,
+            steps: 0,
+            x,
+            contact,
+            undamped: Some([0.0; 2]),
+            cursor,
+            counts: TransitionCounts::default(),
+            energy: EnergyAccount::default(),
+        }
+    }
+
+    /// Same, from initial state `x = [y1, ẏ1, y2, ẏ2]` with the contact in state `contact`
+    /// (the undamped blade starts at the same `y1, ẏ1`).
+    pub fn with_initial_state(mut self, x: DampedState, contact: Contact) -> Self {
+        self.x = x;
+        self.contact = contact;
+        self.undamped = self.undamped.map(|_| [x[0], x[1]]);
+        self.rates = damped_rates(&self.coefficients, contact, &x, &self.cursor.sample());
+        self
+    }
+
+    /// Turns the undamped baseline off (it costs about a quarter of a step) or back on from
+    /// rest.
+    pub fn with_baseline(mut self, on: bool) -> Self {
+        self.undamped = on.then_some([0.0; 2]);
+        self
+    }
+
+    /// Current time t [s].
+    pub fn time(&self) -> f64 {
+        self.cursor.sample().time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Transitions so far.
+    pub fn transition_counts(&self) -> TransitionCounts {
+        self.counts
+    }
+
+    /// Energy account since t = 0.
+    pub fn energy(&self) -> EnergyAccount {
+        self.energy
+    }
+
+    /// Kinetic and elastic energy now stored in blade, damper and contact spring [J].
+    pub fn stored_energy(&self) -> f64 {
+        let spring = match self.contact {
+            Contact::Separated => 0.0,
+            _ => self.model.contact.spring_energy(self.rates.friction_force),
+        };
+        mechanical_energy(&self.model, &self.x) + spring
+    }
+
+    /// Current contact state.
+    pub fn contact(&self) -> Contact {
+        self.contact
+    }
+
+    /// The model being integrated.
+    pub fn model(&self) -> &BladeDamper {
+        &self.model
+    }
+
+    /// The drive.
+    pub fn drive(&self) -> &Drive {
+        &self.drive
+    }
+
+    /// Integration settings.
+    pub fn settings(&self) -> &IntegrationSettings {
+        &self.settings
+    }
+
+    /// Replaces the model constants from the next step on (state and contact state are kept).
+    pub fn set_model(&mut self, model: BladeDamper) {
+        self.model = model;
+        self.coefficients = Coefficients::from(&model);
+        self.refresh_rates();
+    }
+
+    /// Commands the disc from its current state to `target` [rad/s] over `ramp_time` [s].
+    pub fn command_disc_speed(&mut self, target: f64, ramp_time: f64) {
+        let t = self.time();
+        self.set_disc(self.drive.disc.commanded(t, target, ramp_time));
+    }
+
+    /// Replaces the excitation from the next step on.
+    pub fn set_excitation(&mut self, excitation: Excitation) {
+        self.drive.excitation = excitation;
+        self.restart_cursor();
+    }
+
+    fn set_disc(&mut self, disc: DiscMotion) {
+        self.drive.disc = disc;
+        self.restart_cursor();
+    }
+
+    fn restart_cursor(&mut self) {
+        self.cursor = DriveCursor::resume(&self.drive, self.settings.step, self.steps);
+        self.refresh_rates();
+    }
+
+    fn refresh_rates(&mut self) {
+        self.rates = damped_rates(
+            &self.coefficients,
+            self.contact,
+            &self.x,
+            &self.cursor.sample(),
+        );
+    }
+
+    /// The sample at the current time.
+    pub fn sample(&self) -> Sample {
+        let d = self.cursor.sample();
+        let [y1, v1, y2, v2] = self.x;
+        let [uy, uv] = self.undamped.unwrap_or([f64::NAN; 2]);
+        Sample {
+            time: d.time,
+            y1,
+            v1,
+            y2,
+            v2,
+            normal_load: self.rates.normal_load,
+            friction_force: self.rates.friction_force,
+            contact: self.contact.kind(),
+            disc_speed: d.disc.speed,
+            disc_acceleration: d.disc.acceleration,
+            excitation_force: d.force,
+            undamped_y1: uy,
+            undamped_v1: uv,
+        }
+    }
+
+    /// Advances both blades by one step and returns the sample at its end.
+    pub fn step(&mut self) -> Sample {
+        let h = self.settings.step;
+        let d0 = self.cursor.sample();
+        let (dm, d1) = self.cursor.advance(&self.drive);
+        if let Some(u) = self.undamped.as_mut() {
+            *u = undamped_step(&self.coefficients, u, &d0, &dm, &d1, h);
+        }
+        let full = damped_step(
+            &self.coefficients,
+            self.contact,
+            &self.x,
+            &self.rates,
+            &dm,
+            &d1,
+            h,
+        );
+        match self.pending(&full) {
+            None => self.accept(&full),
+            Some(_) => self.step_with_events(d0, d1),
+        }
+        self.steps += 1;
+        self.sample()
+    }
+
+    #[inline]
+    fn pending_at(&self, contact: Contact, x: &DampedState, r: &DampedRates) -> Option<Transition> {
+        let k = ContactKinematics {
+            y1: x[0],
+            v1: x[1],
+            y2: x[2],
+            v2: x[3],
+            normal_load: r.normal_load,
+            normal_load_rate: r.normal_load_rate,
+        };
+        self.model.contact.pending_transition(contact, &k)
+    }
+
+    #[inline]
+    fn pending(&self, s: &DampedStep) -> Option<Transition> {
+        self.pending_at(self.contact, &s.state, &s.end_rates)
+    }
+
+    #[inline]
+    fn accept(&mut self, s: &DampedStep) {
+        self.x = s.state;
+        self.rates = s.end_rates;
+        self.energy.add(&s.work);
+    }
+
+    /// A sub-step of length `tau` from the current state at time `t0` in the current contact.
+    fn sub_step(&self, t0: f64, tau: f64) -> DampedStep {
+        self.sub_step_ending(t0, &self.drive.at(t0 + tau))
+    }
+
+    /// A sub-step from the current state at time `t0` to the instant of drive sample `d1`.
+    fn sub_step_ending(&self, t0: f64, d1: &DriveSample) -> DampedStep {
+        let tau = d1.time - t0;
+        if tau <= 0.0 {
+            return DampedStep {
+                state: self.x,
+                end_rates: self.rates,
+                work: Powers::default(),
+            };
+        }
+        let dm = self.drive.at(t0 + tau / 2.0);
+        damped_step(
+            &self.coefficients,
+            self.contact,
+            &self.x,
+            &self.rates,
+            &dm,
+            d1,
+            tau,
+        )
+    }
+
+    /// The rest of a step that needs one or more transitions (module docs, point 2).
+    #[cold]
+    fn step_with_events(&mut self, d0: DriveSample, d1: DriveSample) {
+        let (mut t, t_end) = (d0.time, d1.time);
+        for _ in 0..self.settings.max_events_per_step {
+            let remaining = t_end - t;
+            let (tau, at_event) = match self.pending_at(self.contact, &self.x, &self.rates) {
+                // Due right at the start of the interval (a grazing or immediate switch).
+                Some(_) => (0.0, None),
+                None => {
+                    let end = self.sub_step_ending(t, &d1);
+                    if self.pending(&end).is_none() {
+                        self.accept(&end);
+                        return;
+                    }
+                    let (tau, s) = self.locate(t, remaining);
+                    (tau, Some(s))
+                }
+            };
+            if let Some(s) = at_event {
+                self.accept(&s);
+            }
+            t += tau;
+            // The upper bracket is where the law asked for the transition, so it is due here.
+            if let Some(transition) = self.pending_at(self.contact, &self.x, &self.rates) {
+                self.switch(transition, t);
+            }
+        }
+        // Too many switches in one step: finish it in the state reached.
+        self.counts.event_limit_reached += 1;
+        let end = self.sub_step_ending(t, &d1);
+        self.accept(&end);
+    }
+
+    /// Bisection for the first instant in `(0, len]` after `t` where a transition is due:
+    /// returns the upper bracket and the sub-step that reaches it.
+    fn locate(&self, t: f64, len: f64) -> (f64, DampedStep) {
+        let (mut lo, mut hi) = (0.0, len);
+        let mut at_hi = None;
+        while hi - lo > self.settings.event_tolerance {
+            let mid = 0.5 * (lo + hi);
+            let s = self.sub_step(t, mid);
+            if self.pending(&s).is_some() {
+                hi = mid;
+                at_hi = Some(s);
+            } else {
+                lo = mid;
+            }
+        }
+        let s = at_hi.unwrap_or_else(|| self.sub_step(t, hi));
+        (hi, s)
+    }
+
+    /// Applies `transition` at time `t` to the current state.
+    fn switch(&mut self, transition: Transition, t: f64) {
+        let k = ContactKinematics {
+            y1: self.x[0],
+            v1: self.x[1],
+            y2: self.x[2],
+            v2: self.x[3],
+            normal_load: self.rates.normal_load,
+            normal_load_rate: self.rates.normal_load_rate,
+        };
+        if transition == Transition::Separation {
+            self.energy.separation += self.model.contact.spring_energy(self.rates.friction_force);
+        }
+        self.contact = self.model.contact.apply(self.contact, transition, &k);
+        self.counts.count(transition);
+        self.rates = damped_rates(&self.coefficients, self.contact, &self.x, &self.drive.at(t));
+    }
+}

@@ -1,0 +1,13 @@
+//! `blade_dynamics`: a turbine blade with an under-platform friction damper on a rotating
+//! bladed disc, after the paper in `shared/paper/` ("Dynamics of a Turbine Blade with an
+//! Under-Platform Damper Considering the Bladed Disc's Rotation").
+//!
+//! Data flow: [`config`] (typed, validated parameters) -> [`model`] (the physics, pure) ->
+//! [`integrator`] (event-located RK4) -> [`integrator::Sample`]s -> shells: the `blade_sim`
+//! command-line tool, [`output`] writers and [`summary`] statistics.
+
+pub mod config;
+pub mod integrator;
+pub mod model;
+pub mod output;
+pub mod summary;

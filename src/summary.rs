@@ -1,0 +1,237 @@
+//! Streaming statistics of a run: peaks, ranges, transitions, energy. Pure: fed one
+//! [`Sample`] at a time, it keeps no history and does no I/O.
+//!
+//! Peaks of `|y1|` are refined between samples: where the velocity changes sign inside an
+//! output interval, the cubic Hermite interpolant through both ends (displacement and velocity)
+//! is maximised, so the peak converges like the integrator (O(h^4)) instead of like the
+//! sampling (O(h^2)).
+
+use crate::integrator::{EnergyAccount, Sample, TransitionCounts};
+use serde::Serialize;
+
+/// Smallest and largest value seen.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Range {
+    /// Minimum.
+    pub min: f64,
+    /// Maximum.
+    pub max: f64,
+}
+
+impl Default for Range {
+    fn default() -> Self {
+        Self {
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl Range {
+    fn observe(&mut self, x: f64) {
+        self.min = self.min.min(x);
+        self.max = self.max.max(x);
+    }
+}
+
+/// Largest |x| of a signal and when it occurred.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct Peak {
+    /// max |x| [signal unit].
+    pub value: f64,
+    /// Time of the peak [s].
+    pub time: f64,
+}
+
+/// Extremum of the cubic Hermite interpolant on `[t0, t1]` through `(y0, v0)` and `(y1, v1)`,
+/// if its derivative has a root inside: returns `(time, value)`.
+pub fn hermite_extremum(
+    t0: f64,
+    y0: f64,
+    v0: f64,
+    t1: f64,
+    y1: f64,
+    v1: f64,
+) -> Option<(f64, f64)> {
+    let h = t1 - t0;
+    if h <= 0.0 {
+        return None;
+    }
+    // p(s) = a s^3 + b s^2 + c s + d on s in [0, 1], p' = 3a s^2 + 2b s + c.
+    let (m0, m1) = (v0 * h, v1 * h);
+    let a = 2.0 * y0 + m0 - 2.0 * y1 + m1;
+    let b = -3.0 * y0 - 2.0 * m0 + 3.0 * y1 - m1;
+    let c = m0;
+    let p = |s: f64| ((a * s + b) * s + c) * s + y0;
+    let roots: [Option<f64>; 2] = if (3.0 * a).abs() < 1e-300 {
+        [(b != 0.0).then(|| -c / (2.0 * b)), None]
+    } else {
+        let disc = 4.0 * b * b - 12.0 * a * c;
+        if disc < 0.0 {
+            [None, None]
+        } else {
+            let q = -0.5 * (2.0 * b + (2.0 * b).signum() * disc.sqrt());
+            let r1 = q / (3.0 * a);
+            let r2 = if q != 0.0 { c / q } else { r1 };
+            [Some(r1), Some(r2)]
+        }
+    };
+    roots
+        .into_iter()
+        .flatten()
+        .filter(|s| (0.0..=1.0).contains(s))
+        .map(|s| (t0 + s * h, p(s)))
+        .max_by(|x, y| x.1.abs().total_cmp(&y.1.abs()))
+}
+
+/// Peak tracker for one displacement signal with its velocity.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PeakTracker {
+    peak: Peak,
+    last: Option<(f64, f64, f64)>,
+}
+
+impl PeakTracker {
+    /// Feeds the sample `(t, y, v)`.
+    pub fn observe(&mut self, t: f64, y: f64, v: f64) {
+        if !y.is_finite() {
+            return;
+        }
+        let mut consider = |time: f64, value: f64| {
+            if value.abs() > self.peak.value {
+                self.peak = Peak {
+                    value: value.abs(),
+                    time,
+                };
+            }
+        };
+        consider(t, y);
+        if let Some((t0, y0, v0)) = self.last {
+            if v0.signum() != v.signum() {
+                if let Some((te, ye)) = hermite_extremum(t0, y0, v0, t, y, v) {
+                    consider(te, ye);
+                }
+            }
+        }
+        self.last = Some((t, y, v));
+    }
+
+    /// The peak so far.
+    pub fn peak(&self) -> Peak {
+        self.peak
+    }
+}
+
+/// Summary of a run (`summary.json` of `blade_sim run`; every key is documented in README).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    /// Simulated time at the end [s].
+    pub simulated_time_s: f64,
+    /// Integration steps.
+    pub steps: u64,
+    /// Peak |y1| of the damped blade [m].
+    pub max_abs_y1_damped_m: Peak,
+    /// Peak |y1'| of the undamped blade [m] (null without baseline).
+    pub max_abs_y1_undamped_m: Option<Peak>,
+    /// Range of the normal load N over the run [N].
+    pub normal_load_n: Range,
+    /// Range of the friction force f1 over the run [N].
+    pub friction_force_n: Range,
+    /// Contact transitions by kind.
+    pub transitions: TransitionCounts,
+    /// Energy account [J].
+    pub energy_j: EnergyAccount,
+    /// Energy stored at the end (kinetic + elastic incl. contact spring) [J].
+    pub stored_energy_j: f64,
+    /// (input − stored − dissipated) / input: the energy balance residual [-].
+    pub energy_balance_residual: f64,
+    /// Wall-clock time of the integration [s].
+    pub wall_time_s: f64,
+    /// Wall-clock nanoseconds per integration step (both blades) [ns].
+    pub ns_per_step: f64,
+    /// Simulated seconds per wall-clock second [-].
+    pub real_time_factor: f64,
+}
+
+/// Accumulates a [`RunSummary`] sample by sample.
+#[derive(Debug, Clone, Default)]
+pub struct SummaryAccumulator {
+    damped: PeakTracker,
+    undamped: PeakTracker,
+    has_baseline: bool,
+    normal_load: Range,
+    friction_force: Range,
+    last_time: f64,
+}
+
+impl SummaryAccumulator {
+    /// An empty accumulator.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Feeds one sample.
+    pub fn observe(&mut self, s: &Sample) {
+        self.damped.observe(s.time, s.y1, s.v1);
+        if s.undamped_y1.is_finite() {
+            self.has_baseline = true;
+            self.undamped.observe(s.time, s.undamped_y1, s.undamped_v1);
+        }
+        self.normal_load.observe(s.normal_load);
+        self.friction_force.observe(s.friction_force);
+        self.last_time = s.time;
+    }
+
+    /// The summary, given the integrator's totals and the wall time the shell measured.
+    pub fn finish(
+        &self,
+        steps: u64,
+        transitions: TransitionCounts,
+        energy: EnergyAccount,
+        stored_energy: f64,
+        wall_time_s: f64,
+    ) -> RunSummary {
+        let residual = if energy.input != 0.0 {
+            (energy.input - stored_energy - energy.dissipated()) / energy.input
+        } else {
+            0.0
+        };
+        RunSummary {
+            simulated_time_s: self.last_time,
+            steps,
+            max_abs_y1_damped_m: self.damped.peak(),
+            max_abs_y1_undamped_m: self.has_baseline.then(|| self.undamped.peak()),
+            normal_load_n: self.normal_load,
+            friction_force_n: self.friction_force,
+            transitions,
+            energy_j: energy,
+            stored_energy_j: stored_energy,
+            energy_balance_residual: residual,
+            wall_time_s,
+            ns_per_step: if steps > 0 {
+                wall_time_s * 1e9 / steps as f64
+            } else {
+                0.0
+            },
+            real_time_factor: if wall_time_s > 0.0 {
+                self.last_time / wall_time_s
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hermite_finds_peak_of_cosine_between_samples() {
+        // y = cos(t) has its maximum at t = 0, between samples at -0.03 and 0.05.
+        let (t0, t1) = (-0.03_f64, 0.05_f64);
+        let (te, ye) = hermite_extremum(t0, t0.cos(), -t0.sin(), t1, t1.cos(), -t1.sin()).unwrap();
+        assert!(te.abs() < 1e-5, "{te}");
+        assert!((ye - 1.0).abs() < 1e-8, "{ye}");
+    }
+}
