@@ -228,10 +228,16 @@ mod tests {
 
     #[test]
     fn hermite_finds_peak_of_cosine_between_samples() {
-        // y = cos(t) has its maximum at t = 0, between samples at -0.03 and 0.05.
-        let (t0, t1) = (-0.03_f64, 0.05_f64);
-        let (te, ye) = hermite_extremum(t0, t0.cos(), -t0.sin(), t1, t1.cos(), -t1.sin()).unwrap();
-        assert!(te.abs() < 1e-5, "{te}");
-        assert!((ye - 1.0).abs() < 1e-8, "{ye}");
+        // y = cos(t) peaks at t = 0, between samples at -3h/8 and 5h/8. The cubic Hermite
+        // interpolant's error is bounded by h^4 max|y(4)| / 384, so the refined peak converges
+        // as h^4 while the best sample is off by about (3h/8)^2 / 2.
+        for h in [0.08_f64, 0.04, 0.02] {
+            let (t0, t1) = (-3.0 * h / 8.0, 5.0 * h / 8.0);
+            let (te, ye) =
+                hermite_extremum(t0, t0.cos(), -t0.sin(), t1, t1.cos(), -t1.sin()).unwrap();
+            assert!(te.abs() < h * 1e-2, "{te}");
+            assert!((ye - 1.0).abs() <= h.powi(4) / 384.0, "h = {h}: {ye}");
+            assert!((ye - 1.0).abs() < (1.0 - t0.cos()) / 100.0);
+        }
     }
 }
