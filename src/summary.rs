@@ -139,12 +139,13 @@ pub struct RunSummary {
     pub friction_force_n: Range,
     /// Contact transitions by kind.
     pub transitions: TransitionCounts,
-    /// Energy account [J].
-    pub energy_j: EnergyAccount,
+    /// Energy account [J] (null unless `integration.energy_account` is true).
+    pub energy_j: Option<EnergyAccount>,
     /// Energy stored at the end (kinetic + elastic incl. contact spring) [J].
     pub stored_energy_j: f64,
-    /// (input − stored − dissipated) / input: the energy balance residual [-].
-    pub energy_balance_residual: f64,
+    /// (input − stored − dissipated) / input: the energy balance residual [-] (null unless
+    /// the energy account is kept).
+    pub energy_balance_residual: Option<f64>,
     /// Wall-clock time of the integration [s].
     pub wall_time_s: f64,
     /// Wall-clock nanoseconds per integration step (both blades) [ns].
@@ -187,15 +188,17 @@ impl SummaryAccumulator {
         &self,
         steps: u64,
         transitions: TransitionCounts,
-        energy: EnergyAccount,
+        energy: Option<EnergyAccount>,
         stored_energy: f64,
         wall_time_s: f64,
     ) -> RunSummary {
-        let residual = if energy.input != 0.0 {
-            (energy.input - stored_energy - energy.dissipated()) / energy.input
-        } else {
-            0.0
-        };
+        let residual = energy.map(|e| {
+            if e.input != 0.0 {
+                (e.input - stored_energy - e.dissipated()) / e.input
+            } else {
+                0.0
+            }
+        });
         RunSummary {
             simulated_time_s: self.last_time,
             steps,

@@ -143,6 +143,8 @@ define_parameters! {
         event_tolerance: f64 = 1.0e-12, unit "s", Rule::Positive, live false;
         /// Keep every n-th step in the output (1 = every step).
         output_every: i64 = 1, unit "-", Rule::IntegerAtLeast(1), live false;
+        /// Keep the energy account (input work, dissipation by c1, c2 and friction) and report the energy balance; slower, as it integrates stage by stage.
+        energy_account: bool = false, unit "-", Rule::Any, live false;
     }
     /// The run.
     simulation: SimulationParams {
@@ -320,6 +322,7 @@ impl Parameters {
         IntegrationSettings {
             step: self.integration.step,
             event_tolerance: self.integration.event_tolerance,
+            energy_account: self.integration.energy_account,
             ..IntegrationSettings::default()
         }
     }

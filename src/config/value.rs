@@ -51,7 +51,9 @@ impl Value {
 pub(crate) fn parse_yaml_float(t: &str) -> Option<f64> {
     match t {
         ".nan" | ".NaN" | ".NAN" | "nan" | "NaN" => return Some(f64::NAN),
-        ".inf" | ".Inf" | ".INF" | "+.inf" | "inf" => return Some(f64::INFINITY),
+        ".inf" | ".Inf" | ".INF" | "+.inf" | "+.Inf" | "+.INF" | "inf" => {
+            return Some(f64::INFINITY);
+        }
         "-.inf" | "-.Inf" | "-.INF" | "-inf" => return Some(f64::NEG_INFINITY),
         _ => {}
     }

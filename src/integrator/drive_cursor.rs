@@ -59,10 +59,42 @@ impl Rotor {
             return;
         }
         let (sd, cd) = small_sin_cos(d);
+        self.rotate(phase, sd, cd);
+    }
+
+    /// Moves to `phase`, expected to lie `increment` ahead, by the precomputed `(sin, cos)` of
+    /// that increment (a phase linear in time on a uniform grid). Anything else (the first
+    /// instant of a ramp, say) is computed exactly.
+    #[inline(always)]
+    fn advance_uniformly(&mut self, phase: f64, increment: &Increment, resync: bool) {
+        if resync || (phase - self.phase - increment.angle).abs() > 1e-9 {
+            *self = Self::exact(phase);
+        } else {
+            self.rotate(phase, increment.sin, increment.cos);
+        }
+    }
+
+    #[inline(always)]
+    fn rotate(&mut self, phase: f64, sd: f64, cd: f64) {
         let (s, c) = (self.sin, self.cos);
         self.sin = s * cd + c * sd;
         self.cos = c * cd - s * sd;
         self.phase = phase;
+    }
+}
+
+/// A fixed phase increment with its sine and cosine.
+#[derive(Debug, Clone, Copy)]
+struct Increment {
+    angle: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl Increment {
+    fn new(angle: f64) -> Self {
+        let (sin, cos) = angle.sin_cos();
+        Self { angle, sin, cos }
     }
 }
 
@@ -72,10 +104,13 @@ pub(crate) struct DriveCursor {
     /// Index k of the current instant on the half-step grid (always even: a step boundary).
     k: u64,
     current: DriveSample,
-    /// Phase `π τ / T_r` of the disc's ramp (unused once the ramp is over).
+    /// Phase `π τ / T_r` of the disc's ramp (unused once the ramp is over), and its
+    /// increment per half step.
     ramp: Rotor,
-    /// Excitation phase ψ.
+    ramp_increment: Increment,
+    /// Excitation phase ψ, and its increment per half step once the disc turns uniformly.
     excitation: Rotor,
+    uniform_increment: Increment,
     since_resync: u32,
 }
 
@@ -90,12 +125,17 @@ impl DriveCursor {
         let k = 2 * steps;
         let t = k as f64 * half_step;
         let disc = drive.disc.state(t);
+        let (_, _, inv_len) = drive.disc.ramp_window();
+        // Both phase forms advance by EO ω0 per second once the speed is constant.
+        let uniform_rate = drive.excitation.engine_order * drive.disc.target();
         Self {
             half_step,
             k,
             current: drive.at(t),
             ramp: Rotor::exact(ramp_phase(&drive.disc, t)),
+            ramp_increment: Increment::new(PI * half_step * inv_len),
             excitation: Rotor::exact(drive.excitation.phase(t, &disc)),
+            uniform_increment: Increment::new(uniform_rate * half_step),
             since_resync: 0,
         }
     }
@@ -126,17 +166,25 @@ impl DriveCursor {
         }
         let (start, len, inv_len) = drive.disc.ramp_window();
         let tau = t - start;
-        let disc = if tau >= 0.0 && tau < len {
-            self.ramp.advance_to(PI * tau * inv_len, resync);
+        if tau >= 0.0 && tau < len {
+            self.ramp
+                .advance_uniformly(PI * tau * inv_len, &self.ramp_increment, resync);
             let (s1, c1) = (self.ramp.sin, self.ramp.cos);
-            drive
+            let disc = drive
                 .disc
-                .ramp_state(tau, s1, c1, 2.0 * s1 * c1, 2.0 * c1 * c1 - 1.0)
-        } else {
-            drive.disc.state(t)
-        };
+                .ramp_state(tau, s1, c1, 2.0 * s1 * c1, 2.0 * c1 * c1 - 1.0);
+            self.excitation
+                .advance_to(drive.excitation.phase(t, &disc), resync);
+            return DriveSample {
+                time: t,
+                disc,
+                force: drive.excitation.amplitude * self.excitation.sin,
+            };
+        }
+        let disc = drive.disc.state(t);
+        let phase = drive.excitation.phase(t, &disc);
         self.excitation
-            .advance_to(drive.excitation.phase(t, &disc), resync);
+            .advance_uniformly(phase, &self.uniform_increment, resync);
         DriveSample {
             time: t,
             disc,

@@ -20,6 +20,7 @@
 
 mod drive_cursor;
 mod rk4;
+mod step_map;
 
 use crate::model::equations::{
     Coefficients, DampedRates, DampedState, Powers, UndampedState, damped_rates, mechanical_energy,
@@ -30,6 +31,7 @@ use crate::model::{
 };
 use drive_cursor::DriveCursor;
 use rk4::{DampedStep, damped_step, undamped_step};
+use step_map::{StepMaps, UndampedStepMap};
 
 /// Integration settings (validated by `crate::config`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -41,6 +43,9 @@ pub struct IntegrationSettings {
     /// Most transitions handled inside one step before the rest of the step is accepted as is
     /// (guards against endless switching at a grazing contact; counted when it happens).
     pub max_events_per_step: u32,
+    /// Keep the energy account (work in, dissipation by kind). It needs the stage values of
+    /// every step, so it turns off the precomputed step map (`step_map`) and costs speed.
+    pub energy_account: bool,
 }
 
 impl Default for IntegrationSettings {
@@ -49,6 +54,7 @@ impl Default for IntegrationSettings {
             step: 1e-5,
             event_tolerance: 1e-12,
             max_events_per_step: 16,
+            energy_account: false,
         }
     }
 }
@@ -163,6 +169,8 @@ pub struct Simulation {
     contact: Contact,
     rates: DampedRates,
     undamped: Option<UndampedState>,
+    undamped_map: UndampedStepMap,
+    maps: StepMaps,
     cursor: DriveCursor,
     counts: TransitionCounts,
     energy: EnergyAccount,
@@ -183,6 +191,8 @@ impl Simulation {
         let coefficients = Coefficients::from(&model);
         Self {
             rates: damped_rates(&coefficients, contact, &x, &d0),
+            undamped_map: UndampedStepMap::new(&coefficients, settings.step),
+            maps: StepMaps::default(),
             coefficients,
             model,
             drive,
@@ -229,9 +239,9 @@ impl Simulation {
         self.counts
     }
 
-    /// Energy account since t = 0.
-    pub fn energy(&self) -> EnergyAccount {
-        self.energy
+    /// Energy account since t = 0, if it is kept (`IntegrationSettings::energy_account`).
+    pub fn energy(&self) -> Option<EnergyAccount> {
+        self.settings.energy_account.then_some(self.energy)
     }
 
     /// Kinetic and elastic energy now stored in blade, damper and contact spring [J].
@@ -267,6 +277,8 @@ impl Simulation {
     pub fn set_model(&mut self, model: BladeDamper) {
         self.model = model;
         self.coefficients = Coefficients::from(&model);
+        self.undamped_map = UndampedStepMap::new(&self.coefficients, self.settings.step);
+        self.maps = StepMaps::default();
         self.refresh_rates();
     }
 
@@ -328,24 +340,74 @@ impl Simulation {
         let h = self.settings.step;
         let d0 = self.cursor.sample();
         let (dm, d1) = self.cursor.advance(&self.drive);
-        if let Some(u) = self.undamped.as_mut() {
-            *u = undamped_step(&self.coefficients, u, &d0, &dm, &d1, h);
-        }
-        let full = damped_step(
-            &self.coefficients,
-            self.contact,
-            &self.x,
-            &self.rates,
-            &dm,
-            &d1,
-            h,
-        );
-        match self.pending(&full) {
-            None => self.accept(&full),
-            Some(_) => self.step_with_events(d0, d1),
+        if self.settings.energy_account {
+            if let Some(u) = self.undamped.as_mut() {
+                *u = undamped_step(&self.coefficients, u, &d0, &dm, &d1, h);
+            }
+            let full = damped_step(
+                &self.coefficients,
+                self.contact,
+                &self.x,
+                &self.rates,
+                &dm,
+                &d1,
+                h,
+            );
+            match self.pending(&full) {
+                None => self.accept(&full),
+                Some(_) => self.step_with_events(d0, d1),
+            }
+        } else {
+            if let Some(u) = self.undamped.as_mut() {
+                *u = self.undamped_map.apply(u, [&d0, &dm, &d1]);
+            }
+            self.mapped_step(d0, dm, d1);
         }
         self.steps += 1;
         self.sample()
+    }
+
+    /// A step by the precomputed map where the frozen system allows it, else stage by stage.
+    #[inline]
+    fn mapped_step(&mut self, d0: DriveSample, dm: DriveSample, d1: DriveSample) {
+        let h = self.settings.step;
+        let speed_constant = d0.time >= self.drive.disc.ramp_end();
+        let mapped = self
+            .maps
+            .get(
+                &self.coefficients,
+                self.contact,
+                d0.disc.speed,
+                speed_constant,
+                h,
+            )
+            .map(|(map, shift)| {
+                let mut x = map.apply(&self.x, [&d0, &dm, &d1]);
+                for (xi, si) in x.iter_mut().zip(shift) {
+                    *xi += si;
+                }
+                x
+            });
+        let end = match mapped {
+            Some(x) => DampedStep {
+                state: x,
+                end_rates: damped_rates(&self.coefficients, self.contact, &x, &d1),
+                work: Powers::default(),
+            },
+            None => damped_step(
+                &self.coefficients,
+                self.contact,
+                &self.x,
+                &self.rates,
+                &dm,
+                &d1,
+                h,
+            ),
+        };
+        match self.pending(&end) {
+            None => self.accept(&end),
+            Some(_) => self.step_with_events(d0, d1),
+        }
     }
 
     #[inline]
@@ -370,7 +432,9 @@ impl Simulation {
     fn accept(&mut self, s: &DampedStep) {
         self.x = s.state;
         self.rates = s.end_rates;
-        self.energy.add(&s.work);
+        if self.settings.energy_account {
+            self.energy.add(&s.work);
+        }
     }
 
     /// A sub-step of length `tau` from the current state at time `t0` in the current contact.
