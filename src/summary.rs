@@ -1,12 +1,17 @@
 //! Streaming statistics of a run: peaks, ranges, transitions, energy. Pure: fed one
 //! [`Sample`] at a time, it keeps no history and does no I/O.
 //!
-//! Peaks of `|y1|` are refined between samples: where the velocity changes sign inside an
-//! output interval, the cubic Hermite interpolant through both ends (displacement and velocity)
-//! is maximised, so the peak converges like the integrator (O(h^4)) instead of like the
-//! sampling (O(h^2)).
+//! Peaks and ranges are refined between samples: where a signal's rate changes sign inside an
+//! output interval, the cubic Hermite interpolant through both ends (value and rate) is
+//! maximised, so the extremum converges like the integrator (O(h^4)) instead of like the
+//! sampling (O(h^2)). y1 and N are continuously differentiable. f1 is not: at a stick→slip
+//! transition its slope drops from `kd (ẏ1 − ẏ2)` to `s μ Ṅ`, and a Hermite interpolant across
+//! that kink overshoots. f1 is therefore refined only between two samples in slip (where
+//! `f1 = s μ N` is smooth); its extremes elsewhere are at transitions, where `|f1| = μN` is
+//! bracketed by the slip samples around them.
 
-use crate::integrator::{EnergyAccount, Sample, TransitionCounts};
+use crate::integrator::{EnergyAccount, Sample, TransitionCounts, TransitionEvent};
+use crate::model::ContactKind;
 use serde::Serialize;
 
 /// Smallest and largest value seen.
@@ -34,6 +39,37 @@ impl Range {
     }
 }
 
+/// Range of a signal with its rate, refined between samples.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RangeTracker {
+    range: Range,
+    last: Option<(f64, f64, f64)>,
+}
+
+impl RangeTracker {
+    /// Feeds the sample `(t, y, ẏ)`; `smooth` says whether the signal is continuously
+    /// differentiable since the previous sample (refinement is skipped if not).
+    pub fn observe(&mut self, t: f64, y: f64, rate: f64, smooth: bool) {
+        self.range.observe(y);
+        if let Some((t0, y0, r0)) = self.last.filter(|_| smooth) {
+            if r0.signum() != rate.signum() {
+                for (_, value) in hermite_critical_points(t0, y0, r0, t, y, rate)
+                    .into_iter()
+                    .flatten()
+                {
+                    self.range.observe(value);
+                }
+            }
+        }
+        self.last = Some((t, y, rate));
+    }
+
+    /// The range so far.
+    pub fn range(&self) -> Range {
+        self.range
+    }
+}
+
 /// Largest |x| of a signal and when it occurred.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Peak {
@@ -43,19 +79,19 @@ pub struct Peak {
     pub time: f64,
 }
 
-/// Extremum of the cubic Hermite interpolant on `[t0, t1]` through `(y0, v0)` and `(y1, v1)`,
-/// if its derivative has a root inside: returns `(time, value)`.
-pub fn hermite_extremum(
+/// Interior critical points `(time, value)` of the cubic Hermite interpolant on `[t0, t1]`
+/// through `(y0, v0)` and `(y1, v1)`.
+pub fn hermite_critical_points(
     t0: f64,
     y0: f64,
     v0: f64,
     t1: f64,
     y1: f64,
     v1: f64,
-) -> Option<(f64, f64)> {
+) -> [Option<(f64, f64)>; 2] {
     let h = t1 - t0;
     if h <= 0.0 {
-        return None;
+        return [None, None];
     }
     // p(s) = a s^3 + b s^2 + c s + d on s in [0, 1], p' = 3a s^2 + 2b s + c.
     let (m0, m1) = (v0 * h, v1 * h);
@@ -76,11 +112,24 @@ pub fn hermite_extremum(
             [Some(r1), Some(r2)]
         }
     };
-    roots
+    roots.map(|r| {
+        r.filter(|s| (0.0..=1.0).contains(s))
+            .map(|s| (t0 + s * h, p(s)))
+    })
+}
+
+/// The critical point of largest magnitude, if any (see [`hermite_critical_points`]).
+pub fn hermite_extremum(
+    t0: f64,
+    y0: f64,
+    v0: f64,
+    t1: f64,
+    y1: f64,
+    v1: f64,
+) -> Option<(f64, f64)> {
+    hermite_critical_points(t0, y0, v0, t1, y1, v1)
         .into_iter()
         .flatten()
-        .filter(|s| (0.0..=1.0).contains(s))
-        .map(|s| (t0 + s * h, p(s)))
         .max_by(|x, y| x.1.abs().total_cmp(&y.1.abs()))
 }
 
@@ -160,8 +209,10 @@ pub struct SummaryAccumulator {
     damped: PeakTracker,
     undamped: PeakTracker,
     has_baseline: bool,
-    normal_load: Range,
-    friction_force: Range,
+    normal_load: RangeTracker,
+    friction_force: RangeTracker,
+    slipping: bool,
+    last_friction_sign: f64,
     last_time: f64,
 }
 
@@ -178,9 +229,23 @@ impl SummaryAccumulator {
             self.has_baseline = true;
             self.undamped.observe(s.time, s.undamped_y1, s.undamped_v1);
         }
-        self.normal_load.observe(s.normal_load);
-        self.friction_force.observe(s.friction_force);
+        self.normal_load
+            .observe(s.time, s.normal_load, s.normal_load_rate, true);
+        let slipping = s.contact == ContactKind::Slip;
+        let smooth =
+            slipping && self.slipping && s.friction_force.signum() == self.last_friction_sign;
+        self.friction_force
+            .observe(s.time, s.friction_force, s.friction_force_rate, smooth);
+        self.slipping = slipping;
+        self.last_friction_sign = s.friction_force.signum();
         self.last_time = s.time;
+    }
+
+    /// Feeds a transition located inside a step: N and f1 there are exact values between the
+    /// samples (the extremes of |f1| are often at a stick→slip transition).
+    pub fn observe_event(&mut self, e: &TransitionEvent) {
+        self.normal_load.range.observe(e.normal_load);
+        self.friction_force.range.observe(e.friction_force);
     }
 
     /// The summary, given the integrator's totals and the wall time the shell measured.
@@ -204,8 +269,8 @@ impl SummaryAccumulator {
             steps,
             max_abs_y1_damped_m: self.damped.peak(),
             max_abs_y1_undamped_m: self.has_baseline.then(|| self.undamped.peak()),
-            normal_load_n: self.normal_load,
-            friction_force_n: self.friction_force,
+            normal_load_n: self.normal_load.range(),
+            friction_force_n: self.friction_force.range(),
             transitions,
             energy_j: energy,
             stored_energy_j: stored_energy,

@@ -138,7 +138,7 @@ define_parameters! {
     /// The integrator (Section 3: fourth-order Runge-Kutta).
     integration: IntegrationParams {
         /// Fixed RK4 time step h; the default comes from the convergence study in the README.
-        step: f64 = 1.0e-5, unit "s", Rule::Positive, live false;
+        step: f64 = 2.0e-5, unit "s", Rule::Positive, live false;
         /// Width to which contact transitions are located by bisection.
         event_tolerance: f64 = 1.0e-12, unit "s", Rule::Positive, live false;
         /// Keep every n-th step in the output (1 = every step).
@@ -323,7 +323,6 @@ impl Parameters {
             step: self.integration.step,
             event_tolerance: self.integration.event_tolerance,
             energy_account: self.integration.energy_account,
-            ..IntegrationSettings::default()
         }
     }
 

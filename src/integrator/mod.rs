@@ -33,6 +33,26 @@ use drive_cursor::DriveCursor;
 use rk4::{DampedStep, damped_step, undamped_step};
 use step_map::{StepMaps, UndampedStepMap};
 
+/// Most transitions handled inside one step before the rest of the step is accepted as is
+/// (guards against endless switching at a grazing contact; counted when it happens).
+pub const MAX_EVENTS_PER_STEP: usize = 16;
+
+/// A contact transition as located inside a step: when it happened and the contact's state
+/// at that instant (f1 and N are continuous across it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TransitionEvent {
+    /// Located time [s] (within `event_tolerance`).
+    pub time: f64,
+    /// What changed.
+    pub transition: Transition,
+    /// Normal load N at the transition [N].
+    pub normal_load: f64,
+    /// Friction force f1 at the transition [N].
+    pub friction_force: f64,
+    /// Relative displacement y1 − y2 at the transition [m].
+    pub relative_displacement: f64,
+}
+
 /// Integration settings (validated by `crate::config`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IntegrationSettings {
@@ -40,9 +60,6 @@ pub struct IntegrationSettings {
     pub step: f64,
     /// Width [s] to which a transition is located by bisection.
     pub event_tolerance: f64,
-    /// Most transitions handled inside one step before the rest of the step is accepted as is
-    /// (guards against endless switching at a grazing contact; counted when it happens).
-    pub max_events_per_step: u32,
     /// Keep the energy account (work in, dissipation by kind). It needs the stage values of
     /// every step, so it turns off the precomputed step map (`step_map`) and costs speed.
     pub energy_account: bool,
@@ -51,9 +68,8 @@ pub struct IntegrationSettings {
 impl Default for IntegrationSettings {
     fn default() -> Self {
         Self {
-            step: 1e-5,
+            step: 2e-5,
             event_tolerance: 1e-12,
-            max_events_per_step: 16,
             energy_account: false,
         }
     }
@@ -70,7 +86,7 @@ pub struct TransitionCounts {
     pub separation: u64,
     /// Separated → stick.
     pub recontact: u64,
-    /// Steps in which `max_events_per_step` was reached (expected 0).
+    /// Steps in which [`MAX_EVENTS_PER_STEP`] was reached (expected 0).
     pub event_limit_reached: u64,
 }
 
@@ -134,8 +150,12 @@ pub struct Sample {
     pub v2: f64,
     /// Normal load N [N] (eq. 5).
     pub normal_load: f64,
+    /// Rate of change of the normal load dN/dt [N/s].
+    pub normal_load_rate: f64,
     /// Friction force f1 [N] (eq. 7).
     pub friction_force: f64,
+    /// Rate of change of the friction force df1/dt [N/s].
+    pub friction_force_rate: f64,
     /// Contact state.
     pub contact: ContactKind,
     /// Disc speed ω [rad/s].
@@ -174,6 +194,8 @@ pub struct Simulation {
     cursor: DriveCursor,
     counts: TransitionCounts,
     energy: EnergyAccount,
+    step_events: [Option<TransitionEvent>; MAX_EVENTS_PER_STEP],
+    step_event_count: usize,
 }
 
 impl Simulation {
@@ -204,6 +226,8 @@ impl Simulation {
             cursor,
             counts: TransitionCounts::default(),
             energy: EnergyAccount::default(),
+            step_events: [None; MAX_EVENTS_PER_STEP],
+            step_event_count: 0,
         }
     }
 
@@ -237,6 +261,11 @@ impl Simulation {
     /// Transitions so far.
     pub fn transition_counts(&self) -> TransitionCounts {
         self.counts
+    }
+
+    /// The transitions located inside the last step, in time order.
+    pub fn step_events(&self) -> impl Iterator<Item = &TransitionEvent> {
+        self.step_events[..self.step_event_count].iter().flatten()
     }
 
     /// Energy account since t = 0, if it is kept (`IntegrationSettings::energy_account`).
@@ -318,6 +347,23 @@ impl Simulation {
         let d = self.cursor.sample();
         let [y1, v1, y2, v2] = self.x;
         let [uy, uv] = self.undamped.unwrap_or([f64::NAN; 2]);
+        let m = &self.model;
+        let normal_load_rate = crate::model::normal_load::normal_load_rate(
+            m.contact_mass,
+            m.damper.radius,
+            d.disc.speed,
+            d.disc.acceleration,
+            v2,
+            self.rates.state[3],
+            m.coriolis,
+        );
+        let friction_force_rate = match self.contact {
+            Contact::Stick { .. } => m.contact.stiffness * (v1 - v2),
+            Contact::Slip { direction } => {
+                direction * m.contact.friction_coefficient * normal_load_rate
+            }
+            Contact::Separated => 0.0,
+        };
         Sample {
             time: d.time,
             y1,
@@ -325,7 +371,9 @@ impl Simulation {
             y2,
             v2,
             normal_load: self.rates.normal_load,
+            normal_load_rate,
             friction_force: self.rates.friction_force,
+            friction_force_rate,
             contact: self.contact.kind(),
             disc_speed: d.disc.speed,
             disc_acceleration: d.disc.acceleration,
@@ -340,6 +388,7 @@ impl Simulation {
         let h = self.settings.step;
         let d0 = self.cursor.sample();
         let (dm, d1) = self.cursor.advance(&self.drive);
+        self.step_event_count = 0;
         if self.settings.energy_account {
             if let Some(u) = self.undamped.as_mut() {
                 *u = undamped_step(&self.coefficients, u, &d0, &dm, &d1, h);
@@ -468,7 +517,7 @@ impl Simulation {
     #[cold]
     fn step_with_events(&mut self, d0: DriveSample, d1: DriveSample) {
         let (mut t, t_end) = (d0.time, d1.time);
-        for _ in 0..self.settings.max_events_per_step {
+        for _ in 0..MAX_EVENTS_PER_STEP {
             let remaining = t_end - t;
             let (tau, at_event) = match self.pending_at(self.contact, &self.x, &self.rates) {
                 // Due right at the start of the interval (a grazing or immediate switch).
@@ -529,6 +578,16 @@ impl Simulation {
         };
         if transition == Transition::Separation {
             self.energy.separation += self.model.contact.spring_energy(self.rates.friction_force);
+        }
+        if let Some(slot) = self.step_events.get_mut(self.step_event_count) {
+            *slot = Some(TransitionEvent {
+                time: t,
+                transition,
+                normal_load: self.rates.normal_load,
+                friction_force: self.rates.friction_force,
+                relative_displacement: self.x[0] - self.x[2],
+            });
+            self.step_event_count += 1;
         }
         self.contact = self.model.contact.apply(self.contact, transition, &k);
         self.counts.count(transition);

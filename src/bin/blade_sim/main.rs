@@ -141,6 +141,9 @@ fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
     let start = Instant::now();
     for i in 1..=steps {
         let s = sim.step();
+        for e in sim.step_events() {
+            acc.observe_event(e);
+        }
         acc.observe(&s);
         if i % every == 0 {
             if let Some(w) = csv.as_mut() {

@@ -1,0 +1,400 @@
+//! The `blade_sim` binary end to end: what `run` writes, exit statuses, messages on bad input
+//! (and that nothing is written then), and `params`.
+
+use blade_dynamics::config::Parameters;
+use blade_dynamics::output::CSV_COLUMNS;
+use std::path::Path;
+use std::process::{Command, Output};
+
+const SUMMARY_KEYS: [&str; 8] = [
+    "max_abs_y1_damped_m",
+    "max_abs_y1_undamped_m",
+    "normal_load_n",
+    "friction_force_n",
+    "transitions",
+    "steps",
+    "ns_per_step",
+    "energy_balance_residual",
+];
+
+fn blade_sim(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_blade_sim"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("blade_sim runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn assert_success(out: &Output) {
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status.code(),
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+}
+
+fn paper_yaml() -> &'static str {
+    concat!(env!("CARGO_MANIFEST_DIR"), "/config/paper.yaml")
+}
+
+/// The CSV header and the data rows.
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let content = std::fs::read_to_string(path).expect("timeseries.csv is readable");
+    let mut lines = content.lines();
+    let header = lines
+        .next()
+        .expect("a header")
+        .split(',')
+        .map(String::from)
+        .collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn assert_summary(json: &serde_json::Value, steps: u64) {
+    for key in SUMMARY_KEYS {
+        assert!(json.get(key).is_some(), "summary lacks `{key}`: {json}");
+    }
+    assert_eq!(json["steps"].as_u64(), Some(steps), "{json}");
+    assert!(json["ns_per_step"].as_f64().is_some_and(|x| x >= 0.0));
+    let damped = json["max_abs_y1_damped_m"]["value"].as_f64().unwrap();
+    let undamped = json["max_abs_y1_undamped_m"]["value"].as_f64().unwrap();
+    assert!(damped.is_finite() && damped >= 0.0, "{json}");
+    assert!(undamped.is_finite() && undamped >= 0.0, "{json}");
+    for range in ["normal_load_n", "friction_force_n"] {
+        let (min, max) = (
+            json[range]["min"].as_f64().unwrap(),
+            json[range]["max"].as_f64().unwrap(),
+        );
+        assert!(min.is_finite() && max.is_finite() && min <= max, "{json}");
+    }
+    assert!(json["transitions"].is_object(), "{json}");
+    let residual = &json["energy_balance_residual"];
+    assert!(residual.is_null() || residual.is_f64(), "{json}");
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn run_writes_the_time_series_and_the_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("out");
+    let out = blade_sim(
+        &[
+            "run",
+            "--duration",
+            "0.05",
+            "--out",
+            dir.to_str().unwrap(),
+            "--quiet",
+        ],
+        tmp.path(),
+    );
+    assert_success(&out);
+    assert!(out.stdout.is_empty(), "{}", text(&out.stdout));
+    assert!(out.stderr.is_empty(), "--quiet: {}", text(&out.stderr));
+
+    let (header, rows) = read_csv(&dir.join("timeseries.csv"));
+    assert_eq!(header, CSV_COLUMNS);
+    // 0.05 s / 2e-5 s (the default step) = 2500 steps, and the initial state.
+    assert_eq!(rows.len(), 2501);
+    assert!(rows.iter().all(|r| r.len() == CSV_COLUMNS.len()));
+    let time = |r: &Vec<String>| r[0].parse::<f64>().unwrap();
+    assert_eq!(time(&rows[0]), 0.0);
+    assert!(
+        (time(&rows[2500]) - 0.05).abs() < 1e-12,
+        "{}",
+        rows[2500][0]
+    );
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+            .expect("summary.json is JSON");
+    assert_summary(&summary, 2500);
+
+    assert_eq!(files_in(&dir), ["summary.json", "timeseries.csv"]);
+    assert!(files_in(&dir).iter().all(|f| !f.ends_with(".part")));
+}
+
+#[test]
+fn output_every_thins_the_time_series() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("out");
+    let out = blade_sim(
+        &[
+            "run",
+            "--duration",
+            "0.05",
+            "-p",
+            "integration.output_every:=10",
+            "--out",
+            dir.to_str().unwrap(),
+            "--quiet",
+        ],
+        tmp.path(),
+    );
+    assert_success(&out);
+    let (header, rows) = read_csv(&dir.join("timeseries.csv"));
+    assert_eq!(header, CSV_COLUMNS);
+    assert_eq!(rows.len(), 251);
+    let t1: f64 = rows[1][0].parse().unwrap();
+    assert!((t1 - 2e-4).abs() < 1e-15, "{t1}");
+    // The summary still sees every step.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"].as_u64(), Some(2500));
+}
+
+#[test]
+fn without_out_the_summary_goes_to_stdout_and_no_file_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = blade_sim(&["run", "--duration", "0.05", "--quiet"], tmp.path());
+    assert_success(&out);
+    let summary: serde_json::Value =
+        serde_json::from_str(&text(&out.stdout)).expect("stdout is JSON");
+    assert_summary(&summary, 2500);
+    assert!(
+        files_in(tmp.path()).is_empty(),
+        "{:?}",
+        files_in(tmp.path())
+    );
+}
+
+#[test]
+fn the_paper_file_runs_like_the_defaults() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", "--duration", "0.02", "--quiet"];
+        args.extend_from_slice(extra);
+        let out = blade_sim(&args, tmp.path());
+        assert_success(&out);
+        let json: serde_json::Value = serde_json::from_str(&text(&out.stdout)).unwrap();
+        json
+    };
+    let defaults = run(&[]);
+    let paper = run(&["--params", paper_yaml()]);
+    for key in [
+        "steps",
+        "max_abs_y1_damped_m",
+        "max_abs_y1_undamped_m",
+        "normal_load_n",
+        "friction_force_n",
+        "transitions",
+    ] {
+        assert_eq!(defaults[key], paper[key], "{key}");
+    }
+}
+
+/// Runs `blade_sim run` with `args` and `--out` at a directory that does not exist yet;
+/// asserts exit status 2, that stderr mentions every part of `expected`, and that the output
+/// directory was not created.
+fn assert_rejected(args: &[&str], expected: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("not_yet");
+    // A short run should the input be accepted after all (given first: `args` override it).
+    let mut all = vec!["run", "-p", "simulation.duration:=0.01", "--quiet"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", dir.to_str().unwrap()]);
+    let out = blade_sim(&all, tmp.path());
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: stderr:\n{stderr}");
+    assert!(stderr.contains("bad configuration"), "{stderr}");
+    for part in expected {
+        assert!(
+            stderr.contains(part),
+            "{args:?}: stderr does not mention `{part}`:\n{stderr}"
+        );
+    }
+    assert!(out.stdout.is_empty(), "{}", text(&out.stdout));
+    assert!(!dir.exists(), "{args:?} created {}", dir.display());
+    // Nothing else was written either (only the params files a case put there itself).
+    assert!(
+        files_in(tmp.path()).is_empty(),
+        "{args:?} wrote {:?}",
+        files_in(tmp.path())
+    );
+}
+
+#[test]
+fn a_value_out_of_range_is_rejected() {
+    assert_rejected(
+        &["-p", "blade.mass:=-1"],
+        &["`blade.mass`", "= -1", "a finite number > 0"],
+    );
+    assert_rejected(
+        &["-p", "damper.mass:=0.06"],
+        &[
+            "`damper.mass`",
+            "0.06",
+            "below damper.equivalent_mass",
+            "0.059",
+        ],
+    );
+    assert_rejected(
+        &["-p", "integration.step:=1e-3"],
+        &["`integration.step`", "0.001", "at most", "stiffest mode"],
+    );
+    assert_rejected(
+        &["--duration", "0"],
+        &["`simulation.duration`", "= 0.0", "a finite number > 0"],
+    );
+}
+
+#[test]
+fn an_unknown_name_is_rejected_with_a_suggestion() {
+    assert_rejected(
+        &["-p", "blade.mas:=1"],
+        &["unknown parameter `blade.mas`", "did you mean `blade.mass`"],
+    );
+}
+
+#[test]
+fn wrong_types_and_choices_are_rejected() {
+    assert_rejected(
+        &["-p", "contact.coriolis:=1.5"],
+        &["`contact.coriolis`", "double", "1.5", "expected bool"],
+    );
+    assert_rejected(
+        &["-p", "excitation.phase:=sideways"],
+        &["`excitation.phase`", "sideways", "one of paper, integrated"],
+    );
+    assert_rejected(
+        &["-p", "integration.output_every:=0"],
+        &["`integration.output_every`", "= 0", "an integer >= 1"],
+    );
+}
+
+#[test]
+fn an_override_without_assignment_is_rejected() {
+    assert_rejected(&["-p", "foo"], &["`foo`", "name:=value"]);
+    assert_rejected(&["-p", ":=1"], &["`:=1`", "name:=value"]);
+}
+
+#[test]
+fn every_bad_override_is_reported() {
+    assert_rejected(
+        &[
+            "-p",
+            "blade.mass:=-1",
+            "-p",
+            "blade.mas:=1",
+            "-p",
+            "disc.speed:=fast",
+        ],
+        &["`blade.mass`", "`blade.mas`", "`disc.speed`", "\"fast\""],
+    );
+}
+
+#[test]
+fn a_missing_params_file_is_rejected() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("nonexistent.yaml");
+    assert_rejected(
+        &["--params", missing.to_str().unwrap()],
+        &["nonexistent.yaml", "cannot read"],
+    );
+}
+
+#[test]
+fn a_params_file_with_bad_values_is_rejected() {
+    let params = tempfile::tempdir().unwrap();
+    let bad = params.path().join("bad.yaml");
+    std::fs::write(
+        &bad,
+        "/**:\n  ros__parameters:\n    blade:\n      mass: 0.0\n    excitation:\n      phase: sideways\n",
+    )
+    .unwrap();
+    assert_rejected(
+        &["--params", bad.to_str().unwrap()],
+        &[
+            "`blade.mass`",
+            "= 0.0",
+            "a finite number > 0",
+            "`excitation.phase`",
+            "sideways",
+            "one of paper, integrated",
+        ],
+    );
+
+    let other_node = params.path().join("other.yaml");
+    std::fs::write(
+        &other_node,
+        "other_node:\n  ros__parameters:\n    blade:\n      mass: 0.6\n",
+    )
+    .unwrap();
+    assert_rejected(
+        &["--params", other_node.to_str().unwrap()],
+        &[
+            "other.yaml",
+            "no section for node `/blade_node`",
+            "other_node",
+        ],
+    );
+
+    let not_yaml = params.path().join("broken.yaml");
+    std::fs::write(&not_yaml, "/**:\n  ros__parameters: [\n").unwrap();
+    assert_rejected(
+        &["--params", not_yaml.to_str().unwrap()],
+        &["broken.yaml", "not valid YAML"],
+    );
+}
+
+#[test]
+fn params_lists_every_parameter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = blade_sim(&["params"], tmp.path());
+    assert_success(&out);
+    let stdout = text(&out.stdout);
+    for spec in blade_dynamics::config::PARAMETERS {
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.starts_with(&format!("{} ", spec.name))),
+            "`{}` not listed:\n{stdout}",
+            spec.name
+        );
+    }
+}
+
+#[test]
+fn params_yaml_reads_back_as_the_defaults() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = blade_sim(&["params", "--yaml"], tmp.path());
+    assert_success(&out);
+    let yaml = text(&out.stdout);
+    assert!(yaml.starts_with("/**:\n  ros__parameters:\n"), "{yaml}");
+    let p = Parameters::default()
+        .with_yaml(&yaml, "params --yaml", "/blade_node")
+        .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
+    assert_eq!(p, Parameters::default());
+    // And the binary itself accepts it.
+    let file = tmp.path().join("defaults.yaml");
+    std::fs::write(&file, &yaml).unwrap();
+    let run = blade_sim(
+        &[
+            "run",
+            "--duration",
+            "0.001",
+            "--quiet",
+            "--params",
+            file.to_str().unwrap(),
+        ],
+        tmp.path(),
+    );
+    assert_success(&run);
+}
