@@ -74,6 +74,17 @@ impl Rotor {
         }
     }
 
+    /// `(sin, cos)` of a nearby `phase`, leaving the rotor as it is.
+    #[inline(always)]
+    fn rotated_to(&self, phase: f64) -> (f64, f64) {
+        let d = phase - self.phase;
+        if d.abs() > MAX_INCREMENT {
+            return phase.sin_cos();
+        }
+        let (sd, cd) = small_sin_cos(d);
+        (self.sin * cd + self.cos * sd, self.cos * cd - self.sin * sd)
+    }
+
     #[inline(always)]
     fn rotate(&mut self, phase: f64, sd: f64, cd: f64) {
         let (s, c) = (self.sin, self.cos);
@@ -156,6 +167,28 @@ impl DriveCursor {
         (mid, self.current)
     }
 
+    /// The drive at any time `t` near the current instant (within a step or so): the phases
+    /// are rotated from the current ones by short series, not recomputed. The integrator's
+    /// event location evaluates the drive at many instants inside one step this way.
+    pub(crate) fn near(&self, drive: &Drive, t: f64) -> DriveSample {
+        let (start, len, inv_len) = drive.disc.ramp_window();
+        let tau = t - start;
+        let disc = if tau >= 0.0 && tau < len {
+            let (s1, c1) = self.ramp.rotated_to(PI * tau * inv_len);
+            drive
+                .disc
+                .ramp_state(tau, s1, c1, 2.0 * s1 * c1, 2.0 * c1 * c1 - 1.0)
+        } else {
+            drive.disc.state(t)
+        };
+        let (sin, _) = self.excitation.rotated_to(drive.excitation.phase(t, &disc));
+        DriveSample {
+            time: t,
+            disc,
+            force: drive.excitation.amplitude * sin,
+        }
+    }
+
     #[inline(always)]
     fn at_index(&mut self, drive: &Drive, k: u64) -> DriveSample {
         let t = k as f64 * self.half_step;
@@ -231,7 +264,8 @@ mod tests {
             let mut worst: f64 = 0.0;
             for _ in 0..500_000 {
                 let (mid, end) = cursor.advance(&drive);
-                for d in [mid, end] {
+                let inside = cursor.near(&drive, end.time - 0.3 * h);
+                for d in [mid, end, inside] {
                     let exact = drive.at(d.time);
                     worst = worst.max((d.force - exact.force).abs() / 400.0);
                     assert!((d.disc.speed - exact.disc.speed).abs() < 1e-9);

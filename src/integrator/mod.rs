@@ -488,7 +488,7 @@ impl Simulation {
 
     /// A sub-step of length `tau` from the current state at time `t0` in the current contact.
     fn sub_step(&self, t0: f64, tau: f64) -> DampedStep {
-        self.sub_step_ending(t0, &self.drive.at(t0 + tau))
+        self.sub_step_ending(t0, &self.cursor.near(&self.drive, t0 + tau))
     }
 
     /// A sub-step from the current state at time `t0` to the instant of drive sample `d1`.
@@ -501,7 +501,7 @@ impl Simulation {
                 work: Powers::default(),
             };
         }
-        let dm = self.drive.at(t0 + tau / 2.0);
+        let dm = self.cursor.near(&self.drive, t0 + tau / 2.0);
         damped_step(
             &self.coefficients,
             self.contact,
@@ -591,6 +591,11 @@ impl Simulation {
         }
         self.contact = self.model.contact.apply(self.contact, transition, &k);
         self.counts.count(transition);
-        self.rates = damped_rates(&self.coefficients, self.contact, &self.x, &self.drive.at(t));
+        self.rates = damped_rates(
+            &self.coefficients,
+            self.contact,
+            &self.x,
+            &self.cursor.near(&self.drive, t),
+        );
     }
 }
