@@ -9,7 +9,7 @@
 //! and 7 s steady state, with every stick/slip transition located); criterion reports the time
 //! per run, and the ns per step is that time divided by the 1,000,000 steps.
 
-use blade_dynamics::config::Parameters;
+use blade_dynamics::config::{Parameters, Value};
 use blade_dynamics::integrator::Simulation;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -35,5 +35,30 @@ fn paper_default(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, paper_default);
+/// The parts of the default run's cost: 10 s at the paper's 600 rad/s from t = 0, with the
+/// contact stuck throughout (no transitions), and with the paper's friction (two stick/slip
+/// transitions per period); damped blade only.
+fn constant_speed(c: &mut Criterion) {
+    let constant = |mu: f64| {
+        Parameters::default()
+            .with_values([
+                ("disc.profile", &Value::String("constant".into())),
+                ("contact.friction_coefficient", &Value::Double(mu)),
+            ])
+            .expect("valid parameters")
+    };
+    let mut g = c.benchmark_group("constant_speed_10s");
+    g.sample_size(10);
+    let stuck = constant(1e3);
+    g.bench_function("contact_stuck", |b| {
+        b.iter(|| black_box(run(&stuck, false)))
+    });
+    let friction = constant(0.2);
+    g.bench_function("paper_friction", |b| {
+        b.iter(|| black_box(run(&friction, false)))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, paper_default, constant_speed);
 criterion_main!(benches);

@@ -73,9 +73,9 @@ impl RangeTracker {
 /// Largest |x| of a signal and when it occurred.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Peak {
-    /// max |x| [signal unit].
+    /// max |x| (signal unit).
     pub value: f64,
-    /// Time of the peak [s].
+    /// Time of the peak (s).
     pub time: f64,
 }
 
@@ -174,32 +174,32 @@ impl PeakTracker {
 /// Summary of a run (`summary.json` of `blade_sim run`; every key is documented in README).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
-    /// Simulated time at the end [s].
+    /// Simulated time at the end (s).
     pub simulated_time_s: f64,
     /// Integration steps.
     pub steps: u64,
-    /// Peak |y1| of the damped blade [m].
+    /// Peak |y1| of the damped blade (m).
     pub max_abs_y1_damped_m: Peak,
-    /// Peak |y1'| of the undamped blade [m] (null without baseline).
+    /// Peak |y1'| of the undamped blade (m) (null without baseline).
     pub max_abs_y1_undamped_m: Option<Peak>,
-    /// Range of the normal load N over the run [N].
+    /// Range of the normal load N over the run (N).
     pub normal_load_n: Range,
-    /// Range of the friction force f1 over the run [N].
+    /// Range of the friction force f1 over the run (N).
     pub friction_force_n: Range,
     /// Contact transitions by kind.
     pub transitions: TransitionCounts,
-    /// Energy account [J] (null unless `integration.energy_account` is true).
+    /// Energy account (J) (null unless `integration.energy_account` is true).
     pub energy_j: Option<EnergyAccount>,
-    /// Energy stored at the end (kinetic + elastic incl. contact spring) [J].
+    /// Energy stored at the end (kinetic + elastic incl. contact spring) (J).
     pub stored_energy_j: f64,
-    /// (input − stored − dissipated) / input: the energy balance residual [-] (null unless
+    /// (input − stored − dissipated) / input: the energy balance residual (-) (null unless
     /// the energy account is kept).
     pub energy_balance_residual: Option<f64>,
-    /// Wall-clock time of the integration [s].
+    /// Wall-clock time of the integration (s).
     pub wall_time_s: f64,
-    /// Wall-clock nanoseconds per integration step (both blades) [ns].
+    /// Wall-clock nanoseconds per integration step (both blades) (ns).
     pub ns_per_step: f64,
-    /// Simulated seconds per wall-clock second [-].
+    /// Simulated seconds per wall-clock second (-).
     pub real_time_factor: f64,
 }
 

@@ -16,7 +16,7 @@ use crate::model::disc::DiscMotion;
 use crate::model::{Drive, DriveSample};
 use std::f64::consts::PI;
 
-/// Largest phase increment [rad] handled by the series; larger ones are computed exactly.
+/// Largest phase increment (rad) handled by the series; larger ones are computed exactly.
 pub(crate) const MAX_INCREMENT: f64 = 0.05;
 /// Instants between exact recomputations.
 pub(crate) const RESYNC_EVERY: u32 = 1024;

@@ -41,24 +41,24 @@ pub const MAX_EVENTS_PER_STEP: usize = 16;
 /// at that instant (f1 and N are continuous across it).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TransitionEvent {
-    /// Located time [s] (within `event_tolerance`).
+    /// Located time (s) (within `event_tolerance`).
     pub time: f64,
     /// What changed.
     pub transition: Transition,
-    /// Normal load N at the transition [N].
+    /// Normal load N at the transition (N).
     pub normal_load: f64,
-    /// Friction force f1 at the transition [N].
+    /// Friction force f1 at the transition (N).
     pub friction_force: f64,
-    /// Relative displacement y1 − y2 at the transition [m].
+    /// Relative displacement y1 − y2 at the transition (m).
     pub relative_displacement: f64,
 }
 
 /// Integration settings (validated by `crate::config`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IntegrationSettings {
-    /// Fixed time step h [s].
+    /// Fixed time step h (s).
     pub step: f64,
-    /// Width [s] to which a transition is located by bisection.
+    /// Width (s) to which a transition is located by bisection.
     pub event_tolerance: f64,
     /// Keep the energy account (work in, dissipation by kind). It needs the stage values of
     /// every step, so it turns off the precomputed step map (`step_map`) and costs speed.
@@ -106,7 +106,7 @@ impl TransitionCounts {
     }
 }
 
-/// Energy account of the damped system since t = 0 [J].
+/// Energy account of the damped system since t = 0 (J).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct EnergyAccount {
     /// Work of the excitation and of the tangential inertial forces.
@@ -138,40 +138,40 @@ impl EnergyAccount {
 /// One output sample: the state of both blades and of the drive at one instant (SI units).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
-    /// Time t [s].
+    /// Time t (s).
     pub time: f64,
-    /// Blade displacement relative to the disc y1 [m].
+    /// Blade displacement relative to the disc y1 (m).
     pub y1: f64,
-    /// Blade velocity ẏ1 [m/s].
+    /// Blade velocity ẏ1 (m/s).
     pub v1: f64,
-    /// Damper displacement relative to the disc y2 [m].
+    /// Damper displacement relative to the disc y2 (m).
     pub y2: f64,
-    /// Damper velocity ẏ2 [m/s].
+    /// Damper velocity ẏ2 (m/s).
     pub v2: f64,
-    /// Normal load N [N] (eq. 5).
+    /// Normal load N (N) (eq. 5).
     pub normal_load: f64,
-    /// Rate of change of the normal load dN/dt [N/s].
+    /// Rate of change of the normal load dN/dt (N/s).
     pub normal_load_rate: f64,
-    /// Friction force f1 [N] (eq. 7).
+    /// Friction force f1 (N) (eq. 7).
     pub friction_force: f64,
-    /// Rate of change of the friction force df1/dt [N/s].
+    /// Rate of change of the friction force df1/dt (N/s).
     pub friction_force_rate: f64,
     /// Contact state.
     pub contact: ContactKind,
-    /// Disc speed ω [rad/s].
+    /// Disc speed ω (rad/s).
     pub disc_speed: f64,
-    /// Disc acceleration α [rad/s²].
+    /// Disc acceleration α (rad/s²).
     pub disc_acceleration: f64,
-    /// Excitation force Q1 [N].
+    /// Excitation force Q1 (N).
     pub excitation_force: f64,
-    /// Undamped blade displacement y1' [m] (NaN when the baseline is off).
+    /// Undamped blade displacement y1' (m) (NaN when the baseline is off).
     pub undamped_y1: f64,
-    /// Undamped blade velocity [m/s] (NaN when the baseline is off).
+    /// Undamped blade velocity (m/s) (NaN when the baseline is off).
     pub undamped_v1: f64,
 }
 
 impl Sample {
-    /// Relative displacement across the contact y1 − y2 [m].
+    /// Relative displacement across the contact y1 − y2 (m).
     pub fn relative_displacement(&self) -> f64 {
         self.y1 - self.y2
     }
@@ -248,7 +248,7 @@ impl Simulation {
         self
     }
 
-    /// Current time t [s].
+    /// Current time t (s).
     pub fn time(&self) -> f64 {
         self.cursor.sample().time
     }
@@ -273,7 +273,7 @@ impl Simulation {
         self.settings.energy_account.then_some(self.energy)
     }
 
-    /// Kinetic and elastic energy now stored in blade, damper and contact spring [J].
+    /// Kinetic and elastic energy now stored in blade, damper and contact spring (J).
     pub fn stored_energy(&self) -> f64 {
         let spring = match self.contact {
             Contact::Separated => 0.0,
@@ -311,7 +311,7 @@ impl Simulation {
         self.refresh_rates();
     }
 
-    /// Commands the disc from its current state to `target` [rad/s] over `ramp_time` [s].
+    /// Commands the disc from its current state to `target` (rad/s) over `ramp_time` (s).
     pub fn command_disc_speed(&mut self, target: f64, ramp_time: f64) {
         let t = self.time();
         self.set_disc(self.drive.disc.commanded(t, target, ramp_time));

@@ -13,7 +13,7 @@ pub(crate) struct DampedStep {
     pub state: DampedState,
     /// Rates at the end of the step (the first stage of the next step).
     pub end_rates: DampedRates,
-    /// Energy integrals over the step [J].
+    /// Energy integrals over the step (J).
     pub work: Powers,
 }
 

@@ -8,7 +8,7 @@
 //! drive at the step's start, middle and end:
 //!
 //! ```text
-//! x(t+h) = Φ x(t) + Σ_{s ∈ start, mid, end} (g_Q[s] Q1(t_s) + g_α[s] α(t_s)) + c
+//! x(t+h) = Φ x(t) + Σ_{s ∈ start, mid, end} (g_Q(s) Q1(t_s) + g_α(s) α(t_s)) + c
 //! ```
 //!
 //! The map is not derived by hand: its columns are obtained by applying the very same RK4 step
@@ -65,7 +65,7 @@ fn unit(i: usize) -> [f64; 3] {
 /// The affine RK4 step map of the damped system in one frozen contact state (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct DampedStepMap {
-    /// Φ, column-major: `phi[j]` is the response to state component j.
+    /// Φ, column-major: `phi(j)` is the response to state component j.
     phi: [DampedState; 4],
     /// Response to Q1 at start, middle, end.
     g_force: [DampedState; 3],

@@ -21,40 +21,40 @@ use std::f64::consts::PI;
 /// Speed, acceleration and angle of the disc at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DiscState {
-    /// Angular speed ω [rad/s].
+    /// Angular speed ω (rad/s).
     pub speed: f64,
-    /// Angular acceleration α = dω/dt [rad/s²].
+    /// Angular acceleration α = dω/dt (rad/s²).
     pub acceleration: f64,
-    /// Angle θ = ∫ω dt since t = 0 [rad].
+    /// Angle θ = ∫ω dt since t = 0 (rad).
     pub angle: f64,
 }
 
 /// One cosine-shaped speed ramp followed by uniform rotation at its target.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DiscMotion {
-    /// Start of the ramp t_s [s].
+    /// Start of the ramp t_s (s).
     start_time: f64,
-    /// Ramp duration T_r [s]; zero means uniform rotation from `start_time` on.
+    /// Ramp duration T_r (s); zero means uniform rotation from `start_time` on.
     ramp_time: f64,
     /// State of the disc at `start_time`.
     start: DiscState,
-    /// Amplitude `A` of the cosine bump [rad/s] (see module docs).
+    /// Amplitude `A` of the cosine bump (rad/s) (see module docs).
     bump: f64,
-    /// Target speed reached at `start_time + ramp_time` [rad/s].
+    /// Target speed reached at `start_time + ramp_time` (rad/s).
     target: f64,
-    /// 1 / T_r [1/s] (0 without a ramp), so that evaluation needs no division.
+    /// 1 / T_r (1/s) (0 without a ramp), so that evaluation needs no division.
     inv_ramp_time: f64,
-    /// Angle at the end of the ramp [rad].
+    /// Angle at the end of the ramp (rad).
     end_angle: f64,
 }
 
 impl DiscMotion {
-    /// Uniform rotation at `speed` [rad/s] from t = 0.
+    /// Uniform rotation at `speed` (rad/s) from t = 0.
     pub fn constant(speed: f64) -> Self {
         Self::ramp(0.0, DiscState::default(), speed, 0.0)
     }
 
-    /// The paper's spin-up from rest to `speed` [rad/s] over `spin_up_time` [s] (Section 3).
+    /// The paper's spin-up from rest to `speed` (rad/s) over `spin_up_time` (s) (Section 3).
     pub fn spin_up(speed: f64, spin_up_time: f64) -> Self {
         Self::ramp(0.0, DiscState::default(), speed, spin_up_time)
     }
@@ -98,17 +98,17 @@ impl DiscMotion {
         Self::ramp(time, self.state(time), target, ramp_time)
     }
 
-    /// The speed the disc is heading for [rad/s].
+    /// The speed the disc is heading for (rad/s).
     pub fn target(&self) -> f64 {
         self.target
     }
 
-    /// End of the ramp [s]; from then on the disc turns uniformly.
+    /// End of the ramp (s); from then on the disc turns uniformly.
     pub fn ramp_end(&self) -> f64 {
         self.start_time + self.ramp_time
     }
 
-    /// Speed, acceleration and angle at time `t` [s]. Before `start_time` the start state is
+    /// Speed, acceleration and angle at time `t` (s). Before `start_time` the start state is
     /// held (the motion is only ever evaluated forward in time).
     #[inline]
     pub fn state(&self, t: f64) -> DiscState {
@@ -157,7 +157,7 @@ impl DiscMotion {
         }
     }
 
-    /// Start time of the ramp [s], its length [s] and the inverse of its length [1/s].
+    /// Start time of the ramp (s), its length (s) and the inverse of its length (1/s).
     pub(crate) fn ramp_window(&self) -> (f64, f64, f64) {
         (self.start_time, self.ramp_time, self.inv_ramp_time)
     }

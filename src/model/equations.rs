@@ -18,7 +18,7 @@ pub type DampedState = [f64; 4];
 /// State of the undamped blade: `[y1, ẏ1]` in [m, m/s].
 pub type UndampedState = [f64; 2];
 
-/// Powers [W] whose time integrals are the energy account of the damped system.
+/// Powers (W) whose time integrals are the energy account of the damped system.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Powers {
     /// Power of the excitation and of the tangential inertial forces of the disc's
@@ -39,11 +39,11 @@ pub struct DampedRates {
     pub state: DampedState,
     /// Energy flows.
     pub powers: Powers,
-    /// Normal load N [N].
+    /// Normal load N (N).
     pub normal_load: f64,
-    /// dN/dt [N/s].
+    /// dN/dt (N/s).
     pub normal_load_rate: f64,
-    /// Friction force f1 [N].
+    /// Friction force f1 (N).
     pub friction_force: f64,
 }
 
@@ -154,7 +154,7 @@ pub fn undamped_rates(c: &Coefficients, x: &UndampedState, d: &DriveSample) -> U
     ]
 }
 
-/// Kinetic plus elastic energy of blade and damper springs (k1, k2) [J].
+/// Kinetic plus elastic energy of blade and damper springs (k1, k2) (J).
 pub fn mechanical_energy(model: &BladeDamper, x: &DampedState) -> f64 {
     let (b, m) = (&model.blade, &model.damper);
     0.5 * (b.mass * x[1] * x[1]

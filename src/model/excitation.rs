@@ -52,16 +52,16 @@ impl fmt::Display for PhaseForm {
 /// Harmonic excitation of the blade.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Excitation {
-    /// Amplitude F0 [N] (paper Tables 4–6).
+    /// Amplitude F0 (N) (paper Tables 4–6).
     pub amplitude: f64,
-    /// Engine order EO [-]: excitations per revolution.
+    /// Engine order EO (-): excitations per revolution.
     pub engine_order: f64,
     /// Phase form (module docs).
     pub phase_form: PhaseForm,
 }
 
 impl Excitation {
-    /// Phase ψ of the excitation [rad] at time `t` for disc state `disc`.
+    /// Phase ψ of the excitation (rad) at time `t` for disc state `disc`.
     #[inline]
     pub fn phase(&self, t: f64, disc: &DiscState) -> f64 {
         match self.phase_form {
@@ -70,7 +70,7 @@ impl Excitation {
         }
     }
 
-    /// Force Q1 [N] at time `t`.
+    /// Force Q1 (N) at time `t`.
     #[inline]
     pub fn force(&self, t: f64, disc: &DiscState) -> f64 {
         self.amplitude * self.phase(t, disc).sin()

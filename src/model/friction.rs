@@ -44,9 +44,9 @@ pub const STICK_LIMIT_SLACK: f64 = 1e-9;
 /// Contact state of the Jenkins element, with the data it needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Contact {
-    /// Slider rides with the damper at offset `offset = yb − y2` [m].
+    /// Slider rides with the damper at offset `offset = yb − y2` (m).
     Stick {
-        /// Slider offset on the damper p = yb − y2 [m].
+        /// Slider offset on the damper p = yb − y2 (m).
         offset: f64,
     },
     /// Slider slides on the damper; `direction` = +1.0 or −1.0 is the sign of f1.
@@ -105,34 +105,34 @@ pub enum Transition {
     Recontact,
 }
 
-/// Contact constants: contact stiffness kd [N/m] and friction coefficient μ [-].
+/// Contact constants: contact stiffness kd (N/m) and friction coefficient μ (-).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Jenkins {
-    /// Contact stiffness kd [N/m] (Table 1).
+    /// Contact stiffness kd (N/m) (Table 1).
     pub stiffness: f64,
-    /// Coefficient of kinetic friction μ [-] (Table 1).
+    /// Coefficient of kinetic friction μ (-) (Table 1).
     pub friction_coefficient: f64,
 }
 
 /// Kinematic quantities the contact law reads at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactKinematics {
-    /// Blade (platform) displacement y1 [m].
+    /// Blade (platform) displacement y1 (m).
     pub y1: f64,
-    /// Blade velocity ẏ1 [m/s].
+    /// Blade velocity ẏ1 (m/s).
     pub v1: f64,
-    /// Damper displacement y2 [m].
+    /// Damper displacement y2 (m).
     pub y2: f64,
-    /// Damper velocity ẏ2 [m/s].
+    /// Damper velocity ẏ2 (m/s).
     pub v2: f64,
-    /// Normal load N [N].
+    /// Normal load N (N).
     pub normal_load: f64,
-    /// Rate of change of the normal load dN/dt [N/s].
+    /// Rate of change of the normal load dN/dt (N/s).
     pub normal_load_rate: f64,
 }
 
 impl Jenkins {
-    /// Friction force f1 [N] on the blade (eq. 7) in state `contact`.
+    /// Friction force f1 (N) on the blade (eq. 7) in state `contact`.
     #[inline]
     pub fn friction_force(&self, contact: Contact, y1: f64, y2: f64, normal_load: f64) -> f64 {
         match contact {
@@ -175,7 +175,7 @@ impl Jenkins {
         }
     }
 
-    /// Speed of the slider relative to the damper in the slip direction, `s (ẏb − ẏ2)` [m/s].
+    /// Speed of the slider relative to the damper in the slip direction, `s (ẏb − ẏ2)` (m/s).
     #[inline]
     pub fn slider_speed(&self, direction: f64, k: &ContactKinematics) -> f64 {
         direction * (k.v1 - k.v2) - self.friction_coefficient * k.normal_load_rate / self.stiffness
@@ -211,7 +211,7 @@ impl Jenkins {
         }
     }
 
-    /// Energy stored in the contact spring, f1²/(2 kd) [J].
+    /// Energy stored in the contact spring, f1²/(2 kd) (J).
     #[inline]
     pub fn spring_energy(&self, friction_force: f64) -> f64 {
         friction_force * friction_force / (2.0 * self.stiffness)
@@ -237,8 +237,8 @@ impl JenkinsElement {
         }
     }
 
-    /// Moves the element to relative displacement `x` [m] under normal load `normal_load` [N]
-    /// and returns the friction force f1 [N].
+    /// Moves the element to relative displacement `x` (m) under normal load `normal_load` (N)
+    /// and returns the friction force f1 (N).
     pub fn update(&mut self, x: f64, normal_load: f64) -> f64 {
         let k = ContactKinematics {
             y1: x,

@@ -20,13 +20,13 @@ pub use normal_load::normal_load;
 /// (m2, k2, c2, l2) of eq. (3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Oscillator {
-    /// Equivalent mass [kg].
+    /// Equivalent mass (kg).
     pub mass: f64,
-    /// Vibrational stiffness in y [N/m].
+    /// Vibrational stiffness in y (N/m).
     pub stiffness: f64,
-    /// Linear (viscous) damping coefficient in y [N s/m].
+    /// Linear (viscous) damping coefficient in y (N s/m).
     pub damping: f64,
-    /// Rotation radius l about the disc centre [m] (eq. 4).
+    /// Rotation radius l about the disc centre (m) (eq. 4).
     pub radius: f64,
 }
 
@@ -37,7 +37,7 @@ pub struct BladeDamper {
     pub blade: Oscillator,
     /// Damper with its elastic beam: m2 (total equivalent mass), k2, c2, l2.
     pub damper: Oscillator,
-    /// Damper mass m3 [kg] that carries the normal load (eq. 5), m3 < m2.
+    /// Damper mass m3 (kg) that carries the normal load (eq. 5), m3 < m2.
     pub contact_mass: f64,
     /// Friction contact (eq. 7).
     pub contact: Jenkins,
@@ -46,7 +46,7 @@ pub struct BladeDamper {
 }
 
 impl BladeDamper {
-    /// Normal load N [N] at disc speed `omega` [rad/s] and damper velocity `v2` [m/s].
+    /// Normal load N (N) at disc speed `omega` (rad/s) and damper velocity `v2` (m/s).
     #[inline]
     pub fn normal_load(&self, omega: f64, v2: f64) -> f64 {
         normal_load(
@@ -58,7 +58,7 @@ impl BladeDamper {
         )
     }
 
-    /// Angular frequencies [rad/s] of the two modes with the contact stuck (the stiffest linear
+    /// Angular frequencies (rad/s) of the two modes with the contact stuck (the stiffest linear
     /// state of the system), lowest first. The integration step is checked against the larger.
     pub fn stuck_mode_frequencies(&self) -> [f64; 2] {
         use nalgebra::{Matrix2, SymmetricEigen};
@@ -80,7 +80,7 @@ impl BladeDamper {
         [w[0], w[1]]
     }
 
-    /// Natural angular frequency of the blade alone, sqrt(k1/m1) [rad/s].
+    /// Natural angular frequency of the blade alone, sqrt(k1/m1) (rad/s).
     pub fn blade_frequency(&self) -> f64 {
         (self.blade.stiffness / self.blade.mass).sqrt()
     }
@@ -99,16 +99,16 @@ pub struct Drive {
 /// The drive evaluated at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct DriveSample {
-    /// Time t [s].
+    /// Time t (s).
     pub time: f64,
     /// Disc state at t.
     pub disc: DiscState,
-    /// Excitation force Q1 [N].
+    /// Excitation force Q1 (N).
     pub force: f64,
 }
 
 impl Drive {
-    /// The drive at time `t` [s].
+    /// The drive at time `t` (s).
     #[inline]
     pub fn at(&self, t: f64) -> DriveSample {
         let disc = self.disc.state(t);

@@ -3,16 +3,16 @@
 //! Coriolis force (gravity neglected, as in the paper). With the Coriolis term switched off,
 //! `N = m3 l2 ω²` (the paper's "without Coriolis" curves of Fig. 5b and 7b).
 
-/// Normal load N [N] for contact mass `m3` [kg], radius `l2` [m], disc speed `omega` [rad/s]
-/// and damper velocity `v2` [m/s]; `coriolis` selects eq. (5) in full or its centrifugal part.
+/// Normal load N (N) for contact mass `m3` (kg), radius `l2` (m), disc speed `omega` (rad/s)
+/// and damper velocity `v2` (m/s); `coriolis` selects eq. (5) in full or its centrifugal part.
 #[inline]
 pub fn normal_load(m3: f64, l2: f64, omega: f64, v2: f64, coriolis: bool) -> f64 {
     let coriolis_acc = if coriolis { 2.0 * omega * v2 } else { 0.0 };
     m3 * (l2 * omega * omega - coriolis_acc)
 }
 
-/// Time derivative dN/dt [N/s], given the disc's acceleration `alpha` [rad/s²] and the damper's
-/// acceleration `a2` [m/s²]. The slip law of the Jenkins element needs it (see `friction`).
+/// Time derivative dN/dt (N/s), given the disc's acceleration `alpha` (rad/s²) and the damper's
+/// acceleration `a2` (m/s²). The slip law of the Jenkins element needs it (see `friction`).
 #[inline]
 pub fn normal_load_rate(
     m3: f64,

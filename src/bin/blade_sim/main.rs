@@ -39,8 +39,11 @@ enum Command {
     /// List every parameter with type, unit, default and description (or as YAML).
     Params {
         /// Print a complete ROS 2 parameters file instead of the table.
-        #[arg(long)]
+        #[arg(long, conflicts_with = "markdown")]
         yaml: bool,
+        /// Print the table as Markdown (the README's parameter table).
+        #[arg(long)]
+        markdown: bool,
     },
 }
 
@@ -52,7 +55,7 @@ struct RunArgs {
     /// Override one parameter, as with ROS 2: `-p blade.mass:=0.5`.
     #[arg(short = 'p', value_name = "NAME:=VALUE")]
     overrides: Vec<String>,
-    /// Simulated duration [s] (same as -p simulation.duration:=S).
+    /// Simulated duration (s) (same as -p simulation.duration:=S).
     #[arg(long, value_name = "S")]
     duration: Option<f64>,
     /// Write timeseries.csv and summary.json into this directory.
@@ -66,8 +69,8 @@ struct RunArgs {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Params { yaml } => {
-            print_params(yaml);
+        Command::Params { yaml, markdown } => {
+            print_params(yaml, markdown);
             ExitCode::SUCCESS
         }
         Command::Run(args) => match load_parameters(&args) {
@@ -229,9 +232,25 @@ impl Progress {
     }
 }
 
-fn print_params(yaml: bool) {
+fn print_params(yaml: bool, markdown: bool) {
     if yaml {
         print!("{}", Parameters::default().to_yaml("/**"));
+        return;
+    }
+    if markdown {
+        println!("| name | type | unit | default | live | description |");
+        println!("|---|---|---|---|---|---|");
+        for s in PARAMETERS {
+            println!(
+                "| `{}` | {} | {} | `{}` | {} | {} |",
+                s.name,
+                s.type_name,
+                s.unit,
+                s.default_value(),
+                if s.live { "yes" } else { "no" },
+                s.description.trim()
+            );
+        }
         return;
     }
     println!(

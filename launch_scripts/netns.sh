@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# netns.sh COMMAND [ARG...]: run COMMAND in a private network namespace whose only interface
+# is loopback, with multicast on and a multicast route, so that DDS discovery (multicast) and
+# all DDS traffic stay on this machine. Every process of one test must run under the SAME call.
+#
+#   launch_scripts/netns.sh cargo test --release
+#
+# Needs root, or unprivileged user namespaces (then --map-root-user is used).
+set -euo pipefail
+if [[ $# -eq 0 ]]; then
+  echo "usage: netns.sh COMMAND [ARG...]" >&2
+  exit 2
+fi
+if [[ "${BLADE_NETNS_INSIDE:-}" == 1 ]]; then
+  exec "$@"
+fi
+for tool in unshare ip; do
+  command -v "$tool" >/dev/null || { echo "netns.sh: '$tool' not found (apt-get install util-linux iproute2)" >&2; exit 2; }
+done
+flags=(--net)
+[[ $(id -u) -eq 0 ]] || flags+=(--map-root-user)
+exec unshare "${flags[@]}" bash -c '
+  set -e
+  ip link set lo up
+  ip link set lo multicast on
+  ip route add 224.0.0.0/4 dev lo
+  export BLADE_NETNS_INSIDE=1
+  exec "$@"
+' netns.sh "$@"

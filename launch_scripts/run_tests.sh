@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# run_tests.sh: every check and test of the project, as CI runs them (.ci/run calls this).
+#
+#   launch_scripts/run_tests.sh
+#
+# Formatting, lints (warnings are errors), documentation (warnings are errors), then the whole
+# test suite in release mode, inside a private loopback-only network namespace (netns.sh), so
+# that no test can send a packet off this machine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy --all-targets -D warnings"
+cargo clippy --release --all-targets -- -D warnings
+echo "== cargo doc (warnings are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet
+echo "== cargo test --release (private network namespace)"
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+status=0
+launch_scripts/netns.sh cargo test --release --all-targets 2>&1 | tee "$log" || status=$?
+# One closing line over all test binaries (cargo prints one "test result" line per binary).
+awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
+     END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
+exit "$status"
