@@ -14,6 +14,14 @@
 # Doubles are written with a decimal point so that ROS 2 types them as double, not integer.
 /**:
   ros__parameters:
+    real_time_factor: 1.0           # [-] simulated s per wall s (0: as fast as possible); ROS 2 node, not in the paper
+    publish_rate: 100.0             # [Hz] rate of state, joint_states, contact_wrench (simulated time); not in the paper
+    publish_clock: true             # [-] publish /clock with the simulated time; not in the paper
+    stats_rate: 1.0                 # [Hz] rate of the stats topic (wall time); not in the paper
+    batch:
+      enabled: true                 # [-] publish state_batch (every sample, lossless); not in the paper
+      sample_rate: 10000.0          # [Hz] samples per simulated second in state_batch; not in the paper
+      period: 0.01                  # [s] simulated time per state_batch message; not in the paper
     blade:
       mass: 0.5                     # [kg] equivalent blade mass m1; Table 1
       stiffness: 4.0e+5             # [N/m] blade vibrational stiffness k1; Table 1

@@ -171,16 +171,27 @@ fn paper_yaml_lists_every_parameter_once_with_its_type_unit_and_source() {
     let mut group = "";
     for line in text.lines() {
         let (key, comment) = line.split_once('#').unwrap_or((line, ""));
-        if let Some(g) = key.strip_prefix("    ").and_then(|k| k.strip_suffix(':')) {
+        if let Some(g) = key
+            .trim_end()
+            .strip_prefix("    ")
+            .and_then(|k| k.strip_suffix(':'))
+        {
             if !g.starts_with(' ') {
                 group = g;
             }
         }
-        let Some(entry) = key.strip_prefix("      ") else {
+        // Top-level parameters (the node's `real_time_factor`, ...) sit at four spaces with a
+        // value; grouped ones at six.
+        let name = if let Some(entry) = key.strip_prefix("      ") {
+            format!("{group}.{}", entry.split_once(':').unwrap().0)
+        } else if let Some(entry) = key
+            .strip_prefix("    ")
+            .filter(|e| !e.starts_with(' ') && !e.trim_end().ends_with(':'))
+        {
+            entry.split_once(':').unwrap().0.to_string()
+        } else {
             continue;
         };
-        let field = entry.split_once(':').unwrap().0;
-        let name = format!("{group}.{field}");
         let spec = Parameters::spec(&name)
             .unwrap_or_else(|| panic!("line `{line}` is not a parameter ({name})"));
         let comment = comment.trim();
@@ -486,8 +497,12 @@ fn a_step_too_large_for_the_stiffest_mode_is_rejected_with_the_limit() {
         &format!("{:?}", limit * 1.01),
         "at most",
     );
+    // (With such an odd step the 10 kHz batch rate is no whole number of steps: switch it off.)
     let p = Parameters::default()
-        .with_values([("integration.step", &Value::Double(limit * 0.99))])
+        .with_values([
+            ("integration.step", &Value::Double(limit * 0.99)),
+            ("batch.enabled", &Value::Bool(false)),
+        ])
         .unwrap();
     assert_eq!(p.integration.step, limit * 0.99);
     // A stiffer contact lowers the limit.
@@ -766,10 +781,8 @@ fn the_parameter_table_is_complete_and_consistent() {
     let mut names = BTreeSet::new();
     for spec in PARAMETERS {
         assert!(names.insert(spec.name), "duplicate parameter {}", spec.name);
-        let (group, field) = spec
-            .name
-            .split_once('.')
-            .unwrap_or_else(|| panic!("{} is not group.field", spec.name));
+        // `group.field`, or a bare top-level name (the node's runtime parameters).
+        let (group, field) = spec.name.split_once('.').unwrap_or(("top", spec.name));
         assert!(!group.is_empty() && !field.is_empty() && !field.contains('.'));
         assert!(
             !spec.description.trim().is_empty(),

@@ -24,7 +24,7 @@ pub const MAX_STEP_TIMES_STIFFEST_FREQUENCY: f64 = 0.5;
 macro_rules! define_parameters {
     ($(
         $(#[doc = $gdoc:literal])*
-        $group:ident : $gty:ident {
+        $group:ident ($prefix:literal) : $gty:ident {
             $(
                 $(#[doc = $doc:literal])+
                 $field:ident : $fty:ty = $default:expr, unit $unit:literal, $rule:expr, live $live:expr;
@@ -62,7 +62,7 @@ macro_rules! define_parameters {
         pub static PARAMETERS: &[ParamSpec] = &[
             $($(
                 ParamSpec {
-                    name: concat!(stringify!($group), ".", stringify!($field)),
+                    name: concat!($prefix, stringify!($field)),
                     description: concat!($($doc),+),
                     unit: $unit,
                     type_name: <$fty as ParamType>::TYPE_NAME,
@@ -80,8 +80,28 @@ macro_rules! define_parameters {
 }
 
 define_parameters! {
+    /// How the ROS 2 node runs the simulation (top-level names, as ROS users expect them).
+    node(""): NodeParams {
+        /// Pacing: simulated seconds per wall second (1 real time, 0.1 slow motion, 10 faster, 0 as fast as possible).
+        real_time_factor: f64 = 1.0, unit "-", Rule::NonNegative, live true;
+        /// Rate of `state`, `joint_states` and `contact_wrench`, in simulated time.
+        publish_rate: f64 = 100.0, unit "Hz", Rule::Positive, live true;
+        /// Publish `/clock` (rosgraph_msgs/Clock) with the simulated time.
+        publish_clock: bool = true, unit "-", Rule::Any, live true;
+        /// Rate of the `stats` topic, in wall time.
+        stats_rate: f64 = 1.0, unit "Hz", Rule::Positive, live true;
+    }
+    /// Lossless streaming: every sample at `batch.sample_rate`, grouped per batch period (`state_batch`).
+    batch("batch."): BatchParams {
+        /// Publish `state_batch`.
+        enabled: bool = true, unit "-", Rule::Any, live false;
+        /// Sample rate of `state_batch`, in simulated time; 1 / (rate h) must be a whole number of steps.
+        sample_rate: f64 = 10000.0, unit "Hz", Rule::Positive, live false;
+        /// Simulated time covered by one `state_batch` message.
+        period: f64 = 0.01, unit "s", Rule::Positive, live false;
+    }
     /// The blade's first bending mode in y (paper Section 2, Table 1).
-    blade: BladeParams {
+    blade("blade."): BladeParams {
         /// Equivalent blade mass m1 (Table 1).
         mass: f64 = 0.5, unit "kg", Rule::Positive, live true;
         /// Blade vibrational stiffness k1 (Table 1).
@@ -92,7 +112,7 @@ define_parameters! {
         radius: f64 = 0.01, unit "m", Rule::NonNegative, live true;
     }
     /// The damper on its elastic beam (paper Section 2, Tables 1 and 5).
-    damper: DamperParams {
+    damper("damper."): DamperParams {
         /// Total equivalent mass of damper and elastic beam m2 (Table 5).
         equivalent_mass: f64 = 0.059, unit "kg", Rule::Positive, live true;
         /// Damper mass m3 that presses on the platform (eq. 5, Table 5); must be < m2.
@@ -105,7 +125,7 @@ define_parameters! {
         radius: f64 = 0.01, unit "m", Rule::NonNegative, live true;
     }
     /// The friction contact between damper and platform (eq. 5-7, Fig. 4).
-    contact: ContactParams {
+    contact("contact."): ContactParams {
         /// Contact stiffness kd of the Jenkins element (Table 1, eq. 7).
         stiffness: f64 = 1.0e6, unit "N/m", Rule::Positive, live true;
         /// Coefficient of kinetic friction mu (Table 1).
@@ -114,7 +134,7 @@ define_parameters! {
         coriolis: bool = true, unit "-", Rule::Any, live true;
     }
     /// The disc's rotation (paper Section 3).
-    disc: DiscParams {
+    disc("disc."): DiscParams {
         /// Speed profile from t = 0: `spin_up` (the paper's cosine spin-up) or `constant`.
         profile: DiscProfile = DiscProfile::SpinUp, unit "-", Rule::Any, live false;
         /// Working angular speed w0 (Table 1).
@@ -127,7 +147,7 @@ define_parameters! {
         max_speed: f64 = 3000.0, unit "rad/s", Rule::Positive, live false;
     }
     /// The aerodynamic excitation Q1 on the blade (Table 1).
-    excitation: ExcitationParams {
+    excitation("excitation."): ExcitationParams {
         /// Excitation amplitude F0 (Tables 4-6).
         amplitude: f64 = 400.0, unit "N", Rule::NonNegative, live true;
         /// Phase form: `paper` for Q1 = F0 sin(EO w(t) t) (Table 1, literal), `integrated` for Q1 = F0 sin(EO theta(t)), theta = integral of w.
@@ -136,7 +156,7 @@ define_parameters! {
         engine_order: f64 = 1.0, unit "-", Rule::Positive, live true;
     }
     /// The integrator (Section 3: fourth-order Runge-Kutta).
-    integration: IntegrationParams {
+    integration("integration."): IntegrationParams {
         /// Fixed RK4 time step h; the default comes from the convergence study in the README.
         step: f64 = 2.0e-5, unit "s", Rule::Positive, live false;
         /// Width to which contact transitions are located by bisection.
@@ -147,7 +167,7 @@ define_parameters! {
         energy_account: bool = false, unit "-", Rule::Any, live false;
     }
     /// The run.
-    simulation: SimulationParams {
+    simulation("simulation."): SimulationParams {
         /// Simulated duration of a `blade_sim run`.
         duration: f64 = 10.0, unit "s", Rule::Positive, live false;
         /// Also integrate the undamped blade (the baseline of the reduction rates).
@@ -255,6 +275,41 @@ impl Parameters {
                 "integration.event_tolerance",
                 self.integration.event_tolerance,
                 format!("less than integration.step = {} s", self.integration.step),
+            ));
+        }
+        let h = self.integration.step;
+        // The rate checks depend on the step; with a bad step they would only repeat its error.
+        let step_ok = !errors.iter().any(|e| matches!(e, ConfigError::InvalidParameter { name, .. } if name == "integration.step"));
+        let batch = self.batch.enabled;
+        let rates = [
+            ("publish_rate", self.node.publish_rate, true),
+            ("batch.sample_rate", self.batch.sample_rate, batch),
+        ];
+        for (name, rate, _) in rates.into_iter().filter(|r| r.2) {
+            if step_ok && rate * h > 1.0 + 1e-9 {
+                errors.push(invalid(
+                    name,
+                    rate,
+                    format!("at most 1 / integration.step = {} Hz", 1.0 / h),
+                ));
+            }
+        }
+        let per_sample = 1.0 / (self.batch.sample_rate * h);
+        if batch && step_ok && (per_sample - per_sample.round()).abs() > 1e-6 {
+            errors.push(invalid(
+                "batch.sample_rate",
+                self.batch.sample_rate,
+                format!("a rate whose period is a whole number of integration steps (h = {h} s), e.g. {} Hz", 1.0 / (per_sample.round().max(1.0) * h)),
+            ));
+        }
+        if batch && self.batch.period < 1.0 / self.batch.sample_rate {
+            errors.push(invalid(
+                "batch.period",
+                self.batch.period,
+                format!(
+                    "at least one sample period, 1 / batch.sample_rate = {} s",
+                    1.0 / self.batch.sample_rate
+                ),
             ));
         }
         if self.simulation.duration < self.integration.step {

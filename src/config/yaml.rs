@@ -133,6 +133,24 @@ fn flatten(
     }
 }
 
+/// A value as a YAML scalar that every YAML reader types back the same way: doubles always carry
+/// a decimal point (`2.0e-5`, not `2e-5`, which YAML 1.1 readers take for a string).
+fn yaml_scalar(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        Value::Double(x) if x.is_nan() => ".nan".into(),
+        Value::Double(x) if x.is_infinite() => if *x > 0.0 { ".inf" } else { "-.inf" }.into(),
+        Value::Double(x) => {
+            let s = format!("{x:?}");
+            match s.find('e') {
+                Some(i) if !s[..i].contains('.') => format!("{}.0{}", &s[..i], &s[i..]),
+                _ => s,
+            }
+        }
+        other => other.to_string(),
+    }
+}
+
 impl Parameters {
     /// Applies a parameters file (text) for node `fqn` on top of `self`, validating the result.
     /// Every error in the file is reported; on error nothing is applied.
@@ -152,21 +170,19 @@ impl Parameters {
         let mut group = "";
         for spec in PARAMETERS {
             let (g, field) = spec.name.split_once('.').unwrap_or(("", spec.name));
-            if g != group {
+            let indent = if g.is_empty() { "    " } else { "      " };
+            if g != group && !g.is_empty() {
                 s.push_str(&format!("    {g}:\n"));
-                group = g;
             }
-            let value = match (spec.get)(self) {
-                Value::String(v) => v,
-                other => other.to_string(),
-            };
+            group = g;
+            let value = yaml_scalar(&(spec.get)(self));
             let unit = if spec.unit == "-" {
                 String::new()
             } else {
                 format!(" [{}]", spec.unit)
             };
             s.push_str(&format!(
-                "      {field}: {value}  #{unit} {}\n",
+                "{indent}{field}: {value}  #{unit} {}\n",
                 spec.description.trim()
             ));
         }
