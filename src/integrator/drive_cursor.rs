@@ -163,8 +163,11 @@ impl DriveCursor {
     pub(crate) fn advance(&mut self, drive: &Drive) -> (DriveSample, DriveSample) {
         let mid = self.at_index(drive, self.k + 1);
         self.k += 2;
-        self.current = self.at_index(drive, self.k);
-        (mid, self.current)
+        // Returned from the local, not read back from `self.current`: the store and a wider
+        // reload would miss the store-to-load forwarding and stall.
+        let end = self.at_index(drive, self.k);
+        self.current = end;
+        (mid, end)
     }
 
     /// The drive at any time `t` near the current instant (within a step or so): the phases

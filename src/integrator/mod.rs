@@ -23,14 +23,15 @@ mod rk4;
 mod step_map;
 
 use crate::model::equations::{
-    Coefficients, DampedRates, DampedState, Powers, UndampedState, damped_rates, mechanical_energy,
+    Coefficients, DampedRates, DampedState, Powers, UndampedState, damped_rates, damped_rates_with,
+    mechanical_energy,
 };
 use crate::model::friction::ContactKinematics;
 use crate::model::{
     BladeDamper, Contact, ContactKind, DiscMotion, Drive, DriveSample, Excitation, Transition,
 };
 use drive_cursor::DriveCursor;
-use rk4::{DampedStep, damped_step, undamped_step};
+use rk4::{DampedStep, damped_step, damped_step_with, undamped_step};
 use step_map::{StepMaps, UndampedStepMap};
 
 /// Most transitions handled inside one step before the rest of the step is accepted as is
@@ -344,9 +345,22 @@ impl Simulation {
 
     /// The sample at the current time.
     pub fn sample(&self) -> Sample {
-        let d = self.cursor.sample();
-        let [y1, v1, y2, v2] = self.x;
-        let [uy, uv] = self.undamped.unwrap_or([f64::NAN; 2]);
+        self.sample_of(&self.cursor.sample(), &self.x, &self.rates, self.undamped)
+    }
+
+    /// The sample for drive `d`, state `x` with rates `rates` in the current contact state and
+    /// baseline state `undamped`. The step passes the values it has just computed rather than
+    /// reading them back from `self`, which would stall on store-to-load forwarding.
+    #[inline(always)]
+    fn sample_of(
+        &self,
+        d: &DriveSample,
+        x: &DampedState,
+        rates: &DampedRates,
+        undamped: Option<UndampedState>,
+    ) -> Sample {
+        let [y1, v1, y2, v2] = *x;
+        let [uy, uv] = undamped.unwrap_or([f64::NAN; 2]);
         let m = &self.model;
         let normal_load_rate = crate::model::normal_load::normal_load_rate(
             m.contact_mass,
@@ -354,7 +368,7 @@ impl Simulation {
             d.disc.speed,
             d.disc.acceleration,
             v2,
-            self.rates.state[3],
+            rates.state[3],
             m.coriolis,
         );
         let friction_force_rate = match self.contact {
@@ -370,9 +384,9 @@ impl Simulation {
             v1,
             y2,
             v2,
-            normal_load: self.rates.normal_load,
+            normal_load: rates.normal_load,
             normal_load_rate,
-            friction_force: self.rates.friction_force,
+            friction_force: rates.friction_force,
             friction_force_rate,
             contact: self.contact.kind(),
             disc_speed: d.disc.speed,
@@ -389,6 +403,7 @@ impl Simulation {
         let d0 = self.cursor.sample();
         let (dm, d1) = self.cursor.advance(&self.drive);
         self.step_event_count = 0;
+        self.steps += 1;
         if self.settings.energy_account {
             if let Some(u) = self.undamped.as_mut() {
                 *u = undamped_step(&self.coefficients, u, &d0, &dm, &d1, h);
@@ -406,56 +421,49 @@ impl Simulation {
                 None => self.accept(&full),
                 Some(_) => self.step_with_events(d0, d1),
             }
-        } else {
-            if let Some(u) = self.undamped.as_mut() {
-                *u = self.undamped_map.apply(u, [&d0, &dm, &d1]);
-            }
-            self.mapped_step(d0, dm, d1);
+            return self.sample();
         }
-        self.steps += 1;
-        self.sample()
+        let undamped = self.undamped.map(|u| {
+            let u = self.undamped_map.apply(&u, [&d0, &dm, &d1]);
+            self.undamped = Some(u);
+            u
+        });
+        let (x, rates) = self.mapped_step(d0, dm, d1);
+        self.sample_of(&d1, &x, &rates, undamped)
     }
 
-    /// A step by the precomputed map where the frozen system allows it, else stage by stage.
-    #[inline]
-    fn mapped_step(&mut self, d0: DriveSample, dm: DriveSample, d1: DriveSample) {
+    /// A step by the precomputed map where the frozen system allows it, else stage by stage
+    /// (without the energy account); returns the new state and its rates.
+    #[inline(always)]
+    fn mapped_step(
+        &mut self,
+        d0: DriveSample,
+        dm: DriveSample,
+        d1: DriveSample,
+    ) -> (DampedState, DampedRates) {
         let h = self.settings.step;
+        let contact = self.contact;
         let speed_constant = d0.time >= self.drive.disc.ramp_end();
-        let mapped = self
-            .maps
-            .get(
-                &self.coefficients,
-                self.contact,
-                d0.disc.speed,
-                speed_constant,
-                h,
-            )
-            .map(|(map, shift)| {
+        let c = &self.coefficients;
+        let end = match self.maps.get(c, contact, d0.disc.speed, speed_constant, h) {
+            Some((map, shift)) => {
                 let mut x = map.apply(&self.x, [&d0, &dm, &d1]);
                 for (xi, si) in x.iter_mut().zip(shift) {
                     *xi += si;
                 }
-                x
-            });
-        let end = match mapped {
-            Some(x) => DampedStep {
-                state: x,
-                end_rates: damped_rates(&self.coefficients, self.contact, &x, &d1),
-                work: Powers::default(),
-            },
-            None => damped_step(
-                &self.coefficients,
-                self.contact,
-                &self.x,
-                &self.rates,
-                &dm,
-                &d1,
-                h,
-            ),
+                (x, damped_rates_with::<false>(c, contact, &x, &d1))
+            }
+            None => {
+                let s = damped_step_with::<false>(c, contact, &self.x, &self.rates, &dm, &d1, h);
+                (s.state, s.end_rates)
+            }
         };
-        match self.pending(&end) {
-            None => self.accept(&end),
-            Some(_) => self.step_with_events(d0, d1),
+        if self.pending_at(contact, &end.0, &end.1).is_none() {
+            (self.x, self.rates) = end;
+            end
+        } else {
+            self.step_with_events(d0, d1);
+            (self.x, self.rates)
         }
     }
 
@@ -502,15 +510,12 @@ impl Simulation {
             };
         }
         let dm = self.cursor.near(&self.drive, t0 + tau / 2.0);
-        damped_step(
-            &self.coefficients,
-            self.contact,
-            &self.x,
-            &self.rates,
-            &dm,
-            d1,
-            tau,
-        )
+        let (c, contact) = (&self.coefficients, self.contact);
+        if self.settings.energy_account {
+            damped_step(c, contact, &self.x, &self.rates, &dm, d1, tau)
+        } else {
+            damped_step_with::<false>(c, contact, &self.x, &self.rates, &dm, d1, tau)
+        }
     }
 
     /// The rest of a step that needs one or more transitions (module docs, point 2).

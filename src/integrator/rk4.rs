@@ -2,7 +2,8 @@
 //! carrying the energy integrals along with the same stage weights.
 
 use crate::model::equations::{
-    Coefficients, DampedRates, DampedState, Powers, UndampedState, damped_rates, undamped_rates,
+    Coefficients, DampedRates, DampedState, Powers, UndampedState, damped_rates_with,
+    undamped_rates,
 };
 use crate::model::{Contact, DriveSample};
 
@@ -50,17 +51,38 @@ pub(crate) fn damped_step(
     d1: &DriveSample,
     h: f64,
 ) -> DampedStep {
-    let k2 = damped_rates(model, contact, &axpy4(x, h / 2.0, &k1.state), dm);
-    let k3 = damped_rates(model, contact, &axpy4(x, h / 2.0, &k2.state), dm);
-    let k4 = damped_rates(model, contact, &axpy4(x, h, &k3.state), d1);
+    damped_step_with::<true>(model, contact, x, k1, dm, d1, h)
+}
+
+/// [`damped_step`], with the energy integrals only if `POWERS` (`work` is zero otherwise); the
+/// state and the end rates are the same to the last bit either way.
+#[inline(always)]
+pub(crate) fn damped_step_with<const POWERS: bool>(
+    model: &Coefficients,
+    contact: Contact,
+    x: &DampedState,
+    k1: &DampedRates,
+    dm: &DriveSample,
+    d1: &DriveSample,
+    h: f64,
+) -> DampedStep {
+    let rates =
+        |x: &DampedState, d: &DriveSample| damped_rates_with::<POWERS>(model, contact, x, d);
+    let k2 = rates(&axpy4(x, h / 2.0, &k1.state), dm);
+    let k3 = rates(&axpy4(x, h / 2.0, &k2.state), dm);
+    let k4 = rates(&axpy4(x, h, &k3.state), d1);
     let mut state = *x;
     for (i, s) in state.iter_mut().enumerate() {
         *s += h / 6.0 * (k1.state[i] + 2.0 * k2.state[i] + 2.0 * k3.state[i] + k4.state[i]);
     }
     DampedStep {
         state,
-        end_rates: damped_rates(model, contact, &state, d1),
-        work: weighted(h, [&k1.powers, &k2.powers, &k3.powers, &k4.powers]),
+        end_rates: rates(&state, d1),
+        work: if POWERS {
+            weighted(h, [&k1.powers, &k2.powers, &k3.powers, &k4.powers])
+        } else {
+            Powers::default()
+        },
     }
 }
 

@@ -109,21 +109,46 @@ impl DampedStepMap {
     }
 
     /// The state after one step from `x` under drive samples `d0`, `dm`, `d1`.
+    ///
+    /// Written column by column so that it compiles to packed arithmetic; every component sees
+    /// the same operations in the same order as `constant + Φ x + Σ (g_Q Q + g_α α)` written
+    /// out per component. The α columns are skipped when α is zero at all three instants (the
+    /// disc turning uniformly): adding `g_α · 0` changes nothing.
     #[inline(always)]
     pub(crate) fn apply(&self, x: &DampedState, d: [&DriveSample; 3]) -> DampedState {
-        let mut out = self.constant;
-        for (i, o) in out.iter_mut().enumerate() {
-            *o += self.phi[0][i] * x[0]
-                + self.phi[1][i] * x[1]
-                + self.phi[2][i] * x[2]
-                + self.phi[3][i] * x[3];
-            for (s, ds) in d.iter().enumerate() {
-                *o += self.g_force[s][i] * ds.force
-                    + self.g_acceleration[s][i] * ds.disc.acceleration;
+        let phi = &self.phi;
+        let response = add(
+            add(
+                add(scale(&phi[0], x[0]), scale(&phi[1], x[1])),
+                scale(&phi[2], x[2]),
+            ),
+            scale(&phi[3], x[3]),
+        );
+        let mut out = add(self.constant, response);
+        if d.iter().all(|ds| ds.disc.acceleration == 0.0) {
+            for (g, ds) in self.g_force.iter().zip(d) {
+                out = add(out, scale(g, ds.force));
+            }
+        } else {
+            for ((g, ga), ds) in self.g_force.iter().zip(&self.g_acceleration).zip(d) {
+                out = add(
+                    out,
+                    add(scale(g, ds.force), scale(ga, ds.disc.acceleration)),
+                );
             }
         }
         out
     }
+}
+
+#[inline(always)]
+fn scale<const N: usize>(v: &[f64; N], a: f64) -> [f64; N] {
+    std::array::from_fn(|i| v[i] * a)
+}
+
+#[inline(always)]
+fn add<const N: usize>(a: [f64; N], b: [f64; N]) -> [f64; N] {
+    std::array::from_fn(|i| a[i] + b[i])
 }
 
 /// The same for the undamped blade (always linear and time-invariant).
@@ -157,14 +182,20 @@ impl UndampedStepMap {
         }
     }
 
+    /// As [`DampedStepMap::apply`].
     #[inline(always)]
     pub(crate) fn apply(&self, x: &UndampedState, d: [&DriveSample; 3]) -> UndampedState {
-        let mut out = [0.0; 2];
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = self.phi[0][i] * x[0] + self.phi[1][i] * x[1];
-            for (s, ds) in d.iter().enumerate() {
-                *o += self.g_force[s][i] * ds.force
-                    + self.g_acceleration[s][i] * ds.disc.acceleration;
+        let mut out = add(scale(&self.phi[0], x[0]), scale(&self.phi[1], x[1]));
+        if d.iter().all(|ds| ds.disc.acceleration == 0.0) {
+            for (g, ds) in self.g_force.iter().zip(d) {
+                out = add(out, scale(g, ds.force));
+            }
+        } else {
+            for ((g, ga), ds) in self.g_force.iter().zip(&self.g_acceleration).zip(d) {
+                out = add(
+                    out,
+                    add(scale(g, ds.force), scale(ga, ds.disc.acceleration)),
+                );
             }
         }
         out

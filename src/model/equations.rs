@@ -108,6 +108,20 @@ pub fn damped_rates(
     x: &DampedState,
     d: &DriveSample,
 ) -> DampedRates {
+    damped_rates_with::<true>(c, contact, x, d)
+}
+
+/// [`damped_rates`], with the powers computed only if `POWERS` (left at zero otherwise). The
+/// step loop without an energy account never reads them, and in slip the friction power needs
+/// the slider speed, so leaving them out makes a stage evaluation markedly cheaper. The state
+/// rates, N, dN/dt and f1 are the same to the last bit either way.
+#[inline(always)]
+pub fn damped_rates_with<const POWERS: bool>(
+    c: &Coefficients,
+    contact: Contact,
+    x: &DampedState,
+    d: &DriveSample,
+) -> DampedRates {
     let [y1, v1, y2, v2] = *x;
     let (omega, alpha) = (d.disc.speed, d.disc.acceleration);
     let n = super::normal_load::normal_load(c.m3, c.l2, omega, v2, c.coriolis);
@@ -118,26 +132,36 @@ pub fn damped_rates(
     let (n_rate, friction) = match contact {
         Contact::Slip { direction } => {
             let n_rate = normal_load_rate(c.m3, c.l2, omega, alpha, v2, a2, c.coriolis);
-            let k = ContactKinematics {
-                y1,
-                v1,
-                y2,
-                v2,
-                normal_load: n,
-                normal_load_rate: n_rate,
+            let friction = if POWERS {
+                let k = ContactKinematics {
+                    y1,
+                    v1,
+                    y2,
+                    v2,
+                    normal_load: n,
+                    normal_load_rate: n_rate,
+                };
+                f1 * direction * c.law.slider_speed(direction, &k)
+            } else {
+                0.0
             };
-            (n_rate, f1 * direction * c.law.slider_speed(direction, &k))
+            (n_rate, friction)
         }
         _ => (0.0, 0.0),
     };
-    DampedRates {
-        state: [v1, a1, v2, a2],
-        powers: Powers {
+    let powers = if POWERS {
+        Powers {
             input: d.force * v1 + alpha * (c.blade.mass_radius * v1 + c.damper.mass_radius * v2),
             blade_damping: c.blade.damping * v1 * v1,
             damper_damping: c.damper.damping * v2 * v2,
             friction,
-        },
+        }
+    } else {
+        Powers::default()
+    };
+    DampedRates {
+        state: [v1, a1, v2, a2],
+        powers,
         normal_load: n,
         normal_load_rate: n_rate,
         friction_force: f1,
