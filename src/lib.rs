@@ -4,10 +4,13 @@
 //!
 //! Data flow: [`config`] (typed, validated parameters) -> [`model`] (the physics, pure) ->
 //! [`integrator`] (event-located RK4) -> [`integrator::Sample`]s -> shells: the `blade_sim`
-//! command-line tool, [`output`] writers and [`summary`] statistics.
+//! command-line tool, [`output`] writers and [`summary`] statistics, and the ROS 2 node
+//! ([`node`], binary `blade_node`).
 
+pub mod analysis;
 pub mod config;
 pub mod integrator;
 pub mod model;
+pub mod node;
 pub mod output;
 pub mod summary;

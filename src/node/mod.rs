@@ -1,0 +1,625 @@
+//! The ROS 2 node `blade_node`: a thin shell around the core. It reads the ROS 2 command line
+//! and parameters files, declares every parameter, runs the integrator on its own thread
+//! (`runner`), and publishes its samples; command topics and parameter sets reach the
+//! simulation through a channel and take effect at the next step.
+//!
+//! Topics (names relative to the node's namespace, so `__ns` and remaps move them; QoS reliable,
+//! keep-last 10, volatile):
+//!
+//! | topic | type | rate |
+//! |---|---|---|
+//! | `state` | `blade_dynamics/BladeState` | `publish_rate` (simulated time) |
+//! | `joint_states` | `sensor_msgs/JointState` (joints `blade`, `damper`) | `publish_rate` |
+//! | `contact_wrench` | `geometry_msgs/WrenchStamped` (frame `disc`: y tangential, z radial) | `publish_rate` |
+//! | `state_batch` | `blade_dynamics/BladeStateBatch` | one per `batch.period` |
+//! | `stats` | `blade_dynamics/SimulationStats` | `stats_rate` (wall time) |
+//! | `/clock` | `rosgraph_msgs/Clock` | `publish_rate`, when `publish_clock` |
+//! | `disc_speed_cmd` (sub) | `std_msgs/Float64` | target speed in rad/s |
+//! | `disc_speed_command` (sub) | `blade_dynamics/DiscSpeedCommand` | target and ramp time |
+//! | `excitation_cmd` (sub) | `blade_dynamics/ExcitationCommand` | amplitude, engine order, phase form |
+//! | `excitation_amplitude_cmd` (sub) | `std_msgs/Float64` | amplitude in N |
+//!
+//! `/clock` comes from a second DDS participant: ros2-client's spinner subscribes to `/clock`
+//! with the type `builtin_interfaces/Time` in the node's own participant, and a
+//! `rosgraph_msgs/Clock` writer there would be an inconsistent topic.
+
+pub mod commands;
+pub mod msg;
+pub mod ros_args;
+pub mod runner;
+
+use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
+use crate::integrator::Sample;
+use crate::model::Excitation;
+use futures::StreamExt;
+use msg::{
+    BladeState, BladeStateBatch, Clock, DiscSpeedCommand, ExcitationCommand, Float64, Header,
+    JointState, RosMessage, SimulationStats, Time, Vector3, Wrench, WrenchStamped,
+};
+use ros_args::RosArgs;
+use ros2_client::{
+    Context, ContextOptions, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
+    QosProfile, Subscription,
+    qos::{Durability, History},
+};
+use runner::{Command, Output};
+use std::sync::{Arc, Mutex, mpsc};
+use thiserror::Error;
+
+/// Default node name.
+pub const NODE_NAME: &str = "blade_node";
+
+/// Why the node could not start.
+#[derive(Debug, Error)]
+pub enum StartError {
+    /// Bad command line.
+    #[error("{0}")]
+    Arguments(#[from] ros_args::RosArgsError),
+    /// Bad configuration (every problem listed).
+    #[error("bad configuration:\n{0}")]
+    Config(#[from] ConfigErrors),
+    /// `ROS_DOMAIN_ID` not a domain.
+    #[error("ROS_DOMAIN_ID = {0:?}: allowed is an integer from 0 to 232")]
+    Domain(String),
+    /// A ROS name that ROS does not accept.
+    #[error("invalid ROS name {name:?}: {reason}")]
+    Name {
+        /// The name.
+        name: String,
+        /// Why.
+        reason: String,
+    },
+    /// DDS refused to create an entity.
+    #[error("DDS: {0}")]
+    Dds(String),
+}
+
+fn dds<E: std::fmt::Debug>(e: E) -> StartError {
+    StartError::Dds(format!("{e:?}"))
+}
+
+/// Everything the node needs to start, from the command line and the environment.
+#[derive(Debug, Clone)]
+pub struct NodeConfig {
+    /// Validated parameters.
+    pub parameters: Parameters,
+    /// Namespace, e.g. `/` or `/disc/blade_00`.
+    pub namespace: String,
+    /// Node name.
+    pub name: String,
+    /// DDS domain.
+    pub domain_id: u16,
+    /// The ROS arguments (for remapping).
+    pub ros_args: RosArgs,
+}
+
+impl NodeConfig {
+    /// From the process arguments and `ROS_DOMAIN_ID`; `read` reads a parameters file.
+    pub fn from_args(
+        args: Vec<String>,
+        domain_env: Option<String>,
+        read: impl Fn(&str) -> std::io::Result<String>,
+    ) -> Result<Self, StartError> {
+        let ros_args = RosArgs::parse(args)?;
+        let namespace = ros_args.namespace.clone().unwrap_or_else(|| "/".into());
+        let name = ros_args
+            .node_name
+            .clone()
+            .unwrap_or_else(|| NODE_NAME.into());
+        NodeName::new(&namespace, &name).map_err(|e| StartError::Name {
+            name: format!("{namespace} {name}"),
+            reason: format!("{e:?}"),
+        })?;
+        let fqn = if namespace == "/" {
+            format!("/{name}")
+        } else {
+            format!("{namespace}/{name}")
+        };
+        let mut parameters = Parameters::default();
+        for file in &ros_args.params_files {
+            let text = read(file).map_err(|e| {
+                ConfigErrors::from(ConfigError::File {
+                    source_name: file.clone(),
+                    message: format!("cannot read: {e}"),
+                })
+            })?;
+            parameters = parameters.with_yaml(&text, file, &fqn)?;
+        }
+        let overrides: Vec<(String, Value)> = ros_args
+            .parameters
+            .iter()
+            .map(|(n, v)| (n.clone(), Value::parse_scalar(v)))
+            .collect();
+        parameters = parameters.with_values(overrides.iter().map(|(n, v)| (n.as_str(), v)))?;
+        let domain_id = match domain_env.as_deref().map(str::trim) {
+            None | Some("") => 0,
+            Some(s) => s
+                .parse::<u16>()
+                .ok()
+                .filter(|d| *d <= 232)
+                .ok_or_else(|| StartError::Domain(s.to_string()))?,
+        };
+        Ok(Self {
+            parameters,
+            namespace,
+            name,
+            domain_id,
+            ros_args,
+        })
+    }
+}
+
+/// A parameter value in ROS 2 form.
+pub fn to_ros(v: &Value) -> ParameterValue {
+    match v {
+        Value::Double(x) => ParameterValue::Double(*x),
+        Value::Integer(i) => ParameterValue::Integer(*i),
+        Value::Bool(b) => ParameterValue::Boolean(*b),
+        Value::String(s) => ParameterValue::String(s.clone()),
+    }
+}
+
+/// A ROS 2 parameter value in our form, if it is of a type we have.
+pub fn from_ros(v: &ParameterValue) -> Option<Value> {
+    Some(match v {
+        ParameterValue::Double(x) => Value::Double(*x),
+        ParameterValue::Integer(i) => Value::Integer(*i),
+        ParameterValue::Boolean(b) => Value::Bool(*b),
+        ParameterValue::String(s) => Value::String(s.clone()),
+        _ => return None,
+    })
+}
+
+/// Checks a parameter set coming from a ROS 2 client against the current parameters:
+/// the new parameter set, or the reason for refusing it.
+pub fn check_parameter_set(
+    current: &Parameters,
+    name: &str,
+    value: &ParameterValue,
+) -> Result<Parameters, String> {
+    let spec = Parameters::spec(name).ok_or_else(|| {
+        ConfigError::UnknownParameter {
+            name: name.into(),
+            suggestion: Parameters::suggest(name),
+        }
+        .to_string()
+    })?;
+    let v = from_ros(value).ok_or_else(|| {
+        format!(
+            "parameter `{name}` takes a {}, not {value:?}",
+            spec.type_name
+        )
+    })?;
+    // Setting a value to what it is changes nothing (and is how declaration looks).
+    if (spec.get)(current) == v {
+        return Ok(current.clone());
+    }
+    if !spec.live {
+        return Err(ConfigError::ReadOnly {
+            name: name.into(),
+            hint: "set it at start with -p name:=value or --params-file",
+        }
+        .to_string());
+    }
+    current.with_values([(name, &v)]).map_err(|e| e.to_string())
+}
+
+fn qos() -> QosProfile {
+    QosProfile::publisher_default()
+        .history(History::KeepLast { depth: 10 })
+        .durability(Durability::Volatile)
+}
+
+fn frame(t: f64) -> Header {
+    Header {
+        stamp: Time::from_seconds(t),
+        frame_id: "disc".into(),
+    }
+}
+
+/// `BladeState` from a sample.
+pub fn blade_state(s: &Sample) -> BladeState {
+    BladeState {
+        header: frame(s.time),
+        blade_displacement: s.y1,
+        blade_velocity: s.v1,
+        damper_displacement: s.y2,
+        damper_velocity: s.v2,
+        relative_displacement: s.relative_displacement(),
+        normal_load: s.normal_load,
+        friction_force: s.friction_force,
+        contact_state: s.contact as u8,
+        disc_speed: s.disc_speed,
+        disc_acceleration: s.disc_acceleration,
+        excitation_force: s.excitation_force,
+        undamped_blade_displacement: s.undamped_y1,
+    }
+}
+
+/// `BladeStateBatch` from a batch.
+pub fn blade_state_batch(b: &runner::Batch) -> BladeStateBatch {
+    let col = |f: fn(&Sample) -> f64| b.samples.iter().map(f).collect::<Vec<f64>>();
+    BladeStateBatch {
+        header: frame(b.start_time),
+        sample_period: b.sample_period,
+        blade_displacement: col(|s| s.y1),
+        blade_velocity: col(|s| s.v1),
+        damper_displacement: col(|s| s.y2),
+        normal_load: col(|s| s.normal_load),
+        friction_force: col(|s| s.friction_force),
+        contact_state: b.samples.iter().map(|s| s.contact as u8).collect(),
+        disc_speed: col(|s| s.disc_speed),
+        excitation_force: col(|s| s.excitation_force),
+        undamped_blade_displacement: col(|s| s.undamped_y1),
+    }
+}
+
+struct Publishers {
+    state: Publisher<BladeState>,
+    joints: Publisher<JointState>,
+    wrench: Publisher<WrenchStamped>,
+    batch: Publisher<BladeStateBatch>,
+    stats: Publisher<SimulationStats>,
+    clock: rustdds::no_key::DataWriter<Clock, rustdds::serialization::CDRSerializerAdapter<Clock>>,
+}
+
+impl Publishers {
+    fn publish(&self, o: Output) -> Result<(), String> {
+        let err = |e: &dyn std::fmt::Debug| format!("{e:?}");
+        match o {
+            Output::State { sample: s, clock } => {
+                self.state.publish(blade_state(&s)).map_err(|e| err(&e))?;
+                self.joints
+                    .publish(JointState {
+                        header: frame(s.time),
+                        name: vec!["blade".into(), "damper".into()],
+                        position: vec![s.y1, s.y2],
+                        velocity: vec![s.v1, s.v2],
+                        effort: vec![-s.friction_force, s.friction_force],
+                    })
+                    .map_err(|e| err(&e))?;
+                self.wrench
+                    .publish(WrenchStamped {
+                        header: frame(s.time),
+                        wrench: Wrench {
+                            force: Vector3 {
+                                x: 0.0,
+                                y: -s.friction_force,
+                                z: s.normal_load,
+                            },
+                            torque: Vector3::default(),
+                        },
+                    })
+                    .map_err(|e| err(&e))?;
+                if clock {
+                    self.clock
+                        .write(
+                            Clock {
+                                clock: Time::from_seconds(s.time),
+                            },
+                            None,
+                        )
+                        .map_err(|e| err(&e))?;
+                }
+            }
+            Output::Batch(b) => self
+                .batch
+                .publish(blade_state_batch(&b))
+                .map_err(|e| err(&e))?,
+            Output::Stats(s) => self
+                .stats
+                .publish(SimulationStats {
+                    header: frame(s.simulated_time),
+                    simulated_time: s.simulated_time,
+                    wall_time: s.wall_time,
+                    real_time_factor: s.real_time_factor,
+                    target_real_time_factor: s.target_real_time_factor,
+                    steps: s.steps,
+                    transitions: s.transitions,
+                    overruns: s.overruns,
+                    dropped_samples: s.dropped_samples,
+                    keeping_up: s.keeping_up,
+                })
+                .map_err(|e| err(&e))?,
+            Output::Log(..) => {}
+        }
+        Ok(())
+    }
+}
+
+/// A line for `/rosout`.
+type LogLine = (bool, String);
+
+fn publisher<M: RosMessage>(
+    node: &mut Node,
+    cfg: &NodeConfig,
+    name: &str,
+) -> Result<Publisher<M>, StartError> {
+    let topic = topic::<M>(node, cfg, name)?;
+    node.create_publisher(&topic, None).map_err(dds)
+}
+
+fn subscription<M: RosMessage>(
+    node: &mut Node,
+    cfg: &NodeConfig,
+    name: &str,
+) -> Result<Subscription<M>, StartError> {
+    let topic = topic::<M>(node, cfg, name)?;
+    node.create_subscription(&topic, None).map_err(dds)
+}
+
+fn topic<M: RosMessage>(
+    node: &mut Node,
+    cfg: &NodeConfig,
+    name: &str,
+) -> Result<rustdds::Topic, StartError> {
+    // Resolved here to an absolute name: ros2-client 0.12 turns a relative name in the root
+    // namespace into `rt//name`, which no other ROS 2 implementation would match.
+    let remapped = cfg.ros_args.remap(name, &cfg.namespace);
+    let remapped = if remapped.starts_with('/') {
+        remapped
+    } else if cfg.namespace == "/" {
+        format!("/{remapped}")
+    } else {
+        format!("{}/{remapped}", cfg.namespace)
+    };
+    let parsed = Name::parse(&remapped).map_err(|e| StartError::Name {
+        name: remapped.clone(),
+        reason: format!("{e:?}"),
+    })?;
+    node.create_topic(&parsed, M::type_name(), &qos())
+        .map_err(dds)
+}
+
+/// Runs the node until SIGINT or SIGTERM.
+pub fn run(cfg: NodeConfig) -> Result<(), StartError> {
+    let rt = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .map_err(|e| StartError::Dds(e.to_string()))?;
+    rt.block_on(run_async(cfg))
+}
+
+async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
+    let shared = Arc::new(Mutex::new(cfg.parameters.clone()));
+    let excitation = Arc::new(Mutex::new(cfg.parameters.excitation()));
+    let (cmd_tx, cmd_rx) = mpsc::channel::<Command>();
+    let (log_tx, mut log_rx) = tokio::sync::mpsc::unbounded_channel::<LogLine>();
+
+    let mut options = NodeOptions::new()
+        .enable_rosout(true)
+        .start_parameter_services(true);
+    for spec in PARAMETERS {
+        options = options.declare_parameter(spec.name, to_ros(&(spec.get)(&cfg.parameters)));
+    }
+    let validator_params = Arc::clone(&shared);
+    let action_params = Arc::clone(&shared);
+    let action_excitation = Arc::clone(&excitation);
+    let action_cmd = cmd_tx.clone();
+    let action_log = log_tx.clone();
+    options = options
+        .parameter_validator(Box::new(move |name, value| {
+            let current = validator_params
+                .lock()
+                .map_err(|_| "parameter store unavailable".to_string())?
+                .clone();
+            check_parameter_set(&current, name, value).map(|_| ())
+        }))
+        .parameter_set_action(Box::new(move |name, value| {
+            let mut current = action_params
+                .lock()
+                .map_err(|_| "parameter store unavailable".to_string())?;
+            let next = check_parameter_set(&current, name, value)?;
+            if next == *current {
+                return Ok(());
+            }
+            if next.excitation() != current.excitation() {
+                if let Ok(mut e) = action_excitation.lock() {
+                    *e = next.excitation();
+                }
+            }
+            *current = next.clone();
+            let _ = action_cmd.send(Command::Parameters(Box::new(next)));
+            let _ = action_log.send((false, format!("parameter {name} set to {value:?}")));
+            Ok(())
+        }));
+
+    let context =
+        Context::with_options(ContextOptions::new().domain_id(cfg.domain_id)).map_err(dds)?;
+    let mut node = context
+        .new_node(
+            NodeName::new(&cfg.namespace, &cfg.name).map_err(dds)?,
+            options,
+        )
+        .map_err(dds)?;
+
+    // /clock from its own participant (module docs).
+    let clock_participant = rustdds::DomainParticipant::new(cfg.domain_id).map_err(dds)?;
+    let dds_qos: rustdds::QosPolicies = (&qos()).into();
+    let clock_topic = clock_participant
+        .create_topic(
+            "rt/clock".into(),
+            Clock::type_name().dds_msg_type(),
+            &dds_qos,
+            rustdds::TopicKind::NoKey,
+        )
+        .map_err(dds)?;
+    let clock = clock_participant
+        .create_publisher(&dds_qos)
+        .map_err(dds)?
+        .create_datawriter_no_key_cdr::<Clock>(&clock_topic, None)
+        .map_err(dds)?;
+
+    let publishers = Publishers {
+        state: publisher(&mut node, &cfg, "state")?,
+        joints: publisher(&mut node, &cfg, "joint_states")?,
+        wrench: publisher(&mut node, &cfg, "contact_wrench")?,
+        batch: publisher(&mut node, &cfg, "state_batch")?,
+        stats: publisher(&mut node, &cfg, "stats")?,
+        clock,
+    };
+    let speed_sub: Subscription<Float64> = subscription(&mut node, &cfg, "disc_speed_cmd")?;
+    let speed_cmd_sub: Subscription<DiscSpeedCommand> =
+        subscription(&mut node, &cfg, "disc_speed_command")?;
+    let excitation_sub: Subscription<ExcitationCommand> =
+        subscription(&mut node, &cfg, "excitation_cmd")?;
+    let amplitude_sub: Subscription<Float64> =
+        subscription(&mut node, &cfg, "excitation_amplitude_cmd")?;
+
+    tokio::spawn(node.spinner().map_err(dds)?.spin());
+    let logger = node.logging_handle();
+
+    // Commands: validate against the current configuration, forward or refuse with a reason.
+    let handler = |cmd_tx: mpsc::Sender<Command>,
+                   log_tx: tokio::sync::mpsc::UnboundedSender<LogLine>| {
+        move |r: Result<Command, commands::CommandError>, what: String| match r {
+            Ok(c) => {
+                let _ = cmd_tx.send(c);
+                let _ = log_tx.send((false, format!("accepted {what}")));
+            }
+            Err(e) => {
+                let _ = log_tx.send((true, e.to_string()));
+            }
+        }
+    };
+    {
+        let (params, h) = (Arc::clone(&shared), handler(cmd_tx.clone(), log_tx.clone()));
+        tokio::spawn(async move {
+            let mut s = Box::pin(speed_sub.async_stream());
+            while let Some(Ok((m, _))) = s.next().await {
+                let p = params.lock().map(|p| p.clone()).unwrap_or_default();
+                let cmd = DiscSpeedCommand {
+                    target_speed: m.data,
+                    ramp_time: 0.0,
+                };
+                let r = commands::disc_speed(&cmd, &p, "disc_speed_cmd")
+                    .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
+                h(r, format!("disc_speed_cmd {}", m.data));
+            }
+        });
+    }
+    {
+        let (params, h) = (Arc::clone(&shared), handler(cmd_tx.clone(), log_tx.clone()));
+        tokio::spawn(async move {
+            let mut s = Box::pin(speed_cmd_sub.async_stream());
+            while let Some(Ok((m, _))) = s.next().await {
+                let p = params.lock().map(|p| p.clone()).unwrap_or_default();
+                let r = commands::disc_speed(&m, &p, "disc_speed_command")
+                    .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
+                h(r, format!("disc_speed_command {m:?}"));
+            }
+        });
+    }
+    {
+        let (current, h) = (
+            Arc::clone(&excitation),
+            handler(cmd_tx.clone(), log_tx.clone()),
+        );
+        tokio::spawn(async move {
+            let mut s = Box::pin(excitation_sub.async_stream());
+            while let Some(Ok((m, _))) = s.next().await {
+                let r = update_excitation(&current, |e| commands::excitation(&m, e));
+                h(r, format!("excitation_cmd {m:?}"));
+            }
+        });
+    }
+    {
+        let (current, h) = (
+            Arc::clone(&excitation),
+            handler(cmd_tx.clone(), log_tx.clone()),
+        );
+        tokio::spawn(async move {
+            let mut s = Box::pin(amplitude_sub.async_stream());
+            while let Some(Ok((m, _))) = s.next().await {
+                let r = update_excitation(&current, |e| commands::amplitude(m.data, e));
+                h(r, format!("excitation_amplitude_cmd {}", m.data));
+            }
+        });
+    }
+
+    // The simulation thread and the publisher.
+    let (out_tx, mut out_rx) = tokio::sync::mpsc::channel::<Output>(1024);
+    let params = cfg.parameters.clone();
+    let sim_thread = std::thread::Builder::new()
+        .name("blade_sim".into())
+        .spawn(move || runner::run(params, cmd_rx, out_tx))
+        .map_err(|e| StartError::Dds(e.to_string()))?;
+    let publish_log = log_tx.clone();
+    let publish_task = tokio::spawn(async move {
+        let mut failures = 0u64;
+        while let Some(o) = out_rx.recv().await {
+            if let Err(e) = publishers.publish(o) {
+                failures += 1;
+                if failures.is_power_of_two() {
+                    let _ = publish_log
+                        .send((true, format!("publish failed ({failures} so far): {e}")));
+                }
+            }
+        }
+    });
+    let log_task = tokio::spawn(async move {
+        while let Some((warn, text)) = log_rx.recv().await {
+            let level = if warn {
+                ros2_client::log::LogLevel::Warn
+            } else {
+                ros2_client::log::LogLevel::Info
+            };
+            ros2_client::rosout!(logger, level, "{}", text);
+            if warn {
+                eprintln!("[WARN] {text}");
+            } else {
+                eprintln!("[INFO] {text}");
+            }
+        }
+    });
+    let p = &cfg.parameters;
+    let _ = log_tx.send((
+        false,
+        format!(
+            "started {}: disc {} to {} rad/s, F0 = {} N, real_time_factor {}, publish_rate {} Hz, domain {}",
+            if cfg.namespace == "/" { format!("/{}", cfg.name) } else { format!("{}/{}", cfg.namespace, cfg.name) },
+            p.disc.profile.name(),
+            p.disc.speed,
+            p.excitation.amplitude,
+            p.node.real_time_factor,
+            p.node.publish_rate,
+            cfg.domain_id
+        ),
+    ));
+
+    shutdown_signal().await;
+    let _ = log_tx.send((false, "shutting down".into()));
+    let _ = cmd_tx.send(Command::Stop);
+    let _ = tokio::task::spawn_blocking(move || sim_thread.join()).await;
+    let _ = publish_task.await;
+    drop(log_tx);
+    tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+    log_task.abort();
+    Ok(())
+}
+
+fn update_excitation(
+    current: &Mutex<Excitation>,
+    f: impl FnOnce(&Excitation) -> Result<Excitation, commands::CommandError>,
+) -> Result<Command, commands::CommandError> {
+    let mut guard = current.lock().unwrap_or_else(|p| p.into_inner());
+    let next = f(&guard)?;
+    *guard = next;
+    Ok(Command::Excitation(next))
+}
+
+async fn shutdown_signal() {
+    use tokio::signal::unix::{SignalKind, signal};
+    match signal(SignalKind::terminate()) {
+        Ok(mut term) => {
+            tokio::select! {
+                _ = tokio::signal::ctrl_c() => {}
+                _ = term.recv() => {}
+            }
+        }
+        Err(_) => {
+            let _ = tokio::signal::ctrl_c().await;
+        }
+    }
+}

@@ -1,0 +1,267 @@
+//! The simulation thread of the node: steps the core, applies commands at the next step, picks
+//! the samples to publish (rates in simulated time, so the stream is the same sample for
+//! sample at any pacing), paces against the wall clock, and hands outputs to the publisher
+//! through a bounded queue. It never waits on the network: when paced and the queue is full, a
+//! sample is dropped and counted; only as fast as possible (real_time_factor 0) does it wait
+//! for the publisher, which is then the pace.
+
+use crate::config::Parameters;
+use crate::integrator::{Sample, Simulation};
+use crate::model::Excitation;
+use std::sync::mpsc::{Receiver, TryRecvError};
+use std::time::{Duration, Instant};
+use tokio::sync::mpsc::Sender;
+use tokio::sync::mpsc::error::TrySendError;
+
+/// A change for the simulation thread, applied at the next step.
+#[derive(Debug, Clone)]
+pub enum Command {
+    /// Ramp the disc to `target` (rad/s) over `ramp_time` (s).
+    DiscSpeed {
+        /// Target speed (rad/s).
+        target: f64,
+        /// Ramp time (s).
+        ramp_time: f64,
+    },
+    /// Replace the excitation.
+    Excitation(Excitation),
+    /// A new, validated parameter set (the live parameters take effect).
+    Parameters(Box<Parameters>),
+    /// Stop the thread.
+    Stop,
+}
+
+/// Samples of one batch period, column-wise.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Batch {
+    /// Simulated time of the first sample (s).
+    pub start_time: f64,
+    /// Time between samples (s).
+    pub sample_period: f64,
+    /// The samples.
+    pub samples: Vec<Sample>,
+}
+
+/// Pacing figures for the `stats` topic.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Stats {
+    /// Simulated time (s).
+    pub simulated_time: f64,
+    /// Wall time since start (s).
+    pub wall_time: f64,
+    /// Achieved real-time factor over the last period.
+    pub real_time_factor: f64,
+    /// The target.
+    pub target_real_time_factor: f64,
+    /// Steps.
+    pub steps: u64,
+    /// Transitions.
+    pub transitions: u64,
+    /// Late publication instants.
+    pub overruns: u64,
+    /// Samples dropped at a full queue.
+    pub dropped_samples: u64,
+    /// No overrun or drop in the last period.
+    pub keeping_up: bool,
+}
+
+/// What the simulation thread hands to the publisher.
+#[derive(Debug, Clone)]
+pub enum Output {
+    /// A sample at `publish_rate`; `clock` says whether `/clock` goes out with it.
+    State {
+        /// The sample.
+        sample: Sample,
+        /// Publish `/clock` too.
+        clock: bool,
+    },
+    /// A full batch.
+    Batch(Batch),
+    /// Pacing statistics.
+    Stats(Stats),
+    /// A line for `/rosout`: (is a warning, text).
+    Log(bool, String),
+}
+
+/// Whole steps between two events at `rate` (Hz) of simulated time, at least 1.
+fn steps_per(rate: f64, step: f64) -> u64 {
+    ((1.0 / (rate * step)).round() as u64).max(1)
+}
+
+struct Pacing {
+    factor: f64,
+    wall_ref: Instant,
+    sim_ref: f64,
+    overruns: u64,
+}
+
+impl Pacing {
+    fn new(factor: f64, sim_now: f64) -> Self {
+        Self {
+            factor,
+            wall_ref: Instant::now(),
+            sim_ref: sim_now,
+            overruns: 0,
+        }
+    }
+
+    /// Waits until simulated time `t` is due; counts a late instant (by more than `slack`)
+    /// as an overrun and re-anchors if far behind, so a stall is not followed by a burst.
+    fn wait_for(&mut self, t: f64, slack: Duration) {
+        if self.factor <= 0.0 {
+            return;
+        }
+        let due =
+            self.wall_ref + Duration::from_secs_f64(((t - self.sim_ref) / self.factor).max(0.0));
+        let now = Instant::now();
+        if now > due {
+            let late = now - due;
+            if late > slack {
+                self.overruns += 1;
+            }
+            if late > Duration::from_millis(100) {
+                *self = Self {
+                    overruns: self.overruns,
+                    ..Self::new(self.factor, t)
+                };
+            }
+            return;
+        }
+        // Sleep most of the way, then spin the last stretch for a precise instant.
+        let spin = Duration::from_micros(150);
+        if due - now > spin {
+            std::thread::sleep(due - now - spin);
+        }
+        while Instant::now() < due {
+            std::hint::spin_loop();
+        }
+    }
+}
+
+/// Runs the simulation until [`Command::Stop`] or until the publisher goes away.
+pub fn run(mut params: Parameters, commands: Receiver<Command>, out: Sender<Output>) {
+    let mut sim = Simulation::new(params.model(), params.drive(), params.integration())
+        .with_baseline(params.simulation.baseline);
+    let h = params.integration.step;
+    let mut publish_every = steps_per(params.node.publish_rate, h);
+    let batch_every = steps_per(params.batch.sample_rate, h);
+    let batch_len = ((params.batch.period * params.batch.sample_rate).round() as usize).max(1);
+    let mut batch = Batch {
+        start_time: 0.0,
+        sample_period: batch_every as f64 * h,
+        samples: Vec::with_capacity(batch_len),
+    };
+    let start = Instant::now();
+    let mut pacing = Pacing::new(params.node.real_time_factor, 0.0);
+    let mut dropped = 0u64;
+    let mut last_stats = (Instant::now(), 0.0, 0u64, 0u64);
+    let send = |o: Output, factor: f64, dropped: &mut u64| -> bool {
+        if factor <= 0.0 {
+            return out.blocking_send(o).is_ok();
+        }
+        match out.try_send(o) {
+            Ok(()) => true,
+            Err(TrySendError::Full(_)) => {
+                *dropped += 1;
+                true
+            }
+            Err(TrySendError::Closed(_)) => false,
+        }
+    };
+    // The initial state goes out first.
+    if !send(
+        Output::State {
+            sample: sim.sample(),
+            clock: params.node.publish_clock,
+        },
+        params.node.real_time_factor,
+        &mut dropped,
+    ) {
+        return;
+    }
+    loop {
+        loop {
+            match commands.try_recv() {
+                Ok(Command::Stop) | Err(TryRecvError::Disconnected) => return,
+                Ok(Command::DiscSpeed { target, ramp_time }) => {
+                    sim.command_disc_speed(target, ramp_time)
+                }
+                Ok(Command::Excitation(e)) => sim.set_excitation(e),
+                Ok(Command::Parameters(p)) => {
+                    let p = *p;
+                    if p.model() != params.model() {
+                        sim.set_model(p.model());
+                    }
+                    if p.excitation() != params.excitation() {
+                        sim.set_excitation(p.excitation());
+                    }
+                    if p.node.real_time_factor != params.node.real_time_factor {
+                        pacing = Pacing {
+                            overruns: pacing.overruns,
+                            ..Pacing::new(p.node.real_time_factor, sim.time())
+                        };
+                    }
+                    publish_every = steps_per(p.node.publish_rate, h);
+                    params = p;
+                }
+                Err(TryRecvError::Empty) => break,
+            }
+        }
+        let factor = params.node.real_time_factor;
+        let s = sim.step();
+        let n = sim.steps();
+        if params.batch.enabled && n % batch_every == 0 {
+            if batch.samples.is_empty() {
+                batch.start_time = s.time;
+            }
+            batch.samples.push(s);
+            if batch.samples.len() == batch_len {
+                let full = std::mem::replace(
+                    &mut batch,
+                    Batch {
+                        start_time: 0.0,
+                        sample_period: batch_every as f64 * h,
+                        samples: Vec::with_capacity(batch_len),
+                    },
+                );
+                if !send(Output::Batch(full), factor, &mut dropped) {
+                    return;
+                }
+            }
+        }
+        if n % publish_every == 0 {
+            pacing.wait_for(
+                s.time,
+                Duration::from_secs_f64(publish_every as f64 * h / factor.max(1e-9)),
+            );
+            if !send(
+                Output::State {
+                    sample: s,
+                    clock: params.node.publish_clock,
+                },
+                factor,
+                &mut dropped,
+            ) {
+                return;
+            }
+            let since = last_stats.0.elapsed();
+            if since.as_secs_f64() * params.node.stats_rate >= 1.0 {
+                let stats = Stats {
+                    simulated_time: s.time,
+                    wall_time: start.elapsed().as_secs_f64(),
+                    real_time_factor: (s.time - last_stats.1) / since.as_secs_f64(),
+                    target_real_time_factor: factor,
+                    steps: n,
+                    transitions: sim.transition_counts().total(),
+                    overruns: pacing.overruns,
+                    dropped_samples: dropped,
+                    keeping_up: pacing.overruns == last_stats.2 && dropped == last_stats.3,
+                };
+                last_stats = (Instant::now(), s.time, pacing.overruns, dropped);
+                if !send(Output::Stats(stats), factor, &mut dropped) {
+                    return;
+                }
+            }
+        }
+    }
+}
