@@ -51,14 +51,14 @@ impl RangeTracker {
     /// differentiable since the previous sample (refinement is skipped if not).
     pub fn observe(&mut self, t: f64, y: f64, rate: f64, smooth: bool) {
         self.range.observe(y);
-        if let Some((t0, y0, r0)) = self.last.filter(|_| smooth) {
-            if r0.signum() != rate.signum() {
-                for (_, value) in hermite_critical_points(t0, y0, r0, t, y, rate)
-                    .into_iter()
-                    .flatten()
-                {
-                    self.range.observe(value);
-                }
+        if let Some((t0, y0, r0)) = self.last.filter(|_| smooth)
+            && r0.signum() != rate.signum()
+        {
+            for (_, value) in hermite_critical_points(t0, y0, r0, t, y, rate)
+                .into_iter()
+                .flatten()
+            {
+                self.range.observe(value);
             }
         }
         self.last = Some((t, y, rate));
@@ -155,12 +155,11 @@ impl PeakTracker {
             }
         };
         consider(t, y);
-        if let Some((t0, y0, v0)) = self.last {
-            if v0.signum() != v.signum() {
-                if let Some((te, ye)) = hermite_extremum(t0, y0, v0, t, y, v) {
-                    consider(te, ye);
-                }
-            }
+        if let Some((t0, y0, v0)) = self.last
+            && v0.signum() != v.signum()
+            && let Some((te, ye)) = hermite_extremum(t0, y0, v0, t, y, v)
+        {
+            consider(te, ye);
         }
         self.last = Some((t, y, v));
     }

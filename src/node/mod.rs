@@ -414,10 +414,10 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             if next == *current {
                 return Ok(());
             }
-            if next.excitation() != current.excitation() {
-                if let Ok(mut e) = action_excitation.lock() {
-                    *e = next.excitation();
-                }
+            if next.excitation() != current.excitation()
+                && let Ok(mut e) = action_excitation.lock()
+            {
+                *e = next.excitation();
             }
             *current = next.clone();
             let _ = action_cmd.send(Command::Parameters(Box::new(next)));

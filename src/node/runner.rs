@@ -210,7 +210,7 @@ pub fn run(mut params: Parameters, commands: Receiver<Command>, out: Sender<Outp
         let factor = params.node.real_time_factor;
         let s = sim.step();
         let n = sim.steps();
-        if params.batch.enabled && n % batch_every == 0 {
+        if params.batch.enabled && n.is_multiple_of(batch_every) {
             if batch.samples.is_empty() {
                 batch.start_time = s.time;
             }
@@ -229,7 +229,7 @@ pub fn run(mut params: Parameters, commands: Receiver<Command>, out: Sender<Outp
                 }
             }
         }
-        if n % publish_every == 0 {
+        if n.is_multiple_of(publish_every) {
             pacing.wait_for(
                 s.time,
                 Duration::from_secs_f64(publish_every as f64 * h / factor.max(1e-9)),
