@@ -1,8 +1,12 @@
-//! Writers for `blade_sim run` output: the time-series CSV. A shell, not physics: it owns the
-//! file and writes to a `.part` file that is renamed on success, so an interrupted or failed run
-//! leaves no truncated `timeseries.csv` behind.
+//! Files of `blade_sim`: the time-series CSV of `run` (written, and read back into an
+//! [`analysis::Record`](crate::analysis::Record) for `analyze`), and the small CSV tables and
+//! text files of the analyses. A shell, not physics: it owns the files and writes each to a
+//! `.part` file that is renamed on success, so an interrupted or failed run leaves no truncated
+//! file behind.
 
+use crate::analysis::Record;
 use crate::integrator::Sample;
+use crate::model::ContactKind;
 use std::fs::File;
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
@@ -84,5 +88,208 @@ impl CsvWriter {
         w.flush()?;
         drop(w);
         std::fs::rename(&self.part, &self.path)
+    }
+}
+
+/// Why `timeseries.csv` could not be read back.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// The file could not be opened or read.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: PathBuf,
+        /// Cause.
+        source: io::Error,
+    },
+    /// A column is missing from the header.
+    #[error(
+        "{path}: no column `{column}` in the header (is this a `blade_sim run` timeseries.csv?)"
+    )]
+    MissingColumn {
+        /// File.
+        path: PathBuf,
+        /// Column name.
+        column: &'static str,
+    },
+    /// A row that does not parse.
+    #[error("{path}, line {line}: {message}")]
+    BadRow {
+        /// File.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Time steps that are not uniform.
+    #[error(
+        "{path}, line {line}: time {found} s is off the uniform grid ({expected} s expected); \
+         the analyses need uniformly sampled output"
+    )]
+    NotUniform {
+        /// File.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// Time expected (s).
+        expected: f64,
+        /// Time found (s).
+        found: f64,
+    },
+    /// Fewer than two rows.
+    #[error("{path}: {rows} data rows; at least 2 are needed")]
+    TooShort {
+        /// File.
+        path: PathBuf,
+        /// Rows found.
+        rows: usize,
+    },
+}
+
+/// Reads a `timeseries.csv` written by [`CsvWriter`] into a [`Record`] (every column; the
+/// undamped velocity is not in the file, so `undamped_v1` stays empty). The time column must
+/// be uniform to 1e-6 of a sample interval.
+pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
+    let io_err = |source| ReadError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let file = File::open(path).map_err(io_err)?;
+    let mut reader = csv::Reader::from_reader(io::BufReader::with_capacity(1 << 20, file));
+    let header = reader
+        .headers()
+        .map_err(|e| io_err(io::Error::other(e)))?
+        .clone();
+    let column = |name: &'static str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or(ReadError::MissingColumn {
+                path: path.to_path_buf(),
+                column: name,
+            })
+    };
+    let c_time = column("time_s")?;
+    let numeric = [
+        column("y1_m")?,
+        column("v1_m_per_s")?,
+        column("y2_m")?,
+        column("v2_m_per_s")?,
+        column("friction_force_n")?,
+        column("normal_load_n")?,
+        column("undamped_y1_m")?,
+    ];
+    let c_state = column("contact_state")?;
+    let mut times = Vec::new();
+    let mut cols: [Vec<f64>; 7] = Default::default();
+    let mut contact = Vec::new();
+    let mut row = csv::StringRecord::new();
+    let mut line = 1;
+    loop {
+        match reader.read_record(&mut row) {
+            Ok(false) => break,
+            Ok(true) => {}
+            Err(e) => {
+                return Err(ReadError::BadRow {
+                    path: path.to_path_buf(),
+                    line: line + 1,
+                    message: e.to_string(),
+                });
+            }
+        }
+        line += 1;
+        let bad = |message: String| ReadError::BadRow {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
+        let number = |i: usize| -> Result<f64, ReadError> {
+            let text = row.get(i).unwrap_or("");
+            text.trim()
+                .parse::<f64>()
+                .map_err(|_| bad(format!("`{text}` in column {} is not a number", &header[i])))
+        };
+        times.push(number(c_time)?);
+        for (values, &i) in cols.iter_mut().zip(&numeric) {
+            values.push(number(i)?);
+        }
+        contact.push(match row.get(c_state).unwrap_or("") {
+            "stick" => ContactKind::Stick,
+            "slip" => ContactKind::Slip,
+            "separated" => ContactKind::Separated,
+            other => {
+                return Err(bad(format!(
+                    "contact state `{other}`: expected stick, slip or separated"
+                )));
+            }
+        });
+    }
+    if times.len() < 2 {
+        return Err(ReadError::TooShort {
+            path: path.to_path_buf(),
+            rows: times.len(),
+        });
+    }
+    let start = times[0];
+    let interval = (times[times.len() - 1] - start) / (times.len() - 1) as f64;
+    for (i, &t) in times.iter().enumerate() {
+        let expected = start + i as f64 * interval;
+        if (t - expected).abs() > 1e-6 * interval + 1e-12 * t.abs() {
+            return Err(ReadError::NotUniform {
+                path: path.to_path_buf(),
+                line: i + 2,
+                expected,
+                found: t,
+            });
+        }
+    }
+    let [y1, v1, y2, v2, friction_force, normal_load, undamped_y1] = cols;
+    Ok(Record {
+        start_time: start,
+        interval,
+        y1,
+        v1,
+        y2,
+        v2,
+        friction_force,
+        normal_load,
+        contact,
+        undamped_y1,
+        undamped_v1: Vec::new(),
+    })
+}
+
+/// Writes `text` to `path` through a `.part` file renamed into place.
+pub fn write_text(path: &Path, text: &str) -> io::Result<()> {
+    let mut part = path.as_os_str().to_owned();
+    part.push(".part");
+    let part = PathBuf::from(part);
+    std::fs::write(&part, text)?;
+    std::fs::rename(&part, path)
+}
+
+/// Writes a CSV table (header, then rows of already formatted fields) to `path`, atomically.
+pub fn write_table(path: &Path, header: &[&str], rows: &[Vec<String>]) -> io::Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header)?;
+    for r in rows {
+        w.write_record(r)?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| io::Error::other(e.to_string()))?;
+    write_text(path, &String::from_utf8_lossy(&bytes))
+}
+
+/// A number as a CSV field: the shortest form that reads back to the same f64 (plain decimal
+/// for magnitudes from 1e-4 to 1e7, else with an exponent); empty for NaN.
+pub fn field(x: f64) -> String {
+    if x.is_nan() {
+        String::new()
+    } else if x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }

@@ -1,0 +1,74 @@
+//! Errors of the analyses: each says what went wrong and with which numbers.
+
+use thiserror::Error;
+
+/// Why an analysis could not be done.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum AnalysisError {
+    /// A setting is out of range.
+    #[error("analysis setting {name} = {value}: expected {allowed}")]
+    InvalidSetting {
+        /// Setting name.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// The excitation period has too few samples for a correlation window.
+    #[error(
+        "the excitation period spans {samples} samples; at least {minimum} are needed (use a \
+         smaller integration.output_every or step)"
+    )]
+    PeriodTooShort {
+        /// Samples per period.
+        samples: usize,
+        /// Least accepted.
+        minimum: usize,
+    },
+    /// The record is shorter than the analysis needs.
+    #[error("{signal}: the record has {samples} samples; at least {needed} are needed")]
+    RecordTooShort {
+        /// Signal name.
+        signal: &'static str,
+        /// Samples in the record.
+        samples: usize,
+        /// Samples needed.
+        needed: usize,
+    },
+    /// The last excitation period of the signal is zero, so nothing correlates with it.
+    #[error("{signal}: the reference period (the last excitation period) is zero or not finite")]
+    ZeroReference {
+        /// Signal name.
+        signal: &'static str,
+    },
+    /// The period before the reference already fails the threshold: no steady state.
+    #[error(
+        "{signal} is not steady at the end of the run: the period before the last correlates \
+         with it only to C = {correlation:.6} (flag {flag}); run longer"
+    )]
+    NotSteady {
+        /// Signal name.
+        signal: &'static str,
+        /// C of the window just before the reference (-).
+        correlation: f64,
+        /// Threshold (-).
+        flag: f64,
+    },
+    /// A column the analysis needs was not recorded.
+    #[error("the record has no {name} column")]
+    MissingSignal {
+        /// Column name.
+        name: &'static str,
+    },
+    /// The steady part is shorter than the analysis needs.
+    #[error("{what} needs {needed:.6} s of steady state after t0; the record has {available:.6} s")]
+    SteadyPartTooShort {
+        /// What needed it.
+        what: &'static str,
+        /// Time needed (s).
+        needed: f64,
+        /// Time available (s).
+        available: f64,
+    },
+}

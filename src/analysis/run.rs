@@ -1,0 +1,297 @@
+//! One parameter set from simulation to analysis: [`simulate`] integrates the damped blade and
+//! its undamped baseline into a [`Record`] (in memory), and [`RunAnalysis::new`] finds t0 and
+//! t0' and computes the reduction rates, their companions and the warnings.
+//!
+//! # How long a run must be
+//!
+//! The reference of the steady-state search is the run's last period, so the run must end well
+//! after the slowest blade has settled: with c1 = 1 N s/m the undamped blade's free vibration
+//! decays as `exp(−c1 t / 2m1)`, a time constant of 1 s, and after the spin-up's resonance
+//! crossing it starts some 30 times larger than the forced response. A run that ends too early
+//! has residual free vibration in its reference, and t0' (and with it E_dt, A_dt, A_ds) moves
+//! with the run length. [`DEFAULT_ANALYSIS_DURATION`] is chosen from a study of t0' against the
+//! run length (docs/analysis.md), and [`RunAnalysis`] warns when less than
+//! [`AnalysisOptions::steady_margin`] of steady state follows a blade's t0.
+
+use super::AnalysisError;
+use super::record::{Columns, Record, Recorder};
+use super::reduction::{BladeMetrics, CompanionRates, Companions, ReductionRates};
+use super::steady_state::{Signal, SteadyState, SteadyStateSearch, steady_state_time};
+use crate::config::{DiscProfile, Parameters};
+use crate::integrator::Simulation;
+use crate::summary::{Range, SummaryAccumulator};
+use std::f64::consts::PI;
+
+/// Default simulated duration (s) for analyses (`blade_sim sweep`, `blade_sim paper`): long
+/// enough for both blades of the paper's cases to be steady for several seconds before the end
+/// (module docs).
+pub const DEFAULT_ANALYSIS_DURATION: f64 = 20.0;
+
+/// Default least steady time (s) after t0 before a warning: the time the undamped blade's
+/// free vibration needs to fall by another factor of 10 at c1 = 1 N s/m (2.3 time constants of
+/// 1 s), so that the reference period holds at most a tenth of the mismatch that `flag` admits.
+pub const DEFAULT_STEADY_MARGIN: f64 = 2.5;
+
+/// Whole periods of the companion steady power.
+pub const DEFAULT_COMPANION_PERIODS: usize = 10;
+
+/// Settings of a run's analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnalysisOptions {
+    /// Excitation period T (s): 2π/(EO·ω0).
+    pub period: f64,
+    /// Steady-state search (flag, method).
+    pub search: SteadyStateSearch,
+    /// Companion metrics.
+    pub companions: Companions,
+    /// Least steady time (s) after t0 without a warning.
+    pub steady_margin: f64,
+}
+
+impl AnalysisOptions {
+    /// The defaults for parameter set `p`: `T = 2π/(EO·ω0)`, flag 0.999 with bisection, the
+    /// companion horizon at the end of the spin-up (1 s for a constant speed).
+    pub fn for_parameters(p: &Parameters) -> Self {
+        let horizon = match p.disc.profile {
+            DiscProfile::SpinUp => p.disc.spin_up_time,
+            DiscProfile::Constant => 1.0,
+        };
+        Self {
+            period: excitation_period(p),
+            search: SteadyStateSearch::default(),
+            companions: Companions {
+                periods: DEFAULT_COMPANION_PERIODS,
+                transient_horizon: horizon,
+            },
+            steady_margin: DEFAULT_STEADY_MARGIN,
+        }
+    }
+}
+
+/// Steady excitation period T = 2π/(EO·ω0) (s) (Section 3: f_e = ω0/2π for EO = 1).
+pub fn excitation_period(p: &Parameters) -> f64 {
+    2.0 * PI / (p.excitation.engine_order * p.disc.speed)
+}
+
+/// A simulated run: the record and the ranges of N and f1 (refined between samples, as in
+/// `summary.json`).
+#[derive(Debug, Clone)]
+pub struct SimulatedRun {
+    /// The samples kept (every `integration.output_every`-th step).
+    pub record: Record,
+    /// Range of the normal load N over the run (N).
+    pub normal_load: Range,
+    /// Range of the friction force f1 over the run (N).
+    pub friction_force: Range,
+    /// Located contact transitions.
+    pub transitions: u64,
+}
+
+/// Integrates `p` for `simulation.duration` and records it; `progress(done, total)` is called
+/// every 65 536 steps.
+pub fn simulate(
+    p: &Parameters,
+    columns: Columns,
+    progress: &mut dyn FnMut(u64, u64),
+) -> SimulatedRun {
+    let mut sim =
+        Simulation::new(p.model(), p.drive(), p.integration()).with_baseline(p.simulation.baseline);
+    let steps = p.steps();
+    let every = p.integration.output_every.max(1) as u64;
+    let mut recorder = Recorder::new(
+        columns,
+        p.integration.step * every as f64,
+        (steps / every + 1) as usize,
+    );
+    let mut acc = SummaryAccumulator::new();
+    let first = sim.sample();
+    acc.observe(&first);
+    recorder.observe(&first);
+    for i in 1..=steps {
+        let s = sim.step();
+        for e in sim.step_events() {
+            acc.observe_event(e);
+        }
+        acc.observe(&s);
+        if i % every == 0 {
+            recorder.observe(&s);
+        }
+        if i % 65_536 == 0 {
+            progress(i, steps);
+        }
+    }
+    let summary = acc.finish(
+        sim.steps(),
+        sim.transition_counts(),
+        None,
+        sim.stored_energy(),
+        0.0,
+    );
+    SimulatedRun {
+        record: recorder.finish(),
+        normal_load: summary.normal_load_n,
+        friction_force: summary.friction_force_n,
+        transitions: summary.transitions.total(),
+    }
+}
+
+/// Something a user should know about an analysis that still has a result.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnalysisWarning {
+    /// Less than the margin of steady state follows t0: the reference may still hold
+    /// transient, and t0 and the rates may move with the run length.
+    ShortSteadyState {
+        /// Signal (`y1` or `y1'`).
+        signal: &'static str,
+        /// Its t0 (s).
+        steady_state_time: f64,
+        /// End of the record (s).
+        end_time: f64,
+        /// The margin asked for (s).
+        margin: f64,
+    },
+    /// The bisection stepped over failing windows that the linear scan would stop at.
+    SteppedOverFailingWindows {
+        /// Signal.
+        signal: &'static str,
+        /// Bisection t0 (s).
+        bisection: f64,
+        /// Linear-scan t0 (s).
+        linear: f64,
+    },
+}
+
+impl std::fmt::Display for AnalysisWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            AnalysisWarning::ShortSteadyState {
+                signal,
+                steady_state_time,
+                end_time,
+                margin,
+            } => write!(
+                f,
+                "run too short for {signal}: its t0 = {steady_state_time:.4} s leaves {:.3} s of \
+                 steady state before the end ({end_time:.3} s), less than {margin} s; t0 and the \
+                 rates may move with the run length: run at least {:.1} s",
+                end_time - steady_state_time,
+                steady_state_time + margin
+            ),
+            AnalysisWarning::SteppedOverFailingWindows {
+                signal,
+                bisection,
+                linear,
+            } => write!(
+                f,
+                "{signal}: the bisection found t0 = {bisection:.4} s, the linear scan \
+                 {linear:.4} s: the bisection stepped over failing windows (C near flag)"
+            ),
+        }
+    }
+}
+
+/// t0 and metrics of one blade.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BladeAnalysis {
+    /// The steady-state search's result.
+    pub steady_state: SteadyState,
+    /// The metrics the rates are made of.
+    pub metrics: BladeMetrics,
+}
+
+impl BladeAnalysis {
+    /// Analyses one blade's displacement `values` (with velocities `velocity` if known).
+    pub fn new(
+        signal: &Signal<'_>,
+        velocity: Option<&[f64]>,
+        options: &AnalysisOptions,
+    ) -> Result<Self, AnalysisError> {
+        let steady_state = steady_state_time(signal, options.period, &options.search)?;
+        let metrics = BladeMetrics::new(
+            signal,
+            velocity,
+            &steady_state,
+            options.period,
+            &options.companions,
+        );
+        Ok(Self {
+            steady_state,
+            metrics,
+        })
+    }
+}
+
+/// The analysis of one run: both blades' t0, the rates and their companions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunAnalysis {
+    /// Options used.
+    pub options: AnalysisOptions,
+    /// End of the record (s).
+    pub end_time: f64,
+    /// The damped blade y1.
+    pub damped: BladeAnalysis,
+    /// The undamped blade y1' (None without a baseline).
+    pub undamped: Option<BladeAnalysis>,
+    /// E_ds, E_dt, A_ds, A_dt (None without a baseline).
+    pub rates: Option<ReductionRates>,
+    /// The companions (None without a baseline).
+    pub companions: Option<CompanionRates>,
+    /// Warnings.
+    pub warnings: Vec<AnalysisWarning>,
+}
+
+impl RunAnalysis {
+    /// Analyses `record` with `options`.
+    pub fn new(record: &Record, options: &AnalysisOptions) -> Result<Self, AnalysisError> {
+        let signal = |name, values| Signal {
+            name,
+            values,
+            start_time: record.start_time,
+            interval: record.interval,
+        };
+        let v1 = (record.v1.len() == record.len()).then_some(&record.v1[..]);
+        let damped = BladeAnalysis::new(&signal("y1", &record.y1), v1, options)?;
+        let undamped = if record.has_baseline() {
+            let uv = (record.undamped_v1.len() == record.len()
+                && record.undamped_v1.iter().all(|v| v.is_finite()))
+            .then_some(&record.undamped_v1[..]);
+            Some(BladeAnalysis::new(
+                &signal("y1'", &record.undamped_y1),
+                uv,
+                options,
+            )?)
+        } else {
+            None
+        };
+        let end_time = record.end_time();
+        let mut warnings = Vec::new();
+        let blades = [("y1", Some(&damped)), ("y1'", undamped.as_ref())];
+        for (name, blade) in blades {
+            if let Some(b) = blade {
+                if end_time - b.steady_state.time < options.steady_margin {
+                    warnings.push(AnalysisWarning::ShortSteadyState {
+                        signal: name,
+                        steady_state_time: b.steady_state.time,
+                        end_time,
+                        margin: options.steady_margin,
+                    });
+                }
+            }
+        }
+        let rates = undamped
+            .as_ref()
+            .map(|u| ReductionRates::new(&damped.metrics, &u.metrics));
+        let companions = undamped
+            .as_ref()
+            .map(|u| CompanionRates::new(&damped.metrics, &u.metrics));
+        Ok(Self {
+            options: *options,
+            end_time,
+            damped,
+            undamped,
+            rates,
+            companions,
+            warnings,
+        })
+    }
+}

@@ -1,0 +1,264 @@
+//! Parameter sweeps (paper Fig. 11–16): any parameter over a range or a list, optionally with
+//! linked parameters set from expressions at each point (the paper's mass sweep sets
+//! m2 = m3 + 0.009 kg: [`Link`] `damper.equivalent_mass=damper.mass+0.009`). Each point is a
+//! whole run ([`simulate`], then [`RunAnalysis`]); the points run in parallel over all cores
+//! with rayon, and come back in sweep order.
+//!
+//! At each point the swept value is set first, then each link in order (a link may refer to
+//! the swept parameter and to earlier links), and the parameter set is validated as a whole; a
+//! point whose parameters are rejected (e.g. m3 ≥ m2) reports that error and the others go on.
+
+use super::AnalysisError;
+use super::expression::{ExpressionError, Link};
+use super::record::Columns;
+use super::run::{AnalysisOptions, RunAnalysis, simulate};
+use crate::config::{ConfigError, ConfigErrors, Parameters, Value};
+use crate::summary::Range;
+use rayon::prelude::*;
+use thiserror::Error;
+
+/// Why a sweep, or one of its points, could not be done.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SweepError {
+    /// The swept or linked parameter does not exist.
+    #[error("{0}")]
+    Parameter(ConfigError),
+    /// A linked parameter or a name in an expression is not a number.
+    #[error("parameter `{name}` is a {type_name}; a {role} must be numeric (double)")]
+    NotNumeric {
+        /// Dotted name.
+        name: String,
+        /// Its type.
+        type_name: &'static str,
+        /// `linked parameter` or `range sweep`.
+        role: &'static str,
+    },
+    /// A range that is not a range.
+    #[error("sweep range from {from} to {to} with {points} points: {allowed}")]
+    BadRange {
+        /// Start.
+        from: f64,
+        /// End.
+        to: f64,
+        /// Points.
+        points: usize,
+        /// What is allowed.
+        allowed: &'static str,
+    },
+    /// A link's expression failed.
+    #[error("{0}")]
+    Expression(#[from] ExpressionError),
+    /// The point's parameters are invalid.
+    #[error("parameters rejected: {0}")]
+    Parameters(ConfigErrors),
+    /// The point's analysis failed.
+    #[error("{0}")]
+    Analysis(#[from] AnalysisError),
+    /// The baseline is off, so there are no reduction rates.
+    #[error("simulation.baseline is false: a sweep needs the undamped baseline for its rates")]
+    NoBaseline,
+}
+
+/// What to sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sweep {
+    /// Dotted name of the swept parameter.
+    pub parameter: String,
+    /// Its values, in order.
+    pub values: Vec<Value>,
+    /// Parameters set from expressions at each point, in order.
+    pub links: Vec<Link>,
+}
+
+impl Sweep {
+    /// `points` evenly spaced values from `from` to `to`, both included (one point: `from`).
+    pub fn range(parameter: &str, from: f64, to: f64, points: usize) -> Result<Self, SweepError> {
+        let bad = |allowed| SweepError::BadRange {
+            from,
+            to,
+            points,
+            allowed,
+        };
+        if !(from.is_finite() && to.is_finite()) {
+            return Err(bad("both ends must be finite numbers"));
+        }
+        if points == 0 {
+            return Err(bad("at least one point is needed"));
+        }
+        let values = (0..points)
+            .map(|i| {
+                let x = if points == 1 {
+                    from
+                } else {
+                    from + (to - from) * i as f64 / (points - 1) as f64
+                };
+                Value::Double(x)
+            })
+            .collect();
+        Ok(Self {
+            parameter: parameter.to_string(),
+            values,
+            links: Vec::new(),
+        })
+    }
+
+    /// The given values.
+    pub fn list(parameter: &str, values: Vec<Value>) -> Self {
+        Self {
+            parameter: parameter.to_string(),
+            values,
+            links: Vec::new(),
+        }
+    }
+
+    /// Adds a linked parameter.
+    pub fn with_link(mut self, link: Link) -> Self {
+        self.links.push(link);
+        self
+    }
+
+    /// Checks names and types against the parameter table before anything runs.
+    pub fn check(&self, base: &Parameters) -> Result<(), SweepError> {
+        base.get(&self.parameter).map_err(SweepError::Parameter)?;
+        for link in &self.links {
+            let v = base.get(&link.parameter).map_err(SweepError::Parameter)?;
+            if !matches!(v, Value::Double(_)) {
+                return Err(SweepError::NotNumeric {
+                    name: link.parameter.clone(),
+                    type_name: v.type_name(),
+                    role: "linked parameter",
+                });
+            }
+            for name in link.expression.names() {
+                match base.get(&name) {
+                    Ok(Value::Double(_) | Value::Integer(_)) => {}
+                    Ok(v) => {
+                        return Err(SweepError::NotNumeric {
+                            name,
+                            type_name: v.type_name(),
+                            role: "name in an expression",
+                        });
+                    }
+                    Err(e) => return Err(SweepError::Parameter(e)),
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The parameters of point `index`: the swept value, then the links, validated.
+    /// Returns them with the linked values (SI units).
+    pub fn point(
+        &self,
+        base: &Parameters,
+        index: usize,
+    ) -> Result<(Parameters, Vec<(String, f64)>), SweepError> {
+        let value = &self.values[index];
+        let mut p = base.clone();
+        p.set(&self.parameter, &coerce(base, &self.parameter, value))
+            .map_err(|e| SweepError::Parameters(e.into()))?;
+        let mut linked = Vec::with_capacity(self.links.len());
+        for link in &self.links {
+            let lookup = |name: &str| match p.get(name) {
+                Ok(Value::Double(x)) => Some(x),
+                Ok(Value::Integer(i)) => Some(i as f64),
+                _ => None,
+            };
+            let x = link.expression.evaluate(&lookup)?;
+            p.set(&link.parameter, &Value::Double(x))
+                .map_err(|e| SweepError::Parameters(e.into()))?;
+            linked.push((link.parameter.clone(), x));
+        }
+        p.validate().map_err(SweepError::Parameters)?;
+        Ok((p, linked))
+    }
+
+    /// The abscissa of point `index` for plots: the value if numeric, else the index.
+    pub fn abscissa(&self, index: usize) -> f64 {
+        match &self.values[index] {
+            Value::Double(x) => *x,
+            Value::Integer(i) => *i as f64,
+            _ => index as f64,
+        }
+    }
+}
+
+/// An integer parameter swept over a range gets its value rounded when it is integral.
+fn coerce(base: &Parameters, name: &str, v: &Value) -> Value {
+    match (base.get(name), v) {
+        (Ok(Value::Integer(_)), Value::Double(x)) if x.fract() == 0.0 => Value::Integer(*x as i64),
+        _ => v.clone(),
+    }
+}
+
+/// The result at one point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointAnalysis {
+    /// t0, t0', rates, companions, warnings.
+    pub analysis: RunAnalysis,
+    /// Range of N over the run (N).
+    pub normal_load: Range,
+    /// Range of f1 over the run (N).
+    pub friction_force: Range,
+    /// Located contact transitions.
+    pub transitions: u64,
+}
+
+/// One point of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepPoint {
+    /// Position in the sweep.
+    pub index: usize,
+    /// The swept value.
+    pub value: Value,
+    /// Abscissa for plots ([`Sweep::abscissa`]).
+    pub abscissa: f64,
+    /// Linked parameters and their values (SI units).
+    pub linked: Vec<(String, f64)>,
+    /// The analysis, or why there is none.
+    pub outcome: Result<PointAnalysis, SweepError>,
+}
+
+/// Simulates and analyses one point.
+pub fn run_point(p: &Parameters, options: &AnalysisOptions) -> Result<PointAnalysis, SweepError> {
+    if !p.simulation.baseline {
+        return Err(SweepError::NoBaseline);
+    }
+    let run = simulate(p, Columns::Displacements, &mut |_, _| {});
+    let analysis = RunAnalysis::new(&run.record, options)?;
+    Ok(PointAnalysis {
+        analysis,
+        normal_load: run.normal_load,
+        friction_force: run.friction_force,
+        transitions: run.transitions,
+    })
+}
+
+/// Runs every point of `sweep` on top of `base`, in parallel; `options(p)` gives the analysis
+/// settings of a point's parameters and `done(index)` is called as each point finishes (from
+/// the worker threads).
+pub fn run_sweep(
+    base: &Parameters,
+    sweep: &Sweep,
+    options: &(dyn Fn(&Parameters) -> AnalysisOptions + Sync),
+    done: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<SweepPoint>, SweepError> {
+    sweep.check(base)?;
+    Ok((0..sweep.values.len())
+        .into_par_iter()
+        .map(|index| {
+            let (outcome, linked) = match sweep.point(base, index) {
+                Ok((p, linked)) => (run_point(&p, &options(&p)), linked),
+                Err(e) => (Err(e), Vec::new()),
+            };
+            done(index);
+            SweepPoint {
+                index,
+                value: sweep.values[index].clone(),
+                abscissa: sweep.abscissa(index),
+                linked,
+                outcome,
+            }
+        })
+        .collect())
+}

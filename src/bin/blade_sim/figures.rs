@@ -1,0 +1,533 @@
+//! The figures of the analyses, built from their results (paper Fig. 5–16 and companions), and
+//! the CSV behind each: every plotted point, in long form (`panel, series, x, y`, with the
+//! axis quantities and units in the header).
+
+use crate::plot::{Figure, Legend, Panel, Rule, Series, Stroke, colour, decimate};
+use blade_dynamics::analysis::hysteresis::HysteresisLoop;
+use blade_dynamics::analysis::phase_portrait::PhasePortrait;
+use blade_dynamics::analysis::record::Record;
+use blade_dynamics::analysis::spectrum::Spectrum;
+use blade_dynamics::analysis::steady_state::CorrelationTrace;
+use blade_dynamics::analysis::sweep::SweepPoint;
+use blade_dynamics::config::Parameters;
+use blade_dynamics::output::{field, write_table};
+use plotters::style::RGBColor;
+use std::path::{Path, PathBuf};
+
+/// Curves per long line after decimation (min/max envelope).
+pub const ENVELOPE_BUCKETS: usize = 2000;
+
+/// Highest harmonic order shown in the spectra.
+pub const SPECTRUM_ORDERS: f64 = 12.5;
+
+/// Writes `<stem>.png`, `<stem>.svg` and `<stem>.csv` (the plotted points); returns the PNG.
+pub fn save_with_data(figure: &Figure, stem: &Path) -> Result<PathBuf, crate::CliError> {
+    let [png, _svg] = figure.save(stem)?;
+    write_figure_csv(figure, &stem.with_extension("csv"))?;
+    Ok(png)
+}
+
+/// Every plotted point of `figure`, one row each.
+pub fn write_figure_csv(figure: &Figure, path: &Path) -> std::io::Result<()> {
+    let mut rows = Vec::new();
+    for (i, p) in figure.panels.iter().enumerate() {
+        for s in &p.series {
+            for &(x, y) in &s.points {
+                rows.push(vec![
+                    format!("{}", i + 1),
+                    p.title.clone(),
+                    s.label.clone(),
+                    p.x_label.clone(),
+                    field(x),
+                    p.y_label.clone(),
+                    field(y),
+                ]);
+            }
+        }
+    }
+    write_table(
+        path,
+        &[
+            "panel",
+            "panel_title",
+            "series",
+            "x_quantity",
+            "x",
+            "y_quantity",
+            "y",
+        ],
+        &rows,
+    )
+}
+
+/// A case of the steady-state figures: its name, colour and stroke.
+pub struct Case<'a> {
+    /// Legend text, e.g. "with Coriolis".
+    pub label: &'a str,
+    /// Colour.
+    pub colour: RGBColor,
+    /// Stroke.
+    pub stroke: Stroke,
+}
+
+/// Fig. 5 / 7: (a) phase portrait y1–ẏ1, (b) hysteresis loop f1 against y1 − y2.
+pub fn phase_and_loop(
+    title: &str,
+    cases: &[(Case<'_>, &PhasePortrait, &HysteresisLoop)],
+) -> Figure {
+    let mut a = Panel::new(
+        &format!("(a) {title}: phase portrait, steady state"),
+        "y₁ (mm)",
+        "ẏ₁ (m/s)",
+    );
+    let mut b = Panel::new(
+        &format!("(b) {title}: hysteresis loop, one period"),
+        "y₁ − y₂ (µm)",
+        "f₁ (N)",
+    );
+    for (case, portrait, lp) in cases {
+        let pts = portrait
+            .displacement
+            .iter()
+            .zip(&portrait.velocity)
+            .map(|(y, v)| (y * 1e3, *v))
+            .collect();
+        a = a.with(Series::line(case.label, pts, case.colour).stroke(case.stroke));
+        let mut pts: Vec<(f64, f64)> = lp
+            .relative_displacement
+            .iter()
+            .zip(&lp.friction_force)
+            .map(|(x, f)| (x * 1e6, *f))
+            .collect();
+        if let Some(&first) = pts.first() {
+            pts.push(first);
+        }
+        b = b.with(Series::line(case.label, pts, case.colour).stroke(case.stroke));
+    }
+    a.legend = Legend::UpperRight;
+    b.legend = Legend::LowerRight;
+    Figure::grid(vec![a, b], 2, (1180, 480))
+}
+
+/// Fig. 6 / 8: the steady response and friction force over the last `periods` periods, and
+/// their amplitude spectra against f/f_e (log scale).
+pub fn steady_dynamics(
+    title: &str,
+    period: f64,
+    periods: usize,
+    cases: &[(Case<'_>, &Record, &Spectrum, &Spectrum)],
+) -> Figure {
+    let mut a = Panel::new(
+        &format!("(a) {title}: y₁, last {periods} periods"),
+        "t − t_end (ms)",
+        "y₁ (mm)",
+    );
+    let mut b = Panel::new(
+        &format!("(b) {title}: amplitude spectrum of y₁"),
+        "f / f_e",
+        "|Y₁| (mm)",
+    );
+    let mut c = Panel::new(
+        &format!("(c) {title}: f₁, last {periods} periods"),
+        "t − t_end (ms)",
+        "f₁ (N)",
+    );
+    let mut d = Panel::new(
+        &format!("(d) {title}: amplitude spectrum of f₁"),
+        "f / f_e",
+        "|F₁| (N)",
+    );
+    let mut floors = [f64::INFINITY; 2];
+    let mut peaks = [0.0_f64; 2];
+    for (case, record, sy, sf) in cases {
+        let m = ((periods as f64 * period) / record.interval).round() as usize + 1;
+        let first = record.len().saturating_sub(m);
+        let end = record.end_time();
+        let tail = |v: &[f64], scale: f64| -> Vec<(f64, f64)> {
+            (first..record.len())
+                .map(|i| ((record.time(i) - end) * 1e3, v[i] * scale))
+                .collect()
+        };
+        a = a
+            .with(Series::line(case.label, tail(&record.y1, 1e3), case.colour).stroke(case.stroke));
+        c = c.with(
+            Series::line(case.label, tail(&record.friction_force, 1.0), case.colour)
+                .stroke(case.stroke),
+        );
+        for (k, (s, scale)) in [(sy, 1e3), (sf, 1.0)].into_iter().enumerate() {
+            let pts: Vec<(f64, f64)> = s
+                .amplitudes
+                .iter()
+                .enumerate()
+                .skip(1)
+                .map(|(m, v)| (s.frequency(m) / s.excitation_frequency, v * scale))
+                .take_while(|(x, _)| *x <= SPECTRUM_ORDERS)
+                .collect();
+            let peak = pts.iter().map(|p| p.1).fold(0.0, f64::max);
+            peaks[k] = peaks[k].max(peak);
+            floors[k] = floors[k].min(peak * 1e-7);
+            let series = Series::line(case.label, pts, case.colour)
+                .stroke(Stroke::Stems)
+                .weight(if case.stroke == Stroke::Dashed {
+                    0.9
+                } else {
+                    1.3
+                });
+            if k == 0 {
+                b = b.with(series);
+            } else {
+                d = d.with(series);
+            }
+        }
+    }
+    for (k, p) in [&mut b, &mut d].into_iter().enumerate() {
+        p.log_y = true;
+        p.x_range = Some((0.0, SPECTRUM_ORDERS));
+        p.y_range = Some((floors[k].max(peaks[k] * 1e-7), peaks[k] * 3.0));
+        // Only the harmonic bins rise above the floor, so draw the spectrum as its bins.
+        for s in &mut p.series {
+            s.points.retain(|&(_, y)| y > peaks[k] * 1e-7);
+        }
+    }
+    a.legend = Legend::UpperRight;
+    c.legend = Legend::UpperRight;
+    Figure::grid(vec![a, b, c, d], 2, (1180, 820))
+}
+
+/// The three flags of Fig. 10 and their colours.
+pub const FLAGS: [(f64, RGBColor); 3] = [
+    (0.999, colour::BLUE),
+    (0.998, colour::GREEN),
+    (0.997, colour::RED),
+];
+
+/// One blade's data for Fig. 10.
+pub struct SteadyStateCase<'a> {
+    /// "damped blade y₁" or similar.
+    pub label: &'a str,
+    /// Its displacement (m) with the record's grid.
+    pub values: &'a [f64],
+    /// Record start (s) and interval (s).
+    pub start_time: f64,
+    /// Sample interval (s).
+    pub interval: f64,
+    /// Its correlation trace.
+    pub trace: &'a CorrelationTrace,
+    /// t0 by bisection for each of [`FLAGS`] (s) (NaN if none).
+    pub t0: [f64; 3],
+    /// The windows the bisection evaluated at flag 0.999: (start time (s), C).
+    pub bisection_path: &'a [(f64, f64)],
+}
+
+/// Fig. 10: each blade's response with t0 for flags 0.999, 0.998, 0.997 (top), and C of every
+/// window with the flags and the bisection's evaluations (bottom).
+pub fn steady_state_time(cases: &[SteadyStateCase<'_>]) -> Figure {
+    let mut top = Vec::new();
+    let mut bottom = Vec::new();
+    for (k, c) in cases.iter().enumerate() {
+        let letter = |i: usize| (b'a' + (i * cases.len() + k) as u8) as char;
+        let pts: Vec<(f64, f64)> = c
+            .values
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (c.start_time + i as f64 * c.interval, v * 1e3))
+            .collect();
+        let mut p = Panel::new(
+            &format!("({}) {}: t₀ for three flags", letter(0), c.label),
+            "t (s)",
+            "displacement (mm)",
+        )
+        .with(Series::line("", decimate(&pts, ENVELOPE_BUCKETS), colour::GREY).weight(0.6));
+        for ((flag, col), t0) in FLAGS.iter().zip(c.t0) {
+            p.vertical.push(Rule {
+                at: t0,
+                label: String::new(),
+                colour: *col,
+                dashed: false,
+            });
+            // Legend entries for the rules.
+            p.series.push(Series::line(
+                &format!("t₀ = {t0:.3} s (flag {flag})"),
+                vec![],
+                *col,
+            ));
+        }
+        p.legend = Legend::UpperRight;
+        top.push(p);
+
+        let trace: Vec<(f64, f64)> = c
+            .trace
+            .values
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (c.trace.start_time + i as f64 * c.trace.interval, *v))
+            .collect();
+        let mut q = Panel::new(
+            &format!("({}) {}: correlation coefficient C", letter(1), c.label),
+            "window start (s)",
+            "C (-)",
+        )
+        .with(
+            Series::line(
+                "C of every window",
+                decimate(&trace, ENVELOPE_BUCKETS),
+                colour::GREY,
+            )
+            .weight(0.7),
+        )
+        .with(
+            Series::line(
+                "bisection evaluations (flag 0.999)",
+                c.bisection_path.to_vec(),
+                colour::BLACK,
+            )
+            .stroke(Stroke::Markers)
+            .weight(0.7),
+        );
+        for ((flag, col), t0) in FLAGS.iter().zip(c.t0) {
+            q.horizontal.push(Rule {
+                at: *flag,
+                label: String::new(),
+                colour: *col,
+                dashed: true,
+            });
+            q.vertical.push(Rule {
+                at: t0,
+                label: String::new(),
+                colour: *col,
+                dashed: false,
+            });
+        }
+        q.y_range = Some((0.990, 1.0008));
+        q.legend = Legend::LowerRight;
+        bottom.push(q);
+    }
+    let columns = cases.len().max(1);
+    let mut panels = top;
+    panels.extend(bottom);
+    Figure::grid(panels, columns, (590 * columns as u32, 820))
+}
+
+/// Axis label and scale for a swept parameter: symbol, unit, power of ten.
+pub fn parameter_axis(name: &str, values: &[f64]) -> (String, f64) {
+    let symbol = match name {
+        "damper.mass" => "damper mass m₃",
+        "damper.equivalent_mass" => "equivalent damper mass m₂",
+        "damper.stiffness" => "damper stiffness k₂",
+        "damper.damping" => "damper damping c₂",
+        "excitation.amplitude" => "excitation amplitude F₀",
+        "blade.mass" => "blade mass m₁",
+        "blade.stiffness" => "blade stiffness k₁",
+        "blade.damping" => "blade damping c₁",
+        "contact.stiffness" => "contact stiffness k_d",
+        "contact.friction_coefficient" => "friction coefficient μ",
+        "disc.speed" => "disc speed ω₀",
+        "simulation.duration" => "run length",
+        other => other,
+    };
+    let unit = Parameters::spec(name).map_or("-", |s| s.unit);
+    let largest = values.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let exponent = if largest > 0.0 {
+        largest.log10().floor() as i32
+    } else {
+        0
+    };
+    if exponent >= 4 || exponent <= -3 {
+        let sup: String = crate::plot::tick_label(10f64.powi(exponent))
+            .trim_start_matches("1×")
+            .to_string();
+        (format!("{symbol} ({sup} {unit})"), 10f64.powi(-exponent))
+    } else if unit == "-" {
+        (format!("{symbol} (-)"), 1.0)
+    } else {
+        (format!("{symbol} ({unit})"), 1.0)
+    }
+}
+
+/// The four figures of a sweep: power rates (Fig. 11/13/15), amplitude rates (Fig. 12/14/16),
+/// t0 and t0', and the peaks of |y1| of both blades. `title` names the sweep.
+pub fn sweep_figures(title: &str, parameter: &str, points: &[SweepPoint]) -> [Figure; 3] {
+    let xs: Vec<f64> = points.iter().map(|p| p.abscissa).collect();
+    let (x_label, scale) = parameter_axis(parameter, &xs);
+    let ok: Vec<_> = points
+        .iter()
+        .filter_map(|p| p.outcome.as_ref().ok().map(|a| (p.abscissa * scale, a)))
+        .collect();
+    let series = |f: &dyn Fn(&blade_dynamics::analysis::sweep::PointAnalysis) -> Option<f64>| {
+        ok.iter()
+            .filter_map(|(x, a)| f(a).map(|v| (*x, v)))
+            .collect::<Vec<_>>()
+    };
+    let pct = 100.0;
+    let power = Panel::new(
+        &format!("{title}: vibrational power reduction"),
+        &x_label,
+        "reduction rate (%)",
+    )
+    .with(
+        Series::line(
+            "E_dt (transient, eq. 9)",
+            series(&|a| {
+                a.analysis
+                    .rates
+                    .and_then(|r| r.transient_power)
+                    .map(|v| v * pct)
+            }),
+            colour::RED,
+        )
+        .stroke(Stroke::LineMarkers),
+    )
+    .with(
+        Series::line(
+            "E_ds (steady, eq. 8)",
+            series(&|a| a.analysis.rates.map(|r| r.steady_power * pct)),
+            colour::BLUE,
+        )
+        .stroke(Stroke::LineMarkers),
+    )
+    .with(
+        Series::line(
+            "E_dt over [0, spin-up end] (companion)",
+            series(&|a| a.analysis.companions.map(|r| r.transient_power * pct)),
+            colour::RED,
+        )
+        .stroke(Stroke::Dashed)
+        .weight(0.8),
+    )
+    .with(
+        Series::line(
+            "E_ds over last 10 periods (companion)",
+            series(&|a| a.analysis.companions.map(|r| r.steady_power * pct)),
+            colour::BLUE,
+        )
+        .stroke(Stroke::Dashed)
+        .weight(0.8),
+    );
+    let amplitude = Panel::new(
+        &format!("{title}: reduction of the maximum |y₁|"),
+        &x_label,
+        "reduction rate (%)",
+    )
+    .with(
+        Series::line(
+            "A_dt (transient, eq. 10)",
+            series(&|a| {
+                a.analysis
+                    .rates
+                    .and_then(|r| r.transient_amplitude)
+                    .map(|v| v * pct)
+            }),
+            colour::RED,
+        )
+        .stroke(Stroke::LineMarkers),
+    )
+    .with(
+        Series::line(
+            "A_ds (steady, eq. 10)",
+            series(&|a| a.analysis.rates.map(|r| r.steady_amplitude * pct)),
+            colour::BLUE,
+        )
+        .stroke(Stroke::LineMarkers),
+    )
+    .with(
+        Series::line(
+            "A_dt from whole-run peaks (companion)",
+            series(&|a| a.analysis.companions.map(|r| r.transient_amplitude * pct)),
+            colour::RED,
+        )
+        .stroke(Stroke::Dashed)
+        .weight(0.8),
+    )
+    .with(
+        Series::line(
+            "A_ds from last-period peak (companion)",
+            series(&|a| a.analysis.companions.map(|r| r.steady_amplitude * pct)),
+            colour::BLUE,
+        )
+        .stroke(Stroke::Dashed)
+        .weight(0.8),
+    );
+    let t0 = Panel::new(&format!("{title}: steady-state times"), &x_label, "t₀ (s)")
+        .with(
+            Series::line(
+                "t₀ damped blade",
+                series(&|a| Some(a.analysis.damped.steady_state.time)),
+                colour::BLUE,
+            )
+            .stroke(Stroke::LineMarkers),
+        )
+        .with(
+            Series::line(
+                "t₀′ undamped blade",
+                series(&|a| a.analysis.undamped.map(|u| u.steady_state.time)),
+                colour::RED,
+            )
+            .stroke(Stroke::LineMarkers),
+        );
+    let peaks = Panel::new(
+        &format!("{title}: peaks of |y₁|"),
+        &x_label,
+        "max |y₁| (mm)",
+    )
+    .with(
+        Series::line(
+            "y₁tm damped, before t₀",
+            series(&|a| {
+                a.analysis
+                    .damped
+                    .metrics
+                    .transient_peak
+                    .map(|p| p.value * 1e3)
+            }),
+            colour::BLUE,
+        )
+        .stroke(Stroke::LineMarkers),
+    )
+    .with(
+        Series::line(
+            "y′₁tm undamped, before t₀′",
+            series(&|a| {
+                a.analysis
+                    .undamped
+                    .and_then(|u| u.metrics.transient_peak)
+                    .map(|p| p.value * 1e3)
+            }),
+            colour::RED,
+        )
+        .stroke(Stroke::LineMarkers),
+    )
+    .with(
+        Series::line(
+            "y₁sm damped, after t₀",
+            series(&|a| Some(a.analysis.damped.metrics.steady_peak.value * 1e3)),
+            colour::BLUE,
+        )
+        .stroke(Stroke::Dashed),
+    )
+    .with(
+        Series::line(
+            "y′₁sm undamped, after t₀′",
+            series(&|a| {
+                a.analysis
+                    .undamped
+                    .map(|u| u.metrics.steady_peak.value * 1e3)
+            }),
+            colour::RED,
+        )
+        .stroke(Stroke::Dashed),
+    );
+    let mut power = power;
+    let mut amplitude = amplitude;
+    power.legend = Legend::LowerLeft;
+    amplitude.legend = Legend::LowerLeft;
+    let mut t0 = t0;
+    let mut peaks = peaks;
+    t0.legend = Legend::UpperRight;
+    peaks.legend = Legend::UpperRight;
+    peaks.log_y = true;
+    [
+        Figure::single(power),
+        Figure::single(amplitude),
+        Figure::grid(vec![t0, peaks], 2, (1180, 450)),
+    ]
+}

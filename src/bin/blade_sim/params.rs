@@ -1,0 +1,73 @@
+//! The parameter arguments common to `run`, `sweep` and `paper`: parameter files, `-p`
+//! overrides and `--duration`, applied over the defaults and validated as a whole.
+
+use crate::CliError;
+use blade_dynamics::config::{ConfigError, ConfigErrors, Parameters, Value};
+use std::path::PathBuf;
+
+/// Fully qualified node name whose section of a parameters file applies (besides `/**`).
+pub const NODE_NAME: &str = "/blade_node";
+
+/// `--params FILE`, `-p NAME:=VALUE`, `--duration S`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ParamArgs {
+    /// ROS 2 parameters YAML file (section `/**` or `blade_node`); may be given more than once.
+    #[arg(long = "params", value_name = "FILE")]
+    pub params: Vec<PathBuf>,
+    /// Override one parameter, as with ROS 2: `-p blade.mass:=0.5`.
+    #[arg(short = 'p', value_name = "NAME:=VALUE")]
+    pub overrides: Vec<String>,
+    /// Simulated duration (s) (same as -p simulation.duration:=S).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+}
+
+/// Defaults, then each `--params` file in order, then `-p` overrides, then `--duration`
+/// (or `default_duration` if given and `--duration` is not); validated as a whole.
+pub fn load_parameters(
+    args: &ParamArgs,
+    default_duration: Option<f64>,
+) -> Result<Parameters, ConfigErrors> {
+    let mut params = Parameters::default();
+    for path in &args.params {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::File {
+            source_name: path.display().to_string(),
+            message: format!("cannot read: {e}"),
+        })?;
+        params = params.with_yaml(&text, &path.display().to_string(), NODE_NAME)?;
+    }
+    let mut pairs = Vec::new();
+    let mut errors = Vec::new();
+    if let Some(d) = default_duration {
+        pairs.push(("simulation.duration".to_string(), Value::Double(d)));
+    }
+    for o in &args.overrides {
+        match o.split_once(":=") {
+            Some((name, value)) if !name.is_empty() => {
+                pairs.push((name.trim().to_string(), Value::parse_scalar(value)))
+            }
+            _ => errors.push(ConfigError::BadOverride { given: o.clone() }),
+        }
+    }
+    if let Some(d) = args.duration {
+        pairs.push(("simulation.duration".into(), Value::Double(d)));
+    }
+    if !errors.is_empty() {
+        return Err(ConfigErrors(errors));
+    }
+    params.with_values(pairs.iter().map(|(n, v)| (n.as_str(), v)))
+}
+
+/// The same, with errors as the CLI reports them (exit status 2).
+pub fn parameters_or_exit(
+    args: &ParamArgs,
+    default_duration: Option<f64>,
+) -> Result<Parameters, CliError> {
+    load_parameters(args, default_duration).map_err(|errors| {
+        let mut m = String::from("bad configuration, nothing was run:");
+        for e in &errors.0 {
+            m.push_str(&format!("\n  {e}"));
+        }
+        CliError::Input(m)
+    })
+}

@@ -1,0 +1,614 @@
+//! Figures as PNG and SVG (plotters): a small declarative description of panels and series,
+//! drawn the same way on both backends. Text uses DejaVu Sans, read at start-up from the
+//! Debian package `fonts-dejavu-core` (or the TTF file named by `BLADE_SIM_FONT`).
+
+use plotters::coord::Shift;
+use plotters::coord::combinators::IntoLogRange;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// Where the font is looked for, in order, after `$BLADE_SIM_FONT`.
+const FONT_PATHS: [&str; 2] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+];
+
+/// Why a figure was not written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// No font could be loaded.
+    #[error(
+        "no font for plots: tried $BLADE_SIM_FONT and {paths}; install the Debian package \
+         fonts-dejavu-core or set BLADE_SIM_FONT to a TTF file"
+    )]
+    NoFont {
+        /// Paths tried.
+        paths: String,
+    },
+    /// Drawing or writing failed.
+    #[error("{path}: {message}")]
+    Draw {
+        /// File.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+static FONT: OnceLock<Result<(), String>> = OnceLock::new();
+
+/// Registers the font once (plotters keeps it for the life of the process).
+pub fn ensure_font() -> Result<(), PlotError> {
+    let result = FONT.get_or_init(|| {
+        let mut candidates: Vec<PathBuf> = Vec::new();
+        if let Some(p) = std::env::var_os("BLADE_SIM_FONT") {
+            candidates.push(PathBuf::from(p));
+        }
+        candidates.extend(FONT_PATHS.iter().map(PathBuf::from));
+        for path in &candidates {
+            if let Ok(bytes) = std::fs::read(path) {
+                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
+                    return Ok(());
+                }
+            }
+        }
+        Err(candidates
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", "))
+    });
+    result.clone().map_err(|paths| PlotError::NoFont { paths })
+}
+
+/// Okabe–Ito colours (distinguishable with colour-vision deficiencies).
+pub mod colour {
+    use plotters::style::RGBColor;
+    /// Blue.
+    pub const BLUE: RGBColor = RGBColor(0, 114, 178);
+    /// Vermillion.
+    pub const RED: RGBColor = RGBColor(213, 94, 0);
+    /// Bluish green.
+    pub const GREEN: RGBColor = RGBColor(0, 158, 115);
+    /// Orange.
+    pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
+    /// Reddish purple.
+    pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
+    /// Sky blue.
+    pub const SKY: RGBColor = RGBColor(86, 180, 233);
+    /// Black.
+    pub const BLACK: RGBColor = RGBColor(0, 0, 0);
+    /// Grey.
+    pub const GREY: RGBColor = RGBColor(120, 120, 120);
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stroke {
+    /// Solid line.
+    Solid,
+    /// Dashed line.
+    Dashed,
+    /// Markers only (circles).
+    Markers,
+    /// Line with markers.
+    LineMarkers,
+    /// Vertical stems from the bottom of the axis (spectra).
+    Stems,
+}
+
+/// One data series.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend text (empty: no legend entry).
+    pub label: String,
+    /// Points (x, y) in the axis units.
+    pub points: Vec<(f64, f64)>,
+    /// Colour.
+    pub colour: RGBColor,
+    /// Drawing style.
+    pub stroke: Stroke,
+    /// Line width relative to the default.
+    pub weight: f64,
+}
+
+impl Series {
+    /// A solid line.
+    pub fn line(label: &str, points: Vec<(f64, f64)>, colour: RGBColor) -> Self {
+        Self {
+            label: label.to_string(),
+            points,
+            colour,
+            stroke: Stroke::Solid,
+            weight: 1.0,
+        }
+    }
+
+    /// The same with another stroke.
+    pub fn stroke(mut self, stroke: Stroke) -> Self {
+        self.stroke = stroke;
+        self
+    }
+
+    /// The same with another weight.
+    pub fn weight(mut self, weight: f64) -> Self {
+        self.weight = weight;
+        self
+    }
+}
+
+/// A vertical or horizontal reference line with an optional label.
+#[derive(Debug, Clone)]
+pub struct Rule {
+    /// Position in axis units.
+    pub at: f64,
+    /// Label drawn beside the line (empty: none).
+    pub label: String,
+    /// Colour.
+    pub colour: RGBColor,
+    /// Dashed or solid.
+    pub dashed: bool,
+}
+
+/// Where the legend goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Legend {
+    /// Upper right.
+    UpperRight,
+    /// Upper left.
+    UpperLeft,
+    /// Lower right.
+    LowerRight,
+    /// Lower left.
+    LowerLeft,
+    /// No legend.
+    None,
+}
+
+/// One chart.
+#[derive(Debug, Clone)]
+pub struct Panel {
+    /// Title above the chart (empty: none).
+    pub title: String,
+    /// x-axis label with unit.
+    pub x_label: String,
+    /// y-axis label with unit.
+    pub y_label: String,
+    /// Series.
+    pub series: Vec<Series>,
+    /// x range (default: the data's).
+    pub x_range: Option<(f64, f64)>,
+    /// y range (default: the data's with a margin).
+    pub y_range: Option<(f64, f64)>,
+    /// Logarithmic y axis.
+    pub log_y: bool,
+    /// Vertical rules.
+    pub vertical: Vec<Rule>,
+    /// Horizontal rules.
+    pub horizontal: Vec<Rule>,
+    /// Legend position.
+    pub legend: Legend,
+}
+
+impl Panel {
+    /// An empty panel with axis labels.
+    pub fn new(title: &str, x_label: &str, y_label: &str) -> Self {
+        Self {
+            title: title.to_string(),
+            x_label: x_label.to_string(),
+            y_label: y_label.to_string(),
+            series: Vec::new(),
+            x_range: None,
+            y_range: None,
+            log_y: false,
+            vertical: Vec::new(),
+            horizontal: Vec::new(),
+            legend: Legend::UpperRight,
+        }
+    }
+
+    /// Adds a series.
+    pub fn with(mut self, s: Series) -> Self {
+        self.series.push(s);
+        self
+    }
+
+    fn data_range(&self, axis: usize) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for s in &self.series {
+            for p in &s.points {
+                let v = if axis == 0 { p.0 } else { p.1 };
+                if v.is_finite() && !(self.log_y && axis == 1 && v <= 0.0) {
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                }
+            }
+        }
+        let rules = if axis == 0 {
+            &self.vertical
+        } else {
+            &self.horizontal
+        };
+        for r in rules {
+            if r.at.is_finite() {
+                lo = lo.min(r.at);
+                hi = hi.max(r.at);
+            }
+        }
+        if !lo.is_finite() {
+            return (0.0, 1.0);
+        }
+        if hi <= lo {
+            let d = if lo == 0.0 { 1.0 } else { lo.abs() * 0.1 };
+            return (lo - d, hi + d);
+        }
+        (lo, hi)
+    }
+}
+
+/// A figure: panels on a grid.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// Panels, row by row.
+    pub panels: Vec<Panel>,
+    /// Panels per row.
+    pub columns: usize,
+    /// Size of the whole figure at scale 1 (SVG pixels).
+    pub size: (u32, u32),
+}
+
+impl Figure {
+    /// One panel at the default size.
+    pub fn single(panel: Panel) -> Self {
+        Self {
+            panels: vec![panel],
+            columns: 1,
+            size: (720, 450),
+        }
+    }
+
+    /// A grid of panels.
+    pub fn grid(panels: Vec<Panel>, columns: usize, size: (u32, u32)) -> Self {
+        Self {
+            panels,
+            columns,
+            size,
+        }
+    }
+
+    /// Writes `<stem>.png` (at 2.5× for print) and `<stem>.svg`; returns both paths.
+    pub fn save(&self, stem: &Path) -> Result<[PathBuf; 2], PlotError> {
+        ensure_font()?;
+        let png = stem.with_extension("png");
+        let svg = stem.with_extension("svg");
+        let draw_err = |path: &Path| {
+            let path = path.to_path_buf();
+            move |e: String| PlotError::Draw {
+                path: path.clone(),
+                message: e,
+            }
+        };
+        const PNG_SCALE: f64 = 2.5;
+        {
+            let size = (
+                (self.size.0 as f64 * PNG_SCALE) as u32,
+                (self.size.1 as f64 * PNG_SCALE) as u32,
+            );
+            let root = BitMapBackend::new(&png, size).into_drawing_area();
+            self.draw(&root, PNG_SCALE).map_err(draw_err(&png))?;
+            root.present().map_err(|e| draw_err(&png)(e.to_string()))?;
+        }
+        {
+            let root = SVGBackend::new(&svg, self.size).into_drawing_area();
+            self.draw(&root, 1.0).map_err(draw_err(&svg))?;
+            root.present().map_err(|e| draw_err(&svg)(e.to_string()))?;
+        }
+        Ok([png, svg])
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        s: f64,
+    ) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let columns = self.columns.max(1);
+        let rows = self.panels.len().div_ceil(columns);
+        let areas = root.split_evenly((rows, columns));
+        for (panel, area) in self.panels.iter().zip(areas.iter()) {
+            draw_panel(area, panel, s)?;
+        }
+        Ok(())
+    }
+}
+
+/// Tick labels: plain for moderate magnitudes, else scientific, without trailing zeros.
+pub fn tick_label(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    let text = if (1e-3..1e5).contains(&a) {
+        let digits = (3 - a.log10().floor() as i32).clamp(0, 6) as usize;
+        let t = format!("{v:.digits$}");
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    } else {
+        let e = a.log10().floor() as i32;
+        let m = v / 10f64.powi(e);
+        let m = format!("{m:.2}");
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}×10{}", superscript(e))
+    };
+    text.replace('-', "−")
+}
+
+/// Tick labels of a log axis: powers of ten as 10ⁿ.
+fn log_tick_label(v: f64) -> String {
+    let e = v.log10();
+    if (e - e.round()).abs() < 1e-9 {
+        format!("10{}", superscript(e.round() as i32))
+    } else {
+        tick_label(v)
+    }
+}
+
+fn superscript(e: i32) -> String {
+    e.to_string()
+        .chars()
+        .map(|c| match c {
+            '-' => '⁻',
+            '0' => '⁰',
+            '1' => '¹',
+            '2' => '²',
+            '3' => '³',
+            '4' => '⁴',
+            '5' => '⁵',
+            '6' => '⁶',
+            '7' => '⁷',
+            '8' => '⁸',
+            _ => '⁹',
+        })
+        .collect()
+}
+
+fn padded((lo, hi): (f64, f64), fraction: f64) -> (f64, f64) {
+    let d = (hi - lo) * fraction;
+    (lo - d, hi + d)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+    s: f64,
+) -> Result<(), String> {
+    let px = |v: f64| (v * s).round().max(1.0) as u32;
+    let font = |size: f64| ("sans-serif", size * s).into_font();
+    let x_range = p.x_range.unwrap_or_else(|| p.data_range(0));
+    let mut builder = ChartBuilder::on(area);
+    builder
+        .margin_top(px(if p.title.is_empty() { 14.0 } else { 6.0 }))
+        .margin_right(px(22.0))
+        .margin_left(px(8.0))
+        .margin_bottom(px(6.0))
+        .x_label_area_size(px(46.0))
+        .y_label_area_size(px(72.0));
+    if !p.title.is_empty() {
+        builder.caption(&p.title, font(15.0));
+    }
+    let line_width = |w: f64| px(1.6 * w);
+    // The same drawing code for a linear and a logarithmic y axis (different coordinate types).
+    macro_rules! body {
+        ($chart:ident, $y_fmt:expr, $y_lo:expr) => {{
+            let y_fmt = $y_fmt;
+            $chart
+                .configure_mesh()
+                .x_desc(p.x_label.as_str())
+                .y_desc(p.y_label.as_str())
+                .axis_desc_style(font(14.0))
+                .label_style(font(12.5))
+                .x_label_formatter(&|v: &f64| tick_label(*v))
+                .y_label_formatter(&y_fmt)
+                .x_labels(7)
+                .y_labels(7)
+                .bold_line_style(RGBColor(225, 225, 225).stroke_width(px(0.8)))
+                .light_line_style(RGBColor(245, 245, 245).stroke_width(px(0.5)))
+                .axis_style(BLACK.stroke_width(px(1.0)))
+                .set_all_tick_mark_size(px(4.0))
+                .draw()
+                .map_err(|e| e.to_string())?;
+            for r in &p.horizontal {
+                let style = r.colour.stroke_width(px(1.2));
+                let pts = vec![(x_range.0, r.at), (x_range.1, r.at)];
+                if r.dashed {
+                    $chart
+                        .draw_series(DashedLineSeries::new(pts, px(6.0), px(4.0), style))
+                        .map_err(|e| e.to_string())?;
+                } else {
+                    $chart
+                        .draw_series(LineSeries::new(pts, style))
+                        .map_err(|e| e.to_string())?;
+                }
+            }
+            for s_ in &p.series {
+                let style = s_.colour.stroke_width(line_width(s_.weight));
+                let pts: Vec<(f64, f64)> = s_
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|(x, y)| x.is_finite() && y.is_finite() && !(p.log_y && *y <= 0.0))
+                    .collect();
+                let anno = match s_.stroke {
+                    Stroke::Solid => $chart
+                        .draw_series(LineSeries::new(pts, style))
+                        .map_err(|e| e.to_string())?,
+                    Stroke::Dashed => $chart
+                        .draw_series(DashedLineSeries::new(pts, px(7.0), px(4.0), style))
+                        .map_err(|e| e.to_string())?,
+                    Stroke::Markers => $chart
+                        .draw_series(
+                            pts.iter()
+                                .map(|&q| Circle::new(q, px(2.6 * s_.weight), style.filled())),
+                        )
+                        .map_err(|e| e.to_string())?,
+                    Stroke::LineMarkers => {
+                        $chart
+                            .draw_series(LineSeries::new(pts.clone(), style))
+                            .map_err(|e| e.to_string())?;
+                        $chart
+                            .draw_series(
+                                pts.iter()
+                                    .map(|&q| Circle::new(q, px(2.6 * s_.weight), style.filled())),
+                            )
+                            .map_err(|e| e.to_string())?
+                    }
+                    Stroke::Stems => $chart
+                        .draw_series(
+                            pts.iter()
+                                .map(|&(x, y)| PathElement::new(vec![(x, $y_lo), (x, y)], style)),
+                        )
+                        .map_err(|e| e.to_string())?,
+                };
+                if !s_.label.is_empty() {
+                    let c = s_.colour;
+                    let w = line_width(s_.weight);
+                    let dashed = s_.stroke == Stroke::Dashed;
+                    let markers = matches!(s_.stroke, Stroke::Markers | Stroke::LineMarkers);
+                    let line = s_.stroke != Stroke::Markers;
+                    let r = px(2.6 * s_.weight);
+                    let len = px(22.0) as i32;
+                    let style = c.stroke_width(w);
+                    let seg = len / 3;
+                    let anno = anno.label(s_.label.as_str());
+                    if dashed {
+                        anno.legend(move |(x, y)| {
+                            EmptyElement::at((x, y))
+                                + PathElement::new(vec![(0, 0), (seg, 0)], style)
+                                + PathElement::new(vec![(2 * seg, 0), (len, 0)], style)
+                        });
+                    } else if !line {
+                        anno.legend(move |(x, y)| Circle::new((x + len / 2, y), r, c.filled()));
+                    } else if markers {
+                        anno.legend(move |(x, y)| {
+                            EmptyElement::at((x, y))
+                                + PathElement::new(vec![(0, 0), (len, 0)], style)
+                                + Circle::new((len / 2, 0), r, c.filled())
+                        });
+                    } else {
+                        anno.legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + len, y)], style)
+                        });
+                    }
+                }
+            }
+            for r in &p.vertical {
+                let style = r.colour.stroke_width(px(1.2));
+                let yr = $chart.plotting_area().get_y_range();
+                let (ylo, yhi) = (yr.start, yr.end);
+                let pts = vec![(r.at, ylo), (r.at, yhi)];
+                if r.dashed {
+                    $chart
+                        .draw_series(DashedLineSeries::new(pts, px(6.0), px(4.0), style))
+                        .map_err(|e| e.to_string())?;
+                } else {
+                    $chart
+                        .draw_series(LineSeries::new(pts, style))
+                        .map_err(|e| e.to_string())?;
+                }
+                if !r.label.is_empty() {
+                    let pos = $chart.backend_coord(&(r.at, yhi));
+                    area.draw(&Text::new(
+                        r.label.clone(),
+                        (pos.0 + px(4.0) as i32, pos.1 + px(4.0) as i32),
+                        font(12.0).color(&r.colour),
+                    ))
+                    .map_err(|e| e.to_string())?;
+                }
+            }
+            for r in &p.horizontal {
+                if !r.label.is_empty() {
+                    let pos = $chart.backend_coord(&(x_range.0, r.at));
+                    area.draw(&Text::new(
+                        r.label.clone(),
+                        (pos.0 + px(6.0) as i32, pos.1 - px(16.0) as i32),
+                        font(12.0).color(&r.colour),
+                    ))
+                    .map_err(|e| e.to_string())?;
+                }
+            }
+            let position = match p.legend {
+                Legend::UpperRight => Some(SeriesLabelPosition::UpperRight),
+                Legend::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
+                Legend::LowerRight => Some(SeriesLabelPosition::LowerRight),
+                Legend::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
+                Legend::None => None,
+            };
+            if let Some(position) = position {
+                if p.series.iter().any(|s| !s.label.is_empty()) {
+                    $chart
+                        .configure_series_labels()
+                        .position(position)
+                        .margin(px(8.0))
+                        .legend_area_size(px(30.0))
+                        .label_font(font(12.5))
+                        .background_style(WHITE.mix(0.9))
+                        .border_style(RGBColor(160, 160, 160).stroke_width(px(0.8)))
+                        .draw()
+                        .map_err(|e| e.to_string())?;
+                }
+            }
+        }};
+    }
+    if p.log_y {
+        let (lo, hi) = p.y_range.unwrap_or_else(|| {
+            let (lo, hi) = p.data_range(1);
+            (lo / 2.0, hi * 2.0)
+        });
+        let lo = lo.max(f64::MIN_POSITIVE);
+        let mut chart = builder
+            .build_cartesian_2d(x_range.0..x_range.1, (lo..hi).log_scale())
+            .map_err(|e| e.to_string())?;
+        body!(chart, |v: &f64| log_tick_label(*v), lo);
+    } else {
+        let (lo, hi) = p.y_range.unwrap_or_else(|| padded(p.data_range(1), 0.06));
+        let mut chart = builder
+            .build_cartesian_2d(x_range.0..x_range.1, lo..hi)
+            .map_err(|e| e.to_string())?;
+        body!(chart, |v: &f64| tick_label(*v), lo);
+    }
+    Ok(())
+}
+
+/// At most about `2 × buckets` points that keep the envelope of a long line: the minimum and
+/// maximum of each of `buckets` equal slices, in time order.
+pub fn decimate(points: &[(f64, f64)], buckets: usize) -> Vec<(f64, f64)> {
+    if points.len() <= 2 * buckets || buckets == 0 {
+        return points.to_vec();
+    }
+    let per = points.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(2 * buckets + 2);
+    for chunk in points.chunks(per) {
+        let (mut lo, mut hi) = (0, 0);
+        for (i, p) in chunk.iter().enumerate() {
+            if p.1 < chunk[lo].1 {
+                lo = i;
+            }
+            if p.1 > chunk[hi].1 {
+                hi = i;
+            }
+        }
+        let (a, b) = if lo <= hi { (lo, hi) } else { (hi, lo) };
+        out.push(chunk[a]);
+        if b != a {
+            out.push(chunk[b]);
+        }
+    }
+    out
+}
