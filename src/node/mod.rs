@@ -512,27 +512,29 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         });
     }
     {
-        let (current, h) = (
+        let (current, params, h) = (
             Arc::clone(&excitation),
+            Arc::clone(&shared),
             handler(cmd_tx.clone(), log_tx.clone()),
         );
         tokio::spawn(async move {
             let mut s = Box::pin(excitation_sub.async_stream());
             while let Some(Ok((m, _))) = s.next().await {
-                let r = update_excitation(&current, |e| commands::excitation(&m, e));
+                let r = update_excitation(&current, &params, |e| commands::excitation(&m, e));
                 h(r, format!("excitation_cmd {m:?}"));
             }
         });
     }
     {
-        let (current, h) = (
+        let (current, params, h) = (
             Arc::clone(&excitation),
+            Arc::clone(&shared),
             handler(cmd_tx.clone(), log_tx.clone()),
         );
         tokio::spawn(async move {
             let mut s = Box::pin(amplitude_sub.async_stream());
             while let Some(Ok((m, _))) = s.next().await {
-                let r = update_excitation(&current, |e| commands::amplitude(m.data, e));
+                let r = update_excitation(&current, &params, |e| commands::amplitude(m.data, e));
                 h(r, format!("excitation_amplitude_cmd {}", m.data));
             }
         });
@@ -599,13 +601,21 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     Ok(())
 }
 
+/// Applies a commanded excitation to the shared state. The node's own parameter set follows
+/// the command, so that a later parameter set compares against the excitation in force.
 fn update_excitation(
     current: &Mutex<Excitation>,
+    params: &Mutex<Parameters>,
     f: impl FnOnce(&Excitation) -> Result<Excitation, commands::CommandError>,
 ) -> Result<Command, commands::CommandError> {
     let mut guard = current.lock().unwrap_or_else(|p| p.into_inner());
     let next = f(&guard)?;
     *guard = next;
+    if let Ok(mut p) = params.lock() {
+        p.excitation.amplitude = next.amplitude;
+        p.excitation.engine_order = next.engine_order;
+        p.excitation.phase = next.phase_form;
+    }
     Ok(Command::Excitation(next))
 }
 

@@ -2,7 +2,7 @@
 sends no XTypes type information, so dynamic tools cannot decode our topics)."""
 from dataclasses import dataclass, field
 from cyclonedds.idl import IdlStruct
-from cyclonedds.idl.types import float64, int32, uint32, uint8, uint64, sequence
+from cyclonedds.idl.types import float64, int32, int64, uint32, uint8, uint64, sequence
 
 
 @dataclass
@@ -112,3 +112,58 @@ class Wrench(IdlStruct, typename="geometry_msgs::msg::dds_::Wrench_"):
 class WrenchStamped(IdlStruct, typename="geometry_msgs::msg::dds_::WrenchStamped_"):
     header: Header
     wrench: Wrench
+
+
+@dataclass
+class Log(IdlStruct, typename="rcl_interfaces::msg::dds_::Log_"):
+    stamp: Time
+    level: uint8
+    name: str
+    msg: str
+    file: str
+    function: str
+    line: uint32
+
+
+@dataclass
+class ParameterValue(IdlStruct, typename="rcl_interfaces::msg::dds_::ParameterValue_"):
+    type: uint8
+    bool_value: bool
+    integer_value: int64
+    double_value: float64
+    string_value: str
+    byte_array_value: sequence[uint8]
+    bool_array_value: sequence[bool]
+    integer_array_value: sequence[int64]
+    double_array_value: sequence[float64]
+    string_array_value: sequence[str]
+
+
+@dataclass
+class Parameter(IdlStruct, typename="rcl_interfaces::msg::dds_::Parameter_"):
+    name: str
+    value: ParameterValue
+
+
+@dataclass
+class SetParametersRequest(IdlStruct, typename="rcl_interfaces::srv::dds_::SetParameters_Request_"):
+    parameters: sequence[Parameter]
+
+
+@dataclass
+class SetParametersResult(IdlStruct, typename="rcl_interfaces::msg::dds_::SetParametersResult_"):
+    successful: bool
+    reason: str
+
+
+@dataclass
+class SetParametersResponse(IdlStruct, typename="rcl_interfaces::srv::dds_::SetParameters_Response_"):
+    results: sequence[SetParametersResult]
+
+
+def double_parameter(name, value):
+    """A rcl_interfaces/Parameter of type double (PARAMETER_DOUBLE = 3)."""
+    return Parameter(name=name, value=ParameterValue(
+        type=3, bool_value=False, integer_value=0, double_value=value, string_value="",
+        byte_array_value=[], bool_array_value=[], integer_array_value=[], double_array_value=[],
+        string_array_value=[]))

@@ -1,0 +1,335 @@
+//! The node on the wire, against peers this project did not write: a Cyclone DDS Python peer
+//! (`tests/wire/peer.py`, hand-written IDL types) and a second ros2-client context.
+//!
+//! Every process that opens a DDS participant runs in a private loopback-only network
+//! namespace: under `launch_scripts/run_tests.sh` the whole suite already does; a test run any
+//! other way re-runs itself inside `launch_scripts/netns.sh` before touching DDS.
+
+use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::integrator::{Sample, Simulation};
+use serde_json::Value as Json;
+use std::path::Path;
+use std::process::Command;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// True when this process may open DDS participants. Otherwise re-runs `test` inside a private
+/// network namespace, asserts that it passed there, and returns false.
+fn inside_netns(test: &str) -> bool {
+    if std::env::var("BLADE_NETNS_INSIDE").as_deref() == Ok("1") {
+        return true;
+    }
+    let exe = std::env::current_exe().expect("test binary");
+    let status = Command::new(Path::new(ROOT).join("launch_scripts/netns.sh"))
+        .arg(exe)
+        .args(["--exact", test, "--nocapture"])
+        .status()
+        .expect("launch_scripts/netns.sh runs");
+    assert!(
+        status.success(),
+        "{test} failed inside the network namespace"
+    );
+    false
+}
+
+/// Starts the node with `args`, runs the Python peer in `mode` for `seconds`, stops the node
+/// with SIGINT, and returns the peer's JSON and the node's stderr.
+fn node_and_peer(args: &[&str], mode: &str, seconds: f64) -> (Json, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let (json, log) = (dir.path().join("peer.json"), dir.path().join("node.log"));
+    let script = format!(
+        "{node} --ros-args {args} 2>{log} & NODE=$!; \
+         python3 {root}/tests/wire/peer.py {mode} {seconds} >{json}; PEER=$?; \
+         kill -INT $NODE; wait $NODE; NODE_RC=$?; \
+         [ $PEER -eq 0 ] || {{ echo peer failed >&2; exit 1; }}; exit $NODE_RC",
+        node = env!("CARGO_BIN_EXE_blade_node"),
+        args = args.join(" "),
+        root = ROOT,
+        log = log.display(),
+        json = json.display(),
+    );
+    let status = Command::new("bash")
+        .args(["-c", &script])
+        .status()
+        .expect("bash");
+    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(
+        status.success(),
+        "node or peer failed: {status}\nnode log:\n{node_log}"
+    );
+    let text = std::fs::read_to_string(&json).expect("peer output");
+    (serde_json::from_str(&text).expect("peer JSON"), node_log)
+}
+
+fn f(v: &Json) -> f64 {
+    v.as_f64().unwrap_or(f64::NAN)
+}
+
+/// The core's samples for the same configuration, every step up to `t_end`.
+fn core_samples(p: &Parameters, t_end: f64) -> Vec<Sample> {
+    let mut sim =
+        Simulation::new(p.model(), p.drive(), p.integration()).with_baseline(p.simulation.baseline);
+    let mut out = vec![sim.sample()];
+    while sim.time() < t_end + 1e-9 {
+        out.push(sim.step());
+    }
+    out
+}
+
+fn same(a: f64, b: f64) -> bool {
+    a == b || (a.is_nan() && b.is_nan())
+}
+
+/// Everything the node publishes reaches the Cyclone peer, with the exact values the core
+/// computes for the same configuration, on the publication grid, and without a gap: `state`,
+/// `joint_states`, `contact_wrench` and `/clock` at `publish_rate`; `state_batch` at 10 kHz.
+#[test]
+fn cyclone_peer_receives_every_topic_with_the_core_values() {
+    if !inside_netns("cyclone_peer_receives_every_topic_with_the_core_values") {
+        return;
+    }
+    let (out, log) = node_and_peer(&["-p real_time_factor:=4.0"], "receive", 4.0);
+    let p = Parameters::default()
+        .with_values([("real_time_factor", &Value::Double(4.0))])
+        .unwrap();
+    let states = out["state"].as_array().expect("state samples");
+    assert!(
+        states.len() > 200,
+        "too few state samples: {}\n{log}",
+        states.len()
+    );
+    let last = |topic: &str| {
+        out[topic]
+            .as_array()
+            .and_then(|a| a.last())
+            .map_or(0.0, |x| f(&x[0]))
+    };
+    let t_last = ["state", "joint_states", "contact_wrench", "state_batch"]
+        .map(last)
+        .into_iter()
+        .fold(0.0, f64::max);
+    // Batches reach one batch period past their stamp.
+    let core = core_samples(&p, t_last + 0.02);
+    let h = p.integration.step;
+    let at = |t: f64| &core[(t / h).round() as usize];
+
+    // state: consecutive on the 100 Hz grid, values identical to the core's.
+    for pair in states.windows(2) {
+        let (a, b) = (f(&pair[0][0]), f(&pair[1][0]));
+        assert!(
+            (b - a - 0.01).abs() < 1e-9,
+            "gap in state between {a} and {b}"
+        );
+    }
+    for s in states {
+        let c = at(f(&s[0]));
+        let expect = [
+            c.time,
+            c.y1,
+            c.v1,
+            c.y2,
+            c.v2,
+            c.normal_load,
+            c.friction_force,
+            c.contact as u8 as f64,
+            c.disc_speed,
+            c.disc_acceleration,
+            c.excitation_force,
+            c.undamped_y1,
+            c.relative_displacement(),
+        ];
+        for (i, e) in expect.iter().enumerate().skip(1) {
+            assert!(
+                same(f(&s[i]), *e),
+                "state at t = {}: field {i} is {} on the wire, {e} in the core",
+                c.time,
+                s[i]
+            );
+        }
+    }
+    // joint_states and contact_wrench carry the same instants and values.
+    for j in out["joint_states"].as_array().unwrap() {
+        let c = at(f(&j[0]));
+        assert_eq!(j[1], serde_json::json!(["blade", "damper"]));
+        assert!(same(f(&j[2][0]), c.y1) && same(f(&j[2][1]), c.y2));
+        assert!(same(f(&j[4][0]), -c.friction_force));
+    }
+    for w in out["contact_wrench"].as_array().unwrap() {
+        let c = at(f(&w[0]));
+        assert!(same(f(&w[1]), -c.friction_force) && same(f(&w[2]), c.normal_load));
+    }
+    // /clock: the state stamps.
+    let clock: Vec<f64> = out["clock"].as_array().unwrap().iter().map(f).collect();
+    assert!(clock.len() > 200);
+    for t in &clock {
+        assert!(
+            ((t / 0.01).round() * 0.01 - t).abs() < 1e-9,
+            "clock {t} off the publication grid"
+        );
+    }
+    // state_batch: every 10 kHz sample, batches back to back, values identical.
+    let batches = out["state_batch"].as_array().unwrap();
+    assert!(batches.len() > 200);
+    let mut expected_start: Option<f64> = None;
+    for b in batches {
+        let (start, period) = (f(&b[0]), f(&b[1]));
+        assert!((period - 1e-4).abs() < 1e-15);
+        let y: Vec<f64> = b[2].as_array().unwrap().iter().map(f).collect();
+        assert_eq!(y.len(), 100);
+        if let Some(e) = expected_start {
+            assert!(
+                (start - e).abs() < 1e-9,
+                "batch starts at {start}, expected {e}: samples missing"
+            );
+        }
+        for (i, yi) in y.iter().enumerate() {
+            let c = at(start + i as f64 * period);
+            assert!(same(*yi, c.y1), "batch sample at {} differs", c.time);
+        }
+        expected_start = Some(start + 100.0 * period);
+    }
+    assert!(!out["stats"].as_array().unwrap().is_empty(), "no stats");
+}
+
+/// Commands and a parameter set from the Cyclone peer steer the simulation; bad ones are refused
+/// on `/rosout` with the value and the allowed range, and leave the stream as it was.
+#[test]
+fn cyclone_peer_commands_and_parameters_steer_the_simulation() {
+    if !inside_netns("cyclone_peer_commands_and_parameters_steer_the_simulation") {
+        return;
+    }
+    let (out, log) = node_and_peer(&["-p disc.profile:=constant"], "command", 6.0);
+    let sent = out["sent"].as_array().expect("sent");
+    assert_eq!(
+        sent.len(),
+        10,
+        "the peer's schedule did not complete:\n{log}"
+    );
+    let t_good = f(&sent[0][0]);
+    let t_bad = f(&sent[2][0]);
+    let t_param = f(&sent[8][0]);
+    let states = out["state"].as_array().unwrap();
+    // The ramp: from 600 rad/s to 300 rad/s within disc.ramp_time (1 s) after the command,
+    // smoothly (no jump between samples 10 ms apart larger than the peak acceleration allows).
+    let speed = |t0: f64, t1: f64| {
+        states
+            .iter()
+            .filter(move |s| (t0..t1).contains(&f(&s[0])))
+            .map(|s| f(&s[8]))
+    };
+    assert!(speed(0.0, t_good).all(|w| w == 600.0));
+    assert!(
+        speed(t_good + 1.2, t_bad).all(|w| (w - 300.0).abs() < 1e-9),
+        "disc did not reach 300 rad/s"
+    );
+    let ramp: Vec<f64> = speed(t_good, t_good + 1.2).collect();
+    assert!(
+        ramp.windows(2)
+            .all(|w| w[1] <= w[0] && w[0] - w[1] <= 2.0 * 300.0 * 0.01 + 1e-9)
+    );
+    // The amplitude, from the 10 kHz batches: 200 N after the command, unchanged by the bad
+    // commands, 100 N after the parameter set.
+    let batches = out["state_batch"].as_array().unwrap();
+    let peak_q = |t0: f64, t1: f64| {
+        batches
+            .iter()
+            .filter(|b| f(&b[0]) >= t0 && f(&b[0]) + 0.01 <= t1)
+            .flat_map(|b| b[5].as_array().unwrap().iter().map(f))
+            .fold(0.0_f64, |m, q| m.max(q.abs()))
+    };
+    let between_commands = peak_q(t_good + 0.1, t_bad);
+    let after_bad = peak_q(t_bad + 0.1, t_param);
+    let after_param = peak_q(t_param + 0.1, f64::INFINITY);
+    assert!(
+        (between_commands - 200.0).abs() < 0.1,
+        "peak Q1 {between_commands} after excitation_cmd 200"
+    );
+    assert!(
+        (after_bad - 200.0).abs() < 0.1,
+        "peak Q1 {after_bad} after the bad commands"
+    );
+    assert!(
+        (after_param - 100.0).abs() < 0.1,
+        "peak Q1 {after_param} after excitation.amplitude := 100"
+    );
+    assert!(
+        speed(t_bad, f64::INFINITY).all(|w| (w - 300.0).abs() < 1e-9),
+        "a bad speed command moved the disc"
+    );
+    // The stream went on at 100 Hz throughout.
+    for pair in states.windows(2) {
+        assert!((f(&pair[1][0]) - f(&pair[0][0]) - 0.01).abs() < 1e-9);
+    }
+    // Each bad command is refused on /rosout naming the value and what is allowed.
+    let warnings: Vec<String> = out["rosout"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r[0].as_u64() == Some(30))
+        .map(|r| r[2].as_str().unwrap().to_string())
+        .collect();
+    for expected in [
+        "target_speed = NaN; allowed: a speed in [0, disc.max_speed = 3000] rad/s",
+        "target_speed = -5",
+        "target_speed = 1000000000",
+        "data = -1; allowed: a finite force >= 0 N",
+        "engine_order = 0; allowed: a finite number > 0",
+        "phase_form = \"sideways\"",
+    ] {
+        assert!(
+            warnings.iter().any(|w| w.contains(expected)),
+            "no /rosout warning with `{expected}` in {warnings:?}"
+        );
+    }
+    // The parameter services answer: a live parameter is set, a fixed one refused with a reason.
+    let replies = out["parameter_replies"].as_array().unwrap();
+    assert_eq!(replies.len(), 2, "{replies:?}");
+    assert_eq!(replies[0][0][0], Json::Bool(true));
+    assert_eq!(replies[1][0][0], Json::Bool(false));
+    assert!(
+        replies[1][0][1]
+            .as_str()
+            .unwrap()
+            .contains("integration.step` cannot be changed while the simulation runs")
+    );
+}
+
+/// Bad arguments and configuration stop the node before it opens DDS, with status 2 and a
+/// message naming the problem.
+#[test]
+fn bad_arguments_exit_with_status_2_and_a_reason() {
+    for (args, env, expect) in [
+        (
+            vec!["--ros-args", "-p", "blade.mass:=-1"],
+            None,
+            "blade.mass",
+        ),
+        (
+            vec!["--ros-args", "-p", "blade.mas:=1"],
+            None,
+            "did you mean `blade.mass`",
+        ),
+        (
+            vec!["--ros-args", "--params-file", "/nonexistent.yaml"],
+            None,
+            "cannot read",
+        ),
+        (
+            vec!["--ros-args", "-r", "__ns:=bad//ns"],
+            None,
+            "invalid ROS name",
+        ),
+        (vec!["--ros-args", "--bogus"], None, "unknown ROS argument"),
+        (vec![], Some("300"), "ROS_DOMAIN_ID"),
+    ] {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_blade_node"));
+        cmd.args(&args);
+        if let Some(d) = env {
+            cmd.env("ROS_DOMAIN_ID", d);
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expect), "{args:?}: `{expect}` not in {err}");
+    }
+}
