@@ -173,6 +173,7 @@ impl DriveCursor {
     /// The drive at any time `t` near the current instant (within a step or so): the phases
     /// are rotated from the current ones by short series, not recomputed. The integrator's
     /// event location evaluates the drive at many instants inside one step this way.
+    #[inline(always)]
     pub(crate) fn near(&self, drive: &Drive, t: f64) -> DriveSample {
         let (start, len, inv_len) = drive.disc.ramp_window();
         let tau = t - start;

@@ -21,6 +21,7 @@
 mod drive_cursor;
 mod rk4;
 mod step_map;
+mod sub_step_polynomial;
 
 use crate::model::equations::{
     Coefficients, DampedRates, DampedState, Powers, UndampedState, damped_rates, damped_rates_with,
@@ -33,6 +34,7 @@ use crate::model::{
 use drive_cursor::DriveCursor;
 use rk4::{DampedStep, damped_step, damped_step_with, undamped_step};
 use step_map::{StepMaps, UndampedStepMap};
+use sub_step_polynomial::SubStepPolynomial;
 
 /// Most transitions handled inside one step before the rest of the step is accepted as is
 /// (guards against endless switching at a grazing contact; counted when it happens).
@@ -518,22 +520,35 @@ impl Simulation {
         }
     }
 
-    /// The rest of a step that needs one or more transitions (module docs, point 2).
+    /// The rest of a step that needs one or more transitions (module docs, point 2). The
+    /// caller has found that the whole step does.
     #[cold]
     fn step_with_events(&mut self, d0: DriveSample, d1: DriveSample) {
         let (mut t, t_end) = (d0.time, d1.time);
-        for _ in 0..MAX_EVENTS_PER_STEP {
+        let speed_constant = d0.time >= self.drive.disc.ramp_end();
+        for event in 0..MAX_EVENTS_PER_STEP {
             let remaining = t_end - t;
             let (tau, at_event) = match self.pending_at(self.contact, &self.x, &self.rates) {
                 // Due right at the start of the interval (a grazing or immediate switch).
                 Some(_) => (0.0, None),
                 None => {
-                    let end = self.sub_step_ending(t, &d1);
-                    if self.pending(&end).is_none() {
-                        self.accept(&end);
-                        return;
+                    // The whole step was found to need a transition: no need to repeat it.
+                    if event > 0 {
+                        let end = self.sub_step_ending(t, &d1);
+                        if self.pending(&end).is_none() {
+                            self.accept(&end);
+                            return;
+                        }
                     }
-                    let (tau, s) = self.locate(t, remaining);
+                    let linear = match self.contact {
+                        Contact::Slip { .. } => speed_constant,
+                        Contact::Stick { .. } | Contact::Separated => true,
+                    };
+                    let (tau, s) = if linear && !self.settings.energy_account {
+                        self.locate_linear(t, remaining, d1.disc.speed)
+                    } else {
+                        self.locate(t, remaining)
+                    };
                     (tau, Some(s))
                 }
             };
@@ -568,6 +583,39 @@ impl Simulation {
             }
         }
         let s = at_hi.unwrap_or_else(|| self.sub_step(t, hi));
+        (hi, s)
+    }
+
+    /// [`Simulation::locate`] for a linear, time-invariant frozen system (the cases of the step
+    /// map) at disc speed `speed`: the same bisection on the same RK4 sub-steps, evaluated as
+    /// a polynomial in their length (`sub_step_polynomial`).
+    fn locate_linear(&self, t: f64, len: f64, speed: f64) -> (f64, DampedStep) {
+        let (c, contact) = (&self.coefficients, self.contact);
+        let poly = SubStepPolynomial::new(c, contact, speed, &self.x, &self.rates.state);
+        let sub_step = |tau: f64| {
+            let d1 = self.cursor.near(&self.drive, t + tau);
+            let tau = d1.time - t;
+            let dm = self.cursor.near(&self.drive, t + tau / 2.0);
+            let state = poly.state(tau, &dm, &d1);
+            DampedStep {
+                state,
+                end_rates: damped_rates_with::<false>(c, contact, &state, &d1),
+                work: Powers::default(),
+            }
+        };
+        let (mut lo, mut hi) = (0.0, len);
+        let mut at_hi = None;
+        while hi - lo > self.settings.event_tolerance {
+            let mid = 0.5 * (lo + hi);
+            let s = sub_step(mid);
+            if self.pending(&s).is_some() {
+                hi = mid;
+                at_hi = Some(s);
+            } else {
+                lo = mid;
+            }
+        }
+        let s = at_hi.unwrap_or_else(|| sub_step(hi));
         (hi, s)
     }
 
