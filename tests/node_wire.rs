@@ -13,6 +13,14 @@ use std::process::Command;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
+/// The DDS tests run one at a time: run in parallel in one namespace, a peer was seen to
+/// receive another test's node although each test has its own domain (not understood yet).
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn exclusive() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 /// True when this process may open DDS participants. Otherwise re-runs `test` inside a private
 /// network namespace, asserts that it passed there, and returns false.
 fn inside_netns(test: &str) -> bool {
@@ -33,8 +41,9 @@ fn inside_netns(test: &str) -> bool {
 }
 
 /// Starts the node with `args`, runs the Python peer in `mode` for `seconds`, stops the node
-/// with SIGINT, and returns the peer's JSON and the node's stderr.
-fn node_and_peer(args: &[&str], mode: &str, seconds: f64) -> (Json, String) {
+/// with SIGINT, and returns the peer's JSON and the node's stderr. Each test uses its own DDS
+/// domain, since under `run_tests.sh` they share one network namespace and run in parallel.
+fn node_and_peer(args: &[&str], mode: &str, seconds: f64, domain: u16) -> (Json, String) {
     let dir = tempfile::tempdir().unwrap();
     let (json, log) = (dir.path().join("peer.json"), dir.path().join("node.log"));
     let script = format!(
@@ -88,7 +97,8 @@ fn cyclone_peer_receives_every_topic_with_the_core_values() {
     if !inside_netns("cyclone_peer_receives_every_topic_with_the_core_values") {
         return;
     }
-    let (out, log) = node_and_peer(&["-p real_time_factor:=4.0"], "receive", 4.0);
+    let _dds = exclusive();
+    let (out, log) = node_and_peer(&["-p real_time_factor:=4.0"], "receive", 4.0, 11);
     let p = Parameters::default()
         .with_values([("real_time_factor", &Value::Double(4.0))])
         .unwrap();
@@ -198,7 +208,8 @@ fn cyclone_peer_commands_and_parameters_steer_the_simulation() {
     if !inside_netns("cyclone_peer_commands_and_parameters_steer_the_simulation") {
         return;
     }
-    let (out, log) = node_and_peer(&["-p disc.profile:=constant"], "command", 6.0);
+    let _dds = exclusive();
+    let (out, log) = node_and_peer(&["-p disc.profile:=constant"], "command", 6.0, 12);
     let sent = out["sent"].as_array().expect("sent");
     assert_eq!(
         sent.len(),
@@ -332,4 +343,149 @@ fn bad_arguments_exit_with_status_2_and_a_reason() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(expect), "{args:?}: `{expect}` not in {err}");
     }
+}
+
+/// The Rust side checks itself with a second ros2-client context in the same namespace: it
+/// receives `state`, and sets and reads parameters through the node's parameter services
+/// (ros2-client's `Enhanced` service mapping).
+#[test]
+fn second_ros2_client_context_subscribes_and_sets_parameters() {
+    if !inside_netns("second_ros2_client_context_subscribes_and_sets_parameters") {
+        return;
+    }
+    let _dds = exclusive();
+    use blade_dynamics::node::msg::{BladeState, RosMessage};
+    use futures::StreamExt;
+    use ros2_client::rcl_interfaces::{
+        GetParametersRequest, GetParametersResponse, SetParametersRequest, SetParametersResponse,
+    };
+    use ros2_client::{
+        Context, ContextOptions, Name, NodeName, NodeOptions, Parameter, ParameterValue,
+        QosProfile, ServiceMapping, ServiceTypeName,
+    };
+    const DOMAIN: u16 = 13;
+    use std::time::Duration;
+
+    let mut child = Command::new(env!("CARGO_BIN_EXE_blade_node"))
+        .args(["--ros-args", "-p", "disc.profile:=constant"])
+        .env("ROS_DOMAIN_ID", DOMAIN.to_string())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("blade_node starts");
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let result = rt.block_on(async {
+        let context = Context::with_options(ContextOptions::new().domain_id(DOMAIN)).unwrap();
+        let mut node = context
+            .new_node(
+                NodeName::new("/", "rust_test_peer").unwrap(),
+                NodeOptions::new().enable_rosout(false),
+            )
+            .unwrap();
+        let qos = QosProfile::publisher_default()
+            .history(ros2_client::qos::History::KeepLast { depth: 10 });
+        let topic = node
+            .create_topic(
+                &Name::new("/", "state").unwrap(),
+                BladeState::type_name(),
+                &qos,
+            )
+            .unwrap();
+        let state = node
+            .create_subscription::<BladeState>(&topic, None)
+            .unwrap();
+        let set = node
+            .create_client::<SetParametersRequest, SetParametersResponse>(
+                ServiceMapping::Enhanced,
+                &Name::new("/blade_node", "set_parameters").unwrap(),
+                &ServiceTypeName::new("rcl_interfaces", "SetParameters"),
+                qos.clone(),
+                qos.clone(),
+            )
+            .unwrap();
+        let get = node
+            .create_client::<GetParametersRequest, GetParametersResponse>(
+                ServiceMapping::Enhanced,
+                &Name::new("/blade_node", "get_parameters").unwrap(),
+                &ServiceTypeName::new("rcl_interfaces", "GetParameters"),
+                qos.clone(),
+                qos,
+            )
+            .unwrap();
+        tokio::spawn(node.spinner().unwrap().spin());
+        let work = async {
+            let mut stream = Box::pin(state.async_stream());
+            let mut stamps = Vec::new();
+            while stamps.len() < 20 {
+                let (msg, _) = stream
+                    .next()
+                    .await
+                    .expect("stream open")
+                    .expect("a state sample");
+                stamps.push(msg.header.stamp.seconds());
+            }
+            set.wait_for_service(&node).await;
+            let call = |name: &str, value: ParameterValue| SetParametersRequest {
+                parameter: vec![
+                    Parameter {
+                        name: name.into(),
+                        value,
+                    }
+                    .into(),
+                ],
+            };
+            let id = set
+                .async_send_request(call("excitation.amplitude", ParameterValue::Double(123.0)))
+                .await
+                .unwrap();
+            let ok = set.async_receive_response(id).await.unwrap();
+            let id = set
+                .async_send_request(call("blade.mass", ParameterValue::Double(-1.0)))
+                .await
+                .unwrap();
+            let refused = set.async_receive_response(id).await.unwrap();
+            get.wait_for_service(&node).await;
+            let id = get
+                .async_send_request(GetParametersRequest {
+                    names: vec!["excitation.amplitude".into()],
+                })
+                .await
+                .unwrap();
+            let value = get.async_receive_response(id).await.unwrap();
+            // After the set, the excitation force stays within the new amplitude (the samples
+            // still queued from before the set are passed over: the first 100).
+            let mut peak: f64 = 0.0;
+            for i in 0..200 {
+                let (msg, _) = stream.next().await.unwrap().unwrap();
+                if i >= 100 {
+                    peak = peak.max(msg.excitation_force.abs());
+                }
+            }
+            (stamps, ok, refused, value, peak)
+        };
+        tokio::time::timeout(Duration::from_secs(30), work).await
+    });
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let _ = child.wait();
+    let (stamps, ok, refused, value, peak) = result.expect("the exchange finished within 30 s");
+    assert!(
+        stamps.windows(2).all(|w| (w[1] - w[0] - 0.01).abs() < 1e-9),
+        "{stamps:?}"
+    );
+    assert!(ok.results[0].successful, "{:?}", ok.results);
+    assert!(!refused.results[0].successful);
+    assert!(
+        refused.results[0].reason.contains("blade.mass"),
+        "{}",
+        refused.results[0].reason
+    );
+    assert_eq!(
+        ParameterValue::from(value.values[0].clone()),
+        ParameterValue::Double(123.0)
+    );
+    assert!(
+        peak <= 123.0 + 1e-9 && peak > 0.0,
+        "peak excitation {peak} N after setting 123 N"
+    );
 }

@@ -5,10 +5,12 @@
 
 Prints one JSON object on stdout: the samples received per topic, and for `command` the
 instants (stamps of the last state seen) at which each command was sent, and the replies.
-Run it in the same private network namespace as the node (launch_scripts/netns.sh).
+Run it in the same private network namespace and ROS_DOMAIN_ID as the node
+(launch_scripts/netns.sh).
 """
 import json
 import math
+import os
 import sys
 import time
 
@@ -35,7 +37,7 @@ def stamp(h):
 
 def main():
     mode, seconds = sys.argv[1], float(sys.argv[2])
-    dp = DomainParticipant(0)
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
     topics = {
         "state": BladeState, "state_batch": BladeStateBatch, "joint_states": JointState,
         "contact_wrench": WrenchStamped, "clock": Clock, "stats": SimulationStats, "rosout": Log,
