@@ -362,7 +362,7 @@ fn golden_checksum_of_short_default_run() {
     assert_eq!(hash, GOLDEN, "checksum {hash:#018x}");
 }
 
-const GOLDEN: u64 = 0x91f2_5c80_a03a_5d5a;
+const GOLDEN: u64 = 0xf779_ac03_cb73_ea2a;
 
 /// The precomputed step map (the default) and the stage-by-stage step (taken when the energy
 /// account is kept) are the same RK4 and must give the same run up to rounding.

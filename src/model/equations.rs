@@ -126,8 +126,10 @@ pub fn damped_rates_with<const POWERS: bool>(
     let (omega, alpha) = (d.disc.speed, d.disc.acceleration);
     let n = super::normal_load::normal_load(c.m3, c.l2, omega, v2, c.coriolis);
     let f1 = c.law.friction_force(contact, y1, y2, n);
-    let a1 = c.blade.acceleration(y1, v1, d.force - f1, alpha);
-    let a2 = c.damper.acceleration(y2, v2, f1, alpha);
+    // f1 enters last: within an RK4 stage it depends on the stage state through N (slip) or
+    // y1 − y2 (stick), and the stages form a dependent chain; the rest proceeds in parallel.
+    let a1 = c.blade.acceleration(y1, v1, d.force, alpha) - f1 * c.blade.inv_mass;
+    let a2 = c.damper.acceleration(y2, v2, 0.0, alpha) + f1 * c.damper.inv_mass;
     // dN/dt only matters in slip (the slider's law and its dissipation).
     let (n_rate, friction) = match contact {
         Contact::Slip { direction } => {

@@ -7,8 +7,14 @@
 /// and damper velocity `v2` (m/s); `coriolis` selects eq. (5) in full or its centrifugal part.
 #[inline]
 pub fn normal_load(m3: f64, l2: f64, omega: f64, v2: f64, coriolis: bool) -> f64 {
-    let coriolis_acc = if coriolis { 2.0 * omega * v2 } else { 0.0 };
-    m3 * (l2 * omega * omega - coriolis_acc)
+    // Expanded so that v2 (which changes from one RK4 stage to the next) meets one product and
+    // one difference, not three operations: the stages form a dependent chain.
+    let centrifugal = m3 * l2 * omega * omega;
+    if coriolis {
+        centrifugal - 2.0 * m3 * omega * v2
+    } else {
+        centrifugal
+    }
 }
 
 /// Time derivative dN/dt (N/s), given the disc's acceleration `alpha` (rad/s²) and the damper's
