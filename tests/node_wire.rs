@@ -13,8 +13,8 @@ use std::process::Command;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
-/// The DDS tests run one at a time: run in parallel in one namespace, a peer was seen to
-/// receive another test's node although each test has its own domain (not understood yet).
+/// The DDS tests run one at a time, each in its own domain as well, so that no test can see
+/// another's node and the pacing of one is not disturbed by the others.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 fn exclusive() -> std::sync::MutexGuard<'static, ()> {
@@ -59,6 +59,7 @@ fn node_and_peer(args: &[&str], mode: &str, seconds: f64, domain: u16) -> (Json,
     );
     let status = Command::new("bash")
         .args(["-c", &script])
+        .env("ROS_DOMAIN_ID", domain.to_string())
         .status()
         .expect("bash");
     let node_log = std::fs::read_to_string(&log).unwrap_or_default();
@@ -98,9 +99,22 @@ fn cyclone_peer_receives_every_topic_with_the_core_values() {
         return;
     }
     let _dds = exclusive();
-    let (out, log) = node_and_peer(&["-p real_time_factor:=4.0"], "receive", 4.0, 11);
+    // Publication is on the simulated-time grid: slow motion and fast forward give the same
+    // samples, each identical to the core's.
+    for factor in [0.5, 4.0] {
+        received_stream_is_the_core_stream(factor);
+    }
+}
+
+fn received_stream_is_the_core_stream(factor: f64) {
+    let (out, log) = node_and_peer(
+        &[&format!("-p real_time_factor:={factor}")],
+        "receive",
+        4.0,
+        11,
+    );
     let p = Parameters::default()
-        .with_values([("real_time_factor", &Value::Double(4.0))])
+        .with_values([("real_time_factor", &Value::Double(factor))])
         .unwrap();
     let states = out["state"].as_array().expect("state samples");
     assert!(
@@ -170,7 +184,7 @@ fn cyclone_peer_receives_every_topic_with_the_core_values() {
     }
     // /clock: the state stamps.
     let clock: Vec<f64> = out["clock"].as_array().unwrap().iter().map(f).collect();
-    assert!(clock.len() > 200);
+    assert!(clock.len() as f64 > 50.0 * factor);
     for t in &clock {
         assert!(
             ((t / 0.01).round() * 0.01 - t).abs() < 1e-9,
@@ -179,7 +193,7 @@ fn cyclone_peer_receives_every_topic_with_the_core_values() {
     }
     // state_batch: every 10 kHz sample, batches back to back, values identical.
     let batches = out["state_batch"].as_array().unwrap();
-    assert!(batches.len() > 200);
+    assert!(batches.len() as f64 > 50.0 * factor);
     let mut expected_start: Option<f64> = None;
     for b in batches {
         let (start, period) = (f(&b[0]), f(&b[1]));

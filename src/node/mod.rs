@@ -551,6 +551,10 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let publish_task = tokio::spawn(async move {
         let mut failures = 0u64;
         while let Some(o) = out_rx.recv().await {
+            if let Output::Log(warn, text) = o {
+                let _ = publish_log.send((warn, text));
+                continue;
+            }
             if let Err(e) = publishers.publish(o) {
                 failures += 1;
                 if failures.is_power_of_two() {

@@ -257,6 +257,15 @@ pub fn run(mut params: Parameters, commands: Receiver<Command>, out: Sender<Outp
                     dropped_samples: dropped,
                     keeping_up: pacing.overruns == last_stats.2 && dropped == last_stats.3,
                 };
+                if !stats.keeping_up {
+                    let text = format!(
+                        "not keeping up: {} late publication instants and {} dropped samples in the last {:.1} s (real_time_factor {factor})",
+                        pacing.overruns - last_stats.2,
+                        dropped - last_stats.3,
+                        since.as_secs_f64()
+                    );
+                    let _ = send(Output::Log(true, text), factor, &mut dropped);
+                }
                 last_stats = (Instant::now(), s.time, pacing.overruns, dropped);
                 if !send(Output::Stats(stats), factor, &mut dropped) {
                     return;
