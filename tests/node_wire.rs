@@ -118,7 +118,7 @@ fn received_stream_is_the_core_stream(factor: f64) {
         .unwrap();
     let states = out["state"].as_array().expect("state samples");
     assert!(
-        states.len() > 200,
+        states.len() as f64 > 50.0 * factor,
         "too few state samples: {}\n{log}",
         states.len()
     );
