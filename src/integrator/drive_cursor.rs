@@ -37,6 +37,16 @@ fn small_sin_cos(x: f64) -> (f64, f64) {
     (s, c)
 }
 
+/// `(sin x, cos x)` of a phase increment: by the series when it is small enough, else exactly.
+#[inline(always)]
+pub(crate) fn increment_sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() > MAX_INCREMENT {
+        x.sin_cos()
+    } else {
+        small_sin_cos(x)
+    }
+}
+
 /// `sin` and `cos` of a phase that is moved forward in small steps.
 #[derive(Debug, Clone, Copy)]
 struct Rotor {
@@ -193,9 +203,19 @@ impl DriveCursor {
         }
     }
 
+    /// `(sin, cos)` of the excitation phase at a time `t` near the current instant and after
+    /// the disc's ramp, as [`DriveCursor::near`] computes it.
+    #[inline(always)]
+    pub(crate) fn uniform_excitation_sin_cos(&self, drive: &Drive, t: f64) -> (f64, f64) {
+        let disc = drive.disc.state(t);
+        self.excitation.rotated_to(drive.excitation.phase(t, &disc))
+    }
+
     #[inline(always)]
     fn at_index(&mut self, drive: &Drive, k: u64) -> DriveSample {
-        let t = k as f64 * self.half_step;
+        // Through i64: the same value for any reachable k, and a single conversion instruction
+        // on x86-64 (u64 -> f64 is a sequence of several).
+        let t = k as i64 as f64 * self.half_step;
         self.since_resync += 1;
         let resync = self.since_resync >= RESYNC_EVERY;
         if resync {

@@ -545,7 +545,7 @@ impl Simulation {
                         Contact::Stick { .. } | Contact::Separated => true,
                     };
                     let (tau, s) = if linear && !self.settings.energy_account {
-                        self.locate_linear(t, remaining, d1.disc.speed)
+                        self.locate_linear(t, remaining, d1.disc.speed, speed_constant)
                     } else {
                         self.locate(t, remaining)
                     };
@@ -589,30 +589,80 @@ impl Simulation {
     /// [`Simulation::locate`] for a linear, time-invariant frozen system (the cases of the step
     /// map) at disc speed `speed`: the same bisection on the same RK4 sub-steps, evaluated as
     /// a polynomial in their length (`sub_step_polynomial`).
-    fn locate_linear(&self, t: f64, len: f64, speed: f64) -> (f64, DampedStep) {
+    ///
+    /// Once the disc turns uniformly (`uniform`), the excitation phase is linear in time, and
+    /// every bisection point lies half the current bracket beyond the lower end: the sine and
+    /// cosine of the phase at the end and at the middle of the sub-step are then rotated from
+    /// their values at the lower end by that half width, instead of being evaluated afresh
+    /// from the step's phases. This takes the series out of each iteration's dependency chain.
+    fn locate_linear(&self, t: f64, len: f64, speed: f64, uniform: bool) -> (f64, DampedStep) {
         let (c, contact) = (&self.coefficients, self.contact);
         let poly = SubStepPolynomial::new(c, contact, speed, &self.x, &self.rates.state);
+        let sub_step_at = |tau: f64, dm: &DriveSample, d1: &DriveSample| {
+            let state = poly.state(tau, dm, d1);
+            DampedStep {
+                state,
+                end_rates: damped_rates_with::<false>(c, contact, &state, d1),
+                work: Powers::default(),
+            }
+        };
         let sub_step = |tau: f64| {
             let d1 = self.cursor.near(&self.drive, t + tau);
             let tau = d1.time - t;
             let dm = self.cursor.near(&self.drive, t + tau / 2.0);
-            let state = poly.state(tau, &dm, &d1);
-            DampedStep {
-                state,
-                end_rates: damped_rates_with::<false>(c, contact, &state, &d1),
-                work: Powers::default(),
-            }
+            sub_step_at(tau, &dm, &d1)
         };
         let (mut lo, mut hi) = (0.0, len);
         let mut at_hi = None;
-        while hi - lo > self.settings.event_tolerance {
-            let mid = 0.5 * (lo + hi);
-            let s = sub_step(mid);
-            if self.pending(&s).is_some() {
-                hi = mid;
-                at_hi = Some(s);
-            } else {
-                lo = mid;
+        if uniform {
+            let rate = self.drive.excitation.engine_order * speed;
+            let amplitude = self.drive.excitation.amplitude;
+            // The right-hand side reads speed, acceleration and force only.
+            let drive_at = |time: f64, sin: f64| DriveSample {
+                time,
+                disc: crate::model::DiscState {
+                    speed,
+                    acceleration: 0.0,
+                    angle: 0.0,
+                },
+                force: amplitude * sin,
+            };
+            let rotate =
+                |(s, c): (f64, f64), (sd, cd): (f64, f64)| (s * cd + c * sd, c * cd - s * sd);
+            // (sin, cos) of the phase at t + lo (end) and at t + lo/2 (middle stage).
+            let mut end = self.cursor.uniform_excitation_sin_cos(&self.drive, t);
+            let mut middle = end;
+            while hi - lo > self.settings.event_tolerance {
+                let mid = 0.5 * (lo + hi);
+                let half_width = mid - lo;
+                let mid_end = rotate(end, drive_cursor::increment_sin_cos(rate * half_width));
+                let mid_middle = rotate(
+                    middle,
+                    drive_cursor::increment_sin_cos(rate * 0.5 * half_width),
+                );
+                let s = sub_step_at(
+                    mid,
+                    &drive_at(t + 0.5 * mid, mid_middle.0),
+                    &drive_at(t + mid, mid_end.0),
+                );
+                if self.pending(&s).is_some() {
+                    hi = mid;
+                    at_hi = Some(s);
+                } else {
+                    lo = mid;
+                    (end, middle) = (mid_end, mid_middle);
+                }
+            }
+        } else {
+            while hi - lo > self.settings.event_tolerance {
+                let mid = 0.5 * (lo + hi);
+                let s = sub_step(mid);
+                if self.pending(&s).is_some() {
+                    hi = mid;
+                    at_hi = Some(s);
+                } else {
+                    lo = mid;
+                }
             }
         }
         let s = at_hi.unwrap_or_else(|| sub_step(hi));
