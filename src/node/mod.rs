@@ -43,7 +43,7 @@ use ros2_client::{
     qos::{Durability, History},
 };
 use runner::{Command, Output};
-use std::sync::{Arc, Mutex, mpsc};
+use std::sync::{Arc, Mutex};
 use thiserror::Error;
 
 /// Default node name.
@@ -384,7 +384,7 @@ pub fn run(cfg: NodeConfig) -> Result<(), StartError> {
 async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let shared = Arc::new(Mutex::new(cfg.parameters.clone()));
     let excitation = Arc::new(Mutex::new(cfg.parameters.excitation()));
-    let (cmd_tx, cmd_rx) = mpsc::channel::<Command>();
+    let (cmd_tx, cmd_rx) = runner::command_queue();
     let (log_tx, mut log_rx) = tokio::sync::mpsc::unbounded_channel::<LogLine>();
 
     let mut options = NodeOptions::new()
@@ -471,7 +471,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let logger = node.logging_handle();
 
     // Commands: validate against the current configuration, forward or refuse with a reason.
-    let handler = |cmd_tx: mpsc::Sender<Command>,
+    let handler = |cmd_tx: runner::CommandSender,
                    log_tx: tokio::sync::mpsc::UnboundedSender<LogLine>| {
         move |r: Result<Command, commands::CommandError>, what: String| match r {
             Ok(c) => {

@@ -8,7 +8,9 @@
 use crate::config::Parameters;
 use crate::integrator::{Sample, Simulation};
 use crate::model::Excitation;
-use std::sync::mpsc::{Receiver, TryRecvError};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, Sender as StdSender, TryRecvError};
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc::Sender;
 use tokio::sync::mpsc::error::TrySendError;
@@ -29,6 +31,43 @@ pub enum Command {
     Parameters(Box<Parameters>),
     /// Stop the thread.
     Stop,
+}
+
+/// The sending end of the command queue (cheap to clone, usable from any thread).
+#[derive(Debug, Clone)]
+pub struct CommandSender {
+    tx: StdSender<Command>,
+    pending: Arc<AtomicBool>,
+}
+
+impl CommandSender {
+    /// Queues `c` for the next step; false if the simulation thread has ended.
+    pub fn send(&self, c: Command) -> bool {
+        let ok = self.tx.send(c).is_ok();
+        self.pending.store(true, Ordering::Release);
+        ok
+    }
+}
+
+/// The receiving end, read by the simulation thread. A flag says whether anything is queued,
+/// so that a step costs one relaxed load rather than a channel poll.
+#[derive(Debug)]
+pub struct CommandQueue {
+    rx: Receiver<Command>,
+    pending: Arc<AtomicBool>,
+}
+
+/// A command queue.
+pub fn command_queue() -> (CommandSender, CommandQueue) {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let pending = Arc::new(AtomicBool::new(false));
+    (
+        CommandSender {
+            tx,
+            pending: Arc::clone(&pending),
+        },
+        CommandQueue { rx, pending },
+    )
 }
 
 /// Samples of one batch period, column-wise.
@@ -139,12 +178,14 @@ impl Pacing {
 }
 
 /// Runs the simulation until [`Command::Stop`] or until the publisher goes away.
-pub fn run(mut params: Parameters, commands: Receiver<Command>, out: Sender<Output>) {
+pub fn run(mut params: Parameters, commands: CommandQueue, out: Sender<Output>) {
     let mut sim = Simulation::new(params.model(), params.drive(), params.integration())
         .with_baseline(params.simulation.baseline);
     let h = params.integration.step;
     let mut publish_every = steps_per(params.node.publish_rate, h);
     let batch_every = steps_per(params.batch.sample_rate, h);
+    // Countdowns to the next batch sample and publication (a division per step would cost more).
+    let (mut to_batch, mut to_publish) = (batch_every, publish_every);
     let batch_len = ((params.batch.period * params.batch.sample_rate).round() as usize).max(1);
     let mut batch = Batch {
         start_time: 0.0,
@@ -180,8 +221,9 @@ pub fn run(mut params: Parameters, commands: Receiver<Command>, out: Sender<Outp
         return;
     }
     loop {
-        loop {
-            match commands.try_recv() {
+        while commands.pending.load(Ordering::Relaxed) {
+            commands.pending.store(false, Ordering::Relaxed);
+            match commands.rx.try_recv() {
                 Ok(Command::Stop) | Err(TryRecvError::Disconnected) => return,
                 Ok(Command::DiscSpeed { target, ramp_time }) => {
                     sim.command_disc_speed(target, ramp_time)
@@ -201,16 +243,24 @@ pub fn run(mut params: Parameters, commands: Receiver<Command>, out: Sender<Outp
                             ..Pacing::new(p.node.real_time_factor, sim.time())
                         };
                     }
-                    publish_every = steps_per(p.node.publish_rate, h);
+                    let every = steps_per(p.node.publish_rate, h);
+                    if every != publish_every {
+                        publish_every = every;
+                        to_publish = every - sim.steps() % every;
+                    }
                     params = p;
                 }
                 Err(TryRecvError::Empty) => break,
             }
+            // More may be queued behind this one.
+            commands.pending.store(true, Ordering::Relaxed);
         }
         let factor = params.node.real_time_factor;
         let s = sim.step();
         let n = sim.steps();
-        if params.batch.enabled && n.is_multiple_of(batch_every) {
+        to_batch -= 1;
+        to_publish -= 1;
+        if to_batch == 0 && params.batch.enabled {
             if batch.samples.is_empty() {
                 batch.start_time = s.time;
             }
@@ -229,7 +279,11 @@ pub fn run(mut params: Parameters, commands: Receiver<Command>, out: Sender<Outp
                 }
             }
         }
-        if n.is_multiple_of(publish_every) {
+        if to_batch == 0 {
+            to_batch = batch_every;
+        }
+        if to_publish == 0 {
+            to_publish = publish_every;
             pacing.wait_for(
                 s.time,
                 Duration::from_secs_f64(publish_every as f64 * h / factor.max(1e-9)),

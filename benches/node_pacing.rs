@@ -1,0 +1,137 @@
+//! Pacing of the node's simulation thread (`blade_dynamics::node::runner`), without DDS:
+//! publication period jitter against wall time at 1 kHz and 5 kHz in real time, CPU use and
+//! overruns; and, as fast as possible, simulated seconds per wall second with the publisher
+//! queue drained against the core stepping alone.
+//!
+//! ```text
+//! cargo bench --bench node_pacing
+//! ```
+//!
+//! Prints a table; the README quotes it. This is a benchmark, not a test: nothing is asserted.
+
+use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::integrator::Simulation;
+use blade_dynamics::node::runner::{self, Command, Output};
+use std::time::{Duration, Instant};
+
+fn params(pairs: &[(&str, Value)]) -> Parameters {
+    Parameters::default()
+        .with_values(pairs.iter().map(|(n, v)| (*n, v)))
+        .expect("valid parameters")
+}
+
+/// Process CPU time (user + system) in seconds, from /proc/self/stat.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let fields: Vec<&str> = stat
+        .rsplit(')')
+        .next()
+        .unwrap_or("")
+        .split_whitespace()
+        .collect();
+    let ticks = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|f| f.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    // After the command name: state is field 0, utime 11, stime 12 (clock ticks, 100 per s).
+    (ticks(11) + ticks(12)) / 100.0
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+fn real_time(rate: f64, seconds: f64) {
+    let p = params(&[
+        ("publish_rate", Value::Double(rate)),
+        ("stats_rate", Value::Double(1.0)),
+    ]);
+    let (cmd_tx, cmd_rx) = runner::command_queue();
+    let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(4096);
+    let cpu0 = cpu_seconds();
+    let sim = std::thread::spawn(move || runner::run(p, cmd_rx, out_tx));
+    let start = Instant::now();
+    let mut arrivals = Vec::new();
+    let mut last_stats = None;
+    while start.elapsed() < Duration::from_secs_f64(seconds) {
+        match out_rx.blocking_recv() {
+            Some(Output::State { .. }) => arrivals.push(Instant::now()),
+            Some(Output::Stats(s)) => last_stats = Some(s),
+            Some(_) => {}
+            None => break,
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let _ = cmd_tx.send(Command::Stop);
+    drop(out_rx);
+    let _ = sim.join();
+    let cpu = cpu_seconds() - cpu0;
+    let period = 1.0 / rate;
+    // Skip the first second (start-up, page faults).
+    let skip = rate as usize;
+    let mut jitter: Vec<f64> = arrivals[skip..]
+        .windows(2)
+        .map(|w| ((w[1] - w[0]).as_secs_f64() - period).abs() * 1e6)
+        .collect();
+    jitter.sort_by(f64::total_cmp);
+    let s = last_stats.unwrap_or_default();
+    println!(
+        "real time, {rate:>6.0} Hz: period jitter p50 {:>6.1} us  p99 {:>6.1} us  max {:>7.1} us  | CPU {:>5.1} % of one core | overruns {} dropped {} | achieved factor {:.4}",
+        percentile(&jitter, 0.5),
+        percentile(&jitter, 0.99),
+        jitter.last().copied().unwrap_or(0.0),
+        100.0 * cpu / wall,
+        s.overruns,
+        s.dropped_samples,
+        s.real_time_factor,
+    );
+}
+
+fn as_fast_as_possible(simulated: f64) {
+    let p = params(&[
+        ("real_time_factor", Value::Double(0.0)),
+        ("publish_rate", Value::Double(1000.0)),
+        ("simulation.duration", Value::Double(simulated)),
+    ]);
+    // The core alone.
+    let mut sim = Simulation::new(p.model(), p.drive(), p.integration());
+    let t0 = Instant::now();
+    for _ in 0..p.steps() {
+        std::hint::black_box(sim.step());
+    }
+    let core = simulated / t0.elapsed().as_secs_f64();
+    // The runner with its queue drained as fast as it fills.
+    let (cmd_tx, cmd_rx) = runner::command_queue();
+    let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(4096);
+    let t0 = Instant::now();
+    let th = std::thread::spawn(move || runner::run(p, cmd_rx, out_tx));
+    let mut sim_time = 0.0;
+    while sim_time < simulated {
+        match out_rx.blocking_recv() {
+            Some(Output::State { sample, .. }) => sim_time = sample.time,
+            Some(_) => {}
+            None => break,
+        }
+    }
+    let node = simulated / t0.elapsed().as_secs_f64();
+    let _ = cmd_tx.send(Command::Stop);
+    drop(out_rx);
+    let _ = th.join();
+    println!(
+        "as fast as possible: core alone {core:.0} simulated s per wall s; runner publishing state at 1 kHz and batches at 10 kHz {node:.0} ({:.0} % of the core)",
+        100.0 * node / core
+    );
+}
+
+fn main() {
+    // `cargo bench` passes --bench; `cargo test --benches` passes nothing we need.
+    if std::env::args().any(|a| a == "--test" || a == "--list") {
+        return;
+    }
+    for rate in [1000.0, 5000.0] {
+        real_time(rate, 6.0);
+    }
+    as_fast_as_possible(20.0);
+}
