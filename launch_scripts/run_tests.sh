@@ -18,7 +18,7 @@ echo "== cargo test --release (private network namespace)"
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
-launch_scripts/netns.sh cargo test --release --all-targets 2>&1 | tee "$log" || status=$?
+launch_scripts/netns.sh cargo test --release --all-targets --no-fail-fast 2>&1 | tee "$log" || status=$?
 # One closing line over all test binaries (cargo prints one "test result" line per binary).
 awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
      END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
