@@ -12,8 +12,8 @@
 //! values are recomputed exactly, so rounding cannot accumulate: the cursor agrees with
 //! [`Drive::at`] to about 1e-13 (tested).
 
-use crate::model::disc::DiscMotion;
-use crate::model::{Drive, DriveSample};
+use crate::model::disc::{DiscMotion, DiscState};
+use crate::model::{Drive, DriveSample, PhaseForm};
 use std::f64::consts::PI;
 
 /// Largest phase increment (rad) handled by the series; larger ones are computed exactly.
@@ -189,9 +189,7 @@ impl DriveCursor {
         let tau = t - start;
         let disc = if tau >= 0.0 && tau < len {
             let (s1, c1) = self.ramp.rotated_to(PI * tau * inv_len);
-            drive
-                .disc
-                .ramp_state(tau, s1, c1, 2.0 * s1 * c1, 2.0 * c1 * c1 - 1.0)
+            ramp_disc(drive, tau, s1, c1)
         } else {
             drive.disc.state(t)
         };
@@ -226,10 +224,7 @@ impl DriveCursor {
         if tau >= 0.0 && tau < len {
             self.ramp
                 .advance_uniformly(PI * tau * inv_len, &self.ramp_increment, resync);
-            let (s1, c1) = (self.ramp.sin, self.ramp.cos);
-            let disc = drive
-                .disc
-                .ramp_state(tau, s1, c1, 2.0 * s1 * c1, 2.0 * c1 * c1 - 1.0);
+            let disc = ramp_disc(drive, tau, self.ramp.sin, self.ramp.cos);
             self.excitation
                 .advance_to(drive.excitation.phase(t, &disc), resync);
             return DriveSample {
@@ -250,6 +245,24 @@ impl DriveCursor {
     }
 }
 
+/// The disc during its ramp from `sin/cos(πτ/T_r)`. The angle is computed only where the
+/// excitation phase needs it (the integrated form); nothing else in the step reads it.
+#[inline(always)]
+fn ramp_disc(drive: &Drive, tau: f64, s1: f64, c1: f64) -> DiscState {
+    let (s2, c2) = (2.0 * s1 * c1, 2.0 * c1 * c1 - 1.0);
+    match drive.excitation.phase_form {
+        PhaseForm::Integrated => drive.disc.ramp_state(tau, s1, c1, s2, c2),
+        PhaseForm::Paper => {
+            let (speed, acceleration) = drive.disc.ramp_speed_acceleration(tau, s1, c1, s2, c2);
+            DiscState {
+                speed,
+                acceleration,
+                angle: f64::NAN,
+            }
+        }
+    }
+}
+
 fn ramp_phase(disc: &DiscMotion, t: f64) -> f64 {
     let (start, _, inv_len) = disc.ramp_window();
     PI * (t - start).max(0.0) * inv_len
@@ -258,7 +271,7 @@ fn ramp_phase(disc: &DiscMotion, t: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Excitation, PhaseForm};
+    use crate::model::Excitation;
 
     #[test]
     fn series_matches_libm() {

@@ -127,16 +127,11 @@ impl DiscMotion {
     /// caller that advances these by rotation (the integrator's drive cursor) avoids `sin_cos`.
     #[inline]
     pub(crate) fn ramp_state(&self, tau: f64, s1: f64, c1: f64, s2: f64, c2: f64) -> DiscState {
-        const INV_2PI: f64 = 1.0 / (2.0 * PI);
         const INV_2PI2: f64 = 1.0 / (2.0 * PI * PI);
         const INV_4PI2: f64 = 1.0 / (4.0 * PI * PI);
+        let (speed, acceleration) = self.ramp_speed_acceleration(tau, s1, c1, s2, c2);
         let (tr, inv_tr) = (self.ramp_time, self.inv_ramp_time);
-        let a0 = self.start.acceleration;
-        let a = self.bump;
-        let acceleration = a0 * 0.5 * (1.0 + c1) + a * (1.0 - c2) * inv_tr;
-        let speed = self.start.speed
-            + a0 * (0.5 * tau + tr * s1 * INV_2PI)
-            + a * (tau * inv_tr - s2 * INV_2PI);
+        let (a0, a) = (self.start.acceleration, self.bump);
         let angle = self.start.angle
             + self.start.speed * tau
             + a0 * (0.25 * tau * tau + tr * tr * (1.0 - c1) * INV_2PI2)
@@ -146,6 +141,32 @@ impl DiscMotion {
             acceleration,
             angle,
         }
+    }
+
+    /// Speed and acceleration of [`DiscMotion::ramp_state`] alone (the drive cursor needs the
+    /// angle only for the integrated excitation phase). The terms of the start acceleration
+    /// are skipped when it is zero (a spin-up from rest), which leaves the values unchanged.
+    #[inline(always)]
+    pub(crate) fn ramp_speed_acceleration(
+        &self,
+        tau: f64,
+        s1: f64,
+        c1: f64,
+        s2: f64,
+        c2: f64,
+    ) -> (f64, f64) {
+        const INV_2PI: f64 = 1.0 / (2.0 * PI);
+        let (tr, inv_tr) = (self.ramp_time, self.inv_ramp_time);
+        let a0 = self.start.acceleration;
+        let a = self.bump;
+        let bump_acceleration = a * (1.0 - c2) * inv_tr;
+        let bump_speed = a * (tau * inv_tr - s2 * INV_2PI);
+        if a0 == 0.0 {
+            return (self.start.speed + bump_speed, bump_acceleration);
+        }
+        let acceleration = a0 * 0.5 * (1.0 + c1) + bump_acceleration;
+        let speed = self.start.speed + a0 * (0.5 * tau + tr * s1 * INV_2PI) + bump_speed;
+        (speed, acceleration)
     }
 
     #[inline]
