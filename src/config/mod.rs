@@ -95,7 +95,7 @@ define_parameters! {
     batch("batch."): BatchParams {
         /// Publish `state_batch`.
         enabled: bool = true, unit "-", Rule::Any, live false;
-        /// Sample rate of `state_batch`, in simulated time; 1 / (rate h) must be a whole number of steps.
+        /// Sample rate of `state_batch`, in simulated time; the sample interval is rounded to a whole number of steps (each message states its exact sample_period).
         sample_rate: f64 = 10000.0, unit "Hz", Rule::Positive, live false;
         /// Simulated time covered by one `state_batch` message.
         period: f64 = 0.01, unit "s", Rule::Positive, live false;
@@ -293,14 +293,6 @@ impl Parameters {
                     format!("at most 1 / integration.step = {} Hz", 1.0 / h),
                 ));
             }
-        }
-        let per_sample = 1.0 / (self.batch.sample_rate * h);
-        if batch && step_ok && (per_sample - per_sample.round()).abs() > 1e-6 {
-            errors.push(invalid(
-                "batch.sample_rate",
-                self.batch.sample_rate,
-                format!("a rate whose period is a whole number of integration steps (h = {h} s), e.g. {} Hz", 1.0 / (per_sample.round().max(1.0) * h)),
-            ));
         }
         if batch && self.batch.period < 1.0 / self.batch.sample_rate {
             errors.push(invalid(
