@@ -44,6 +44,17 @@ fn inside_netns(test: &str) -> bool {
 /// with SIGINT, and returns the peer's JSON and the node's stderr. Each test uses its own DDS
 /// domain, since under `run_tests.sh` they share one network namespace and run in parallel.
 fn node_and_peer(args: &[&str], mode: &str, seconds: f64, domain: u16) -> (Json, String) {
+    node_and_peer_in(args, mode, seconds, domain, "")
+}
+
+/// The same with the peer looking for the node's topics under namespace `ns` (`a/b/`).
+fn node_and_peer_in(
+    args: &[&str],
+    mode: &str,
+    seconds: f64,
+    domain: u16,
+    ns: &str,
+) -> (Json, String) {
     let dir = tempfile::tempdir().unwrap();
     let (json, log) = (dir.path().join("peer.json"), dir.path().join("node.log"));
     let script = format!(
@@ -60,6 +71,7 @@ fn node_and_peer(args: &[&str], mode: &str, seconds: f64, domain: u16) -> (Json,
     let status = Command::new("bash")
         .args(["-c", &script])
         .env("ROS_DOMAIN_ID", domain.to_string())
+        .env("BLADE_NS", ns)
         .status()
         .expect("bash");
     let node_log = std::fs::read_to_string(&log).unwrap_or_default();
@@ -316,6 +328,39 @@ fn cyclone_peer_commands_and_parameters_steer_the_simulation() {
             .as_str()
             .unwrap()
             .contains("integration.step` cannot be changed while the simulation runs")
+    );
+}
+
+/// `-r __ns:=` and `-r __node:=` move every relative topic; `/clock` stays absolute.
+#[test]
+fn namespace_and_node_name_move_the_topics() {
+    if !inside_netns("namespace_and_node_name_move_the_topics") {
+        return;
+    }
+    let _dds = exclusive();
+    let args = [
+        "-r __ns:=/disc/blade_00",
+        "-r __node:=b0",
+        "-p real_time_factor:=4.0",
+    ];
+    let (out, log) = node_and_peer_in(&args, "receive", 2.0, 14, "disc/blade_00/");
+    for topic in [
+        "state",
+        "joint_states",
+        "contact_wrench",
+        "state_batch",
+        "clock",
+    ] {
+        assert!(
+            !out[topic].as_array().unwrap().is_empty(),
+            "nothing on {topic}\n{log}"
+        );
+    }
+    assert!(log.contains("started /disc/blade_00/b0"), "{log}");
+    let (root, _) = node_and_peer_in(&args, "receive", 2.0, 14, "");
+    assert!(
+        root["state"].as_array().unwrap().is_empty(),
+        "state still in the root namespace"
     );
 }
 

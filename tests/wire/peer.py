@@ -42,7 +42,10 @@ def main():
         "state": BladeState, "state_batch": BladeStateBatch, "joint_states": JointState,
         "contact_wrench": WrenchStamped, "clock": Clock, "stats": SimulationStats, "rosout": Log,
     }
-    readers = {n: DataReader(dp, Topic(dp, "rt/" + n, t, qos=STREAM_QOS), qos=STREAM_QOS)
+    # BLADE_NS: the node's namespace (e.g. disc/blade_00/); /clock and /rosout are absolute.
+    ns = os.environ.get("BLADE_NS", "")
+    name = lambda n: "rt/" + (n if n in ("clock", "rosout") else ns + n)
+    readers = {n: DataReader(dp, Topic(dp, name(n), t, qos=STREAM_QOS), qos=STREAM_QOS)
                for n, t in topics.items()}
     out = {n: [] for n in topics}
     out["sent"] = []
