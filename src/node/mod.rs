@@ -306,21 +306,7 @@ impl Publishers {
                 .batch
                 .publish(blade_state_batch(&b))
                 .map_err(|e| err(&e))?,
-            Output::Stats(s) => self
-                .stats
-                .publish(SimulationStats {
-                    header: frame(s.simulated_time),
-                    simulated_time: s.simulated_time,
-                    wall_time: s.wall_time,
-                    real_time_factor: s.real_time_factor,
-                    target_real_time_factor: s.target_real_time_factor,
-                    steps: s.steps,
-                    transitions: s.transitions,
-                    overruns: s.overruns,
-                    dropped_samples: s.dropped_samples,
-                    keeping_up: s.keeping_up,
-                })
-                .map_err(|e| err(&e))?,
+            Output::Stats(s) => self.stats.publish(s).map_err(|e| err(&e))?,
             Output::Log(..) => {}
         }
         Ok(())

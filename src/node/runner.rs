@@ -5,6 +5,7 @@
 //! sample is dropped and counted; only as fast as possible (real_time_factor 0) does it wait
 //! for the publisher, which is then the pace.
 
+use super::msg::{Header, SimulationStats, Time};
 use crate::config::Parameters;
 use crate::integrator::{Sample, Simulation};
 use crate::model::Excitation;
@@ -81,29 +82,6 @@ pub struct Batch {
     pub samples: Vec<Sample>,
 }
 
-/// Pacing figures for the `stats` topic.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Stats {
-    /// Simulated time (s).
-    pub simulated_time: f64,
-    /// Wall time since start (s).
-    pub wall_time: f64,
-    /// Achieved real-time factor over the last period.
-    pub real_time_factor: f64,
-    /// The target.
-    pub target_real_time_factor: f64,
-    /// Steps.
-    pub steps: u64,
-    /// Transitions.
-    pub transitions: u64,
-    /// Late publication instants.
-    pub overruns: u64,
-    /// Samples dropped at a full queue.
-    pub dropped_samples: u64,
-    /// No overrun or drop in the last period.
-    pub keeping_up: bool,
-}
-
 /// What the simulation thread hands to the publisher.
 #[derive(Debug, Clone)]
 pub enum Output {
@@ -117,7 +95,7 @@ pub enum Output {
     /// A full batch.
     Batch(Batch),
     /// Pacing statistics.
-    Stats(Stats),
+    Stats(SimulationStats),
     /// A line for `/rosout`: (is a warning, text).
     Log(bool, String),
 }
@@ -300,7 +278,11 @@ pub fn run(mut params: Parameters, commands: CommandQueue, out: Sender<Output>) 
             }
             let since = last_stats.0.elapsed();
             if since.as_secs_f64() * params.node.stats_rate >= 1.0 {
-                let stats = Stats {
+                let stats = SimulationStats {
+                    header: Header {
+                        stamp: Time::from_seconds(s.time),
+                        frame_id: "disc".into(),
+                    },
                     simulated_time: s.time,
                     wall_time: start.elapsed().as_secs_f64(),
                     real_time_factor: (s.time - last_stats.1) / since.as_secs_f64(),
