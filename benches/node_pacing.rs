@@ -20,23 +20,36 @@ fn params(pairs: &[(&str, Value)]) -> Parameters {
         .expect("valid parameters")
 }
 
-/// Process CPU time (user + system) in seconds, from /proc/self/stat.
-fn cpu_seconds() -> f64 {
-    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
-    let fields: Vec<&str> = stat
-        .rsplit(')')
-        .next()
-        .unwrap_or("")
-        .split_whitespace()
-        .collect();
-    let ticks = |i: usize| {
-        fields
-            .get(i)
-            .and_then(|f| f.parse::<f64>().ok())
-            .unwrap_or(0.0)
+/// CPU time (user + system, s) of this process's thread named `name`, from /proc.
+fn thread_cpu_seconds(name: &str) -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return f64::NAN;
     };
-    // After the command name: state is field 0, utime 11, stime 12 (clock ticks, 100 per s).
-    (ticks(11) + ticks(12)) / 100.0
+    for task in tasks.flatten() {
+        let stat = std::fs::read_to_string(task.path().join("stat")).unwrap_or_default();
+        let comm = stat
+            .split('(')
+            .nth(1)
+            .and_then(|r| r.split(')').next())
+            .unwrap_or("");
+        if comm == name {
+            let fields: Vec<&str> = stat
+                .rsplit(')')
+                .next()
+                .unwrap_or("")
+                .split_whitespace()
+                .collect();
+            let ticks = |i: usize| {
+                fields
+                    .get(i)
+                    .and_then(|f| f.parse::<f64>().ok())
+                    .unwrap_or(0.0)
+            };
+            // After the command name: state is field 0, utime 11, stime 12 (100 ticks per s).
+            return (ticks(11) + ticks(12)) / 100.0;
+        }
+    }
+    f64::NAN
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -50,24 +63,29 @@ fn real_time(rate: f64, seconds: f64) {
     ]);
     let (cmd_tx, cmd_rx) = runner::command_queue();
     let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(4096);
-    let cpu0 = cpu_seconds();
-    let sim = std::thread::spawn(move || runner::run(p, cmd_rx, out_tx));
+    let sim = std::thread::Builder::new()
+        .name("blade_sim".into())
+        .spawn(move || runner::run(p, cmd_rx, out_tx))
+        .expect("thread");
     let start = Instant::now();
     let mut arrivals = Vec::new();
     let mut last_stats = None;
+    // The consumer polls without sleeping, so that its own wake-up latency does not enter the
+    // measured arrival instants (it costs a core while it runs).
     while start.elapsed() < Duration::from_secs_f64(seconds) {
-        match out_rx.blocking_recv() {
-            Some(Output::State { .. }) => arrivals.push(Instant::now()),
-            Some(Output::Stats(s)) => last_stats = Some(s),
-            Some(_) => {}
-            None => break,
+        match out_rx.try_recv() {
+            Ok(Output::State { .. }) => arrivals.push(Instant::now()),
+            Ok(Output::Stats(s)) => last_stats = Some(s),
+            Ok(_) => {}
+            Err(tokio::sync::mpsc::error::TryRecvError::Empty) => std::hint::spin_loop(),
+            Err(_) => break,
         }
     }
     let wall = start.elapsed().as_secs_f64();
+    let cpu = thread_cpu_seconds("blade_sim");
     let _ = cmd_tx.send(Command::Stop);
     drop(out_rx);
     let _ = sim.join();
-    let cpu = cpu_seconds() - cpu0;
     let period = 1.0 / rate;
     // Skip the first second (start-up, page faults).
     let skip = rate as usize;
@@ -78,7 +96,7 @@ fn real_time(rate: f64, seconds: f64) {
     jitter.sort_by(f64::total_cmp);
     let s = last_stats.unwrap_or_default();
     println!(
-        "real time, {rate:>6.0} Hz: period jitter p50 {:>6.1} us  p99 {:>6.1} us  max {:>7.1} us  | CPU {:>5.1} % of one core | overruns {} dropped {} | achieved factor {:.4}",
+        "real time, {rate:>6.0} Hz: period jitter p50 {:>6.1} us  p99 {:>6.1} us  max {:>7.1} us  | simulation thread CPU {:>5.1} % of one core | overruns {} dropped {} | achieved factor {:.4}",
         percentile(&jitter, 0.5),
         percentile(&jitter, 0.99),
         jitter.last().copied().unwrap_or(0.0),
