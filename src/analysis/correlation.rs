@@ -145,9 +145,9 @@ impl Correlator {
         }
     }
 
-    /// max_k |r[k]| (signal unit).
-    pub fn reference_max_abs(&self) -> f64 {
-        self.reference.iter().fold(0.0, |a, v| a.max(v.abs()))
+    /// `c[L]` of the last window given to [`Correlator::evaluate`] (or `coefficient`).
+    pub fn last_lags(&self) -> &[f64] {
+        &self.lags
     }
 }
 
@@ -228,6 +228,27 @@ impl<'a> SlidingCorrelator<'a> {
     /// Current window start.
     pub fn index(&self) -> usize {
         self.index
+    }
+
+    /// Moves the window to start `index` and evaluates it afresh by FFT.
+    pub fn jump_to(&mut self, index: usize) {
+        self.index = index;
+        self.resync();
+    }
+
+    /// max over integer lags of `c[L]` for the current window (signal unit squared).
+    pub fn largest_lag_correlation(&self) -> f64 {
+        self.ring.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// ‖x‖² of the current window (signal unit squared).
+    pub fn energy(&self) -> f64 {
+        self.energy
+    }
+
+    /// The correlator (reference, norms).
+    pub fn correlator(&self) -> &Correlator {
+        &self.correlator
     }
 
     /// C of the current window.

@@ -12,7 +12,8 @@
 //!   plain linear scan; [`correlation`] holds the NCC itself.
 //! - [`reduction`]: E_ds, E_dt, A_ds, A_dt (eq. 8–10) and companions that depend on neither t0
 //!   nor the run length.
-//! - [`spectrum`], [`hysteresis`], [`phase_portrait`]: the steady state (Fig. 5–8).
+//! - [`spectrum`], [`hysteresis`], [`phase_portrait`]: the steady state (Fig. 5–8), gathered
+//!   for one run by [`steady_response`].
 //! - [`run`]: simulate one parameter set into a record and analyse it; the default duration.
 //! - [`sweep`] and [`expression`]: parameter sweeps with linked parameters (Fig. 11–16).
 
@@ -25,6 +26,7 @@ pub mod record;
 pub mod reduction;
 pub mod run;
 pub mod spectrum;
+pub mod steady_response;
 pub mod steady_state;
 pub mod sweep;
 

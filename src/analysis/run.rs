@@ -16,7 +16,9 @@
 use super::AnalysisError;
 use super::record::{Columns, Record, Recorder};
 use super::reduction::{BladeMetrics, CompanionRates, Companions, ReductionRates};
-use super::steady_state::{Signal, SteadyState, SteadyStateSearch, steady_state_time};
+use super::steady_state::{
+    SearchMethod, Signal, SteadyState, SteadyStateSearch, steady_state_time,
+};
 use crate::config::{DiscProfile, Parameters};
 use crate::integrator::Simulation;
 use crate::summary::{Range, SummaryAccumulator};
@@ -27,10 +29,26 @@ use std::f64::consts::PI;
 /// (module docs).
 pub const DEFAULT_ANALYSIS_DURATION: f64 = 20.0;
 
-/// Default least steady time (s) after t0 before a warning: the time the undamped blade's
-/// free vibration needs to fall by another factor of 10 at c1 = 1 N s/m (2.3 time constants of
-/// 1 s), so that the reference period holds at most a tenth of the mismatch that `flag` admits.
-pub const DEFAULT_STEADY_MARGIN: f64 = 2.5;
+/// Free-decay time constants of the undamped blade that must follow t0 before the end of a
+/// run (without a warning): ln 100, so the free vibration left in the reference period is at
+/// most 1 % of what `flag` admits at t0. At the paper's c1 = 1 N s/m and m1 = 0.5 kg the time
+/// constant 2 m1/c1 is 1 s, so the margin is 4.6 s; the study in docs/analysis.md found t0'
+/// settled to 0.3 ms with 5.2 s of margin and 39 ms off with 3.2 s.
+pub const STEADY_MARGIN_TIME_CONSTANTS: f64 = 4.605_170_185_988_091;
+
+/// Longest margin asked for (s) (for c1 = 0, where the free vibration never decays).
+pub const MAX_STEADY_MARGIN: f64 = 60.0;
+
+/// Least steady time (s) after t0 without a warning, for parameters `p`:
+/// [`STEADY_MARGIN_TIME_CONSTANTS`] × 2 m1/c1, at most [`MAX_STEADY_MARGIN`].
+pub fn steady_margin(p: &Parameters) -> f64 {
+    let c1 = p.blade.damping;
+    if c1 > 0.0 {
+        (STEADY_MARGIN_TIME_CONSTANTS * 2.0 * p.blade.mass / c1).min(MAX_STEADY_MARGIN)
+    } else {
+        MAX_STEADY_MARGIN
+    }
+}
 
 /// Whole periods of the companion steady power.
 pub const DEFAULT_COMPANION_PERIODS: usize = 10;
@@ -44,8 +62,11 @@ pub struct AnalysisOptions {
     pub search: SteadyStateSearch,
     /// Companion metrics.
     pub companions: Companions,
-    /// Least steady time (s) after t0 without a warning.
+    /// Least steady time (s) after t0 without a warning ([`steady_margin`]).
     pub steady_margin: f64,
+    /// Also search t0 with the other method (linear scan for bisection and back) and warn
+    /// where the two differ.
+    pub cross_check: bool,
 }
 
 impl AnalysisOptions {
@@ -63,7 +84,8 @@ impl AnalysisOptions {
                 periods: DEFAULT_COMPANION_PERIODS,
                 transient_horizon: horizon,
             },
-            steady_margin: DEFAULT_STEADY_MARGIN,
+            steady_margin: steady_margin(p),
+            cross_check: false,
         }
     }
 }
@@ -172,8 +194,8 @@ impl std::fmt::Display for AnalysisWarning {
             } => write!(
                 f,
                 "run too short for {signal}: its t0 = {steady_state_time:.4} s leaves {:.3} s of \
-                 steady state before the end ({end_time:.3} s), less than {margin} s; t0 and the \
-                 rates may move with the run length: run at least {:.1} s",
+                 steady state before the end ({end_time:.3} s), less than {margin:.2} s; t0 and \
+                 the rates may move with the run length: run at least {:.1} s",
                 end_time - steady_state_time,
                 steady_state_time + margin
             ),
@@ -236,8 +258,21 @@ pub struct RunAnalysis {
     pub rates: Option<ReductionRates>,
     /// The companions (None without a baseline).
     pub companions: Option<CompanionRates>,
+    /// t0 of both blades by the other search method, with [`AnalysisOptions::cross_check`].
+    pub cross_check: Option<CrossCheck>,
     /// Warnings.
     pub warnings: Vec<AnalysisWarning>,
+}
+
+/// t0 by the other search method (same flag).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CrossCheck {
+    /// The damped blade.
+    pub damped: SteadyState,
+    /// The undamped blade.
+    pub undamped: Option<SteadyState>,
+    /// The reduction rates with these t0 (None without a baseline).
+    pub rates: Option<ReductionRates>,
 }
 
 impl RunAnalysis {
@@ -251,10 +286,10 @@ impl RunAnalysis {
         };
         let v1 = (record.v1.len() == record.len()).then_some(&record.v1[..]);
         let damped = BladeAnalysis::new(&signal("y1", &record.y1), v1, options)?;
+        let uv = (record.undamped_v1.len() == record.len()
+            && record.undamped_v1.iter().all(|v| v.is_finite()))
+        .then_some(&record.undamped_v1[..]);
         let undamped = if record.has_baseline() {
-            let uv = (record.undamped_v1.len() == record.len()
-                && record.undamped_v1.iter().all(|v| v.is_finite()))
-            .then_some(&record.undamped_v1[..]);
             Some(BladeAnalysis::new(
                 &signal("y1'", &record.undamped_y1),
                 uv,
@@ -278,6 +313,66 @@ impl RunAnalysis {
                 }
             }
         }
+        let cross_check = if options.cross_check {
+            let other = SteadyStateSearch {
+                flag: options.search.flag,
+                method: match options.search.method {
+                    SearchMethod::Bisection => SearchMethod::LinearScan,
+                    SearchMethod::LinearScan => SearchMethod::Bisection,
+                },
+            };
+            let d = steady_state_time(&signal("y1", &record.y1), options.period, &other)?;
+            let u = match &undamped {
+                Some(_) => Some(steady_state_time(
+                    &signal("y1'", &record.undamped_y1),
+                    options.period,
+                    &other,
+                )?),
+                None => None,
+            };
+            let pairs = [
+                ("y1", Some(damped.steady_state), Some(d)),
+                ("y1'", undamped.as_ref().map(|u| u.steady_state), u),
+            ];
+            for (name, main, alt) in pairs {
+                if let (Some(a), Some(b)) = (main, alt) {
+                    if a.index != b.index {
+                        let (bisection, linear) = if a.method == SearchMethod::Bisection {
+                            (a.time, b.time)
+                        } else {
+                            (b.time, a.time)
+                        };
+                        warnings.push(AnalysisWarning::SteppedOverFailingWindows {
+                            signal: name,
+                            bisection,
+                            linear,
+                        });
+                    }
+                }
+            }
+            let metrics = |values, velocity, state: &SteadyState| {
+                BladeMetrics::new(
+                    &signal("y", values),
+                    velocity,
+                    state,
+                    options.period,
+                    &options.companions,
+                )
+            };
+            let rates = u.map(|u| {
+                ReductionRates::new(
+                    &metrics(&record.y1, v1, &d),
+                    &metrics(&record.undamped_y1, uv, &u),
+                )
+            });
+            Some(CrossCheck {
+                damped: d,
+                undamped: u,
+                rates,
+            })
+        } else {
+            None
+        };
         let rates = undamped
             .as_ref()
             .map(|u| ReductionRates::new(&damped.metrics, &u.metrics));
@@ -291,6 +386,7 @@ impl RunAnalysis {
             undamped,
             rates,
             companions,
+            cross_check,
             warnings,
         })
     }

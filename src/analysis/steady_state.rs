@@ -122,9 +122,9 @@ pub struct SteadyState {
     /// Number of windows whose coefficient C the method decides: every window it tests (for
     /// the linear scan, one per sample from `N − 2n` back to the failing window).
     pub correlations: usize,
-    /// Of these, the ones evaluated exactly by FFT; the linear scan certifies the others
-    /// steady by a lower bound (module docs), which gives the same t0 at a fraction of the
-    /// cost.
+    /// Of these, the ones whose C was computed (by FFT or by the sliding update); the linear
+    /// scan certifies the others steady by a lower bound (`linear_scan`), which gives the same
+    /// t0 at a fraction of the cost.
     pub evaluations: usize,
     /// The window just before t0, which is not steady (none when steady from the start).
     pub failing: Option<FailingWindow>,
@@ -260,8 +260,7 @@ fn search_windows(
             (k, count, failing)
         }
         SearchMethod::LinearScan => {
-            let (count, failing) =
-                linear_scan(y, &mut correlator, first, flag, &mut evaluations, visit);
+            let (count, failing) = linear_scan(y, correlator, first, flag, &mut evaluations, visit);
             match failing {
                 Some((i, c)) if i == first => return Err(not_steady(c)),
                 Some((i, c)) => (i + 1, count, Some((i, c))),
@@ -354,20 +353,26 @@ pub fn correlation_trace(
 /// in the running sums).
 const CERTIFY_MARGIN: f64 = 1e-9;
 
+/// Lags on each side of the best one whose correlation the linear scan tracks between exact
+/// evaluations (the best lag drifts when the period is not a whole number of samples).
+const TRACKED_LAGS: usize = 3;
+
 /// The linear scan from window `first` towards 0, stopping at the first window with
 /// `C ≤ flag`. Returns the windows decided and the failing window, if any.
 ///
-/// Exactly the plain step-1 scan, done faster: after an exact evaluation at window `i`, with
-/// `M_i = max_L c_i[L]`, the sliding recursion `c_{i−1}[L] = c_i[L+1] + d_{i−1} r[L]` with
-/// `d_j = y[j] − y[j+n]` gives, for every window `j < i`,
-/// `max_L c_j[L] ≥ M_i − max|r| · Σ_{m=j}^{i−1} |d_m|`, so `C(j)` is at least that bound over
+/// Exactly the plain step-1 scan, done faster. Moving the window back by one sample changes
+/// the circular correlation by `c_{j−1}[L−1] = c_j[L] + d_{j−1} r[L−1]` with
+/// `d_m = y[m] − y[m+n]`. After an exact (FFT) evaluation at window `i`, the scan carries
+/// the exact values of the best lag and of [`TRACKED_LAGS`] lags on each side along this
+/// recursion, O(1) per lag and window, together with the window's energy. The largest tracked
+/// value is a lower bound of `max_L c_j[L]`, so `C(j)` is at least that value over
 /// `‖x_j‖ ‖r‖` (the parabolic refinement only raises C). Windows whose bound exceeds `flag`
-/// are steady without evaluation; the scan evaluates exactly at the first window whose bound
-/// does not. In steady state `d` is the difference of the signal one period apart, nearly 0,
-/// so long stretches are certified at once.
+/// are steady without a full evaluation; at the first window whose bound does not, the scan
+/// evaluates exactly again. In steady state the tracked lag stays the best one for many
+/// periods, so a few evaluations cover the whole steady part.
 fn linear_scan(
     y: &[f64],
-    correlator: &mut Correlator,
+    mut correlator: Correlator,
     first: usize,
     flag: f64,
     evaluations: &mut usize,
@@ -375,32 +380,91 @@ fn linear_scan(
 ) -> (usize, Option<(usize, f64)>) {
     let n = correlator.window();
     let r_norm = correlator.reference_norm();
-    let r_max = correlator.reference_max_abs();
+    let reference = correlator.reference().to_vec();
+    let width = 2 * TRACKED_LAGS + 1;
+    let mut lag = vec![0usize; width];
+    let mut value = vec![0.0f64; width];
     let mut i = first;
     loop {
-        let e = correlator.evaluate(&y[i..i + n]);
+        let x = &y[i..i + n];
+        let c = correlator.evaluate(x).coefficient;
         *evaluations += 1;
-        visit(i, e.coefficient);
-        if e.coefficient <= flag {
-            return (first - i + 1, Some((i, e.coefficient)));
+        visit(i, c);
+        if c <= flag {
+            return (first - i + 1, Some((i, c)));
         }
-        // Window energies exactly at each evaluation, by running sums in between.
-        let mut window_energy = y[i..i + n].iter().map(|v| v * v).sum::<f64>();
-        let mut slack = e.largest_lag_correlation;
+        let lags = correlator.last_lags();
+        let best = lags
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map_or(0, |(m, _)| m);
+        for (k, (l, v)) in lag.iter_mut().zip(value.iter_mut()).enumerate() {
+            *l = (best + n + k - TRACKED_LAGS) % n;
+            *v = lags[*l];
+        }
+        let mut energy = x.iter().map(|v| v * v).sum::<f64>();
+        // Walk back while the bound certifies the next window.
         let mut j = i;
-        loop {
-            if j == 0 {
-                return (first + 1, None);
+        while j > 0 {
+            let (entering, leaving) = (y[j - 1], y[j - 1 + n]);
+            let d = entering - leaving;
+            let mut largest = f64::NEG_INFINITY;
+            for (l, v) in lag.iter_mut().zip(value.iter_mut()) {
+                *l = if *l == 0 { n - 1 } else { *l - 1 };
+                *v += d * reference[*l];
+                largest = largest.max(*v);
             }
-            let d = y[j - 1] - y[j - 1 + n];
-            slack -= r_max * d.abs();
-            window_energy += y[j - 1] * y[j - 1] - y[j - 1 + n] * y[j - 1 + n];
-            j -= 1;
-            let norm = window_energy.max(0.0).sqrt() * r_norm;
-            if !(slack > 0.0 && norm > 0.0 && slack / norm > flag + CERTIFY_MARGIN) {
+            energy += entering * entering - leaving * leaving;
+            let norm = energy.max(0.0).sqrt() * r_norm;
+            if !(largest > 0.0 && norm > 0.0 && largest / norm > flag + CERTIFY_MARGIN) {
                 break;
             }
+            j -= 1;
         }
-        i = j;
+        if j == 0 {
+            return (first + 1, None);
+        }
+        // Window j − 1 is not certified: evaluate it.
+        i = j - 1;
+    }
+}
+
+/// The bisection and the linear scan on the same signal, and the failing windows that the
+/// bisection stepped over (module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodComparison {
+    /// The paper's bisection.
+    pub bisection: SteadyState,
+    /// The linear scan.
+    pub linear: SteadyState,
+    /// The windows the bisection evaluated, as (start time (s), C), in order.
+    pub bisection_path: Vec<(f64, f64)>,
+    /// C of every window.
+    pub trace: CorrelationTrace,
+    /// Failing windows (C ≤ flag) that start after the bisection's t0: the ones it stepped
+    /// over (0 when both agree).
+    pub stepped_over: usize,
+}
+
+impl MethodComparison {
+    /// Both searches on `signal` with threshold `flag` (-).
+    pub fn new(signal: &Signal<'_>, period: f64, flag: f64) -> Result<Self, AnalysisError> {
+        let search = |method| SteadyStateSearch { flag, method };
+        let (bisection, bisection_path) =
+            steady_state_time_traced(signal, period, &search(SearchMethod::Bisection))?;
+        let linear = steady_state_time(signal, period, &search(SearchMethod::LinearScan))?;
+        let trace = correlation_trace(signal, period)?;
+        let stepped_over = trace.values[bisection.index.min(trace.values.len())..]
+            .iter()
+            .filter(|&&c| c <= flag)
+            .count();
+        Ok(Self {
+            bisection,
+            linear,
+            bisection_path,
+            trace,
+            stepped_over,
+        })
     }
 }

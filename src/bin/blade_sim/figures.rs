@@ -104,8 +104,7 @@ pub fn phase_and_loop(
         }
         b = b.with(Series::line(case.label, pts, case.colour).stroke(case.stroke));
     }
-    a.legend = Legend::UpperRight;
-    b.legend = Legend::LowerRight;
+    b.legend = Legend::Middle;
     Figure::grid(vec![a, b], 2, (1180, 480))
 }
 
@@ -189,8 +188,6 @@ pub fn steady_dynamics(
             s.points.retain(|&(_, y)| y > peaks[k] * 1e-7);
         }
     }
-    a.legend = Legend::UpperRight;
-    c.legend = Legend::UpperRight;
     Figure::grid(vec![a, b, c, d], 2, (1180, 820))
 }
 
@@ -217,11 +214,13 @@ pub struct SteadyStateCase<'a> {
     pub t0: [f64; 3],
     /// The windows the bisection evaluated at flag 0.999: (start time (s), C).
     pub bisection_path: &'a [(f64, f64)],
+    /// t0 by the linear scan at flag 0.999 (s).
+    pub linear_t0: f64,
 }
 
 /// Fig. 10: each blade's response with t0 for flags 0.999, 0.998, 0.997 (top), and C of every
 /// window with the flags and the bisection's evaluations (bottom).
-pub fn steady_state_time(cases: &[SteadyStateCase<'_>]) -> Figure {
+pub fn steady_state_figure(cases: &[SteadyStateCase<'_>]) -> Figure {
     let mut top = Vec::new();
     let mut bottom = Vec::new();
     for (k, c) in cases.iter().enumerate() {
@@ -252,7 +251,6 @@ pub fn steady_state_time(cases: &[SteadyStateCase<'_>]) -> Figure {
                 *col,
             ));
         }
-        p.legend = Legend::UpperRight;
         top.push(p);
 
         let trace: Vec<(f64, f64)> = c
@@ -282,7 +280,7 @@ pub fn steady_state_time(cases: &[SteadyStateCase<'_>]) -> Figure {
                 colour::BLACK,
             )
             .stroke(Stroke::Markers)
-            .weight(0.7),
+            .weight(0.45),
         );
         for ((flag, col), t0) in FLAGS.iter().zip(c.t0) {
             q.horizontal.push(Rule {
@@ -302,10 +300,90 @@ pub fn steady_state_time(cases: &[SteadyStateCase<'_>]) -> Figure {
         q.legend = Legend::LowerRight;
         bottom.push(q);
     }
+    let mut zoom = Vec::new();
+    for (k, c) in cases.iter().enumerate() {
+        let letter = (b'a' + (2 * cases.len() + k) as u8) as char;
+        let t_bis = c.t0[0];
+        let lo = c.t0.iter().copied().fold(t_bis, f64::min).min(c.linear_t0) - 0.08;
+        let hi = c.linear_t0.max(t_bis) + 0.08;
+        let trace: Vec<(f64, f64)> = c
+            .trace
+            .values
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (c.trace.start_time + i as f64 * c.trace.interval, *v))
+            .filter(|(t, _)| *t >= lo && *t <= hi)
+            .collect();
+        let mut q = Panel::new(
+            &format!(
+                "({letter}) {}: near t₀, bisection against linear scan",
+                c.label
+            ),
+            "window start (s)",
+            "C (-)",
+        )
+        .with(
+            Series::line(
+                "C of every window",
+                decimate(&trace, ENVELOPE_BUCKETS),
+                colour::GREY,
+            )
+            .weight(0.7),
+        )
+        .with(
+            Series::line(
+                "bisection evaluations (flag 0.999)",
+                c.bisection_path
+                    .iter()
+                    .copied()
+                    .filter(|(t, _)| *t >= lo && *t <= hi)
+                    .collect(),
+                colour::BLACK,
+            )
+            .stroke(Stroke::Markers)
+            .weight(0.8),
+        )
+        .with(Series::line(
+            &format!("t₀ = {t_bis:.4} s, bisection"),
+            vec![],
+            colour::BLUE,
+        ))
+        .with(
+            Series::line(
+                &format!("t₀ = {:.4} s, linear scan", c.linear_t0),
+                vec![],
+                colour::BLACK,
+            )
+            .stroke(Stroke::Dashed),
+        );
+        q.horizontal.push(Rule {
+            at: FLAGS[0].0,
+            label: String::new(),
+            colour: FLAGS[0].1,
+            dashed: true,
+        });
+        q.vertical.push(Rule {
+            at: t_bis,
+            label: String::new(),
+            colour: colour::BLUE,
+            dashed: false,
+        });
+        q.vertical.push(Rule {
+            at: c.linear_t0,
+            label: String::new(),
+            colour: colour::BLACK,
+            dashed: true,
+        });
+        q.x_range = Some((lo, hi));
+        q.y_range = Some((0.9975, 1.0003));
+        q.legend = Legend::LowerRight;
+        zoom.push(q);
+    }
     let columns = cases.len().max(1);
     let mut panels = top;
     panels.extend(bottom);
-    Figure::grid(panels, columns, (590 * columns as u32, 820))
+    panels.extend(zoom);
+    Figure::grid(panels, columns, (590 * columns as u32, 1200))
 }
 
 /// Axis label and scale for a swept parameter: symbol, unit, power of ten.
@@ -344,190 +422,232 @@ pub fn parameter_axis(name: &str, values: &[f64]) -> (String, f64) {
     }
 }
 
-/// The four figures of a sweep: power rates (Fig. 11/13/15), amplitude rates (Fig. 12/14/16),
-/// t0 and t0', and the peaks of |y1| of both blades. `title` names the sweep.
+/// The figures of a sweep: power rates (Fig. 11/13/15), amplitude rates (Fig. 12/14/16), and
+/// t0, t0' with the peaks of |y1| of both blades. `title` names the sweep. Where the points
+/// carry a cross-check, the t0-dependent rates are also drawn with the linear scan's t0
+/// (dotted).
 pub fn sweep_figures(title: &str, parameter: &str, points: &[SweepPoint]) -> [Figure; 3] {
+    use blade_dynamics::analysis::sweep::PointAnalysis;
     let xs: Vec<f64> = points.iter().map(|p| p.abscissa).collect();
     let (x_label, scale) = parameter_axis(parameter, &xs);
     let ok: Vec<_> = points
         .iter()
         .filter_map(|p| p.outcome.as_ref().ok().map(|a| (p.abscissa * scale, a)))
         .collect();
-    let series = |f: &dyn Fn(&blade_dynamics::analysis::sweep::PointAnalysis) -> Option<f64>| {
+    let series = |f: &dyn Fn(&PointAnalysis) -> Option<f64>| {
         ok.iter()
             .filter_map(|(x, a)| f(a).map(|v| (*x, v)))
             .collect::<Vec<_>>()
     };
     let pct = 100.0;
-    let power = Panel::new(
+    let main = |a: &PointAnalysis| a.analysis.rates;
+    let other = |a: &PointAnalysis| a.analysis.cross_check.and_then(|c| c.rates);
+    let other_name = |a: &PointAnalysis| {
+        a.analysis
+            .cross_check
+            .map(|c| c.damped.method.name())
+            .unwrap_or("linear")
+    };
+    let has_other = ok.iter().any(|(_, a)| other(a).is_some());
+    let other_method = ok
+        .iter()
+        .map(|(_, a)| other_name(a))
+        .next()
+        .unwrap_or("linear");
+    let main_method = if other_method == "linear" {
+        "bisection"
+    } else {
+        "linear scan"
+    };
+    let line =
+        |label: &str, pts, c, stroke, w| Series::line(label, pts, c).stroke(stroke).weight(w);
+    let mut power = Panel::new(
         &format!("{title}: vibrational power reduction"),
         &x_label,
         "reduction rate (%)",
     )
-    .with(
-        Series::line(
-            "E_dt (transient, eq. 9)",
-            series(&|a| {
-                a.analysis
-                    .rates
-                    .and_then(|r| r.transient_power)
-                    .map(|v| v * pct)
-            }),
+    .with(line(
+        &format!("E_dt (transient, eq. 9), t₀ by {main_method}"),
+        series(&|a| main(a).and_then(|r| r.transient_power).map(|v| v * pct)),
+        colour::RED,
+        Stroke::LineMarkers,
+        1.0,
+    ))
+    .with(line(
+        "E_ds (steady, eq. 8)",
+        series(&|a| main(a).map(|r| r.steady_power * pct)),
+        colour::BLUE,
+        Stroke::LineMarkers,
+        1.0,
+    ));
+    if has_other {
+        power = power.with(line(
+            &format!("E_dt, t₀ by {other_method} scan"),
+            series(&|a| other(a).and_then(|r| r.transient_power).map(|v| v * pct)),
             colour::RED,
-        )
-        .stroke(Stroke::LineMarkers),
-    )
-    .with(
-        Series::line(
-            "E_ds (steady, eq. 8)",
-            series(&|a| a.analysis.rates.map(|r| r.steady_power * pct)),
-            colour::BLUE,
-        )
-        .stroke(Stroke::LineMarkers),
-    )
-    .with(
-        Series::line(
-            "E_dt over [0, spin-up end] (companion)",
+            Stroke::Dotted,
+            1.0,
+        ));
+    }
+    power = power
+        .with(line(
+            "E_dt over [0, spin-up end] (t₀-free companion)",
             series(&|a| a.analysis.companions.map(|r| r.transient_power * pct)),
             colour::RED,
-        )
-        .stroke(Stroke::Dashed)
-        .weight(0.8),
-    )
-    .with(
-        Series::line(
-            "E_ds over last 10 periods (companion)",
+            Stroke::Dashed,
+            0.8,
+        ))
+        .with(line(
+            "E_ds over the last 10 periods (companion)",
             series(&|a| a.analysis.companions.map(|r| r.steady_power * pct)),
             colour::BLUE,
-        )
-        .stroke(Stroke::Dashed)
-        .weight(0.8),
-    );
-    let amplitude = Panel::new(
+            Stroke::Dashed,
+            0.8,
+        ));
+    let mut amplitude = Panel::new(
         &format!("{title}: reduction of the maximum |y₁|"),
         &x_label,
         "reduction rate (%)",
     )
-    .with(
-        Series::line(
-            "A_dt (transient, eq. 10)",
-            series(&|a| {
-                a.analysis
-                    .rates
-                    .and_then(|r| r.transient_amplitude)
-                    .map(|v| v * pct)
-            }),
-            colour::RED,
-        )
-        .stroke(Stroke::LineMarkers),
-    )
-    .with(
-        Series::line(
-            "A_ds (steady, eq. 10)",
-            series(&|a| a.analysis.rates.map(|r| r.steady_amplitude * pct)),
-            colour::BLUE,
-        )
-        .stroke(Stroke::LineMarkers),
-    )
-    .with(
-        Series::line(
+    .with(line(
+        &format!("A_dt (transient, eq. 10), t₀ by {main_method}"),
+        series(&|a| main(a).and_then(|r| r.transient_amplitude).map(|v| v * pct)),
+        colour::RED,
+        Stroke::LineMarkers,
+        1.0,
+    ))
+    .with(line(
+        &format!("A_ds (steady, eq. 10), t₀ by {main_method}"),
+        series(&|a| main(a).map(|r| r.steady_amplitude * pct)),
+        colour::BLUE,
+        Stroke::LineMarkers,
+        1.0,
+    ));
+    if has_other {
+        amplitude = amplitude
+            .with(line(
+                &format!("A_dt, t₀ by {other_method} scan"),
+                series(&|a| {
+                    other(a)
+                        .and_then(|r| r.transient_amplitude)
+                        .map(|v| v * pct)
+                }),
+                colour::RED,
+                Stroke::Dotted,
+                1.0,
+            ))
+            .with(line(
+                &format!("A_ds, t₀ by {other_method} scan"),
+                series(&|a| other(a).map(|r| r.steady_amplitude * pct)),
+                colour::BLUE,
+                Stroke::Dotted,
+                1.0,
+            ));
+    }
+    amplitude = amplitude
+        .with(line(
             "A_dt from whole-run peaks (companion)",
             series(&|a| a.analysis.companions.map(|r| r.transient_amplitude * pct)),
             colour::RED,
-        )
-        .stroke(Stroke::Dashed)
-        .weight(0.8),
-    )
-    .with(
-        Series::line(
-            "A_ds from last-period peak (companion)",
+            Stroke::Dashed,
+            0.8,
+        ))
+        .with(line(
+            "A_ds from the last period's peak (companion)",
             series(&|a| a.analysis.companions.map(|r| r.steady_amplitude * pct)),
             colour::BLUE,
-        )
-        .stroke(Stroke::Dashed)
-        .weight(0.8),
-    );
-    let t0 = Panel::new(&format!("{title}: steady-state times"), &x_label, "t₀ (s)")
-        .with(
-            Series::line(
-                "t₀ damped blade",
-                series(&|a| Some(a.analysis.damped.steady_state.time)),
+            Stroke::Dashed,
+            0.8,
+        ));
+    let mut t0 = Panel::new(&format!("{title}: steady-state times"), &x_label, "t₀ (s)")
+        .with(line(
+            &format!("t₀ damped, {main_method}"),
+            series(&|a| Some(a.analysis.damped.steady_state.time)),
+            colour::BLUE,
+            Stroke::LineMarkers,
+            1.0,
+        ))
+        .with(line(
+            &format!("t₀′ undamped, {main_method}"),
+            series(&|a| a.analysis.undamped.map(|u| u.steady_state.time)),
+            colour::RED,
+            Stroke::LineMarkers,
+            1.0,
+        ));
+    if has_other {
+        t0 = t0
+            .with(line(
+                &format!("t₀ damped, {other_method} scan"),
+                series(&|a| a.analysis.cross_check.map(|c| c.damped.time)),
                 colour::BLUE,
-            )
-            .stroke(Stroke::LineMarkers),
-        )
-        .with(
-            Series::line(
-                "t₀′ undamped blade",
-                series(&|a| a.analysis.undamped.map(|u| u.steady_state.time)),
+                Stroke::Dotted,
+                1.0,
+            ))
+            .with(line(
+                &format!("t₀′ undamped, {other_method} scan"),
+                series(&|a| {
+                    a.analysis
+                        .cross_check
+                        .and_then(|c| c.undamped)
+                        .map(|u| u.time)
+                }),
                 colour::RED,
-            )
-            .stroke(Stroke::LineMarkers),
-        );
-    let peaks = Panel::new(
+                Stroke::Dotted,
+                1.0,
+            ));
+    }
+    let mut peaks = Panel::new(
         &format!("{title}: peaks of |y₁|"),
         &x_label,
         "max |y₁| (mm)",
     )
-    .with(
-        Series::line(
-            "y₁tm damped, before t₀",
-            series(&|a| {
-                a.analysis
-                    .damped
-                    .metrics
-                    .transient_peak
-                    .map(|p| p.value * 1e3)
-            }),
-            colour::BLUE,
-        )
-        .stroke(Stroke::LineMarkers),
-    )
-    .with(
-        Series::line(
-            "y′₁tm undamped, before t₀′",
-            series(&|a| {
-                a.analysis
-                    .undamped
-                    .and_then(|u| u.metrics.transient_peak)
-                    .map(|p| p.value * 1e3)
-            }),
-            colour::RED,
-        )
-        .stroke(Stroke::LineMarkers),
-    )
-    .with(
-        Series::line(
-            "y₁sm damped, after t₀",
-            series(&|a| Some(a.analysis.damped.metrics.steady_peak.value * 1e3)),
-            colour::BLUE,
-        )
-        .stroke(Stroke::Dashed),
-    )
-    .with(
-        Series::line(
-            "y′₁sm undamped, after t₀′",
-            series(&|a| {
-                a.analysis
-                    .undamped
-                    .map(|u| u.metrics.steady_peak.value * 1e3)
-            }),
-            colour::RED,
-        )
-        .stroke(Stroke::Dashed),
-    );
-    let mut power = power;
-    let mut amplitude = amplitude;
-    power.legend = Legend::LowerLeft;
-    amplitude.legend = Legend::LowerLeft;
-    let mut t0 = t0;
-    let mut peaks = peaks;
-    t0.legend = Legend::UpperRight;
-    peaks.legend = Legend::UpperRight;
+    .with(line(
+        "y₁tm damped, before t₀",
+        series(&|a| {
+            a.analysis
+                .damped
+                .metrics
+                .transient_peak
+                .map(|p| p.value * 1e3)
+        }),
+        colour::BLUE,
+        Stroke::LineMarkers,
+        1.0,
+    ))
+    .with(line(
+        "y′₁tm undamped, before t₀′",
+        series(&|a| {
+            a.analysis
+                .undamped
+                .and_then(|u| u.metrics.transient_peak)
+                .map(|p| p.value * 1e3)
+        }),
+        colour::RED,
+        Stroke::LineMarkers,
+        1.0,
+    ))
+    .with(line(
+        "y₁sm damped, after t₀",
+        series(&|a| Some(a.analysis.damped.metrics.steady_peak.value * 1e3)),
+        colour::BLUE,
+        Stroke::Dashed,
+        1.0,
+    ))
+    .with(line(
+        "y′₁sm undamped, after t₀′",
+        series(&|a| {
+            a.analysis
+                .undamped
+                .map(|u| u.metrics.steady_peak.value * 1e3)
+        }),
+        colour::RED,
+        Stroke::Dashed,
+        1.0,
+    ));
     peaks.log_y = true;
     [
-        Figure::single(power),
-        Figure::single(amplitude),
-        Figure::grid(vec![t0, peaks], 2, (1180, 450)),
+        Figure::single(power).sized((820, 540)),
+        Figure::single(amplitude).sized((820, 540)),
+        Figure::grid(vec![t0, peaks], 2, (1180, 480)),
     ]
 }

@@ -73,12 +73,6 @@ pub mod colour {
     pub const RED: RGBColor = RGBColor(213, 94, 0);
     /// Bluish green.
     pub const GREEN: RGBColor = RGBColor(0, 158, 115);
-    /// Orange.
-    pub const ORANGE: RGBColor = RGBColor(230, 159, 0);
-    /// Reddish purple.
-    pub const PURPLE: RGBColor = RGBColor(204, 121, 167);
-    /// Sky blue.
-    pub const SKY: RGBColor = RGBColor(86, 180, 233);
     /// Black.
     pub const BLACK: RGBColor = RGBColor(0, 0, 0);
     /// Grey.
@@ -92,6 +86,8 @@ pub enum Stroke {
     Solid,
     /// Dashed line.
     Dashed,
+    /// Dotted line.
+    Dotted,
     /// Markers only (circles).
     Markers,
     /// Line with markers.
@@ -156,16 +152,12 @@ pub struct Rule {
 /// Where the legend goes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Legend {
-    /// Upper right.
-    UpperRight,
-    /// Upper left.
-    UpperLeft,
+    /// The corner that hides the fewest data points.
+    Auto,
     /// Lower right.
     LowerRight,
-    /// Lower left.
-    LowerLeft,
-    /// No legend.
-    None,
+    /// The middle of the chart (for closed curves such as loops).
+    Middle,
 }
 
 /// One chart.
@@ -206,7 +198,7 @@ impl Panel {
             log_y: false,
             vertical: Vec::new(),
             horizontal: Vec::new(),
-            legend: Legend::UpperRight,
+            legend: Legend::Auto,
         }
     }
 
@@ -269,6 +261,12 @@ impl Figure {
             columns: 1,
             size: (720, 450),
         }
+    }
+
+    /// The same at another size (SVG pixels).
+    pub fn sized(mut self, size: (u32, u32)) -> Self {
+        self.size = size;
+        self
     }
 
     /// A grid of panels.
@@ -391,7 +389,7 @@ fn draw_panel<DB: DrawingBackend>(
 ) -> Result<(), String> {
     let px = |v: f64| (v * s).round().max(1.0) as u32;
     let font = |size: f64| ("sans-serif", size * s).into_font();
-    let x_range = p.x_range.unwrap_or_else(|| p.data_range(0));
+    let x_range = p.x_range.unwrap_or_else(|| padded(p.data_range(0), 0.02));
     let mut builder = ChartBuilder::on(area);
     builder
         .margin_top(px(if p.title.is_empty() { 14.0 } else { 6.0 }))
@@ -406,8 +404,9 @@ fn draw_panel<DB: DrawingBackend>(
     let line_width = |w: f64| px(1.6 * w);
     // The same drawing code for a linear and a logarithmic y axis (different coordinate types).
     macro_rules! body {
-        ($chart:ident, $y_fmt:expr, $y_lo:expr) => {{
+        ($chart:ident, $y_fmt:expr, $y_lo:expr, $y_hi:expr) => {{
             let y_fmt = $y_fmt;
+            let y_box = ($y_lo, $y_hi);
             $chart
                 .configure_mesh()
                 .x_desc(p.x_label.as_str())
@@ -424,7 +423,11 @@ fn draw_panel<DB: DrawingBackend>(
                 .set_all_tick_mark_size(px(4.0))
                 .draw()
                 .map_err(|e| e.to_string())?;
-            for r in &p.horizontal {
+            for r in p
+                .horizontal
+                .iter()
+                .filter(|r| r.at >= y_box.0 && r.at <= y_box.1)
+            {
                 let style = r.colour.stroke_width(px(1.2));
                 let pts = vec![(x_range.0, r.at), (x_range.1, r.at)];
                 if r.dashed {
@@ -439,47 +442,137 @@ fn draw_panel<DB: DrawingBackend>(
             }
             for s_ in &p.series {
                 let style = s_.colour.stroke_width(line_width(s_.weight));
+                // Clip in the axis' own space (log10 for a log axis).
+                let to_axis = |v: f64| if p.log_y { v.log10() } else { v };
+                let from_axis = |v: f64| if p.log_y { 10f64.powf(v) } else { v };
+                let box_y = (to_axis(y_box.0), to_axis(y_box.1));
                 let pts: Vec<(f64, f64)> = s_
                     .points
                     .iter()
                     .copied()
                     .filter(|(x, y)| x.is_finite() && y.is_finite() && !(p.log_y && *y <= 0.0))
+                    .map(|(x, y)| (x, to_axis(y)))
                     .collect();
-                let anno = match s_.stroke {
-                    Stroke::Solid => $chart
-                        .draw_series(LineSeries::new(pts, style))
-                        .map_err(|e| e.to_string())?,
-                    Stroke::Dashed => $chart
-                        .draw_series(DashedLineSeries::new(pts, px(7.0), px(4.0), style))
-                        .map_err(|e| e.to_string())?,
-                    Stroke::Markers => $chart
-                        .draw_series(
-                            pts.iter()
-                                .map(|&q| Circle::new(q, px(2.6 * s_.weight), style.filled())),
-                        )
-                        .map_err(|e| e.to_string())?,
-                    Stroke::LineMarkers => {
-                        $chart
-                            .draw_series(LineSeries::new(pts.clone(), style))
-                            .map_err(|e| e.to_string())?;
-                        $chart
+                let back = |v: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+                    v.into_iter().map(|(x, y)| (x, from_axis(y))).collect()
+                };
+                let inside = |q: &(f64, f64)| {
+                    q.0 >= x_range.0 && q.0 <= x_range.1 && q.1 >= box_y.0 && q.1 <= box_y.1
+                };
+                let pieces: Vec<Vec<(f64, f64)>> = match s_.stroke {
+                    Stroke::Solid | Stroke::Dashed | Stroke::Dotted | Stroke::LineMarkers => {
+                        clip_polyline(&pts, x_range, box_y)
+                            .into_iter()
+                            .map(back)
+                            .collect()
+                    }
+                    Stroke::Markers => vec![back(pts.iter().copied().filter(inside).collect())],
+                    Stroke::Stems => vec![back(
+                        pts.iter()
+                            .copied()
+                            .filter(|q| q.0 >= x_range.0 && q.0 <= x_range.1 && q.1 > box_y.0)
+                            .map(|(x, y)| (x, y.min(box_y.1)))
+                            .collect(),
+                    )],
+                };
+                let markers_of = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
+                    v.iter()
+                        .copied()
+                        .map(|(x, y)| (x, to_axis(y)))
+                        .filter(inside)
+                        .map(|(x, y)| (x, from_axis(y)))
+                        .collect()
+                };
+                let marker_points = markers_of(&s_.points);
+                for piece in pieces.iter() {
+                    // Consecutive points on one pixel make zero-length segments, which the
+                    // bitmap backend's wide-line code turns into spikes across the image.
+                    let mut last_px = None;
+                    let piece: Vec<(f64, f64)> = if matches!(
+                        s_.stroke,
+                        Stroke::Solid | Stroke::Dashed | Stroke::Dotted | Stroke::LineMarkers
+                    ) {
+                        piece
+                            .iter()
+                            .copied()
+                            .filter(|q| {
+                                let px_q = $chart.backend_coord(q);
+                                let keep = last_px != Some(px_q);
+                                last_px = Some(px_q);
+                                keep
+                            })
+                            .collect()
+                    } else {
+                        piece.clone()
+                    };
+                    if piece.len() < 2 && !matches!(s_.stroke, Stroke::Markers | Stroke::Stems) {
+                        continue;
+                    }
+                    match s_.stroke {
+                        // The bitmap backend joins wide polyline segments by mitres that
+                        // shoot off at sharp turns (an envelope's zigzag); separate segments
+                        // have no joins.
+                        Stroke::Solid | Stroke::LineMarkers if s > 1.0 => $chart
                             .draw_series(
-                                pts.iter()
+                                piece
+                                    .windows(2)
+                                    .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+                            )
+                            .map_err(|e| e.to_string())?,
+                        Stroke::Solid | Stroke::LineMarkers => $chart
+                            .draw_series(LineSeries::new(piece.clone(), style))
+                            .map_err(|e| e.to_string())?,
+                        Stroke::Dashed => $chart
+                            .draw_series(DashedLineSeries::new(
+                                piece.clone(),
+                                px(7.0),
+                                px(4.0),
+                                style,
+                            ))
+                            .map_err(|e| e.to_string())?,
+                        Stroke::Dotted => $chart
+                            .draw_series(DashedLineSeries::new(
+                                piece.clone(),
+                                px(2.0),
+                                px(3.0),
+                                style,
+                            ))
+                            .map_err(|e| e.to_string())?,
+                        Stroke::Markers => $chart
+                            .draw_series(
+                                piece
+                                    .iter()
                                     .map(|&q| Circle::new(q, px(2.6 * s_.weight), style.filled())),
                             )
-                            .map_err(|e| e.to_string())?
-                    }
-                    Stroke::Stems => $chart
+                            .map_err(|e| e.to_string())?,
+                        Stroke::Stems => {
+                            $chart
+                                .draw_series(piece.iter().map(|&(x, y)| {
+                                    PathElement::new(vec![(x, $y_lo), (x, y)], style)
+                                }))
+                                .map_err(|e| e.to_string())?
+                        }
+                    };
+                }
+                if s_.stroke == Stroke::LineMarkers {
+                    $chart
                         .draw_series(
-                            pts.iter()
-                                .map(|&(x, y)| PathElement::new(vec![(x, $y_lo), (x, y)], style)),
+                            marker_points
+                                .iter()
+                                .map(|&q| Circle::new(q, px(2.6 * s_.weight), style.filled())),
                         )
-                        .map_err(|e| e.to_string())?,
-                };
+                        .map_err(|e| e.to_string())?;
+                }
                 if !s_.label.is_empty() {
+                    // The legend entry rides on an empty series, so that every series gets one
+                    // whatever of it lies inside the axes.
+                    let anno = $chart
+                        .draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())
+                        .map_err(|e| e.to_string())?;
                     let c = s_.colour;
                     let w = line_width(s_.weight);
-                    let dashed = s_.stroke == Stroke::Dashed;
+                    let dashed = matches!(s_.stroke, Stroke::Dashed | Stroke::Dotted);
+                    let dots = s_.stroke == Stroke::Dotted;
                     let markers = matches!(s_.stroke, Stroke::Markers | Stroke::LineMarkers);
                     let line = s_.stroke != Stroke::Markers;
                     let r = px(2.6 * s_.weight);
@@ -487,7 +580,15 @@ fn draw_panel<DB: DrawingBackend>(
                     let style = c.stroke_width(w);
                     let seg = len / 3;
                     let anno = anno.label(s_.label.as_str());
-                    if dashed {
+                    if dots {
+                        let d = (len / 7).max(1);
+                        anno.legend(move |(x, y)| {
+                            EmptyElement::at((x, y))
+                                + PathElement::new(vec![(0, 0), (d, 0)], style)
+                                + PathElement::new(vec![(3 * d, 0), (4 * d, 0)], style)
+                                + PathElement::new(vec![(6 * d, 0), (7 * d, 0)], style)
+                        });
+                    } else if dashed {
                         anno.legend(move |(x, y)| {
                             EmptyElement::at((x, y))
                                 + PathElement::new(vec![(0, 0), (seg, 0)], style)
@@ -508,7 +609,11 @@ fn draw_panel<DB: DrawingBackend>(
                     }
                 }
             }
-            for r in &p.vertical {
+            for r in p
+                .vertical
+                .iter()
+                .filter(|r| r.at >= x_range.0 && r.at <= x_range.1)
+            {
                 let style = r.colour.stroke_width(px(1.2));
                 let yr = $chart.plotting_area().get_y_range();
                 let (ylo, yhi) = (yr.start, yr.end);
@@ -544,11 +649,9 @@ fn draw_panel<DB: DrawingBackend>(
                 }
             }
             let position = match p.legend {
-                Legend::UpperRight => Some(SeriesLabelPosition::UpperRight),
-                Legend::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
+                Legend::Auto => Some(auto_corner(p, x_range, y_box).0),
                 Legend::LowerRight => Some(SeriesLabelPosition::LowerRight),
-                Legend::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
-                Legend::None => None,
+                Legend::Middle => Some(SeriesLabelPosition::MiddleMiddle),
             };
             if let Some(position) = position {
                 if p.series.iter().any(|s| !s.label.is_empty()) {
@@ -572,18 +675,170 @@ fn draw_panel<DB: DrawingBackend>(
             (lo / 2.0, hi * 2.0)
         });
         let lo = lo.max(f64::MIN_POSITIVE);
+        let (lo, hi) = legend_headroom(p, x_range, (lo, hi));
         let mut chart = builder
             .build_cartesian_2d(x_range.0..x_range.1, (lo..hi).log_scale())
             .map_err(|e| e.to_string())?;
-        body!(chart, |v: &f64| log_tick_label(*v), lo);
+        body!(chart, |v: &f64| log_tick_label(*v), lo, hi);
     } else {
         let (lo, hi) = p.y_range.unwrap_or_else(|| padded(p.data_range(1), 0.06));
+        let (lo, hi) = legend_headroom(p, x_range, (lo, hi));
         let mut chart = builder
             .build_cartesian_2d(x_range.0..x_range.1, lo..hi)
             .map_err(|e| e.to_string())?;
-        body!(chart, |v: &f64| tick_label(*v), lo);
+        body!(chart, |v: &f64| tick_label(*v), lo, hi);
     }
     Ok(())
+}
+
+/// The legend corner that covers the fewest points (and line crossings) of the panel's series:
+/// the legend box is taken as 48 % of the width and 7.5 % of the height per entry.
+fn auto_corner(p: &Panel, x: (f64, f64), y: (f64, f64)) -> (SeriesLabelPosition, usize) {
+    let entries = p.series.iter().filter(|s| !s.label.is_empty()).count() as f64;
+    let (fw, fh) = (0.48, (0.075 * entries + 0.04).min(0.9));
+    let to_axis = |v: f64| if p.log_y { v.log10() } else { v };
+    let (y0, y1) = (to_axis(y.0), to_axis(y.1));
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (pos, right, upper) in corners {
+        let covered = |px: f64, py: f64| {
+            let u = (px - x.0) / (x.1 - x.0);
+            let v = (to_axis(py) - y0) / (y1 - y0);
+            let in_x = if right { u > 1.0 - fw } else { u < fw };
+            let in_y = if upper { v > 1.0 - fh } else { v < fh };
+            in_x && in_y && (0.0..=1.0).contains(&u) && (0.0..=1.0).contains(&v)
+        };
+        let mut count = 0;
+        for s in &p.series {
+            // Sample lines densely enough that a line through the box counts.
+            for w in s.points.windows(2) {
+                for k in 0..4 {
+                    let f = k as f64 / 4.0;
+                    let (px, py) = (
+                        w[0].0 + f * (w[1].0 - w[0].0),
+                        w[0].1 + f * (w[1].1 - w[0].1),
+                    );
+                    if px.is_finite()
+                        && py.is_finite()
+                        && !(p.log_y && py <= 0.0)
+                        && covered(px, py)
+                    {
+                        count += 1;
+                    }
+                }
+            }
+            if let [only] = s.points.as_slice() {
+                if covered(only.0, only.1) {
+                    count += 1;
+                }
+            }
+        }
+        if count < best.0 {
+            best = (count, pos);
+        }
+    }
+    (best.1, best.0)
+}
+
+/// With an automatic legend and an automatic y range, raises the top of the y range until an
+/// upper corner is free for the legend, if no corner is.
+fn legend_headroom(p: &Panel, x: (f64, f64), (lo, hi): (f64, f64)) -> (f64, f64) {
+    if p.legend != Legend::Auto || p.y_range.is_some() {
+        return (lo, hi);
+    }
+    let mut hi_try = hi;
+    for _ in 0..12 {
+        if auto_corner(p, x, (lo, hi_try)).1 == 0 {
+            return (lo, hi_try);
+        }
+        hi_try = if p.log_y {
+            10f64.powf(hi_try.log10() + 0.12 * (hi.log10() - lo.log10()))
+        } else {
+            hi_try + 0.12 * (hi - lo)
+        };
+    }
+    (lo, hi)
+}
+
+/// Clips segment `a`–`b` to the box `[x0, x1] × [y0, y1]` (Liang–Barsky); None if outside.
+fn clip_segment(
+    a: (f64, f64),
+    b: (f64, f64),
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Option<((f64, f64), (f64, f64))> {
+    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+    let (mut t0, mut t1) = (0.0_f64, 1.0_f64);
+    for (p, q) in [
+        (-dx, a.0 - x0),
+        (dx, x1 - a.0),
+        (-dy, a.1 - y0),
+        (dy, y1 - a.1),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    if t0 > t1 {
+        return None;
+    }
+    Some((
+        (a.0 + t0 * dx, a.1 + t0 * dy),
+        (a.0 + t1 * dx, a.1 + t1 * dy),
+    ))
+}
+
+/// The parts of a polyline inside the box, as separate polylines (plotters does not clip, and
+/// far-away coordinates can wrap around in the backends).
+pub fn clip_polyline(points: &[(f64, f64)], x: (f64, f64), y: (f64, f64)) -> Vec<Vec<(f64, f64)>> {
+    let mut parts: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut current: Vec<(f64, f64)> = Vec::new();
+    if points.len() == 1 {
+        let p = points[0];
+        if p.0 >= x.0 && p.0 <= x.1 && p.1 >= y.0 && p.1 <= y.1 {
+            parts.push(vec![p]);
+        }
+        return parts;
+    }
+    for w in points.windows(2) {
+        match clip_segment(w[0], w[1], x, y) {
+            Some((a, b)) => {
+                let continues = current.last().is_some_and(|l| *l == a);
+                if !continues {
+                    if current.len() > 1 {
+                        parts.push(std::mem::take(&mut current));
+                    }
+                    current.clear();
+                    current.push(a);
+                }
+                current.push(b);
+            }
+            None => {
+                if current.len() > 1 {
+                    parts.push(std::mem::take(&mut current));
+                }
+                current.clear();
+            }
+        }
+    }
+    if current.len() > 1 {
+        parts.push(current);
+    }
+    parts
 }
 
 /// At most about `2 × buckets` points that keep the envelope of a long line: the minimum and

@@ -50,6 +50,10 @@ pub struct SweepArgs {
     /// Steady-state search: bisection (the paper's) or linear.
     #[arg(long, default_value = "bisection", value_parser = ["bisection", "linear"])]
     pub method: String,
+    /// Also find t0 with the other method and report both (columns t0_bisection_s,
+    /// t0_linear_s, ...).
+    #[arg(long)]
+    pub cross_check: bool,
     /// Write sweep.csv and the plots here (default: print the CSV on stdout).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -98,10 +102,12 @@ pub fn sweep_command(args: &SweepArgs) -> Result<(), CliError> {
         SearchMethod::Bisection
     };
     let flag = args.flag;
+    let cross_check = args.cross_check;
     let options = move |p: &Parameters| {
         let mut o = AnalysisOptions::for_parameters(p);
         o.search.flag = flag;
         o.search.method = method;
+        o.cross_check = cross_check;
         o
     };
     let start = Instant::now();
@@ -162,9 +168,13 @@ pub fn report_point_errors(points: &[SweepPoint]) {
 }
 
 /// Column names of sweep.csv after the swept and linked parameters.
-pub const SWEEP_COLUMNS: [&str; 27] = [
+pub const SWEEP_COLUMNS: [&str; 31] = [
     "t0_s",
     "t0_undamped_s",
+    "t0_bisection_s",
+    "t0_linear_s",
+    "t0_undamped_bisection_s",
+    "t0_undamped_linear_s",
     "E_ds",
     "E_dt",
     "A_ds",
@@ -215,9 +225,28 @@ fn sweep_rows(sweep: &Sweep, points: &[SweepPoint]) -> (Vec<String>, Vec<Vec<Str
                     let u = a.analysis.undamped.as_ref();
                     let r = a.analysis.rates;
                     let c = a.analysis.companions;
+                    let x = a.analysis.cross_check;
+                    let by = |method: SearchMethod, undamped: bool| -> Option<f64> {
+                        let main = if undamped {
+                            u.map(|u| u.steady_state)
+                        } else {
+                            Some(d.steady_state)
+                        };
+                        let other =
+                            x.and_then(|x| if undamped { x.undamped } else { Some(x.damped) });
+                        [main, other]
+                            .into_iter()
+                            .flatten()
+                            .find(|s| s.method == method)
+                            .map(|s| s.time)
+                    };
                     row.extend([
                         field(d.steady_state.time),
                         opt(u.map(|u| u.steady_state.time)),
+                        opt(by(SearchMethod::Bisection, false)),
+                        opt(by(SearchMethod::LinearScan, false)),
+                        opt(by(SearchMethod::Bisection, true)),
+                        opt(by(SearchMethod::LinearScan, true)),
                         opt(r.map(|r| r.steady_power)),
                         opt(r.and_then(|r| r.transient_power)),
                         opt(r.map(|r| r.steady_amplitude)),
