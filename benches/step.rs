@@ -7,7 +7,7 @@
 //!
 //! `paper_default_10s/damped+baseline` is one whole default run (10 s simulated: 3 s spin-up
 //! and 7 s steady state, with every stick/slip transition located); criterion reports the time
-//! per run, and the ns per step is that time divided by the 1,000,000 steps.
+//! per run, and the ns per step is that time divided by the 500 000 steps of 2e-5 s.
 
 use blade_dynamics::config::{Parameters, Value};
 use blade_dynamics::integrator::Simulation;
