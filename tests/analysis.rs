@@ -1,0 +1,721 @@
+//! The analyses (paper Section 3) against closed forms on synthetic signals: the steady-state
+//! time t0 by both search methods and the effect of `flag`, the reduction rates of eq. 8–10
+//! with their signs, the spectrum of an odd-harmonic signal, the Jenkins loop energy
+//! `4μN(X − μN/kd)`; then sweeps with a linked parameter and the `blade_sim` commands
+//! `analyze` and `sweep` end to end.
+
+use blade_dynamics::analysis::AnalysisError;
+use blade_dynamics::analysis::expression::Link;
+use blade_dynamics::analysis::hysteresis::{HysteresisLoop, loop_area};
+use blade_dynamics::analysis::phase_portrait::Periodicity;
+use blade_dynamics::analysis::record::{Columns, Record, Recorder};
+use blade_dynamics::analysis::reduction::{
+    BladeMetrics, CompanionRates, Companions, ReductionRates,
+};
+use blade_dynamics::analysis::run::{AnalysisOptions, RunAnalysis, simulate};
+use blade_dynamics::analysis::spectrum::{HarmonicContent, Spectrum};
+use blade_dynamics::analysis::steady_state::{
+    MethodComparison, SearchMethod, Signal, SteadyState, SteadyStateSearch, correlation_trace,
+    steady_state_time,
+};
+use blade_dynamics::analysis::sweep::{Sweep, SweepError, run_sweep};
+use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::model::{ContactKind, Jenkins, JenkinsElement};
+use std::f64::consts::PI;
+use std::path::Path;
+use std::process::Command;
+
+fn signal<'a>(values: &'a [f64], dt: f64) -> Signal<'a> {
+    Signal {
+        name: "y",
+        values,
+        start_time: 0.0,
+        interval: dt,
+    }
+}
+
+fn search(flag: f64, method: SearchMethod) -> SteadyStateSearch {
+    SteadyStateSearch { flag, method }
+}
+
+const METHODS: [SearchMethod; 2] = [SearchMethod::Bisection, SearchMethod::LinearScan];
+
+/// Periodic (period `period`) from sample `switch` on; before it, the same plus a large
+/// component at an unrelated frequency, so that every window reaching before `switch` fails.
+fn switched_signal(len: usize, dt: f64, period: f64, switch: usize) -> Vec<f64> {
+    (0..len)
+        .map(|i| {
+            let t = i as f64 * dt;
+            let w = 2.0 * PI / period;
+            let p = (w * t).sin() + 0.3 * (3.0 * w * t + 0.4).sin();
+            if i < switch {
+                p + 2.0 * (1.37 * w * (t - switch as f64 * dt)).cos()
+            } else {
+                p
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn t0_of_a_switch_to_periodicity_is_found_to_one_sample_by_both_methods() {
+    // A whole number of samples per period, and a fractional one (the paper's case has
+    // T/Δt = 523.6).
+    for (dt, period) in [(1e-3, 0.1), (1e-3, 0.10037)] {
+        for switch in [1234, 4321, 7777] {
+            let y = switched_signal(12_000, dt, period, switch);
+            for method in METHODS {
+                let s = steady_state_time(&signal(&y, dt), period, &search(0.999, method))
+                    .expect("steady");
+                assert!(
+                    s.index.abs_diff(switch) <= 1,
+                    "{method:?}, T/Δt = {}: t0 at sample {} for a switch at {switch}",
+                    period / dt,
+                    s.index
+                );
+                let f = s.failing.expect("a failing window before t0");
+                assert_eq!(f.index + 1, s.index);
+                assert!(f.correlation <= 0.999);
+            }
+        }
+    }
+}
+
+#[test]
+fn bisection_needs_far_fewer_correlations_than_the_plain_scan_on_a_clean_switch() {
+    let (dt, period) = (1e-3, 0.1);
+    let y = switched_signal(12_000, dt, period, 1234);
+    let b = steady_state_time(
+        &signal(&y, dt),
+        period,
+        &search(0.999, SearchMethod::Bisection),
+    )
+    .unwrap();
+    let l = steady_state_time(
+        &signal(&y, dt),
+        period,
+        &search(0.999, SearchMethod::LinearScan),
+    )
+    .unwrap();
+    assert_eq!(b.index, l.index);
+    // Plain scan: one window per sample from N − 2n back to the failing one.
+    assert_eq!(l.correlations, 12_000 - 200 - 1233 + 1);
+    // Bisection: about (N − 2n − k)/n steps of a period, then log2(n) halvings.
+    assert!(b.correlations < 120, "{}", b.correlations);
+    assert_eq!(b.evaluations, b.correlations);
+}
+
+/// sin ωt plus a 3rd harmonic of amplitude `a e^{−t/τ}`: over a window of whole periods the
+/// harmonic is orthogonal to every phase of the (pure sine) reference, so
+/// `C = 1/√(1 + ā²)` with `ā²` the mean of `a² e^{−2t/τ}` over the window.
+fn decaying_harmonic(len: usize, dt: f64, period: f64, a: f64, tau: f64) -> Vec<f64> {
+    let w = 2.0 * PI / period;
+    (0..len)
+        .map(|i| {
+            let t = i as f64 * dt;
+            (w * t).sin() + a * (-t / tau).exp() * (3.0 * w * t).sin()
+        })
+        .collect()
+}
+
+#[test]
+fn lower_flags_give_earlier_t0_as_the_closed_form_says() {
+    let (dt, period, a, tau) = (1e-3, 0.05, 1.0, 1.0);
+    let y = decaying_harmonic(10_000, dt, period, a, tau);
+    let mut previous = f64::INFINITY;
+    for flag in [0.999, 0.998, 0.997] {
+        // C(t) = flag where the window's mean of a² e^{−2s/τ} over [t, t + T) is 1/flag² − 1.
+        let target = 1.0 / (flag * flag) - 1.0;
+        let mean = a * a * tau / (2.0 * period) * (1.0 - (-2.0 * period / tau).exp());
+        let predicted = -0.5 * tau * (target / mean).ln();
+        for method in METHODS {
+            let s = steady_state_time(&signal(&y, dt), period, &search(flag, method)).unwrap();
+            assert!(
+                (s.time - predicted).abs() < 5.0 * dt,
+                "flag {flag}, {method:?}: t0 = {} s, closed form {predicted} s",
+                s.time
+            );
+            if method == SearchMethod::Bisection {
+                assert!(s.time < previous, "flag {flag}: t0 must fall with the flag");
+                previous = s.time;
+            }
+        }
+    }
+}
+
+/// A forced response with a decaying free vibration at 1.49 times its frequency, as the
+/// undamped blade after the spin-up's resonance crossing (k1/m1 against ω0): C oscillates
+/// about the flag from window to window before it settles.
+fn beating_signal(len: usize, dt: f64, period: f64) -> Vec<f64> {
+    let w = 2.0 * PI / period;
+    (0..len)
+        .map(|i| {
+            let t = i as f64 * dt;
+            (w * t).sin() + 30.0 * (-t).exp() * (1.49 * w * t + 0.3).sin()
+        })
+        .collect()
+}
+
+#[test]
+fn bisection_steps_over_failing_windows_where_c_hovers_near_the_flag() {
+    let (dt, period) = (2e-4, 0.01);
+    let y = beating_signal(60_000, dt, period);
+    let c = MethodComparison::new(&signal(&y, dt), period, 0.999).unwrap();
+    assert!(
+        c.bisection.index + 1 < c.linear.index,
+        "bisection t0 {} s, linear {} s",
+        c.bisection.time,
+        c.linear.time
+    );
+    assert!(c.stepped_over > 0);
+    // Every window from the linear scan's t0 to the end is steady, and the one before is not:
+    // the trace of every window's C agrees with the scan.
+    let trace = &c.trace;
+    assert_eq!(trace.linear_scan_time(0.999), Some(c.linear.time));
+    assert!(trace.values[c.linear.index..].iter().all(|&v| v > 0.999));
+    assert!(trace.values[c.linear.index - 1] <= 0.999);
+    // Windows the bisection stepped over lie between its t0 and the linear scan's.
+    let over = trace.failing_after(0.999, c.bisection.time);
+    assert_eq!(over.len(), c.stepped_over);
+    assert!(over.iter().all(|&t| t < c.linear.time));
+}
+
+#[test]
+fn the_fast_linear_scan_equals_the_scan_of_every_window() {
+    // The scan certifies windows by a bound instead of evaluating each: its t0 must be the
+    // last failing window of the full trace, for every flag and signal.
+    let (dt, period) = (2e-4, 0.01);
+    let signals = [
+        beating_signal(60_000, dt, period),
+        decaying_harmonic(60_000, dt, period, 1.0, 1.0),
+        switched_signal(60_000, dt, period, 12_345),
+    ];
+    for y in &signals {
+        let trace = correlation_trace(&signal(y, dt), period).unwrap();
+        for flag in [0.9999, 0.999, 0.998, 0.99, 0.9] {
+            let s = steady_state_time(
+                &signal(y, dt),
+                period,
+                &search(flag, SearchMethod::LinearScan),
+            );
+            match trace.linear_scan_time(flag) {
+                Some(t) => {
+                    let s = s.unwrap();
+                    assert_eq!(s.time, t, "flag {flag}");
+                    assert!(s.evaluations <= s.correlations);
+                }
+                None => assert!(matches!(s, Err(AnalysisError::NotSteady { .. }))),
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_inputs_are_errors_with_their_numbers() {
+    let dt = 1e-3;
+    let noise: Vec<f64> = (0..5000)
+        .map(|i| ((i * 7919) % 1000) as f64 / 1000.0 - 0.5)
+        .collect();
+    for method in METHODS {
+        match steady_state_time(&signal(&noise, dt), 0.1, &search(0.999, method)) {
+            Err(AnalysisError::NotSteady {
+                correlation, flag, ..
+            }) => {
+                assert!(correlation <= 0.999);
+                assert_eq!(flag, 0.999);
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+    let zeros = vec![0.0; 5000];
+    assert!(matches!(
+        steady_state_time(&signal(&zeros, dt), 0.1, &SteadyStateSearch::default()),
+        Err(AnalysisError::ZeroReference { .. })
+    ));
+    assert!(matches!(
+        steady_state_time(
+            &signal(&zeros[..150], dt),
+            0.1,
+            &SteadyStateSearch::default()
+        ),
+        Err(AnalysisError::RecordTooShort {
+            samples: 150,
+            needed: 200,
+            ..
+        })
+    ));
+    assert!(matches!(
+        steady_state_time(
+            &signal(&noise, dt),
+            0.1,
+            &search(1.0, SearchMethod::Bisection)
+        ),
+        Err(AnalysisError::InvalidSetting { name: "flag", .. })
+    ));
+    assert!(matches!(
+        steady_state_time(&signal(&noise, dt), 0.004, &SteadyStateSearch::default()),
+        Err(AnalysisError::PeriodTooShort { samples: 4, .. })
+    ));
+}
+
+/// A steady state at sample `index` of a signal sampled every `dt` (what the search returns).
+fn steady_at(index: usize, dt: f64) -> SteadyState {
+    SteadyState {
+        time: index as f64 * dt,
+        index,
+        window: 0,
+        correlations: 0,
+        evaluations: 0,
+        failing: None,
+        method: SearchMethod::Bisection,
+        flag: 0.999,
+    }
+}
+
+/// `amplitude(t) · sin ωt` with 100 samples per period, so the samples hit the peaks.
+fn piecewise_sine(len: usize, dt: f64, period: f64, amplitude: &dyn Fn(f64) -> f64) -> Vec<f64> {
+    (0..len)
+        .map(|i| {
+            let t = i as f64 * dt;
+            amplitude(t) * (2.0 * PI * t / period).sin()
+        })
+        .collect()
+}
+
+#[test]
+fn reduction_rates_match_closed_forms_and_e_dt_can_be_negative() {
+    let (dt, period, len) = (1e-4, 0.01, 100_001);
+    // Undamped: amplitude 2 up to 2 s, 1.5 up to t0' = 5 s, then 1. Damped: 2.4 up to
+    // t0 = 2 s (larger than the undamped blade's: a negative E_dt), then 0.6.
+    let undamped = piecewise_sine(len, dt, period, &|t| {
+        if t < 2.0 {
+            2.0
+        } else if t < 5.0 {
+            1.5
+        } else {
+            1.0
+        }
+    });
+    let damped = piecewise_sine(len, dt, period, &|t| if t < 2.0 { 2.4 } else { 0.6 });
+    let companions = Companions {
+        periods: 10,
+        transient_horizon: 1.0,
+    };
+    let metrics = |y: &[f64], k: usize| {
+        BladeMetrics::new(&signal(y, dt), None, &steady_at(k, dt), period, &companions)
+    };
+    let u = metrics(&undamped, 50_000);
+    let d = metrics(&damped, 20_000);
+    let close = |a: f64, b: f64, what: &str| assert!((a - b).abs() < 1e-9, "{what}: {a} vs {b}");
+    // Mean powers of a sine of amplitude A over whole periods: A²/2.
+    close(u.steady_power, 0.5, "P_s'");
+    close(d.steady_power, 0.18, "P_s");
+    close(
+        u.transient_power.unwrap(),
+        (2.0 * 4.0 + 3.0 * 2.25) / 5.0 / 2.0,
+        "P_t'",
+    );
+    close(d.transient_power.unwrap(), 2.4 * 2.4 / 2.0, "P_t");
+    let r = ReductionRates::new(&d, &u);
+    close(r.steady_power, 1.0 - 0.36, "E_ds = 1 − (0.6/1)²");
+    close(r.steady_amplitude, 1.0 - 0.6, "A_ds = 1 − 0.6/1");
+    let e_dt = 1.0 - 2.88 / 1.475;
+    close(r.transient_power.unwrap(), e_dt, "E_dt");
+    assert!(
+        e_dt < 0.0,
+        "the damped transient is the stronger one: E_dt < 0"
+    );
+    close(
+        r.transient_amplitude.unwrap(),
+        1.0 - 2.4 / 2.0,
+        "A_dt = 1 − 2.4/2 < 0",
+    );
+    // Companions: last 10 periods, horizon [0, 1 s] (both amplitude 2 vs 2.4), whole-run peaks.
+    let c = CompanionRates::new(&d, &u);
+    close(c.steady_power, 1.0 - 0.36, "E_ds companion");
+    close(c.steady_amplitude, 0.4, "A_ds companion");
+    close(c.transient_power, 1.0 - 1.44, "E_dt companion");
+    close(c.transient_amplitude, 1.0 - 1.2, "A_dt companion");
+}
+
+#[test]
+fn steady_from_the_start_has_no_transient_rates() {
+    let (dt, period) = (1e-3, 0.1);
+    let y = piecewise_sine(5000, dt, period, &|_| 1.0);
+    let s = steady_state_time(&signal(&y, dt), period, &SteadyStateSearch::default()).unwrap();
+    assert_eq!(s.index, 0);
+    assert!(s.failing.is_none());
+    let companions = Companions {
+        periods: 10,
+        transient_horizon: 1.0,
+    };
+    let m = BladeMetrics::new(&signal(&y, dt), None, &s, period, &companions);
+    assert!(m.transient_power.is_none() && m.transient_peak.is_none());
+    let r = ReductionRates::new(&m, &m);
+    assert!(r.transient_power.is_none() && r.transient_amplitude.is_none());
+    assert_eq!(r.steady_power, 0.0);
+}
+
+#[test]
+fn spectrum_of_an_odd_harmonic_signal() {
+    // T/Δt = 123.4: five periods are exactly 617 samples, so the sampling is coherent.
+    let (dt, period) = (1e-3, 0.1234);
+    let w = 2.0 * PI / period;
+    let y: Vec<f64> = (0..20_000)
+        .map(|i| {
+            let t = i as f64 * dt;
+            2.0 * (w * t).sin() + 0.5 * (3.0 * w * t + 0.7).sin() + 0.1 * (5.0 * w * t).cos()
+        })
+        .collect();
+    let s = Spectrum::new(&signal(&y, dt), period, 2.0).unwrap();
+    assert_eq!(s.periods % 5, 0, "{} periods", s.periods);
+    let h = s.harmonics(8);
+    let expected = [2.0, 0.0, 0.5, 0.0, 0.1, 0.0, 0.0, 0.0];
+    for (x, e) in h.iter().zip(expected) {
+        assert!(
+            (x.amplitude - e).abs() < 1e-9,
+            "order {}: {}",
+            x.order,
+            x.amplitude
+        );
+        assert!((x.frequency - x.order as f64 / period).abs() < 1e-9);
+    }
+    let c = HarmonicContent::new(&s, 8);
+    assert!(c.largest_even < 1e-9);
+    assert_eq!(c.largest_odd_order, 3);
+    assert!((c.largest_odd - 0.25).abs() < 1e-9);
+    assert!(c.largest_non_harmonic < 1e-9);
+
+    // The paper's sampling, T/Δt = 523.6: no whole number of samples per period; the chosen
+    // number of periods keeps the leakage below 1e-5.
+    let (dt, period) = (2e-5, 2.0 * PI / 600.0);
+    let w = 2.0 * PI / period;
+    let y: Vec<f64> = (0..200_000)
+        .map(|i| {
+            let t = i as f64 * dt;
+            (w * t).sin() + 0.01 * (3.0 * w * t).sin()
+        })
+        .collect();
+    let s = Spectrum::new(&signal(&y, dt), period, 0.0).unwrap();
+    let h = s.harmonics(4);
+    assert!((h[0].amplitude - 1.0).abs() < 1e-5 && (h[2].amplitude - 0.01).abs() < 1e-5);
+    assert!(h[1].amplitude < 1e-5 && h[3].amplitude < 1e-5);
+}
+
+/// The Jenkins element at constant N driven through `x = X sin ωt` (second cycle, after the
+/// initial loading), as a record: y1 = x, y2 = 0.
+fn jenkins_record(x_amp: f64, normal: f64, law: Jenkins, per_period: usize) -> Record {
+    let mut element = JenkinsElement::new(law);
+    let limit = law.friction_coefficient * normal;
+    let dt = 1.0 / per_period as f64;
+    let n = 3 * per_period + 1;
+    let mut r = Record {
+        start_time: 0.0,
+        interval: dt,
+        ..Record::default()
+    };
+    let mut previous_f = 0.0;
+    for i in 0..n {
+        let t = i as f64 * dt;
+        let x = x_amp * (2.0 * PI * t).sin();
+        let f = element.update(x, normal);
+        let slipping = (f.abs() - limit).abs() < 1e-12 * limit && (f - previous_f).abs() < 1e-9;
+        previous_f = f;
+        r.y1.push(x);
+        r.v1.push(x_amp * 2.0 * PI * (2.0 * PI * t).cos());
+        r.y2.push(0.0);
+        r.v2.push(0.0);
+        r.friction_force.push(f);
+        r.normal_load.push(normal);
+        r.contact.push(if slipping {
+            ContactKind::Slip
+        } else {
+            ContactKind::Stick
+        });
+    }
+    r
+}
+
+#[test]
+fn loop_area_is_the_jenkins_energy_per_cycle() {
+    let law = Jenkins {
+        stiffness: 1e6,
+        friction_coefficient: 0.2,
+    };
+    let normal = 180.0;
+    let slip = law.friction_coefficient * normal / law.stiffness; // μN/kd = 36 µm
+    for x_amp in [50e-6, 200e-6, 1.7e-3] {
+        let r = jenkins_record(x_amp, normal, law, 20_000);
+        let lp = HysteresisLoop::last_period(&r, 1.0).unwrap();
+        let expected = 4.0 * law.friction_coefficient * normal * (x_amp - slip);
+        assert!(
+            (lp.dissipated_energy - expected).abs() < 1e-3 * expected,
+            "X = {x_amp}: {} J vs {expected} J",
+            lp.dissipated_energy
+        );
+        // Stick lasts from a reversal until x has moved back by 2μN/kd: acos(1 − 2x_s/X)/π.
+        let stick = (1.0 - 2.0 * slip / x_amp).acos() / PI;
+        assert!(
+            (lp.stick_fraction - stick).abs() < 1e-3,
+            "X = {x_amp}: stick {} vs {stick}",
+            lp.stick_fraction
+        );
+        assert!((lp.stick_fraction + lp.slip_fraction - 1.0).abs() < 1e-12);
+        assert!(
+            lp.force_asymmetry < 1e-3,
+            "symmetric loop: {}",
+            lp.force_asymmetry
+        );
+    }
+    // Below the slip amplitude the element only sticks: no area.
+    let r = jenkins_record(0.5 * slip, normal, law, 2000);
+    let lp = HysteresisLoop::last_period(&r, 1.0).unwrap();
+    assert!(lp.dissipated_energy.abs() < 1e-12 && lp.stick_fraction == 1.0);
+    // A unit square traversed clockwise encloses +1.
+    assert!((loop_area(&[0.0, 0.0, 1.0, 1.0], &[0.0, 1.0, 1.0, 0.0]) - 1.0).abs() < 1e-15);
+}
+
+#[test]
+fn periodicity_residuals_of_an_odd_harmonic_signal() {
+    let (dt, period) = (1e-3, 0.1234);
+    let w = 2.0 * PI / period;
+    let y: Vec<f64> = (0..5000)
+        .map(|i| (w * i as f64 * dt).sin() + 0.2 * (3.0 * w * i as f64 * dt).sin())
+        .collect();
+    let p = Periodicity::new(&y, dt, period, 5).unwrap();
+    assert!(p.at_period < 1e-3, "{}", p.at_period);
+    assert!(
+        (p.at_half_period - 2.0).abs() < 1e-2,
+        "{}",
+        p.at_half_period
+    );
+    assert!(p.minimum_period_is_t(1e-3));
+}
+
+/// A quick parameter set: constant speed from t = 0 and heavy blade damping, so both blades
+/// settle within a second.
+fn quick(duration: f64) -> Parameters {
+    let values = [
+        ("disc.profile", Value::String("constant".into())),
+        ("blade.damping", Value::Double(40.0)),
+        ("simulation.duration", Value::Double(duration)),
+    ];
+    Parameters::default()
+        .with_values(values.iter().map(|(n, v)| (*n, v)))
+        .unwrap()
+}
+
+#[test]
+fn a_sweep_sets_linked_parameters_and_reports_bad_points() {
+    let base = quick(1.5);
+    let sweep = Sweep::list(
+        "damper.mass",
+        vec![Value::Double(0.04), Value::Double(0.06), Value::Double(0.2)],
+    )
+    .with_link(Link::parse("damper.equivalent_mass = damper.mass + 0.009").unwrap());
+    let points = run_sweep(&base, &sweep, &AnalysisOptions::for_parameters, &|_| {}).unwrap();
+    assert_eq!(points.len(), 3);
+    for (p, m3) in points.iter().zip([0.04, 0.06, 0.2]) {
+        assert_eq!(p.linked.len(), 1);
+        assert!((p.linked[0].1 - (m3 + 0.009)).abs() < 1e-15);
+    }
+    // m3 = 0.2 kg with m2 = 0.209 kg is valid; each point ran and has rates.
+    for p in &points {
+        let a = p
+            .outcome
+            .as_ref()
+            .unwrap_or_else(|e| panic!("point {}: {e}", p.index));
+        let r = a.analysis.rates.unwrap();
+        assert!(r.steady_power.is_finite() && r.steady_amplitude.is_finite());
+        assert!(a.normal_load.max > a.normal_load.min);
+    }
+    // Without the link, m3 = 0.06 ≥ m2 = 0.059 is rejected at that point only.
+    let plain = Sweep::list(
+        "damper.mass",
+        vec![Value::Double(0.04), Value::Double(0.06)],
+    );
+    let points = run_sweep(&base, &plain, &AnalysisOptions::for_parameters, &|_| {}).unwrap();
+    assert!(points[0].outcome.is_ok());
+    assert!(matches!(points[1].outcome, Err(SweepError::Parameters(_))));
+    // Names are checked before anything runs.
+    let bad = Sweep::list("damper.mas", vec![Value::Double(0.04)]);
+    assert!(matches!(
+        run_sweep(&base, &bad, &AnalysisOptions::for_parameters, &|_| {}),
+        Err(SweepError::Parameter(_))
+    ));
+}
+
+#[test]
+fn a_simulated_run_is_analysed_with_both_blades_steady() {
+    let p = quick(1.5);
+    let run = simulate(&p, Columns::Full, &mut |_, _| {});
+    let mut options = AnalysisOptions::for_parameters(&p);
+    options.cross_check = true;
+    let a = RunAnalysis::new(&run.record, &options).unwrap();
+    let u = a.undamped.unwrap();
+    assert!(a.damped.steady_state.time < 1.0 && u.steady_state.time < 1.0);
+    // c1 = 40 N s/m: the margin is ln 100 · 2 m1/c1 = 0.115 s.
+    assert!((options.steady_margin - 100f64.ln() * 2.0 * 0.5 / 40.0).abs() < 1e-12);
+    assert!(a.cross_check.is_some());
+    // The recorder keeps what it was asked for.
+    let small = Recorder::new(Columns::Displacements, 1e-3, 10).finish();
+    assert!(small.friction_force.is_empty());
+}
+
+fn blade_sim(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_blade_sim"))
+        .args(args)
+        .output()
+        .expect("blade_sim runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn analyze_reads_a_run_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_dir = dir.path().join("run");
+    let run = run_dir.to_str().unwrap();
+    let out = blade_sim(&[
+        "run",
+        "-q",
+        "-p",
+        "disc.profile:=constant",
+        "-p",
+        "blade.damping:=40.0",
+        "--duration",
+        "1.5",
+        "--out",
+        run,
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    // parameters.yaml reads back to the parameters of the run.
+    let yaml = std::fs::read_to_string(run_dir.join("parameters.yaml")).unwrap();
+    let back = Parameters::default()
+        .with_yaml(&yaml, "parameters.yaml", "/blade_node")
+        .unwrap();
+    assert_eq!(back, quick(1.5));
+    // The CSV reads back to the record the simulation makes in memory.
+    let record = blade_dynamics::output::read_timeseries(&run_dir.join("timeseries.csv")).unwrap();
+    let memory = simulate(&quick(1.5), Columns::Full, &mut |_, _| {}).record;
+    assert_eq!(record.len(), memory.len());
+    assert_eq!(record.y1, memory.y1);
+    assert_eq!(record.friction_force, memory.friction_force);
+    assert_eq!(record.contact, memory.contact);
+    assert!((record.interval - memory.interval).abs() < 1e-15);
+
+    let out = blade_sim(&["analyze", run, "--no-plots"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("by bisection") && stdout.contains("E_ds ="),
+        "{stdout}"
+    );
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(run_dir.join("analysis/analysis.json")).unwrap(),
+    )
+    .unwrap();
+    let t0 = json["run"]["damped"]["steady_state"]["t0_s"]
+        .as_f64()
+        .unwrap();
+    assert!(t0 > 0.0 && t0 < 1.0, "{t0}");
+    assert!(json["run"]["rates"]["E_ds"].as_f64().is_some());
+    assert!(run_dir.join("analysis/harmonics.csv").exists());
+
+    // A directory without parameters.yaml is bad input (exit 2).
+    std::fs::remove_file(run_dir.join("parameters.yaml")).unwrap();
+    let out = blade_sim(&["analyze", run, "--no-plots"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(text(&out.stderr).contains("parameters.yaml"));
+}
+
+#[test]
+fn sweep_writes_its_csv_and_rejects_bad_links() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("sweep");
+    let common = [
+        "-q",
+        "-p",
+        "disc.profile:=constant",
+        "-p",
+        "blade.damping:=40.0",
+        "--duration",
+        "1.2",
+    ];
+    let mut args = vec![
+        "sweep",
+        "--param",
+        "damper.mass",
+        "--from",
+        "0.04",
+        "--to",
+        "0.05",
+        "--points",
+        "2",
+        "--link",
+        "damper.equivalent_mass=damper.mass+0.009",
+        "--cross-check",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ];
+    args.extend(common);
+    let out = blade_sim(&args);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(out_dir.join("sweep.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        &header[..3],
+        ["index", "damper.mass", "damper.equivalent_mass"]
+    );
+    for col in [
+        "t0_s",
+        "t0_undamped_s",
+        "E_ds",
+        "E_dt",
+        "A_ds",
+        "A_dt",
+        "t0_linear_s",
+    ] {
+        assert!(header.contains(&col), "{col}");
+    }
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 2);
+    assert!(rows[1].starts_with("1,0.05,0.059"), "{}", rows[1]);
+    for f in [
+        "sweep_power.png",
+        "sweep_power.svg",
+        "sweep_power.csv",
+        "sweep_amplitude.png",
+    ] {
+        assert!(out_dir.join(f).exists(), "{f}");
+    }
+
+    let bad_dir = dir.path().join("bad");
+    for link in [
+        "damper.equivalent_mass",
+        "damper.equivalent_mass=damper.mas+1",
+        "contact.coriolis=1",
+    ] {
+        let mut args = vec![
+            "sweep",
+            "--param",
+            "damper.mass",
+            "--values",
+            "0.04",
+            "--link",
+            link,
+            "--out",
+            bad_dir.to_str().unwrap(),
+        ];
+        args.extend(common);
+        let out = blade_sim(&args);
+        assert_eq!(out.status.code(), Some(2), "{link}: {}", text(&out.stderr));
+        assert!(
+            !Path::new(&bad_dir).exists(),
+            "nothing is written on bad input"
+        );
+    }
+}
