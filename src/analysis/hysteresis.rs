@@ -49,8 +49,7 @@ pub fn half_period_asymmetry(y: &[f64], period_samples: f64, smooth: bool) -> f6
         }
     };
     let (mut num, mut den) = (0.0, 0.0);
-    for i in 0..n {
-        let a = y[i];
+    for (i, &a) in y.iter().enumerate().take(n) {
         let b = at(i as f64 + half);
         num += (a + b) * (a + b);
         den += a * a;

@@ -240,10 +240,9 @@ pub fn peak_abs(
                 let t0 = start + i as f64 * dt;
                 if let Some((te, ye)) =
                     crate::summary::hermite_extremum(t0, y[i], v[i], t0 + dt, y[i + 1], v[i + 1])
+                    && ye.abs() > best.0
                 {
-                    if ye.abs() > best.0 {
-                        best = (ye.abs(), te);
-                    }
+                    best = (ye.abs(), te);
                 }
             }
         }

@@ -302,15 +302,15 @@ impl RunAnalysis {
         let mut warnings = Vec::new();
         let blades = [("y1", Some(&damped)), ("y1'", undamped.as_ref())];
         for (name, blade) in blades {
-            if let Some(b) = blade {
-                if end_time - b.steady_state.time < options.steady_margin {
-                    warnings.push(AnalysisWarning::ShortSteadyState {
-                        signal: name,
-                        steady_state_time: b.steady_state.time,
-                        end_time,
-                        margin: options.steady_margin,
-                    });
-                }
+            if let Some(b) = blade
+                && end_time - b.steady_state.time < options.steady_margin
+            {
+                warnings.push(AnalysisWarning::ShortSteadyState {
+                    signal: name,
+                    steady_state_time: b.steady_state.time,
+                    end_time,
+                    margin: options.steady_margin,
+                });
             }
         }
         let cross_check = if options.cross_check {
@@ -335,19 +335,19 @@ impl RunAnalysis {
                 ("y1'", undamped.as_ref().map(|u| u.steady_state), u),
             ];
             for (name, main, alt) in pairs {
-                if let (Some(a), Some(b)) = (main, alt) {
-                    if a.index != b.index {
-                        let (bisection, linear) = if a.method == SearchMethod::Bisection {
-                            (a.time, b.time)
-                        } else {
-                            (b.time, a.time)
-                        };
-                        warnings.push(AnalysisWarning::SteppedOverFailingWindows {
-                            signal: name,
-                            bisection,
-                            linear,
-                        });
-                    }
+                if let (Some(a), Some(b)) = (main, alt)
+                    && a.index != b.index
+                {
+                    let (bisection, linear) = if a.method == SearchMethod::Bisection {
+                        (a.time, b.time)
+                    } else {
+                        (b.time, a.time)
+                    };
+                    warnings.push(AnalysisWarning::SteppedOverFailingWindows {
+                        signal: name,
+                        bisection,
+                        linear,
+                    });
                 }
             }
             let metrics = |values, velocity, state: &SteadyState| {

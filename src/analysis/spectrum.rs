@@ -64,7 +64,7 @@ impl Spectrum {
             });
         }
         let per = period / dt;
-        let k = ((k_max + 1) / 2..=k_max)
+        let k = (k_max.div_ceil(2)..=k_max)
             .min_by(|&a, &b| {
                 let fa = (a as f64 * per - (a as f64 * per).round()).abs();
                 let fb = (b as f64 * per - (b as f64 * per).round()).abs();

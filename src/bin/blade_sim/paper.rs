@@ -66,8 +66,11 @@ fn with(base: &Parameters, values: &[(&str, Value)]) -> Result<Parameters, CliEr
         .map_err(|e| CliError::Input(format!("paper case parameters rejected: {e}")))
 }
 
-/// The paper's three sweeps (Tables 4, 5, 6): name, title, figure numbers, sweep.
-fn sweeps(points: usize) -> Result<Vec<(&'static str, &'static str, [u8; 2], Sweep)>, CliError> {
+/// One of the paper's sweeps: short name, title, the numbers of its two figures, the sweep.
+type PaperSweep = (&'static str, &'static str, [u8; 2], Sweep);
+
+/// The paper's three sweeps (Tables 4, 5, 6).
+fn sweeps(points: usize) -> Result<Vec<PaperSweep>, CliError> {
     let input = |e: String| CliError::Input(e);
     let m3 = Sweep::range("damper.mass", 0.04, 0.08, points)
         .map_err(|e| input(e.to_string()))?
@@ -363,7 +366,7 @@ fn rate_pairs(
 
 fn conclusions(
     cases: &[SteadyCase],
-    sweeps: &[(&'static str, &'static str, [u8; 2], Sweep)],
+    sweeps: &[PaperSweep],
     results: &[Vec<SweepPoint>],
 ) -> Vec<Check> {
     let mut checks = Vec::new();
@@ -636,7 +639,7 @@ const CASE_NAMES: [&str; 4] = [
 fn headline_json(
     cases: &[SteadyCase],
     fig10: &FullAnalysis,
-    sweeps: &[(&'static str, &'static str, [u8; 2], Sweep)],
+    sweeps: &[PaperSweep],
     results: &[Vec<SweepPoint>],
     checks: &[Check],
     timing: &Timing,
@@ -680,7 +683,7 @@ fn report_html(
     table3: &Parameters,
     cases: &[SteadyCase],
     fig10: &FullAnalysis,
-    sweeps: &[(&'static str, &'static str, [u8; 2], Sweep)],
+    sweeps: &[PaperSweep],
     results: &[Vec<SweepPoint>],
     checks: &[Check],
     timing: &Timing,

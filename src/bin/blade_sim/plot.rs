@@ -732,10 +732,10 @@ fn auto_corner(p: &Panel, x: (f64, f64), y: (f64, f64)) -> (SeriesLabelPosition,
                     }
                 }
             }
-            if let [only] = s.points.as_slice() {
-                if covered(only.0, only.1) {
-                    count += 1;
-                }
+            if let [only] = s.points.as_slice()
+                && covered(only.0, only.1)
+            {
+                count += 1;
             }
         }
         if count < best.0 {

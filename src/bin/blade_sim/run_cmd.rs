@@ -56,10 +56,10 @@ fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
             acc.observe_event(e);
         }
         acc.observe(&s);
-        if i % every == 0 {
-            if let Some(w) = csv.as_mut() {
-                w.write(&s)?;
-            }
+        if i % every == 0
+            && let Some(w) = csv.as_mut()
+        {
+            w.write(&s)?;
         }
         if i % 16_384 == 0 {
             progress.update(i);
