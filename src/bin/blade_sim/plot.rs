@@ -326,7 +326,8 @@ impl Figure {
 
 /// Tick labels: plain for moderate magnitudes, else scientific, without trailing zeros.
 pub fn tick_label(v: f64) -> String {
-    if v == 0.0 {
+    // Ticks at 0 come out of the range arithmetic as ±1e-16 or so.
+    if v.abs() < 1e-12 {
         return "0".into();
     }
     let a = v.abs();
