@@ -554,6 +554,15 @@ fn conclusions(
     checks
 }
 
+/// A fraction as a percentage, in scientific form when below 0.01 %.
+fn percent_small(x: f64) -> String {
+    if 100.0 * x >= 0.01 {
+        format!("{:.2}", 100.0 * x)
+    } else {
+        format!("{:.1e}", 100.0 * x)
+    }
+}
+
 fn pct(x: Option<f64>) -> String {
     x.map_or("–".into(), |v| format!("{:.2}", 100.0 * v))
 }
@@ -604,9 +613,9 @@ fn case_rows(names: &[&str], cases: &[SteadyCase]) -> Vec<Vec<String>> {
                     l.normal_load_range.0, l.normal_load_range.1
                 ),
                 format!(
-                    "{:.2} / {:.2}",
-                    100.0 * c.steady.harmonics_y1.largest_even,
-                    100.0 * c.steady.harmonics_f1.largest_even
+                    "{} / {}",
+                    percent_small(c.steady.harmonics_y1.largest_even),
+                    percent_small(c.steady.harmonics_f1.largest_even)
                 ),
             ]
         })
