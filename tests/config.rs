@@ -175,10 +175,9 @@ fn paper_yaml_lists_every_parameter_once_with_its_type_unit_and_source() {
             .trim_end()
             .strip_prefix("    ")
             .and_then(|k| k.strip_suffix(':'))
+            && !g.starts_with(' ')
         {
-            if !g.starts_with(' ') {
-                group = g;
-            }
+            group = g;
         }
         // Top-level parameters (the node's `real_time_factor`, ...) sit at four spaces with a
         // value; grouped ones at six.
