@@ -230,27 +230,6 @@ impl<'a> SlidingCorrelator<'a> {
         self.index
     }
 
-    /// Moves the window to start `index` and evaluates it afresh by FFT.
-    pub fn jump_to(&mut self, index: usize) {
-        self.index = index;
-        self.resync();
-    }
-
-    /// max over integer lags of `c[L]` for the current window (signal unit squared).
-    pub fn largest_lag_correlation(&self) -> f64 {
-        self.ring.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-    }
-
-    /// ‖x‖² of the current window (signal unit squared).
-    pub fn energy(&self) -> f64 {
-        self.energy
-    }
-
-    /// The correlator (reference, norms).
-    pub fn correlator(&self) -> &Correlator {
-        &self.correlator
-    }
-
     /// C of the current window.
     pub fn coefficient(&self) -> f64 {
         // The ring is c rotated by `offset`: the same values with the same circular

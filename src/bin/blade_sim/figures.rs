@@ -405,8 +405,14 @@ pub fn parameter_axis(name: &str, values: &[f64]) -> (String, f64) {
     };
     let unit = Parameters::spec(name).map_or("-", |s| s.unit);
     let largest = values.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
-    let exponent = if largest > 0.0 {
-        largest.log10().floor() as i32
+    // The power of ten of the smallest non-zero magnitude, so that 6e5 … 1e6 reads 6 … 10.
+    let smallest = values
+        .iter()
+        .map(|v| v.abs())
+        .filter(|v| *v > 0.0)
+        .fold(largest, f64::min);
+    let exponent = if smallest > 0.0 {
+        smallest.log10().floor() as i32
     } else {
         0
     };
