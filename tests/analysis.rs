@@ -719,3 +719,107 @@ fn sweep_writes_its_csv_and_rejects_bad_links() {
         );
     }
 }
+
+#[test]
+fn a_timeseries_that_is_not_a_run_is_rejected_with_the_reason() {
+    use blade_dynamics::output::{ReadError, read_timeseries};
+    let dir = tempfile::tempdir().unwrap();
+    let header = blade_dynamics::output::CSV_COLUMNS.join(",");
+    let row = |t: f64| format!("{t},0,0,0,0,0,180,0,stick,600,0,0,0");
+    let write = |name: &str, text: String| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let ok = write(
+        "ok.csv",
+        format!("{header}\n{}\n{}\n{}\n", row(0.0), row(0.1), row(0.2)),
+    );
+    assert_eq!(read_timeseries(&ok).unwrap().len(), 3);
+    let uneven = write(
+        "uneven.csv",
+        format!("{header}\n{}\n{}\n{}\n", row(0.0), row(0.15), row(0.2)),
+    );
+    assert!(matches!(
+        read_timeseries(&uneven),
+        Err(ReadError::NotUniform { line: 3, .. })
+    ));
+    let missing = write("missing.csv", "time_s,y1_m\n0,0\n".to_string());
+    assert!(matches!(
+        read_timeseries(&missing),
+        Err(ReadError::MissingColumn {
+            column: "v1_m_per_s",
+            ..
+        })
+    ));
+    let bad = write(
+        "bad.csv",
+        format!(
+            "{header}\n{}\n{}\n",
+            row(0.0),
+            row(0.1).replace("stick", "glued")
+        ),
+    );
+    assert!(matches!(
+        read_timeseries(&bad),
+        Err(ReadError::BadRow { line: 3, .. })
+    ));
+}
+
+#[test]
+fn paper_writes_every_figure_its_data_and_the_report() {
+    // Short runs and two points per sweep: the files and the report, not the numbers.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("paper");
+    let o = blade_sim(&[
+        "paper",
+        "-q",
+        "--points",
+        "2",
+        "--duration",
+        "11",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let report = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let stems = [
+        "fig05_phase_portrait_loop",
+        "fig06_steady_response_spectra",
+        "fig07_phase_portrait_loop",
+        "fig08_steady_response_spectra",
+        "fig10_steady_state_time",
+        "fig11_power_vs_m3",
+        "fig12_amplitude_vs_m3",
+        "fig13_power_vs_k2",
+        "fig14_amplitude_vs_k2",
+        "fig15_power_vs_F0",
+        "fig16_amplitude_vs_F0",
+        "sweep_m3_t0_peaks",
+        "sweep_k2_t0_peaks",
+        "sweep_F0_t0_peaks",
+    ];
+    for stem in stems {
+        for ext in ["png", "svg", "csv"] {
+            assert!(out.join(format!("{stem}.{ext}")).exists(), "{stem}.{ext}");
+        }
+        assert!(
+            report.contains(&format!("{stem}.png")),
+            "report lacks {stem}"
+        );
+    }
+    for f in [
+        "sweep_m3.csv",
+        "sweep_k2.csv",
+        "sweep_F0.csv",
+        "headline.json",
+        "parameters.yaml",
+    ] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    assert!(report.contains("Tables 2 and 3") && report.contains("Does the paper"));
+    let headline: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("headline.json")).unwrap()).unwrap();
+    assert_eq!(headline["cases"].as_array().unwrap().len(), 4);
+    assert!(headline["conclusions"].as_array().unwrap().len() >= 4);
+}
