@@ -1,4 +1,5 @@
-//! `blade_sim analyze DIR`: the analyses of one `blade_sim run --out DIR` directory: t0 of both
+//! `blade_sim analyze DIR`: the analyses of one `blade_sim run --out DIR` directory
+//! (`timeseries.csv`, `parameters.yaml`, and `summary.json` if present): t0 of both
 //! blades by bisection and linear scan, the reduction rates and companions, the steady loop,
 //! portrait and spectra; written to `DIR/analysis/` (JSON, CSV, PNG, SVG) and summarised on
 //! stdout.
@@ -200,7 +201,13 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
         .clone()
         .unwrap_or_else(|| args.dir.join("analysis"));
     std::fs::create_dir_all(&out)?;
-    let text = serde_json::to_string_pretty(&full.to_json()).map_err(std::io::Error::other)?;
+    // The run's own summary (refined N and f1 ranges, transitions) goes along, if present.
+    let summary: Option<serde_json::Value> = std::fs::read_to_string(args.dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok());
+    let mut json = full.to_json();
+    json["run_summary"] = summary.clone().unwrap_or(serde_json::Value::Null);
+    let text = serde_json::to_string_pretty(&json).map_err(std::io::Error::other)?;
     write_text(&out.join("analysis.json"), &(text + "\n"))?;
     write_table(
         &out.join("harmonics.csv"),
@@ -244,6 +251,16 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
             &full.steady_state_figure(&record),
             &out.join("steady_state_time"),
         )?;
+    }
+    if let Some(s) = &summary {
+        println!(
+            "run: N {} … {} N, f1 {} … {} N, {} stick→slip transitions (summary.json)",
+            s["normal_load_n"]["min"],
+            s["normal_load_n"]["max"],
+            s["friction_force_n"]["min"],
+            s["friction_force_n"]["max"],
+            s["transitions"]["stick_to_slip"]
+        );
     }
     print_summary(&full, &out);
     Ok(())
