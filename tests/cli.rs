@@ -127,7 +127,10 @@ fn run_writes_the_time_series_and_the_summary() {
             .expect("summary.json is JSON");
     assert_summary(&summary, 2500);
 
-    assert_eq!(files_in(&dir), ["parameters.yaml", "summary.json", "timeseries.csv"]);
+    assert_eq!(
+        files_in(&dir),
+        ["parameters.yaml", "summary.json", "timeseries.csv"]
+    );
     assert!(files_in(&dir).iter().all(|f| !f.ends_with(".part")));
 }
 
