@@ -52,9 +52,11 @@ enum Command {
     },
     /// Analyse a `blade_sim run --out DIR` directory: t0, reduction rates, spectra, loop, plots.
     Analyze(analyze::AnalyzeArgs),
-    /// Sweep one parameter (optionally with linked ones) in parallel; CSV and plots.
+    /// Sweep one parameter (optionally with linked ones) in parallel; CSV and plots (20 s runs
+    /// unless --duration says otherwise).
     Sweep(sweep_cmd::SweepArgs),
-    /// Reproduce the paper's Section 3 (Fig. 5-16) with plots, CSV and report.html.
+    /// Reproduce the paper's Section 3 (Fig. 5-16) with plots, CSV and report.html (20 s runs
+    /// unless --duration says otherwise).
     Paper(paper::PaperArgs),
 }
 
