@@ -244,6 +244,14 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
             }
         }
     }
+    for (k, table) in ["table2", "table3"].into_iter().enumerate() {
+        let (header, rows) = harmonics_table(&cases[2 * k], &cases[2 * k + 1]);
+        blade_dynamics::output::write_table(
+            &out.join(format!("harmonics_{table}.csv")),
+            &header,
+            &rows,
+        )?;
+    }
     write_text(
         &out.join("parameters.yaml"),
         &crate::run_cmd::parameters_file(&base),
@@ -554,6 +562,41 @@ fn conclusions(
     checks
 }
 
+/// Harmonics 1-15 of y1 (m) and f1 (N), with and without Coriolis, for one table.
+fn harmonics_table(
+    with: &SteadyCase,
+    without: &SteadyCase,
+) -> ([&'static str; 6], Vec<Vec<String>>) {
+    use blade_dynamics::analysis::steady_response::HARMONIC_ORDERS;
+    use blade_dynamics::output::field;
+    let h = |s: &blade_dynamics::analysis::spectrum::Spectrum| s.harmonics(HARMONIC_ORDERS);
+    let (yw, yn) = (h(&with.steady.spectrum_y1), h(&without.steady.spectrum_y1));
+    let (fw, f_n) = (h(&with.steady.spectrum_f1), h(&without.steady.spectrum_f1));
+    let rows = (0..yw.len())
+        .map(|i| {
+            vec![
+                yw[i].order.to_string(),
+                field(yw[i].frequency),
+                field(yw[i].amplitude),
+                field(yn[i].amplitude),
+                field(fw[i].amplitude),
+                field(f_n[i].amplitude),
+            ]
+        })
+        .collect();
+    (
+        [
+            "order",
+            "frequency_hz",
+            "y1_with_coriolis_m",
+            "y1_without_coriolis_m",
+            "f1_with_coriolis_n",
+            "f1_without_coriolis_n",
+        ],
+        rows,
+    )
+}
+
 /// A fraction as a percentage, in scientific form when below 0.01 %.
 fn percent_small(x: f64) -> String {
     if 100.0 * x >= 0.01 {
@@ -782,6 +825,37 @@ fn report_html(
     h.table(&["paper's conclusion", "our result", "evidence"], &rows);
 
     h.heading(2, "Steady state (Section 3.1)");
+    let (_, rows) = harmonics_table(&cases[0], &cases[1]);
+    let rows: Vec<Vec<String>> = rows
+        .iter()
+        .take(9)
+        .map(|r| {
+            let num = |t: &str| t.parse::<f64>().unwrap_or(f64::NAN);
+            vec![
+                r[0].clone(),
+                format!("{:.2}", num(&r[1])),
+                format!("{:.3e}", 1e3 * num(&r[2])),
+                format!("{:.3e}", 1e3 * num(&r[3])),
+                format!("{:.3e}", num(&r[4])),
+                format!("{:.3e}", num(&r[5])),
+            ]
+        })
+        .collect();
+    h.para(
+        "Harmonics of the steady state in multiples of f_e = ω0/2π (Table 2; all 15 orders for \
+         both tables in harmonics_table2.csv and harmonics_table3.csv):",
+    );
+    h.table(
+        &[
+            "order j",
+            "frequency j·f_e (Hz)",
+            "|Y1| with Coriolis (mm)",
+            "|Y1| without (mm)",
+            "|F1| with Coriolis (N)",
+            "|F1| without (N)",
+        ],
+        &rows,
+    );
     h.figure(
         "fig05_phase_portrait_loop",
         "Fig. 5 (Table 2): (a) phase portrait y1–ẏ1 over the last 5 steady periods; (b) hysteresis \
