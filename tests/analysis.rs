@@ -812,6 +812,8 @@ fn paper_writes_every_figure_its_data_and_the_report() {
         "sweep_m3.csv",
         "sweep_k2.csv",
         "sweep_F0.csv",
+        "harmonics_table2.csv",
+        "harmonics_table3.csv",
         "headline.json",
         "parameters.yaml",
     ] {
