@@ -107,10 +107,10 @@ fn real_time(rate: f64, seconds: f64) {
     );
 }
 
-fn as_fast_as_possible(simulated: f64) {
+fn as_fast_as_possible(simulated: f64, rate: f64) {
     let p = params(&[
         ("real_time_factor", Value::Double(0.0)),
-        ("publish_rate", Value::Double(1000.0)),
+        ("publish_rate", Value::Double(rate)),
         ("simulation.duration", Value::Double(simulated)),
     ]);
     // The core alone.
@@ -138,7 +138,7 @@ fn as_fast_as_possible(simulated: f64) {
     drop(out_rx);
     let _ = th.join();
     println!(
-        "as fast as possible: core alone {core:.0} simulated s per wall s; runner publishing state at 1 kHz and batches at 10 kHz {node:.0} ({:.0} % of the core)",
+        "as fast as possible: core alone {core:.0} simulated s per wall s; runner handing out state at {rate:.0} Hz and 10 kHz batches {node:.0} ({:.0} % of the core)",
         100.0 * node / core
     );
 }
@@ -151,5 +151,7 @@ fn main() {
     for rate in [1000.0, 5000.0] {
         real_time(rate, 6.0);
     }
-    as_fast_as_possible(20.0);
+    for rate in [100.0, 1000.0] {
+        as_fast_as_possible(20.0, rate);
+    }
 }

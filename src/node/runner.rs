@@ -144,8 +144,14 @@ impl Pacing {
             }
             return;
         }
-        // Sleep most of the way, then spin the last stretch for a precise instant.
-        let spin = Duration::from_micros(150);
+        // Sleep most of the way, then spin the last stretch for a precise instant. A sleep
+        // shorter than about 100 µs overshoots by its timer slack, so below a 1 ms publication
+        // period the thread spins all the way (a core's worth of CPU, for p99 jitter in µs).
+        let spin = if slack < Duration::from_millis(1) {
+            Duration::from_millis(1)
+        } else {
+            Duration::from_micros(150)
+        };
         if due - now > spin {
             std::thread::sleep(due - now - spin);
         }
@@ -175,11 +181,10 @@ pub fn run(mut params: Parameters, commands: CommandQueue, out: Sender<Output>) 
     let mut dropped = 0u64;
     let mut last_stats = (Instant::now(), 0.0, 0u64, 0u64);
     let send = |o: Output, factor: f64, dropped: &mut u64| -> bool {
-        if factor <= 0.0 {
-            return out.blocking_send(o).is_ok();
-        }
         match out.try_send(o) {
             Ok(()) => true,
+            // As fast as possible: wait for the publisher (the slow path, taken only when full).
+            Err(TrySendError::Full(o)) if factor <= 0.0 => out.blocking_send(o).is_ok(),
             Err(TrySendError::Full(_)) => {
                 *dropped += 1;
                 true
