@@ -471,15 +471,9 @@ impl Simulation {
 
     #[inline]
     fn pending_at(&self, contact: Contact, x: &DampedState, r: &DampedRates) -> Option<Transition> {
-        let k = ContactKinematics {
-            y1: x[0],
-            v1: x[1],
-            y2: x[2],
-            v2: x[3],
-            normal_load: r.normal_load,
-            normal_load_rate: r.normal_load_rate,
-        };
-        self.model.contact.pending_transition(contact, &k)
+        self.model
+            .contact
+            .pending_transition(contact, &kinematics(x, r))
     }
 
     #[inline]
@@ -671,14 +665,7 @@ impl Simulation {
 
     /// Applies `transition` at time `t` to the current state.
     fn switch(&mut self, transition: Transition, t: f64) {
-        let k = ContactKinematics {
-            y1: self.x[0],
-            v1: self.x[1],
-            y2: self.x[2],
-            v2: self.x[3],
-            normal_load: self.rates.normal_load,
-            normal_load_rate: self.rates.normal_load_rate,
-        };
+        let k = kinematics(&self.x, &self.rates);
         if transition == Transition::Separation {
             self.energy.separation += self.model.contact.spring_energy(self.rates.friction_force);
         }
@@ -700,5 +687,18 @@ impl Simulation {
             &self.x,
             &self.cursor.near(&self.drive, t),
         );
+    }
+}
+
+/// What the contact law reads of state `x` with rates `r`.
+#[inline]
+fn kinematics(x: &DampedState, r: &DampedRates) -> ContactKinematics {
+    ContactKinematics {
+        y1: x[0],
+        v1: x[1],
+        y2: x[2],
+        v2: x[3],
+        normal_load: r.normal_load,
+        normal_load_rate: r.normal_load_rate,
     }
 }
