@@ -197,7 +197,11 @@ pub fn check_parameter_set(
     if !spec.live {
         return Err(ConfigError::ReadOnly {
             name: name.into(),
-            hint: "set it at start with -p name:=value or --params-file",
+            hint: if name == "disc.speed" {
+                "to change the speed while running, publish the target on disc_speed_cmd (std_msgs/Float64, rad/s)"
+            } else {
+                "set it at start with -p name:=value or --params-file"
+            },
         }
         .to_string());
     }
@@ -621,5 +625,33 @@ async fn shutdown_signal() {
         Err(_) => {
             let _ = tokio::signal::ctrl_c().await;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameter_sets_are_validated_like_a_file() {
+        let p = Parameters::default();
+        let ok = check_parameter_set(&p, "excitation.amplitude", &ParameterValue::Double(500.0))
+            .unwrap();
+        assert_eq!(ok.excitation.amplitude, 500.0);
+        // An integer for a double is the number, as in a file.
+        assert!(
+            check_parameter_set(&p, "excitation.amplitude", &ParameterValue::Integer(500)).is_ok()
+        );
+        let e = check_parameter_set(&p, "blade.mass", &ParameterValue::Double(-1.0)).unwrap_err();
+        assert!(e.contains("blade.mass") && e.contains("> 0"), "{e}");
+        let e = check_parameter_set(&p, "disc.speed", &ParameterValue::Double(300.0)).unwrap_err();
+        assert!(e.contains("disc_speed_cmd"), "{e}");
+        let e = check_parameter_set(&p, "blade.mas", &ParameterValue::Double(1.0)).unwrap_err();
+        assert!(e.contains("did you mean `blade.mass`"), "{e}");
+        let e = check_parameter_set(&p, "blade.mass", &ParameterValue::String("heavy".into()))
+            .unwrap_err();
+        assert!(e.contains("wrong type"), "{e}");
+        // Setting a fixed parameter to the value it has is no change (and is how declaring looks).
+        assert!(check_parameter_set(&p, "integration.step", &ParameterValue::Double(2e-5)).is_ok());
     }
 }
