@@ -144,8 +144,10 @@ fn as_fast_as_possible(simulated: f64, rate: f64) {
 }
 
 fn main() {
-    // `cargo bench` passes --bench; `cargo test --benches` passes nothing we need.
-    if std::env::args().any(|a| a == "--test" || a == "--list") {
+    // `cargo bench` passes --bench; `cargo test --all-targets` runs this binary without it,
+    // and a test run has no use for 15 s of timing.
+    if !std::env::args().any(|a| a == "--bench") {
+        println!("node_pacing: benchmark only; run `cargo bench --bench node_pacing`");
         return;
     }
     for rate in [1000.0, 5000.0] {
