@@ -23,7 +23,7 @@ use crate::model::equations::{Coefficients, DampedState, UndampedState, damped_r
 use crate::model::{Contact, DriveSample};
 
 /// Drive sample with only the fields the right-hand side reads.
-fn input(speed: f64, acceleration: f64, force: f64) -> DriveSample {
+pub(crate) fn input(speed: f64, acceleration: f64, force: f64) -> DriveSample {
     DriveSample {
         time: 0.0,
         disc: DiscState {

@@ -157,20 +157,9 @@ mod tests {
     use super::*;
     use crate::config::Parameters;
     use crate::integrator::rk4::damped_step;
-    use crate::model::disc::DiscState;
     use crate::model::equations::damped_rates;
 
-    fn drive(speed: f64, acceleration: f64, force: f64) -> DriveSample {
-        DriveSample {
-            time: 0.0,
-            disc: DiscState {
-                speed,
-                acceleration,
-                angle: 0.0,
-            },
-            force,
-        }
-    }
+    use crate::integrator::step_map::input as drive;
 
     /// The polynomial and the stage-by-stage sub-step agree to rounding, in every contact
     /// state, for sub-steps from the whole step down to the event tolerance.
