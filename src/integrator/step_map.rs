@@ -124,20 +124,12 @@ impl DampedStepMap {
             ),
             scale(&phi[3], x[3]),
         );
-        let mut out = add(self.constant, response);
-        if d.iter().all(|ds| ds.disc.acceleration == 0.0) {
-            for (g, ds) in self.g_force.iter().zip(d) {
-                out = add(out, scale(g, ds.force));
-            }
-        } else {
-            for ((g, ga), ds) in self.g_force.iter().zip(&self.g_acceleration).zip(d) {
-                out = add(
-                    out,
-                    add(scale(g, ds.force), scale(ga, ds.disc.acceleration)),
-                );
-            }
-        }
-        out
+        add_forcing(
+            add(self.constant, response),
+            &self.g_force,
+            &self.g_acceleration,
+            d,
+        )
     }
 }
 
@@ -149,6 +141,30 @@ fn scale<const N: usize>(v: &[f64; N], a: f64) -> [f64; N] {
 #[inline(always)]
 fn add<const N: usize>(a: [f64; N], b: [f64; N]) -> [f64; N] {
     std::array::from_fn(|i| a[i] + b[i])
+}
+
+/// `out` plus the responses to Q1 and α at the three stage times; the α columns are skipped
+/// when α is zero throughout (uniform rotation), which leaves the sum bit for bit the same.
+#[inline(always)]
+fn add_forcing<const N: usize>(
+    mut out: [f64; N],
+    g_force: &[[f64; N]; 3],
+    g_acceleration: &[[f64; N]; 3],
+    d: [&DriveSample; 3],
+) -> [f64; N] {
+    if d.iter().all(|ds| ds.disc.acceleration == 0.0) {
+        for (g, ds) in g_force.iter().zip(d) {
+            out = add(out, scale(g, ds.force));
+        }
+    } else {
+        for ((g, ga), ds) in g_force.iter().zip(g_acceleration).zip(d) {
+            out = add(
+                out,
+                add(scale(g, ds.force), scale(ga, ds.disc.acceleration)),
+            );
+        }
+    }
+    out
 }
 
 /// The same for the undamped blade (always linear and time-invariant).
@@ -185,20 +201,8 @@ impl UndampedStepMap {
     /// As [`DampedStepMap::apply`].
     #[inline(always)]
     pub(crate) fn apply(&self, x: &UndampedState, d: [&DriveSample; 3]) -> UndampedState {
-        let mut out = add(scale(&self.phi[0], x[0]), scale(&self.phi[1], x[1]));
-        if d.iter().all(|ds| ds.disc.acceleration == 0.0) {
-            for (g, ds) in self.g_force.iter().zip(d) {
-                out = add(out, scale(g, ds.force));
-            }
-        } else {
-            for ((g, ga), ds) in self.g_force.iter().zip(&self.g_acceleration).zip(d) {
-                out = add(
-                    out,
-                    add(scale(g, ds.force), scale(ga, ds.disc.acceleration)),
-                );
-            }
-        }
-        out
+        let out = add(scale(&self.phi[0], x[0]), scale(&self.phi[1], x[1]));
+        add_forcing(out, &self.g_force, &self.g_acceleration, d)
     }
 }
 
