@@ -8,6 +8,7 @@
 //! ([`node`], binary `blade_node`).
 
 pub mod analysis;
+pub mod bag;
 pub mod config;
 pub mod integrator;
 pub mod model;

@@ -173,7 +173,29 @@ define_parameters! {
         /// Also integrate the undamped blade (the baseline of the reduction rates).
         baseline: bool = true, unit "-", Rule::Any, live false;
     }
+    /// Recording to a rosbag2 directory in MCAP storage, in-process and lossless (the node's topics, `/clock` and `events`).
+    record("record."): RecordParams {
+        /// Record while true; each change to true starts a new bag at `record.path`.
+        enabled: bool = false, unit "-", Rule::Any, live true;
+        /// Bag directory of the next recording; it must not exist yet. Empty: `blade_YYYY_MM_DD-HH_MM_SS` in the working directory, as rosbag2 names its bags.
+        path: String = String::new(), unit "-", Rule::Any, live true;
+        /// Record every integration step on `state_batch` instead of every sample at `batch.sample_rate` (taken at the start of a recording).
+        every_step: bool = false, unit "-", Rule::Any, live true;
+    }
+    /// Mistuning of a blade on a bladed disc: its properties scattered from a seed, so that every blade of a fleet differs and every run of one blade is the same.
+    mistuning("mistuning."): MistuningParams {
+        /// Relative standard deviation of blade stiffness k1, contact stiffness kd and friction coefficient mu (0: the tuned blade); each factor is 1 + scatter z, z standard normal clipped to [-3, 3].
+        scatter: f64 = 0.0, unit "-", Rule::NonNegative, live false;
+        /// Seed of the scatter; with `mistuning.blade` it fixes the blade's properties on any machine.
+        seed: i64 = 0, unit "-", Rule::IntegerAtLeast(0), live false;
+        /// Index of this blade on the disc (0, 1, ...).
+        blade: i64 = 0, unit "-", Rule::IntegerAtLeast(0), live false;
+    }
 }
+
+/// Largest `mistuning.scatter`: with z clipped to 3 standard deviations, every factor stays
+/// above 0.7.
+pub const MAX_MISTUNING_SCATTER: f64 = 0.1;
 
 impl Parameters {
     /// The table entry for dotted name `name`.
@@ -304,6 +326,13 @@ impl Parameters {
                 ),
             ));
         }
+        if self.mistuning.scatter > MAX_MISTUNING_SCATTER {
+            errors.push(invalid(
+                "mistuning.scatter",
+                self.mistuning.scatter,
+                format!("at most {MAX_MISTUNING_SCATTER} (a relative standard deviation)"),
+            ));
+        }
         if self.simulation.duration < self.integration.step {
             errors.push(invalid(
                 "simulation.duration",
@@ -321,10 +350,11 @@ impl Parameters {
     /// The physical model (call after [`Parameters::validate`]).
     pub fn model(&self) -> BladeDamper {
         let (b, d, c) = (&self.blade, &self.damper, &self.contact);
+        let m = self.mistuning_factors();
         BladeDamper {
             blade: Oscillator {
                 mass: b.mass,
-                stiffness: b.stiffness,
+                stiffness: b.stiffness * m.blade_stiffness,
                 damping: b.damping,
                 radius: b.radius,
             },
@@ -336,10 +366,35 @@ impl Parameters {
             },
             contact_mass: d.mass,
             contact: Jenkins {
-                stiffness: c.stiffness,
-                friction_coefficient: c.friction_coefficient,
+                stiffness: c.stiffness * m.contact_stiffness,
+                friction_coefficient: c.friction_coefficient * m.friction_coefficient,
             },
             coriolis: c.coriolis,
+        }
+    }
+
+    /// The factors this blade's mistuning applies (all 1 when `mistuning.scatter` is 0).
+    pub fn mistuning_factors(&self) -> MistuningFactors {
+        let m = &self.mistuning;
+        if m.scatter == 0.0 {
+            return MistuningFactors::default();
+        }
+        // One stream per (seed, blade): ChaCha8 is specified, so the scatter is the same on
+        // every platform and version of this program.
+        use rand::SeedableRng;
+        use rand_distr::Distribution;
+        let mut seed = [0u8; 32];
+        seed[..8].copy_from_slice(&m.seed.to_le_bytes());
+        seed[8..16].copy_from_slice(&m.blade.to_le_bytes());
+        let mut rng = rand_chacha::ChaCha8Rng::from_seed(seed);
+        let mut factor = || {
+            let z: f64 = rand_distr::StandardNormal.sample(&mut rng);
+            1.0 + m.scatter * z.clamp(-3.0, 3.0)
+        };
+        MistuningFactors {
+            blade_stiffness: factor(),
+            contact_stiffness: factor(),
+            friction_coefficient: factor(),
         }
     }
 
@@ -376,6 +431,27 @@ impl Parameters {
     /// Number of steps in `simulation.duration` (rounded to the nearest whole step).
     pub fn steps(&self) -> u64 {
         (self.simulation.duration / self.integration.step).round() as u64
+    }
+}
+
+/// Multipliers of a mistuned blade's properties (see `mistuning.scatter`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MistuningFactors {
+    /// On blade stiffness k1.
+    pub blade_stiffness: f64,
+    /// On contact stiffness kd.
+    pub contact_stiffness: f64,
+    /// On friction coefficient mu.
+    pub friction_coefficient: f64,
+}
+
+impl Default for MistuningFactors {
+    fn default() -> Self {
+        Self {
+            blade_stiffness: 1.0,
+            contact_stiffness: 1.0,
+            friction_coefficient: 1.0,
+        }
     }
 }
 

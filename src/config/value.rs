@@ -153,6 +153,19 @@ impl ParamType for bool {
     }
 }
 
+impl ParamType for String {
+    const TYPE_NAME: &'static str = "string";
+    fn to_value(&self) -> Value {
+        Value::String(self.clone())
+    }
+    fn from_value(v: &Value) -> Result<Self, Mismatch> {
+        match v {
+            Value::String(s) => Ok(s.clone()),
+            _ => Err(Mismatch::Type),
+        }
+    }
+}
+
 impl ParamType for PhaseForm {
     const TYPE_NAME: &'static str = "string";
     fn to_value(&self) -> Value {

@@ -25,16 +25,22 @@
 
 pub mod commands;
 pub mod msg;
+pub mod recorder;
 pub mod ros_args;
 pub mod runner;
+pub mod services;
+pub mod topics;
 
 use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
-use crate::integrator::Sample;
 use crate::model::Excitation;
 use futures::StreamExt;
 use msg::{
-    BladeState, BladeStateBatch, Clock, DiscSpeedCommand, ExcitationCommand, Float64, Header,
-    JointState, RosMessage, SimulationStats, Time, Vector3, Wrench, WrenchStamped,
+    BladeState, BladeStateBatch, Clock, DiscSpeedCommand, ExcitationCommand, Float64, JointState,
+    RosMessage, SimulationEvent, SimulationStats, WrenchStamped,
+};
+use msg::{
+    GetSimulationState, GetSimulatorFeatures, ResetSimulation, RosService, SetSimulationState,
+    StepSimulation, Trigger,
 };
 use ros_args::RosArgs;
 use ros2_client::{
@@ -43,8 +49,11 @@ use ros2_client::{
     qos::{Durability, History},
 };
 use runner::{Command, Output};
+use services::Control;
 use std::sync::{Arc, Mutex};
 use thiserror::Error;
+use topics::Message;
+pub use topics::{blade_state, blade_state_batch};
 
 /// Default node name.
 pub const NODE_NAME: &str = "blade_node";
@@ -214,106 +223,34 @@ fn qos() -> QosProfile {
         .durability(Durability::Volatile)
 }
 
-fn frame(t: f64) -> Header {
-    Header {
-        stamp: Time::from_seconds(t),
-        frame_id: "disc".into(),
-    }
-}
-
-/// `BladeState` from a sample.
-pub fn blade_state(s: &Sample) -> BladeState {
-    BladeState {
-        header: frame(s.time),
-        blade_displacement: s.y1,
-        blade_velocity: s.v1,
-        damper_displacement: s.y2,
-        damper_velocity: s.v2,
-        relative_displacement: s.relative_displacement(),
-        normal_load: s.normal_load,
-        friction_force: s.friction_force,
-        contact_state: s.contact as u8,
-        disc_speed: s.disc_speed,
-        disc_acceleration: s.disc_acceleration,
-        excitation_force: s.excitation_force,
-        undamped_blade_displacement: s.undamped_y1,
-    }
-}
-
-/// `BladeStateBatch` from a batch.
-pub fn blade_state_batch(b: &runner::Batch) -> BladeStateBatch {
-    let col = |f: fn(&Sample) -> f64| b.samples.iter().map(f).collect::<Vec<f64>>();
-    BladeStateBatch {
-        header: frame(b.start_time),
-        sample_period: b.sample_period,
-        blade_displacement: col(|s| s.y1),
-        blade_velocity: col(|s| s.v1),
-        damper_displacement: col(|s| s.y2),
-        normal_load: col(|s| s.normal_load),
-        friction_force: col(|s| s.friction_force),
-        contact_state: b.samples.iter().map(|s| s.contact as u8).collect(),
-        disc_speed: col(|s| s.disc_speed),
-        excitation_force: col(|s| s.excitation_force),
-        undamped_blade_displacement: col(|s| s.undamped_y1),
-    }
-}
-
 struct Publishers {
     state: Publisher<BladeState>,
     joints: Publisher<JointState>,
     wrench: Publisher<WrenchStamped>,
     batch: Publisher<BladeStateBatch>,
     stats: Publisher<SimulationStats>,
+    events: Publisher<SimulationEvent>,
     clock: rustdds::no_key::DataWriter<Clock, rustdds::serialization::CDRSerializerAdapter<Clock>>,
 }
 
 impl Publishers {
-    fn publish(&self, o: Output) -> Result<(), String> {
-        let err = |e: &dyn std::fmt::Debug| format!("{e:?}");
-        match o {
-            Output::State { sample: s, clock } => {
-                self.state.publish(blade_state(&s)).map_err(|e| err(&e))?;
-                self.joints
-                    .publish(JointState {
-                        header: frame(s.time),
-                        name: vec!["blade".into(), "damper".into()],
-                        position: vec![s.y1, s.y2],
-                        velocity: vec![s.v1, s.v2],
-                        effort: vec![-s.friction_force, s.friction_force],
-                    })
-                    .map_err(|e| err(&e))?;
-                self.wrench
-                    .publish(WrenchStamped {
-                        header: frame(s.time),
-                        wrench: Wrench {
-                            force: Vector3 {
-                                x: 0.0,
-                                y: -s.friction_force,
-                                z: s.normal_load,
-                            },
-                            torque: Vector3::default(),
-                        },
-                    })
-                    .map_err(|e| err(&e))?;
-                if clock {
-                    self.clock
-                        .write(
-                            Clock {
-                                clock: Time::from_seconds(s.time),
-                            },
-                            None,
-                        )
-                        .map_err(|e| err(&e))?;
-                }
+    fn publish(&self, o: &Output) -> Result<(), String> {
+        let mut result = Ok(());
+        topics::messages(o, false, |m| {
+            let r = match m {
+                Message::State(m) => self.state.publish(m).map_err(|e| format!("{e:?}")),
+                Message::Joints(m) => self.joints.publish(m).map_err(|e| format!("{e:?}")),
+                Message::Wrench(m) => self.wrench.publish(m).map_err(|e| format!("{e:?}")),
+                Message::Batch(m) => self.batch.publish(m).map_err(|e| format!("{e:?}")),
+                Message::Stats(m) => self.stats.publish(m).map_err(|e| format!("{e:?}")),
+                Message::Event(m) => self.events.publish(m).map_err(|e| format!("{e:?}")),
+                Message::Clock(m) => self.clock.write(m, None).map_err(|e| format!("{e:?}")),
+            };
+            if result.is_ok() {
+                result = r;
             }
-            Output::Batch(b) => self
-                .batch
-                .publish(blade_state_batch(&b))
-                .map_err(|e| err(&e))?,
-            Output::Stats(s) => self.stats.publish(s).map_err(|e| err(&e))?,
-            Output::Log(..) => {}
-        }
-        Ok(())
+        });
+        result
     }
 }
 
@@ -329,6 +266,28 @@ fn publisher<M: RosMessage>(
     node.create_publisher(&topic, None).map_err(dds)
 }
 
+/// A publisher whose last [`LATCHED_DEPTH`] messages late joiners get (transient local).
+fn latched_publisher<M: RosMessage>(
+    node: &mut Node,
+    cfg: &NodeConfig,
+    name: &str,
+) -> Result<Publisher<M>, StartError> {
+    let topic = topic::<M>(node, cfg, name)?;
+    node.create_publisher(&topic, Some(latched_qos()))
+        .map_err(dds)
+}
+
+/// History a late subscriber of `events` gets.
+pub const LATCHED_DEPTH: usize = 1000;
+
+fn latched_qos() -> QosProfile {
+    QosProfile::publisher_default()
+        .history(History::KeepLast {
+            depth: LATCHED_DEPTH,
+        })
+        .durability(Durability::TransientLocal)
+}
+
 fn subscription<M: RosMessage>(
     node: &mut Node,
     cfg: &NodeConfig,
@@ -338,21 +297,28 @@ fn subscription<M: RosMessage>(
     node.create_subscription(&topic, None).map_err(dds)
 }
 
+impl NodeConfig {
+    /// The absolute name of topic or service `name` after remapping (`/ns/name`).
+    pub fn resolve(&self, name: &str) -> String {
+        // Resolved here to an absolute name: ros2-client 0.12 turns a relative name in the
+        // root namespace into `rt//name`, which no other ROS 2 implementation would match.
+        let remapped = self.ros_args.remap(name, &self.namespace);
+        if remapped.starts_with('/') {
+            remapped
+        } else if self.namespace == "/" {
+            format!("/{remapped}")
+        } else {
+            format!("{}/{remapped}", self.namespace)
+        }
+    }
+}
+
 fn topic<M: RosMessage>(
     node: &mut Node,
     cfg: &NodeConfig,
     name: &str,
 ) -> Result<rustdds::Topic, StartError> {
-    // Resolved here to an absolute name: ros2-client 0.12 turns a relative name in the root
-    // namespace into `rt//name`, which no other ROS 2 implementation would match.
-    let remapped = cfg.ros_args.remap(name, &cfg.namespace);
-    let remapped = if remapped.starts_with('/') {
-        remapped
-    } else if cfg.namespace == "/" {
-        format!("/{remapped}")
-    } else {
-        format!("{}/{remapped}", cfg.namespace)
-    };
+    let remapped = cfg.resolve(name);
     let parsed = Name::parse(&remapped).map_err(|e| StartError::Name {
         name: remapped.clone(),
         reason: format!("{e:?}"),
@@ -376,6 +342,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let excitation = Arc::new(Mutex::new(cfg.parameters.excitation()));
     let (cmd_tx, cmd_rx) = runner::command_queue();
     let (log_tx, mut log_rx) = tokio::sync::mpsc::unbounded_channel::<LogLine>();
+    let (control_tx, mut control_rx) = tokio::sync::mpsc::unbounded_channel::<Control>();
 
     let mut options = NodeOptions::new()
         .enable_rosout(true)
@@ -388,13 +355,24 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let action_excitation = Arc::clone(&excitation);
     let action_cmd = cmd_tx.clone();
     let action_log = log_tx.clone();
+    let action_control = control_tx.clone();
     options = options
         .parameter_validator(Box::new(move |name, value| {
             let current = validator_params
                 .lock()
                 .map_err(|_| "parameter store unavailable".to_string())?
                 .clone();
-            check_parameter_set(&current, name, value).map(|_| ())
+            let next = check_parameter_set(&current, name, value)?;
+            if next.record.enabled && !current.record.enabled {
+                let dir = services::Controller::next_bag_dir(&next);
+                if dir.exists() {
+                    return Err(format!(
+                        "record.path {} exists already: set record.path to a new directory first",
+                        dir.display()
+                    ));
+                }
+            }
+            Ok(())
         }))
         .parameter_set_action(Box::new(move |name, value| {
             let mut current = action_params
@@ -408,6 +386,13 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                 && let Ok(mut e) = action_excitation.lock()
             {
                 *e = next.excitation();
+            }
+            if next.record.enabled != current.record.enabled {
+                let _ = action_control.send(if next.record.enabled {
+                    Control::StartRecording(None)
+                } else {
+                    Control::StopRecording(None)
+                });
             }
             *current = next.clone();
             let _ = action_cmd.send(Command::Parameters(Box::new(next)));
@@ -447,6 +432,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         wrench: publisher(&mut node, &cfg, "contact_wrench")?,
         batch: publisher(&mut node, &cfg, "state_batch")?,
         stats: publisher(&mut node, &cfg, "stats")?,
+        events: latched_publisher(&mut node, &cfg, "events")?,
         clock,
     };
     let speed_sub: Subscription<Float64> = subscription(&mut node, &cfg, "disc_speed_cmd")?;
@@ -456,6 +442,73 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         subscription(&mut node, &cfg, "excitation_cmd")?;
     let amplitude_sub: Subscription<Float64> =
         subscription(&mut node, &cfg, "excitation_amplitude_cmd")?;
+
+    let mapping = services::service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref());
+    serve::<Trigger>(&mut node, &cfg, mapping, "pause", &control_tx, |_, tx| {
+        Control::Pause(tx)
+    })?;
+    serve::<Trigger>(&mut node, &cfg, mapping, "unpause", &control_tx, |_, tx| {
+        Control::Unpause(tx)
+    })?;
+    serve::<Trigger>(&mut node, &cfg, mapping, "reset", &control_tx, |_, tx| {
+        Control::Reset(tx)
+    })?;
+    serve::<Trigger>(
+        &mut node,
+        &cfg,
+        mapping,
+        "start_recording",
+        &control_tx,
+        |_, tx| Control::StartRecording(Some(tx)),
+    )?;
+    serve::<Trigger>(
+        &mut node,
+        &cfg,
+        mapping,
+        "stop_recording",
+        &control_tx,
+        |_, tx| Control::StopRecording(Some(tx)),
+    )?;
+    serve::<ResetSimulation>(
+        &mut node,
+        &cfg,
+        mapping,
+        "reset_simulation",
+        &control_tx,
+        |r, tx| Control::ResetSimulation(r, tx),
+    )?;
+    serve::<StepSimulation>(
+        &mut node,
+        &cfg,
+        mapping,
+        "step_simulation",
+        &control_tx,
+        |r, tx| Control::StepSimulation(r.steps, tx),
+    )?;
+    serve::<GetSimulationState>(
+        &mut node,
+        &cfg,
+        mapping,
+        "get_simulation_state",
+        &control_tx,
+        |_, tx| Control::GetSimulationState(tx),
+    )?;
+    serve::<SetSimulationState>(
+        &mut node,
+        &cfg,
+        mapping,
+        "set_simulation_state",
+        &control_tx,
+        |r, tx| Control::SetSimulationState(r.state.state, tx),
+    )?;
+    serve::<GetSimulatorFeatures>(
+        &mut node,
+        &cfg,
+        mapping,
+        "get_simulator_features",
+        &control_tx,
+        |_, tx| Control::GetSimulatorFeatures(tx),
+    )?;
 
     tokio::spawn(node.spinner().map_err(dds)?.spin());
     let logger = node.logging_handle();
@@ -530,6 +583,23 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         });
     }
 
+    let control_log = log_tx.clone();
+    let mut controller = services::Controller::new(
+        cmd_tx.clone(),
+        Arc::clone(&shared),
+        recorder::bag_topics(|n| cfg.resolve(n)),
+        Box::new(move |warn, text| {
+            let _ = control_log.send((warn, text));
+        }),
+    );
+    // A recording asked for at start is queued before the simulation thread runs: it
+    // begins at t = 0.
+    let mut effects = services::Effects::default();
+    let initial_recording = cfg
+        .parameters
+        .record
+        .enabled
+        .then(|| controller.open_recording(&mut effects));
     // The simulation thread and the publisher.
     let (out_tx, mut out_rx) = tokio::sync::mpsc::channel::<Output>(1024);
     let params = cfg.parameters.clone();
@@ -545,7 +615,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                 let _ = publish_log.send((warn, text));
                 continue;
             }
-            if let Err(e) = publishers.publish(o) {
+            if let Err(e) = publishers.publish(&o) {
                 failures += 1;
                 if failures.is_power_of_two() {
                     let _ = publish_log
@@ -584,8 +654,34 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         ),
     ));
 
-    shutdown_signal().await;
+    if let Some(opened) = initial_recording {
+        let _ = controller.complete_recording(opened, &mut effects).await;
+        reflect(&node, &effects);
+    }
+    let mut shutdown = Box::pin(shutdown_signal());
+    let mut poll = tokio::time::interval(std::time::Duration::from_millis(200));
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => break,
+            Some(c) = control_rx.recv() => {
+                let effects = controller.handle(c).await;
+                reflect(&node, &effects);
+                if effects.quit {
+                    break;
+                }
+            }
+            _ = poll.tick() => {
+                let mut effects = services::Effects::default();
+                controller.poll_recorder(&mut effects);
+                reflect(&node, &effects);
+                sync_parameters(&node, &shared);
+            }
+        }
+    }
     let _ = log_tx.send((false, "shutting down".into()));
+    // The recording is finished before anything else, so that a bag is complete on SIGINT
+    // and SIGTERM.
+    controller.shutdown().await;
     let _ = cmd_tx.send(Command::Stop);
     let _ = tokio::task::spawn_blocking(move || sim_thread.join()).await;
     let _ = publish_task.await;
@@ -611,6 +707,75 @@ fn update_excitation(
         p.excitation.phase = next.phase_form;
     }
     Ok(Command::Excitation(next))
+}
+
+/// Tells ros2-client's parameter store (what `ros2 param get` reads) what the controller did.
+fn reflect(node: &Node, effects: &services::Effects) {
+    if let Some(on) = effects.record_enabled {
+        let _ = node.set_parameter("record.enabled", ParameterValue::Boolean(on));
+    }
+}
+
+/// Brings ros2-client's parameter store in line with the node's own parameters, which
+/// commands (excitation_cmd, ...) change too.
+fn sync_parameters(node: &Node, shared: &Mutex<Parameters>) {
+    let Ok(current) = shared.lock().map(|p| p.clone()) else {
+        return;
+    };
+    for spec in PARAMETERS {
+        let v = to_ros(&(spec.get)(&current));
+        if node.get_parameter(spec.name).as_ref() != Some(&v) {
+            let _ = node.set_parameter(spec.name, v);
+        }
+    }
+}
+
+/// Serves service `name` of type `S`: each request becomes a [`Control`] for the main loop,
+/// whose answer is the response. A request that does not decode is reported and skipped.
+fn serve<S: RosService>(
+    node: &mut Node,
+    cfg: &NodeConfig,
+    mapping: ros2_client::ServiceMapping,
+    name: &str,
+    control: &tokio::sync::mpsc::UnboundedSender<Control>,
+    make: impl Fn(S::Request, tokio::sync::oneshot::Sender<S::Response>) -> Control + Send + 'static,
+) -> Result<(), StartError> {
+    let resolved = cfg.resolve(name);
+    let parsed = Name::parse(&resolved).map_err(|e| StartError::Name {
+        name: resolved.clone(),
+        reason: format!("{e:?}"),
+    })?;
+    // Services as rmw offers them: reliable, volatile, keep last 10.
+    let qos = qos();
+    let server = node
+        .create_server::<S::Request, S::Response>(
+            mapping,
+            &parsed,
+            &S::type_name(),
+            qos.clone(),
+            qos,
+        )
+        .map_err(dds)?;
+    let control = control.clone();
+    tokio::spawn(async move {
+        loop {
+            match server.async_receive_request().await {
+                Ok((id, req)) => {
+                    let (tx, rx) = tokio::sync::oneshot::channel();
+                    if control.send(make(req, tx)).is_err() {
+                        return;
+                    }
+                    if let Ok(resp) = rx.await
+                        && let Err(e) = server.async_send_response(id, resp).await
+                    {
+                        eprintln!("[WARN] {resolved}: reply not sent: {e:?}");
+                    }
+                }
+                Err(e) => eprintln!("[WARN] {resolved}: request skipped: {e:?}"),
+            }
+        }
+    });
+    Ok(())
 }
 
 async fn shutdown_signal() {

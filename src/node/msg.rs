@@ -14,10 +14,155 @@ pub trait RosMessage: Serialize + for<'de> Deserialize<'de> + 'static {
     const PACKAGE: &'static str;
     /// Message name.
     const NAME: &'static str;
+    /// `pkg/Name`, as bags and `ros2 topic` write it (`pkg/msg/Name` is [`RosMessage::ros_type`]).
+    fn full_name() -> String {
+        format!("{}/{}", Self::PACKAGE, Self::NAME)
+    }
+    /// `pkg/msg/Name`.
+    fn ros_type() -> String {
+        format!("{}/msg/{}", Self::PACKAGE, Self::NAME)
+    }
     /// The type name for ros2-client (DDS name `PACKAGE::msg::dds_::NAME_`).
     fn type_name() -> MessageTypeName {
         MessageTypeName::new(Self::PACKAGE, Self::NAME)
     }
+}
+
+/// The `.msg` definitions of every message type the node sends or receives and of the types
+/// they contain, as `("pkg/Name", text)`: ours are the files in `msg/`; the standard ones are
+/// those of ROS 2 Humble and later (comments left out). Bags embed them (see
+/// [`concatenated_definition`]); `tests/messages.rs` parses each with the ROS 2 IDL parser.
+pub static DEFINITIONS: &[(&str, &str)] = &[
+    (
+        "blade_dynamics/BladeState",
+        include_str!("../../msg/BladeState.msg"),
+    ),
+    (
+        "blade_dynamics/BladeStateBatch",
+        include_str!("../../msg/BladeStateBatch.msg"),
+    ),
+    (
+        "blade_dynamics/DiscSpeedCommand",
+        include_str!("../../msg/DiscSpeedCommand.msg"),
+    ),
+    (
+        "blade_dynamics/ExcitationCommand",
+        include_str!("../../msg/ExcitationCommand.msg"),
+    ),
+    (
+        "blade_dynamics/SimulationEvent",
+        include_str!("../../msg/SimulationEvent.msg"),
+    ),
+    (
+        "blade_dynamics/SimulationStats",
+        include_str!("../../msg/SimulationStats.msg"),
+    ),
+    ("builtin_interfaces/Time", "int32 sec\nuint32 nanosec\n"),
+    (
+        "std_msgs/Header",
+        "builtin_interfaces/Time stamp\nstring frame_id\n",
+    ),
+    ("std_msgs/Float64", "float64 data\n"),
+    ("rosgraph_msgs/Clock", "builtin_interfaces/Time clock\n"),
+    (
+        "sensor_msgs/JointState",
+        "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n",
+    ),
+    ("geometry_msgs/Vector3", "float64 x\nfloat64 y\nfloat64 z\n"),
+    ("geometry_msgs/Wrench", "Vector3 force\nVector3 torque\n"),
+    (
+        "geometry_msgs/WrenchStamped",
+        "std_msgs/Header header\nWrench wrench\n",
+    ),
+];
+
+/// The `.msg` text of `pkg/Name` (or `pkg/msg/Name`), from [`DEFINITIONS`].
+pub fn definition(name: &str) -> Option<&'static str> {
+    let name = name.replace("/msg/", "/");
+    DEFINITIONS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, d)| *d)
+}
+
+/// The field types of a `.msg` text that are messages, as `pkg/Name` (a bare `Name` is in
+/// `package`), in order of first use.
+pub fn nested_types(text: &str, package: &str) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for line in text.lines() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        let Some(ty) = line.split_whitespace().next() else {
+            continue;
+        };
+        // Drop array and bound suffixes: `float64[]`, `string<=10`, `int8[3]`. Constants
+        // (`uint8 STICK=0`) are always of a primitive type.
+        let base = ty.split(['[', '<']).next().unwrap_or(ty);
+        if matches!(
+            base,
+            "bool"
+                | "byte"
+                | "char"
+                | "float32"
+                | "float64"
+                | "int8"
+                | "uint8"
+                | "int16"
+                | "uint16"
+                | "int32"
+                | "uint32"
+                | "int64"
+                | "uint64"
+                | "string"
+                | "wstring"
+        ) {
+            continue;
+        }
+        let full = if base.contains('/') {
+            base.replace("/msg/", "/")
+        } else {
+            format!("{package}/{base}")
+        };
+        if !out.contains(&full) {
+            out.push(full);
+        }
+    }
+    out
+}
+
+/// The separator rosbag2 writes between a message's definition and each dependency's.
+pub const DEFINITION_SEPARATOR: &str =
+    "================================================================================\n";
+
+/// The `ros2msg` schema of `pkg/Name` as rosbag2 embeds it in MCAP: the type's own `.msg`
+/// text, then each type it uses, depth first in sorted order and each once, after a newline,
+/// [`DEFINITION_SEPARATOR`] and a `MSG: pkg/Name` line. `None` if a type is not in
+/// [`DEFINITIONS`].
+pub fn concatenated_definition(name: &str) -> Option<String> {
+    fn append(name: &str, seen: &mut Vec<String>, text: &mut String) -> Option<()> {
+        let mut used = deps(name)?;
+        used.sort();
+        for dep in used {
+            if seen.contains(&dep) {
+                continue;
+            }
+            seen.push(dep.clone());
+            text.push('\n');
+            text.push_str(DEFINITION_SEPARATOR);
+            text.push_str(&format!("MSG: {dep}\n"));
+            text.push_str(definition(&dep)?);
+            append(&dep, seen, text)?;
+        }
+        Some(())
+    }
+    let name = name.replace("/msg/", "/");
+    let mut text = definition(&name)?.to_string();
+    append(&name, &mut vec![name.clone()], &mut text)?;
+    Some(text)
+}
+
+fn deps(name: &str) -> Option<Vec<String>> {
+    let package = name.split('/').next()?;
+    Some(nested_types(definition(name)?, package))
 }
 
 macro_rules! ros_message {
@@ -187,6 +332,41 @@ pub struct SimulationStats {
 }
 ros_message!(SimulationStats, "blade_dynamics", "SimulationStats");
 
+/// `blade_dynamics/SimulationEvent` (msg/SimulationEvent.msg).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SimulationEvent {
+    /// Stamp: simulated time at which it took effect.
+    pub header: Header,
+    /// [`SimulationEvent::START`] ... [`SimulationEvent::RESUME`].
+    pub kind: u8,
+    /// Integration steps done before it took effect.
+    pub step: u64,
+    /// Target ω (rad/s) of a DISC_SPEED event, else NaN.
+    pub target_speed: f64,
+    /// Ramp time (s) of a DISC_SPEED event, else NaN.
+    pub ramp_time: f64,
+    /// The parameters in force after it (ROS 2 parameters YAML).
+    pub parameters: String,
+}
+ros_message!(SimulationEvent, "blade_dynamics", "SimulationEvent");
+
+impl SimulationEvent {
+    /// The simulation started.
+    pub const START: u8 = 0;
+    /// It was reset to t = 0.
+    pub const RESET: u8 = 1;
+    /// A disc speed command took effect.
+    pub const DISC_SPEED: u8 = 2;
+    /// An excitation command took effect.
+    pub const EXCITATION: u8 = 3;
+    /// A parameter set took effect.
+    pub const PARAMETERS: u8 = 4;
+    /// Stepping paused.
+    pub const PAUSE: u8 = 5;
+    /// Stepping resumed.
+    pub const RESUME: u8 = 6;
+}
+
 /// `std_msgs/Float64`.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Float64 {
@@ -250,3 +430,291 @@ pub struct WrenchStamped {
     pub wrench: Wrench,
 }
 ros_message!(WrenchStamped, "geometry_msgs", "WrenchStamped");
+
+// ---------------------------------------------------------------------------------------------
+// Services: std_srvs/Trigger and the simulation_interfaces services (release 1.x).
+
+/// A ROS 2 service type: `pkg/srv/Name` with its request and response messages.
+pub trait RosService {
+    /// Package.
+    const PACKAGE: &'static str;
+    /// Service name.
+    const NAME: &'static str;
+    /// The `.srv` text.
+    const DEFINITION: &'static str;
+    /// Request message.
+    type Request: ros2_client::Message + Clone + Send + Sync + 'static;
+    /// Response message.
+    type Response: ros2_client::Message + Send + Sync + 'static;
+    /// The type name for ros2-client (DDS `pkg::srv::dds_::Name_Request_` / `_Response_`).
+    fn type_name() -> ros2_client::ServiceTypeName {
+        ros2_client::ServiceTypeName::new(Self::PACKAGE, Self::NAME)
+    }
+}
+
+macro_rules! ros_service {
+    ($svc:ident, $pkg:literal, $name:literal, $req:ty, $resp:ty, $def:expr) => {
+        #[doc = concat!("`", $pkg, "/srv/", $name, "`.")]
+        #[derive(Debug, Clone, Copy)]
+        pub struct $svc;
+        impl RosService for $svc {
+            const PACKAGE: &'static str = $pkg;
+            const NAME: &'static str = $name;
+            const DEFINITION: &'static str = $def;
+            type Request = $req;
+            type Response = $resp;
+        }
+    };
+}
+
+/// An empty request: rosidl gives an empty structure this one member, one byte on the wire.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct EmptyRequest {
+    /// Always 0.
+    pub structure_needs_at_least_one_member: u8,
+}
+
+/// `std_srvs/Trigger` response.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TriggerResponse {
+    /// Whether it worked.
+    pub success: bool,
+    /// What happened, or why not.
+    pub message: String,
+}
+
+ros_service!(
+    Trigger,
+    "std_srvs",
+    "Trigger",
+    EmptyRequest,
+    TriggerResponse,
+    "---\nbool success   # indicate successful run of triggered service\nstring message # informational, e.g. for error messages\n"
+);
+
+/// `simulation_interfaces/Result`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SimResult {
+    /// [`SimResult::RESULT_OK`] and the other codes.
+    pub result: u8,
+    /// Why, when it failed.
+    pub error_message: String,
+}
+ros_message!(SimResult, "simulation_interfaces", "Result");
+
+impl SimResult {
+    /// The feature is not supported.
+    pub const RESULT_FEATURE_UNSUPPORTED: u8 = 0;
+    /// Done.
+    pub const RESULT_OK: u8 = 1;
+    /// No match for the input.
+    pub const RESULT_NOT_FOUND: u8 = 2;
+    /// Wrong state for the call.
+    pub const RESULT_INCORRECT_STATE: u8 = 3;
+    /// Could not be done; see the message.
+    pub const RESULT_OPERATION_FAILED: u8 = 4;
+
+    /// Success with a message.
+    pub fn ok(message: impl Into<String>) -> Self {
+        Self {
+            result: Self::RESULT_OK,
+            error_message: message.into(),
+        }
+    }
+
+    /// Failure `code` with its reason.
+    pub fn failed(code: u8, message: impl Into<String>) -> Self {
+        Self {
+            result: code,
+            error_message: message.into(),
+        }
+    }
+}
+
+/// `simulation_interfaces/SimulationState`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SimulationState {
+    /// [`SimulationState::STATE_STOPPED`] and the others.
+    pub state: u8,
+}
+ros_message!(SimulationState, "simulation_interfaces", "SimulationState");
+
+impl SimulationState {
+    /// Stopped: paused at t = 0 after a reset.
+    pub const STATE_STOPPED: u8 = 0;
+    /// Playing.
+    pub const STATE_PLAYING: u8 = 1;
+    /// Paused.
+    pub const STATE_PAUSED: u8 = 2;
+    /// The simulator is quitting.
+    pub const STATE_QUITTING: u8 = 3;
+    /// No world loaded.
+    pub const STATE_NO_WORLD: u8 = 4;
+    /// A world is loading.
+    pub const STATE_LOADING_WORLD: u8 = 5;
+}
+
+/// `simulation_interfaces/SimulatorFeatures`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct SimulatorFeatures {
+    /// Feature codes ([`SimulatorFeatures::SIMULATION_RESET`] ...).
+    pub features: Vec<u16>,
+    /// Spawn formats (none here).
+    pub spawn_formats: Vec<String>,
+    /// Free text.
+    pub custom_info: String,
+}
+ros_message!(
+    SimulatorFeatures,
+    "simulation_interfaces",
+    "SimulatorFeatures"
+);
+
+impl SimulatorFeatures {
+    /// ResetSimulation.
+    pub const SIMULATION_RESET: u8 = 20;
+    /// ResetSimulation with SCOPE_TIME.
+    pub const SIMULATION_RESET_TIME: u8 = 21;
+    /// ResetSimulation with SCOPE_STATE.
+    pub const SIMULATION_RESET_STATE: u8 = 22;
+    /// GetSimulationState.
+    pub const SIMULATION_STATE_GETTING: u8 = 24;
+    /// SetSimulationState.
+    pub const SIMULATION_STATE_SETTING: u8 = 25;
+    /// SetSimulationState to STATE_PAUSED.
+    pub const SIMULATION_STATE_PAUSE: u8 = 26;
+    /// StepSimulation with steps = 1.
+    pub const STEP_SIMULATION_SINGLE: u8 = 31;
+    /// StepSimulation with steps > 1.
+    pub const STEP_SIMULATION_MULTIPLE: u8 = 32;
+}
+
+/// `simulation_interfaces/ResetSimulation` request.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ResetSimulationRequest {
+    /// Bit field of SCOPE_* values.
+    pub scope: u8,
+}
+
+impl ResetSimulationRequest {
+    /// Same as SCOPE_ALL.
+    pub const SCOPE_DEFAULT: u8 = 0;
+    /// Simulation time.
+    pub const SCOPE_TIME: u8 = 1;
+    /// State.
+    pub const SCOPE_STATE: u8 = 2;
+    /// Spawned entities.
+    pub const SCOPE_SPAWNED: u8 = 4;
+    /// Everything.
+    pub const SCOPE_ALL: u8 = 255;
+}
+
+/// A response holding only a `Result`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct ResultResponse {
+    /// The result.
+    pub result: SimResult,
+}
+
+/// `simulation_interfaces/StepSimulation` request.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StepSimulationRequest {
+    /// Integration steps to advance.
+    pub steps: u64,
+}
+
+/// `simulation_interfaces/GetSimulationState` response.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GetSimulationStateResponse {
+    /// The state.
+    pub state: SimulationState,
+    /// The result.
+    pub result: SimResult,
+}
+
+/// `simulation_interfaces/SetSimulationState` request.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SetSimulationStateRequest {
+    /// The target state.
+    pub state: SimulationState,
+}
+
+/// `SetSimulationState` result code: already in the target state.
+pub const ALREADY_IN_TARGET_STATE: u8 = 101;
+/// `SetSimulationState` result code: the transition failed.
+pub const STATE_TRANSITION_ERROR: u8 = 102;
+/// `SetSimulationState` result code: a transition that is not allowed.
+pub const INCORRECT_TRANSITION: u8 = 103;
+
+/// `simulation_interfaces/GetSimulatorFeatures` response.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GetSimulatorFeaturesResponse {
+    /// The features.
+    pub features: SimulatorFeatures,
+}
+
+impl ros2_client::Message for EmptyRequest {}
+impl ros2_client::Message for TriggerResponse {}
+impl ros2_client::Message for ResetSimulationRequest {}
+impl ros2_client::Message for ResultResponse {}
+impl ros2_client::Message for StepSimulationRequest {}
+impl ros2_client::Message for GetSimulationStateResponse {}
+impl ros2_client::Message for SetSimulationStateRequest {}
+impl ros2_client::Message for GetSimulatorFeaturesResponse {}
+
+ros_service!(
+    ResetSimulation,
+    "simulation_interfaces",
+    "ResetSimulation",
+    ResetSimulationRequest,
+    ResultResponse,
+    "uint8 SCOPE_DEFAULT       = 0\nuint8 SCOPE_TIME          = 1\nuint8 SCOPE_STATE         = 2\nuint8 SCOPE_SPAWNED       = 4\nuint8 SCOPE_ALL           = 255\n\nuint8 scope\n\n---\n\nResult result\n"
+);
+ros_service!(
+    StepSimulation,
+    "simulation_interfaces",
+    "StepSimulation",
+    StepSimulationRequest,
+    ResultResponse,
+    "uint64 steps 1\n\n---\n\nResult result\n"
+);
+ros_service!(
+    GetSimulationState,
+    "simulation_interfaces",
+    "GetSimulationState",
+    EmptyRequest,
+    GetSimulationStateResponse,
+    "---\n\nSimulationState state\n\nResult result\n"
+);
+ros_service!(
+    SetSimulationState,
+    "simulation_interfaces",
+    "SetSimulationState",
+    SetSimulationStateRequest,
+    ResultResponse,
+    "SimulationState state\n\n---\n\nuint8 ALREADY_IN_TARGET_STATE   = 101\nuint8 STATE_TRANSITION_ERROR    = 102\nuint8 INCORRECT_TRANSITION      = 103\n\nResult result\n"
+);
+ros_service!(
+    GetSimulatorFeatures,
+    "simulation_interfaces",
+    "GetSimulatorFeatures",
+    EmptyRequest,
+    GetSimulatorFeaturesResponse,
+    "---\n\nSimulatorFeatures features\n"
+);
+
+/// The `.msg` files of `simulation_interfaces` the services use (release 1.x; comments left out).
+pub static SIMULATION_INTERFACES_MSGS: &[(&str, &str)] = &[
+    (
+        "simulation_interfaces/Result",
+        "uint8 RESULT_FEATURE_UNSUPPORTED   = 0\nuint8 RESULT_OK                    = 1\nuint8 RESULT_NOT_FOUND             = 2\nuint8 RESULT_INCORRECT_STATE       = 3\nuint8 RESULT_OPERATION_FAILED      = 4\n\nuint8 result\nstring error_message\n",
+    ),
+    (
+        "simulation_interfaces/SimulationState",
+        "uint8 STATE_STOPPED          = 0\nuint8 STATE_PLAYING          = 1\nuint8 STATE_PAUSED           = 2\nuint8 STATE_QUITTING         = 3\nuint8 STATE_NO_WORLD         = 4\nuint8 STATE_LOADING_WORLD    = 5\nuint8 state\n",
+    ),
+    (
+        "simulation_interfaces/SimulatorFeatures",
+        "uint8 SPAWNING                  = 0\nuint8 DELETING                  = 1\nuint8 NAMED_POSES               = 2\nuint8 POSE_BOUNDS               = 3\nuint8 ENTITY_TAGS               = 4\nuint8 ENTITY_BOUNDS             = 5\nuint8 ENTITY_BOUNDS_BOX         = 6\nuint8 ENTITY_BOUNDS_CONVEX      = 7\nuint8 ENTITY_CATEGORIES         = 8\nuint8 SPAWNING_RESOURCE_STRING  = 9\nuint8 ENTITY_STATE_GETTING      = 10\nuint8 ENTITY_STATE_SETTING      = 11\nuint8 ENTITY_INFO_GETTING       = 12\nuint8 ENTITY_INFO_SETTING       = 13\nuint8 SPAWNABLES                = 14\nuint8 SIMULATION_RESET          = 20\nuint8 SIMULATION_RESET_TIME     = 21\nuint8 SIMULATION_RESET_STATE    = 22\nuint8 SIMULATION_RESET_SPAWNED  = 23\nuint8 SIMULATION_STATE_GETTING  = 24\nuint8 SIMULATION_STATE_SETTING  = 25\nuint8 SIMULATION_STATE_PAUSE    = 26\nuint8 STEP_SIMULATION_SINGLE    = 31\nuint8 STEP_SIMULATION_MULTIPLE  = 32\nuint8 STEP_SIMULATION_ACTION    = 33\nuint8 WORLD_LOADING             = 40\nuint8 WORLD_RESOURCE_STRING     = 41\nuint8 WORLD_TAGS                = 42\nuint8 WORLD_UNLOADING           = 43\nuint8 WORLD_INFO_GETTING        = 44\nuint8 AVAILABLE_WORLDS          = 45\nuint8 SPAWNING_ENTITIES         = 50\n\nuint16[] features\nstring[] spawn_formats\nstring custom_info\n",
+    ),
+];

@@ -16,8 +16,15 @@ use std::time::{Duration, Instant};
 use tokio::sync::mpsc::Sender;
 use tokio::sync::mpsc::error::TrySendError;
 
+/// Where a service's answer goes: `Ok(message)` or `Err(reason)`.
+pub type Reply = tokio::sync::oneshot::Sender<Result<String, String>>;
+
+/// The sending end of a recording: every output in order, never dropped (a full queue makes
+/// the simulation wait: a recording loses nothing).
+pub type RecordSink = std::sync::mpsc::SyncSender<Output>;
+
 /// A change for the simulation thread, applied at the next step.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub enum Command {
     /// Ramp the disc to `target` (rad/s) over `ramp_time` (s).
     DiscSpeed {
@@ -30,15 +37,44 @@ pub enum Command {
     Excitation(Excitation),
     /// A new, validated parameter set (the live parameters take effect).
     Parameters(Box<Parameters>),
+    /// Stop stepping (publication of already computed samples goes on).
+    Pause(Reply),
+    /// Go on stepping, paced as before.
+    Resume(Reply),
+    /// While paused: advance `count` integration steps as fast as possible, then stay paused.
+    Step {
+        /// Number of integration steps, 1 to [`MAX_STEPS_PER_REQUEST`].
+        count: u64,
+        /// Answered when the steps are done.
+        reply: Reply,
+    },
+    /// Back to t = 0 with the current parameters (paused or playing as before).
+    Reset(Reply),
+    /// Start handing every output to a recording.
+    StartRecording {
+        /// Where outputs go.
+        sink: RecordSink,
+        /// Record every integration step on `state_batch` (else every `batch.sample_rate` sample).
+        every_step: bool,
+        /// Answered once the recording has its history.
+        reply: Reply,
+    },
+    /// Stop recording: the partial batch is handed over and the sink dropped.
+    StopRecording(Reply),
     /// Stop the thread.
     Stop,
 }
+
+/// Most integration steps one step request may ask for (200 s of simulated time at the
+/// default step; about a second of wall time).
+pub const MAX_STEPS_PER_REQUEST: u64 = 10_000_000;
 
 /// The sending end of the command queue (cheap to clone, usable from any thread).
 #[derive(Debug, Clone)]
 pub struct CommandSender {
     tx: StdSender<Command>,
     pending: Arc<AtomicBool>,
+    paused: Arc<AtomicBool>,
 }
 
 impl CommandSender {
@@ -48,6 +84,11 @@ impl CommandSender {
         self.pending.store(true, Ordering::Release);
         ok
     }
+
+    /// Whether the simulation is paused (as of its last command).
+    pub fn paused(&self) -> bool {
+        self.paused.load(Ordering::Acquire)
+    }
 }
 
 /// The receiving end, read by the simulation thread. A flag says whether anything is queued,
@@ -56,19 +97,74 @@ impl CommandSender {
 pub struct CommandQueue {
     rx: Receiver<Command>,
     pending: Arc<AtomicBool>,
+    paused: Arc<AtomicBool>,
 }
 
 /// A command queue.
 pub fn command_queue() -> (CommandSender, CommandQueue) {
     let (tx, rx) = std::sync::mpsc::channel();
     let pending = Arc::new(AtomicBool::new(false));
+    let paused = Arc::new(AtomicBool::new(false));
     (
         CommandSender {
             tx,
             pending: Arc::clone(&pending),
+            paused: Arc::clone(&paused),
         },
-        CommandQueue { rx, pending },
+        CommandQueue {
+            rx,
+            pending,
+            paused,
+        },
     )
+}
+
+/// What happened to the simulation (the `events` topic): enough, from a `Start` or `Reset`
+/// on, to replay the run exactly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum EventKind {
+    /// The simulation started (t = 0).
+    Start = 0,
+    /// It was reset to t = 0.
+    Reset = 1,
+    /// A disc speed command took effect.
+    DiscSpeed = 2,
+    /// An excitation command took effect.
+    Excitation = 3,
+    /// A parameter set took effect.
+    Parameters = 4,
+    /// Stepping paused.
+    Pause = 5,
+    /// Stepping resumed.
+    Resume = 6,
+}
+
+impl EventKind {
+    /// From its wire value.
+    pub fn from_u8(v: u8) -> Option<Self> {
+        use EventKind::*;
+        [
+            Start, Reset, DiscSpeed, Excitation, Parameters, Pause, Resume,
+        ]
+        .into_iter()
+        .find(|k| *k as u8 == v)
+    }
+}
+
+/// One change to the simulation, as it took effect.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// What.
+    pub kind: EventKind,
+    /// Integration steps done before it took effect.
+    pub step: u64,
+    /// Simulated time at which it took effect (s).
+    pub time: f64,
+    /// The parameters in force after it.
+    pub parameters: Parameters,
+    /// For [`EventKind::DiscSpeed`]: target speed (rad/s) and ramp time (s).
+    pub disc_speed: Option<(f64, f64)>,
 }
 
 /// Samples of one batch period, column-wise.
@@ -82,7 +178,7 @@ pub struct Batch {
     pub samples: Vec<Sample>,
 }
 
-/// What the simulation thread hands to the publisher.
+/// What the simulation thread hands to the publisher (and to a recording).
 #[derive(Debug, Clone)]
 pub enum Output {
     /// A sample at `publish_rate`; `clock` says whether `/clock` goes out with it.
@@ -92,10 +188,12 @@ pub enum Output {
         /// Publish `/clock` too.
         clock: bool,
     },
-    /// A full batch.
+    /// A full batch (or the partial one before a reset or the end of a recording).
     Batch(Batch),
     /// Pacing statistics.
     Stats(SimulationStats),
+    /// A change to the simulation.
+    Event(Box<Event>),
     /// A line for `/rosout`: (is a warning, text).
     Log(bool, String),
 }
@@ -161,157 +259,506 @@ impl Pacing {
     }
 }
 
-/// Runs the simulation until [`Command::Stop`] or until the publisher goes away.
-pub fn run(mut params: Parameters, commands: CommandQueue, out: Sender<Output>) {
-    let mut sim = Simulation::new(params.model(), params.drive(), params.integration())
-        .with_baseline(params.simulation.baseline);
-    let h = params.integration.step;
-    let mut publish_every = steps_per(params.node.publish_rate, h);
-    let batch_every = steps_per(params.batch.sample_rate, h);
-    // Countdowns to the next batch sample and publication (a division per step would cost more).
-    let (mut to_batch, mut to_publish) = (batch_every, publish_every);
-    let batch_len = ((params.batch.period * params.batch.sample_rate).round() as usize).max(1);
-    let mut batch = Batch {
-        start_time: 0.0,
-        sample_period: batch_every as f64 * h,
-        samples: Vec::with_capacity(batch_len),
-    };
-    let start = Instant::now();
-    let mut pacing = Pacing::new(params.node.real_time_factor, 0.0);
-    let mut dropped = 0u64;
-    let mut last_stats = (Instant::now(), 0.0, 0u64, 0u64);
-    let send = |o: Output, factor: f64, dropped: &mut u64| -> bool {
-        match out.try_send(o) {
-            Ok(()) => true,
-            // As fast as possible: wait for the publisher (the slow path, taken only when full).
-            Err(TrySendError::Full(o)) if factor <= 0.0 => out.blocking_send(o).is_ok(),
-            Err(TrySendError::Full(_)) => {
-                *dropped += 1;
-                true
-            }
-            Err(TrySendError::Closed(_)) => false,
+/// Collects every `every`-th sample into batches of `len`.
+struct Batcher {
+    every: u64,
+    countdown: u64,
+    len: usize,
+    period: f64,
+    current: Batch,
+}
+
+impl Batcher {
+    /// Starting after `steps` steps, on the grid of whole multiples of `every` steps.
+    fn new(every: u64, len: usize, h: f64, steps: u64) -> Self {
+        Self {
+            every,
+            countdown: every - steps % every,
+            len,
+            period: every as f64 * h,
+            current: Batch {
+                start_time: 0.0,
+                sample_period: every as f64 * h,
+                samples: Vec::with_capacity(len),
+            },
         }
-    };
-    // The initial state goes out first.
-    if !send(
-        Output::State {
-            sample: sim.sample(),
-            clock: params.node.publish_clock,
-        },
-        params.node.real_time_factor,
-        &mut dropped,
-    ) {
-        return;
     }
-    loop {
-        while commands.pending.load(Ordering::Relaxed) {
-            commands.pending.store(false, Ordering::Relaxed);
-            match commands.rx.try_recv() {
-                Ok(Command::Stop) | Err(TryRecvError::Disconnected) => return,
-                Ok(Command::DiscSpeed { target, ramp_time }) => {
-                    sim.command_disc_speed(target, ramp_time)
-                }
-                Ok(Command::Excitation(e)) => sim.set_excitation(e),
-                Ok(Command::Parameters(p)) => {
-                    let p = *p;
-                    if p.model() != params.model() {
-                        sim.set_model(p.model());
-                    }
-                    if p.excitation() != params.excitation() {
-                        sim.set_excitation(p.excitation());
-                    }
-                    if p.node.real_time_factor != params.node.real_time_factor {
-                        pacing = Pacing {
-                            overruns: pacing.overruns,
-                            ..Pacing::new(p.node.real_time_factor, sim.time())
-                        };
-                    }
-                    let every = steps_per(p.node.publish_rate, h);
-                    if every != publish_every {
-                        publish_every = every;
-                        to_publish = every - sim.steps() % every;
-                    }
-                    params = p;
-                }
-                Err(TryRecvError::Empty) => break,
-            }
-            // More may be queued behind this one.
-            commands.pending.store(true, Ordering::Relaxed);
+
+    /// Takes the sample of one step; a batch when it is full.
+    #[inline]
+    fn push(&mut self, s: &Sample) -> Option<Batch> {
+        self.countdown -= 1;
+        if self.countdown != 0 {
+            return None;
         }
-        let factor = params.node.real_time_factor;
-        let s = sim.step();
-        let n = sim.steps();
-        to_batch -= 1;
-        to_publish -= 1;
-        if to_batch == 0 && params.batch.enabled {
-            if batch.samples.is_empty() {
-                batch.start_time = s.time;
+        self.countdown = self.every;
+        if self.current.samples.is_empty() {
+            self.current.start_time = s.time;
+        }
+        self.current.samples.push(*s);
+        (self.current.samples.len() == self.len).then(|| self.take())
+    }
+
+    /// The batch so far, possibly empty, leaving a new one.
+    fn take(&mut self) -> Batch {
+        std::mem::replace(
+            &mut self.current,
+            Batch {
+                start_time: 0.0,
+                sample_period: self.period,
+                samples: Vec::with_capacity(self.len),
+            },
+        )
+    }
+}
+
+/// A recording in progress.
+struct Recording {
+    sink: RecordSink,
+    /// Its own batches when it records every step; else it takes the published ones.
+    batcher: Option<Batcher>,
+}
+
+/// The simulation thread's state.
+struct Runner {
+    params: Parameters,
+    sim: Simulation,
+    h: f64,
+    publish_every: u64,
+    to_publish: u64,
+    batch_every: u64,
+    batch_len: usize,
+    batcher: Option<Batcher>,
+    pacing: Pacing,
+    dropped: u64,
+    start: Instant,
+    last_stats: (Instant, f64, u64, u64),
+    out: Sender<Output>,
+    recording: Option<Recording>,
+    /// Events since the last start or reset: a recording begins with them, so that it can be
+    /// replayed from t = 0.
+    history: Vec<Event>,
+    paused: bool,
+}
+
+/// Why the thread ends.
+struct Ended;
+
+impl Runner {
+    fn new(params: Parameters, out: Sender<Output>) -> Self {
+        let h = params.integration.step;
+        let publish_every = steps_per(params.node.publish_rate, h);
+        let batch_every = steps_per(params.batch.sample_rate, h);
+        let batch_len = ((params.batch.period * params.batch.sample_rate).round() as usize).max(1);
+        let sim = Self::simulation(&params);
+        Self {
+            batcher: params
+                .batch
+                .enabled
+                .then(|| Batcher::new(batch_every, batch_len, h, 0)),
+            pacing: Pacing::new(params.node.real_time_factor, 0.0),
+            params,
+            sim,
+            h,
+            publish_every,
+            to_publish: publish_every,
+            batch_every,
+            batch_len,
+            dropped: 0,
+            start: Instant::now(),
+            last_stats: (Instant::now(), 0.0, 0, 0),
+            out,
+            recording: None,
+            history: Vec::new(),
+            paused: false,
+        }
+    }
+
+    fn simulation(p: &Parameters) -> Simulation {
+        Simulation::new(p.model(), p.drive(), p.integration()).with_baseline(p.simulation.baseline)
+    }
+
+    /// Hands `o` to the publisher (and the recording); `Err` once the publisher is gone.
+    fn send(&mut self, o: Output) -> Result<(), Ended> {
+        if let Some(r) = &self.recording {
+            let to_record = match &o {
+                Output::Batch(_) => r.batcher.is_none(),
+                Output::Log(..) => false,
+                _ => true,
+            };
+            if to_record && r.sink.send(o.clone()).is_err() {
+                // The recorder ended (it reports why itself); the simulation goes on.
+                self.recording = None;
             }
-            batch.samples.push(s);
-            if batch.samples.len() == batch_len {
-                let full = std::mem::replace(
-                    &mut batch,
-                    Batch {
-                        start_time: 0.0,
-                        sample_period: batch_every as f64 * h,
-                        samples: Vec::with_capacity(batch_len),
+        }
+        let factor = self.params.node.real_time_factor;
+        match self.out.try_send(o) {
+            Ok(()) => Ok(()),
+            // As fast as possible: wait for the publisher (the slow path, taken only when full).
+            Err(TrySendError::Full(o)) if factor <= 0.0 => {
+                self.out.blocking_send(o).map_err(|_| Ended)
+            }
+            Err(TrySendError::Full(_)) => {
+                self.dropped += 1;
+                Ok(())
+            }
+            Err(TrySendError::Closed(_)) => Err(Ended),
+        }
+    }
+
+    fn event(&mut self, kind: EventKind, disc_speed: Option<(f64, f64)>) -> Result<(), Ended> {
+        let e = Event {
+            kind,
+            step: self.sim.steps(),
+            time: self.sim.time(),
+            parameters: self.params.clone(),
+            disc_speed,
+        };
+        if matches!(kind, EventKind::Start | EventKind::Reset) {
+            self.history.clear();
+        }
+        self.history.push(e.clone());
+        self.send(Output::Event(Box::new(e)))
+    }
+
+    fn reply(reply: Reply, r: Result<String, String>) {
+        let _ = reply.send(r);
+    }
+
+    /// Applies one command; `Err` to end the thread.
+    fn apply(&mut self, c: Command) -> Result<(), Ended> {
+        match c {
+            Command::Stop => return Err(Ended),
+            Command::DiscSpeed { target, ramp_time } => {
+                self.sim.command_disc_speed(target, ramp_time);
+                self.event(EventKind::DiscSpeed, Some((target, ramp_time)))?;
+            }
+            Command::Excitation(e) => {
+                self.sim.set_excitation(e);
+                let p = &mut self.params.excitation;
+                p.amplitude = e.amplitude;
+                p.engine_order = e.engine_order;
+                p.phase = e.phase_form;
+                self.event(EventKind::Excitation, None)?;
+            }
+            Command::Parameters(p) => {
+                let p = *p;
+                if p.model() != self.params.model() {
+                    self.sim.set_model(p.model());
+                }
+                if p.excitation() != self.params.excitation() {
+                    self.sim.set_excitation(p.excitation());
+                }
+                if p.node.real_time_factor != self.params.node.real_time_factor {
+                    self.pacing = Pacing {
+                        overruns: self.pacing.overruns,
+                        ..Pacing::new(p.node.real_time_factor, self.sim.time())
+                    };
+                }
+                let every = steps_per(p.node.publish_rate, self.h);
+                if every != self.publish_every {
+                    self.publish_every = every;
+                    self.to_publish = every - self.sim.steps() % every;
+                }
+                let physics_changed =
+                    p.model() != self.params.model() || p.excitation() != self.params.excitation();
+                self.params = p;
+                if physics_changed {
+                    self.event(EventKind::Parameters, None)?;
+                }
+            }
+            Command::Pause(reply) => {
+                if self.paused {
+                    Self::reply(
+                        reply,
+                        Ok(format!("already paused at t = {} s", self.sim.time())),
+                    );
+                } else {
+                    self.set_paused(true);
+                    self.event(EventKind::Pause, None)?;
+                    Self::reply(reply, Ok(format!("paused at t = {} s", self.sim.time())));
+                }
+            }
+            Command::Resume(reply) => {
+                if self.paused {
+                    self.set_paused(false);
+                    self.event(EventKind::Resume, None)?;
+                    Self::reply(reply, Ok(format!("resumed at t = {} s", self.sim.time())));
+                } else {
+                    Self::reply(
+                        reply,
+                        Ok(format!("already running at t = {} s", self.sim.time())),
+                    );
+                }
+            }
+            Command::Step { count, reply } => {
+                if !self.paused {
+                    Self::reply(
+                        reply,
+                        Err("the simulation is running: pause it first (pause service or set_simulation_state PAUSED), then step".into()),
+                    );
+                } else if count == 0 || count > MAX_STEPS_PER_REQUEST {
+                    Self::reply(
+                        reply,
+                        Err(format!(
+                            "steps = {count}: allowed is 1 to {MAX_STEPS_PER_REQUEST} integration steps of {} s per request",
+                            self.h
+                        )),
+                    );
+                } else {
+                    for _ in 0..count {
+                        self.step(false)?;
+                    }
+                    Self::reply(
+                        reply,
+                        Ok(format!(
+                            "stepped {count} steps to t = {} s",
+                            self.sim.time()
+                        )),
+                    );
+                }
+            }
+            Command::Reset(reply) => {
+                // The samples so far are data: the partial batch goes out before the reset.
+                if let Some(b) = self.batcher.as_mut().map(Batcher::take)
+                    && !b.samples.is_empty()
+                {
+                    self.send(Output::Batch(b))?;
+                }
+                self.flush_recording_batch()?;
+                self.sim = Self::simulation(&self.params);
+                self.batcher = self
+                    .params
+                    .batch
+                    .enabled
+                    .then(|| Batcher::new(self.batch_every, self.batch_len, self.h, 0));
+                if let Some(r) = self.recording.as_mut()
+                    && r.batcher.is_some()
+                {
+                    r.batcher = Some(Batcher::new(1, r_len(&self.params), self.h, 0));
+                }
+                self.to_publish = self.publish_every;
+                self.pacing = Pacing {
+                    overruns: self.pacing.overruns,
+                    ..Pacing::new(self.params.node.real_time_factor, 0.0)
+                };
+                self.event(EventKind::Reset, None)?;
+                let sample = self.sim.sample();
+                self.send(Output::State {
+                    sample,
+                    clock: self.params.node.publish_clock,
+                })?;
+                Self::reply(
+                    reply,
+                    Ok("reset to t = 0 with the current parameters".into()),
+                );
+            }
+            Command::StartRecording {
+                sink,
+                every_step,
+                reply,
+            } => {
+                self.stop_recording()?;
+                // The history first, so the recording replays from t = 0.
+                for e in &self.history {
+                    if sink.send(Output::Event(Box::new(e.clone()))).is_err() {
+                        Self::reply(reply, Err("the recorder ended before it started".into()));
+                        return Ok(());
+                    }
+                }
+                let _ = sink.send(Output::State {
+                    sample: self.sim.sample(),
+                    clock: true,
+                });
+                self.recording = Some(Recording {
+                    sink,
+                    batcher: (every_step || self.batcher.is_none()).then(|| {
+                        let every = if every_step { 1 } else { self.batch_every };
+                        let len = if every_step {
+                            r_len(&self.params)
+                        } else {
+                            self.batch_len
+                        };
+                        Batcher::new(every, len, self.h, self.sim.steps())
+                    }),
+                });
+                Self::reply(
+                    reply,
+                    Ok(format!("recording from t = {} s", self.sim.time())),
+                );
+            }
+            Command::StopRecording(reply) => {
+                let was = self.recording.is_some();
+                self.stop_recording()?;
+                Self::reply(
+                    reply,
+                    if was {
+                        Ok(format!("recording stopped at t = {} s", self.sim.time()))
+                    } else {
+                        Err("not recording".into())
                     },
                 );
-                if !send(Output::Batch(full), factor, &mut dropped) {
-                    return;
-                }
             }
         }
-        if to_batch == 0 {
-            to_batch = batch_every;
-        }
-        if to_publish == 0 {
-            to_publish = publish_every;
-            pacing.wait_for(
-                s.time,
-                Duration::from_secs_f64(publish_every as f64 * h / factor.max(1e-9)),
-            );
-            if !send(
-                Output::State {
-                    sample: s,
-                    clock: params.node.publish_clock,
-                },
-                factor,
-                &mut dropped,
-            ) {
-                return;
-            }
-            let since = last_stats.0.elapsed();
-            if since.as_secs_f64() * params.node.stats_rate >= 1.0 {
-                let stats = SimulationStats {
-                    header: Header {
-                        stamp: Time::from_seconds(s.time),
-                        frame_id: "disc".into(),
-                    },
-                    simulated_time: s.time,
-                    wall_time: start.elapsed().as_secs_f64(),
-                    real_time_factor: (s.time - last_stats.1) / since.as_secs_f64(),
-                    target_real_time_factor: factor,
-                    steps: n,
-                    transitions: sim.transition_counts().total(),
-                    overruns: pacing.overruns,
-                    dropped_samples: dropped,
-                    keeping_up: pacing.overruns == last_stats.2 && dropped == last_stats.3,
-                };
-                if !stats.keeping_up {
-                    let text = format!(
-                        "not keeping up: {} late publication instants and {} dropped samples in the last {:.1} s (real_time_factor {factor})",
-                        pacing.overruns - last_stats.2,
-                        dropped - last_stats.3,
-                        since.as_secs_f64()
-                    );
-                    let _ = send(Output::Log(true, text), factor, &mut dropped);
-                }
-                last_stats = (Instant::now(), s.time, pacing.overruns, dropped);
-                if !send(Output::Stats(stats), factor, &mut dropped) {
-                    return;
-                }
-            }
+        Ok(())
+    }
+
+    fn set_paused(&mut self, paused: bool) {
+        self.paused = paused;
+        if !paused {
+            self.pacing = Pacing {
+                overruns: self.pacing.overruns,
+                ..Pacing::new(self.params.node.real_time_factor, self.sim.time())
+            };
         }
     }
+
+    /// The recording's own partial batch, to the recording.
+    fn flush_recording_batch(&mut self) -> Result<(), Ended> {
+        if let Some(r) = self.recording.as_mut()
+            && let Some(b) = r.batcher.as_mut().map(Batcher::take)
+            && !b.samples.is_empty()
+            && r.sink.send(Output::Batch(b)).is_err()
+        {
+            self.recording = None;
+        }
+        Ok(())
+    }
+
+    fn stop_recording(&mut self) -> Result<(), Ended> {
+        self.flush_recording_batch()?;
+        self.recording = None;
+        Ok(())
+    }
+
+    /// One integration step with its outputs; `paced` waits for the wall clock.
+    #[inline]
+    fn step(&mut self, paced: bool) -> Result<(), Ended> {
+        let s = self.sim.step();
+        if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(&s)) {
+            self.send(Output::Batch(b))?;
+        }
+        if let Some(r) = self.recording.as_mut()
+            && let Some(b) = r.batcher.as_mut().and_then(|b| b.push(&s))
+            && r.sink.send(Output::Batch(b)).is_err()
+        {
+            self.recording = None;
+        }
+        self.to_publish -= 1;
+        if self.to_publish == 0 {
+            self.to_publish = self.publish_every;
+            self.publish(s, paced)?;
+        }
+        Ok(())
+    }
+
+    fn publish(&mut self, s: Sample, paced: bool) -> Result<(), Ended> {
+        let factor = self.params.node.real_time_factor;
+        if paced {
+            self.pacing.wait_for(
+                s.time,
+                Duration::from_secs_f64(self.publish_every as f64 * self.h / factor.max(1e-9)),
+            );
+        }
+        self.send(Output::State {
+            sample: s,
+            clock: self.params.node.publish_clock,
+        })?;
+        let since = self.last_stats.0.elapsed();
+        if since.as_secs_f64() * self.params.node.stats_rate >= 1.0 {
+            let (overruns, dropped) = (self.pacing.overruns, self.dropped);
+            let stats = SimulationStats {
+                header: Header {
+                    stamp: Time::from_seconds(s.time),
+                    frame_id: "disc".into(),
+                },
+                simulated_time: s.time,
+                wall_time: self.start.elapsed().as_secs_f64(),
+                real_time_factor: (s.time - self.last_stats.1) / since.as_secs_f64(),
+                target_real_time_factor: factor,
+                steps: self.sim.steps(),
+                transitions: self.sim.transition_counts().total(),
+                overruns,
+                dropped_samples: dropped,
+                keeping_up: overruns == self.last_stats.2 && dropped == self.last_stats.3,
+            };
+            if !stats.keeping_up && paced {
+                let text = format!(
+                    "not keeping up: {} late publication instants and {} dropped samples in the last {:.1} s (real_time_factor {factor})",
+                    overruns - self.last_stats.2,
+                    dropped - self.last_stats.3,
+                    since.as_secs_f64()
+                );
+                self.send(Output::Log(true, text))?;
+            }
+            self.last_stats = (Instant::now(), s.time, overruns, dropped);
+            self.send(Output::Stats(stats))?;
+        }
+        Ok(())
+    }
+}
+
+/// Samples per recorded batch when every step is recorded: one batch period.
+fn r_len(p: &Parameters) -> usize {
+    ((p.batch.period / p.integration.step).round() as usize).max(1)
+}
+
+/// Runs the simulation until [`Command::Stop`] or until the publisher goes away.
+pub fn run(params: Parameters, commands: CommandQueue, out: Sender<Output>) {
+    let _ = run_until(params, commands, out, None);
+}
+
+/// As [`run`], ending by itself after `steps` steps if given (for offline recording).
+pub fn run_until(
+    params: Parameters,
+    commands: CommandQueue,
+    out: Sender<Output>,
+    steps: Option<u64>,
+) -> Result<(), ()> {
+    let mut r = Runner::new(params, out);
+    let result = (|| -> Result<(), Ended> {
+        r.event(EventKind::Start, None)?;
+        // The initial state goes out first.
+        let sample = r.sim.sample();
+        r.send(Output::State {
+            sample,
+            clock: r.params.node.publish_clock,
+        })?;
+        loop {
+            if r.paused {
+                // Nothing to do until a command arrives.
+                match commands.rx.recv() {
+                    Ok(c) => {
+                        r.apply(c)?;
+                        commands.paused.store(r.paused, Ordering::Release);
+                    }
+                    Err(_) => return Err(Ended),
+                }
+                continue;
+            }
+            while commands.pending.load(Ordering::Relaxed) {
+                commands.pending.store(false, Ordering::Relaxed);
+                match commands.rx.try_recv() {
+                    Ok(c) => {
+                        r.apply(c)?;
+                        commands.paused.store(r.paused, Ordering::Release);
+                    }
+                    Err(TryRecvError::Disconnected) => return Err(Ended),
+                    Err(TryRecvError::Empty) => break,
+                }
+                // More may be queued behind this one.
+                commands.pending.store(true, Ordering::Relaxed);
+            }
+            if r.paused {
+                continue;
+            }
+            r.step(true)?;
+            if steps.is_some_and(|n| r.sim.steps() >= n) {
+                return Ok(());
+            }
+        }
+    })();
+    // Whatever ends the thread, a recording gets its partial batch.
+    let _ = r.stop_recording();
+    result.map_err(|_| ())
 }

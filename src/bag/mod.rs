@@ -1,0 +1,434 @@
+//! rosbag2 directories in MCAP storage: a writer (the node's recorder and `blade_sim run
+//! --bag`) and a reader (`blade_sim analyze BAG_DIR`).
+//!
+//! A bag is a directory holding `metadata.yaml` and `<dir name>_0.mcap`, as `ros2 bag record
+//! -s mcap` leaves it: MCAP profile `ros2`, one `ros2msg` schema per type with the `.msg`
+//! definitions of the type and its dependencies, `cdr` channels whose messages carry the CDR
+//! encapsulation header, and the offered QoS profiles as channel metadata. The writer finishes
+//! a chunk and rewrites `metadata.yaml` at every [`BagWriter::flush`], so that after a crash
+//! everything up to the last flush is readable; [`BagWriter::finish`] writes the summary.
+//!
+//! The reader does not depend on this writer: it reads any rosbag2 MCAP bag (several files,
+//! compressed chunks, channels in any order, a missing summary or a truncated last chunk, as
+//! a killed recorder leaves it), and a bare `.mcap` file.
+
+mod metadata;
+
+pub use metadata::{BagMetadata, FileInfo, TopicInfo};
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// What went wrong with a bag.
+#[derive(Debug, Error)]
+pub enum BagError {
+    /// The bag directory exists already.
+    #[error(
+        "bag directory {0} exists already: choose a new one (rosbag2 does not overwrite bags either)"
+    )]
+    Exists(PathBuf),
+    /// A file could not be created, written or read.
+    #[error("{path}: {source}")]
+    Io {
+        /// Which file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The MCAP layer refused.
+    #[error("{path}: MCAP: {message}")]
+    Mcap {
+        /// Which file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// Not a bag this reader understands.
+    #[error("{path}: {message}")]
+    Format {
+        /// Which file or directory.
+        path: PathBuf,
+        /// What is wrong and what is expected.
+        message: String,
+    },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BagError + '_ {
+    move |source| BagError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn mcap_err(path: &Path) -> impl FnOnce(mcap::McapError) -> BagError + '_ {
+    move |e| BagError::Mcap {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// A topic to record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Topic {
+    /// Absolute ROS name, e.g. `/state`.
+    pub name: String,
+    /// `pkg/msg/Name`.
+    pub type_name: String,
+    /// The `ros2msg` schema: the concatenated `.msg` definitions.
+    pub definition: String,
+    /// Offered QoS, as rosbag2 writes it (a YAML list of profiles).
+    pub qos: String,
+}
+
+/// The offered QoS profiles rosbag2 stores for a reliable, keep-last publisher
+/// (`transient_local` for latched topics): a YAML list in the form of `metadata.yaml` version 9
+/// (string enumerations; infinite durations as rosbag2 writes them).
+pub fn qos_profile(depth: usize, transient_local: bool) -> String {
+    let inf = "{sec: 9223372036, nsec: 854775807}";
+    format!(
+        "- history: keep_last\n  depth: {depth}\n  reliability: reliable\n  durability: {}\n  deadline: {inf}\n  lifespan: {inf}\n  liveliness: automatic\n  liveliness_lease_duration: {inf}\n  avoid_ros_namespace_conventions: false",
+        if transient_local {
+            "transient_local"
+        } else {
+            "volatile"
+        }
+    )
+}
+
+/// Writes one bag.
+pub struct BagWriter {
+    dir: PathBuf,
+    file: PathBuf,
+    mcap: Option<mcap::Writer<BufWriter<File>>>,
+    topics: Vec<Topic>,
+    channels: Vec<u16>,
+    counts: Vec<u64>,
+    sequence: u32,
+    bounds: Option<(u64, u64)>,
+}
+
+impl BagWriter {
+    /// Creates bag directory `dir` (which must not exist; its parent is created) for `topics`.
+    pub fn create(dir: &Path, topics: Vec<Topic>) -> Result<Self, BagError> {
+        if dir.exists() {
+            return Err(BagError::Exists(dir.to_path_buf()));
+        }
+        if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(io(parent))?;
+        }
+        std::fs::create_dir(dir).map_err(io(dir))?;
+        let stem = dir
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "bag".into());
+        let file = dir.join(format!("{stem}_0.mcap"));
+        let out = File::create(&file).map_err(io(&file))?;
+        let mut mcap = mcap::WriteOptions::new()
+            .profile("ros2")
+            .library(concat!("blade_dynamics ", env!("CARGO_PKG_VERSION")))
+            .compression(None)
+            .create(BufWriter::with_capacity(1 << 16, out))
+            .map_err(mcap_err(&file))?;
+        let mut channels = Vec::with_capacity(topics.len());
+        let mut schemas: BTreeMap<&str, u16> = BTreeMap::new();
+        for t in &topics {
+            let schema = match schemas.get(t.type_name.as_str()) {
+                Some(id) => *id,
+                None => {
+                    let id = mcap
+                        .add_schema(&t.type_name, "ros2msg", t.definition.as_bytes())
+                        .map_err(mcap_err(&file))?;
+                    schemas.insert(&t.type_name, id);
+                    id
+                }
+            };
+            let metadata = BTreeMap::from([
+                ("offered_qos_profiles".to_string(), t.qos.clone()),
+                ("topic_type_hash".to_string(), String::new()),
+            ]);
+            channels.push(
+                mcap.add_channel(schema, &t.name, "cdr", &metadata)
+                    .map_err(mcap_err(&file))?,
+            );
+        }
+        let mut w = Self {
+            dir: dir.to_path_buf(),
+            file,
+            mcap: Some(mcap),
+            counts: vec![0; topics.len()],
+            topics,
+            channels,
+            sequence: 0,
+            bounds: None,
+        };
+        w.flush()?;
+        Ok(w)
+    }
+
+    /// The bag directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Messages written so far.
+    pub fn message_count(&self) -> u64 {
+        self.counts.iter().sum()
+    }
+
+    /// Writes message `data` (CDR with its encapsulation header) on topic index `topic`.
+    pub fn write(&mut self, topic: usize, log_time_ns: u64, data: &[u8]) -> Result<(), BagError> {
+        let mcap = self.mcap.as_mut().ok_or_else(|| BagError::Format {
+            path: self.file.clone(),
+            message: "written after finish".into(),
+        })?;
+        let channel_id = *self.channels.get(topic).ok_or_else(|| BagError::Format {
+            path: self.file.clone(),
+            message: format!("no topic {topic}"),
+        })?;
+        self.sequence = self.sequence.wrapping_add(1);
+        mcap.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id,
+                sequence: self.sequence,
+                log_time: log_time_ns,
+                publish_time: log_time_ns,
+            },
+            data,
+        )
+        .map_err(mcap_err(&self.file))?;
+        self.counts[topic] += 1;
+        self.bounds = Some(match self.bounds {
+            None => (log_time_ns, log_time_ns),
+            Some((a, b)) => (a.min(log_time_ns), b.max(log_time_ns)),
+        });
+        Ok(())
+    }
+
+    /// Completes the current chunk, writes it to disk and rewrites `metadata.yaml`: after a
+    /// crash, everything written before this call is readable.
+    pub fn flush(&mut self) -> Result<(), BagError> {
+        if let Some(m) = self.mcap.as_mut() {
+            m.flush().map_err(mcap_err(&self.file))?;
+        }
+        self.write_metadata()
+    }
+
+    /// Writes the summary and the final `metadata.yaml`.
+    pub fn finish(mut self) -> Result<BagMetadata, BagError> {
+        if let Some(mut m) = self.mcap.take() {
+            m.finish().map_err(mcap_err(&self.file))?;
+            let mut out = m.into_inner();
+            out.flush().map_err(io(&self.file))?;
+            out.get_ref().sync_all().map_err(io(&self.file))?;
+        }
+        self.write_metadata()?;
+        Ok(self.metadata())
+    }
+
+    fn metadata(&self) -> BagMetadata {
+        let (start, end) = self.bounds.unwrap_or((0, 0));
+        let total = self.message_count();
+        let path = self
+            .file
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        BagMetadata {
+            storage_identifier: "mcap".into(),
+            starting_time_ns: start,
+            duration_ns: end - start,
+            message_count: total,
+            topics: self
+                .topics
+                .iter()
+                .zip(&self.counts)
+                .map(|(t, n)| TopicInfo {
+                    name: t.name.clone(),
+                    type_name: t.type_name.clone(),
+                    serialization_format: "cdr".into(),
+                    qos: t.qos.clone(),
+                    message_count: *n,
+                })
+                .collect(),
+            files: vec![FileInfo {
+                path,
+                starting_time_ns: start,
+                duration_ns: end - start,
+                message_count: total,
+            }],
+        }
+    }
+
+    fn write_metadata(&self) -> Result<(), BagError> {
+        let path = self.dir.join("metadata.yaml");
+        let part = self.dir.join("metadata.yaml.part");
+        std::fs::write(&part, self.metadata().to_yaml()).map_err(io(&part))?;
+        std::fs::rename(&part, &path).map_err(io(&path))
+    }
+}
+
+impl Drop for BagWriter {
+    fn drop(&mut self) {
+        // Dropped without finish (an error path): keep what can be kept.
+        if self.mcap.is_some() {
+            if let Some(mut m) = self.mcap.take() {
+                let _ = m.finish();
+            }
+            let _ = self.write_metadata();
+        }
+    }
+}
+
+/// One message read from a bag.
+#[derive(Debug, Clone, Copy)]
+pub struct BagMessage<'a> {
+    /// Topic name.
+    pub topic: &'a str,
+    /// Schema name, `pkg/msg/Name`.
+    pub type_name: &'a str,
+    /// Log time (ns).
+    pub log_time: u64,
+    /// The serialised message.
+    pub data: &'a [u8],
+}
+
+/// What reading a bag found.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReadReport {
+    /// Messages read.
+    pub messages: u64,
+    /// Files read.
+    pub files: Vec<PathBuf>,
+    /// Files whose end was missing or cut (a recorder that was killed): what they held up to
+    /// the cut was read.
+    pub truncated: Vec<(PathBuf, String)>,
+}
+
+/// A bag to read: a rosbag2 directory (with or without `metadata.yaml`) or one `.mcap` file.
+#[derive(Debug, Clone)]
+pub struct BagReader {
+    path: PathBuf,
+    files: Vec<PathBuf>,
+    /// The bag's `metadata.yaml`, if it has one.
+    pub metadata: Option<BagMetadata>,
+}
+
+impl BagReader {
+    /// Opens `path`.
+    pub fn open(path: &Path) -> Result<Self, BagError> {
+        if path.is_file() {
+            return Ok(Self {
+                path: path.to_path_buf(),
+                files: vec![path.to_path_buf()],
+                metadata: None,
+            });
+        }
+        if !path.is_dir() {
+            return Err(BagError::Format {
+                path: path.to_path_buf(),
+                message: "no such bag: expected a rosbag2 directory or an .mcap file".into(),
+            });
+        }
+        let meta_path = path.join("metadata.yaml");
+        let metadata = if meta_path.is_file() {
+            let text = std::fs::read_to_string(&meta_path).map_err(io(&meta_path))?;
+            Some(
+                BagMetadata::parse(&text).map_err(|message| BagError::Format {
+                    path: meta_path.clone(),
+                    message,
+                })?,
+            )
+        } else {
+            None
+        };
+        if let Some(m) = &metadata
+            && m.storage_identifier != "mcap"
+        {
+            return Err(BagError::Format {
+                path: meta_path,
+                message: format!(
+                    "storage `{}`: this reader reads MCAP bags; convert with `ros2 bag convert` to storage mcap",
+                    m.storage_identifier
+                ),
+            });
+        }
+        let mut files: Vec<PathBuf> = match &metadata {
+            Some(m) if !m.files.is_empty() => m.files.iter().map(|f| path.join(&f.path)).collect(),
+            _ => Vec::new(),
+        };
+        files.retain(|f| f.is_file());
+        if files.is_empty() {
+            // No usable metadata (a recorder killed before writing it): every .mcap file.
+            let mut found: Vec<PathBuf> = std::fs::read_dir(path)
+                .map_err(io(path))?
+                .flatten()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|x| x == "mcap"))
+                .collect();
+            found.sort();
+            files = found;
+        }
+        if files.is_empty() {
+            return Err(BagError::Format {
+                path: path.to_path_buf(),
+                message: "no .mcap file in the bag".into(),
+            });
+        }
+        Ok(Self {
+            path: path.to_path_buf(),
+            files,
+            metadata,
+        })
+    }
+
+    /// The bag's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Every message of every file, in file order, then in the order stored.
+    pub fn read(&self, mut f: impl FnMut(BagMessage<'_>)) -> Result<ReadReport, BagError> {
+        let mut report = ReadReport::default();
+        for file in &self.files {
+            let bytes = std::fs::read(file).map_err(io(file))?;
+            if bytes.len() < 8 || &bytes[..8] != mcap::MAGIC {
+                return Err(BagError::Format {
+                    path: file.clone(),
+                    message: "not an MCAP file (no MCAP magic at its start)".into(),
+                });
+            }
+            let stream = mcap::MessageStream::new_with_options(
+                &bytes,
+                mcap::read::Options::IgnoreEndMagic.into(),
+            )
+            .map_err(mcap_err(file))?;
+            for m in stream {
+                match m {
+                    Ok(m) => {
+                        report.messages += 1;
+                        f(BagMessage {
+                            topic: &m.channel.topic,
+                            type_name: m
+                                .channel
+                                .schema
+                                .as_ref()
+                                .map(|s| s.name.as_str())
+                                .unwrap_or(""),
+                            log_time: m.log_time,
+                            data: &m.data,
+                        });
+                    }
+                    Err(e) => {
+                        report.truncated.push((file.clone(), e.to_string()));
+                        break;
+                    }
+                }
+            }
+            report.files.push(file.clone());
+        }
+        Ok(report)
+    }
+}

@@ -1,0 +1,172 @@
+//! The in-process recorder: a thread that takes every output of the simulation thread (in
+//! order, none dropped) and writes the node's topics to a rosbag2 MCAP bag. It flushes a chunk
+//! and `metadata.yaml` every [`FLUSH_PERIOD`] of wall time, so that a killed node leaves a bag
+//! readable up to its last flush, and finishes the bag when the simulation thread lets go of
+//! the sink (a stop, a reset of the recording, SIGINT or SIGTERM). A write error (a full disk)
+//! ends the recording with a report; the simulation goes on.
+//!
+//! Log times are the wall time at the start of the recording plus the simulated time recorded
+//! since (monotonic across resets), so that `ros2 bag play` replays simulated time in real
+//! time; the header stamps carry the simulated time itself.
+
+use super::msg::concatenated_definition;
+use super::runner::{Output, RecordSink};
+use super::topics::{self, PUBLISHED};
+use crate::bag::{BagError, BagMetadata, BagWriter, Topic, qos_profile};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, RecvTimeoutError};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+/// Wall time between two flushes (a chunk and `metadata.yaml`).
+pub const FLUSH_PERIOD: Duration = Duration::from_millis(500);
+
+/// Outputs queued between the simulation thread and the recorder; when full, the simulation
+/// waits (a recording loses nothing).
+pub const QUEUE_DEPTH: usize = 4096;
+
+/// The bag's topics for a node whose names `resolve` makes absolute.
+pub fn bag_topics(resolve: impl Fn(&str) -> String) -> Vec<Topic> {
+    PUBLISHED
+        .iter()
+        .map(|t| Topic {
+            name: resolve(t.name),
+            type_name: t.type_name.replacen('/', "/msg/", 1),
+            definition: concatenated_definition(t.type_name)
+                .unwrap_or_else(|| unreachable!("no definition of {}", t.type_name)),
+            qos: qos_profile(if t.latched { super::LATCHED_DEPTH } else { 10 }, t.latched),
+        })
+        .collect()
+}
+
+/// How a recording ended.
+#[derive(Debug)]
+pub struct Finished {
+    /// The bag.
+    pub dir: PathBuf,
+    /// Its metadata, or why it could not be finished.
+    pub result: Result<BagMetadata, BagError>,
+}
+
+/// A recording thread.
+pub struct Recorder {
+    dir: PathBuf,
+    thread: std::thread::JoinHandle<Finished>,
+}
+
+impl Recorder {
+    /// Creates the bag (errors here mean nothing was started) and its thread; the sink goes to
+    /// the simulation thread.
+    pub fn start(dir: &Path, topics: Vec<Topic>) -> Result<(Self, RecordSink), BagError> {
+        let writer = BagWriter::create(dir, topics)?;
+        let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE_DEPTH);
+        let thread = std::thread::Builder::new()
+            .name("blade_rec".into())
+            .spawn(move || record(writer, rx))
+            .map_err(|e| BagError::Io {
+                path: dir.to_path_buf(),
+                source: e,
+            })?;
+        Ok((
+            Self {
+                dir: dir.to_path_buf(),
+                thread,
+            },
+            tx,
+        ))
+    }
+
+    /// The bag directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Whether the thread has ended (its sink dropped, or a write error).
+    pub fn is_finished(&self) -> bool {
+        self.thread.is_finished()
+    }
+
+    /// Waits for the thread (once the sink is dropped) and says how it ended.
+    pub fn join(self) -> Finished {
+        let dir = self.dir.clone();
+        self.thread.join().unwrap_or_else(|_| Finished {
+            dir: dir.clone(),
+            result: Err(BagError::Format {
+                path: dir,
+                message: "the recorder thread panicked".into(),
+            }),
+        })
+    }
+}
+
+/// Maps simulated time to log time: monotonic, anchored at the wall time of the start.
+struct LogClock {
+    anchor_ns: u64,
+    first: Option<f64>,
+    offset: f64,
+    last: f64,
+}
+
+impl LogClock {
+    fn new() -> Self {
+        let now = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map(|d| d.as_nanos() as u64)
+            .unwrap_or(0);
+        Self {
+            anchor_ns: now,
+            first: None,
+            offset: 0.0,
+            last: 0.0,
+        }
+    }
+
+    fn log_time(&mut self, t: f64) -> u64 {
+        let first = *self.first.get_or_insert(t);
+        if t < self.last {
+            // A reset: simulated time starts again; log time goes on.
+            self.offset += self.last - t;
+        }
+        self.last = t;
+        let since = (t - first + self.offset).max(0.0);
+        self.anchor_ns + (since * 1e9).round() as u64
+    }
+}
+
+fn record(mut writer: BagWriter, rx: Receiver<Output>) -> Finished {
+    let dir = writer.dir().to_path_buf();
+    let mut clock = LogClock::new();
+    let mut last_flush = Instant::now();
+    let mut result: Result<(), BagError> = Ok(());
+    loop {
+        match rx.recv_timeout(FLUSH_PERIOD) {
+            Ok(o) => {
+                topics::messages(&o, true, |m| {
+                    if result.is_ok() {
+                        let t = clock.log_time(m.time());
+                        result = writer.write(m.topic(), t, &m.to_cdr());
+                    }
+                });
+            }
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => break,
+        }
+        if result.is_ok() && last_flush.elapsed() >= FLUSH_PERIOD {
+            result = writer.flush();
+            last_flush = Instant::now();
+        }
+        if result.is_err() {
+            break;
+        }
+    }
+    // Dropping the receiver tells the simulation thread the recording has ended.
+    drop(rx);
+    let result = match result {
+        Ok(()) => writer.finish(),
+        Err(e) => {
+            // Keep what is on disk; the error is the report.
+            drop(writer);
+            Err(e)
+        }
+    };
+    Finished { dir, result }
+}

@@ -1,0 +1,444 @@
+//! Simulation control and recording control: the services of the node and the controller
+//! behind them, shared with the `record.*` parameters.
+//!
+//! | service (relative to the namespace) | type |
+//! |---|---|
+//! | `reset_simulation` | `simulation_interfaces/srv/ResetSimulation` |
+//! | `step_simulation` | `simulation_interfaces/srv/StepSimulation` (only while paused) |
+//! | `get_simulation_state` | `simulation_interfaces/srv/GetSimulationState` |
+//! | `set_simulation_state` | `simulation_interfaces/srv/SetSimulationState` |
+//! | `get_simulator_features` | `simulation_interfaces/srv/GetSimulatorFeatures` |
+//! | `pause`, `unpause`, `reset` | `std_srvs/srv/Trigger` |
+//! | `start_recording`, `stop_recording` | `std_srvs/srv/Trigger` |
+//!
+//! The service mapping on the wire follows `RMW_IMPLEMENTATION`, as a ROS 2 client's does:
+//! `rmw_cyclonedds_cpp` gets Cyclone's (a 16-byte request header in the payload), anything
+//! else the DDS-RPC "enhanced" mapping of `rmw_fastrtps_cpp` (the default RMW).
+
+use super::msg::{
+    ALREADY_IN_TARGET_STATE, GetSimulationStateResponse, GetSimulatorFeaturesResponse,
+    INCORRECT_TRANSITION, ResetSimulationRequest, ResultResponse, SimResult, SimulationState,
+    SimulatorFeatures, TriggerResponse,
+};
+use super::recorder::Recorder;
+use super::runner::{Command, CommandSender, Reply};
+use crate::bag::Topic;
+use crate::config::Parameters;
+use ros2_client::ServiceMapping;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use tokio::sync::oneshot;
+
+/// The service mapping for `RMW_IMPLEMENTATION` (module docs).
+pub fn service_mapping(rmw: Option<&str>) -> ServiceMapping {
+    match rmw {
+        Some(r) if r.contains("cyclonedds") => ServiceMapping::Cyclone,
+        Some(r) if r.contains("connext") => ServiceMapping::Basic,
+        _ => ServiceMapping::Enhanced,
+    }
+}
+
+/// A request to the controller, from a service or a parameter set.
+#[derive(Debug)]
+pub enum Control {
+    /// `pause`.
+    Pause(oneshot::Sender<TriggerResponse>),
+    /// `unpause`.
+    Unpause(oneshot::Sender<TriggerResponse>),
+    /// `reset`.
+    Reset(oneshot::Sender<TriggerResponse>),
+    /// `start_recording`, or `record.enabled` set true (no answer).
+    StartRecording(Option<oneshot::Sender<TriggerResponse>>),
+    /// `stop_recording`, or `record.enabled` set false (no answer).
+    StopRecording(Option<oneshot::Sender<TriggerResponse>>),
+    /// `reset_simulation`.
+    ResetSimulation(ResetSimulationRequest, oneshot::Sender<ResultResponse>),
+    /// `step_simulation`.
+    StepSimulation(u64, oneshot::Sender<ResultResponse>),
+    /// `get_simulation_state`.
+    GetSimulationState(oneshot::Sender<GetSimulationStateResponse>),
+    /// `set_simulation_state`.
+    SetSimulationState(u8, oneshot::Sender<ResultResponse>),
+    /// `get_simulator_features`.
+    GetSimulatorFeatures(oneshot::Sender<GetSimulatorFeaturesResponse>),
+}
+
+/// What the controller asks of the node after a request.
+#[derive(Debug, Default, PartialEq)]
+pub struct Effects {
+    /// `record.enabled` now has this value: tell ros2-client's parameter store.
+    pub record_enabled: Option<bool>,
+    /// Shut the node down (SetSimulationState QUITTING).
+    pub quit: bool,
+}
+
+/// Runs the simulation-control and recording requests.
+pub struct Controller {
+    commands: CommandSender,
+    params: Arc<Mutex<Parameters>>,
+    topics: Vec<Topic>,
+    recorder: Option<Recorder>,
+    /// Reset and paused, with no step since (SetSimulationState STOPPED).
+    stopped: bool,
+    log: Box<dyn Fn(bool, String) + Send>,
+}
+
+fn trigger(r: Result<String, String>) -> TriggerResponse {
+    match r {
+        Ok(message) => TriggerResponse {
+            success: true,
+            message,
+        },
+        Err(message) => TriggerResponse {
+            success: false,
+            message,
+        },
+    }
+}
+
+impl Controller {
+    /// A controller sending to the simulation thread through `commands`; `topics` are the
+    /// recorded topics; `log` takes (is a warning, text).
+    pub fn new(
+        commands: CommandSender,
+        params: Arc<Mutex<Parameters>>,
+        topics: Vec<Topic>,
+        log: Box<dyn Fn(bool, String) + Send>,
+    ) -> Self {
+        Self {
+            commands,
+            params,
+            topics,
+            recorder: None,
+            stopped: false,
+            log,
+        }
+    }
+
+    fn params(&self) -> Parameters {
+        self.params.lock().map(|p| p.clone()).unwrap_or_default()
+    }
+
+    /// Sends a command that answers, and waits for its answer.
+    async fn ask(&self, make: impl FnOnce(Reply) -> Command) -> Result<String, String> {
+        let (tx, rx) = oneshot::channel();
+        if !self.commands.send(make(tx)) {
+            return Err("the simulation thread has ended".into());
+        }
+        rx.await
+            .unwrap_or_else(|_| Err("the simulation thread has ended".into()))
+    }
+
+    fn set_record_enabled(&self, on: bool, effects: &mut Effects) {
+        if let Ok(mut p) = self.params.lock() {
+            p.record.enabled = on;
+        }
+        effects.record_enabled = Some(on);
+    }
+
+    /// The directory of the next recording.
+    pub fn next_bag_dir(p: &Parameters) -> PathBuf {
+        if p.record.path.is_empty() {
+            PathBuf::from(
+                chrono::Local::now()
+                    .format("blade_%Y_%m_%d-%H_%M_%S")
+                    .to_string(),
+            )
+        } else {
+            PathBuf::from(&p.record.path)
+        }
+    }
+
+    /// Opens the bag and hands its sink to the simulation thread; the answer comes when the
+    /// thread has taken it (so a recording asked for before the thread starts begins at t = 0).
+    pub fn open_recording(
+        &mut self,
+        effects: &mut Effects,
+    ) -> Result<(PathBuf, oneshot::Receiver<Result<String, String>>), String> {
+        self.poll_recorder(effects);
+        if let Some(r) = &self.recorder {
+            return Err(format!(
+                "already recording to {}: call stop_recording first",
+                r.dir().display()
+            ));
+        }
+        let p = self.params();
+        let dir = Self::next_bag_dir(&p);
+        let (recorder, sink) = Recorder::start(&dir, self.topics.clone())
+            .map_err(|e| format!("cannot record: {e}"))?;
+        self.recorder = Some(recorder);
+        let (reply, rx) = oneshot::channel();
+        if !self.commands.send(Command::StartRecording {
+            sink,
+            every_step: p.record.every_step,
+            reply,
+        }) {
+            return Err("the simulation thread has ended".into());
+        }
+        Ok((dir, rx))
+    }
+
+    /// Waits for [`Controller::open_recording`]'s answer and reports it.
+    pub async fn complete_recording(
+        &mut self,
+        opened: Result<(PathBuf, oneshot::Receiver<Result<String, String>>), String>,
+        effects: &mut Effects,
+    ) -> Result<String, String> {
+        let result = match opened {
+            Ok((dir, rx)) => rx
+                .await
+                .unwrap_or_else(|_| Err("the simulation thread has ended".into()))
+                .map(|m| format!("{m} to {}", dir.display())),
+            Err(e) => Err(e),
+        };
+        self.set_record_enabled(result.is_ok(), effects);
+        match &result {
+            Ok(m) => (self.log)(false, m.clone()),
+            Err(m) => (self.log)(true, m.clone()),
+        }
+        result
+    }
+
+    async fn start_recording(&mut self, effects: &mut Effects) -> Result<String, String> {
+        let opened = self.open_recording(effects);
+        self.complete_recording(opened, effects).await
+    }
+
+    async fn stop_recording(&mut self, effects: &mut Effects) -> Result<String, String> {
+        let Some(recorder) = self.recorder.take() else {
+            self.set_record_enabled(false, effects);
+            return Err("not recording".into());
+        };
+        let _ = self.ask(Command::StopRecording).await;
+        let finished = tokio::task::spawn_blocking(move || recorder.join())
+            .await
+            .map_err(|e| format!("recorder: {e}"))?;
+        self.set_record_enabled(false, effects);
+        let r = match finished.result {
+            Ok(m) => Ok(format!(
+                "bag {} closed: {} messages, {:.3} s",
+                finished.dir.display(),
+                m.message_count,
+                m.duration_ns as f64 * 1e-9
+            )),
+            Err(e) => Err(format!(
+                "bag {}: recording failed: {e}",
+                finished.dir.display()
+            )),
+        };
+        match &r {
+            Ok(m) => (self.log)(false, m.clone()),
+            Err(m) => (self.log)(true, m.clone()),
+        }
+        r
+    }
+
+    /// Notices a recorder that ended by itself (a write error) and reports it.
+    pub fn poll_recorder(&mut self, effects: &mut Effects) {
+        if self.recorder.as_ref().is_some_and(Recorder::is_finished)
+            && let Some(r) = self.recorder.take()
+        {
+            let f = r.join();
+            match f.result {
+                Ok(m) => (self.log)(
+                    false,
+                    format!(
+                        "bag {} closed: {} messages",
+                        f.dir.display(),
+                        m.message_count
+                    ),
+                ),
+                Err(e) => (self.log)(
+                    true,
+                    format!(
+                        "recording to {} stopped: {e}; what was flushed before is readable; the simulation goes on",
+                        f.dir.display()
+                    ),
+                ),
+            }
+            self.set_record_enabled(false, effects);
+        }
+    }
+
+    /// Finishes a recording in progress (at shutdown).
+    pub async fn shutdown(&mut self) {
+        let mut effects = Effects::default();
+        if self.recorder.is_some() {
+            let _ = self.stop_recording(&mut effects).await;
+        }
+    }
+
+    fn state(&self) -> u8 {
+        if self.stopped {
+            SimulationState::STATE_STOPPED
+        } else if self.commands.paused() {
+            SimulationState::STATE_PAUSED
+        } else {
+            SimulationState::STATE_PLAYING
+        }
+    }
+
+    fn result(r: Result<String, String>) -> ResultResponse {
+        ResultResponse {
+            result: match r {
+                Ok(m) => SimResult::ok(m),
+                Err(m) => SimResult::failed(SimResult::RESULT_OPERATION_FAILED, m),
+            },
+        }
+    }
+
+    /// Runs one request.
+    pub async fn handle(&mut self, c: Control) -> Effects {
+        let mut effects = Effects::default();
+        match c {
+            Control::Pause(tx) => {
+                let r = self.ask(Command::Pause).await;
+                let _ = tx.send(trigger(r));
+            }
+            Control::Unpause(tx) => {
+                let r = self.ask(Command::Resume).await;
+                if r.is_ok() {
+                    self.stopped = false;
+                }
+                let _ = tx.send(trigger(r));
+            }
+            Control::Reset(tx) => {
+                let r = self.ask(Command::Reset).await;
+                let _ = tx.send(trigger(r));
+            }
+            Control::StartRecording(tx) => {
+                let r = self.start_recording(&mut effects).await;
+                if let Some(tx) = tx {
+                    let _ = tx.send(trigger(r));
+                }
+            }
+            Control::StopRecording(tx) => {
+                let r = self.stop_recording(&mut effects).await;
+                if let Some(tx) = tx {
+                    let _ = tx.send(trigger(r));
+                }
+            }
+            Control::ResetSimulation(req, tx) => {
+                use ResetSimulationRequest as R;
+                let scope = req.scope;
+                let whole = scope == R::SCOPE_DEFAULT
+                    || scope == R::SCOPE_ALL
+                    || scope & (R::SCOPE_TIME | R::SCOPE_STATE) == (R::SCOPE_TIME | R::SCOPE_STATE);
+                let resp = if whole {
+                    Self::result(self.ask(Command::Reset).await)
+                } else {
+                    ResultResponse {
+                        result: SimResult::failed(
+                            SimResult::RESULT_FEATURE_UNSUPPORTED,
+                            format!(
+                                "scope {scope}: blade_node resets time and state together; allowed are SCOPE_DEFAULT (0), SCOPE_ALL (255) or SCOPE_TIME | SCOPE_STATE (3), with or without SCOPE_SPAWNED (nothing is spawned)"
+                            ),
+                        ),
+                    }
+                };
+                let _ = tx.send(resp);
+            }
+            Control::StepSimulation(steps, tx) => {
+                let r = self
+                    .ask(|reply| Command::Step {
+                        count: steps,
+                        reply,
+                    })
+                    .await;
+                if r.is_ok() {
+                    self.stopped = false;
+                }
+                let _ = tx.send(Self::result(r));
+            }
+            Control::GetSimulationState(tx) => {
+                let _ = tx.send(GetSimulationStateResponse {
+                    state: SimulationState {
+                        state: self.state(),
+                    },
+                    result: SimResult::ok(""),
+                });
+            }
+            Control::SetSimulationState(target, tx) => {
+                let resp = self.set_state(target, &mut effects).await;
+                let _ = tx.send(resp);
+            }
+            Control::GetSimulatorFeatures(tx) => {
+                use SimulatorFeatures as F;
+                let _ = tx.send(GetSimulatorFeaturesResponse {
+                    features: SimulatorFeatures {
+                        features: [
+                            F::SIMULATION_RESET,
+                            F::SIMULATION_STATE_GETTING,
+                            F::SIMULATION_STATE_SETTING,
+                            F::SIMULATION_STATE_PAUSE,
+                            F::STEP_SIMULATION_SINGLE,
+                            F::STEP_SIMULATION_MULTIPLE,
+                        ]
+                        .map(u16::from)
+                        .to_vec(),
+                        spawn_formats: Vec::new(),
+                        custom_info: format!(
+                            "blade_dynamics {}: a turbine blade with an under-platform friction damper. A step is one integration step. Also std_srvs/Trigger pause, unpause, reset, start_recording, stop_recording.",
+                            env!("CARGO_PKG_VERSION")
+                        ),
+                    },
+                });
+            }
+        }
+        effects
+    }
+
+    async fn set_state(&mut self, target: u8, effects: &mut Effects) -> ResultResponse {
+        use SimulationState as S;
+        let current = self.state();
+        if target == current {
+            return ResultResponse {
+                result: SimResult::failed(
+                    ALREADY_IN_TARGET_STATE,
+                    format!("already in state {target}"),
+                ),
+            };
+        }
+        match target {
+            S::STATE_PLAYING => {
+                let r = self.ask(Command::Resume).await;
+                if r.is_ok() {
+                    self.stopped = false;
+                }
+                Self::result(r)
+            }
+            S::STATE_PAUSED => {
+                let r = self.ask(Command::Pause).await;
+                if r.is_ok() {
+                    self.stopped = false;
+                }
+                Self::result(r)
+            }
+            S::STATE_STOPPED => {
+                let paused = self.ask(Command::Pause).await;
+                let r = match paused {
+                    Ok(_) => self.ask(Command::Reset).await,
+                    Err(e) => Err(e),
+                };
+                if r.is_ok() {
+                    self.stopped = true;
+                }
+                Self::result(r.map(|_| "stopped: paused at t = 0".into()))
+            }
+            S::STATE_QUITTING => {
+                effects.quit = true;
+                ResultResponse {
+                    result: SimResult::ok("quitting: the recording (if any) is finished first"),
+                }
+            }
+            _ => ResultResponse {
+                result: SimResult::failed(
+                    INCORRECT_TRANSITION,
+                    format!(
+                        "state {target}: allowed are STATE_STOPPED (0), STATE_PLAYING (1), STATE_PAUSED (2) and STATE_QUITTING (3)"
+                    ),
+                ),
+            },
+        }
+    }
+}

@@ -1,0 +1,246 @@
+//! The messages the node sends, built from the simulation thread's outputs: one place for
+//! what goes on which topic, shared by the DDS publishers and the bag recorder, so that a
+//! recording holds exactly what a subscriber sees.
+
+use super::msg::{
+    BladeState, BladeStateBatch, Clock, Header, JointState, RosMessage, SimulationEvent,
+    SimulationStats, Time, Vector3, Wrench, WrenchStamped,
+};
+use super::runner::{Batch, Event, Output};
+use crate::integrator::Sample;
+
+/// A published topic: its name (relative to the node's namespace unless it starts with `/`)
+/// and its type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TopicSpec {
+    /// Name as the node resolves it.
+    pub name: &'static str,
+    /// `pkg/Name`.
+    pub type_name: &'static str,
+    /// Latched: late joiners get the history (QoS transient local).
+    pub latched: bool,
+}
+
+/// Every topic the node publishes (but `/rosout`), in [`Message::topic`] order.
+pub const PUBLISHED: [TopicSpec; 7] = [
+    TopicSpec {
+        name: "state",
+        type_name: "blade_dynamics/BladeState",
+        latched: false,
+    },
+    TopicSpec {
+        name: "joint_states",
+        type_name: "sensor_msgs/JointState",
+        latched: false,
+    },
+    TopicSpec {
+        name: "contact_wrench",
+        type_name: "geometry_msgs/WrenchStamped",
+        latched: false,
+    },
+    TopicSpec {
+        name: "state_batch",
+        type_name: "blade_dynamics/BladeStateBatch",
+        latched: false,
+    },
+    TopicSpec {
+        name: "stats",
+        type_name: "blade_dynamics/SimulationStats",
+        latched: false,
+    },
+    TopicSpec {
+        name: "events",
+        type_name: "blade_dynamics/SimulationEvent",
+        latched: true,
+    },
+    TopicSpec {
+        name: "/clock",
+        type_name: "rosgraph_msgs/Clock",
+        latched: false,
+    },
+];
+
+/// One message for one of the [`PUBLISHED`] topics.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Message {
+    /// `state`.
+    State(BladeState),
+    /// `joint_states`.
+    Joints(JointState),
+    /// `contact_wrench`.
+    Wrench(WrenchStamped),
+    /// `state_batch`.
+    Batch(BladeStateBatch),
+    /// `stats`.
+    Stats(SimulationStats),
+    /// `events`.
+    Event(SimulationEvent),
+    /// `/clock`.
+    Clock(Clock),
+}
+
+impl Message {
+    /// Index of its topic in [`PUBLISHED`].
+    pub fn topic(&self) -> usize {
+        match self {
+            Message::State(_) => 0,
+            Message::Joints(_) => 1,
+            Message::Wrench(_) => 2,
+            Message::Batch(_) => 3,
+            Message::Stats(_) => 4,
+            Message::Event(_) => 5,
+            Message::Clock(_) => 6,
+        }
+    }
+
+    /// Simulated time it refers to (s).
+    pub fn time(&self) -> f64 {
+        match self {
+            Message::State(m) => m.header.stamp.seconds(),
+            Message::Joints(m) => m.header.stamp.seconds(),
+            Message::Wrench(m) => m.header.stamp.seconds(),
+            Message::Batch(m) => m.header.stamp.seconds(),
+            Message::Stats(m) => m.header.stamp.seconds(),
+            Message::Event(m) => m.header.stamp.seconds(),
+            Message::Clock(m) => m.clock.seconds(),
+        }
+    }
+
+    /// Serialised as on the wire: the CDR little-endian encapsulation header, then the
+    /// message (what rosbag2 stores for `cdr` channels).
+    pub fn to_cdr(&self) -> Vec<u8> {
+        match self {
+            Message::State(m) => cdr(m),
+            Message::Joints(m) => cdr(m),
+            Message::Wrench(m) => cdr(m),
+            Message::Batch(m) => cdr(m),
+            Message::Stats(m) => cdr(m),
+            Message::Event(m) => cdr(m),
+            Message::Clock(m) => cdr(m),
+        }
+    }
+}
+
+/// CDR encapsulation header of little-endian plain CDR (`CDR_LE`).
+pub const CDR_LE_HEADER: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
+
+/// `m` as CDR little endian with its encapsulation header.
+pub fn cdr<M: RosMessage>(m: &M) -> Vec<u8> {
+    let mut out = CDR_LE_HEADER.to_vec();
+    // Writing to a Vec fails only if a type cannot be serialised, which ours all can.
+    if let Err(e) = cdr_encoding::to_writer::<M, byteorder::LittleEndian, _>(&mut out, m) {
+        unreachable!("CDR serialisation of {} failed: {e}", M::NAME);
+    }
+    out
+}
+
+/// Decodes CDR with its encapsulation header (either byte order).
+pub fn from_cdr<M: RosMessage>(data: &[u8]) -> Result<M, String> {
+    if data.len() < 4 {
+        return Err(format!("{} bytes: shorter than the CDR header", data.len()));
+    }
+    let body = &data[4..];
+    let r = match data[1] {
+        0x01 | 0x03 => cdr_encoding::from_bytes::<M, byteorder::LittleEndian>(body),
+        0x00 | 0x02 => cdr_encoding::from_bytes::<M, byteorder::BigEndian>(body),
+        k => return Err(format!("encapsulation kind {k:#04x}: not plain CDR")),
+    };
+    r.map(|(m, _)| m)
+        .map_err(|e| format!("{}: {e}", M::full_name()))
+}
+
+fn frame(t: f64) -> Header {
+    Header {
+        stamp: Time::from_seconds(t),
+        frame_id: "disc".into(),
+    }
+}
+
+/// `BladeState` from a sample.
+pub fn blade_state(s: &Sample) -> BladeState {
+    BladeState {
+        header: frame(s.time),
+        blade_displacement: s.y1,
+        blade_velocity: s.v1,
+        damper_displacement: s.y2,
+        damper_velocity: s.v2,
+        relative_displacement: s.relative_displacement(),
+        normal_load: s.normal_load,
+        friction_force: s.friction_force,
+        contact_state: s.contact as u8,
+        disc_speed: s.disc_speed,
+        disc_acceleration: s.disc_acceleration,
+        excitation_force: s.excitation_force,
+        undamped_blade_displacement: s.undamped_y1,
+    }
+}
+
+/// `BladeStateBatch` from a batch.
+pub fn blade_state_batch(b: &Batch) -> BladeStateBatch {
+    let col = |f: fn(&Sample) -> f64| b.samples.iter().map(f).collect::<Vec<f64>>();
+    BladeStateBatch {
+        header: frame(b.start_time),
+        sample_period: b.sample_period,
+        blade_displacement: col(|s| s.y1),
+        blade_velocity: col(|s| s.v1),
+        damper_displacement: col(|s| s.y2),
+        normal_load: col(|s| s.normal_load),
+        friction_force: col(|s| s.friction_force),
+        contact_state: b.samples.iter().map(|s| s.contact as u8).collect(),
+        disc_speed: col(|s| s.disc_speed),
+        excitation_force: col(|s| s.excitation_force),
+        undamped_blade_displacement: col(|s| s.undamped_y1),
+    }
+}
+
+/// `SimulationEvent` from an event.
+pub fn simulation_event(e: &Event) -> SimulationEvent {
+    let (target_speed, ramp_time) = e.disc_speed.unwrap_or((f64::NAN, f64::NAN));
+    SimulationEvent {
+        header: frame(e.time),
+        kind: e.kind as u8,
+        step: e.step,
+        target_speed,
+        ramp_time,
+        parameters: e.parameters.to_yaml("/**"),
+    }
+}
+
+/// The messages of one output, in publication order; `clock` adds `/clock` to a state.
+pub fn messages(o: &Output, clock: bool, mut f: impl FnMut(Message)) {
+    match o {
+        Output::State {
+            sample: s,
+            clock: c,
+        } => {
+            f(Message::State(blade_state(s)));
+            f(Message::Joints(JointState {
+                header: frame(s.time),
+                name: vec!["blade".into(), "damper".into()],
+                position: vec![s.y1, s.y2],
+                velocity: vec![s.v1, s.v2],
+                effort: vec![-s.friction_force, s.friction_force],
+            }));
+            f(Message::Wrench(WrenchStamped {
+                header: frame(s.time),
+                wrench: Wrench {
+                    force: Vector3 {
+                        x: 0.0,
+                        y: -s.friction_force,
+                        z: s.normal_load,
+                    },
+                    torque: Vector3::default(),
+                },
+            }));
+            if *c || clock {
+                f(Message::Clock(Clock {
+                    clock: Time::from_seconds(s.time),
+                }));
+            }
+        }
+        Output::Batch(b) => f(Message::Batch(blade_state_batch(b))),
+        Output::Stats(s) => f(Message::Stats(s.clone())),
+        Output::Event(e) => f(Message::Event(simulation_event(e))),
+        Output::Log(..) => {}
+    }
+}
