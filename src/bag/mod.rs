@@ -13,6 +13,7 @@
 //! a killed recorder leaves it), and a bare `.mcap` file.
 
 mod metadata;
+pub mod run;
 
 pub use metadata::{BagMetadata, FileInfo, TopicInfo};
 

@@ -137,7 +137,21 @@ fn flatten(
 /// a decimal point (`2.0e-5`, not `2e-5`, which YAML 1.1 readers take for a string).
 fn yaml_scalar(v: &Value) -> String {
     match v {
-        Value::String(s) => s.clone(),
+        // A plain scalar only where YAML reads it back as this string: not empty, not a
+        // number, bool or null, no special characters; else double-quoted.
+        Value::String(s)
+            if !s.is_empty()
+                && s.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "_-/.".contains(c))
+                && matches!(Value::parse_scalar(s), Value::String(_))
+                && !matches!(
+                    s.to_ascii_lowercase().as_str(),
+                    "null" | "~" | "yes" | "no" | "on" | "off"
+                ) =>
+        {
+            s.clone()
+        }
+        Value::String(s) => format!("{s:?}"),
         Value::Double(x) if x.is_nan() => ".nan".into(),
         Value::Double(x) if x.is_infinite() => if *x > 0.0 { ".inf" } else { "-.inf" }.into(),
         Value::Double(x) => {

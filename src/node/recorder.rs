@@ -170,3 +170,36 @@ fn record(mut writer: BagWriter, rx: Receiver<Output>) -> Finished {
     };
     Finished { dir, result }
 }
+
+/// Runs the node's simulation thread offline, as fast as possible, for `params`'
+/// `simulation.duration`, recording what the node would publish to bag `dir` (the root
+/// namespace's topic names). The same bag as `blade_node --record` gives, without DDS.
+pub fn record_offline(
+    params: &crate::config::Parameters,
+    dir: &Path,
+) -> Result<BagMetadata, BagError> {
+    let mut p = params.clone();
+    p.node.real_time_factor = 0.0;
+    let steps = p.steps();
+    let topics = bag_topics(|n| {
+        if n.starts_with('/') {
+            n.to_string()
+        } else {
+            format!("/{n}")
+        }
+    });
+    let (recorder, sink) = Recorder::start(dir, topics)?;
+    let (cmd_tx, cmd_rx) = super::runner::command_queue();
+    let (reply, _answer) = tokio::sync::oneshot::channel();
+    cmd_tx.send(super::runner::Command::StartRecording {
+        sink,
+        every_step: p.record.every_step,
+        reply,
+    });
+    let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(1024);
+    let drain = std::thread::spawn(move || while out_rx.blocking_recv().is_some() {});
+    let _ = super::runner::run_until(p, cmd_rx, out_tx, Some(steps));
+    let _ = drain.join();
+    drop(cmd_tx);
+    recorder.join().result
+}

@@ -30,8 +30,13 @@ use std::path::{Path, PathBuf};
 /// Arguments of `blade_sim analyze`.
 #[derive(clap::Args)]
 pub struct AnalyzeArgs {
-    /// A directory written by `blade_sim run --out DIR` (timeseries.csv, parameters.yaml).
+    /// A directory written by `blade_sim run --out DIR` (timeseries.csv, parameters.yaml), or
+    /// a bag: a rosbag2 directory in MCAP storage (or one .mcap file) recorded by
+    /// `blade_node --record`, `blade_sim run --bag` or `ros2 bag record` of the node's topics.
     pub dir: PathBuf,
+    /// In a bag of several blades: the `state_batch` (or `state`) topic to analyse.
+    #[arg(long, value_name = "TOPIC")]
+    pub topic: Option<String>,
     /// The run's parameters, if DIR has no parameters.yaml (older runs).
     #[arg(long = "params", value_name = "FILE")]
     pub params: Option<PathBuf>,
@@ -190,16 +195,40 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
             args.flag
         )));
     }
-    let params = run_parameters(&args.dir, args.params.as_deref())?;
-    let record = read_timeseries(&args.dir.join("timeseries.csv"))
-        .map_err(|e| CliError::Input(e.to_string()))?;
+    let is_bag = args.dir.is_file()
+        || args.dir.join("metadata.yaml").is_file()
+        || (!args.dir.join("timeseries.csv").exists()
+            && std::fs::read_dir(&args.dir).is_ok_and(|d| {
+                d.flatten()
+                    .any(|e| e.path().extension().is_some_and(|x| x == "mcap"))
+            }));
+    let mut bag_report = None;
+    let (params, record) = if is_bag {
+        let given = match &args.params {
+            Some(p) => Some(run_parameters(&args.dir, Some(p))?),
+            None => None,
+        };
+        let run = blade_dynamics::bag::run::read_run(&args.dir, args.topic.as_deref(), given)
+            .map_err(|e| CliError::Input(e.to_string()))?;
+        print_bag_report(&run.report);
+        bag_report = Some(bag_json(&run.report));
+        (run.parameters, run.record)
+    } else {
+        let params = run_parameters(&args.dir, args.params.as_deref())?;
+        let record = read_timeseries(&args.dir.join("timeseries.csv"))
+            .map_err(|e| CliError::Input(e.to_string()))?;
+        (params, record)
+    };
     let mut options = AnalysisOptions::for_parameters(&params);
     options.search.flag = args.flag;
     let full = FullAnalysis::new(&record, &options)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| args.dir.join("analysis"));
+    let out = args.out.clone().unwrap_or_else(|| {
+        if args.dir.is_file() {
+            args.dir.with_extension("analysis")
+        } else {
+            args.dir.join("analysis")
+        }
+    });
     std::fs::create_dir_all(&out)?;
     // The run's own summary (refined N and f1 ranges, transitions) goes along, if present.
     let summary: Option<serde_json::Value> = std::fs::read_to_string(args.dir.join("summary.json"))
@@ -207,6 +236,7 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
         .and_then(|t| serde_json::from_str(&t).ok());
     let mut json = full.to_json();
     json["run_summary"] = summary.clone().unwrap_or(serde_json::Value::Null);
+    json["bag"] = bag_report.unwrap_or(serde_json::Value::Null);
     let text = serde_json::to_string_pretty(&json).map_err(std::io::Error::other)?;
     write_text(&out.join("analysis.json"), &(text + "\n"))?;
     write_table(
@@ -264,6 +294,41 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
     }
     print_summary(&full, &out);
     Ok(())
+}
+
+fn bag_json(r: &blade_dynamics::bag::run::BagRunReport) -> serde_json::Value {
+    json!({
+        "topic": r.topic,
+        "type": r.type_name,
+        "samples": r.samples,
+        "messages": r.messages,
+        "events": r.events,
+        "replayed": r.replayed,
+        "replay_y1_max_deviation_m": r.replay_y1_deviation,
+        "replay_baseline_max_deviation_m": r.replay_baseline_deviation,
+        "files": r.read.files,
+        "truncated": r.read.truncated.iter().map(|(f, e)| json!({"file": f, "error": e})).collect::<Vec<_>>(),
+        "warnings": r.warnings,
+    })
+}
+
+fn print_bag_report(r: &blade_dynamics::bag::run::BagRunReport) {
+    println!(
+        "bag: {} samples from {} messages on {} ({}), {} events",
+        r.samples, r.messages, r.topic, r.type_name, r.events
+    );
+    if r.replayed {
+        println!(
+            "replay of the events: |y1 recorded - replayed| <= {:.3e} m{}; the undamped baseline and damper velocity are the replay's",
+            r.replay_y1_deviation.unwrap_or(f64::NAN),
+            r.replay_baseline_deviation
+                .map(|d| format!(", |y1' recorded - replayed| <= {d:.3e} m"))
+                .unwrap_or_default()
+        );
+    }
+    for w in &r.warnings {
+        println!("warning: {w}");
+    }
 }
 
 fn print_summary(full: &FullAnalysis, out: &Path) {

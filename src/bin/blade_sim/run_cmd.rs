@@ -19,6 +19,10 @@ pub struct RunArgs {
     /// Write timeseries.csv, summary.json and parameters.yaml into this directory.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Also write the run as the node would record it: a rosbag2 directory (MCAP storage)
+    /// holding every topic the node publishes; DIR must not exist.
+    #[arg(long, value_name = "DIR")]
+    pub bag: Option<PathBuf>,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -31,6 +35,15 @@ pub fn run_command(args: &RunArgs) -> Result<(), CliError> {
 }
 
 fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
+    if let Some(bag) = &args.bag {
+        // Checked before the run, so that a bad directory costs nothing.
+        if bag.exists() {
+            return Err(std::io::Error::other(format!(
+                "--bag {}: exists already; a bag needs a new directory",
+                bag.display()
+            )));
+        }
+    }
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir)?;
     }
@@ -74,6 +87,18 @@ fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
         sim.stored_energy(),
         wall,
     );
+    if let Some(bag) = &args.bag {
+        let m = blade_dynamics::node::recorder::record_offline(params, bag)
+            .map_err(|e| std::io::Error::other(e.to_string()))?;
+        if !args.quiet {
+            eprintln!(
+                "wrote bag {}: {} messages on {} topics",
+                bag.display(),
+                m.message_count,
+                m.topics.len()
+            );
+        }
+    }
     match (&args.out, csv) {
         (Some(dir), Some(w)) => {
             w.finish()?;

@@ -1,0 +1,449 @@
+//! A recorded run read back from a bag, for `blade_sim analyze BAG_DIR`.
+//!
+//! The reader takes what any recorder of the node's topics leaves, the node's own
+//! (`--record`) or `ros2 bag record`: it finds the topics by type, not by name, orders by log
+//! time, drops duplicates, and takes the last run of the bag (after its last `START` or
+//! `RESET` event). It rebuilds the run from the `events` topic (the parameters at the start and
+//! every command, at the step where it took effect) by replaying the core, which gives the
+//! undamped baseline and the damper velocity (not on `state_batch`) and checks the recording
+//! sample by sample against the replay.
+
+use super::{BagError, BagReader, ReadReport};
+use crate::analysis::Record;
+use crate::config::Parameters;
+use crate::integrator::Simulation;
+use crate::model::ContactKind;
+use crate::node::msg::{BladeState, BladeStateBatch, RosMessage, SimulationEvent};
+use crate::node::runner::EventKind;
+use crate::node::topics::from_cdr;
+use std::path::Path;
+
+/// A run read from a bag.
+#[derive(Debug, Clone)]
+pub struct BagRun {
+    /// Its samples, the baseline and damper velocity from the replay.
+    pub record: Record,
+    /// Its parameters at the start (from the events, or given).
+    pub parameters: Parameters,
+    /// What was found on the way.
+    pub report: BagRunReport,
+}
+
+/// What reading the run found.
+#[derive(Debug, Clone, Default)]
+pub struct BagRunReport {
+    /// Topic the samples came from.
+    pub topic: String,
+    /// Its type.
+    pub type_name: String,
+    /// Samples.
+    pub samples: usize,
+    /// Messages of that topic used (after dropping duplicates and other runs).
+    pub messages: usize,
+    /// Events of the run.
+    pub events: usize,
+    /// Whether the baseline and damper velocity come from a replay of the events.
+    pub replayed: bool,
+    /// Largest |y1 recorded − y1 replayed| (m).
+    pub replay_y1_deviation: Option<f64>,
+    /// Largest |y1' recorded − y1' replayed| (m), if the bag carries the baseline.
+    pub replay_baseline_deviation: Option<f64>,
+    /// Reading the files.
+    pub read: ReadReport,
+    /// Things the analysis should say.
+    pub warnings: Vec<String>,
+}
+
+fn format_err(path: &Path, message: String) -> BagError {
+    BagError::Format {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+struct Sampled {
+    time: f64,
+    y1: f64,
+    v1: f64,
+    y2: f64,
+    normal_load: f64,
+    friction_force: f64,
+    contact: u8,
+    undamped_y1: f64,
+}
+
+/// Reads the last run of bag `path`. `topic` picks the sample topic when the bag holds
+/// several blades; `given` replaces the parameters of the events.
+pub fn read_run(
+    path: &Path,
+    topic: Option<&str>,
+    given: Option<Parameters>,
+) -> Result<BagRun, BagError> {
+    let reader = BagReader::open(path)?;
+    let batch_type = BladeStateBatch::ros_type();
+    let state_type = BladeState::ros_type();
+    let event_type = SimulationEvent::ros_type();
+    let mut raw: Vec<(u64, usize, String, String, Vec<u8>)> = Vec::new();
+    let read = reader.read(|m| {
+        if m.type_name == batch_type || m.type_name == state_type || m.type_name == event_type {
+            raw.push((
+                m.log_time,
+                raw.len(),
+                m.topic.to_string(),
+                m.type_name.to_string(),
+                m.data.to_vec(),
+            ));
+        }
+    })?;
+    // Log-time order (stable): a `ros2 bag record` bag may hold channels in any order.
+    raw.sort_by_key(|r| (r.0, r.1));
+    let mut report = BagRunReport {
+        read,
+        ..Default::default()
+    };
+    for (file, e) in &report.read.truncated {
+        report.warnings.push(format!(
+            "{}: ends early ({e}); read up to its last complete chunk",
+            file.display()
+        ));
+    }
+
+    // The sample topic: state_batch, else state; by type, so remapped names work.
+    let topics_of = |ty: &str| {
+        let mut t: Vec<String> = raw
+            .iter()
+            .filter(|r| r.3 == ty)
+            .map(|r| r.2.clone())
+            .collect();
+        t.sort();
+        t.dedup();
+        t
+    };
+    let batches = topics_of(&batch_type);
+    let states = topics_of(&state_type);
+    let (sample_topic, sample_type) = match topic {
+        Some(t) => {
+            let ty = raw
+                .iter()
+                .find(|r| r.2 == t)
+                .map(|r| r.3.clone())
+                .ok_or_else(|| {
+                    format_err(
+                        path,
+                        format!(
+                            "no topic {t} of type {batch_type} or {state_type}; the bag has {}",
+                            batches
+                                .iter()
+                                .chain(&states)
+                                .cloned()
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    )
+                })?;
+            (t.to_string(), ty)
+        }
+        None => match (batches.as_slice(), states.as_slice()) {
+            ([one], _) => (one.clone(), batch_type.clone()),
+            ([], [one]) => (one.clone(), state_type.clone()),
+            ([], []) => {
+                return Err(format_err(
+                    path,
+                    format!("no {batch_type} or {state_type} topic: nothing to analyse"),
+                ));
+            }
+            (b, s) => {
+                let all = if b.is_empty() { s } else { b };
+                return Err(format_err(
+                    path,
+                    format!(
+                        "several blades in this bag ({}): pick one with --topic",
+                        all.join(", ")
+                    ),
+                ));
+            }
+        },
+    };
+    // The events topic of the same node: the sample topic's namespace + /events.
+    let ns = sample_topic.rsplit_once('/').map(|(a, _)| a).unwrap_or("");
+    let event_topics = topics_of(&event_type);
+    let event_topic = event_topics
+        .iter()
+        .find(|t| t.rsplit_once('/').map(|(a, _)| a).unwrap_or("") == ns)
+        .cloned();
+
+    // Walk in log order; a START or RESET event, or time running back, starts a new run.
+    let mut samples: Vec<Sampled> = Vec::new();
+    let mut events: Vec<SimulationEvent> = Vec::new();
+    let mut interval: Option<f64> = None;
+    let mut messages = 0usize;
+    let mut next_time = f64::NEG_INFINITY;
+    let mut seen_events: Vec<(u64, u8, u64, u32)> = Vec::new();
+    for (_, _, t, ty, data) in &raw {
+        if Some(t) == event_topic.as_ref() && *ty == event_type {
+            let e: SimulationEvent = from_cdr(data).map_err(|m| format_err(path, m))?;
+            // A latched topic is delivered again to late joiners: each event once.
+            let key = (
+                e.step,
+                e.kind,
+                e.header.stamp.sec as u64,
+                e.header.stamp.nanosec,
+            );
+            if seen_events.contains(&key) {
+                continue;
+            }
+            seen_events.push(key);
+            if matches!(
+                EventKind::from_u8(e.kind),
+                Some(EventKind::Start | EventKind::Reset)
+            ) {
+                samples.clear();
+                events.clear();
+                messages = 0;
+                next_time = f64::NEG_INFINITY;
+            }
+            events.push(e);
+            continue;
+        }
+        if *t != sample_topic {
+            continue;
+        }
+        let mut batch: Vec<Sampled> = Vec::new();
+        let (start, period) = if *ty == batch_type {
+            let b: BladeStateBatch = from_cdr(data).map_err(|m| format_err(path, m))?;
+            let n = b.blade_displacement.len();
+            let cols = [
+                b.blade_velocity.len(),
+                b.damper_displacement.len(),
+                b.normal_load.len(),
+                b.friction_force.len(),
+                b.contact_state.len(),
+                b.undamped_blade_displacement.len(),
+            ];
+            if cols.iter().any(|&c| c != n) {
+                return Err(format_err(
+                    path,
+                    format!(
+                        "{sample_topic} at t = {} s: columns of different lengths",
+                        b.header.stamp.seconds()
+                    ),
+                ));
+            }
+            let t0 = b.header.stamp.seconds();
+            for i in 0..n {
+                batch.push(Sampled {
+                    time: t0 + i as f64 * b.sample_period,
+                    y1: b.blade_displacement[i],
+                    v1: b.blade_velocity[i],
+                    y2: b.damper_displacement[i],
+                    normal_load: b.normal_load[i],
+                    friction_force: b.friction_force[i],
+                    contact: b.contact_state[i],
+                    undamped_y1: b.undamped_blade_displacement[i],
+                });
+            }
+            (t0, b.sample_period)
+        } else {
+            let s: BladeState = from_cdr(data).map_err(|m| format_err(path, m))?;
+            let t0 = s.header.stamp.seconds();
+            batch.push(Sampled {
+                time: t0,
+                y1: s.blade_displacement,
+                v1: s.blade_velocity,
+                y2: s.damper_displacement,
+                normal_load: s.normal_load,
+                friction_force: s.friction_force,
+                contact: s.contact_state,
+                undamped_y1: s.undamped_blade_displacement,
+            });
+            let period = samples.last().map(|l| t0 - l.time).unwrap_or(f64::NAN);
+            (t0, period)
+        };
+        if batch.is_empty() {
+            continue;
+        }
+        let tol = 1e-7;
+        if start < next_time - tol {
+            if start < samples.first().map(|s| s.time).unwrap_or(f64::INFINITY) - tol {
+                // Time ran back with no reset event seen: a new run.
+                samples.clear();
+                events.clear();
+                messages = 0;
+            } else {
+                // Already have it (delivered twice).
+                continue;
+            }
+        }
+        if let (Some(dt), Some(last)) = (interval, samples.last())
+            && period.is_finite()
+            && (start - last.time - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9
+        {
+            return Err(format_err(
+                path,
+                format!(
+                    "{sample_topic}: samples missing between t = {} s and {} s (every {dt} s expected); the recording is not complete",
+                    last.time, start
+                ),
+            ));
+        }
+        if interval.is_none() && period.is_finite() && period > 0.0 {
+            interval = Some(period);
+        }
+        next_time = batch.last().map(|s| s.time).unwrap_or(start) + period.max(0.0);
+        samples.extend(batch);
+        messages += 1;
+    }
+    let interval = interval.ok_or_else(|| {
+        format_err(
+            path,
+            format!("{sample_topic}: fewer than two samples, no sample interval"),
+        )
+    })?;
+    if *sample_type == state_type {
+        report.warnings.push(format!(
+            "samples from {sample_topic} (BladeState at publish_rate, every {interval} s); record state_batch for every sample at batch.sample_rate"
+        ));
+    }
+    report.topic = sample_topic.clone();
+    report.type_name = sample_type.clone();
+    report.samples = samples.len();
+    report.messages = messages;
+    report.events = events.len();
+
+    // Parameters: given, else from the run's first event.
+    let first_event = events.first().filter(|e| {
+        matches!(
+            EventKind::from_u8(e.kind),
+            Some(EventKind::Start | EventKind::Reset)
+        ) && e.step == 0
+    });
+    let parameters = match (given, first_event) {
+        (Some(p), _) => p,
+        (None, Some(e)) => Parameters::default()
+            .with_yaml(&e.parameters, "the bag's START event", "/blade_node")
+            .map_err(|err| format_err(path, format!("parameters of the START event: {err}")))?,
+        (None, None) => {
+            return Err(format_err(
+                path,
+                format!(
+                    "no START or RESET event on {} before the samples: the run's parameters are unknown; record the node's `events` topic from the start, or give them with --params FILE",
+                    event_topic.as_deref().unwrap_or("events")
+                ),
+            ));
+        }
+    };
+
+    // Replay the run from its events.
+    let h = parameters.integration.step;
+    let every = (interval / h).round() as u64;
+    let replay_ok = first_event.is_some()
+        && every >= 1
+        && ((every as f64 * h) - interval).abs() < 1e-9 * interval.max(1.0) + 1e-12;
+    let mut v2 = vec![f64::NAN; samples.len()];
+    let mut undamped_y1: Vec<f64> = samples.iter().map(|s| s.undamped_y1).collect();
+    let mut undamped_v1 = vec![f64::NAN; samples.len()];
+    if replay_ok {
+        let mut sim = Simulation::new(
+            parameters.model(),
+            parameters.drive(),
+            parameters.integration(),
+        )
+        .with_baseline(true);
+        let mut current = parameters.clone();
+        let mut pending = events.iter().skip(1).peekable();
+        let (mut dev_y1, mut dev_base) = (0.0f64, 0.0f64);
+        let mut has_recorded_baseline = false;
+        for (i, s) in samples.iter().enumerate() {
+            let target = (s.time / h).round() as u64;
+            while sim.steps() < target {
+                while let Some(e) = pending.next_if(|e| e.step <= sim.steps()) {
+                    apply_event(&mut sim, &mut current, e).map_err(|m| format_err(path, m))?;
+                }
+                sim.step();
+            }
+            while let Some(e) = pending.next_if(|e| e.step <= sim.steps()) {
+                apply_event(&mut sim, &mut current, e).map_err(|m| format_err(path, m))?;
+            }
+            let r = sim.sample();
+            v2[i] = r.v2;
+            undamped_v1[i] = r.undamped_v1;
+            dev_y1 = dev_y1.max((r.y1 - s.y1).abs());
+            if s.undamped_y1.is_finite() {
+                has_recorded_baseline = true;
+                dev_base = dev_base.max((r.undamped_y1 - s.undamped_y1).abs());
+            }
+            undamped_y1[i] = r.undamped_y1;
+        }
+        report.replayed = true;
+        report.replay_y1_deviation = Some(dev_y1);
+        report.replay_baseline_deviation = has_recorded_baseline.then_some(dev_base);
+        let scale = samples.iter().map(|s| s.y1.abs()).fold(0.0, f64::max);
+        if dev_y1 > 1e-9 * scale.max(1e-12) {
+            report.warnings.push(format!(
+                "the replay of the events differs from the recording by up to {dev_y1:.3e} m in y1: the events may be incomplete (record them from the start)"
+            ));
+        }
+    } else {
+        report.warnings.push(
+            "no replay (no START event, or the sample interval is not a whole number of integration steps): the baseline is the recorded one and the damper velocity is unknown"
+                .into(),
+        );
+    }
+    let contact = samples
+        .iter()
+        .map(|s| match s.contact {
+            BladeState::STICK => Ok(ContactKind::Stick),
+            BladeState::SLIP => Ok(ContactKind::Slip),
+            BladeState::SEPARATED => Ok(ContactKind::Separated),
+            k => Err(format_err(
+                path,
+                format!("contact_state {k} at t = {} s: allowed are 0, 1, 2", s.time),
+            )),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let record = Record {
+        start_time: samples[0].time,
+        interval,
+        y1: samples.iter().map(|s| s.y1).collect(),
+        v1: samples.iter().map(|s| s.v1).collect(),
+        y2: samples.iter().map(|s| s.y2).collect(),
+        v2,
+        friction_force: samples.iter().map(|s| s.friction_force).collect(),
+        normal_load: samples.iter().map(|s| s.normal_load).collect(),
+        contact,
+        undamped_y1,
+        undamped_v1,
+    };
+    Ok(BagRun {
+        record,
+        parameters,
+        report,
+    })
+}
+
+/// Applies one recorded event to a replay, as the node's simulation thread applied it.
+fn apply_event(
+    sim: &mut Simulation,
+    current: &mut Parameters,
+    e: &SimulationEvent,
+) -> Result<(), String> {
+    let kind = EventKind::from_u8(e.kind)
+        .ok_or_else(|| format!("event kind {}: allowed are 0 to 6", e.kind))?;
+    match kind {
+        EventKind::DiscSpeed => sim.command_disc_speed(e.target_speed, e.ramp_time),
+        EventKind::Excitation | EventKind::Parameters => {
+            let next = Parameters::default()
+                .with_yaml(&e.parameters, "a bag event", "/blade_node")
+                .map_err(|err| format!("parameters of the event at step {}: {err}", e.step))?;
+            if next.model() != current.model() {
+                sim.set_model(next.model());
+            }
+            if next.excitation() != current.excitation() {
+                sim.set_excitation(next.excitation());
+            }
+            *current = next;
+        }
+        EventKind::Start | EventKind::Reset | EventKind::Pause | EventKind::Resume => {}
+    }
+    Ok(())
+}
