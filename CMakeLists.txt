@@ -23,6 +23,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/BladeStateBatch.msg"
   "msg/DiscSpeedCommand.msg"
   "msg/ExcitationCommand.msg"
+  "msg/SimulationEvent.msg"
   "msg/SimulationStats.msg"
   DEPENDENCIES builtin_interfaces std_msgs
 )

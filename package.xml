@@ -20,7 +20,7 @@
     Turbine blade with an under-platform friction damper on a rotating bladed disc: the node
     blade_node integrates the two-degree-of-freedom model in real or scaled time and publishes
     displacements, normal load and friction force; messages BladeState, BladeStateBatch,
-    DiscSpeedCommand, ExcitationCommand and SimulationStats.
+    DiscSpeedCommand, ExcitationCommand, SimulationEvent and SimulationStats.
   </description>
   <maintainer email="maintainers@users.noreply.bladedynamics.example">blade_dynamics maintainers</maintainer>
   <license>Apache-2.0</license>
@@ -40,6 +40,11 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <!-- Services blade_node serves (std_srvs/Trigger, simulation_interfaces/ResetSimulation,
+       StepSimulation, GetSimulationState, SetSimulationState, GetSimulatorFeatures): likewise
+       needed installed by `ros2 service call` and rclpy/rclcpp clients. -->
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>simulation_interfaces</exec_depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
   <!-- launch/blade.launch.py -->

@@ -1,28 +1,41 @@
-//! Our messages and ROS 2 packaging against ROS 2's own definitions and tools, without a ROS
-//! installation or a colcon run:
+//! Our messages, services and ROS 2 packaging against ROS 2's own definitions and tools, without
+//! a ROS installation or a colcon run:
 //! - every `msg/*.msg` parses with the ROS 2 IDL parser (`rosidl_adapter`, Debian
-//!   `python3-rosidl`);
+//!   `python3-rosidl`), and so do the standard definitions the library embeds
+//!   ([`DEFINITIONS`], whose entries for our package are the `msg/` files byte for byte), the
+//!   `.srv` texts of the services the node serves and the `simulation_interfaces` messages they
+//!   use;
 //! - each message struct of `src/node/msg.rs` has exactly the fields of its `.msg`, in order and
 //!   with the same types, as serde sees them (serde-reflection): serde's field order and formats
-//!   are what CDR puts on the wire; likewise the standard types the node sends, against their
-//!   ROS 2 definitions written out below;
-//! - the constants of the `.msg` files equal the Rust ones, the DDS type names follow
-//!   `pkg::msg::dds_::Type_`;
+//!   are what CDR puts on the wire; likewise the standard types the node sends and the request
+//!   and response of each service;
+//! - the constants of the definitions equal the Rust ones, the DDS type names follow
+//!   `pkg::msg::dds_::Type_` and `pkg::srv::dds_::Type_Request_`;
+//! - the `ros2msg` schema a bag embeds for each published type
+//!   ([`concatenated_definition`]) holds every type it uses once, each block parses with rosidl
+//!   and the whole is read the same way by the `rosbags` Python package;
 //! - `package.xml`, `CMakeLists.txt` and the launch file agree with the messages, the crate and
 //!   each other.
 
 use blade_dynamics::config::PARAMETERS;
 use blade_dynamics::model::{ContactKind, PhaseForm};
 use blade_dynamics::node::msg::{
-    BladeState, BladeStateBatch, Clock, DiscSpeedCommand, ExcitationCommand, Float64, Header,
-    JointState, RosMessage, SimulationStats, WrenchStamped,
+    self, BladeState, BladeStateBatch, Clock, DEFINITION_SEPARATOR, DEFINITIONS, DiscSpeedCommand,
+    EmptyRequest, ExcitationCommand, Float64, GetSimulationState, GetSimulatorFeatures, Header,
+    JointState, ResetSimulation, ResetSimulationRequest, RosMessage, RosService,
+    SIMULATION_INTERFACES_MSGS, SetSimulationState, SimResult, SimulationEvent, SimulationState,
+    SimulationStats, SimulatorFeatures, StepSimulation, Trigger, WrenchStamped,
+    concatenated_definition,
 };
+use blade_dynamics::node::runner::EventKind;
+use blade_dynamics::node::topics::PUBLISHED;
 use serde::Deserialize;
-use serde_json::Value as Json;
+use serde_json::{Value as Json, json};
 use serde_reflection::{ContainerFormat, Format, Registry, Tracer, TracerConfig};
 use std::collections::{BTreeMap, BTreeSet};
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 use std::sync::OnceLock;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -30,60 +43,97 @@ const PACKAGE: &str = "blade_dynamics";
 /// Debian's `python3-rosidl` installs for the system interpreter only; the `python3` first on
 /// PATH may be another one (pyenv) without it.
 const PYTHON: &str = "/usr/bin/python3";
+/// The interpreter pip installs into (`rosbags`): the `python3` first on PATH.
+const PATH_PYTHON: &str = "python3";
 const LAUNCH_FILE: &str = "launch_scripts/blade.launch.py";
 
-/// The ROS 2 definitions of the standard types the node sends or uses (ROS 2 Humble and later;
-/// comments and constants left out), as `(package, name, .msg text)`.
-const STANDARD_MSGS: &[(&str, &str, &str)] = &[
-    ("builtin_interfaces", "Time", "int32 sec\nuint32 nanosec\n"),
-    (
-        "std_msgs",
-        "Header",
-        "builtin_interfaces/Time stamp\nstring frame_id\n",
-    ),
-    ("std_msgs", "Float64", "float64 data\n"),
-    ("rosgraph_msgs", "Clock", "builtin_interfaces/Time clock\n"),
-    (
-        "sensor_msgs",
-        "JointState",
-        "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n",
-    ),
-    (
-        "geometry_msgs",
-        "Vector3",
-        "float64 x\nfloat64 y\nfloat64 z\n",
-    ),
-    ("geometry_msgs", "Wrench", "Vector3 force\nVector3 torque\n"),
-    (
-        "geometry_msgs",
-        "WrenchStamped",
-        "std_msgs/Header header\nWrench wrench\n",
-    ),
-];
-
-/// Reads `PACKAGE PATH` pairs with rosidl_adapter; prints one JSON list, one entry per file.
-const PARSE_MSGS: &str = r#"
-import json, sys
+/// Parses interface definitions with rosidl_adapter. Reads a JSON list from stdin, each entry
+/// `{kind, path, package, name, text}`: kind `msg_file` (a `.msg` file at `path`), `msg` or
+/// `srv` (a `.msg` or `.srv` text; `path` only labels it). Prints one JSON list, one entry
+/// each: a message as `{path, package, name, fields, members, constants}`, a service as
+/// `{path, request, response}`, or `{path, error}`. `members` are the fields of the structure
+/// rosidl generates: the fields, or for an empty message the one member its IDL template
+/// (`struct.idl.em`, the step after this parser) adds.
+const PARSE_INTERFACES: &str = r#"
+import json, os, re, sys
 try:
-    from rosidl_adapter.parser import parse_message_file
+    import rosidl_adapter
+    from rosidl_adapter.parser import (parse_message_file, parse_message_string,
+                                       parse_service_string)
+    from rosidl_parser.definition import EMPTY_STRUCTURE_REQUIRED_MEMBER_NAME as EMPTY
 except ImportError as e:
     print(f'{sys.executable}: {e}', file=sys.stderr)
     sys.exit(3)
+template = os.path.join(os.path.dirname(rosidl_adapter.__file__), 'resource', 'struct.idl.em')
+with open(template, encoding='utf-8') as f:
+    found = re.search(r'(\w+)\s+' + EMPTY + r'\s*;', f.read())
+if not found:
+    print(f'{template}: no member {EMPTY}', file=sys.stderr)
+    sys.exit(1)
+EMPTY_MEMBER = [found.group(1), EMPTY]
+def spec(s, path):
+    fields = [[str(f.type), f.name] for f in s.fields]
+    return {'path': path, 'package': s.base_type.pkg_name, 'name': s.msg_name,
+            'fields': fields, 'members': fields or [EMPTY_MEMBER],
+            'constants': [[c.type, c.name, c.value] for c in s.constants]}
 out = []
-args = sys.argv[1:]
-for pkg, path in zip(args[::2], args[1::2]):
+for item in json.load(sys.stdin):
+    path = item['path']
     try:
-        spec = parse_message_file(pkg, path)
+        if item['kind'] == 'msg_file':
+            out.append(spec(parse_message_file(item['package'], path), path))
+        elif item['kind'] == 'msg':
+            s = parse_message_string(item['package'], item['name'], item['text'])
+            out.append(spec(s, path))
+        elif item['kind'] == 'srv':
+            s = parse_service_string(item['package'], item['name'], item['text'])
+            out.append({'path': path, 'request': spec(s.request, path + ' (request)'),
+                        'response': spec(s.response, path + ' (response)')})
+        else:
+            raise ValueError(f"kind {item['kind']}")
     except Exception as e:
         out.append({'path': path, 'error': f'{type(e).__name__}: {e}'})
+print(json.dumps(out))
+"#;
+
+/// Reads `ros2msg` schemas with the `rosbags` package as a bag reader does: stdin is a JSON
+/// list of `[pkg/Name, schema]`; prints, for each, `{name, types}` (every type the schema
+/// defines, as `pkg/Name`, with its fields `[name, type]` and constants `[name, value]`,
+/// types written as rosidl writes them) or `{name, error}`.
+const ROSBAGS_TYPES: &str = r#"
+import json, sys
+try:
+    from rosbags.typesys import get_types_from_msg
+except ImportError as e:
+    print(f'{sys.executable}: {e}', file=sys.stderr)
+    sys.exit(3)
+def short(name):
+    return name.replace('/msg/', '/')
+def typename(t):
+    kind, arg = t
+    kind = getattr(kind, 'name', kind)
+    if kind == 'BASE':
+        base, bound = arg
+        return base + (f'<={bound}' if bound else '')
+    if kind == 'NAME':
+        return short(arg)
+    inner, n = arg
+    if kind == 'SEQUENCE':
+        return typename(inner) + (f'[<={n}]' if n else '[]')
+    if kind == 'ARRAY':
+        return typename(inner) + f'[{n}]'
+    return f'<{kind}>'
+out = []
+for name, text in json.load(sys.stdin):
+    try:
+        types = get_types_from_msg(text, name.replace('/', '/msg/', 1))
+    except Exception as e:
+        out.append({'name': name, 'error': f'{type(e).__name__}: {e}'})
         continue
-    out.append({
-        'path': path,
-        'package': spec.base_type.pkg_name,
-        'name': spec.msg_name,
-        'fields': [[str(f.type), f.name] for f in spec.fields],
-        'constants': [[c.type, c.name, c.value] for c in spec.constants],
-    })
+    out.append({'name': name, 'types': {
+        short(k): {'fields': [[f[0], typename(f[1])] for f in fields],
+                   'constants': [[c[0], c[2]] for c in consts]}
+        for k, (consts, fields) in types.items()}})
 print(json.dumps(out))
 "#;
 
@@ -140,11 +190,16 @@ print(json.dumps(out))
 fn root() -> &'static Path {
     Path::new(ROOT)
 }
-
-/// Runs a Python script with the system interpreter (not the PATH one); `prefix` is where
-/// Python may write byte code, so that nothing lands in the source tree.
-fn python(script: &str, args: &[&str], prefix: &Path) -> Output {
-    Command::new(PYTHON)
+/// Runs a Python script with `interpreter`, `stdin` as its input; `prefix` is where Python may
+/// write byte code, so that nothing lands in the source tree.
+fn run_python(
+    interpreter: &str,
+    script: &str,
+    args: &[&str],
+    stdin: &[u8],
+    prefix: &Path,
+) -> std::io::Result<Output> {
+    let mut child = Command::new(interpreter)
         .arg("-c")
         .arg(script)
         .args(args)
@@ -152,10 +207,26 @@ fn python(script: &str, args: &[&str], prefix: &Path) -> Output {
         .env_remove("PYTHONPATH")
         .env_remove("PYTHONHOME")
         .env("PYTHONPYCACHEPREFIX", prefix)
-        .output()
-        .unwrap_or_else(|e| {
-            panic!("cannot run {PYTHON}: {e}; install Debian's python3 and python3-rosidl (apt-get install python3-rosidl)")
-        })
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()?;
+    let mut input = child.stdin.take().unwrap();
+    let input = {
+        let stdin = stdin.to_vec();
+        // Written from another thread: a large input and a large output would deadlock.
+        std::thread::spawn(move || input.write_all(&stdin))
+    };
+    let out = child.wait_with_output()?;
+    input.join().unwrap()?;
+    Ok(out)
+}
+
+/// Runs a Python script with the system interpreter (not the PATH one).
+fn python(script: &str, args: &[&str], prefix: &Path) -> Output {
+    run_python(PYTHON, script, args, &[], prefix).unwrap_or_else(|e| {
+        panic!("cannot run {PYTHON}: {e}; install Debian's python3 and python3-rosidl (apt-get install python3-rosidl)")
+    })
 }
 
 fn stdout_json(out: &Output, what: &str) -> Json {
@@ -173,9 +244,10 @@ fn stdout_json(out: &Output, what: &str) -> Json {
     })
 }
 
-/// A `.msg` file as rosidl_adapter reads it.
+/// A message definition as rosidl_adapter reads it (also a service's request or response).
 #[derive(Debug, Clone, Deserialize)]
 struct MsgDef {
+    /// The file, or a label saying where the text comes from.
     path: String,
     #[serde(default)]
     error: Option<String>,
@@ -183,9 +255,13 @@ struct MsgDef {
     package: String,
     #[serde(default)]
     name: String,
-    /// `(type, name)`; a type is `float64`, `float64[]`, `std_msgs/Header`, ...
+    /// `(type, name)` as written; a type is `float64`, `float64[]`, `std_msgs/Header`, ...
     #[serde(default)]
     fields: Vec<(String, String)>,
+    /// The members of the generated structure: `fields`, or rosidl's placeholder member for an
+    /// empty message. What goes on the wire.
+    #[serde(default)]
+    members: Vec<(String, String)>,
     /// `(type, name, value)`.
     #[serde(default)]
     constants: Vec<(String, String, Json)>,
@@ -197,15 +273,26 @@ impl MsgDef {
     }
 }
 
-/// Parses `(package, path)` pairs with the ROS 2 IDL parser.
-fn parse_msgs(files: &[(String, PathBuf)]) -> Vec<MsgDef> {
+/// A `.srv` text as rosidl_adapter reads it.
+#[derive(Debug, Clone, Deserialize)]
+struct SrvDef {
+    path: String,
+    #[serde(default)]
+    error: Option<String>,
+    request: Option<MsgDef>,
+    response: Option<MsgDef>,
+}
+
+/// Parses interface definitions (see [`PARSE_INTERFACES`]) with the ROS 2 IDL parser; one JSON
+/// value each, in order.
+fn parse_interfaces(items: &[Json]) -> Vec<Json> {
     let cache = tempfile::tempdir().unwrap();
-    let args: Vec<String> = files
-        .iter()
-        .flat_map(|(pkg, path)| [pkg.clone(), path.display().to_string()])
-        .collect();
-    let args: Vec<&str> = args.iter().map(String::as_str).collect();
-    let out = python(PARSE_MSGS, &args, cache.path());
+    let input = serde_json::to_vec(items).unwrap();
+    let out = run_python(PYTHON, PARSE_INTERFACES, &[], &input, cache.path()).unwrap_or_else(
+        |e| {
+            panic!("cannot run {PYTHON}: {e}; install Debian's python3 and python3-rosidl (apt-get install python3-rosidl)")
+        },
+    );
     if out.status.code() == Some(3) {
         panic!(
             "the ROS 2 IDL parser is missing from {PYTHON} ({}): apt-get install python3-rosidl \
@@ -213,7 +300,28 @@ fn parse_msgs(files: &[(String, PathBuf)]) -> Vec<MsgDef> {
             String::from_utf8_lossy(&out.stderr).trim()
         );
     }
-    serde_json::from_value(stdout_json(&out, "rosidl_adapter")).unwrap()
+    let parsed: Vec<Json> = serde_json::from_value(stdout_json(&out, "rosidl_adapter")).unwrap();
+    assert_eq!(
+        parsed.len(),
+        items.len(),
+        "rosidl_adapter: one answer per input"
+    );
+    parsed
+}
+
+/// Parses `.msg` texts `(pkg/Name, text, label)` with rosidl.
+fn parse_msg_texts(texts: &[(String, String, String)]) -> Vec<MsgDef> {
+    let items: Vec<Json> = texts
+        .iter()
+        .map(|(full, text, label)| {
+            let (pkg, name) = full.split_once('/').expect("pkg/Name");
+            json!({"kind": "msg", "package": pkg, "name": name, "text": text, "path": label})
+        })
+        .collect();
+    parse_interfaces(&items)
+        .into_iter()
+        .map(|v| serde_json::from_value(v).unwrap())
+        .collect()
 }
 
 /// `msg/*.msg`, sorted.
@@ -231,33 +339,45 @@ fn msg_files() -> Vec<PathBuf> {
 fn our_msgs() -> &'static [MsgDef] {
     static MSGS: OnceLock<Vec<MsgDef>> = OnceLock::new();
     MSGS.get_or_init(|| {
-        let files: Vec<(String, PathBuf)> = msg_files()
-            .into_iter()
-            .map(|p| (PACKAGE.to_string(), p))
+        let items: Vec<Json> = msg_files()
+            .iter()
+            .map(|p| json!({"kind": "msg_file", "package": PACKAGE, "path": p.display().to_string()}))
             .collect();
-        parse_msgs(&files)
+        parse_interfaces(&items)
+            .into_iter()
+            .map(|v| serde_json::from_value(v).unwrap())
+            .collect()
     })
 }
 
-/// The standard definitions above, parsed once, from files laid out as in a ROS 2 install.
+/// The standard definitions of [`DEFINITIONS`] (those of other packages than ours, which come
+/// from `msg/`) and the `simulation_interfaces` messages of [`SIMULATION_INTERFACES_MSGS`],
+/// parsed once.
 fn standard_msgs() -> &'static [MsgDef] {
     static MSGS: OnceLock<Vec<MsgDef>> = OnceLock::new();
     MSGS.get_or_init(|| {
-        let dir = tempfile::tempdir().unwrap();
-        let files: Vec<(String, PathBuf)> = STANDARD_MSGS
+        let texts: Vec<(String, String, String)> = DEFINITIONS
             .iter()
-            .map(|(pkg, name, text)| {
-                let path = dir.path().join(pkg).join("msg").join(format!("{name}.msg"));
-                std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-                std::fs::write(&path, text).unwrap();
-                (pkg.to_string(), path)
+            .filter(|(name, _)| !name.starts_with(&format!("{PACKAGE}/")))
+            .map(|(name, text)| (*name, *text, "msg::DEFINITIONS"))
+            .chain(
+                SIMULATION_INTERFACES_MSGS
+                    .iter()
+                    .map(|(name, text)| (*name, *text, "msg::SIMULATION_INTERFACES_MSGS")),
+            )
+            .map(|(name, text, table)| {
+                (
+                    name.to_string(),
+                    text.to_string(),
+                    format!("{table} {name}"),
+                )
             })
             .collect();
-        parse_msgs(&files)
+        parse_msg_texts(&texts)
     })
 }
 
-/// Every definition by `pkg/Name`; a file the parser refused fails here.
+/// Every message definition by `pkg/Name`; a definition the parser refused fails here.
 fn definitions() -> BTreeMap<String, MsgDef> {
     let mut errors = Vec::new();
     let mut defs = BTreeMap::new();
@@ -265,7 +385,14 @@ fn definitions() -> BTreeMap<String, MsgDef> {
         match &def.error {
             Some(e) => errors.push(format!("{}: {e}", def.path)),
             None => {
-                defs.insert(def.full_name(), def.clone());
+                if let Some(old) = defs.insert(def.full_name(), def.clone()) {
+                    errors.push(format!(
+                        "{} defined twice: {} and {}",
+                        def.full_name(),
+                        old.path,
+                        def.path
+                    ));
+                }
             }
         }
     }
@@ -281,6 +408,64 @@ fn our_def(name: &str) -> MsgDef {
     definitions()
         .remove(&format!("{PACKAGE}/{name}"))
         .unwrap_or_else(|| panic!("no msg/{name}.msg"))
+}
+
+/// A service type as `(package, name, .srv text)`.
+fn srv<S: RosService>() -> (&'static str, &'static str, &'static str) {
+    (S::PACKAGE, S::NAME, S::DEFINITION)
+}
+
+/// Every service the node serves.
+fn services() -> [(&'static str, &'static str, &'static str); 6] {
+    [
+        srv::<Trigger>(),
+        srv::<ResetSimulation>(),
+        srv::<StepSimulation>(),
+        srv::<GetSimulationState>(),
+        srv::<SetSimulationState>(),
+        srv::<GetSimulatorFeatures>(),
+    ]
+}
+
+/// The `.srv` texts of [`services`], parsed once.
+fn service_defs() -> &'static [SrvDef] {
+    static SRVS: OnceLock<Vec<SrvDef>> = OnceLock::new();
+    SRVS.get_or_init(|| {
+        let items: Vec<Json> = services()
+            .iter()
+            .map(|(pkg, name, text)| {
+                json!({"kind": "srv", "package": pkg, "name": name, "text": text,
+                       "path": format!("{pkg}/srv/{name} (RosService::DEFINITION)")})
+            })
+            .collect();
+        parse_interfaces(&items)
+            .into_iter()
+            .map(|v| serde_json::from_value(v).unwrap())
+            .collect()
+    })
+}
+
+/// [`definitions`] and the request and response of every service, as `pkg/Name_Request` and
+/// `pkg/Name_Response`; a service the parser refused fails here.
+fn definitions_with_services() -> BTreeMap<String, MsgDef> {
+    let mut defs = definitions();
+    let mut errors = Vec::new();
+    for s in service_defs() {
+        match (&s.error, &s.request, &s.response) {
+            (None, Some(request), Some(response)) => {
+                for half in [request, response] {
+                    defs.insert(half.full_name(), half.clone());
+                }
+            }
+            _ => errors.push(format!("{}: {}", s.path, s.error.as_deref().unwrap_or("?"))),
+        }
+    }
+    assert!(
+        errors.is_empty(),
+        "rosidl_adapter refused:\n{}",
+        errors.join("\n")
+    );
+    defs
 }
 
 /// The wire format serde gives a ROS primitive type.
@@ -309,6 +494,45 @@ fn trace<T: for<'de> Deserialize<'de>>() -> (Format, Registry) {
     (format, tracer.registry().expect("serde registry"))
 }
 
+/// The name serde gives `T`.
+fn serde_name<T: for<'de> Deserialize<'de>>() -> String {
+    match trace::<T>().0 {
+        Format::TypeName(name) => name,
+        other => panic!("{other:?}: not a named container"),
+    }
+}
+
+/// `pkg/Name` → the Rust struct name of a message type whose Rust name is not its ROS name
+/// (`simulation_interfaces/Result` is `SimResult`), from the [`RosMessage`] impls; other types
+/// have their ROS name.
+fn rust_struct_names() -> &'static BTreeMap<String, String> {
+    static NAMES: OnceLock<BTreeMap<String, String>> = OnceLock::new();
+    fn entry<T: RosMessage>() -> (String, String) {
+        (ros_name::<T>(), serde_name::<T>())
+    }
+    NAMES.get_or_init(|| {
+        [
+            entry::<BladeState>(),
+            entry::<BladeStateBatch>(),
+            entry::<DiscSpeedCommand>(),
+            entry::<ExcitationCommand>(),
+            entry::<SimulationStats>(),
+            entry::<SimulationEvent>(),
+            entry::<Header>(),
+            entry::<Float64>(),
+            entry::<Clock>(),
+            entry::<JointState>(),
+            entry::<WrenchStamped>(),
+            entry::<SimResult>(),
+            entry::<SimulationState>(),
+            entry::<SimulatorFeatures>(),
+        ]
+        .into_iter()
+        .filter(|(ros, rust)| ros.rsplit('/').next() != Some(rust.as_str()))
+        .collect()
+    })
+}
+
 /// Every difference between the ROS definition `ros` (`pkg/Name`) and `T` as serde sees it.
 fn layout_errors<T: for<'de> Deserialize<'de>>(
     ros: &str,
@@ -317,6 +541,23 @@ fn layout_errors<T: for<'de> Deserialize<'de>>(
     let (format, registry) = trace::<T>();
     let mut errors = Vec::new();
     check_type(ros, &format, &registry, defs, ros, &mut errors);
+    errors
+}
+
+/// Like [`layout_errors`] for a struct whatever its Rust name (a service's request or
+/// response: `ResetSimulationRequest` for `simulation_interfaces/ResetSimulation_Request`).
+fn struct_layout_errors<T: for<'de> Deserialize<'de>>(
+    ros: &str,
+    defs: &BTreeMap<String, MsgDef>,
+) -> Vec<String> {
+    let (format, registry) = trace::<T>();
+    let mut errors = Vec::new();
+    match &format {
+        Format::TypeName(rust_name) => {
+            check_struct(ros, rust_name, &registry, defs, ros, &mut errors)
+        }
+        other => errors.push(format!("{ros}: Rust {other:?} is not a struct")),
+    }
     errors
 }
 
@@ -336,6 +577,7 @@ fn check_type(
             other => errors.push(format!("{path}: ROS {ros}, Rust {other:?} (not a Seq)")),
         }
     } else if let Some((_, name)) = ros.split_once('/') {
+        let name = rust_struct_names().get(ros).map_or(name, String::as_str);
         match rust {
             Format::TypeName(rust_name) if rust_name == name => {
                 check_struct(ros, rust_name, registry, defs, path, errors)
@@ -374,7 +616,7 @@ fn check_struct(
         ));
         return;
     };
-    let ros_names: Vec<&str> = def.fields.iter().map(|(_, n)| n.as_str()).collect();
+    let ros_names: Vec<&str> = def.members.iter().map(|(_, n)| n.as_str()).collect();
     let rust_names: Vec<&str> = fields.iter().map(|f| f.name.as_str()).collect();
     if ros_names != rust_names {
         errors.push(format!(
@@ -382,7 +624,7 @@ fn check_struct(
         ));
         return;
     }
-    for ((ty, name), field) in def.fields.iter().zip(fields) {
+    for ((ty, name), field) in def.members.iter().zip(fields) {
         check_type(
             ty,
             &field.value,
@@ -402,6 +644,53 @@ fn message_errors<T: RosMessage>(defs: &BTreeMap<String, MsgDef>) -> Vec<String>
     layout_errors::<T>(&ros_name::<T>(), defs)
 }
 
+/// Every difference between service `S`'s request and response and their rosidl definitions.
+fn service_errors<S: RosService>(defs: &BTreeMap<String, MsgDef>) -> Vec<String> {
+    let base = format!("{}/{}", S::PACKAGE, S::NAME);
+    [
+        struct_layout_errors::<S::Request>(&format!("{base}_Request"), defs),
+        struct_layout_errors::<S::Response>(&format!("{base}_Response"), defs),
+    ]
+    .concat()
+}
+
+/// Every difference between the constants of `def` and `rust` (`(name, value)`, all of type
+/// `ty`); with `all`, `def` must have no constant but these.
+fn constant_errors(def: &MsgDef, ty: &str, rust: &[(&str, u64)], all: bool) -> Vec<String> {
+    let mut errors = Vec::new();
+    let parsed: BTreeMap<&str, (&str, &Json)> = def
+        .constants
+        .iter()
+        .map(|(ty, name, value)| (name.as_str(), (ty.as_str(), value)))
+        .collect();
+    for (name, value) in rust {
+        match parsed.get(name) {
+            None => errors.push(format!("{}: no constant {name}", def.full_name())),
+            Some((t, v)) => {
+                if *t != ty {
+                    errors.push(format!(
+                        "{}.{name}: type {t}, expected {ty}",
+                        def.full_name()
+                    ));
+                }
+                if v.as_u64() != Some(*value) {
+                    errors.push(format!(
+                        "{}.{name}: {v} in ROS, {value} in Rust",
+                        def.full_name()
+                    ));
+                }
+            }
+        }
+    }
+    if all {
+        let rust: BTreeSet<&str> = rust.iter().map(|(n, _)| *n).collect();
+        for name in parsed.keys().filter(|n| !rust.contains(*n)) {
+            errors.push(format!("{}.{name}: no Rust counterpart", def.full_name()));
+        }
+    }
+    errors
+}
+
 /// Packages a message definition refers to, other than its own.
 fn referenced_packages(defs: &[MsgDef]) -> BTreeSet<String> {
     defs.iter()
@@ -418,7 +707,7 @@ fn every_msg_file_parses_with_the_ros2_idl_parser() {
     let defs = definitions();
     let ours: Vec<&MsgDef> = defs.values().filter(|d| d.package == PACKAGE).collect();
     assert_eq!(ours.len(), msg_files().len());
-    for def in &ours {
+    for def in defs.values() {
         assert!(!def.fields.is_empty(), "{}: no fields", def.path);
         for (ty, _) in &def.fields {
             let base = ty.trim_end_matches("[]");
@@ -435,12 +724,72 @@ fn every_msg_file_parses_with_the_ros2_idl_parser() {
         BladeStateBatch::NAME,
         DiscSpeedCommand::NAME,
         ExcitationCommand::NAME,
+        SimulationEvent::NAME,
         SimulationStats::NAME,
     ]);
     assert_eq!(
         names, structs,
         "msg/*.msg and the message structs of src/node/msg.rs"
     );
+}
+
+/// Bags embed [`DEFINITIONS`]: ours must be the `msg/` files as they are, and every message
+/// type the node uses must be there (the standard ones are parsed by rosidl through
+/// [`standard_msgs`]).
+#[test]
+fn definitions_hold_our_msg_files_verbatim_and_every_type_the_node_uses() {
+    let names: BTreeSet<&str> = DEFINITIONS.iter().map(|(n, _)| *n).collect();
+    assert_eq!(
+        names.len(),
+        DEFINITIONS.len(),
+        "a type twice in DEFINITIONS"
+    );
+    let ours: BTreeMap<&str, &str> = DEFINITIONS
+        .iter()
+        .filter_map(|(n, text)| Some((n.strip_prefix(&format!("{PACKAGE}/"))?, *text)))
+        .collect();
+    let files: BTreeMap<String, String> = msg_files()
+        .iter()
+        .map(|p| {
+            (
+                p.file_stem().unwrap().to_string_lossy().to_string(),
+                std::fs::read_to_string(p).unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        ours.keys().copied().collect::<BTreeSet<_>>(),
+        files.keys().map(String::as_str).collect::<BTreeSet<_>>(),
+        "DEFINITIONS' {PACKAGE} entries and msg/*.msg"
+    );
+    for (name, text) in &files {
+        assert!(
+            ours[name.as_str()] == text,
+            "DEFINITIONS {PACKAGE}/{name} is not msg/{name}.msg byte for byte"
+        );
+    }
+    for ros in [
+        ros_name::<BladeState>(),
+        ros_name::<BladeStateBatch>(),
+        ros_name::<DiscSpeedCommand>(),
+        ros_name::<ExcitationCommand>(),
+        ros_name::<SimulationEvent>(),
+        ros_name::<SimulationStats>(),
+        ros_name::<Header>(),
+        ros_name::<Float64>(),
+        ros_name::<Clock>(),
+        ros_name::<JointState>(),
+        ros_name::<WrenchStamped>(),
+        "builtin_interfaces/Time".to_string(),
+        "geometry_msgs/Vector3".to_string(),
+        "geometry_msgs/Wrench".to_string(),
+    ] {
+        assert!(
+            names.contains(ros.as_str()),
+            "{ros} missing from DEFINITIONS"
+        );
+        assert!(msg::definition(&ros).is_some(), "msg::definition({ros:?})");
+    }
 }
 
 #[test]
@@ -451,6 +800,7 @@ fn message_structs_have_the_fields_of_their_msg_files() {
         message_errors::<BladeStateBatch>(&defs),
         message_errors::<DiscSpeedCommand>(&defs),
         message_errors::<ExcitationCommand>(&defs),
+        message_errors::<SimulationEvent>(&defs),
         message_errors::<SimulationStats>(&defs),
     ]
     .concat();
@@ -460,13 +810,15 @@ fn message_structs_have_the_fields_of_their_msg_files() {
         BladeStateBatch::PACKAGE,
         DiscSpeedCommand::PACKAGE,
         ExcitationCommand::PACKAGE,
+        SimulationEvent::PACKAGE,
         SimulationStats::PACKAGE,
     ] {
         assert_eq!(pkg, PACKAGE, "RosMessage::PACKAGE of our messages");
     }
 }
 
-/// The check above must see a swapped field, a wrong width and a wrong nested type.
+/// The checks above and below must see a swapped field, a wrong width and a wrong nested type,
+/// in messages and in service requests and responses.
 #[test]
 fn the_layout_check_finds_swapped_fields_and_wrong_types() {
     #[allow(dead_code)]
@@ -498,8 +850,29 @@ fn the_layout_check_finds_swapped_fields_and_wrong_types() {
             pub velocity: Vec<f64>,
             pub effort: f64,
         }
+        #[derive(Deserialize)]
+        pub struct TriggerResponse {
+            pub message: String,
+            pub success: bool,
+        }
+        #[derive(Deserialize)]
+        pub struct NoMember {}
+        #[derive(Deserialize)]
+        pub struct BoolMember {
+            pub structure_needs_at_least_one_member: bool,
+        }
+        #[derive(Deserialize)]
+        pub struct SimulatorFeatures {
+            pub features: Vec<u8>,
+            pub spawn_formats: Vec<String>,
+            pub custom_info: String,
+        }
+        #[derive(Deserialize)]
+        pub struct ResultResponse {
+            pub result: u8,
+        }
     }
-    let defs = definitions();
+    let defs = definitions_with_services();
     let cases = [
         (
             layout_errors::<wrong::DiscSpeedCommand>("blade_dynamics/DiscSpeedCommand", &defs),
@@ -516,6 +889,35 @@ fn the_layout_check_finds_swapped_fields_and_wrong_types() {
         (
             layout_errors::<wrong::JointState>("sensor_msgs/JointState", &defs),
             "effort: ROS float64[], Rust F64",
+        ),
+        (
+            struct_layout_errors::<wrong::TriggerResponse>("std_srvs/Trigger_Response", &defs),
+            "the fields of std_srvs/Trigger_Response are [\"success\", \"message\"]",
+        ),
+        (
+            struct_layout_errors::<wrong::NoMember>("std_srvs/Trigger_Request", &defs),
+            "[\"structure_needs_at_least_one_member\"], of Rust NoMember []",
+        ),
+        (
+            struct_layout_errors::<wrong::BoolMember>(
+                "simulation_interfaces/GetSimulationState_Request",
+                &defs,
+            ),
+            "structure_needs_at_least_one_member: ROS uint8 is U8, Rust has Bool",
+        ),
+        (
+            layout_errors::<wrong::SimulatorFeatures>(
+                "simulation_interfaces/SimulatorFeatures",
+                &defs,
+            ),
+            "features[]: ROS uint16 is U16, Rust has U8",
+        ),
+        (
+            struct_layout_errors::<wrong::ResultResponse>(
+                "simulation_interfaces/StepSimulation_Response",
+                &defs,
+            ),
+            "result: ROS simulation_interfaces/Result, Rust U8 (not TypeName(\"SimResult\"))",
         ),
     ];
     for (errors, expected) in cases {
@@ -569,9 +971,55 @@ fn message_constants_equal_the_rust_constants() {
         "ExcitationCommand.msg PHASE_* and PhaseForm::NAMES"
     );
 
+    // SimulationEvent.msg: the Rust constants, and EventKind (what the runner emits).
+    let event = our_def(SimulationEvent::NAME);
+    let expected = [
+        ("START", SimulationEvent::START, EventKind::Start),
+        ("RESET", SimulationEvent::RESET, EventKind::Reset),
+        (
+            "DISC_SPEED",
+            SimulationEvent::DISC_SPEED,
+            EventKind::DiscSpeed,
+        ),
+        (
+            "EXCITATION",
+            SimulationEvent::EXCITATION,
+            EventKind::Excitation,
+        ),
+        (
+            "PARAMETERS",
+            SimulationEvent::PARAMETERS,
+            EventKind::Parameters,
+        ),
+        ("PAUSE", SimulationEvent::PAUSE, EventKind::Pause),
+        ("RESUME", SimulationEvent::RESUME, EventKind::Resume),
+    ];
+    let rust: Vec<(&str, u64)> = expected
+        .iter()
+        .map(|(name, value, _)| (*name, u64::from(*value)))
+        .collect();
+    let errors = constant_errors(&event, "uint8", &rust, true);
+    assert!(errors.is_empty(), "{}", errors.join("\n"));
+    for (name, value, kind) in expected {
+        assert_eq!(
+            kind as u8, value,
+            "EventKind::{kind:?} and SimulationEvent::{name}"
+        );
+    }
+    for v in 0..=u8::MAX {
+        let kind = expected.iter().find(|(_, x, _)| *x == v).map(|(.., k)| *k);
+        assert_eq!(EventKind::from_u8(v), kind, "EventKind::from_u8({v})");
+    }
+
     // No other message carries constants without a Rust counterpart checked here.
     for def in our_msgs() {
-        if def.name != BladeState::NAME && def.name != ExcitationCommand::NAME {
+        if ![
+            BladeState::NAME,
+            ExcitationCommand::NAME,
+            SimulationEvent::NAME,
+        ]
+        .contains(&def.name.as_str())
+        {
             assert!(
                 def.constants.is_empty(),
                 "{}: constants {:?} not checked against Rust",
@@ -580,6 +1028,41 @@ fn message_constants_equal_the_rust_constants() {
             );
         }
     }
+}
+
+/// The constant check must see a wrong value, a wrong type, a missing and an extra constant.
+#[test]
+fn the_constant_check_finds_wrong_missing_and_extra_constants() {
+    let defs = definitions();
+    let result = &defs["simulation_interfaces/Result"];
+    let errors = constant_errors(
+        result,
+        "uint8",
+        &[
+            ("RESULT_FEATURE_UNSUPPORTED", 0),
+            ("RESULT_OK", 2),
+            ("RESULT_NOT_FOUND", 2),
+            ("RESULT_INCORRECT_STATE", 3),
+            ("RESULT_NO_SUCH", 9),
+        ],
+        true,
+    );
+    for expected in [
+        "simulation_interfaces/Result.RESULT_OK: 1 in ROS, 2 in Rust",
+        "simulation_interfaces/Result: no constant RESULT_NO_SUCH",
+        "simulation_interfaces/Result.RESULT_OPERATION_FAILED: no Rust counterpart",
+    ] {
+        assert!(
+            errors.iter().any(|e| e == expected),
+            "expected {expected:?}, got {errors:?}"
+        );
+    }
+    assert_eq!(errors.len(), 3, "{errors:?}");
+    let errors = constant_errors(result, "uint16", &[("RESULT_OK", 1)], false);
+    assert_eq!(
+        errors,
+        ["simulation_interfaces/Result.RESULT_OK: type uint8, expected uint16"]
+    );
 }
 
 #[test]
@@ -591,7 +1074,7 @@ fn standard_types_have_their_ros2_layout() {
         message_errors::<Clock>(&defs),
         message_errors::<JointState>(&defs),
         message_errors::<WrenchStamped>(&defs),
-        layout_errors::<blade_dynamics::node::msg::Time>("builtin_interfaces/Time", &defs),
+        layout_errors::<msg::Time>("builtin_interfaces/Time", &defs),
     ]
     .concat();
     assert!(errors.is_empty(), "{}", errors.join("\n"));
@@ -617,6 +1100,10 @@ fn dds_type_names_are_pkg_msg_dds_type() {
             "blade_dynamics::msg::dds_::ExcitationCommand_",
         ),
         (
+            SimulationEvent::type_name().dds_msg_type(),
+            "blade_dynamics::msg::dds_::SimulationEvent_",
+        ),
+        (
             SimulationStats::type_name().dds_msg_type(),
             "blade_dynamics::msg::dds_::SimulationStats_",
         ),
@@ -640,9 +1127,585 @@ fn dds_type_names_are_pkg_msg_dds_type() {
             WrenchStamped::type_name().dds_msg_type(),
             "geometry_msgs::msg::dds_::WrenchStamped_",
         ),
+        (
+            SimResult::type_name().dds_msg_type(),
+            "simulation_interfaces::msg::dds_::Result_",
+        ),
+        (
+            SimulationState::type_name().dds_msg_type(),
+            "simulation_interfaces::msg::dds_::SimulationState_",
+        ),
+        (
+            SimulatorFeatures::type_name().dds_msg_type(),
+            "simulation_interfaces::msg::dds_::SimulatorFeatures_",
+        ),
     ];
     for (got, expected) in names {
         assert_eq!(got, expected);
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Services.
+
+#[test]
+fn every_srv_definition_parses_with_the_ros2_idl_parser() {
+    let defs = definitions_with_services();
+    let mut empty = BTreeSet::new();
+    for (pkg, name, _) in services() {
+        for half in ["Request", "Response"] {
+            let full = format!("{pkg}/{name}_{half}");
+            let def = defs
+                .get(&full)
+                .unwrap_or_else(|| panic!("rosidl gave no {full}"));
+            for (ty, _) in &def.members {
+                let base = ty.trim_end_matches("[]");
+                assert!(
+                    primitive(base).is_some() || defs.contains_key(base),
+                    "{}: field type {ty}: neither a primitive nor a type this test knows",
+                    def.path
+                );
+            }
+            if def.fields.is_empty() {
+                // rosidl gives an empty structure one member (one byte on the wire).
+                assert_eq!(
+                    def.members,
+                    [(
+                        "uint8".to_string(),
+                        "structure_needs_at_least_one_member".to_string()
+                    )],
+                    "{full}: the member of an empty structure"
+                );
+                empty.insert(full);
+            }
+        }
+    }
+    assert_eq!(
+        empty,
+        [
+            "simulation_interfaces/GetSimulationState_Request",
+            "simulation_interfaces/GetSimulatorFeatures_Request",
+            "std_srvs/Trigger_Request",
+        ]
+        .map(String::from)
+        .into(),
+        "the services with an empty request"
+    );
+    for ros in &empty {
+        let errors = struct_layout_errors::<EmptyRequest>(ros, &defs);
+        assert!(errors.is_empty(), "EmptyRequest: {}", errors.join("\n"));
+    }
+}
+
+#[test]
+fn service_requests_and_responses_have_the_fields_of_their_srv() {
+    let defs = definitions_with_services();
+    let errors: Vec<String> = [
+        service_errors::<Trigger>(&defs),
+        service_errors::<ResetSimulation>(&defs),
+        service_errors::<StepSimulation>(&defs),
+        service_errors::<GetSimulationState>(&defs),
+        service_errors::<SetSimulationState>(&defs),
+        service_errors::<GetSimulatorFeatures>(&defs),
+        message_errors::<SimResult>(&defs),
+        message_errors::<SimulationState>(&defs),
+        message_errors::<SimulatorFeatures>(&defs),
+    ]
+    .concat();
+    assert!(errors.is_empty(), "{}", errors.join("\n"));
+    assert_eq!(Trigger::PACKAGE, "std_srvs");
+    for pkg in [
+        ResetSimulation::PACKAGE,
+        StepSimulation::PACKAGE,
+        GetSimulationState::PACKAGE,
+        SetSimulationState::PACKAGE,
+        GetSimulatorFeatures::PACKAGE,
+        SimResult::PACKAGE,
+        SimulationState::PACKAGE,
+        SimulatorFeatures::PACKAGE,
+    ] {
+        assert_eq!(pkg, "simulation_interfaces");
+    }
+    // Every simulation_interfaces message the services use is defined, none more.
+    let used: BTreeSet<String> = defs
+        .values()
+        .filter(|d| d.name.ends_with("_Request") || d.name.ends_with("_Response"))
+        .flat_map(|d| d.members.iter())
+        .filter(|(ty, _)| ty.contains('/'))
+        .map(|(ty, _)| ty.trim_end_matches("[]").to_string())
+        .collect();
+    let given: BTreeSet<String> = SIMULATION_INTERFACES_MSGS
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .collect();
+    assert_eq!(
+        used, given,
+        "the service fields' types and SIMULATION_INTERFACES_MSGS"
+    );
+}
+
+#[test]
+fn service_constants_equal_the_rust_constants() {
+    let defs = definitions_with_services();
+    let def = |name: &str| {
+        defs.get(name)
+            .unwrap_or_else(|| panic!("no definition of {name}"))
+    };
+    let checked = [
+        (
+            "simulation_interfaces/Result",
+            vec![
+                (
+                    "RESULT_FEATURE_UNSUPPORTED",
+                    SimResult::RESULT_FEATURE_UNSUPPORTED,
+                ),
+                ("RESULT_OK", SimResult::RESULT_OK),
+                ("RESULT_NOT_FOUND", SimResult::RESULT_NOT_FOUND),
+                ("RESULT_INCORRECT_STATE", SimResult::RESULT_INCORRECT_STATE),
+                (
+                    "RESULT_OPERATION_FAILED",
+                    SimResult::RESULT_OPERATION_FAILED,
+                ),
+            ],
+            true,
+        ),
+        (
+            "simulation_interfaces/SimulationState",
+            vec![
+                ("STATE_STOPPED", SimulationState::STATE_STOPPED),
+                ("STATE_PLAYING", SimulationState::STATE_PLAYING),
+                ("STATE_PAUSED", SimulationState::STATE_PAUSED),
+                ("STATE_QUITTING", SimulationState::STATE_QUITTING),
+                ("STATE_NO_WORLD", SimulationState::STATE_NO_WORLD),
+                ("STATE_LOADING_WORLD", SimulationState::STATE_LOADING_WORLD),
+            ],
+            true,
+        ),
+        // Rust has the features this simulator can report, not the whole list.
+        (
+            "simulation_interfaces/SimulatorFeatures",
+            vec![
+                ("SIMULATION_RESET", SimulatorFeatures::SIMULATION_RESET),
+                (
+                    "SIMULATION_RESET_TIME",
+                    SimulatorFeatures::SIMULATION_RESET_TIME,
+                ),
+                (
+                    "SIMULATION_RESET_STATE",
+                    SimulatorFeatures::SIMULATION_RESET_STATE,
+                ),
+                (
+                    "SIMULATION_STATE_GETTING",
+                    SimulatorFeatures::SIMULATION_STATE_GETTING,
+                ),
+                (
+                    "SIMULATION_STATE_SETTING",
+                    SimulatorFeatures::SIMULATION_STATE_SETTING,
+                ),
+                (
+                    "SIMULATION_STATE_PAUSE",
+                    SimulatorFeatures::SIMULATION_STATE_PAUSE,
+                ),
+                (
+                    "STEP_SIMULATION_SINGLE",
+                    SimulatorFeatures::STEP_SIMULATION_SINGLE,
+                ),
+                (
+                    "STEP_SIMULATION_MULTIPLE",
+                    SimulatorFeatures::STEP_SIMULATION_MULTIPLE,
+                ),
+            ],
+            false,
+        ),
+        (
+            "simulation_interfaces/ResetSimulation_Request",
+            vec![
+                ("SCOPE_DEFAULT", ResetSimulationRequest::SCOPE_DEFAULT),
+                ("SCOPE_TIME", ResetSimulationRequest::SCOPE_TIME),
+                ("SCOPE_STATE", ResetSimulationRequest::SCOPE_STATE),
+                ("SCOPE_SPAWNED", ResetSimulationRequest::SCOPE_SPAWNED),
+                ("SCOPE_ALL", ResetSimulationRequest::SCOPE_ALL),
+            ],
+            true,
+        ),
+        (
+            "simulation_interfaces/SetSimulationState_Response",
+            vec![
+                ("ALREADY_IN_TARGET_STATE", msg::ALREADY_IN_TARGET_STATE),
+                ("STATE_TRANSITION_ERROR", msg::STATE_TRANSITION_ERROR),
+                ("INCORRECT_TRANSITION", msg::INCORRECT_TRANSITION),
+            ],
+            true,
+        ),
+    ];
+    let mut errors = Vec::new();
+    for (name, rust, all) in &checked {
+        let rust: Vec<(&str, u64)> = rust.iter().map(|(n, v)| (*n, u64::from(*v))).collect();
+        errors.extend(constant_errors(def(name), "uint8", &rust, *all));
+    }
+    assert!(errors.is_empty(), "{}", errors.join("\n"));
+
+    // No other service or simulation_interfaces definition carries constants.
+    let names: BTreeSet<&str> = checked.iter().map(|(n, ..)| *n).collect();
+    for (name, d) in &defs {
+        if d.package != PACKAGE && !names.contains(name.as_str()) {
+            assert!(
+                d.constants.is_empty(),
+                "{}: constants {:?} not checked against Rust",
+                d.path,
+                d.constants
+            );
+        }
+    }
+}
+
+#[test]
+fn service_dds_type_names_are_pkg_srv_dds_type_request_and_response() {
+    /// ros2-client 0.12.1 builds the DDS names of a service's topics types in
+    /// `ServiceTypeName::dds_request_type()` / `dds_response_type()`, which are `pub(crate)`:
+    /// a test cannot call them. They are `{package}::{prefix}::dds_::{name}_Request_` and
+    /// `..._Response_`, prefix `srv`: that rule is applied here to what the public accessors
+    /// give, and the prefix is read from the `Debug` form.
+    fn names<S: RosService>() -> (String, String, String) {
+        let t = S::type_name();
+        let (pkg, name) = (t.package_name(), t.type_name());
+        (
+            format!("{pkg}::srv::dds_::{name}_Request_"),
+            format!("{pkg}::srv::dds_::{name}_Response_"),
+            format!("{t:?}"),
+        )
+    }
+    let expected = [
+        (
+            names::<Trigger>(),
+            "std_srvs::srv::dds_::Trigger_Request_",
+            "std_srvs::srv::dds_::Trigger_Response_",
+        ),
+        (
+            names::<ResetSimulation>(),
+            "simulation_interfaces::srv::dds_::ResetSimulation_Request_",
+            "simulation_interfaces::srv::dds_::ResetSimulation_Response_",
+        ),
+        (
+            names::<StepSimulation>(),
+            "simulation_interfaces::srv::dds_::StepSimulation_Request_",
+            "simulation_interfaces::srv::dds_::StepSimulation_Response_",
+        ),
+        (
+            names::<GetSimulationState>(),
+            "simulation_interfaces::srv::dds_::GetSimulationState_Request_",
+            "simulation_interfaces::srv::dds_::GetSimulationState_Response_",
+        ),
+        (
+            names::<SetSimulationState>(),
+            "simulation_interfaces::srv::dds_::SetSimulationState_Request_",
+            "simulation_interfaces::srv::dds_::SetSimulationState_Response_",
+        ),
+        (
+            names::<GetSimulatorFeatures>(),
+            "simulation_interfaces::srv::dds_::GetSimulatorFeatures_Request_",
+            "simulation_interfaces::srv::dds_::GetSimulatorFeatures_Response_",
+        ),
+    ];
+    assert_eq!(expected.len(), services().len());
+    let defs = definitions_with_services();
+    for ((request, response, debug), expected_request, expected_response) in expected {
+        assert_eq!(request, expected_request);
+        assert_eq!(response, expected_response);
+        assert!(
+            debug.contains("prefix: \"srv\""),
+            "ros2-client's ServiceTypeName {debug}: not the srv prefix"
+        );
+        // rosidl's names of the two halves, in DDS form.
+        for dds in [expected_request, expected_response] {
+            let (pkg, rest) = dds.split_once("::srv::dds_::").unwrap();
+            let ros = format!("{pkg}/{}", rest.trim_end_matches('_'));
+            assert!(defs.contains_key(&ros), "{dds}: rosidl has no {ros}");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The definitions bags embed.
+
+/// What separates the blocks of a `ros2msg` schema (rosbag2: a newline, 80 `=`, a newline).
+fn schema_separator() -> String {
+    format!("\n{}\n", "=".repeat(80))
+}
+
+/// The blocks of the `ros2msg` schema of `root`: `(pkg/Name, text)`, the root first.
+fn schema_blocks(root: &str, schema: &str) -> Result<Vec<(String, String)>, String> {
+    let separator = schema_separator();
+    let mut parts = schema.split(separator.as_str());
+    let mut blocks = vec![(root.to_string(), parts.next().unwrap_or("").to_string())];
+    for part in parts {
+        let (header, text) = part.split_once('\n').unwrap_or((part, ""));
+        let name = header.strip_prefix("MSG: ").ok_or_else(|| {
+            format!("{root} schema: block header {header:?}, not `MSG: pkg/Name`")
+        })?;
+        blocks.push((name.to_string(), text.to_string()));
+    }
+    Ok(blocks)
+}
+
+/// `pkg/Name` of a message field type (`pkg/Name[]`, `pkg/Name[3]` ...), or `None` for a
+/// primitive.
+fn message_type(ty: &str) -> Option<&str> {
+    let base = ty.split('[').next().unwrap_or(ty);
+    base.contains('/').then_some(base)
+}
+
+/// The answers of the `rosbags` package on `(pkg/Name, schema)` (see [`ROSBAGS_TYPES`]).
+fn rosbags_types(schemas: &[(String, String)]) -> Vec<Json> {
+    let install = "pip install rosbags (for the python3 first on PATH; .ci/run does this)";
+    let cache = tempfile::tempdir().unwrap();
+    let input = serde_json::to_vec(schemas).unwrap();
+    let out = run_python(PATH_PYTHON, ROSBAGS_TYPES, &[], &input, cache.path())
+        .unwrap_or_else(|e| panic!("cannot run {PATH_PYTHON}: {e}; {install}"));
+    if out.status.code() == Some(3) {
+        panic!(
+            "the rosbags package is not importable ({}): {install}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
+    }
+    let answers: Vec<Json> = serde_json::from_value(stdout_json(&out, "rosbags")).unwrap();
+    assert_eq!(
+        answers.len(),
+        schemas.len(),
+        "rosbags: one answer per schema"
+    );
+    answers
+}
+
+/// Every fault of each `ros2msg` schema `(pkg/Name, schema)`: a block rosidl refuses, a type
+/// used but not defined, defined twice or not used, and any difference between how rosbags
+/// and rosidl read it.
+fn schema_errors(schemas: &[(String, String)]) -> Vec<Vec<String>> {
+    let mut errors = vec![Vec::new(); schemas.len()];
+    let blocks: Vec<Vec<(String, String)>> = schemas
+        .iter()
+        .zip(&mut errors)
+        .map(|((root, schema), errors)| {
+            schema_blocks(root, schema).unwrap_or_else(|e| {
+                errors.push(e);
+                Vec::new()
+            })
+        })
+        .collect();
+    let texts: Vec<(String, String, String)> = schemas
+        .iter()
+        .zip(&blocks)
+        .flat_map(|((root, _), blocks)| {
+            blocks.iter().enumerate().map(move |(i, (name, text))| {
+                (
+                    name.clone(),
+                    text.clone(),
+                    format!("{root} schema, block {i} ({name})"),
+                )
+            })
+        })
+        .collect();
+    let mut parsed = parse_msg_texts(&texts).into_iter();
+    let rosbags = rosbags_types(schemas);
+    for (((root, _), blocks), (errors, rosbags)) in schemas
+        .iter()
+        .zip(&blocks)
+        .zip(errors.iter_mut().zip(&rosbags))
+    {
+        let defs: Vec<MsgDef> = parsed.by_ref().take(blocks.len()).collect();
+        let mut count = BTreeMap::<String, usize>::new();
+        for def in &defs {
+            if let Some(e) = &def.error {
+                errors.push(format!("{}: rosidl: {e}", def.path));
+            }
+            *count.entry(def.full_name()).or_default() += 1;
+        }
+        for (name, n) in count.iter().filter(|(_, n)| **n > 1) {
+            errors.push(format!("{root} schema: {name} defined {n} times"));
+        }
+        let defined: BTreeSet<&str> = count.keys().map(String::as_str).collect();
+        let used: BTreeSet<&str> = defs
+            .iter()
+            .flat_map(|d| d.fields.iter().filter_map(|(ty, _)| message_type(ty)))
+            .collect();
+        for name in used.difference(&defined) {
+            errors.push(format!("{root} schema: {name} used but not defined"));
+        }
+        for name in defined.difference(&used).filter(|n| **n != root) {
+            errors.push(format!("{root} schema: {name} defined but not used"));
+        }
+
+        // rosbags reads the same types, fields and constants, and resolves every type used.
+        if let Some(e) = rosbags.get("error") {
+            errors.push(format!("{root} schema: rosbags: {e}"));
+            continue;
+        }
+        let types = rosbags["types"].as_object().unwrap();
+        let found: BTreeSet<&str> = types.keys().map(String::as_str).collect();
+        if found != defined {
+            errors.push(format!(
+                "{root} schema: rosbags defines {found:?}, rosidl {defined:?}"
+            ));
+        }
+        for def in defs.iter().filter(|d| d.error.is_none()) {
+            let Some(t) = types.get(&def.full_name()) else {
+                continue;
+            };
+            let fields: Vec<(String, String)> =
+                serde_json::from_value(t["fields"].clone()).unwrap();
+            let ros: Vec<(String, String)> = def
+                .fields
+                .iter()
+                .map(|(ty, name)| (name.clone(), ty.clone()))
+                .collect();
+            if fields != ros {
+                errors.push(format!(
+                    "{}: rosbags reads the fields {fields:?}, rosidl {ros:?}",
+                    def.path
+                ));
+            }
+            let constants: Vec<(String, Json)> =
+                serde_json::from_value(t["constants"].clone()).unwrap();
+            let ros: Vec<(String, Json)> = def
+                .constants
+                .iter()
+                .map(|(_, name, value)| (name.clone(), value.clone()))
+                .collect();
+            if constants != ros {
+                errors.push(format!(
+                    "{}: rosbags reads the constants {constants:?}, rosidl {ros:?}",
+                    def.path
+                ));
+            }
+            for (name, ty) in &fields {
+                if let Some(ty) = message_type(ty).filter(|ty| !types.contains_key(*ty)) {
+                    errors.push(format!(
+                        "{root} schema: rosbags cannot resolve {ty} ({}.{name})",
+                        def.full_name()
+                    ));
+                }
+            }
+        }
+    }
+    errors
+}
+
+/// The schema of every type on a published topic, as the recorder embeds it.
+fn published_schemas() -> Vec<(String, String)> {
+    let types: BTreeSet<&str> = PUBLISHED.iter().map(|t| t.type_name).collect();
+    types
+        .into_iter()
+        .map(|name| {
+            let schema = concatenated_definition(name)
+                .unwrap_or_else(|| panic!("concatenated_definition({name:?}): None"));
+            (name.to_string(), schema)
+        })
+        .collect()
+}
+
+#[test]
+fn bag_schemas_of_published_types_parse_with_rosidl_and_rosbags() {
+    assert_eq!(DEFINITION_SEPARATOR, &schema_separator()[1..]);
+    let schemas = published_schemas();
+    assert!(schemas.len() >= 7, "{} published types", schemas.len());
+    let errors: Vec<String> = schema_errors(&schemas).concat();
+    assert!(errors.is_empty(), "{}", errors.join("\n"));
+    for (name, schema) in &schemas {
+        let blocks = schema_blocks(name, schema).unwrap();
+        assert_eq!(
+            blocks[0].1,
+            msg::definition(name).unwrap(),
+            "{name}: the schema starts with its own definition"
+        );
+        // Dependencies depth first, in sorted order, as rosbag2 writes them.
+        let mut expected = Vec::new();
+        fn visit(name: &str, defs: &BTreeMap<String, MsgDef>, out: &mut Vec<String>) {
+            let mut used: Vec<&str> = defs[name]
+                .fields
+                .iter()
+                .filter_map(|(ty, _)| message_type(ty))
+                .collect();
+            used.sort();
+            for dep in used {
+                if !out.iter().any(|d| d == dep) {
+                    out.push(dep.to_string());
+                    visit(dep, defs, out);
+                }
+            }
+        }
+        let defs = definitions();
+        expected.push(name.clone());
+        visit(name, &defs, &mut expected);
+        let order: Vec<String> = blocks.into_iter().map(|(n, _)| n).collect();
+        assert_eq!(order, expected, "{name}: the order of the schema's blocks");
+    }
+}
+
+/// The schema check must see a missing, a doubled and an unused block, and one rosidl refuses.
+#[test]
+fn the_schema_check_finds_missing_doubled_unused_and_bad_blocks() {
+    let root = "geometry_msgs/WrenchStamped".to_string();
+    let schema = concatenated_definition(&root).unwrap();
+    let separator = schema_separator();
+    let parts: Vec<&str> = schema.split(separator.as_str()).collect();
+    let join = |parts: &[&str]| parts.join(separator.as_str());
+    let vector3 = parts
+        .iter()
+        .position(|p| p.starts_with("MSG: geometry_msgs/Vector3\n"))
+        .expect("a Vector3 block");
+    let header = parts
+        .iter()
+        .find(|p| p.starts_with("MSG: std_msgs/Header\n"))
+        .expect("a Header block");
+    let without: Vec<&str> = parts
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| *i != vector3)
+        .map(|(_, p)| *p)
+        .collect();
+    let float64 = "MSG: std_msgs/Float64\nfloat64 data\n";
+    let bad = parts[vector3].replace("float64 x\n", "float64\n");
+    let mut with_bad = parts.clone();
+    with_bad[vector3] = &bad;
+    let cases = [
+        (
+            join(&without),
+            vec![
+                "geometry_msgs/Vector3 used but not defined",
+                "rosbags cannot resolve geometry_msgs/Vector3",
+            ],
+        ),
+        (
+            join(&[&parts[..], &[header]].concat()),
+            vec!["std_msgs/Header defined 2 times"],
+        ),
+        (
+            join(&[&parts[..], &[float64]].concat()),
+            vec!["std_msgs/Float64 defined but not used"],
+        ),
+        (join(&with_bad), vec!["(geometry_msgs/Vector3): rosidl: "]),
+        (
+            schema.replace("\nMSG: ", "\nMESSAGE: "),
+            vec!["not `MSG: pkg/Name`"],
+        ),
+    ];
+    let schemas: Vec<(String, String)> = cases
+        .iter()
+        .map(|(schema, _)| (root.clone(), schema.clone()))
+        .chain([(root.clone(), schema.clone())])
+        .collect();
+    let mut errors = schema_errors(&schemas);
+    assert!(
+        errors.pop().unwrap().is_empty(),
+        "the unchanged schema has no error"
+    );
+    for ((_, expected), errors) in cases.iter().zip(errors) {
+        for expected in expected {
+            assert!(
+                errors.iter().any(|e| e.contains(expected)),
+                "expected an error containing {expected:?}, got {errors:?}"
+            );
+        }
     }
 }
 
@@ -751,6 +1814,27 @@ fn package_xml_declares_the_package_and_every_dependency() {
         assert!(
             has(&el, "depend", pkg) || has(&el, "exec_depend", pkg),
             "package.xml: <exec_depend>{pkg}</exec_depend> (a topic type)"
+        );
+    }
+    for topic in PUBLISHED {
+        let (pkg, _) = topic.type_name.split_once('/').unwrap();
+        assert!(
+            pkg == PACKAGE || has(&el, "depend", pkg) || has(&el, "exec_depend", pkg),
+            "package.xml: <exec_depend>{pkg}</exec_depend> (the type of topic {})",
+            topic.name
+        );
+    }
+    // Packages of the services the node serves: `ros2 service call` needs them installed.
+    let served: BTreeSet<&str> = services().iter().map(|(pkg, ..)| *pkg).collect();
+    assert_eq!(
+        served,
+        BTreeSet::from(["simulation_interfaces", "std_srvs"]),
+        "the packages of the services"
+    );
+    for pkg in served {
+        assert!(
+            has(&el, "exec_depend", pkg),
+            "package.xml: <exec_depend>{pkg}</exec_depend> (a service type)"
         );
     }
 }

@@ -433,3 +433,68 @@ impl BagReader {
         Ok(report)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn topic() -> Topic {
+        Topic {
+            name: "/x".into(),
+            type_name: "std_msgs/msg/Float64".into(),
+            definition: "float64 data\n".into(),
+            qos: qos_profile(10, false),
+        }
+    }
+
+    fn float64(x: f64) -> Vec<u8> {
+        let mut v = vec![0, 1, 0, 0];
+        v.extend_from_slice(&x.to_le_bytes());
+        v
+    }
+
+    /// A writer that dies without finishing (as under `kill -9`) leaves a bag whose
+    /// metadata and messages up to the last flush are readable; a finished one holds all.
+    #[test]
+    fn a_crashed_writer_leaves_everything_up_to_its_last_flush() {
+        let dir = tempfile::tempdir().unwrap();
+        let bag = dir.path().join("crash");
+        let mut w = BagWriter::create(&bag, vec![topic()]).unwrap();
+        for i in 0..100 {
+            w.write(0, 1_000 + i, &float64(i as f64)).unwrap();
+        }
+        w.flush().unwrap();
+        for i in 100..150 {
+            w.write(0, 1_000 + i, &float64(i as f64)).unwrap();
+        }
+        // No finish, no drop: the process is gone.
+        std::mem::forget(w);
+        let r = BagReader::open(&bag).unwrap();
+        assert_eq!(r.metadata.as_ref().unwrap().message_count, 100);
+        let mut seen = Vec::new();
+        let report = r
+            .read(|m| {
+                assert_eq!(m.topic, "/x");
+                assert_eq!(m.type_name, "std_msgs/msg/Float64");
+                seen.push(f64::from_le_bytes(m.data[4..12].try_into().unwrap()));
+            })
+            .unwrap();
+        assert_eq!(seen, (0..100).map(f64::from).collect::<Vec<_>>());
+        assert_eq!(report.truncated.len(), 1, "{report:?}");
+
+        let done = dir.path().join("done");
+        let mut w = BagWriter::create(&done, vec![topic()]).unwrap();
+        for i in 0..150 {
+            w.write(0, 1_000 + i, &float64(i as f64)).unwrap();
+        }
+        let m = w.finish().unwrap();
+        assert_eq!((m.message_count, m.duration_ns), (150, 149));
+        let report = BagReader::open(&done).unwrap().read(|_| {}).unwrap();
+        assert_eq!((report.messages, report.truncated.len()), (150, 0));
+        // A bag directory is never overwritten.
+        assert!(matches!(
+            BagWriter::create(&done, vec![topic()]),
+            Err(BagError::Exists(_))
+        ));
+    }
+}

@@ -570,18 +570,26 @@ impl Runner {
                     sample: self.sim.sample(),
                     clock: true,
                 });
-                self.recording = Some(Recording {
-                    sink,
-                    batcher: (every_step || self.batcher.is_none()).then(|| {
-                        let every = if every_step { 1 } else { self.batch_every };
-                        let len = if every_step {
-                            r_len(&self.params)
-                        } else {
-                            self.batch_len
-                        };
-                        Batcher::new(every, len, self.h, self.sim.steps())
-                    }),
+                let mut batcher = (every_step || self.batcher.is_none()).then(|| {
+                    let every = if every_step { 1 } else { self.batch_every };
+                    let len = if every_step {
+                        r_len(&self.params)
+                    } else {
+                        self.batch_len
+                    };
+                    Batcher::new(every, len, self.h, self.sim.steps())
                 });
+                // A recording of its own batches starts with the sample it starts at, when
+                // that is on its grid (every step: always), so that a recording from t = 0
+                // holds the initial state as `blade_sim run` writes it.
+                if let Some(b) = batcher.as_mut()
+                    && self.sim.steps() % b.every == 0
+                {
+                    let s = self.sim.sample();
+                    b.current.start_time = s.time;
+                    b.current.samples.push(s);
+                }
+                self.recording = Some(Recording { sink, batcher });
                 Self::reply(
                     reply,
                     Ok(format!("recording from t = {} s", self.sim.time())),

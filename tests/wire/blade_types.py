@@ -167,3 +167,179 @@ def double_parameter(name, value):
         type=3, bool_value=False, integer_value=0, double_value=value, string_value="",
         byte_array_value=[], bool_array_value=[], integer_array_value=[], double_array_value=[],
         string_array_value=[]))
+
+
+# ---------------------------------------------------------------------------------------------
+# Services (tests/wire/control_peer.py): std_srvs/Trigger and simulation_interfaces (1.x).
+# Plain payload: the DDS-RPC "enhanced" mapping of rmw_fastrtps_cpp (the request id travels in
+# inline QoS, which this peer does not set; the node falls back to the sample's own identity).
+from cyclonedds.idl.types import uint16  # noqa: E402
+
+
+@dataclass
+class TriggerRequest(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Request_"):
+    structure_needs_at_least_one_member: uint8
+
+
+@dataclass
+class TriggerResponse(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Response_"):
+    success: bool
+    message: str
+
+
+@dataclass
+class SimResult(IdlStruct, typename="simulation_interfaces::msg::dds_::Result_"):
+    result: uint8
+    error_message: str
+
+
+@dataclass
+class SimulationState(IdlStruct, typename="simulation_interfaces::msg::dds_::SimulationState_"):
+    state: uint8
+
+
+@dataclass
+class SimulatorFeatures(IdlStruct, typename="simulation_interfaces::msg::dds_::SimulatorFeatures_"):
+    features: sequence[uint16]
+    spawn_formats: sequence[str]
+    custom_info: str
+
+
+@dataclass
+class StepSimulationRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::StepSimulation_Request_"):
+    steps: uint64
+
+
+@dataclass
+class StepSimulationResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::StepSimulation_Response_"):
+    result: SimResult
+
+
+@dataclass
+class ResetSimulationRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::ResetSimulation_Request_"):
+    scope: uint8
+
+
+@dataclass
+class ResetSimulationResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::ResetSimulation_Response_"):
+    result: SimResult
+
+
+@dataclass
+class GetSimulationStateRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::GetSimulationState_Request_"):
+    structure_needs_at_least_one_member: uint8
+
+
+@dataclass
+class GetSimulationStateResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::GetSimulationState_Response_"):
+    state: SimulationState
+    result: SimResult
+
+
+@dataclass
+class SetSimulationStateRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::SetSimulationState_Request_"):
+    state: SimulationState
+
+
+@dataclass
+class SetSimulationStateResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::SetSimulationState_Response_"):
+    result: SimResult
+
+
+@dataclass
+class GetSimulatorFeaturesRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::GetSimulatorFeatures_Request_"):
+    structure_needs_at_least_one_member: uint8
+
+
+@dataclass
+class GetSimulatorFeaturesResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::GetSimulatorFeatures_Response_"):
+    features: SimulatorFeatures
+
+
+# The same services in rmw_cyclonedds_cpp's mapping: every request and reply payload starts
+# with `uint64 guid; int64 seq` (the reply echoes the request's), then the fields. Same DDS type
+# names as above: one process uses one mapping.
+@dataclass
+class CycloneTriggerRequest(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Request_"):
+    guid: uint64
+    seq: int64
+    structure_needs_at_least_one_member: uint8
+
+
+@dataclass
+class CycloneTriggerResponse(IdlStruct, typename="std_srvs::srv::dds_::Trigger_Response_"):
+    guid: uint64
+    seq: int64
+    success: bool
+    message: str
+
+
+@dataclass
+class CycloneStepSimulationRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::StepSimulation_Request_"):
+    guid: uint64
+    seq: int64
+    steps: uint64
+
+
+@dataclass
+class CycloneStepSimulationResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::StepSimulation_Response_"):
+    guid: uint64
+    seq: int64
+    result: SimResult
+
+
+@dataclass
+class CycloneResetSimulationRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::ResetSimulation_Request_"):
+    guid: uint64
+    seq: int64
+    scope: uint8
+
+
+@dataclass
+class CycloneResetSimulationResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::ResetSimulation_Response_"):
+    guid: uint64
+    seq: int64
+    result: SimResult
+
+
+@dataclass
+class CycloneGetSimulationStateRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::GetSimulationState_Request_"):
+    guid: uint64
+    seq: int64
+    structure_needs_at_least_one_member: uint8
+
+
+@dataclass
+class CycloneGetSimulationStateResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::GetSimulationState_Response_"):
+    guid: uint64
+    seq: int64
+    state: SimulationState
+    result: SimResult
+
+
+@dataclass
+class CycloneSetSimulationStateRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::SetSimulationState_Request_"):
+    guid: uint64
+    seq: int64
+    state: SimulationState
+
+
+@dataclass
+class CycloneSetSimulationStateResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::SetSimulationState_Response_"):
+    guid: uint64
+    seq: int64
+    result: SimResult
+
+
+@dataclass
+class CycloneGetSimulatorFeaturesRequest(IdlStruct, typename="simulation_interfaces::srv::dds_::GetSimulatorFeatures_Request_"):
+    guid: uint64
+    seq: int64
+    structure_needs_at_least_one_member: uint8
+
+
+@dataclass
+class CycloneGetSimulatorFeaturesResponse(IdlStruct, typename="simulation_interfaces::srv::dds_::GetSimulatorFeatures_Response_"):
+    guid: uint64
+    seq: int64
+    features: SimulatorFeatures

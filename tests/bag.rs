@@ -1,0 +1,279 @@
+//! Bags without DDS: `blade_sim run --bag` against readers this project did not write (Python
+//! `rosbags` and `mcap-ros2-support`), `blade_sim analyze` on bags from other writers (rosbags'
+//! Writer, the `mcap` package's writer with zstd chunks, no metadata), a bag cut short as a
+//! killed recorder leaves it, and bad input.
+
+use blade_dynamics::output::read_timeseries;
+use serde_json::Value as Json;
+use std::path::Path;
+use std::process::{Command, Output};
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn blade_sim(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_blade_sim"))
+        .args(args)
+        .output()
+        .expect("blade_sim runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn ok(out: Output) -> String {
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status.code(),
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    text(&out.stdout)
+}
+
+/// Runs `tests/wire/bag_tool.py` (the PATH Python, which has rosbags and mcap-ros2-support).
+fn bag_tool(args: &[&Path]) {
+    let out = Command::new("python3")
+        .arg(Path::new(ROOT).join("tests/wire/bag_tool.py"))
+        .args(args)
+        .output()
+        .expect("python3 runs");
+    assert!(
+        out.status.success(),
+        "bag_tool.py {args:?} failed (pip install rosbags mcap-ros2-support):\n{}",
+        text(&out.stderr)
+    );
+}
+
+fn path(p: &Path) -> &str {
+    p.to_str().expect("UTF-8 path")
+}
+
+/// Every message of a 2 s offline bag decodes with rosbags and with mcap-ros2-support, the
+/// counts agree with metadata.yaml, and the recorded samples (every integration step) are the
+/// run's time series bit for bit.
+#[test]
+fn an_offline_bag_is_the_run_for_third_party_readers() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bag, run, json) = (
+        dir.path().join("bag"),
+        dir.path().join("run"),
+        dir.path().join("dump.json"),
+    );
+    ok(blade_sim(&[
+        "run",
+        "-q",
+        "--bag",
+        path(&bag),
+        "--out",
+        path(&run),
+        "-p",
+        "simulation.duration:=2.0",
+        "-p",
+        "record.every_step:=true",
+    ]));
+    bag_tool(&[Path::new("dump"), &bag, &json]);
+    let d: Json = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+
+    // Topics and types as the node publishes them.
+    let types = d["types"].as_object().unwrap();
+    for (topic, ty) in [
+        ("/state", "blade_dynamics/msg/BladeState"),
+        ("/joint_states", "sensor_msgs/msg/JointState"),
+        ("/contact_wrench", "geometry_msgs/msg/WrenchStamped"),
+        ("/state_batch", "blade_dynamics/msg/BladeStateBatch"),
+        ("/events", "blade_dynamics/msg/SimulationEvent"),
+        ("/clock", "rosgraph_msgs/msg/Clock"),
+    ] {
+        assert_eq!(types.get(topic).and_then(Json::as_str), Some(ty), "{topic}");
+    }
+    // Both readers decode every message that metadata.yaml counts.
+    let meta = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
+    let m = blade_dynamics::bag::BagMetadata::parse(&meta).unwrap();
+    for t in &m.topics {
+        for reader in ["rosbags", "mcap_ros2"] {
+            assert_eq!(
+                d[reader][&t.name].as_u64().unwrap_or(0),
+                t.message_count,
+                "{reader}: messages on {}",
+                t.name
+            );
+        }
+    }
+    assert!(m.message_count > 500, "{} messages", m.message_count);
+    // 100 Hz state and /clock from t = 0 to 2 s.
+    assert_eq!(d["state"].as_array().unwrap().len(), 201);
+    assert_eq!(d["clock"].as_array().unwrap().len(), 201);
+    assert_eq!(d["events"], serde_json::json!([[0, 0]]));
+
+    // The samples are the time series of `blade_sim run`, every step from t = 0.
+    let series = read_timeseries(&run.join("timeseries.csv")).unwrap();
+    let batch = d["batch"].as_array().unwrap();
+    assert_eq!(
+        batch.len(),
+        series.len(),
+        "samples in the bag and in the CSV"
+    );
+    let f = |v: &Json| v.as_f64().unwrap();
+    for (i, s) in batch.iter().enumerate() {
+        let t = f(&s[0]);
+        assert!((t - series.time(i)).abs() < 1e-9, "time of sample {i}");
+        assert_eq!(f(&s[1]), series.y1[i], "y1 at sample {i}");
+        assert_eq!(f(&s[2]), series.friction_force[i], "f1 at sample {i}");
+        assert_eq!(f(&s[3]), series.normal_load[i], "N at sample {i}");
+        assert_eq!(
+            s[4].as_u64().unwrap() as u8,
+            series.contact[i] as u8,
+            "contact {i}"
+        );
+        assert_eq!(f(&s[5]), series.undamped_y1[i], "y1' at sample {i}");
+    }
+}
+
+/// The rates of `analysis.json`.
+fn rates(analysis_dir: &Path) -> Json {
+    let j: Json =
+        serde_json::from_str(&std::fs::read_to_string(analysis_dir.join("analysis.json")).unwrap())
+            .unwrap();
+    j["run"].clone()
+}
+
+/// `analyze` gives the same analysis of the same recording written by three writers: ours,
+/// rosbags' (another channel order, log times jittered as receive times are, the latched
+/// events delivered twice) and the `mcap` package's (zstd chunks, a bare .mcap file); and of
+/// our bag it gives the analysis of the run directory when every step is recorded.
+#[test]
+fn analyze_reads_bags_of_other_writers_as_ours() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let (bag, run) = (d.join("bag"), d.join("run"));
+    ok(blade_sim(&[
+        "run",
+        "-q",
+        "--bag",
+        path(&bag),
+        "--out",
+        path(&run),
+        "-p",
+        "simulation.duration:=20.0",
+    ]));
+    let (rb, mc) = (d.join("rosbags_bag"), d.join("other.mcap"));
+    bag_tool(&[Path::new("rewrite-rosbags"), &bag, &rb]);
+    bag_tool(&[Path::new("rewrite-mcap"), &bag, &mc]);
+    let mut results = Vec::new();
+    for (name, b) in [("ours", &bag), ("rosbags", &rb), ("mcap", &mc)] {
+        let out_dir = d.join(format!("analysis_{name}"));
+        let stdout = ok(blade_sim(&[
+            "analyze",
+            path(b),
+            "--no-plots",
+            "--out",
+            path(&out_dir),
+        ]));
+        assert!(
+            stdout.contains("|y1 recorded - replayed| <= 0.000e0 m"),
+            "{name}: the replay of the events is the recording:\n{stdout}"
+        );
+        assert!(!stdout.contains("warning: the replay"), "{name}:\n{stdout}");
+        results.push((name, rates(&out_dir)));
+    }
+    for (name, r) in &results[1..] {
+        assert_eq!(r, &results[0].1, "analysis of the {name} bag against ours");
+    }
+    let rates_of = |j: &Json| j["rates"].clone();
+    assert!(
+        rates_of(&results[0].1)["E_ds"].as_f64().is_some(),
+        "{}",
+        results[0].1
+    );
+}
+
+/// A bag whose file was cut mid-way, as `kill -9` of a recorder leaves it, is read up to its
+/// last complete chunk, with a warning; what is read is contiguous and analysable.
+#[test]
+fn a_cut_bag_reads_up_to_its_last_complete_chunk() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("cut");
+    ok(blade_sim(&[
+        "run",
+        "-q",
+        "--bag",
+        path(&bag),
+        "-p",
+        "simulation.duration:=12.0",
+    ]));
+    let file = bag.join("cut_0.mcap");
+    let len = std::fs::metadata(&file).unwrap().len();
+    let f = std::fs::OpenOptions::new().write(true).open(&file).unwrap();
+    f.set_len(len * 7 / 10).unwrap();
+    drop(f);
+    let stdout = ok(blade_sim(&["analyze", path(&bag), "--no-plots"]));
+    assert!(stdout.contains("ends early"), "{stdout}");
+    let samples: usize = stdout
+        .split("bag: ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .expect("sample count");
+    // 12 s at 10 kHz in full; most of the first 70 % of the file.
+    assert!(
+        samples > 50_000 && samples < 110_000,
+        "{samples} samples read"
+    );
+}
+
+/// Bad input: a clear message naming what was wrong, exit status 2, nothing written.
+#[test]
+fn bad_bags_and_bag_options_are_refused_with_a_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // An existing directory for --bag: refused before running.
+    std::fs::create_dir(d.join("taken")).unwrap();
+    let out = blade_sim(&["run", "-q", "--bag", path(&d.join("taken"))]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("exists already"),
+        "{}",
+        text(&out.stderr)
+    );
+    // A bag in sqlite3 storage.
+    let sq = d.join("sq");
+    std::fs::create_dir(&sq).unwrap();
+    std::fs::write(
+        sq.join("metadata.yaml"),
+        "rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n  relative_file_paths: [sq_0.db3]\n",
+    )
+    .unwrap();
+    let out = blade_sim(&["analyze", path(&sq)]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = text(&out.stderr);
+    assert!(
+        e.contains("sqlite3") && e.contains("ros2 bag convert"),
+        "{e}"
+    );
+    // Not an MCAP file.
+    std::fs::write(d.join("x.mcap"), "not mcap").unwrap();
+    let out = blade_sim(&["analyze", path(&d.join("x.mcap"))]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("MCAP magic"),
+        "{}",
+        text(&out.stderr)
+    );
+    // A topic that is not there: the message lists the ones that are.
+    let bag = d.join("b");
+    ok(blade_sim(&[
+        "run",
+        "-q",
+        "--bag",
+        path(&bag),
+        "-p",
+        "simulation.duration:=0.2",
+    ]));
+    let out = blade_sim(&["analyze", path(&bag), "--topic", "/nope"]);
+    assert_eq!(out.status.code(), Some(2));
+    let e = text(&out.stderr);
+    assert!(e.contains("/nope") && e.contains("/state_batch"), "{e}");
+    assert!(!bag.join("analysis").exists());
+}
