@@ -55,3 +55,11 @@
     simulation:
       duration: 10.0                # [s] simulated duration of `blade_sim run`; Section 3 (spin-up, then steady state)
       baseline: true                # [-] also integrate the undamped blade y1'; eq. 8-10 (reduction rates)
+    record:
+      enabled: false                # [-] record every topic to a rosbag2 (MCAP) directory; not in the paper (blade_node --record DIR sets it)
+      path: ""                      # [-] bag directory of the next recording, which must not exist; empty: blade_YYYY_MM_DD-HH_MM_SS; not in the paper
+      every_step: false             # [-] record every integration step on state_batch, not every batch.sample_rate sample; not in the paper
+    mistuning:
+      scatter: 0.0                  # [-] relative standard deviation of k1, kd and mu of this blade (0: tuned); not in the paper (a bladed disc's blades differ)
+      seed: 0                       # [-] seed of the scatter (integer >= 0); not in the paper
+      blade: 0                      # [-] index of this blade on the disc (integer >= 0); not in the paper

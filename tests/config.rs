@@ -800,3 +800,57 @@ fn the_parameter_table_is_complete_and_consistent() {
         .validate()
         .expect("the defaults are valid");
 }
+
+fn mistuned(seed: i64, blade: i64, scatter: f64) -> Parameters {
+    Parameters::default()
+        .with_values([
+            ("mistuning.seed", &Value::Integer(seed)),
+            ("mistuning.blade", &Value::Integer(blade)),
+            ("mistuning.scatter", &Value::Double(scatter)),
+        ])
+        .unwrap()
+}
+
+/// The scatter of a blade depends on seed and blade index alone: the same on every call (and
+/// so on every machine of a fleet), different between blades and seeds, none at scatter 0,
+/// and of about the asked size over many blades.
+#[test]
+fn mistuning_is_fixed_by_seed_and_blade() {
+    let tuned = Parameters::default().model();
+    let m = mistuned(0, 3, 0.0).model();
+    assert_eq!(m, tuned, "scatter 0 is the tuned blade");
+    let a = mistuned(7, 3, 0.02);
+    assert_eq!(a.model(), mistuned(7, 3, 0.02).model());
+    assert_ne!(a.model(), mistuned(7, 4, 0.02).model());
+    assert_ne!(a.model(), mistuned(8, 3, 0.02).model());
+    let f = a.mistuning_factors();
+    assert_eq!(a.model().blade.stiffness, 4.0e5 * f.blade_stiffness);
+    assert_eq!(a.model().contact.stiffness, 1.0e6 * f.contact_stiffness);
+    assert_eq!(
+        a.model().contact.friction_coefficient,
+        0.2 * f.friction_coefficient
+    );
+    // Masses, damping and radii are not scattered.
+    assert_eq!(a.model().blade.mass, tuned.blade.mass);
+    assert_eq!(a.model().damper, tuned.damper);
+    // Over 2000 blades: mean 1, standard deviation the scatter (within sampling error), and
+    // no factor beyond the 3-sigma clip.
+    let k: Vec<f64> = (0..2000)
+        .map(|i| mistuned(11, i, 0.05).mistuning_factors().blade_stiffness)
+        .collect();
+    let mean = k.iter().sum::<f64>() / k.len() as f64;
+    let sd = (k.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k.len() - 1) as f64).sqrt();
+    assert!((mean - 1.0).abs() < 0.005, "mean factor {mean}");
+    assert!((sd - 0.05).abs() < 0.005, "standard deviation {sd}");
+    assert!(k.iter().all(|x| (x - 1.0).abs() <= 0.15 + 1e-12));
+}
+
+#[test]
+fn mistuning_out_of_range_is_refused_with_the_limit() {
+    let e = values_error(&[("mistuning.scatter", Value::Double(0.2))]);
+    assert_invalid(&e, "mistuning.scatter", "0.2", "at most 0.1");
+    let e = values_error(&[("mistuning.blade", Value::Integer(-1))]);
+    assert_invalid(&e, "mistuning.blade", "-1", "an integer >= 0");
+    let e = values_error(&[("mistuning.seed", Value::Double(1.5))]);
+    assert_wrong_type(&e, "mistuning.seed", "double", "1.5", "integer");
+}

@@ -475,7 +475,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         mapping,
         "reset_simulation",
         &control_tx,
-        |r, tx| Control::ResetSimulation(r, tx),
+        Control::ResetSimulation,
     )?;
     serve::<StepSimulation>(
         &mut node,

@@ -198,7 +198,7 @@ pub fn record_offline(
     });
     let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(1024);
     let drain = std::thread::spawn(move || while out_rx.blocking_recv().is_some() {});
-    let _ = super::runner::run_until(p, cmd_rx, out_tx, Some(steps));
+    super::runner::run_until(p, cmd_rx, out_tx, Some(steps));
     let _ = drain.join();
     drop(cmd_tx);
     recorder.join().result

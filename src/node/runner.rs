@@ -583,7 +583,7 @@ impl Runner {
                 // that is on its grid (every step: always), so that a recording from t = 0
                 // holds the initial state as `blade_sim run` writes it.
                 if let Some(b) = batcher.as_mut()
-                    && self.sim.steps() % b.every == 0
+                    && self.sim.steps().is_multiple_of(b.every)
                 {
                     let s = self.sim.sample();
                     b.current.start_time = s.time;
@@ -716,13 +716,14 @@ pub fn run(params: Parameters, commands: CommandQueue, out: Sender<Output>) {
     let _ = run_until(params, commands, out, None);
 }
 
-/// As [`run`], ending by itself after `steps` steps if given (for offline recording).
+/// As [`run`], ending by itself after `steps` steps if given (for offline recording); true if
+/// it ran them all.
 pub fn run_until(
     params: Parameters,
     commands: CommandQueue,
     out: Sender<Output>,
     steps: Option<u64>,
-) -> Result<(), ()> {
+) -> bool {
     let mut r = Runner::new(params, out);
     let result = (|| -> Result<(), Ended> {
         r.event(EventKind::Start, None)?;
@@ -768,5 +769,5 @@ pub fn run_until(
     })();
     // Whatever ends the thread, a recording gets its partial batch.
     let _ = r.stop_recording();
-    result.map_err(|_| ())
+    result.is_ok()
 }

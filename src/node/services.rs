@@ -165,7 +165,7 @@ impl Controller {
         let p = self.params();
         let dir = Self::next_bag_dir(&p);
         let (recorder, sink) = Recorder::start(&dir, self.topics.clone())
-            .map_err(|e| format!("cannot record: {e}"))?;
+            .map_err(|e| format!("cannot record to {}: {e}", dir.display()))?;
         self.recorder = Some(recorder);
         let (reply, rx) = oneshot::channel();
         if !self.commands.send(Command::StartRecording {

@@ -177,11 +177,11 @@ def control(mapping):
     i = len(p.states)
     out["set_playing"] = result(p.call("set_simulation_state", state=bt.SimulationState(state=1)))
     p.pump(0.7)
-    out["playing_states"] = since(i)
     out["unpause"] = trigger(p.call("unpause", **empty))
-    i = len(p.states)
+    # Every state since PLAYING, and how many of them came before the unpause reply.
+    out["unpause_after"] = len(p.states) - i
     p.pump(0.7)
-    out["end_states"] = since(i)
+    out["playing_states"] = since(i)
     out["echo"] = p.echo
     return out
 
@@ -268,14 +268,17 @@ def bag(path):
     from mcap_ros2.reader import read_ros2_messages
     out = {"metadata": metadata(path), "rosbags": read_rosbags(path)}
     mcap_file = os.path.join(path, out["metadata"]["files"][0])
-    count, topics, batches = 0, {}, []
+    count, topics, batches, states = 0, {}, [], []
     for m in read_ros2_messages(mcap_file):
         count += 1
         topics[m.channel.topic] = topics.get(m.channel.topic, 0) + 1
         if m.channel.topic.endswith("state_batch"):
             r = m.ros_msg
             batches.append(batch_row(stamp(r.header), r.sample_period, r.blade_displacement))
+        elif m.channel.topic.endswith("/state"):
+            states.append([stamp(m.ros_msg.header), m.ros_msg.blade_displacement])
     out["mcap_ros2"] = {"count": count, "topics": topics}
+    out["states"] = states
     out["batches_agree"] = batches == out["rosbags"]["batches"]
     out["batches"] = batches
     out["rosbags"].pop("batches")
