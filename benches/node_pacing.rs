@@ -3,14 +3,19 @@
 //! overruns; and, as fast as possible, simulated seconds per wall second with the publisher
 //! queue drained against the core stepping alone.
 //!
+//! With a recording attached (the default stream, and every step), the same: the cost of
+//! recording to the real-time margin.
+//!
 //! ```text
 //! cargo bench --bench node_pacing
+//! cargo bench --bench node_pacing -- recording    # only the runs that record (and one without)
 //! ```
 //!
 //! Prints a table; the README quotes it. This is a benchmark, not a test: nothing is asserted.
 
 use blade_dynamics::config::{Parameters, Value};
 use blade_dynamics::integrator::Simulation;
+use blade_dynamics::node::recorder;
 use blade_dynamics::node::runner::{self, Command, Output};
 use std::time::{Duration, Instant};
 
@@ -56,12 +61,51 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
-fn real_time(rate: f64, seconds: f64) {
+/// Recording for a benchmark run: none, the default stream, or every step.
+#[derive(Clone, Copy, PartialEq)]
+enum Rec {
+    Off,
+    Batches,
+    EveryStep,
+}
+
+impl Rec {
+    fn name(self) -> &'static str {
+        match self {
+            Rec::Off => "not recording",
+            Rec::Batches => "recording",
+            Rec::EveryStep => "recording every step",
+        }
+    }
+
+    /// Starts a recording into a temporary directory (kept until the returned guard drops).
+    fn start(
+        self,
+        cmd: &runner::CommandSender,
+    ) -> Option<(tempfile::TempDir, blade_dynamics::node::recorder::Recorder)> {
+        if self == Rec::Off {
+            return None;
+        }
+        let dir = tempfile::tempdir().expect("temp dir");
+        let topics = recorder::bag_topics(|n| format!("/{}", n.trim_start_matches('/')));
+        let (rec, sink) = recorder::Recorder::start(&dir.path().join("bag"), topics).expect("bag");
+        let (reply, _) = tokio::sync::oneshot::channel();
+        cmd.send(Command::StartRecording {
+            sink,
+            every_step: self == Rec::EveryStep,
+            reply,
+        });
+        Some((dir, rec))
+    }
+}
+
+fn real_time(rate: f64, seconds: f64, rec: Rec) {
     let p = params(&[
         ("publish_rate", Value::Double(rate)),
         ("stats_rate", Value::Double(1.0)),
     ]);
     let (cmd_tx, cmd_rx) = runner::command_queue();
+    let recording = rec.start(&cmd_tx);
     let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(4096);
     let sim = std::thread::Builder::new()
         .name("blade_sim".into())
@@ -83,9 +127,11 @@ fn real_time(rate: f64, seconds: f64) {
     }
     let wall = start.elapsed().as_secs_f64();
     let cpu = thread_cpu_seconds("blade_sim");
+    let rec_cpu = thread_cpu_seconds("blade_rec");
     let _ = cmd_tx.send(Command::Stop);
     drop(out_rx);
     let _ = sim.join();
+    let bag = recording.map(|(dir, r)| (r.join().result.expect("bag finished"), dir));
     let period = 1.0 / rate;
     // Skip the first second (start-up, page faults).
     let skip = rate as usize;
@@ -96,7 +142,8 @@ fn real_time(rate: f64, seconds: f64) {
     jitter.sort_by(f64::total_cmp);
     let s = last_stats.unwrap_or_default();
     println!(
-        "real time, {rate:>6.0} Hz: period jitter p50 {:>6.1} us  p99 {:>6.1} us  max {:>7.1} us  | simulation thread CPU {:>5.1} % of one core | overruns {} dropped {} | achieved factor {:.4}",
+        "real time, {rate:>6.0} Hz, {:<20}: period jitter p50 {:>6.1} us  p99 {:>6.1} us  max {:>7.1} us  | simulation thread CPU {:>5.1} % of one core | overruns {} dropped {} | achieved factor {:.4}{}",
+        rec.name(),
         percentile(&jitter, 0.5),
         percentile(&jitter, 0.99),
         jitter.last().copied().unwrap_or(0.0),
@@ -104,10 +151,16 @@ fn real_time(rate: f64, seconds: f64) {
         s.overruns,
         s.dropped_samples,
         s.real_time_factor,
+        bag.map(|(m, _)| format!(
+            " | recorder thread CPU {:.1} %, {} messages",
+            100.0 * rec_cpu / wall,
+            m.message_count
+        ))
+        .unwrap_or_default(),
     );
 }
 
-fn as_fast_as_possible(simulated: f64, rate: f64) {
+fn as_fast_as_possible(simulated: f64, rate: f64, rec: Rec) {
     let p = params(&[
         ("real_time_factor", Value::Double(0.0)),
         ("publish_rate", Value::Double(rate)),
@@ -122,6 +175,7 @@ fn as_fast_as_possible(simulated: f64, rate: f64) {
     let core = simulated / t0.elapsed().as_secs_f64();
     // The runner with its queue drained as fast as it fills.
     let (cmd_tx, cmd_rx) = runner::command_queue();
+    let recording = rec.start(&cmd_tx);
     let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(4096);
     let t0 = Instant::now();
     let th = std::thread::spawn(move || runner::run(p, cmd_rx, out_tx));
@@ -137,8 +191,12 @@ fn as_fast_as_possible(simulated: f64, rate: f64) {
     let _ = cmd_tx.send(Command::Stop);
     drop(out_rx);
     let _ = th.join();
+    if let Some((_dir, r)) = recording {
+        r.join().result.expect("bag finished");
+    }
     println!(
-        "as fast as possible: core alone {core:.0} simulated s per wall s; runner handing out state at {rate:.0} Hz and 10 kHz batches {node:.0} ({:.0} % of the core)",
+        "as fast as possible, {:<20}: core alone {core:.0} simulated s per wall s; runner handing out state at {rate:.0} Hz and 10 kHz batches {node:.0} ({:.0} % of the core)",
+        rec.name(),
         100.0 * node / core
     );
 }
@@ -150,10 +208,21 @@ fn main() {
         println!("node_pacing: benchmark only; run `cargo bench --bench node_pacing`");
         return;
     }
-    for rate in [1000.0, 5000.0] {
-        real_time(rate, 6.0);
+    let only_recording = std::env::args().any(|a| a == "recording");
+    if !only_recording {
+        for rate in [1000.0, 5000.0] {
+            real_time(rate, 6.0, Rec::Off);
+        }
+    }
+    for rec in [Rec::Batches, Rec::EveryStep] {
+        real_time(1000.0, 6.0, rec);
     }
     for rate in [100.0, 1000.0] {
-        as_fast_as_possible(20.0, rate);
+        for rec in [Rec::Off, Rec::Batches, Rec::EveryStep] {
+            if rec == Rec::Off && only_recording && rate > 100.0 {
+                continue;
+            }
+            as_fast_as_possible(20.0, rate, rec);
+        }
     }
 }

@@ -132,26 +132,58 @@ impl LogClock {
     }
 }
 
-fn record(mut writer: BagWriter, rx: Receiver<Output>) -> Finished {
+/// The node's outputs into a bag: every message of [`topics::messages`] (with `/clock`), with
+/// log times from a [`LogClock`]. What the recorder thread runs; public for the benchmark.
+pub struct BagSink {
+    writer: BagWriter,
+    clock: LogClock,
+}
+
+impl BagSink {
+    /// Writes into `writer`.
+    pub fn new(writer: BagWriter) -> Self {
+        Self {
+            writer,
+            clock: LogClock::new(),
+        }
+    }
+
+    /// Writes the messages of one output.
+    pub fn write(&mut self, o: &Output) -> Result<(), BagError> {
+        let mut result = Ok(());
+        topics::messages(o, true, |m| {
+            if result.is_ok() {
+                let t = self.clock.log_time(m.time());
+                result = self.writer.write(m.topic(), t, &m.to_cdr());
+            }
+        });
+        result
+    }
+
+    /// See [`BagWriter::flush`].
+    pub fn flush(&mut self) -> Result<(), BagError> {
+        self.writer.flush()
+    }
+
+    /// See [`BagWriter::finish`].
+    pub fn finish(self) -> Result<BagMetadata, BagError> {
+        self.writer.finish()
+    }
+}
+
+fn record(writer: BagWriter, rx: Receiver<Output>) -> Finished {
     let dir = writer.dir().to_path_buf();
-    let mut clock = LogClock::new();
+    let mut sink = BagSink::new(writer);
     let mut last_flush = Instant::now();
     let mut result: Result<(), BagError> = Ok(());
     loop {
         match rx.recv_timeout(FLUSH_PERIOD) {
-            Ok(o) => {
-                topics::messages(&o, true, |m| {
-                    if result.is_ok() {
-                        let t = clock.log_time(m.time());
-                        result = writer.write(m.topic(), t, &m.to_cdr());
-                    }
-                });
-            }
+            Ok(o) => result = sink.write(&o),
             Err(RecvTimeoutError::Timeout) => {}
             Err(RecvTimeoutError::Disconnected) => break,
         }
         if result.is_ok() && last_flush.elapsed() >= FLUSH_PERIOD {
-            result = writer.flush();
+            result = sink.flush();
             last_flush = Instant::now();
         }
         if result.is_err() {
@@ -161,12 +193,9 @@ fn record(mut writer: BagWriter, rx: Receiver<Output>) -> Finished {
     // Dropping the receiver tells the simulation thread the recording has ended.
     drop(rx);
     let result = match result {
-        Ok(()) => writer.finish(),
-        Err(e) => {
-            // Keep what is on disk; the error is the report.
-            drop(writer);
-            Err(e)
-        }
+        Ok(()) => sink.finish(),
+        // Keep what is on disk (the writer's drop); the error is the report.
+        Err(e) => Err(e),
     };
     Finished { dir, result }
 }

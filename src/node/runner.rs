@@ -285,7 +285,7 @@ impl Batcher {
     }
 
     /// Takes the sample of one step; a batch when it is full.
-    #[inline]
+    #[inline(always)]
     fn push(&mut self, s: &Sample) -> Option<Batch> {
         self.countdown -= 1;
         if self.countdown != 0 {
@@ -640,7 +640,7 @@ impl Runner {
     }
 
     /// One integration step with its outputs; `paced` waits for the wall clock.
-    #[inline]
+    #[inline(always)]
     fn step(&mut self, paced: bool) -> Result<(), Ended> {
         let s = self.sim.step();
         if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(&s)) {
@@ -660,6 +660,7 @@ impl Runner {
         Ok(())
     }
 
+    #[inline(never)]
     fn publish(&mut self, s: Sample, paced: bool) -> Result<(), Ended> {
         let factor = self.params.node.real_time_factor;
         if paced {
