@@ -656,3 +656,74 @@ fn recording_by_service_and_parameter() {
     let next = ((t_start + 1e-9) / 0.01).floor() * 0.01 + 0.01;
     states_are_the_core_stream(&states[1..], next, &core, h, "bag1 state");
 }
+
+/// A full disk ends the recording with a report naming the bag and the error; the simulation
+/// goes on publishing, and what was written before is readable. The bag goes to a 1 MiB tmpfs
+/// mounted in a private mount namespace (root in the test's namespaces; no disk is filled).
+#[test]
+fn a_full_disk_ends_the_recording_and_the_simulation_goes_on() {
+    let _dds = exclusive();
+    if !inside_netns("a_full_disk_ends_the_recording_and_the_simulation_goes_on") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (small, json, log) = (
+        dir.path().join("small"),
+        dir.path().join("peer.json"),
+        dir.path().join("node.log"),
+    );
+    std::fs::create_dir(&small).unwrap();
+    // 0.73 MB of bag per simulated second: the 1 MiB fills in about 1.4 s of simulated time,
+    // a third of a second at real_time_factor 4; the peer listens for 4 s of wall time.
+    let script = format!(
+        "mount -t tmpfs -o size=1m tmpfs {small} || {{ echo 'cannot mount a tmpfs (needs root in the namespace)' >&2; exit 3; }}; \
+         {node} --record {small}/bag --ros-args -p real_time_factor:=4.0 2>{log} & NODE=$!; \
+         python3 {root}/tests/wire/peer.py receive 4 >{json}; PEER=$?; \
+         kill -INT $NODE; wait $NODE; NODE_RC=$?; \
+         cp -r {small}/bag {out}/bag_copy; \
+         [ $PEER -eq 0 ] || {{ echo peer failed >&2; exit 1; }}; exit $NODE_RC",
+        small = small.display(),
+        node = env!("CARGO_BIN_EXE_blade_node"),
+        log = log.display(),
+        root = ROOT,
+        json = json.display(),
+        out = dir.path().display(),
+    );
+    let status = Command::new("unshare")
+        .args(["--mount", "bash", "-c", &script])
+        .env("ROS_DOMAIN_ID", "25")
+        .status()
+        .expect("unshare runs");
+    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(
+        status.success(),
+        "node or peer failed: {status}\n{node_log}"
+    );
+    // Reported, naming the bag and the cause.
+    let report = node_log
+        .lines()
+        .find(|l| l.contains("recording to") && l.contains("stopped"))
+        .unwrap_or_else(|| panic!("no report of the failed recording:\n{node_log}"));
+    assert!(
+        report.contains("/bag") && report.contains("No space left on device"),
+        "{report}"
+    );
+    assert!(report.contains("the simulation goes on"), "{report}");
+    // The simulation went on: states long after the disk was full, on the grid.
+    let out: Json = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let states = list(&out["state"]);
+    let last = f(&list(&states[states.len() - 1])[0]);
+    assert!(last > 8.0, "the last state at t = {last} s\n{node_log}");
+    // What was flushed before is readable by our reader.
+    let bag = dir.path().join("bag_copy");
+    let reader = blade_dynamics::bag::BagReader::open(&bag).unwrap();
+    let mut batches = 0;
+    reader
+        .read(|m| {
+            if m.type_name == "blade_dynamics/msg/BladeStateBatch" {
+                batches += 1;
+            }
+        })
+        .unwrap();
+    assert!(batches > 10, "{batches} batches readable");
+}

@@ -5,8 +5,9 @@
 //! -s mcap` leaves it: MCAP profile `ros2`, one `ros2msg` schema per type with the `.msg`
 //! definitions of the type and its dependencies, `cdr` channels whose messages carry the CDR
 //! encapsulation header, and the offered QoS profiles as channel metadata. The writer finishes
-//! a chunk and rewrites `metadata.yaml` at every [`BagWriter::flush`], so that after a crash
-//! everything up to the last flush is readable; [`BagWriter::finish`] writes the summary.
+//! a chunk and rewrites `metadata.yaml` at every [`BagWriter::flush`], and completes a chunk
+//! every [`CHUNK_SIZE`] bytes, so that after a crash everything up to the last complete chunk
+//! is readable; [`BagWriter::finish`] writes the summary.
 //!
 //! The reader does not depend on this writer: it reads any rosbag2 MCAP bag (several files,
 //! compressed chunks, channels in any order, a missing summary or a truncated last chunk, as
@@ -65,9 +66,18 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BagError + '_ {
 }
 
 fn mcap_err(path: &Path) -> impl FnOnce(mcap::McapError) -> BagError + '_ {
-    move |e| BagError::Mcap {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+    move |e| {
+        // The cause (e.g. "No space left on device") is in the source chain.
+        let mut message = e.to_string();
+        let mut source = std::error::Error::source(&e);
+        while let Some(s) = source {
+            message.push_str(&format!(": {s}"));
+            source = s.source();
+        }
+        BagError::Mcap {
+            path: path.to_path_buf(),
+            message,
+        }
     }
 }
 
@@ -98,6 +108,9 @@ pub fn qos_profile(depth: usize, transient_local: bool) -> String {
         }
     )
 }
+
+/// Uncompressed size at which a chunk is completed (bytes).
+pub const CHUNK_SIZE: u64 = 256 * 1024;
 
 /// Writes one bag.
 pub struct BagWriter {
@@ -131,6 +144,9 @@ impl BagWriter {
             .profile("ros2")
             .library(concat!("blade_dynamics ", env!("CARGO_PKG_VERSION")))
             .compression(None)
+            // Smaller than the crate's 1 MiB, so that a crash loses less: a chunk is the unit
+            // a reader recovers.
+            .chunk_size(Some(CHUNK_SIZE))
             .create(BufWriter::with_capacity(1 << 16, out))
             .map_err(mcap_err(&file))?;
         let mut channels = Vec::with_capacity(topics.len());
@@ -266,7 +282,11 @@ impl BagWriter {
     fn write_metadata(&self) -> Result<(), BagError> {
         let path = self.dir.join("metadata.yaml");
         let part = self.dir.join("metadata.yaml.part");
-        std::fs::write(&part, self.metadata().to_yaml()).map_err(io(&part))?;
+        if let Err(e) = std::fs::write(&part, self.metadata().to_yaml()) {
+            // The last complete metadata.yaml stays; no half-written one is left beside it.
+            let _ = std::fs::remove_file(&part);
+            return Err(io(&part)(e));
+        }
         std::fs::rename(&part, &path).map_err(io(&path))
     }
 }
