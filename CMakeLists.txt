@@ -55,7 +55,8 @@ install(DIRECTORY config DESTINATION share/${PROJECT_NAME})
 # `ros2 launch blade_dynamics blade.launch.py` searches the whole share/<package> tree and
 # refuses a file name found twice, so the launch file is installed once, into launch/, and left
 # out of the copy of launch_scripts/.
-install(FILES launch_scripts/blade.launch.py DESTINATION share/${PROJECT_NAME}/launch)
+install(FILES launch_scripts/blade.launch.py launch_scripts/fleet.launch.py
+  DESTINATION share/${PROJECT_NAME}/launch)
 install(DIRECTORY launch_scripts DESTINATION share/${PROJECT_NAME}
   USE_SOURCE_PERMISSIONS
   PATTERN "*.launch.py" EXCLUDE

@@ -8,6 +8,7 @@
 #
 #   launch_scripts/blade_node.sh
 #   launch_scripts/blade_node.sh -p real_time_factor:=0.1 -r __ns:=/disc/blade_00
+#   launch_scripts/blade_node.sh --record out/run1     # and record it all to a rosbag2 (MCAP)
 #   ROS_DOMAIN_ID=7 launch_scripts/blade_node.sh -p excitation.amplitude:=600.0
 #
 # Then, in another terminal with ROS 2 (same network, same ROS_DOMAIN_ID; with the namespace
@@ -35,4 +36,10 @@ if [[ -f "$root/Cargo.toml" ]]; then
 else
   node="$root/../../lib/blade_dynamics/blade_node"
 fi
-exec "$node" --ros-args --params-file "$root/config/paper.yaml" "$@"
+# Options of the node itself (--record DIR) come before the ROS arguments.
+pre=()
+while [[ $# -gt 0 && ( "$1" == --record || "$1" == --record=* ) ]]; do
+  if [[ "$1" == --record ]]; then pre+=("$1" "${2:?--record needs a directory}"); shift 2
+  else pre+=("$1"); shift; fi
+done
+exec "$node" "${pre[@]}" --ros-args --params-file "$root/config/paper.yaml" "$@"

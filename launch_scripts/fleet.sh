@@ -11,7 +11,8 @@
 #
 # Across machines on one ROS_DOMAIN_ID: each runs its share with --first and --count (blade i
 # is the same blade on any machine). Ctrl-C or SIGTERM stops every node (each finishes its
-# recording, if any); the exit status is 0 if all of them exited 0.
+# recording, if any); the exit status is 0 if all of them exited 0. BLADE_NODE=PATH runs that
+# binary instead of building one.
 set -euo pipefail
 usage() { echo "usage: fleet.sh BLADES [--seed S] [--scatter X] [--first K] [--count C] [-- ROS ARGS...]" >&2; exit 2; }
 [[ $# -ge 1 && "$1" =~ ^[0-9]+$ && "$1" -ge 1 ]] || usage
@@ -33,7 +34,9 @@ if (( first < 0 || first >= blades || count < 1 || first + count > blades )); th
   exit 2
 fi
 root="$(cd "$(dirname "$0")/.." && pwd)"
-if [[ -f "$root/Cargo.toml" ]]; then
+if [[ -n "${BLADE_NODE:-}" ]]; then
+  node="$BLADE_NODE"   # a given binary (the tests: no cargo build under a running cargo)
+elif [[ -f "$root/Cargo.toml" ]]; then
   target="${CARGO_TARGET_DIR:-$root/target}"
   cargo build --release --quiet --bin blade_node --manifest-path "$root/Cargo.toml"
   node="$target/release/blade_node"

@@ -51,14 +51,8 @@ fn a_fleet_of_mistuned_blades_shares_one_disc_speed_command() {
     let status = Command::new("bash")
         .args(["-c", &script])
         .env("ROS_DOMAIN_ID", "31")
-        .env(
-            "CARGO_TARGET_DIR",
-            Path::new(env!("CARGO_BIN_EXE_blade_node"))
-                .parent()
-                .unwrap()
-                .parent()
-                .unwrap(),
-        )
+        // The test's own binary: a `cargo build` inside `cargo test` would wait for its lock.
+        .env("BLADE_NODE", env!("CARGO_BIN_EXE_blade_node"))
         .status()
         .expect("bash");
     let fleet_log = std::fs::read_to_string(&log).unwrap_or_default();

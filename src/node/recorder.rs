@@ -133,7 +133,7 @@ impl LogClock {
 }
 
 /// The node's outputs into a bag: every message of [`topics::messages`] (with `/clock`), with
-/// log times from a [`LogClock`]. What the recorder thread runs; public for the benchmark.
+/// log times as the module docs say. What the recorder thread runs; public for the benchmark.
 pub struct BagSink {
     writer: BagWriter,
     clock: LogClock,
