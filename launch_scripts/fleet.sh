@@ -47,7 +47,7 @@ pids=()
 signalled=0
 stop() { signalled=1; kill -TERM "${pids[@]}" 2>/dev/null || true; }
 trap stop INT TERM
-for ((i = first; i < first + count; i++)); do
+for ((i = first; i < first + count && !signalled; i++)); do
   ns=$(printf '/disc/blade_%02d' "$i")
   clock=false; [[ $i -eq 0 ]] && clock=true
   "$node" --ros-args --params-file "$root/config/paper.yaml" \

@@ -11,6 +11,7 @@ uint8 PAUSE=5
 uint8 RESUME=6
 
 std_msgs/Header header   # stamp: simulated time at which it took effect; frame_id: "disc"
+uint64 sequence          # number of this event since the node started (0, 1, ...); a repeat has the same
 uint8 kind               # START, RESET, DISC_SPEED, EXCITATION, PARAMETERS, PAUSE or RESUME
 uint64 step              # integration steps done before it took effect (0 for START and RESET)
 float64 target_speed     # DISC_SPEED: target w [rad/s]; otherwise NaN

@@ -277,3 +277,107 @@ fn bad_bags_and_bag_options_are_refused_with_a_reason() {
     assert!(e.contains("/nope") && e.contains("/state_batch"), "{e}");
     assert!(!bag.join("analysis").exists());
 }
+
+/// Records the node's simulation thread (no DDS), as fast as possible, with `script` sending
+/// commands while it runs; ends after `steps` steps of the last run.
+fn record_runner(
+    bag: &Path,
+    steps: u64,
+    script: impl FnOnce(&blade_dynamics::node::runner::CommandSender),
+) {
+    use blade_dynamics::config::{Parameters, Value};
+    use blade_dynamics::node::{recorder, runner};
+    let p = Parameters::default()
+        .with_values([
+            ("real_time_factor", &Value::Double(0.0)),
+            ("disc.profile", &Value::String("constant".into())),
+        ])
+        .unwrap();
+    let topics = recorder::bag_topics(|n| format!("/{}", n.trim_start_matches('/')));
+    let (rec, sink) = recorder::Recorder::start(bag, topics).unwrap();
+    let (cmd, queue) = runner::command_queue();
+    let (reply, _) = tokio::sync::oneshot::channel();
+    cmd.send(runner::Command::StartRecording {
+        sink,
+        every_step: false,
+        reply,
+    });
+    let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(1024);
+    let drain = std::thread::spawn(move || while out_rx.blocking_recv().is_some() {});
+    let sim = std::thread::spawn(move || runner::run_until(p, queue, out_tx, Some(steps)));
+    script(&cmd);
+    sim.join().unwrap();
+    drain.join().unwrap();
+    drop(cmd);
+    rec.join().result.unwrap();
+}
+
+/// Sends `make(reply)` and waits for the answer.
+fn ask(
+    c: &blade_dynamics::node::runner::CommandSender,
+    make: impl FnOnce(blade_dynamics::node::runner::Reply) -> blade_dynamics::node::runner::Command,
+) -> String {
+    let (reply, answer) = tokio::sync::oneshot::channel();
+    c.send(make(reply));
+    answer.blocking_recv().unwrap().unwrap()
+}
+
+/// Two runs and a third after two resets, with a command: the bag's last run is read alone,
+/// from t = 0, contiguous, and its replay (the command at the step it took effect) is the
+/// recording exactly. A last run without samples is refused with a reason, not a panic.
+#[test]
+fn the_last_run_of_a_bag_with_resets_is_read_alone() {
+    use blade_dynamics::node::runner::Command;
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("resets");
+    record_runner(&bag, 60_000, |c| {
+        ask(c, Command::Pause);
+        ask(c, |reply| Command::Step {
+            count: 30_000,
+            reply,
+        });
+        ask(c, Command::Reset);
+        ask(c, |reply| Command::Step {
+            count: 10_000,
+            reply,
+        });
+        ask(c, Command::Reset);
+        ask(c, |reply| Command::Step {
+            count: 5_000,
+            reply,
+        });
+        c.send(Command::DiscSpeed {
+            target: 400.0,
+            ramp_time: 0.2,
+        });
+        ask(c, Command::Resume);
+    });
+    let run = blade_dynamics::bag::run::read_run(&bag, None, None).unwrap();
+    let r = &run.record;
+    // RESET, DISC_SPEED, RESUME.
+    assert_eq!(run.report.events, 3, "{:?}", run.report);
+    assert!(r.start_time.abs() < 1e-9, "starts at {}", r.start_time);
+    // 60 000 steps of 2e-5 s sampled at 10 kHz from t = 0.
+    assert_eq!(r.len(), 12_001, "{:?}", run.report);
+    assert_eq!(
+        run.report.replay_y1_deviation,
+        Some(0.0),
+        "{:?}",
+        run.report
+    );
+    assert!(run.report.warnings.is_empty(), "{:?}", run.report.warnings);
+
+    // A run that ends at its reset: refused, with the reason.
+    let empty = dir.path().join("empty");
+    record_runner(&empty, 1_000_000, |c| {
+        ask(c, Command::Pause);
+        ask(c, |reply| Command::Step {
+            count: 5_000,
+            reply,
+        });
+        ask(c, Command::Reset);
+        c.send(Command::Stop);
+    });
+    let e = blade_dynamics::bag::run::read_run(&empty, None, None).unwrap_err();
+    assert!(e.to_string().contains("fewer than two samples"), "{e}");
+}

@@ -854,3 +854,26 @@ fn mistuning_out_of_range_is_refused_with_the_limit() {
     let e = values_error(&[("mistuning.seed", Value::Double(1.5))]);
     assert_wrong_type(&e, "mistuning.seed", "double", "1.5", "integer");
 }
+
+/// A string with quotes, backslashes, a newline, a control character and non-ASCII text reads
+/// back from the YAML the node writes (parameters files, the `events` topic) as it was.
+#[test]
+fn odd_strings_survive_the_yaml_round_trip() {
+    let odd = "bags/a \"b\" \\c\nd\u{1b}é:#{x}";
+    let p = Parameters::default()
+        .with_values([("record.path", &Value::String(odd.into()))])
+        .unwrap();
+    let back = Parameters::default()
+        .with_yaml(&p.to_yaml("/**"), "round trip", "/blade_node")
+        .unwrap();
+    assert_eq!(back.record.path, odd);
+    let e = values_error(&[("real_time_factor", Value::Double(1e-20))]);
+    assert_invalid(&e, "real_time_factor", "1e-20", "at least 0.001");
+    let e = values_error(&[("batch.period", Value::Double(100.0))]);
+    assert_invalid(
+        &e,
+        "batch.period",
+        "100.0",
+        "at most 1000000 integration steps",
+    );
+}

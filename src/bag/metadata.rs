@@ -51,20 +51,7 @@ pub struct BagMetadata {
     pub files: Vec<FileInfo>,
 }
 
-/// A YAML double-quoted string.
-fn quoted(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
+use crate::config::yaml::quote as quoted;
 
 impl BagMetadata {
     /// As rosbag2 writes it.

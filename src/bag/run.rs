@@ -178,21 +178,15 @@ pub fn read_run(
     let mut interval: Option<f64> = None;
     let mut messages = 0usize;
     let mut next_time = f64::NEG_INFINITY;
-    let mut seen_events: Vec<(u64, u8, u64, u32)> = Vec::new();
+    let mut run_start: Option<f64> = None;
+    let mut seen_events: std::collections::HashSet<u64> = std::collections::HashSet::new();
     for (_, _, t, ty, data) in &raw {
         if Some(t) == event_topic.as_ref() && *ty == event_type {
             let e: SimulationEvent = from_cdr(data).map_err(|m| format_err(path, m))?;
             // A latched topic is delivered again to late joiners: each event once.
-            let key = (
-                e.step,
-                e.kind,
-                e.header.stamp.sec as u64,
-                e.header.stamp.nanosec,
-            );
-            if seen_events.contains(&key) {
+            if !seen_events.insert(e.sequence) {
                 continue;
             }
-            seen_events.push(key);
             if matches!(
                 EventKind::from_u8(e.kind),
                 Some(EventKind::Start | EventKind::Reset)
@@ -200,7 +194,9 @@ pub fn read_run(
                 samples.clear();
                 events.clear();
                 messages = 0;
+                interval = None;
                 next_time = f64::NEG_INFINITY;
+                run_start = Some(e.header.stamp.seconds());
             }
             events.push(e);
             continue;
@@ -230,6 +226,15 @@ pub fn read_run(
                 ));
             }
             let t0 = b.header.stamp.seconds();
+            if !(b.sample_period.is_finite() && b.sample_period > 0.0 && t0.is_finite()) {
+                return Err(format_err(
+                    path,
+                    format!(
+                        "{sample_topic}: a batch at t = {t0} s with sample_period {}: a finite period > 0 is expected",
+                        b.sample_period
+                    ),
+                ));
+            }
             for i in 0..n {
                 batch.push(Sampled {
                     time: t0 + i as f64 * b.sample_period,
@@ -269,6 +274,7 @@ pub fn read_run(
                 samples.clear();
                 events.clear();
                 messages = 0;
+                interval = None;
             } else {
                 // Already have it (delivered twice).
                 continue;
@@ -293,10 +299,15 @@ pub fn read_run(
         samples.extend(batch);
         messages += 1;
     }
-    let interval = interval.ok_or_else(|| {
+    let interval = interval.filter(|_| samples.len() >= 2).ok_or_else(|| {
         format_err(
             path,
-            format!("{sample_topic}: fewer than two samples, no sample interval"),
+            format!(
+                "{sample_topic}: fewer than two samples in the bag's last run{}: nothing to analyse",
+                run_start
+                    .map(|t| format!(" (after the START or RESET event at t = {t} s)"))
+                    .unwrap_or_default()
+            ),
         )
     })?;
     if *sample_type == state_type {
@@ -336,6 +347,17 @@ pub fn read_run(
     // Replay the run from its events.
     let h = parameters.integration.step;
     let every = (interval / h).round() as u64;
+    // The replay steps to the last sample: bounded by what the samples span.
+    let last_step = samples.last().map(|s| s.time / h).unwrap_or(0.0);
+    if !(last_step.is_finite() && (0.0..1e12).contains(&last_step)) {
+        return Err(format_err(
+            path,
+            format!(
+                "{sample_topic}: a sample at t = {} s: not a time a run reaches",
+                samples.last().map(|s| s.time).unwrap_or(f64::NAN)
+            ),
+        ));
+    }
     let replay_ok = first_event.is_some()
         && every >= 1
         && ((every as f64 * h) - interval).abs() < 1e-9 * interval.max(1.0) + 1e-12;
@@ -435,12 +457,7 @@ fn apply_event(
             let next = Parameters::default()
                 .with_yaml(&e.parameters, "a bag event", "/blade_node")
                 .map_err(|err| format!("parameters of the event at step {}: {err}", e.step))?;
-            if next.model() != current.model() {
-                sim.set_model(next.model());
-            }
-            if next.excitation() != current.excitation() {
-                sim.set_excitation(next.excitation());
-            }
+            crate::node::runner::apply_physics(sim, current, &next);
             *current = next;
         }
         EventKind::Start | EventKind::Reset | EventKind::Pause | EventKind::Resume => {}

@@ -193,6 +193,12 @@ define_parameters! {
     }
 }
 
+/// Smallest `real_time_factor` but 0 (slower would wait hours per publication).
+pub const MIN_REAL_TIME_FACTOR: f64 = 1e-3;
+
+/// Most integration steps in one `batch.period` (a batch's samples are held in memory).
+pub const MAX_SAMPLES_PER_BATCH: f64 = 1e6;
+
 /// Largest `mistuning.scatter`: with z clipped to 3 standard deviations, every factor stays
 /// above 0.7.
 pub const MAX_MISTUNING_SCATTER: f64 = 0.1;
@@ -323,6 +329,24 @@ impl Parameters {
                 format!(
                     "at least one sample period, 1 / batch.sample_rate = {} s",
                     1.0 / self.batch.sample_rate
+                ),
+            ));
+        }
+        let rtf = self.node.real_time_factor;
+        if rtf != 0.0 && rtf < MIN_REAL_TIME_FACTOR {
+            errors.push(invalid(
+                "real_time_factor",
+                rtf,
+                format!("0 (as fast as possible) or at least {MIN_REAL_TIME_FACTOR} (slow motion)"),
+            ));
+        }
+        if step_ok && self.batch.period / self.integration.step > MAX_SAMPLES_PER_BATCH {
+            errors.push(invalid(
+                "batch.period",
+                self.batch.period,
+                format!(
+                    "at most {MAX_SAMPLES_PER_BATCH:.0} integration steps of {} s (a batch, and a recording of every step, holds one period)",
+                    self.integration.step
                 ),
             ));
         }

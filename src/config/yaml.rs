@@ -133,6 +133,25 @@ fn flatten(
     }
 }
 
+/// `s` as a YAML double-quoted scalar: `"` and `\` escaped, control characters as `\uNNNN`
+/// (YAML's escapes, which Rust's `{:?}` does not write); the rest as it is (YAML is UTF-8).
+pub fn quote(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\t' => out.push_str("\\t"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
 /// A value as a YAML scalar that every YAML reader types back the same way: doubles always carry
 /// a decimal point (`2.0e-5`, not `2e-5`, which YAML 1.1 readers take for a string).
 fn yaml_scalar(v: &Value) -> String {
@@ -151,7 +170,7 @@ fn yaml_scalar(v: &Value) -> String {
         {
             s.clone()
         }
-        Value::String(s) => format!("{s:?}"),
+        Value::String(s) => quote(s),
         Value::Double(x) if x.is_nan() => ".nan".into(),
         Value::Double(x) if x.is_infinite() => if *x > 0.0 { ".inf" } else { "-.inf" }.into(),
         Value::Double(x) => {

@@ -298,6 +298,15 @@ fn subscription<M: RosMessage>(
 }
 
 impl NodeConfig {
+    /// The node's fully qualified name, `/ns/name`.
+    pub fn fqn(&self) -> String {
+        if self.namespace == "/" {
+            format!("/{}", self.name)
+        } else {
+            format!("{}/{}", self.namespace, self.name)
+        }
+    }
+
     /// The absolute name of topic or service `name` after remapping (`/ns/name`).
     pub fn resolve(&self, name: &str) -> String {
         // Resolved here to an absolute name: ros2-client 0.12 turns a relative name in the
@@ -351,6 +360,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         options = options.declare_parameter(spec.name, to_ros(&(spec.get)(&cfg.parameters)));
     }
     let validator_params = Arc::clone(&shared);
+    let validator_fqn = cfg.fqn();
     let action_params = Arc::clone(&shared);
     let action_excitation = Arc::clone(&excitation);
     let action_cmd = cmd_tx.clone();
@@ -364,7 +374,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                 .clone();
             let next = check_parameter_set(&current, name, value)?;
             if next.record.enabled && !current.record.enabled {
-                let dir = services::Controller::next_bag_dir(&next);
+                let dir = services::Controller::next_bag_dir(&next, &validator_fqn);
                 if dir.exists() {
                     return Err(format!(
                         "record.path {} exists already: set record.path to a new directory first",
@@ -588,6 +598,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         cmd_tx.clone(),
         Arc::clone(&shared),
         recorder::bag_topics(|n| cfg.resolve(n)),
+        cfg.fqn(),
         Box::new(move |warn, text| {
             let _ = control_log.send((warn, text));
         }),
@@ -680,8 +691,17 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     }
     let _ = log_tx.send((false, "shutting down".into()));
     // The recording is finished before anything else, so that a bag is complete on SIGINT
-    // and SIGTERM.
-    controller.shutdown().await;
+    // and SIGTERM; a second signal, or a minute with a disk that does not answer, ends the
+    // wait.
+    tokio::select! {
+        _ = controller.shutdown() => {}
+        _ = shutdown_signal() => {
+            let _ = log_tx.send((true, "second signal: exiting without finishing the recording".into()));
+        }
+        _ = tokio::time::sleep(std::time::Duration::from_secs(60)) => {
+            let _ = log_tx.send((true, "the recording did not finish within 60 s: exiting".into()));
+        }
+    }
     let _ = cmd_tx.send(Command::Stop);
     let _ = tokio::task::spawn_blocking(move || sim_thread.join()).await;
     let _ = publish_task.await;
@@ -771,7 +791,11 @@ fn serve<S: RosService>(
                         eprintln!("[WARN] {resolved}: reply not sent: {e:?}");
                     }
                 }
-                Err(e) => eprintln!("[WARN] {resolved}: request skipped: {e:?}"),
+                Err(e) => {
+                    eprintln!("[WARN] {resolved}: request skipped: {e:?}");
+                    // A reader that keeps failing must not spin a core.
+                    tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+                }
             }
         }
     });

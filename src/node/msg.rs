@@ -337,6 +337,8 @@ ros_message!(SimulationStats, "blade_dynamics", "SimulationStats");
 pub struct SimulationEvent {
     /// Stamp: simulated time at which it took effect.
     pub header: Header,
+    /// Number of this event since the node started.
+    pub sequence: u64,
     /// [`SimulationEvent::START`] ... [`SimulationEvent::RESUME`].
     pub kind: u8,
     /// Integration steps done before it took effect.

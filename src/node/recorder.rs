@@ -98,12 +98,19 @@ impl Recorder {
     }
 }
 
-/// Maps simulated time to log time: monotonic, anchored at the wall time of the start.
+/// Maps simulated time to log time: the wall time at the start of the recording plus the
+/// simulated time recorded since, never decreasing. A batch is stamped with its first sample
+/// and goes out after later states, so it takes the latest log time so far; a reset adds the
+/// time reached before it; events of the history (before the first sample) take the start.
 struct LogClock {
     anchor_ns: u64,
+    /// Simulated time of the first sample of the recording.
     first: Option<f64>,
+    /// Simulated time recorded before the last reset.
     offset: f64,
-    last: f64,
+    /// Latest simulated time since the last reset.
+    reached: f64,
+    last_ns: u64,
 }
 
 impl LogClock {
@@ -116,19 +123,35 @@ impl LogClock {
             anchor_ns: now,
             first: None,
             offset: 0.0,
-            last: 0.0,
+            reached: 0.0,
+            last_ns: now,
         }
     }
 
-    fn log_time(&mut self, t: f64) -> u64 {
-        let first = *self.first.get_or_insert(t);
-        if t < self.last {
-            // A reset: simulated time starts again; log time goes on.
-            self.offset += self.last - t;
+    /// A reset: simulated time starts again at 0, log time goes on.
+    fn reset(&mut self) {
+        if let Some(first) = self.first {
+            self.offset += self.reached - first;
+            self.first = Some(0.0);
+            self.reached = 0.0;
         }
-        self.last = t;
+    }
+
+    /// Log time of a message at simulated time `t`; `sample` for the samples (not events).
+    fn log_time(&mut self, t: f64, sample: bool) -> u64 {
+        if self.first.is_none() {
+            if !sample {
+                return self.last_ns;
+            }
+            self.first = Some(t);
+            self.reached = t;
+        }
+        let first = self.first.unwrap_or(t);
+        self.reached = self.reached.max(t);
         let since = (t - first + self.offset).max(0.0);
-        self.anchor_ns + (since * 1e9).round() as u64
+        let ns = self.anchor_ns + (since * 1e9).round() as u64;
+        self.last_ns = self.last_ns.max(ns);
+        self.last_ns
     }
 }
 
@@ -150,10 +173,16 @@ impl BagSink {
 
     /// Writes the messages of one output.
     pub fn write(&mut self, o: &Output) -> Result<(), BagError> {
+        let sample = !matches!(o, Output::Event(_));
+        if let Output::Event(e) = o
+            && e.kind == super::runner::EventKind::Reset
+        {
+            self.clock.reset();
+        }
         let mut result = Ok(());
         topics::messages(o, true, |m| {
             if result.is_ok() {
-                let t = self.clock.log_time(m.time());
+                let t = self.clock.log_time(m.time(), sample);
                 result = self.writer.write(m.topic(), t, &m.to_cdr());
             }
         });

@@ -155,6 +155,9 @@ impl EventKind {
 /// One change to the simulation, as it took effect.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
+    /// Number of this event since the thread started (0, 1, ...): a reader drops repeats
+    /// (a latched topic delivered twice) by it.
+    pub sequence: u64,
     /// What.
     pub kind: EventKind,
     /// Integration steps done before it took effect.
@@ -299,6 +302,18 @@ impl Batcher {
         (self.current.samples.len() == self.len).then(|| self.take())
     }
 
+    /// A batcher starting at `sim`'s current step, holding its current sample first when that
+    /// is on the grid: every sample from t = 0 (or a reset) on, the initial state included.
+    fn starting_at(every: u64, len: usize, h: f64, sim: &Simulation) -> Self {
+        let mut b = Self::new(every, len, h, sim.steps());
+        if sim.steps().is_multiple_of(every) {
+            let s = sim.sample();
+            b.current.start_time = s.time;
+            b.current.samples.push(s);
+        }
+        b
+    }
+
     /// The batch so far, possibly empty, leaving a new one.
     fn take(&mut self) -> Batch {
         std::mem::replace(
@@ -315,7 +330,10 @@ impl Batcher {
 /// A recording in progress.
 struct Recording {
     sink: RecordSink,
-    /// Its own batches when it records every step; else it takes the published ones.
+    /// Recording every step.
+    every_step: bool,
+    /// Its own batches when it records every step (or nothing is published); else it takes
+    /// the published ones.
     batcher: Option<Batcher>,
 }
 
@@ -338,14 +356,17 @@ struct Runner {
     /// Events since the last start or reset: a recording begins with them, so that it can be
     /// replayed from t = 0.
     history: Vec<Event>,
+    events: u64,
     paused: bool,
+    /// What [`CommandSender::paused`] reads, set before a pause or resume is answered.
+    paused_flag: Arc<AtomicBool>,
 }
 
 /// Why the thread ends.
 struct Ended;
 
 impl Runner {
-    fn new(params: Parameters, out: Sender<Output>) -> Self {
+    fn new(params: Parameters, out: Sender<Output>, paused_flag: Arc<AtomicBool>) -> Self {
         let h = params.integration.step;
         let publish_every = steps_per(params.node.publish_rate, h);
         let batch_every = steps_per(params.batch.sample_rate, h);
@@ -355,7 +376,7 @@ impl Runner {
             batcher: params
                 .batch
                 .enabled
-                .then(|| Batcher::new(batch_every, batch_len, h, 0)),
+                .then(|| Batcher::starting_at(batch_every, batch_len, h, &sim)),
             pacing: Pacing::new(params.node.real_time_factor, 0.0),
             params,
             sim,
@@ -370,7 +391,9 @@ impl Runner {
             out,
             recording: None,
             history: Vec::new(),
+            events: 0,
             paused: false,
+            paused_flag,
         }
     }
 
@@ -408,12 +431,14 @@ impl Runner {
 
     fn event(&mut self, kind: EventKind, disc_speed: Option<(f64, f64)>) -> Result<(), Ended> {
         let e = Event {
+            sequence: self.events,
             kind,
             step: self.sim.steps(),
             time: self.sim.time(),
             parameters: self.params.clone(),
             disc_speed,
         };
+        self.events += 1;
         if matches!(kind, EventKind::Start | EventKind::Reset) {
             self.history.clear();
         }
@@ -443,12 +468,7 @@ impl Runner {
             }
             Command::Parameters(p) => {
                 let p = *p;
-                if p.model() != self.params.model() {
-                    self.sim.set_model(p.model());
-                }
-                if p.excitation() != self.params.excitation() {
-                    self.sim.set_excitation(p.excitation());
-                }
+                let physics_changed = apply_physics(&mut self.sim, &self.params, &p);
                 if p.node.real_time_factor != self.params.node.real_time_factor {
                     self.pacing = Pacing {
                         overruns: self.pacing.overruns,
@@ -460,8 +480,6 @@ impl Runner {
                     self.publish_every = every;
                     self.to_publish = every - self.sim.steps() % every;
                 }
-                let physics_changed =
-                    p.model() != self.params.model() || p.excitation() != self.params.excitation();
                 self.params = p;
                 if physics_changed {
                     self.event(EventKind::Parameters, None)?;
@@ -527,15 +545,14 @@ impl Runner {
                 }
                 self.flush_recording_batch()?;
                 self.sim = Self::simulation(&self.params);
-                self.batcher = self
-                    .params
-                    .batch
-                    .enabled
-                    .then(|| Batcher::new(self.batch_every, self.batch_len, self.h, 0));
-                if let Some(r) = self.recording.as_mut()
-                    && r.batcher.is_some()
-                {
-                    r.batcher = Some(Batcher::new(1, r_len(&self.params), self.h, 0));
+                self.batcher = self.params.batch.enabled.then(|| {
+                    Batcher::starting_at(self.batch_every, self.batch_len, self.h, &self.sim)
+                });
+                if let Some(every_step) = self.recording.as_ref().map(|r| r.every_step) {
+                    let batcher = self.recording_batcher(every_step);
+                    if let Some(r) = self.recording.as_mut() {
+                        r.batcher = batcher;
+                    }
                 }
                 self.to_publish = self.publish_every;
                 self.pacing = Pacing {
@@ -570,26 +587,12 @@ impl Runner {
                     sample: self.sim.sample(),
                     clock: true,
                 });
-                let mut batcher = (every_step || self.batcher.is_none()).then(|| {
-                    let every = if every_step { 1 } else { self.batch_every };
-                    let len = if every_step {
-                        r_len(&self.params)
-                    } else {
-                        self.batch_len
-                    };
-                    Batcher::new(every, len, self.h, self.sim.steps())
+                let batcher = self.recording_batcher(every_step);
+                self.recording = Some(Recording {
+                    sink,
+                    every_step,
+                    batcher,
                 });
-                // A recording of its own batches starts with the sample it starts at, when
-                // that is on its grid (every step: always), so that a recording from t = 0
-                // holds the initial state as `blade_sim run` writes it.
-                if let Some(b) = batcher.as_mut()
-                    && self.sim.steps().is_multiple_of(b.every)
-                {
-                    let s = self.sim.sample();
-                    b.current.start_time = s.time;
-                    b.current.samples.push(s);
-                }
-                self.recording = Some(Recording { sink, batcher });
                 Self::reply(
                     reply,
                     Ok(format!("recording from t = {} s", self.sim.time())),
@@ -613,6 +616,7 @@ impl Runner {
 
     fn set_paused(&mut self, paused: bool) {
         self.paused = paused;
+        self.paused_flag.store(paused, Ordering::Release);
         if !paused {
             self.pacing = Pacing {
                 overruns: self.pacing.overruns,
@@ -621,13 +625,35 @@ impl Runner {
         }
     }
 
-    /// The recording's own partial batch, to the recording.
+    /// The batcher of a recording that needs its own (every step, or nothing published),
+    /// starting at the current step and with the current sample when it is on its grid, so
+    /// that a recording from t = 0 holds the initial state as `blade_sim run` writes it.
+    fn recording_batcher(&self, every_step: bool) -> Option<Batcher> {
+        if !every_step && self.batcher.is_some() {
+            return None;
+        }
+        let (every, len) = if every_step {
+            (1, r_len(&self.params))
+        } else {
+            (self.batch_every, self.batch_len)
+        };
+        Some(Batcher::starting_at(every, len, self.h, &self.sim))
+    }
+
+    /// The partial batch so far, to the recording: its own, or a copy of the published one.
     fn flush_recording_batch(&mut self) -> Result<(), Ended> {
-        if let Some(r) = self.recording.as_mut()
-            && let Some(b) = r.batcher.as_mut().map(Batcher::take)
-            && !b.samples.is_empty()
-            && r.sink.send(Output::Batch(b)).is_err()
-        {
+        let Some(r) = self.recording.as_mut() else {
+            return Ok(());
+        };
+        let partial = match r.batcher.as_mut() {
+            Some(b) => b.take(),
+            None => self
+                .batcher
+                .as_ref()
+                .map(|b| b.current.clone())
+                .unwrap_or_default(),
+        };
+        if !partial.samples.is_empty() && r.sink.send(Output::Batch(partial)).is_err() {
             self.recording = None;
         }
         Ok(())
@@ -707,6 +733,21 @@ impl Runner {
     }
 }
 
+/// Applies the physics of parameter set `next` (model and excitation) to `sim`, which runs
+/// with `current`, as the node does at a parameter set (and a replay of its events must);
+/// true if anything changed.
+pub fn apply_physics(sim: &mut Simulation, current: &Parameters, next: &Parameters) -> bool {
+    let model = next.model() != current.model();
+    let excitation = next.excitation() != current.excitation();
+    if model {
+        sim.set_model(next.model());
+    }
+    if excitation {
+        sim.set_excitation(next.excitation());
+    }
+    model || excitation
+}
+
 /// Samples per recorded batch when every step is recorded: one batch period.
 fn r_len(p: &Parameters) -> usize {
     ((p.batch.period / p.integration.step).round() as usize).max(1)
@@ -725,7 +766,7 @@ pub fn run_until(
     out: Sender<Output>,
     steps: Option<u64>,
 ) -> bool {
-    let mut r = Runner::new(params, out);
+    let mut r = Runner::new(params, out, Arc::clone(&commands.paused));
     let result = (|| -> Result<(), Ended> {
         r.event(EventKind::Start, None)?;
         // The initial state goes out first.
@@ -738,10 +779,7 @@ pub fn run_until(
             if r.paused {
                 // Nothing to do until a command arrives.
                 match commands.rx.recv() {
-                    Ok(c) => {
-                        r.apply(c)?;
-                        commands.paused.store(r.paused, Ordering::Release);
-                    }
+                    Ok(c) => r.apply(c)?,
                     Err(_) => return Err(Ended),
                 }
                 continue;
@@ -749,10 +787,7 @@ pub fn run_until(
             while commands.pending.load(Ordering::Relaxed) {
                 commands.pending.store(false, Ordering::Relaxed);
                 match commands.rx.try_recv() {
-                    Ok(c) => {
-                        r.apply(c)?;
-                        commands.paused.store(r.paused, Ordering::Release);
-                    }
+                    Ok(c) => r.apply(c)?,
                     Err(TryRecvError::Disconnected) => return Err(Ended),
                     Err(TryRecvError::Empty) => break,
                 }

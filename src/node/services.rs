@@ -80,6 +80,8 @@ pub struct Controller {
     recorder: Option<Recorder>,
     /// Reset and paused, with no step since (SetSimulationState STOPPED).
     stopped: bool,
+    /// The node's fully qualified name.
+    fqn: String,
     log: Box<dyn Fn(bool, String) + Send>,
 }
 
@@ -103,9 +105,11 @@ impl Controller {
         commands: CommandSender,
         params: Arc<Mutex<Parameters>>,
         topics: Vec<Topic>,
+        fqn: String,
         log: Box<dyn Fn(bool, String) + Send>,
     ) -> Self {
         Self {
+            fqn,
             commands,
             params,
             topics,
@@ -136,14 +140,16 @@ impl Controller {
         effects.record_enabled = Some(on);
     }
 
-    /// The directory of the next recording.
-    pub fn next_bag_dir(p: &Parameters) -> PathBuf {
+    /// The directory of the next recording of node `fqn` (`/ns/name`): `record.path`, or
+    /// `<node>_YYYY_MM_DD-HH_MM_SS` in the working directory (rosbag2's form, with the node's
+    /// path in front, so that the blades of a fleet started in the same second differ).
+    pub fn next_bag_dir(p: &Parameters, fqn: &str) -> PathBuf {
         if p.record.path.is_empty() {
-            PathBuf::from(
-                chrono::Local::now()
-                    .format("blade_%Y_%m_%d-%H_%M_%S")
-                    .to_string(),
-            )
+            let stem = fqn.trim_matches('/').replace('/', "_");
+            PathBuf::from(format!(
+                "{stem}_{}",
+                chrono::Local::now().format("%Y_%m_%d-%H_%M_%S")
+            ))
         } else {
             PathBuf::from(&p.record.path)
         }
@@ -163,7 +169,7 @@ impl Controller {
             ));
         }
         let p = self.params();
-        let dir = Self::next_bag_dir(&p);
+        let dir = Self::next_bag_dir(&p, &self.fqn);
         let (recorder, sink) = Recorder::start(&dir, self.topics.clone())
             .map_err(|e| format!("cannot record to {}: {e}", dir.display()))?;
         self.recorder = Some(recorder);
@@ -278,6 +284,8 @@ impl Controller {
         }
     }
 
+    /// A refusal is RESULT_OPERATION_FAILED, as StepSimulation.srv asks of a step while
+    /// running ("Calling with simulation not paused will return RESULT_OPERATION_FAILED").
     fn result(r: Result<String, String>) -> ResultResponse {
         ResultResponse {
             result: match r {

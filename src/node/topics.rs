@@ -198,6 +198,7 @@ pub fn simulation_event(e: &Event) -> SimulationEvent {
     let (target_speed, ramp_time) = e.disc_speed.unwrap_or((f64::NAN, f64::NAN));
     SimulationEvent {
         header: frame(e.time),
+        sequence: e.sequence,
         kind: e.kind as u8,
         step: e.step,
         target_speed,

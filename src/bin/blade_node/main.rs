@@ -67,7 +67,7 @@ fn main() -> ExitCode {
         cfg.parameters.record.enabled = true;
     }
     if cfg.parameters.record.enabled {
-        let dir = node::services::Controller::next_bag_dir(&cfg.parameters);
+        let dir = node::services::Controller::next_bag_dir(&cfg.parameters, &cfg.fqn());
         if dir.exists() {
             eprintln!(
                 "blade_node: record.path {}: exists already; a recording needs a new directory",
