@@ -8,24 +8,8 @@ use serde_json::Value as Json;
 use std::path::Path;
 use std::process::Command;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-fn inside_netns(test: &str) -> bool {
-    if std::env::var("BLADE_NETNS_INSIDE").as_deref() == Ok("1") {
-        return true;
-    }
-    let exe = std::env::current_exe().expect("test binary");
-    let status = Command::new(Path::new(ROOT).join("launch_scripts/netns.sh"))
-        .arg(exe)
-        .args(["--exact", test, "--nocapture"])
-        .status()
-        .expect("launch_scripts/netns.sh runs");
-    assert!(
-        status.success(),
-        "{test} failed inside the network namespace"
-    );
-    false
-}
+mod common;
+use common::{ROOT, exclusive, inside_netns};
 
 /// Three blades from `fleet.sh 3 --seed 5 --scatter 0.03`: each publishes under
 /// /disc/blade_NN exactly what the core computes for its own mistuning (so the scatter is
@@ -36,6 +20,7 @@ fn a_fleet_of_mistuned_blades_shares_one_disc_speed_command() {
     if !inside_netns("a_fleet_of_mistuned_blades_shares_one_disc_speed_command") {
         return;
     }
+    let _dds = exclusive();
     let dir = tempfile::tempdir().unwrap();
     let (json, log) = (dir.path().join("peer.json"), dir.path().join("fleet.log"));
     let args = "-p disc.profile:=constant -p real_time_factor:=2.0 -p disc.ramp_time:=0.5";

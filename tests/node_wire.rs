@@ -8,37 +8,10 @@
 use blade_dynamics::config::{Parameters, Value};
 use blade_dynamics::integrator::{Sample, Simulation};
 use serde_json::Value as Json;
-use std::path::Path;
 use std::process::Command;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-/// The DDS tests run one at a time, each in its own domain as well, so that no test can see
-/// another's node and the pacing of one is not disturbed by the others.
-static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-fn exclusive() -> std::sync::MutexGuard<'static, ()> {
-    ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-/// True when this process may open DDS participants. Otherwise re-runs `test` inside a private
-/// network namespace, asserts that it passed there, and returns false.
-fn inside_netns(test: &str) -> bool {
-    if std::env::var("BLADE_NETNS_INSIDE").as_deref() == Ok("1") {
-        return true;
-    }
-    let exe = std::env::current_exe().expect("test binary");
-    let status = Command::new(Path::new(ROOT).join("launch_scripts/netns.sh"))
-        .arg(exe)
-        .args(["--exact", test, "--nocapture"])
-        .status()
-        .expect("launch_scripts/netns.sh runs");
-    assert!(
-        status.success(),
-        "{test} failed inside the network namespace"
-    );
-    false
-}
+mod common;
+use common::{ROOT, exclusive, inside_netns};
 
 /// Starts the node with `args`, runs the Python peer in `mode` for `seconds`, stops the node
 /// with SIGINT, and returns the peer's JSON and the node's stderr. Each test uses its own DDS

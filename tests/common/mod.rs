@@ -1,0 +1,38 @@
+//! Shared by the test binaries that open DDS participants (`node_wire`, `node_control`,
+//! `fleet`): the private network namespace and one-at-a-time running.
+
+#![allow(dead_code)]
+
+use std::path::Path;
+use std::process::Command;
+
+/// The repository.
+pub const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// The DDS tests of one binary run one at a time, each in its own domain as well, so that no
+/// test can see another's node and the pacing of one is not disturbed by the others.
+pub fn exclusive() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// True when this process may open DDS participants: under `launch_scripts/run_tests.sh` the
+/// whole suite already runs in a private loopback-only network namespace. Otherwise re-runs
+/// `test` inside `launch_scripts/netns.sh`, asserts that it passed there, and returns false.
+pub fn inside_netns(test: &str) -> bool {
+    if std::env::var("BLADE_NETNS_INSIDE").as_deref() == Ok("1") {
+        return true;
+    }
+    let exe = std::env::current_exe().expect("test binary");
+    let status = Command::new(Path::new(ROOT).join("launch_scripts/netns.sh"))
+        .arg(exe)
+        .args(["--exact", test, "--nocapture"])
+        .status()
+        .expect("launch_scripts/netns.sh runs");
+    assert!(
+        status.success(),
+        "{test} failed inside the network namespace"
+    );
+    false
+}
