@@ -386,7 +386,7 @@ fn second_ros2_client_context_subscribes_and_sets_parameters() {
         return;
     }
     let _dds = exclusive();
-    use blade_dynamics::node::msg::{BladeState, RosMessage};
+    use blade_dynamics::node::msg::{BladeState, Float64, RosMessage};
     use futures::StreamExt;
     use ros2_client::rcl_interfaces::{
         GetParametersRequest, GetParametersResponse, SetParametersRequest, SetParametersResponse,
@@ -424,6 +424,16 @@ fn second_ros2_client_context_subscribes_and_sets_parameters() {
             .unwrap();
         let state = node
             .create_subscription::<BladeState>(&topic, None)
+            .unwrap();
+        let amplitude_topic = node
+            .create_topic(
+                &Name::new("/", "excitation_amplitude_cmd").unwrap(),
+                Float64::type_name(),
+                &qos,
+            )
+            .unwrap();
+        let amplitude = node
+            .create_publisher::<Float64>(&amplitude_topic, None)
             .unwrap();
         let set = node
             .create_client::<SetParametersRequest, SetParametersResponse>(
@@ -492,7 +502,26 @@ fn second_ros2_client_context_subscribes_and_sets_parameters() {
                     peak = peak.max(msg.excitation_force.abs());
                 }
             }
-            (stamps, ok, refused, value, peak)
+            // A command changes the excitation; `ros2 param get` then shows the amplitude in
+            // force (the node brings ros2-client's store in line with its own parameters).
+            let mut commanded = None;
+            for _ in 0..100 {
+                amplitude.publish(Float64 { data: 77.0 }).unwrap();
+                tokio::time::sleep(Duration::from_millis(100)).await;
+                let id = get
+                    .async_send_request(GetParametersRequest {
+                        names: vec!["excitation.amplitude".into()],
+                    })
+                    .await
+                    .unwrap();
+                let v = get.async_receive_response(id).await.unwrap();
+                let v = ParameterValue::from(v.values[0].clone());
+                if v == ParameterValue::Double(77.0) {
+                    commanded = Some(v);
+                    break;
+                }
+            }
+            (stamps, ok, refused, value, peak, commanded)
         };
         tokio::time::timeout(Duration::from_secs(30), work).await
     });
@@ -500,7 +529,13 @@ fn second_ros2_client_context_subscribes_and_sets_parameters() {
         .args(["-INT", &child.id().to_string()])
         .status();
     let _ = child.wait();
-    let (stamps, ok, refused, value, peak) = result.expect("the exchange finished within 30 s");
+    let (stamps, ok, refused, value, peak, commanded) =
+        result.expect("the exchange finished within 30 s");
+    assert_eq!(
+        commanded,
+        Some(ParameterValue::Double(77.0)),
+        "GetParameters after excitation_amplitude_cmd 77 N"
+    );
     assert!(
         stamps.windows(2).all(|w| (w[1] - w[0] - 0.01).abs() < 1e-9),
         "{stamps:?}"
