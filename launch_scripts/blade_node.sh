@@ -29,13 +29,7 @@
 # (share/blade_dynamics/launch_scripts/) runs the installed lib/blade_dynamics/blade_node.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-if [[ -f "$root/Cargo.toml" ]]; then
-  target="${CARGO_TARGET_DIR:-$root/target}"
-  cargo build --release --quiet --bin blade_node --manifest-path "$root/Cargo.toml"
-  node="$target/release/blade_node"
-else
-  node="$root/../../lib/blade_dynamics/blade_node"
-fi
+node="$("$root/launch_scripts/node_binary.sh")"
 # Options of the node itself (--record DIR) come before the ROS arguments.
 pre=()
 while [[ $# -gt 0 && ( "$1" == --record || "$1" == --record=* ) ]]; do

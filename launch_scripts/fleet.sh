@@ -34,15 +34,7 @@ if (( first < 0 || first >= blades || count < 1 || first + count > blades )); th
   exit 2
 fi
 root="$(cd "$(dirname "$0")/.." && pwd)"
-if [[ -n "${BLADE_NODE:-}" ]]; then
-  node="$BLADE_NODE"   # a given binary (the tests: no cargo build under a running cargo)
-elif [[ -f "$root/Cargo.toml" ]]; then
-  target="${CARGO_TARGET_DIR:-$root/target}"
-  cargo build --release --quiet --bin blade_node --manifest-path "$root/Cargo.toml"
-  node="$target/release/blade_node"
-else
-  node="$root/../../lib/blade_dynamics/blade_node"
-fi
+node="$("$root/launch_scripts/node_binary.sh")"
 pids=()
 signalled=0
 stop() { signalled=1; kill -TERM "${pids[@]}" 2>/dev/null || true; }
