@@ -15,13 +15,13 @@ network namespace and ROS_DOMAIN_ID as the node (launch_scripts/netns.sh); the b
 DDS participant.
 """
 import json
-import math
 import os
 import random
 import sys
 import time
 
 import blade_types as bt
+from jsonout import clean
 
 MAX_STEPS = 2**64 - 1  # what a client's steps = -1 becomes on the wire
 
@@ -316,17 +316,6 @@ def killed(path):
     r.pop("batches")
     out["rosbags"] = r
     return out
-
-
-def clean(v):
-    """JSON has no NaN: write null."""
-    if isinstance(v, float) and math.isnan(v):
-        return None
-    if isinstance(v, list):
-        return [clean(x) for x in v]
-    if isinstance(v, dict):
-        return {k: clean(x) for k, x in v.items()}
-    return v
 
 
 def main():

@@ -9,7 +9,6 @@ Run it in the same private network namespace and ROS_DOMAIN_ID as the node
 (launch_scripts/netns.sh).
 """
 import json
-import math
 import os
 import sys
 import time
@@ -21,6 +20,7 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds.util import duration
 
+from jsonout import clean
 from blade_types import (BladeState, BladeStateBatch, Clock, DiscSpeedCommand, ExcitationCommand,
                          Float64, JointState, Log, SetParametersRequest, SetParametersResponse,
                          SimulationStats, WrenchStamped, double_parameter)
@@ -113,17 +113,6 @@ def main():
                 out["sent"].append([last, name, repr(msg)])
         time.sleep(0.002)
     json.dump(clean(out), sys.stdout)
-
-
-def clean(v):
-    """JSON has no NaN: write null (the undamped blade is NaN when the baseline is off)."""
-    if isinstance(v, float) and math.isnan(v):
-        return None
-    if isinstance(v, list):
-        return [clean(x) for x in v]
-    if isinstance(v, dict):
-        return {k: clean(x) for k, x in v.items()}
-    return v
 
 
 if __name__ == "__main__":
