@@ -23,7 +23,9 @@ use blade_dynamics::config::{Parameters, Value};
 use blade_dynamics::model::{ContactKind, Jenkins, JenkinsElement};
 use std::f64::consts::PI;
 use std::path::Path;
-use std::process::Command;
+
+mod common;
+use common::{blade_sim, text};
 
 fn signal<'a>(values: &'a [f64], dt: f64) -> Signal<'a> {
     Signal {
@@ -560,17 +562,6 @@ fn a_simulated_run_is_analysed_with_both_blades_steady() {
     // The recorder keeps what it was asked for.
     let small = Recorder::new(Columns::Displacements, 1e-3, 10).finish();
     assert!(small.friction_force.is_empty());
-}
-
-fn blade_sim(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_blade_sim"))
-        .args(args)
-        .output()
-        .expect("blade_sim runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 #[test]

@@ -6,31 +6,10 @@
 use blade_dynamics::output::read_timeseries;
 use serde_json::Value as Json;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
-const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-fn blade_sim(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_blade_sim"))
-        .args(args)
-        .output()
-        .expect("blade_sim runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn ok(out: Output) -> String {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status.code(),
-        text(&out.stdout),
-        text(&out.stderr)
-    );
-    text(&out.stdout)
-}
+mod common;
+use common::{ROOT, blade_sim, ok, text};
 
 /// Runs `tests/wire/bag_tool.py` (the PATH Python, which has rosbags and mcap-ros2-support).
 fn bag_tool(args: &[&Path]) {

@@ -36,3 +36,28 @@ pub fn inside_netns(test: &str) -> bool {
     );
     false
 }
+
+/// Runs the `blade_sim` binary with `args`.
+pub fn blade_sim(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_blade_sim"))
+        .args(args)
+        .output()
+        .expect("blade_sim runs")
+}
+
+/// Output bytes as text.
+pub fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+/// The stdout of a command that must have succeeded (else its whole output in the failure).
+pub fn ok(out: std::process::Output) -> String {
+    assert!(
+        out.status.success(),
+        "exit {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status.code(),
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+    text(&out.stdout)
+}
