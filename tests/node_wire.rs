@@ -212,12 +212,14 @@ fn cyclone_peer_commands_and_parameters_steer_the_simulation() {
     let sent = out["sent"].as_array().expect("sent");
     assert_eq!(
         sent.len(),
-        10,
+        11,
         "the peer's schedule did not complete:\n{log}"
     );
-    let t_good = f(&sent[0][0]);
-    let t_bad = f(&sent[2][0]);
-    let t_param = f(&sent[8][0]);
+    // sent[0] is an undecodable disc_speed_cmd (one byte for a float64): skipped with a
+    // warning, and the commands after it still arrive (the ramp below).
+    let t_good = f(&sent[1][0]);
+    let t_bad = f(&sent[3][0]);
+    let t_param = f(&sent[9][0]);
     let states = out["state"].as_array().unwrap();
     // The ramp: from 600 rad/s to 300 rad/s within disc.ramp_time (1 s) after the command,
     // smoothly (no jump between samples 10 ms apart larger than the peak acceleration allows).
@@ -285,6 +287,7 @@ fn cyclone_peer_commands_and_parameters_steer_the_simulation() {
         "data = -1; allowed: a finite force >= 0 N",
         "engine_order = 0; allowed: a finite number > 0",
         "phase_form = \"sideways\"",
+        "disc_speed_cmd: a message that does not decode was skipped",
     ] {
         assert!(
             warnings.iter().any(|w| w.contains(expected)),

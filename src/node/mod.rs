@@ -348,9 +348,8 @@ pub fn run(cfg: NodeConfig) -> Result<(), StartError> {
 
 async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let shared = Arc::new(Mutex::new(cfg.parameters.clone()));
-    let excitation = Arc::new(Mutex::new(cfg.parameters.excitation()));
     let (cmd_tx, cmd_rx) = runner::command_queue();
-    let (log_tx, mut log_rx) = tokio::sync::mpsc::unbounded_channel::<LogLine>();
+    let (log_tx, mut log_rx): (LogSender, _) = tokio::sync::mpsc::unbounded_channel();
     let (control_tx, mut control_rx) = tokio::sync::mpsc::unbounded_channel::<Control>();
 
     let mut options = NodeOptions::new()
@@ -362,7 +361,6 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let validator_params = Arc::clone(&shared);
     let validator_fqn = cfg.fqn();
     let action_params = Arc::clone(&shared);
-    let action_excitation = Arc::clone(&excitation);
     let action_cmd = cmd_tx.clone();
     let action_log = log_tx.clone();
     let action_control = control_tx.clone();
@@ -391,11 +389,6 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             let next = check_parameter_set(&current, name, value)?;
             if next == *current {
                 return Ok(());
-            }
-            if next.excitation() != current.excitation()
-                && let Ok(mut e) = action_excitation.lock()
-            {
-                *e = next.excitation();
             }
             if next.record.enabled != current.record.enabled {
                 let _ = action_control.send(if next.record.enabled {
@@ -524,8 +517,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let logger = node.logging_handle();
 
     // Commands: validate against the current configuration, forward or refuse with a reason.
-    let handler = |cmd_tx: runner::CommandSender,
-                   log_tx: tokio::sync::mpsc::UnboundedSender<LogLine>| {
+    let forward = |cmd_tx: runner::CommandSender, log_tx: LogSender| {
         move |r: Result<Command, commands::CommandError>, what: String| match r {
             Ok(c) => {
                 let _ = cmd_tx.send(c);
@@ -537,60 +529,48 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         }
     };
     {
-        let (params, h) = (Arc::clone(&shared), handler(cmd_tx.clone(), log_tx.clone()));
-        tokio::spawn(async move {
-            let mut s = Box::pin(speed_sub.async_stream());
-            while let Some(Ok((m, _))) = s.next().await {
-                let p = params.lock().map(|p| p.clone()).unwrap_or_default();
-                let cmd = DiscSpeedCommand {
-                    target_speed: m.data,
-                    ramp_time: 0.0,
-                };
-                let r = commands::disc_speed(&cmd, &p, "disc_speed_cmd")
-                    .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
-                h(r, format!("disc_speed_cmd {}", m.data));
-            }
+        let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        each_message(speed_sub, "disc_speed_cmd", log_tx.clone(), move |m| {
+            let cmd = DiscSpeedCommand {
+                target_speed: m.data,
+                ramp_time: 0.0,
+            };
+            let r = commands::disc_speed(&cmd, &current(&params), "disc_speed_cmd")
+                .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
+            h(r, format!("disc_speed_cmd {}", m.data));
         });
     }
     {
-        let (params, h) = (Arc::clone(&shared), handler(cmd_tx.clone(), log_tx.clone()));
-        tokio::spawn(async move {
-            let mut s = Box::pin(speed_cmd_sub.async_stream());
-            while let Some(Ok((m, _))) = s.next().await {
-                let p = params.lock().map(|p| p.clone()).unwrap_or_default();
-                let r = commands::disc_speed(&m, &p, "disc_speed_command")
+        let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        each_message(
+            speed_cmd_sub,
+            "disc_speed_command",
+            log_tx.clone(),
+            move |m| {
+                let r = commands::disc_speed(&m, &current(&params), "disc_speed_command")
                     .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
                 h(r, format!("disc_speed_command {m:?}"));
-            }
+            },
+        );
+    }
+    {
+        let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        each_message(excitation_sub, "excitation_cmd", log_tx.clone(), move |m| {
+            let r = update_excitation(&params, |e| commands::excitation(&m, e));
+            h(r, format!("excitation_cmd {m:?}"));
         });
     }
     {
-        let (current, params, h) = (
-            Arc::clone(&excitation),
-            Arc::clone(&shared),
-            handler(cmd_tx.clone(), log_tx.clone()),
-        );
-        tokio::spawn(async move {
-            let mut s = Box::pin(excitation_sub.async_stream());
-            while let Some(Ok((m, _))) = s.next().await {
-                let r = update_excitation(&current, &params, |e| commands::excitation(&m, e));
-                h(r, format!("excitation_cmd {m:?}"));
-            }
-        });
-    }
-    {
-        let (current, params, h) = (
-            Arc::clone(&excitation),
-            Arc::clone(&shared),
-            handler(cmd_tx.clone(), log_tx.clone()),
-        );
-        tokio::spawn(async move {
-            let mut s = Box::pin(amplitude_sub.async_stream());
-            while let Some(Ok((m, _))) = s.next().await {
-                let r = update_excitation(&current, &params, |e| commands::amplitude(m.data, e));
+        let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        each_message(
+            amplitude_sub,
+            "excitation_amplitude_cmd",
+            log_tx.clone(),
+            move |m| {
+                let r = update_excitation(&params, |e| commands::amplitude(m.data, e));
                 h(r, format!("excitation_amplitude_cmd {}", m.data));
-            }
-        });
+            },
+        );
     }
 
     let control_log = log_tx.clone();
@@ -711,21 +691,49 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     Ok(())
 }
 
-/// Applies a commanded excitation to the shared state. The node's own parameter set follows
-/// the command, so that a later parameter set compares against the excitation in force.
+/// Where log lines go.
+type LogSender = tokio::sync::mpsc::UnboundedSender<LogLine>;
+
+/// The node's current parameters.
+fn current(params: &Mutex<Parameters>) -> Parameters {
+    params.lock().map(|p| p.clone()).unwrap_or_default()
+}
+
+/// Runs `f` on every message of `sub`. A message that does not decode is reported on
+/// `/rosout` and skipped: the subscription, like the simulation, goes on.
+fn each_message<M: RosMessage + Send + Sync>(
+    sub: Subscription<M>,
+    topic: &'static str,
+    log: LogSender,
+    mut f: impl FnMut(M) + Send + 'static,
+) {
+    tokio::spawn(async move {
+        let mut s = Box::pin(sub.async_stream());
+        while let Some(m) = s.next().await {
+            match m {
+                Ok((m, _)) => f(m),
+                Err(e) => {
+                    let _ = log.send((
+                        true,
+                        format!("{topic}: a message that does not decode was skipped: {e:?}"),
+                    ));
+                }
+            }
+        }
+    });
+}
+
+/// Applies a commanded excitation to the node's parameters (the excitation in force is
+/// theirs, so a later parameter set compares against it) and gives the command.
 fn update_excitation(
-    current: &Mutex<Excitation>,
     params: &Mutex<Parameters>,
     f: impl FnOnce(&Excitation) -> Result<Excitation, commands::CommandError>,
 ) -> Result<Command, commands::CommandError> {
-    let mut guard = current.lock().unwrap_or_else(|p| p.into_inner());
-    let next = f(&guard)?;
-    *guard = next;
-    if let Ok(mut p) = params.lock() {
-        p.excitation.amplitude = next.amplitude;
-        p.excitation.engine_order = next.engine_order;
-        p.excitation.phase = next.phase_form;
-    }
+    let mut p = params.lock().unwrap_or_else(|p| p.into_inner());
+    let next = f(&p.excitation())?;
+    p.excitation.amplitude = next.amplitude;
+    p.excitation.engine_order = next.engine_order;
+    p.excitation.phase = next.phase_form;
     Ok(Command::Excitation(next))
 }
 

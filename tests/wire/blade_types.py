@@ -82,6 +82,12 @@ class Float64(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
 
 
 @dataclass
+class ShortFloat64(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
+    """Not a Float64 on the wire: one byte where eight are due (an undecodable command)."""
+    data: uint8
+
+
+@dataclass
 class Clock(IdlStruct, typename="rosgraph_msgs::msg::dds_::Clock_"):
     clock: Time
 

@@ -22,7 +22,7 @@ from cyclonedds.util import duration
 
 from jsonout import clean
 from blade_types import (BladeState, BladeStateBatch, Clock, DiscSpeedCommand, ExcitationCommand,
-                         Float64, JointState, Log, SetParametersRequest, SetParametersResponse,
+                         Float64, JointState, Log, ShortFloat64, SetParametersRequest, SetParametersResponse,
                          SimulationStats, WrenchStamped, double_parameter)
 
 QOS = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(10),
@@ -56,12 +56,18 @@ def main():
                         ("excitation_amplitude_cmd", Float64),
                         ("disc_speed_command", DiscSpeedCommand)]:
             writers[name] = DataWriter(dp, Topic(dp, "rt/" + name, t, qos=QOS), qos=QOS)
+        # Its own participant: one participant cannot hold one topic with two types.
+        dp_short = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+        writers["disc_speed_cmd_short"] = DataWriter(
+            dp_short, Topic(dp_short, "rt/disc_speed_cmd", ShortFloat64, qos=QOS), qos=QOS)
         request = DataWriter(dp, Topic(dp, "rq/blade_node/set_parametersRequest",
                                        SetParametersRequest, qos=QOS), qos=QOS)
         reply = DataReader(dp, Topic(dp, "rr/blade_node/set_parametersReply",
                                      SetParametersResponse, qos=QOS), qos=QOS)
     # A schedule of (wall time after the first state, action).
     schedule = [
+        # Undecodable: the subscription must skip it and take the next one.
+        (0.5, "disc_speed_cmd_short", ShortFloat64(data=7)),
         (1.0, "disc_speed_cmd", Float64(data=300.0)),
         (1.0, "excitation_cmd", ExcitationCommand(amplitude=200.0, engine_order=1.0, phase_form="")),
         (3.5, "disc_speed_cmd", Float64(data=float("nan"))),
