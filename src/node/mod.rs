@@ -517,6 +517,9 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let logger = node.logging_handle();
 
     // Commands: validate against the current configuration, forward or refuse with a reason.
+    // An excitation command changes the node's parameters; `params_changed` tells the main
+    // loop to bring ros2-client's store (what `ros2 param get` reads) in line.
+    let params_changed = Arc::new(tokio::sync::Notify::new());
     let forward = |cmd_tx: runner::CommandSender, log_tx: LogSender| {
         move |r: Result<Command, commands::CommandError>, what: String| match r {
             Ok(c) => {
@@ -555,19 +558,21 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     }
     {
         let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        let changed = Arc::clone(&params_changed);
         each_message(excitation_sub, "excitation_cmd", log_tx.clone(), move |m| {
-            let r = update_excitation(&params, |e| commands::excitation(&m, e));
+            let r = update_excitation(&params, &changed, |e| commands::excitation(&m, e));
             h(r, format!("excitation_cmd {m:?}"));
         });
     }
     {
         let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        let changed = Arc::clone(&params_changed);
         each_message(
             amplitude_sub,
             "excitation_amplitude_cmd",
             log_tx.clone(),
             move |m| {
-                let r = update_excitation(&params, |e| commands::amplitude(m.data, e));
+                let r = update_excitation(&params, &changed, |e| commands::amplitude(m.data, e));
                 h(r, format!("excitation_amplitude_cmd {}", m.data));
             },
         );
@@ -661,11 +666,12 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                     break;
                 }
             }
+            _ = params_changed.notified() => sync_parameters(&node, &shared),
             _ = poll.tick() => {
+                // A recorder that ended by itself (a write error) is reported.
                 let mut effects = services::Effects::default();
                 controller.poll_recorder(&mut effects);
                 reflect(&node, &effects);
-                sync_parameters(&node, &shared);
             }
         }
     }
@@ -727,6 +733,7 @@ fn each_message<M: RosMessage + Send + Sync>(
 /// theirs, so a later parameter set compares against it) and gives the command.
 fn update_excitation(
     params: &Mutex<Parameters>,
+    changed: &tokio::sync::Notify,
     f: impl FnOnce(&Excitation) -> Result<Excitation, commands::CommandError>,
 ) -> Result<Command, commands::CommandError> {
     let mut p = params.lock().unwrap_or_else(|p| p.into_inner());
@@ -734,6 +741,7 @@ fn update_excitation(
     p.excitation.amplitude = next.amplitude;
     p.excitation.engine_order = next.engine_order;
     p.excitation.phase = next.phase_form;
+    changed.notify_one();
     Ok(Command::Excitation(next))
 }
 
