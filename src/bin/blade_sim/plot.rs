@@ -523,22 +523,22 @@ fn draw_panel<DB: DrawingBackend>(
                         Stroke::Solid | Stroke::LineMarkers => $chart
                             .draw_series(LineSeries::new(piece.clone(), style))
                             .map_err(|e| e.to_string())?,
-                        Stroke::Dashed => $chart
-                            .draw_series(DashedLineSeries::new(
-                                piece.clone(),
-                                px(7.0),
-                                px(4.0),
-                                style,
-                            ))
-                            .map_err(|e| e.to_string())?,
-                        Stroke::Dotted => $chart
-                            .draw_series(DashedLineSeries::new(
-                                piece.clone(),
-                                px(2.0),
-                                px(3.0),
-                                style,
-                            ))
-                            .map_err(|e| e.to_string())?,
+                        Stroke::Dashed | Stroke::Dotted => {
+                            // Dash and gap lengths (px).
+                            let (dash, gap) = if matches!(s_.stroke, Stroke::Dashed) {
+                                (7.0, 4.0)
+                            } else {
+                                (2.0, 3.0)
+                            };
+                            $chart
+                                .draw_series(DashedLineSeries::new(
+                                    piece.clone(),
+                                    px(dash),
+                                    px(gap),
+                                    style,
+                                ))
+                                .map_err(|e| e.to_string())?
+                        }
                         Stroke::Markers => $chart
                             .draw_series(
                                 piece
