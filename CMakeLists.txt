@@ -7,6 +7,10 @@
 #   ros2 launch blade_dynamics blade.launch.py namespace:=/disc/blade_00
 #   python3 -c 'from blade_dynamics.msg import BladeState; print(BladeState.SLIP)'
 #
+# Messages only (no Rust toolchain needed), for a machine that only subscribes to the node:
+#
+#   colcon build --packages-select blade_dynamics --cmake-args -DBLADE_MESSAGES_ONLY=ON
+#
 # The node does not link against anything generated here: it serialises the same layouts itself
 # (src/node/msg.rs; tests/messages.rs checks both against the ROS 2 IDL parser). The generated
 # interfaces are for rclpy/rclcpp users and for `ros2 topic echo /state`.
@@ -28,6 +32,13 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   DEPENDENCIES builtin_interfaces std_msgs
 )
 ament_export_dependencies(rosidl_default_runtime)
+
+option(BLADE_MESSAGES_ONLY "Build and install the interfaces only, not blade_node (no cargo needed)" OFF)
+if(BLADE_MESSAGES_ONLY)
+  message(STATUS "blade_dynamics: messages only (BLADE_MESSAGES_ONLY=ON); blade_node is not built")
+  ament_package()
+  return()
+endif()
 
 # blade_node, built by cargo. Cargo tracks its own sources, so the target runs every build and
 # is a no-op when nothing changed. The default target directory is the source tree's target/,

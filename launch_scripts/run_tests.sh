@@ -3,11 +3,18 @@
 #
 #   launch_scripts/run_tests.sh
 #
-# Formatting, lints (warnings are errors), documentation (warnings are errors), then the whole
-# test suite in release mode, inside a private loopback-only network namespace (netns.sh), so
-# that no test can send a packet off this machine.
+# First installs or finds what the tests need (setup_ros.sh: Debian packages, Rust components,
+# the project's venv with ROS 2 Kilted rclpy, the Cyclone DDS peer and the bag readers, and a
+# colcon workspace with our messages), then formatting, lints (warnings are errors),
+# documentation (warnings are errors), and the whole test suite in release mode, inside a
+# private loopback-only network namespace (netns.sh), so that no test can send a packet off
+# this machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+echo "== setup (launch_scripts/setup_ros.sh)"
+launch_scripts/setup_ros.sh
+# shellcheck disable=SC1091
+. launch_scripts/ros_env.sh
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -D warnings"
