@@ -218,8 +218,8 @@ pub use dds::{
   sampleinfo::{InstanceState, NotAliveGenerationCounts, SampleInfo, SampleState, ViewState},
   statusevents::{
     DataReaderStatus, DataWriterStatus, DomainParticipantStatusEvent, EndpointDescription,
-    LostReason, ParticipantDescription, StatusEvented,
-  },
+    LostReason, ParticipantDescription, ReaderLag, StatusEvented,
+  }, // blade_dynamics patch: ReaderLag
   topic::{Topic, TopicDescription, TopicKind},
   typedesc::TypeDesc,
   with_key::{datareader::SelectByKey, WriteOptions, WriteOptionsBuilder},

@@ -27,7 +27,8 @@ use crate::{
     qos::*,
     result::*,
     statusevents::{
-      sync_status_channel, DomainParticipantStatusEvent, StatusChannelReceiver, StatusChannelSender,
+      sync_status_channel, DomainParticipantStatusEvent, ReaderLag, StatusChannelReceiver,
+      StatusChannelSender,
     },
     topic::*,
     typedesc::TypeDesc,
@@ -47,6 +48,7 @@ use crate::{
     dp_event_loop::{DPEventLoop, DomainInfo, EventLoopCommand},
     reader::*,
     writer::WriterIngredients,
+    writer_send_buffer::WriterLagRegistry,
   },
   structure::{dds_cache::DDSCache, entity::RTPSEntity, guid::*, locator::Locator},
   StatusEvented,
@@ -616,6 +618,23 @@ impl DomainParticipant {
   /// ```
   pub fn assert_liveliness(&self) -> WriteResult<(), ()> {
     self.dpi.lock()?.assert_liveliness()
+  }
+
+  // blade_dynamics patch: per-reader lag of a local writer, by writer GUID.
+  /// For the local DataWriter with GUID `writer` (e.g. from ros2-client's
+  /// `Publisher::guid()`), one [`ReaderLag`] per currently matched remote
+  /// reader, in reader GUID order: how many samples the writer overwrote
+  /// (KeepLast) before that reader acknowledged them. `None` if this
+  /// participant has no such DataWriter (never created, or already dropped) or
+  /// the participant is shutting down.
+  ///
+  /// Cheap (two short mutex locks and a copy of a few words per reader); meant
+  /// to be polled, e.g. once a second, comparing the counts with the previous
+  /// poll. Like `domain_id()` it briefly locks the participant, so it waits
+  /// while another thread is inside `find_topic`.
+  pub fn reader_lag(&self, writer: GUID) -> Option<Vec<ReaderLag>> {
+    let registry = self.dpi.lock().ok()?.dpi.writer_lag_registry.clone();
+    registry.reader_lag(writer)
   }
 
   /// Get a `DomainDomainParticipantStatusListener` that can be used
@@ -1194,6 +1213,9 @@ pub(crate) struct DomainParticipantInner {
   security_plugins_handle: Option<SecurityPluginsHandle>,
 
   only_networks: Option<Arc<[IpAddr]>>,
+
+  // blade_dynamics patch: writer GUID -> send buffer (Weak), for `reader_lag`.
+  writer_lag_registry: WriterLagRegistry,
 }
 
 impl Drop for DomainParticipantInner {
@@ -1464,6 +1486,7 @@ impl DomainParticipantInner {
       self_locators,
       security_plugins_handle,
       only_networks,
+      writer_lag_registry: WriterLagRegistry::default(),
     })
   }
 
@@ -1501,6 +1524,7 @@ impl DomainParticipantInner {
       discovery_command,
       self.security_plugins_handle.clone(),
       self.writer_ready.clone(),
+      self.writer_lag_registry.clone(), // blade_dynamics patch
     ))
   }
 

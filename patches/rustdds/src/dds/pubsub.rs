@@ -34,8 +34,10 @@ use crate::{
   mio_source,
   polling::{wake_channel, BoundSender, Doorbell, ReadySender, WakeSender},
   rtps::{
-    constant::DEFAULT_WRITER_MAX_SAMPLES, reader::ReaderIngredients, writer::WriterIngredients,
-    writer_send_buffer::WriterSendBuffer,
+    constant::DEFAULT_WRITER_MAX_SAMPLES,
+    reader::ReaderIngredients,
+    writer::WriterIngredients,
+    writer_send_buffer::{WriterLagRegistry, WriterSendBuffer},
   },
   serialization::{CDRDeserializerAdapter, CDRSerializerAdapter},
   structure::{
@@ -108,6 +110,7 @@ impl Publisher {
     discovery_command: WakeSender<DiscoveryCommand>,
     security_plugins_handle: Option<SecurityPluginsHandle>,
     writer_ready: ReadySender<EntityId>,
+    writer_lag_registry: WriterLagRegistry, // blade_dynamics patch
   ) -> Self {
     Self {
       inner: Arc::new(Mutex::new(InnerPublisher::new(
@@ -120,6 +123,7 @@ impl Publisher {
         discovery_command,
         writer_ready,
         security_plugins_handle,
+        writer_lag_registry,
       ))),
     }
   }
@@ -432,6 +436,9 @@ struct InnerPublisher {
   discovery_command: WakeSender<DiscoveryCommand>,
   security_plugins_handle: Option<SecurityPluginsHandle>,
   writer_ready: ReadySender<EntityId>,
+  // blade_dynamics patch: the participant's writer GUID -> send buffer map,
+  // for `DomainParticipant::reader_lag`.
+  writer_lag_registry: WriterLagRegistry,
 }
 
 // public interface for Publisher
@@ -447,6 +454,7 @@ impl InnerPublisher {
     discovery_command: WakeSender<DiscoveryCommand>,
     writer_ready: ReadySender<EntityId>,
     security_plugins_handle: Option<SecurityPluginsHandle>,
+    writer_lag_registry: WriterLagRegistry, // blade_dynamics patch
   ) -> Self {
     // We generate an arbitrary but unique id to distinguish Publishers from each
     // other. EntityKind is just some value, since we do not show it to anyone.
@@ -464,6 +472,7 @@ impl InnerPublisher {
       discovery_command,
       security_plugins_handle,
       writer_ready,
+      writer_lag_registry,
     }
   }
 
@@ -546,6 +555,18 @@ impl InnerPublisher {
         .unwrap_or(policy::Durability::Volatile),
       policy::Durability::Volatile
     );
+    // blade_dynamics patch: KeepLast writers (History absent = DDS default
+    // KeepLast{1}) never wait for acknowledgements and overwrite their oldest
+    // samples beyond the depth, even unacknowledged ones, so a stalled reader
+    // cannot block them. `WriterSendBuffer` ignores this for built-in writers.
+    let keep_last_depth = match writer_qos.history() {
+      None => Some(1),
+      Some(policy::History::KeepLast { depth }) => {
+        let d = depth.max(1) as usize;
+        Some(resource_max.map_or(d, |r| d.min(r)))
+      }
+      Some(policy::History::KeepAll) => None,
+    };
     let send_buffer = WriterSendBuffer::new(
       guid,
       topic.name(),
@@ -555,6 +576,7 @@ impl InnerPublisher {
       window_limit,
       backlog_limit,
       max_retain,
+      keep_last_depth,
     );
     // Doorbell: enqueue this writer's entity id and wake the participant poll.
     let doorbell = Doorbell::new(guid.entity_id, self.writer_ready.clone());
@@ -693,6 +715,11 @@ impl InnerPublisher {
 
     // Send writer ingredients to DP event loop, where the actual writer will be
     // constructed
+    // blade_dynamics patch: make the writer reachable by GUID for
+    // `DomainParticipant::reader_lag`. Removed again in `remove_writer` (the
+    // DataWriter's drop, also if the send below fails).
+    self.writer_lag_registry.register(&send_buffer);
+
     let new_writer = WriterIngredients {
       guid,
       send_buffer,
@@ -760,6 +787,7 @@ impl InnerPublisher {
   }
 
   pub(crate) fn remove_writer(&self, guid: GUID) {
+    self.writer_lag_registry.remove(guid); // blade_dynamics patch
     self
       .remove_writer_sender
       .try_send_timeout(guid, std::time::Duration::from_millis(20))

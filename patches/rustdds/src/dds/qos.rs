@@ -87,6 +87,11 @@ pub struct QosPolicyBuilder {
   // be able to make `const` QosPolicies with it. This is not possible with
   // `policy::Property`, because it contains `Vec`, which again is incompatible with
   // `const`. Currently, we have no need for this, either.
+  //
+  // blade_dynamics patch: for the same reason USER_DATA (which holds a `Vec`) is
+  // not part of the builder: a builder holding a `Vec` could not be consumed by
+  // `const fn build`, which the built-in QoS constants need. Use
+  // `QosPolicies::with_user_data` on the built QosPolicies.
 }
 
 impl QosPolicyBuilder {
@@ -210,6 +215,8 @@ impl QosPolicyBuilder {
       // (drop glue) which is incompatible with `const fn`, and the built-in QoS
       // policies never need it. Set it via `QosPolicies::with_data_representation`.
       data_representation: None,
+      // blade_dynamics patch: likewise USER_DATA, see `QosPolicies::with_user_data`.
+      user_data: None,
       #[cfg(feature = "security")]
       property: None,
     }
@@ -235,6 +242,14 @@ pub struct QosPolicies {
   pub(crate) resource_limits: Option<policy::ResourceLimits>,
   pub(crate) lifespan: Option<policy::Lifespan>,
   pub(crate) data_representation: Option<policy::DataRepresentation>,
+  // blade_dynamics patch: USER_DATA (DDS v1.4 2.2.3.1) of a DataWriter or
+  // DataReader. It is announced in the endpoint's SEDP DATA(w) / DATA(r) as
+  // PID_USER_DATA (ROS 2 Iron+ puts `typehash=RIHS01_<hex>;` there), but is not
+  // part of `to_parameter_list`, so it is never emitted at topic level. Like all
+  // policies it passes Publisher/Subscriber default -> Topic -> explicit QoS via
+  // `modify_by` when an endpoint is created. It has no compatibility rule.
+  #[serde(default)]
+  pub(crate) user_data: Option<policy::UserData>,
   #[cfg(feature = "security")]
   pub(crate) property: Option<policy::Property>,
 }
@@ -333,6 +348,23 @@ impl QosPolicies {
     self
   }
 
+  /// blade_dynamics patch: the USER_DATA QoS policy, if set.
+  pub fn user_data(&self) -> Option<policy::UserData> {
+    self.user_data.clone()
+  }
+
+  /// blade_dynamics patch: set the USER_DATA QoS policy (DDS v1.4 Section
+  /// 2.2.3.1). On a DataWriter or DataReader (directly, or through the QoS of
+  /// its Topic, Publisher or Subscriber) it is announced in the endpoint's SEDP
+  /// discovery data as PID_USER_DATA, e.g. the ROS 2 type hash
+  /// `typehash=RIHS01_<hex>;`. Not part of [`QosPolicyBuilder`] because it holds
+  /// a `Vec` (incompatible with the `const` builder).
+  #[must_use]
+  pub fn with_user_data(mut self, user_data: policy::UserData) -> Self {
+    self.user_data = Some(user_data);
+    self
+  }
+
   #[cfg(feature = "security")]
   pub fn property(&self) -> Option<policy::Property> {
     self.property.clone()
@@ -362,6 +394,8 @@ impl QosPolicies {
         .data_representation
         .clone()
         .or(self.data_representation.clone()),
+      // blade_dynamics patch
+      user_data: other.user_data.clone().or(self.user_data.clone()),
       #[cfg(feature = "security")]
       property: other.property.clone().or(self.property.clone()),
     }
@@ -566,6 +600,10 @@ impl QosPolicies {
       resource_limits,
       lifespan,
       data_representation,
+      // blade_dynamics patch: USER_DATA is emitted only by the endpoint
+      // discovery data (DiscoveredWriterData / DiscoveredReaderData in
+      // sedp_messages.rs), never in topic-level parameter lists.
+      user_data: _,
       #[cfg(feature = "security")]
         property: _, // TODO: properties to parameter list?
     } = self;
@@ -738,6 +776,9 @@ impl QosPolicies {
       resource_limits,
       lifespan,
       data_representation,
+      // blade_dynamics patch: a remote endpoint's USER_DATA is parsed into
+      // DiscoveredWriterData / DiscoveredReaderData `user_data`.
+      user_data: None,
       #[cfg(feature = "security")]
       property,
     })
@@ -793,11 +834,25 @@ pub mod policy {
   #[cfg(feature = "security")]
   use crate::serialization::speedy_pl_cdr_helpers::*;
 
-  /*
+  /// DDS 2.2.3.1 USER_DATA (blade_dynamics patch)
+  ///
+  /// Opaque octets attached to a DataWriter or DataReader and announced with it
+  /// in discovery. On the wire this is the DDS `UserDataQosPolicy`, a
+  /// `sequence<octet>`; `value` holds just the octets (no length prefix).
+  #[derive(Clone, Debug, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
   pub struct UserData {
     pub value: Vec<u8>,
   }
 
+  impl UserData {
+    pub fn new(value: impl Into<Vec<u8>>) -> Self {
+      Self {
+        value: value.into(),
+      }
+    }
+  }
+
+  /*
   pub struct TopicData {
     pub value: Vec<u8>,
   }
@@ -1261,3 +1316,39 @@ pub mod policy {
     }
   }
 } // mod policy
+
+// blade_dynamics patch: USER_DATA merging and (non-)serialization.
+#[cfg(test)]
+mod user_data_tests {
+  use super::{policy::UserData, *};
+
+  #[test]
+  fn user_data_merges_like_other_policies_and_is_not_a_topic_parameter() {
+    let topic_qos = QosPolicyBuilder::new()
+      .reliable(Duration::ZERO)
+      .build()
+      .with_user_data(UserData::new(&b"typehash=RIHS01_00;"[..]));
+    // Publisher default -> Topic -> explicit, as in `create_datawriter`.
+    let writer_qos = QosPolicies::qos_none()
+      .modify_by(&topic_qos)
+      .modify_by(&QosPolicies::qos_none());
+    assert_eq!(
+      writer_qos.user_data().map(|u| u.value),
+      Some(b"typehash=RIHS01_00;".to_vec())
+    );
+    let explicit = QosPolicies::qos_none().with_user_data(UserData::new(vec![1]));
+    assert_eq!(
+      writer_qos.modify_by(&explicit).user_data(),
+      Some(UserData::new(vec![1]))
+    );
+    // No PID_USER_DATA from the QoS parameter list (used for topics).
+    let pl = writer_qos
+      .to_parameter_list(speedy::Endianness::LittleEndian)
+      .unwrap();
+    assert!(pl
+      .iter()
+      .all(|p| p.parameter_id != ParameterId::PID_USER_DATA));
+    // USER_DATA has no compatibility rule.
+    assert_eq!(explicit.compliance_failure_wrt(&writer_qos), None);
+  }
+}

@@ -29,7 +29,7 @@ use crate::{
   messages::{protocol_version::ProtocolVersion, vendor_id::VendorId},
   mio_source::*,
   structure::guid::GuidPrefix,
-  Duration, QosPolicies, GUID,
+  Duration, QosPolicies, SequenceNumber, GUID,
 };
 #[cfg(feature = "security")]
 use crate::discovery::secure_discovery::AuthenticationStatus;
@@ -550,6 +550,32 @@ pub enum DataWriterStatus {
     reader: GUID,
     // last_subscription_key:
   },
+}
+
+// blade_dynamics patch: per-reader acknowledgement status of a local writer.
+/// How far one matched remote reader is behind a local DataWriter, as returned
+/// by [`DomainParticipant::reader_lag`](crate::DomainParticipant::reader_lag).
+///
+/// A KeepLast writer overwrites its oldest samples instead of waiting for slow
+/// readers. `overwritten_unacked` counts the samples that were evicted from the
+/// writer's history (KeepLast depth, or cache cleaning) while this reader had
+/// not acknowledged them yet, i.e. samples it can no longer get repaired. Only
+/// samples owed to the reader count (for a VOLATILE writer: those written after
+/// the match). A healthy reader acknowledges within a round trip and shows 0 as
+/// long as `depth` samples take longer than that to write; a stalled reader's
+/// count grows with every write. The count starts at 0 when the reader is
+/// matched and is gone when it is unmatched.
+#[derive(Debug, Copy, Clone, PartialEq, Eq)]
+pub struct ReaderLag {
+  /// GUID of the remote DataReader.
+  pub reader: GUID,
+  /// Samples evicted before this reader acknowledged them (0 if not reliable).
+  pub overwritten_unacked: u64,
+  /// The reader has acknowledged every sample with a lower sequence number.
+  /// 0 until its first ACKNACK (and always for best-effort readers).
+  pub acked_before: SequenceNumber,
+  /// Writer and reader are both reliable (only then are samples acknowledged).
+  pub reliable: bool,
 }
 
 /// Helper to contain same count actions across statuses

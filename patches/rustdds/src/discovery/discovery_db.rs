@@ -670,7 +670,13 @@ impl DiscoveryDB {
       reader_proxy: ReaderProxy::from(reader_proxy),
       subscription_topic_data: subscription_data,
       content_filter,
-      user_data: Vec::new(),
+      // blade_dynamics patch: announce the reader's USER_DATA QoS.
+      user_data: reader
+        .qos_policy
+        .user_data
+        .as_ref()
+        .map(|ud| ud.value.clone())
+        .unwrap_or_default(),
     }
   }
 

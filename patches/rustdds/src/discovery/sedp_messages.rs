@@ -287,6 +287,7 @@ impl SubscriptionBuiltinTopicData {
       resource_limits: None, // nor Resource Limits, see Figure 8.30 in RTPS spec 2.5
       lifespan: self.lifespan,
       data_representation: self.data_representation.clone(),
+      user_data: None, // blade_dynamics patch: kept in Discovered{Reader,Writer}Data
 
       #[cfg(feature = "security")]
       property: None, // TODO: no property QoS?
@@ -307,6 +308,60 @@ impl SubscriptionBuiltinTopicData {
 // =======================================================================
 // =======================================================================
 // =======================================================================
+
+// blade_dynamics patch: PID_USER_DATA carries the DDS UserDataQosPolicy, a
+// CDR `sequence<octet>`: a u32 length (in the encapsulation's byte order), the
+// octets, and padding to a multiple of 4 (added by `Parameter`'s writer). This is
+// what Fast DDS and Cyclone DDS write and read; rmw then reads the octets as the
+// string `typehash=RIHS01_<hex>;`. `DiscoveredReaderData::user_data` and
+// `DiscoveredWriterData::user_data` hold only the octets. (rustdds 0.15.1 stored
+// the raw parameter value, i.e. with the length prefix and padding, and never
+// emitted the parameter.)
+fn user_data_from_parameter_value(value: &[u8], ctx: speedy::Endianness) -> Vec<u8> {
+  let Some(len_bytes) = value.get(..4).and_then(|b| <[u8; 4]>::try_from(b).ok()) else {
+    debug!("PID_USER_DATA shorter than its length field: {value:?}");
+    return Vec::new();
+  };
+  let len = match ctx {
+    speedy::Endianness::LittleEndian => u32::from_le_bytes(len_bytes),
+    speedy::Endianness::BigEndian => u32::from_be_bytes(len_bytes),
+  } as usize;
+  match 4usize.checked_add(len).and_then(|end| value.get(4..end)) {
+    Some(octets) => octets.to_vec(),
+    None => {
+      debug!(
+        "PID_USER_DATA length {len} exceeds the parameter ({} bytes). Ignored.",
+        value.len()
+      );
+      Vec::new()
+    }
+  }
+}
+
+// blade_dynamics patch: the PID_USER_DATA parameter for `octets`, or None if
+// they are empty (the DDS default) or too long for a parameter (whose length
+// field is 16 bits).
+fn user_data_parameter(octets: &[u8], ctx: speedy::Endianness) -> Option<Parameter> {
+  if octets.is_empty() {
+    return None;
+  }
+  // 4 bytes of length + octets + up to 3 bytes of padding must fit in u16.
+  if octets.len() > usize::from(u16::MAX) - 4 - 3 {
+    warn!(
+      "USER_DATA of {} bytes is too long for SEDP, not announced",
+      octets.len()
+    );
+    return None;
+  }
+  let len = octets.len() as u32;
+  let mut value = Vec::with_capacity(4 + octets.len());
+  value.extend_from_slice(&match ctx {
+    speedy::Endianness::LittleEndian => len.to_le_bytes(),
+    speedy::Endianness::BigEndian => len.to_be_bytes(),
+  });
+  value.extend_from_slice(octets);
+  Some(Parameter::new(ParameterId::PID_USER_DATA, value))
+}
 
 /// Type specified in RTPS v2.3 spec Figure 8.30
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -418,10 +473,11 @@ impl PlCdrDeserialize for DiscoveredReaderData {
 
     let qos = QosPolicies::from_parameter_list(ctx, &pl_map)?;
 
+    // blade_dynamics patch: store just the octets of the sequence<octet>.
     let user_data = pl_map
       .get(&ParameterId::PID_USER_DATA)
       .and_then(|v| v.first())
-      .map(|p| p.value.clone())
+      .map(|p| user_data_from_parameter_value(&p.value, ctx))
       .unwrap_or_default();
 
     Ok(DiscoveredReaderData {
@@ -498,7 +554,7 @@ impl ParameterListable for DiscoveredReaderData {
           security_info,
         },
       content_filter,
-      user_data: _,
+      user_data,
     } = self;
 
     let mut pl = ParameterList::new();
@@ -572,6 +628,10 @@ impl ParameterListable for DiscoveredReaderData {
       content_filter,
       ContentFilterProperty
     );
+    // blade_dynamics patch: USER_DATA of the endpoint.
+    if let Some(p) = user_data_parameter(user_data, ctx) {
+      pl.push(p);
+    }
 
     #[cfg(feature = "security")]
     emit_option!(
@@ -736,6 +796,7 @@ impl PublicationBuiltinTopicData {
       resource_limits: None, // nor Resource Limits, see Figure 8.30 in RTPS spec 2.5
       lifespan: self.lifespan,
       data_representation: self.data_representation.clone(),
+      user_data: None, // blade_dynamics patch: kept in Discovered{Reader,Writer}Data
       #[cfg(feature = "security")]
       property: None, // TODO: no property Qos?
     }
@@ -810,7 +871,12 @@ impl DiscoveredWriterData {
       last_updated: Instant::now(),
       writer_proxy,
       publication_topic_data,
-      user_data: Vec::new(),
+      // blade_dynamics patch: announce the writer's USER_DATA QoS.
+      user_data: writer
+        .qos()
+        .user_data
+        .map(|ud| ud.value)
+        .unwrap_or_default(),
     }
   }
 }
@@ -877,10 +943,11 @@ impl PlCdrDeserialize for DiscoveredWriterData {
 
     let qos = QosPolicies::from_parameter_list(ctx, &pl_map)?;
 
+    // blade_dynamics patch: store just the octets of the sequence<octet>.
     let user_data = pl_map
       .get(&ParameterId::PID_USER_DATA)
       .and_then(|v| v.first())
-      .map(|p| p.value.clone())
+      .map(|p| user_data_from_parameter_value(&p.value, ctx))
       .unwrap_or_default();
 
     Ok(DiscoveredWriterData {
@@ -956,7 +1023,7 @@ impl ParameterListable for DiscoveredWriterData {
           #[cfg(feature = "security")]
           security_info,
         },
-      user_data: _,
+      user_data,
     } = self;
 
     let mut pl = ParameterList::new();
@@ -1024,6 +1091,10 @@ impl ParameterListable for DiscoveredWriterData {
         &topic_alias.clone().into(),
         StringWithNul
       );
+    }
+    // blade_dynamics patch: USER_DATA of the endpoint.
+    if let Some(p) = user_data_parameter(user_data, ctx) {
+      pl.push(p);
     }
 
     #[cfg(feature = "security")]
@@ -1097,6 +1168,7 @@ impl HasQoSPolicy for TopicBuiltinTopicData {
       resource_limits: self.resource_limits,
       lifespan: self.lifespan,
       data_representation: None, // Topic-level DATA_REPRESENTATION not tracked
+      user_data: None,           // blade_dynamics patch: USER_DATA is endpoint-level only
       #[cfg(feature = "security")]
       property: None, // TODO: no property Qos?
     }
@@ -1464,6 +1536,89 @@ mod tests {
     let sdata2 =
       PlCdrSerializerAdapter::<DiscoveredWriterData, LittleEndian>::to_bytes(&dwd2).unwrap();
     assert_eq!(sdata, sdata2);
+  }
+
+  // blade_dynamics patch: USER_DATA goes on the wire as PID_USER_DATA holding a
+  // sequence<octet> (u32 length, octets, padding to 4), and comes back as just
+  // the octets, for writers and readers, in both byte orders.
+  #[test]
+  fn td_endpoint_user_data_ser_deser() {
+    let typehash = b"typehash=RIHS01_0123456789abcdef;".to_vec(); // 33 octets
+    for (rep_id, ctx) in [
+      (
+        RepresentationIdentifier::PL_CDR_LE,
+        speedy::Endianness::LittleEndian,
+      ),
+      (
+        RepresentationIdentifier::PL_CDR_BE,
+        speedy::Endianness::BigEndian,
+      ),
+    ] {
+      let mut writer_proxy = writer_proxy_data().unwrap();
+      let pub_topic_data = publication_builtin_topic_data().unwrap();
+      writer_proxy.remote_writer_guid = pub_topic_data.key;
+      let dwd = DiscoveredWriterData {
+        last_updated: Instant::now(),
+        writer_proxy,
+        publication_topic_data: pub_topic_data,
+        user_data: typehash.clone(),
+      };
+      let pl = dwd.to_parameter_list(rep_id).unwrap();
+      let p = pl
+        .parameters
+        .iter()
+        .find(|p| p.parameter_id == ParameterId::PID_USER_DATA)
+        .expect("PID_USER_DATA emitted");
+      let len = match ctx {
+        speedy::Endianness::LittleEndian => 33u32.to_le_bytes(),
+        speedy::Endianness::BigEndian => 33u32.to_be_bytes(),
+      };
+      assert_eq!(p.value[..4], len);
+      assert_eq!(p.value[4..], typehash[..]);
+      let sdata = dwd.to_pl_cdr_bytes(rep_id).unwrap();
+      let dwd2: DiscoveredWriterData =
+        PlCdrDeserializerAdapter::from_bytes(&sdata, rep_id).unwrap();
+      assert_eq!(dwd2.user_data, typehash);
+
+      let mut reader_proxy = reader_proxy_data().unwrap();
+      let sub_topic_data = subscription_builtin_topic_data().unwrap();
+      reader_proxy.remote_reader_guid = sub_topic_data.key;
+      let drd = DiscoveredReaderData {
+        reader_proxy,
+        subscription_topic_data: sub_topic_data,
+        content_filter: None,
+        user_data: b"ab".to_vec(),
+      };
+      let sdata = drd.to_pl_cdr_bytes(rep_id).unwrap();
+      let drd2: DiscoveredReaderData =
+        PlCdrDeserializerAdapter::from_bytes(&sdata, rep_id).unwrap();
+      assert_eq!(drd2, drd);
+    }
+
+    // Empty USER_DATA is not emitted; malformed values are ignored, not fatal.
+    let mut reader_proxy = reader_proxy_data().unwrap();
+    let sub_topic_data = subscription_builtin_topic_data().unwrap();
+    reader_proxy.remote_reader_guid = sub_topic_data.key;
+    let drd = DiscoveredReaderData {
+      reader_proxy,
+      subscription_topic_data: sub_topic_data,
+      content_filter: None,
+      user_data: Vec::new(),
+    };
+    assert!(drd
+      .to_parameter_list(RepresentationIdentifier::PL_CDR_LE)
+      .unwrap()
+      .parameters
+      .iter()
+      .all(|p| p.parameter_id != ParameterId::PID_USER_DATA));
+    let le = speedy::Endianness::LittleEndian;
+    assert!(user_data_from_parameter_value(&[1, 2], le).is_empty());
+    assert!(user_data_from_parameter_value(&[5, 0, 0, 0, 1, 2, 3, 4], le).is_empty());
+    assert!(user_data_from_parameter_value(&[0xff, 0xff, 0xff, 0xff], le).is_empty());
+    assert_eq!(
+      user_data_from_parameter_value(&[1, 0, 0, 0, 7, 0, 0, 0], le),
+      [7]
+    );
   }
 
   // Do not test ser/deser. This is never seen on the wire out of

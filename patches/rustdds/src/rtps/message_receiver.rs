@@ -418,6 +418,35 @@ impl MessageReceiver {
                 })
                 .map(Reader::entity_id).collect();
 
+              // blade_dynamics patch: DATA to readerId UNKNOWN from a user-defined
+              // writer that no local Reader has matched (by full GUID) may be from
+              // a writer whose SEDP DATA(w) Discovery has not processed yet. Its
+              // topic cannot be told from the DATA, so offer it to every
+              // user-defined stateful Reader's bounded early-DATA buffer; when the
+              // writer is matched only the matching Reader replays it, the others
+              // let it expire (see `EarlyDataBuffer` in reader.rs). Only DATA:
+              // DATA_FRAG is not fanned out, so as not to multiply fragment
+              // reassembly buffers for unknown writers.
+              let mut available_target_entity_ids = available_target_entity_ids;
+              if matches!(submessage, WriterSubmessage::Data(..))
+                && sending_writer_entity_id.kind().is_user_defined()
+              {
+                let writer_guid = GUID::new(self.source_guid_prefix, sending_writer_entity_id);
+                if !self
+                  .available_readers
+                  .values()
+                  .any(|r| r.has_writer_proxy(writer_guid))
+                {
+                  for reader in self.available_readers.values() {
+                    if reader.buffers_early_data()
+                      && !available_target_entity_ids.contains(&reader.entity_id())
+                    {
+                      available_target_entity_ids.push(reader.entity_id());
+                    }
+                  }
+                }
+              }
+
               match security_plugins_clone {
                 None => {
                   for target_entity_id in available_target_entity_ids {

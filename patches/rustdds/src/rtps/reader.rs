@@ -4,7 +4,7 @@ use std::{
   rc::Rc,
   sync::{Arc, Mutex, MutexGuard},
   task::Waker,
-  time::Duration as StdDuration,
+  time::{Duration as StdDuration, Instant},
 };
 
 use mio1::Token;
@@ -149,6 +149,9 @@ pub(crate) struct Reader {
 
   participant_status_sender: StatusChannelSender<DomainParticipantStatusEvent>,
 
+  // blade_dynamics patch: DATA from user-defined writers not matched yet.
+  early_data: EarlyDataBuffer,
+
   #[allow(dead_code)] // to avoid warning if no security feature
   security_plugins: Option<SecurityPluginsHandle>,
 }
@@ -158,6 +161,223 @@ pub(crate) struct Reader {
 const FRAGMENT_ASSEMBLY_TIMEOUT: Duration = Duration::from_secs(10);
 // minimum interval (max frequency) of AssemblyBuffer GC
 const MIN_FRAGMENT_GC_INTERVAL: Duration = Duration::from_secs(2);
+
+// ---------------------------------------------------------------------------
+// blade_dynamics patch: early DATA from writers that are not matched yet.
+//
+// A remote writer's proxy is created only when Discovery (another thread) has
+// processed its SEDP DATA(w) and the event loop has drained the resulting
+// notification, which happens after the whole received burst. DATA that arrives
+// with or just after the DATA(w) used to be dropped ("no writer proxy"), and a
+// writer that is destroyed right after writing (`ros2 topic pub --once`) never
+// repairs it. Such DATA (and completed DATA_FRAG samples) from user-defined
+// writers is now kept here, per Reader, and replayed through the normal path
+// (`process_received_data`) when the writer's proxy is created in
+// `update_writer_proxy`. Entries of writers that never match just expire.
+//
+// Memory is bounded whatever arrives (e.g. a flood from random GUIDs): at most
+// EARLY_DATA_MAX_WRITERS writers, EARLY_DATA_MAX_SAMPLES_PER_WRITER samples per
+// writer and EARLY_DATA_MAX_BYTES payload bytes per Reader, each sample kept for
+// at most EARLY_DATA_MAX_AGE. The limits are enforced on insert; payloads are
+// copied out of the shared receive buffers so they do not pin them.
+const EARLY_DATA_MAX_SAMPLES_PER_WRITER: usize = 32;
+const EARLY_DATA_MAX_WRITERS: usize = 64;
+const EARLY_DATA_MAX_BYTES: usize = 4 * 1024 * 1024;
+const EARLY_DATA_MAX_AGE: StdDuration = StdDuration::from_secs(2);
+// Full expiry scans run at most this often (and whenever a limit is hit).
+const EARLY_DATA_EXPIRY_SCAN_INTERVAL: StdDuration = StdDuration::from_millis(100);
+
+struct EarlySample {
+  received_at: Instant, // for expiry (monotonic clock)
+  receive_timestamp: Timestamp,
+  write_options: WriteOptions,
+  dds_data: DDSData,
+  size: usize,
+}
+
+struct EarlyWriterSamples {
+  // When DATA from this writer was first buffered. A writer that is still
+  // unmatched EARLY_DATA_MAX_AGE later is not in the discovery race this buffer
+  // is for (e.g. a multicast writer of a topic we do not read, or one with
+  // incompatible QoS): it is muted, i.e. nothing more is copied for it, for as
+  // long as it keeps sending.
+  first_insert: Instant,
+  // Last DATA from this writer (buffered or muted).
+  last_insert: Instant,
+  samples: BTreeMap<SequenceNumber, EarlySample>,
+}
+
+#[derive(Default)]
+struct EarlyDataBuffer {
+  writers: BTreeMap<GUID, EarlyWriterSamples>,
+  bytes: usize,
+  last_expiry_scan: Option<Instant>,
+}
+
+impl EarlyDataBuffer {
+  fn is_empty(&self) -> bool {
+    self.writers.is_empty()
+  }
+
+  // Drop every sample older than EARLY_DATA_MAX_AGE, and the entries of writers
+  // that have neither samples nor recent DATA.
+  fn expire(&mut self, now: Instant) {
+    self.last_expiry_scan = Some(now);
+    let mut freed = 0;
+    self.writers.retain(|_, w| {
+      w.samples.retain(|_, s| {
+        let keep = now.saturating_duration_since(s.received_at) <= EARLY_DATA_MAX_AGE;
+        if !keep {
+          freed += s.size;
+        }
+        keep
+      });
+      !w.samples.is_empty() || now.saturating_duration_since(w.last_insert) <= EARLY_DATA_MAX_AGE
+    });
+    self.bytes = self.bytes.saturating_sub(freed);
+  }
+
+  fn remove_writer(&mut self, writer: GUID) {
+    if let Some(w) = self.writers.remove(&writer) {
+      let freed: usize = w.samples.values().map(|s| s.size).sum();
+      self.bytes = self.bytes.saturating_sub(freed);
+    }
+  }
+
+  fn remove_participant(&mut self, prefix: GuidPrefix) {
+    let lost: Vec<GUID> = self
+      .writers
+      .range(prefix.range())
+      .map(|(g, _)| *g)
+      .collect();
+    for writer in lost {
+      self.remove_writer(writer);
+    }
+  }
+
+  // Evict the whole entry of the writer, other than `keep`, that was added to
+  // least recently. Returns false if there is no such writer.
+  fn evict_stalest_writer_except(&mut self, keep: GUID) -> bool {
+    let victim = self
+      .writers
+      .iter()
+      .filter(|(g, _)| **g != keep)
+      .min_by_key(|(_, w)| w.last_insert)
+      .map(|(g, _)| *g);
+    match victim {
+      Some(g) => {
+        self.remove_writer(g);
+        true
+      }
+      None => false,
+    }
+  }
+
+  fn insert(
+    &mut self,
+    writer: GUID,
+    sn: SequenceNumber,
+    mut dds_data: DDSData,
+    receive_timestamp: Timestamp,
+    write_options: WriteOptions,
+  ) {
+    let now = Instant::now();
+    let scan_due = self
+      .last_expiry_scan
+      .is_none_or(|last| now.saturating_duration_since(last) >= EARLY_DATA_EXPIRY_SCAN_INTERVAL);
+    if scan_due {
+      self.expire(now);
+    }
+    let size = dds_data.payload_size();
+    if size > EARLY_DATA_MAX_BYTES || sn < SequenceNumber::new(1) {
+      debug!("Early DATA {sn:?} from {writer:?} not buffered: size {size} or bad SN");
+      return;
+    }
+    if let Some(w) = self.writers.get_mut(&writer) {
+      if now.saturating_duration_since(w.first_insert) > EARLY_DATA_MAX_AGE {
+        w.last_insert = now; // muted, see `EarlyWriterSamples::first_insert`
+        return;
+      }
+      if w.samples.contains_key(&sn) {
+        return; // duplicate (e.g. received via both unicast and multicast)
+      }
+      if w.samples.len() >= EARLY_DATA_MAX_SAMPLES_PER_WRITER
+        && w.samples.keys().next().is_some_and(|lowest| sn < *lowest)
+      {
+        return; // full, and older than everything kept for this writer
+      }
+    } else if self.writers.len() >= EARLY_DATA_MAX_WRITERS {
+      if !scan_due {
+        self.expire(now);
+      }
+      if self.writers.len() >= EARLY_DATA_MAX_WRITERS {
+        self.evict_stalest_writer_except(writer);
+      }
+    }
+    // Stay within the byte limit: first drop other writers' samples (stalest
+    // writer first), then this writer's lowest sequence numbers.
+    while self.bytes + size > EARLY_DATA_MAX_BYTES {
+      if !self.evict_stalest_writer_except(writer) {
+        let Some(w) = self.writers.get_mut(&writer) else {
+          break;
+        };
+        match w.samples.pop_first() {
+          Some((_, s)) => self.bytes = self.bytes.saturating_sub(s.size),
+          None => break,
+        }
+      }
+    }
+    // Do not pin the (large, shared) receive buffer the payload was sliced from.
+    dds_data.reallocate();
+    let w = self
+      .writers
+      .entry(writer)
+      .or_insert_with(|| EarlyWriterSamples {
+        first_insert: now,
+        last_insert: now,
+        samples: BTreeMap::new(),
+      });
+    w.last_insert = now;
+    if w.samples.len() >= EARLY_DATA_MAX_SAMPLES_PER_WRITER {
+      if let Some((_, s)) = w.samples.pop_first() {
+        self.bytes = self.bytes.saturating_sub(s.size);
+      }
+    }
+    w.samples.insert(
+      sn,
+      EarlySample {
+        received_at: now,
+        receive_timestamp,
+        write_options,
+        dds_data,
+        size,
+      },
+    );
+    self.bytes += size;
+    trace!(
+      "Buffered early DATA {sn:?} from unmatched {writer:?}: {} writers, {} bytes",
+      self.writers.len(),
+      self.bytes
+    );
+  }
+
+  // Remove and return the writer's unexpired samples in sequence number order.
+  fn take(&mut self, writer: GUID) -> Vec<(SequenceNumber, EarlySample)> {
+    let now = Instant::now();
+    match self.writers.remove(&writer) {
+      None => Vec::new(),
+      Some(w) => {
+        let freed: usize = w.samples.values().map(|s| s.size).sum();
+        self.bytes = self.bytes.saturating_sub(freed);
+        w.samples
+          .into_iter()
+          .filter(|(_, s)| now.saturating_duration_since(s.received_at) <= EARLY_DATA_MAX_AGE)
+          .collect()
+      }
+    }
+  }
+}
+// ---------------------------------------------------------------------------
 
 impl Reader {
   pub(crate) fn new(
@@ -212,6 +432,7 @@ impl Reader {
       poll_event_sender: i.poll_event_sender,
       discovery_notify: i.discovery_notify,
       participant_status_sender,
+      early_data: EarlyDataBuffer::default(),
 
       security_plugins: i.security_plugins,
     }
@@ -416,6 +637,32 @@ impl Reader {
             self.topic_name, writer
           );
 
+          // blade_dynamics patch: hand over DATA that arrived from this writer
+          // before its proxy existed, in sequence number order, through the normal
+          // path (duplicate check, reliability bookkeeping, topic cache,
+          // notification). This runs before the preemptive ACKNACK below, so that
+          // ACKNACK already acknowledges what was replayed.
+          if !self.early_data.is_empty() {
+            let early = self.early_data.take(writer);
+            if !early.is_empty() {
+              debug!(
+                "Replaying {} early sample(s) from {:?} topic={:?}",
+                early.len(),
+                writer,
+                self.topic_name
+              );
+            }
+            for (sn, s) in early {
+              self.process_received_data(
+                s.dds_data,
+                s.receive_timestamp,
+                s.write_options,
+                writer,
+                sn,
+              );
+            }
+          }
+
           // The writer may have matched us earlier and sent its HEARTBEAT before we
           // knew it, so that HEARTBEAT was discarded. Without a request the next
           // one comes only after the writer's heartbeat period, and a Reliable
@@ -466,11 +713,19 @@ impl Reader {
   }
 
   pub fn remove_writer_proxy(&mut self, writer_guid: GUID) {
+    // blade_dynamics patch: nothing buffered from a lost writer will be replayed.
+    self.early_data.remove_writer(writer_guid);
     if self.matched_writers.contains_key(&writer_guid) {
       self.matched_writers.remove(&writer_guid);
-      self
+      // blade_dynamics patch: samples received from the Writer but not yet read
+      // stay readable (see `TopicCache::forget_reliable_writer`); wake the
+      // DataReader if that released withheld samples.
+      let released = self
         .acquire_the_topic_cache_guard()
         .forget_reliable_writer(writer_guid);
+      if released {
+        self.notify_cache_change();
+      }
       #[cfg(feature = "security")]
       if let Some(security_plugins_handle) = &self.security_plugins {
         security_plugins_handle
@@ -489,6 +744,8 @@ impl Reader {
   // Entire remote participant was lost.
   // Remove all remote writers belonging to it.
   pub fn participant_lost(&mut self, guid_prefix: GuidPrefix) {
+    // blade_dynamics patch: drop early DATA of the lost participant's writers.
+    self.early_data.remove_participant(guid_prefix);
     let lost_writers: Vec<GUID> = self
       .matched_writers
       .range(guid_prefix.range())
@@ -497,6 +754,19 @@ impl Reader {
     for writer in lost_writers {
       self.remove_writer_proxy(writer);
     }
+  }
+
+  // blade_dynamics patch: is this exact writer (GUID, not just entity id)
+  // matched to this Reader?
+  pub fn has_writer_proxy(&self, writer_guid: GUID) -> bool {
+    !self.like_stateless && self.matched_writers.contains_key(&writer_guid)
+  }
+
+  // blade_dynamics patch: does this Reader keep early DATA from writers that
+  // are not matched yet (see `EarlyDataBuffer`)? User-defined stateful Readers
+  // do; built-in ones need not (discovery traffic is accepted without a proxy).
+  pub fn buffers_early_data(&self) -> bool {
+    !self.like_stateless && self.my_guid.entity_id.kind().is_user_defined()
   }
 
   pub fn contains_writer(&self, entity_id: EntityId) -> bool {
@@ -753,6 +1023,19 @@ impl Reader {
         // We just ignore the data in such a case
         // ... unless it is Discovery traffic.
         if writer_guid.entity_id.entity_kind.is_user_defined() {
+          // blade_dynamics patch: ...or the writer is about to be matched
+          // (its SEDP DATA(w) is still being processed by Discovery). Keep the
+          // sample in the bounded early-DATA buffer; it is replayed if the
+          // writer's proxy is created soon, and expires otherwise.
+          if self.buffers_early_data() {
+            self.early_data.insert(
+              writer_guid,
+              writer_sn,
+              dds_data,
+              receive_timestamp,
+              write_options,
+            );
+          }
           return;
         }
       }
@@ -1424,6 +1707,7 @@ impl Reader {
   fn send_preemptive_acknack_to(&self, writer_proxy: &mut RtpsWriterProxy) {
     let flags = BitFlags::<ACKNACK_Flags>::from_flag(ACKNACK_Flags::Endianness);
     let acknack_count = writer_proxy.next_ack_nack_sequence_number();
+    let ack_base = writer_proxy.all_ackable_before(); // blade_dynamics patch
     let RtpsWriterProxy {
       remote_writer_guid,
       unicast_locator_list,
@@ -1434,7 +1718,10 @@ impl Reader {
       AckNack {
         reader_id: self.entity_id(),
         writer_id: remote_writer_guid.entity_id,
-        reader_sn_state: SequenceNumberSet::new_empty(SequenceNumber::new(1)),
+        // blade_dynamics patch: acknowledge what we already have (early DATA
+        // replayed at match time); this is SequenceNumber(1) for a new proxy
+        // that has received nothing, as before.
+        reader_sn_state: SequenceNumberSet::new_empty(ack_base),
         count: acknack_count,
       },
       InfoDestination {
@@ -1494,6 +1781,192 @@ mod tests {
     QosPolicyBuilder,
   };
   use super::*;
+
+  // blade_dynamics patch: the early-DATA buffer stays within its limits under a
+  // flood from random writers, and hands back a writer's samples in sequence
+  // number order without duplicates.
+  #[test]
+  fn early_data_buffer_is_bounded_and_ordered() {
+    let data = |len: usize| {
+      DDSData::new(SerializedPayload::new(
+        RepresentationIdentifier::CDR_LE,
+        vec![0; len],
+      ))
+    };
+    let writer = |n: u32| {
+      let b = n.to_le_bytes();
+      GUID::new(
+        GuidPrefix::new(&[b[0], b[1], b[2], b[3], 0, 0, 0, 0, 0, 0, 0, 0]),
+        EntityId::new([0, 0, 1], EntityKind::WRITER_WITH_KEY_USER_DEFINED),
+      )
+    };
+    let mut buf = EarlyDataBuffer::default();
+    let wo = WriteOptions::default;
+
+    // Flood: many writers, many samples each, some large.
+    for n in 0..1000u32 {
+      for sn in 1..=40i64 {
+        let len = if sn % 10 == 0 { 300_000 } else { 100 };
+        buf.insert(
+          writer(n),
+          SequenceNumber::new(sn),
+          data(len),
+          Timestamp::now(),
+          wo(),
+        );
+        assert!(buf.writers.len() <= EARLY_DATA_MAX_WRITERS);
+        assert!(buf.bytes <= EARLY_DATA_MAX_BYTES);
+        assert!(buf
+          .writers
+          .values()
+          .all(|w| w.samples.len() <= EARLY_DATA_MAX_SAMPLES_PER_WRITER));
+      }
+    }
+    let counted: usize = buf
+      .writers
+      .values()
+      .flat_map(|w| w.samples.values())
+      .map(|s| s.size)
+      .sum();
+    assert_eq!(counted, buf.bytes);
+    // Too large for the buffer at all.
+    buf.insert(
+      writer(5000),
+      SequenceNumber::new(1),
+      data(EARLY_DATA_MAX_BYTES + 1),
+      Timestamp::now(),
+      wo(),
+    );
+    assert!(!buf.writers.contains_key(&writer(5000)));
+
+    // Out of order and duplicated DATA comes back in order, once.
+    let w = writer(7777);
+    for sn in [3, 1, 2, 1, 3] {
+      buf.insert(w, SequenceNumber::new(sn), data(10), Timestamp::now(), wo());
+    }
+    let taken: Vec<i64> = buf
+      .take(w)
+      .into_iter()
+      .map(|(sn, _)| i64::from(sn))
+      .collect();
+    assert_eq!(taken, [1, 2, 3]);
+    assert!(buf.take(w).is_empty());
+
+    // Lost participants' writers are dropped.
+    let before = buf.writers.len();
+    let some_writer = *buf.writers.keys().next().unwrap();
+    buf.remove_participant(some_writer.prefix);
+    assert_eq!(buf.writers.len(), before - 1);
+
+    // A writer still unmatched after EARLY_DATA_MAX_AGE is muted, and its old
+    // samples expire.
+    let m = writer(8888);
+    buf.insert(m, SequenceNumber::new(1), data(10), Timestamp::now(), wo());
+    let long_ago = Instant::now().checked_sub(EARLY_DATA_MAX_AGE * 2).unwrap();
+    for w in buf.writers.values_mut() {
+      w.first_insert = long_ago;
+      for s in w.samples.values_mut() {
+        s.received_at = long_ago;
+      }
+    }
+    buf.insert(m, SequenceNumber::new(2), data(10), Timestamp::now(), wo());
+    assert!(buf.take(m).is_empty());
+    buf.expire(Instant::now());
+    assert_eq!(buf.bytes, 0);
+  }
+
+  // blade_dynamics patch: DATA that a Reliable Reader receives from a writer
+  // before the writer's proxy exists is replayed when the writer is matched,
+  // and what was received stays readable after the writer is gone. (Creates a
+  // UDPSender, i.e. binds sockets, but sends nothing: the writer has no
+  // locators.)
+  #[test]
+  fn early_data_is_replayed_on_match_and_kept_after_writer_loss() {
+    let dds_cache = Arc::new(RwLock::new(DDSCache::new()));
+    let qos_policy = QosPolicyBuilder::new()
+      .reliable(Duration::ZERO)
+      .history(policy::History::KeepLast { depth: 10 })
+      .build();
+    let topic_cache_handle = dds_cache.write().unwrap().add_new_topic(
+      "early".to_string(),
+      TypeDesc::new("test_type".to_string()),
+      &qos_policy,
+    );
+    let (notification_sender, _notification_receiver) =
+      crate::mio_source::notification_channel(100);
+    let (_notification_event_source, notification_event_sender) =
+      mio_source::make_poll_channel().unwrap();
+    let (status_sender, _status_receiver) = sync_status_channel::<DataReaderStatus>(4).unwrap();
+    let (participant_status_sender, _participant_status_receiver) =
+      sync_status_channel(16).unwrap();
+    let (_reader_command_sender, reader_command_receiver) =
+      wake_channel::<ReaderCommand>(10, &LoopWaker::new());
+    let reader_guid = GUID::dummy_test_guid(EntityKind::READER_WITH_KEY_USER_DEFINED);
+    let reader_ing = ReaderIngredients {
+      guid: reader_guid,
+      notification_sender,
+      status_sender,
+      topic_name: "early".to_string(),
+      topic_cache_handle: topic_cache_handle.clone(),
+      like_stateless: false,
+      qos_policy: qos_policy.clone(),
+      data_reader_command_receiver: reader_command_receiver,
+      data_reader_waker: Arc::new(Mutex::new(None)),
+      poll_event_sender: notification_event_sender,
+      security_plugins: None,
+      discovery_notify: None,
+    };
+    let mut reader = Reader::new(
+      reader_ing,
+      Rc::new(UDPSender::new(0).unwrap()),
+      new_shared_timer(),
+      participant_status_sender,
+    );
+
+    let writer_guid = GUID::new(
+      GuidPrefix::new(&[3; 12]),
+      EntityId::new([0, 0, 1], EntityKind::WRITER_WITH_KEY_USER_DEFINED),
+    );
+    let mr_state = MessageReceiverState {
+      source_guid_prefix: writer_guid.prefix,
+      ..Default::default()
+    };
+    let data = |sn: i64| Data {
+      reader_id: reader_guid.entity_id,
+      writer_id: writer_guid.entity_id,
+      writer_sn: SequenceNumber::new(sn),
+      inline_qos: None,
+      serialized_payload: Some(bytes::Bytes::from_static(&[0, 1, 0, 0, 7, 0, 0, 0])),
+    };
+    let flags = BitFlags::<DATA_Flags>::from_flag(DATA_Flags::Data);
+    let readable = || -> Vec<i64> {
+      topic_cache_handle
+        .lock()
+        .unwrap()
+        .get_changes_in_range_reliable(&BTreeMap::new())
+        .map(|(_, cc)| i64::from(cc.sequence_number))
+        .collect()
+    };
+
+    // DATA before the writer is known: kept aside, not in the cache.
+    reader.handle_data_msg(data(1), flags, &mr_state);
+    assert!(!reader.has_writer_proxy(writer_guid));
+    assert!(readable().is_empty());
+
+    // The writer is matched: the sample is replayed and readable.
+    reader.matched_writer_add(writer_guid, EntityId::UNKNOWN, vec![], vec![], &qos_policy);
+    assert_eq!(readable(), [1]);
+    assert!(reader.early_data.is_empty());
+
+    // A repeat of the same DATA is a duplicate; 3 waits for the missing 2.
+    reader.handle_data_msg(data(1), flags, &mr_state);
+    reader.handle_data_msg(data(3), flags, &mr_state);
+    assert_eq!(readable(), [1]);
+
+    // The writer goes away: what was received is handed over.
+    reader.remove_writer_proxy(writer_guid);
+    assert_eq!(readable(), [1, 3]);
+  }
 
   #[test]
   fn reader_sends_notification_when_receiving_data() {

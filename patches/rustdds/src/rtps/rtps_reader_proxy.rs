@@ -584,6 +584,12 @@ impl RtpsReaderProxy {
     }
   }
 
+  // blade_dynamics patch: the writer no longer has `seq_num` (KeepLast
+  // overwrite), so forget all fragment requests for it.
+  pub fn forget_frags_requested(&mut self, seq_num: SequenceNumber) {
+    self.frags_requested.remove(&seq_num);
+  }
+
   // Note: The current implementation produces an iterator that iterates only
   // over one fragmented sample, but the upper layer should detect that
   // there are still other fragmented samples requested (if any)

@@ -1346,7 +1346,20 @@ impl Writer {
       .filter(|rp| rp.qos().is_reliable())
       .map(RtpsReaderProxy::acked_up_to_before)
       .min();
-    self.send_buffer.set_acked_frontier(frontier);
+    // blade_dynamics patch: also mirror each reader's own frontier, for the
+    // per-reader overwritten-unacknowledged counts (`DomainParticipant::reader_lag`).
+    // Entries are removed in `matched_reader_remove`.
+    let writer_reliable = self.is_reliable();
+    self.send_buffer.set_acked_frontier_and_readers(
+      frontier,
+      self.readers.values().map(|rp| {
+        (
+          rp.remote_reader_guid,
+          writer_reliable && rp.qos().is_reliable(),
+          rp.acked_up_to_before(),
+        )
+      }),
+    );
   }
 
   // Send out missing data
@@ -1640,6 +1653,31 @@ impl Writer {
           &mut std::iter::once(&*reader_proxy),
           TrafficClass::Control,
         );
+      } else if seq_num < self.send_buffer.first_change_sequence_number() {
+        // blade_dynamics patch: the sample was evicted (a KeepLast writer
+        // overwrites unacknowledged samples beyond its depth). Tell the reader
+        // with a GAP instead of logging an error for every requested fragment,
+        // and drop the rest of this sample's fragment requests.
+        debug!(
+          "handle_repair_frags_send_worker: {seq_num:?} no longer available, sending GAP to \
+           {reader_guid:?} topic={:?}",
+          self.my_topic_name
+        );
+        let gap_message = MessageBuilder::new()
+          .gap_msg(
+            &BTreeSet::from([seq_num]),
+            self.entity_id(),
+            self.endianness,
+            reader_guid,
+          )
+          .add_header_and_build(self.my_guid.prefix);
+        self.send_control_to_readers(
+          DeliveryMode::Unicast,
+          gap_message,
+          &mut std::iter::once(&*reader_proxy),
+        );
+        reader_proxy.forget_frags_requested(seq_num);
+        return;
       } else {
         error!(
           "handle_repair_frags_send_worker: {:?} missing from send buffer. topic={:?}",
@@ -1686,7 +1724,28 @@ impl Writer {
       // acknowledged: clamp the keeper to at most the all-acked point so that
       // unacknowledged samples remain available for repair. The resource-limit
       // backstop below still bounds memory if a reader falls hopelessly behind.
-      min(depth_keeper, acked_by_all_readers)
+      let first_keeper = min(depth_keeper, acked_by_all_readers);
+      // blade_dynamics patch: a non-built-in KeepLast writer overwrites instead
+      // of waiting for a slow reader (see `WriterSendBuffer::has_room`), so here,
+      // too, everything older than the newest `depth` samples may go, acked or
+      // not -- but never a sample that has not been transmitted yet (the same
+      // rule as `WriterSendBuffer::trim_keep_last_depth_locked`). Readers that
+      // still want an evicted sample are answered with GAP in
+      // `handle_repair_data_send_worker`, and HEARTBEATs advertise the new first
+      // available sequence number.
+      match depth {
+        Some(depth) if self.keep_last_overwrites() => {
+          // `depth` comes from an i32 QoS value: compute in i64, saturating.
+          let depth = i64::try_from(depth).unwrap_or(i64::MAX).max(1);
+          let depth_floor = SequenceNumber::from(
+            i64::from(self.send_buffer.last_change_sequence_number())
+              .saturating_add(1)
+              .saturating_sub(depth),
+          );
+          max(first_keeper, min(depth_floor, self.last_sent.plus_1()))
+        }
+        _ => first_keeper,
+      }
     } else {
       // Stateless-like writer currently supports only BestEffort behavior, so here we
       // make it explicit that it does not care about acked sequence numbers
@@ -1711,6 +1770,16 @@ impl Writer {
     );
     // actual cleaning
     self.send_buffer.remove_changes_before(first_keeper);
+  }
+
+  // blade_dynamics patch: does this writer overwrite unacknowledged samples
+  // beyond its History depth instead of waiting for readers? True for
+  // non-built-in writers with KeepLast history (absent History = DDS default
+  // KeepLast{1}); matches `keep_last_depth` given to the `WriterSendBuffer` in
+  // `Publisher::create_datawriter`.
+  fn keep_last_overwrites(&self) -> bool {
+    !self.my_guid.entity_id.kind().is_built_in()
+      && !matches!(self.qos_policies.history, Some(History::KeepAll))
   }
 
   pub(crate) fn next_heartbeat_count(&self) -> i32 {
@@ -2150,6 +2219,8 @@ impl Writer {
 
   fn matched_reader_remove(&mut self, guid: GUID) -> Option<RtpsReaderProxy> {
     let removed = self.readers.remove(&guid);
+    // blade_dynamics patch: drop its per-reader lag entry.
+    self.send_buffer.reader_removed(guid);
     if let Some(ref removed_reader) = removed {
       info!(
         "Removed reader proxy. topic={:?} reader={:?}",
@@ -2784,6 +2855,7 @@ mod tests {
           DEFAULT_WRITER_MAX_SAMPLES,
           DEFAULT_WRITER_MAX_SAMPLES,
           DEFAULT_WRITER_MAX_SAMPLES,
+          None, // keep_last_depth: KeepAll-like, as before the blade_dynamics patch
         );
         for _ in 0..sample_count {
           let data = DDSData::new(SerializedPayload::new(

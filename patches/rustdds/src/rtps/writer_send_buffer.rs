@@ -1,7 +1,7 @@
 use std::{
   cmp::max,
   collections::BTreeMap,
-  sync::{Arc, Condvar, Mutex},
+  sync::{Arc, Condvar, Mutex, PoisonError, Weak},
   time::{Duration as StdDuration, Instant},
 };
 use core::task::Waker;
@@ -10,7 +10,7 @@ use core::task::Waker;
 use log::{debug, error, trace, warn};
 
 use crate::{
-  dds::{ddsdata::DDSData, with_key::datawriter::WriteOptions},
+  dds::{ddsdata::DDSData, statusevents::ReaderLag, with_key::datawriter::WriteOptions},
   structure::{cache_change::CacheChange, guid::GUID, sequence_number::SequenceNumber},
 };
 
@@ -70,9 +70,37 @@ struct Inner {
   // send window / unsent-backlog and must retain samples for repair.
   max_retain: usize,
 
+  // blade_dynamics patch: number of samples evicted (by the KeepLast depth
+  // bound, see `trim_keep_last_depth_locked`, or by cache cleaning, see
+  // `remove_changes_before`) before every matched reliable reader had
+  // acknowledged them. Writer-wide, for diagnostics only; the per-reader counts
+  // are in `readers`.
+  evicted_unacked: u64,
+
+  // blade_dynamics patch: per matched remote reader acknowledgement state and
+  // overwritten-unacknowledged count (see `ReaderAckState`). Mirrored from the
+  // Writer's reader proxies by `set_acked_frontier_and_readers` (entries added /
+  // updated) and `reader_removed` (entry dropped when the proxy goes), so it
+  // holds exactly the currently matched readers.
+  readers: BTreeMap<GUID, ReaderAckState>,
+
   // Wakers of async producers / ack-waiters parked because the window was full
   // or acknowledgements were still pending. Drained (woken) on any advance.
   wakers: Vec<Waker>,
+}
+
+// blade_dynamics patch: what the buffer knows about one matched remote reader.
+struct ReaderAckState {
+  // Writer and reader are both reliable (the reader acknowledges).
+  reliable: bool,
+  // The reader proxy's `all_acked_before` (0 until its first ACKNACK).
+  acked_before: SequenceNumber,
+  // The first sequence number owed to this reader: for a VOLATILE writer the
+  // first one written after the match (older ones are GAP'd to it, see
+  // `Writer::matched_reader_update`), else 1 (all retained samples).
+  owed_from: SequenceNumber,
+  // Samples evicted while >= max(acked_before, owed_from).
+  overwritten_unacked: u64,
 }
 
 struct Shared {
@@ -89,6 +117,15 @@ struct Shared {
   // (TRANSIENT_LOCAL / TRANSIENT / PERSISTENT) the writer must retain samples for
   // late-joining readers, so pre-match trimming is disabled.
   volatile: bool,
+  // blade_dynamics patch: `Some(depth)` for a non-built-in writer with KeepLast
+  // history (QoS History absent counts as the DDS default KeepLast{1}); `None`
+  // for KeepAll and for built-in writers. A KeepLast writer must never block on
+  // a slow or stalled reader: it does not wait for acknowledgements at
+  // admission (`has_room`) and overwrites its oldest samples beyond `depth`,
+  // even unacknowledged ones (`trim_keep_last_depth_locked`). Readers asking
+  // for an evicted sample get a GAP (see `Writer::handle_repair_data_send_worker`)
+  // and HEARTBEATs advertise `first_seq`. KeepAll keeps the window behaviour.
+  keep_last_depth: Option<usize>,
   topic_name: String,
 }
 
@@ -117,6 +154,7 @@ impl WriterSendBuffer {
     window_limit: usize,
     backlog_limit: usize,
     max_retain: usize,
+    keep_last_depth: Option<usize>, // blade_dynamics patch, see `Shared::keep_last_depth`
   ) -> Self {
     Self {
       shared: Arc::new(Shared {
@@ -130,6 +168,8 @@ impl WriterSendBuffer {
           backlog_limit: backlog_limit.max(1),
           sent_frontier: SequenceNumber::new(0),
           max_retain: max_retain.max(1),
+          evicted_unacked: 0,
+          readers: BTreeMap::new(),
           wakers: Vec::new(),
         }),
         progress: Condvar::new(),
@@ -137,6 +177,12 @@ impl WriterSendBuffer {
         reliable_writer,
         is_builtin,
         volatile,
+        // Built-in (discovery) writers never lose samples to this bound.
+        keep_last_depth: if is_builtin {
+          None
+        } else {
+          keep_last_depth.map(|d| d.max(1))
+        },
         topic_name,
       }),
     }
@@ -174,6 +220,16 @@ impl WriterSendBuffer {
     if !shared.reliable_writer || !inner.reliable_readers_present {
       // Best-effort and "no reliable reader yet" writers have no acknowledgement
       // window to wait on; the backlog limit above is their only throttle.
+      return true;
+    }
+    // blade_dynamics patch: a KeepLast writer never waits for acknowledgements
+    // (it overwrites instead, see `trim_keep_last_depth_locked`), so a stalled or
+    // newly matched reader (`all_acked_before == 0`) cannot block it. The only
+    // throttle left is the unsent backlog above, which measures *local* sending
+    // only: `sent_frontier` is advanced by `Writer::process_pending` as this
+    // writer puts samples on its own sockets (or skips evicted ones), never by
+    // anything a remote reader does.
+    if shared.keep_last_depth.is_some() {
       return true;
     }
     // Number of unacknowledged samples in [acked_before, last_seq].
@@ -302,7 +358,55 @@ impl WriterSendBuffer {
         inner.first_seq = oldest.plus_1();
       }
     }
+    // blade_dynamics patch: KeepLast depth bound for (reliable) KeepLast writers.
+    Self::trim_keep_last_depth_locked(shared, inner);
     seq
+  }
+
+  // blade_dynamics patch: KeepLast "newest wins" for non-built-in KeepLast
+  // writers, applied whether or not reliable readers are matched and whether or
+  // not they have acknowledged: drop the oldest samples while more than `depth`
+  // are retained. Samples not yet transmitted (`> sent_frontier`) are kept, so
+  // that a burst written faster than the event loop sends still goes out once
+  // (each sample reaches the wire at least once); the unsent part is bounded by
+  // `backlog_limit` because reliable writes are throttled by it in `has_room`.
+  // Called on insert and whenever the sent frontier advances.
+  fn trim_keep_last_depth_locked(shared: &Shared, inner: &mut Inner) {
+    let Some(depth) = shared.keep_last_depth else {
+      return;
+    };
+    while inner.changes.len() > depth {
+      let Some(oldest) = inner.changes.keys().next().copied() else {
+        break;
+      };
+      if oldest > inner.sent_frontier {
+        break; // not sent yet
+      }
+      inner.changes.remove(&oldest);
+      inner.first_seq = oldest.plus_1();
+      Self::count_evicted_locked(shared, inner, oldest);
+    }
+  }
+
+  // blade_dynamics patch: bookkeeping for a sample `sn` that has just been
+  // evicted: if some matched reliable reader had not acknowledged it, count it
+  // writer-wide (`evicted_unacked`) and for every such reader
+  // (`ReaderAckState::overwritten_unacked`). `acked_before` is the minimum
+  // frontier, so the per-reader loop runs only when someone is behind.
+  fn count_evicted_locked(shared: &Shared, inner: &mut Inner, sn: SequenceNumber) {
+    if !shared.reliable_writer || !inner.reliable_readers_present || sn < inner.acked_before {
+      return;
+    }
+    inner.evicted_unacked = inner.evicted_unacked.saturating_add(1);
+    for r in inner.readers.values_mut() {
+      if r.reliable && sn >= max(r.acked_before, r.owed_from) {
+        r.overwritten_unacked = r.overwritten_unacked.saturating_add(1);
+      }
+    }
+    debug!(
+      "WriterSendBuffer: evicted unacknowledged {sn:?} topic={} (writer-wide so far: {})",
+      shared.topic_name, inner.evicted_unacked
+    );
   }
 
   // --- consumer side (Writer / event loop) ---
@@ -317,8 +421,35 @@ impl WriterSendBuffer {
   /// Sequence numbers start at 1, so the frontier is never below 1: anything
   /// lower would count a sample that does not exist against the send window.
   pub fn set_acked_frontier(&self, acked_before: Option<SequenceNumber>) {
+    self.set_acked_frontier_and_readers(acked_before, std::iter::empty());
+  }
+
+  /// blade_dynamics patch: `set_acked_frontier` plus, under the same lock, the
+  /// per-reader state: `(reader, reliable, all_acked_before)` for each matched
+  /// reader. New readers get an entry (count 0); known ones keep their count.
+  /// Readers not listed are left alone: entries are removed by `reader_removed`.
+  pub fn set_acked_frontier_and_readers(
+    &self,
+    acked_before: Option<SequenceNumber>,
+    readers: impl IntoIterator<Item = (GUID, bool, SequenceNumber)>,
+  ) {
     let shared = &*self.shared;
-    let mut inner = shared.inner.lock().unwrap();
+    let mut inner = shared.inner.lock().unwrap_or_else(PoisonError::into_inner);
+    let owed_from = if shared.volatile {
+      inner.last_seq.plus_1()
+    } else {
+      SequenceNumber::new(1)
+    };
+    for (reader, reliable, reader_acked_before) in readers {
+      let r = inner.readers.entry(reader).or_insert(ReaderAckState {
+        reliable,
+        acked_before: reader_acked_before,
+        owed_from,
+        overwritten_unacked: 0,
+      });
+      r.reliable = reliable;
+      r.acked_before = reader_acked_before;
+    }
     let advanced = match acked_before {
       Some(sn) => {
         let sn = max(sn, SequenceNumber::new(1));
@@ -347,8 +478,40 @@ impl WriterSendBuffer {
     let mut inner = shared.inner.lock().unwrap();
     if sent_frontier > inner.sent_frontier {
       inner.sent_frontier = sent_frontier;
+      // blade_dynamics patch: samples that were held only because they were
+      // unsent may now be beyond the KeepLast depth.
+      Self::trim_keep_last_depth_locked(shared, &mut inner);
       Self::wake_all(&mut inner, &shared.progress);
     }
+  }
+
+  /// blade_dynamics patch: forget a reader that is no longer matched.
+  pub fn reader_removed(&self, reader: GUID) {
+    let mut inner = self
+      .shared
+      .inner
+      .lock()
+      .unwrap_or_else(PoisonError::into_inner);
+    inner.readers.remove(&reader);
+  }
+
+  /// blade_dynamics patch: snapshot of the per-reader state, in GUID order.
+  pub fn reader_lag(&self) -> Vec<ReaderLag> {
+    let inner = self
+      .shared
+      .inner
+      .lock()
+      .unwrap_or_else(PoisonError::into_inner);
+    inner
+      .readers
+      .iter()
+      .map(|(reader, r)| ReaderLag {
+        reader: *reader,
+        overwritten_unacked: r.overwritten_unacked,
+        acked_before: r.acked_before,
+        reliable: r.reliable,
+      })
+      .collect()
   }
 
   /// The sequence number of the latest allocated sample (0 if none yet).
@@ -360,6 +523,13 @@ impl WriterSendBuffer {
   #[cfg(test)]
   pub fn retained_len(&self) -> usize {
     self.shared.inner.lock().unwrap().changes.len()
+  }
+
+  /// blade_dynamics patch: samples overwritten by the KeepLast depth bound before
+  /// all reliable readers had acknowledged them. Test-only.
+  #[cfg(test)]
+  pub fn evicted_unacked_count(&self) -> u64 {
+    self.shared.inner.lock().unwrap().evicted_unacked
   }
 
   /// The lowest sequence number still retained (or the next-to-be-written if
@@ -380,9 +550,15 @@ impl WriterSendBuffer {
     let shared = &*self.shared;
     let mut inner = shared.inner.lock().unwrap();
     let count_before = inner.changes.len();
-    inner.changes = inner.changes.split_off(&remove_before);
+    let kept = inner.changes.split_off(&remove_before);
+    let removed = std::mem::replace(&mut inner.changes, kept);
     if remove_before > inner.first_seq {
       inner.first_seq = remove_before;
+    }
+    // blade_dynamics patch: cache cleaning of a KeepLast writer (and the
+    // resource-limit backstop) may evict unacknowledged samples, too.
+    for sn in removed.keys() {
+      Self::count_evicted_locked(shared, &mut inner, *sn);
     }
     let count_after = inner.changes.len();
     if count_before != count_after {
@@ -428,6 +604,39 @@ impl WriterSendBuffer {
   pub fn register_ack_waker(&self, waker: &Waker) {
     let mut inner = self.shared.inner.lock().unwrap();
     register_waker(&mut inner.wakers, waker);
+  }
+}
+
+// blade_dynamics patch: participant-level map from writer GUID to its send
+// buffer, so that `DomainParticipant::reader_lag` can reach a writer knowing
+// only its GUID (ros2-client's Publisher exposes nothing else). Holds `Weak`
+// references: it never keeps a buffer alive. Entries are added by
+// `Publisher::create_datawriter`, removed when the DataWriter is dropped
+// (`InnerPublisher::remove_writer`), and dead ones are pruned on every
+// registration, so the map is bounded by the number of live writers.
+#[derive(Clone, Default)]
+pub(crate) struct WriterLagRegistry {
+  writers: Arc<Mutex<BTreeMap<GUID, Weak<Shared>>>>,
+}
+
+impl WriterLagRegistry {
+  pub fn register(&self, buffer: &WriterSendBuffer) {
+    let mut writers = self.writers.lock().unwrap_or_else(PoisonError::into_inner);
+    writers.retain(|_, w| w.strong_count() > 0);
+    writers.insert(buffer.shared.writer_guid, Arc::downgrade(&buffer.shared));
+  }
+
+  pub fn remove(&self, writer: GUID) {
+    let mut writers = self.writers.lock().unwrap_or_else(PoisonError::into_inner);
+    writers.remove(&writer);
+  }
+
+  pub fn reader_lag(&self, writer: GUID) -> Option<Vec<ReaderLag>> {
+    let shared = {
+      let writers = self.writers.lock().unwrap_or_else(PoisonError::into_inner);
+      writers.get(&writer)?.upgrade()?
+    }; // registry lock released before taking the buffer lock
+    Some(WriterSendBuffer { shared }.reader_lag())
   }
 }
 
@@ -485,6 +694,7 @@ mod tests {
       /* window_limit */ 1,
       /* backlog_limit */ 1000,
       /* max_retain */ 1,
+      /* keep_last_depth */ None,
     );
     buf.set_acked_frontier(Some(SequenceNumber::zero()));
 
@@ -511,6 +721,7 @@ mod tests {
       /* window_limit */ 1000,
       /* backlog_limit */ 2,
       /* max_retain */ 1000,
+      /* keep_last_depth */ None,
     );
 
     // Nothing sent yet: backlog fills after two admissions.
@@ -539,6 +750,7 @@ mod tests {
       /* window_limit */ 1000,
       /* backlog_limit */ 1,
       /* max_retain */ 1000,
+      /* keep_last_depth */ None,
     );
     // Default WriteOptions => best_effort_may_block == false => never blocks.
     assert!(admit_now(&buf, WriteOptions::default()));
@@ -559,6 +771,7 @@ mod tests {
       1000,
       /* backlog_limit */ 1,
       /* max_retain */ 1000,
+      /* keep_last_depth */ None,
     );
     assert!(admit_now(&buf, may_block_opts()));
     assert!(admit_now(&buf, may_block_opts()));
@@ -583,6 +796,7 @@ mod tests {
       /* window_limit */ 1000,
       /* backlog_limit */ 1000,
       max_retain,
+      /* keep_last_depth */ None,
     );
 
     for _ in 0..100 {
@@ -618,6 +832,7 @@ mod tests {
       /* window_limit */ 1000,
       /* backlog_limit */ 1000,
       max_retain,
+      /* keep_last_depth */ None,
     );
     // No reliable readers matched yet => admission not window-throttled.
     for _ in 0..10 {
@@ -646,6 +861,7 @@ mod tests {
       /* window_limit */ 1000,
       /* backlog_limit */ 1000,
       max_retain,
+      /* keep_last_depth */ None,
     );
     // No reliable reader yet: admitted freely (backlog has room) but trimmed to
     // KeepLast so the buffer cannot balloon before discovery completes.
@@ -662,5 +878,193 @@ mod tests {
       assert!(admit_now(&buf, WriteOptions::default()));
     }
     assert_eq!(buf.retained_len(), max_retain + 10);
+  }
+
+  // blade_dynamics patch: a reliable KeepLast writer never blocks on a matched
+  // reliable reader that never acknowledges (frontier 0 = "no ACKNACK yet"),
+  // even with a tiny send window: it overwrites its oldest *sent* samples
+  // beyond the depth instead, and the KeepAll behaviour (see
+  // `unacknowledged_reader_frontier_leaves_full_window`) is unchanged.
+  #[test]
+  fn keep_last_reliable_writer_never_blocks_on_stalled_reader() {
+    let depth = 4;
+    let buf = WriterSendBuffer::new(
+      GUID::GUID_UNKNOWN,
+      "t".to_string(),
+      /* reliable_writer */ true,
+      /* is_builtin */ false,
+      /* volatile */ true,
+      /* window_limit */ 2,
+      /* backlog_limit */ 1000,
+      /* max_retain */ depth,
+      /* keep_last_depth */ Some(depth),
+    );
+    buf.set_acked_frontier(Some(SequenceNumber::zero())); // stalled reader
+    for i in 1..=10_000i64 {
+      assert!(
+        admit_now(&buf, WriteOptions::default()),
+        "write {i} blocked"
+      );
+      buf.set_sent_frontier(SequenceNumber::new(i)); // the Writer sent it
+      assert!(buf.retained_len() <= depth);
+    }
+    assert_eq!(buf.retained_len(), depth);
+    // HEARTBEATs advertise the first retained sample; older ones get GAP.
+    assert_eq!(
+      buf.first_change_sequence_number(),
+      SequenceNumber::new(9997)
+    );
+    assert!(buf.get_by_sn(SequenceNumber::new(9996)).is_none());
+    assert!(buf.get_by_sn(SequenceNumber::new(10_000)).is_some());
+    assert_eq!(buf.evicted_unacked_count(), 10_000 - depth as u64);
+  }
+
+  // blade_dynamics patch: samples not transmitted yet are not overwritten (each
+  // written sample reaches the wire once), they are trimmed once sent; the
+  // unsent backlog is the only throttle left and it depends on local sending
+  // only.
+  #[test]
+  fn keep_last_keeps_unsent_and_trims_once_sent() {
+    let buf = WriterSendBuffer::new(
+      GUID::GUID_UNKNOWN,
+      "t".to_string(),
+      /* reliable_writer */ true,
+      /* is_builtin */ false,
+      /* volatile */ true,
+      /* window_limit */ 1000,
+      /* backlog_limit */ 5,
+      /* max_retain */ 1,
+      /* keep_last_depth */ Some(1),
+    );
+    buf.set_acked_frontier(Some(SequenceNumber::new(1)));
+    for _ in 0..5 {
+      assert!(admit_now(&buf, WriteOptions::default()));
+    }
+    assert_eq!(buf.retained_len(), 5); // none sent yet
+    assert!(!admit_now(&buf, WriteOptions::default())); // local backlog full
+    buf.set_sent_frontier(SequenceNumber::new(3));
+    assert_eq!(buf.retained_len(), 2); // 4 and 5 unsent
+    assert_eq!(buf.first_change_sequence_number(), SequenceNumber::new(4));
+    buf.set_sent_frontier(SequenceNumber::new(5));
+    assert_eq!(buf.retained_len(), 1);
+    assert!(admit_now(&buf, WriteOptions::default()));
+  }
+
+  // blade_dynamics patch (5): per-reader overwritten-unacknowledged counts. A
+  // reader that acknowledges each sample once sent shows 0, a stalled one counts
+  // every sample the KeepLast depth overwrote (and cache cleaning evicted), a
+  // best-effort one shows 0, a reader matched later (VOLATILE writer) is not
+  // charged for samples written before its match, and entries go with
+  // `reader_removed` / the writer (registry).
+  #[test]
+  fn per_reader_overwritten_unacked() {
+    use crate::structure::guid::{EntityId, GuidPrefix};
+    let reader = |n: u8| GUID::new(GuidPrefix::new(&[n; 12]), EntityId::UNKNOWN);
+    let (healthy, stalled, best_effort, late) = (reader(1), reader(2), reader(3), reader(4));
+    let depth = 4;
+    let buf = WriterSendBuffer::new(
+      GUID::new(GuidPrefix::new(&[9; 12]), EntityId::UNKNOWN),
+      "t".to_string(),
+      /* reliable_writer */ true,
+      /* is_builtin */ false,
+      /* volatile */ true,
+      /* window_limit */ 2,
+      /* backlog_limit */ 1000,
+      /* max_retain */ depth,
+      /* keep_last_depth */ Some(depth),
+    );
+    // What `Writer::refresh_acked_frontier` does: min over reliable readers.
+    let sync = |readers: &[(GUID, bool, i64)]| {
+      let frontier = readers
+        .iter()
+        .filter(|r| r.1)
+        .map(|r| SequenceNumber::new(r.2))
+        .min();
+      buf.set_acked_frontier_and_readers(
+        frontier,
+        readers.iter().map(|r| (r.0, r.1, SequenceNumber::new(r.2))),
+      );
+    };
+    let lag_of = |guid: GUID| buf.reader_lag().into_iter().find(|l| l.reader == guid);
+    sync(&[
+      (healthy, true, 0),
+      (stalled, true, 0),
+      (best_effort, false, 0),
+    ]);
+    for i in 1..=100i64 {
+      assert!(admit_now(&buf, WriteOptions::default()));
+      buf.set_sent_frontier(SequenceNumber::new(i));
+      // `healthy` acknowledges sample i; `stalled` never sends an ACKNACK.
+      sync(&[
+        (healthy, true, i + 1),
+        (stalled, true, 0),
+        (best_effort, false, 0),
+      ]);
+      if i == 50 {
+        sync(&[
+          (healthy, true, i + 1),
+          (stalled, true, 0),
+          (best_effort, false, 0),
+          (late, true, 0),
+        ]);
+      }
+    }
+    assert_eq!(lag_of(healthy).map(|l| l.overwritten_unacked), Some(0));
+    assert_eq!(
+      lag_of(healthy).map(|l| l.acked_before),
+      Some(SequenceNumber::new(101))
+    );
+    assert_eq!(lag_of(stalled).map(|l| l.overwritten_unacked), Some(96));
+    assert_eq!(
+      lag_of(best_effort).map(|l| (l.overwritten_unacked, l.reliable)),
+      Some((0, false))
+    );
+    // `late` matched after sample 50: charged for 51..=96 only.
+    assert_eq!(lag_of(late).map(|l| l.overwritten_unacked), Some(46));
+    assert_eq!(buf.evicted_unacked_count(), 96);
+
+    // Cache cleaning evicting unacknowledged samples counts too.
+    buf.remove_changes_before(SequenceNumber::new(99)); // evicts 97, 98
+    assert_eq!(lag_of(stalled).map(|l| l.overwritten_unacked), Some(98));
+    assert_eq!(lag_of(healthy).map(|l| l.overwritten_unacked), Some(0));
+
+    buf.reader_removed(stalled);
+    assert!(lag_of(stalled).is_none());
+    assert_eq!(buf.reader_lag().len(), 3);
+
+    // Registry: reachable by writer GUID while the buffer lives, gone after
+    // `remove` or when the last handle is dropped.
+    let writer = GUID::new(GuidPrefix::new(&[9; 12]), EntityId::UNKNOWN);
+    let registry = WriterLagRegistry::default();
+    registry.register(&buf);
+    assert_eq!(registry.reader_lag(writer).map(|v| v.len()), Some(3));
+    assert!(registry.reader_lag(healthy).is_none());
+    registry.remove(writer);
+    assert!(registry.reader_lag(writer).is_none());
+    registry.register(&buf);
+    drop(buf);
+    assert!(registry.reader_lag(writer).is_none());
+  }
+
+  // blade_dynamics patch: built-in writers are never subject to the bound.
+  #[test]
+  fn keep_last_bound_exempts_builtin() {
+    let buf = WriterSendBuffer::new(
+      GUID::GUID_UNKNOWN,
+      "t".to_string(),
+      /* reliable_writer */ true,
+      /* is_builtin */ true,
+      /* volatile */ false,
+      /* window_limit */ 1000,
+      /* backlog_limit */ 1000,
+      /* max_retain */ 1,
+      /* keep_last_depth */ Some(1),
+    );
+    buf.set_acked_frontier(Some(SequenceNumber::new(1)));
+    for i in 1..=10i64 {
+      assert!(admit_now(&buf, WriteOptions::default()));
+      buf.set_sent_frontier(SequenceNumber::new(i));
+    }
+    assert_eq!(buf.retained_len(), 10);
   }
 }

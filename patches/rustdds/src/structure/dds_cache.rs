@@ -1,6 +1,6 @@
 use std::{
   cmp::max,
-  collections::{btree_map, BTreeMap, HashMap},
+  collections::{btree_map, BTreeMap, BTreeSet, HashMap},
   iter,
   ops::Bound::{Excluded, Included},
   sync::{Arc, Mutex},
@@ -154,6 +154,16 @@ pub(crate) struct TopicCache {
   // Therefore, data before the marker SN can be handed off to a Reliable DataReader.
   // Initially, we consider the marker for each Writer (GUID) to be SequenceNumber::new(1)
   received_reliably_before: BTreeMap<GUID, SequenceNumber>,
+
+  // blade_dynamics patch: Writers that have gone away (their proxy was removed)
+  // while some of their samples were still in this cache. Their marker in
+  // `received_reliably_before` is kept, set past the last received sample, so
+  // Reliable DataReaders can still take what was received (e.g. the single
+  // sample of a `ros2 topic pub --once` publisher that is destroyed right after
+  // writing). The marker and this entry are dropped together when the last
+  // sample of that Writer leaves the cache (`remove_sn`), so both stay bounded
+  // by the number of samples the cache holds, whatever the writer churn.
+  departed_writers: BTreeSet<GUID>,
 }
 
 impl TopicCache {
@@ -170,6 +180,7 @@ impl TopicCache {
       last_added_instant: Timestamp::ZERO,
       sequence_numbers: BTreeMap::new(),
       received_reliably_before: BTreeMap::new(),
+      departed_writers: BTreeSet::new(),
     };
 
     new_self.update_keep_limits(topic_qos);
@@ -215,6 +226,11 @@ impl TopicCache {
   // forward and false if not. The marker never moves backwards: the cache may
   // have given up on a missing sample that the Reader is still waiting for.
   pub fn mark_reliably_received_before(&mut self, writer: GUID, sn: SequenceNumber) -> bool {
+    // blade_dynamics patch: a Writer that has a proxy again (rediscovered after
+    // it was lost) is no longer departed; its marker is maintained as usual.
+    if !self.departed_writers.is_empty() {
+      self.departed_writers.remove(&writer);
+    }
     let prev_sn = self.reliable_before(writer);
     // The entry must exist even at the initial value: withheld samples are
     // protected only for Writers that have one.
@@ -242,8 +258,36 @@ impl TopicCache {
   }
 
   // The Writer is gone, so samples it never completed are no longer awaited.
-  pub fn forget_reliable_writer(&mut self, writer: GUID) {
-    self.received_reliably_before.remove(&writer);
+  //
+  // blade_dynamics patch: do not simply remove the marker. Without a marker
+  // `reliable_before()` falls back to SequenceNumber(1), which hid every
+  // received-but-unread sample of the Writer from Reliable DataReaders for good.
+  // Instead move the marker past the last received sample (nothing more will
+  // come, so nothing is missing any more) and remember the Writer as departed;
+  // `remove_sn` drops the marker once the Writer's last sample has been
+  // garbage collected. A Writer with no samples in the cache is forgotten at
+  // once, as before. Returns true if samples were released to Reliable
+  // DataReaders (the marker moved), so the caller should notify them.
+  pub fn forget_reliable_writer(&mut self, writer: GUID) -> bool {
+    let last_received = self
+      .sequence_numbers
+      .get(&writer)
+      .and_then(|sn_map| sn_map.keys().next_back())
+      .copied();
+    match last_received {
+      Some(last_sn) => {
+        let prev_sn = self.reliable_before(writer);
+        let marker = self.received_reliably_before.entry(writer).or_default();
+        *marker = max(*marker, last_sn.plus_1());
+        self.departed_writers.insert(writer);
+        prev_sn < self.reliable_before(writer)
+      }
+      None => {
+        self.received_reliably_before.remove(&writer);
+        self.departed_writers.remove(&writer);
+        false
+      }
+    }
   }
 
   // The oldest change that a Reliable DataReader cannot yet take, because an
@@ -476,6 +520,11 @@ impl TopicCache {
     });
     if emptied {
       self.sequence_numbers.remove(&cc.writer_guid);
+      // blade_dynamics patch: the last sample of a departed Writer is gone, so
+      // its marker is no longer needed (see `forget_reliable_writer`).
+      if self.departed_writers.remove(&cc.writer_guid) {
+        self.received_reliably_before.remove(&cc.writer_guid);
+      }
     }
   }
 
@@ -802,6 +851,72 @@ mod tests {
       SequenceNumber::new(201)
     );
     assert!(topic_cache.changes.len() <= topic_cache.max_keep_samples as usize + 1);
+  }
+
+  // blade_dynamics patch: a Reliable DataReader can still take what a Writer
+  // sent after the Writer is gone (`ros2 topic pub --once`), including samples
+  // that were withheld behind a missing one; the marker is dropped with the
+  // Writer's last sample, so writer churn does not grow the cache's bookkeeping.
+  #[test]
+  fn departed_writer_samples_stay_readable_and_marker_is_dropped() {
+    let mut topic_cache = TopicCache::new(
+      "Square".to_string(),
+      TypeDesc::new("ShapeType".to_string()),
+      &QosPolicyBuilder::new()
+        .history(History::KeepLast { depth: 1 })
+        .build(),
+    );
+    let writer = user_writer();
+    let add = |tc: &mut TopicCache, w, sn| {
+      tc.add_change(
+        &Timestamp::now(),
+        CacheChange::new(
+          w,
+          SequenceNumber::new(sn),
+          WriteOptions::default(),
+          DDSData::new(SerializedPayload::default()),
+        ),
+      );
+    };
+    // Received 1, and 3 while 2 is missing: only 1 is readable.
+    add(&mut topic_cache, writer, 1);
+    topic_cache.mark_reliably_received_before(writer, SequenceNumber::new(2));
+    add(&mut topic_cache, writer, 3);
+    let read = |tc: &TopicCache| -> Vec<i64> {
+      tc.get_changes_in_range_reliable(&BTreeMap::new())
+        .map(|(_, cc)| i64::from(cc.sequence_number))
+        .collect()
+    };
+    assert_eq!(read(&topic_cache), [1]);
+
+    // The Writer goes away: everything received becomes readable.
+    assert!(topic_cache.forget_reliable_writer(writer));
+    assert_eq!(read(&topic_cache), [1, 3]);
+    assert!(topic_cache.departed_writers.contains(&writer));
+
+    // Its samples are pushed out by other writers' samples: the marker goes too.
+    for prefix in 0..(topic_cache.max_keep_samples as u8 + 2) {
+      let other = GUID::new(
+        GuidPrefix::new(&[prefix.wrapping_add(100); 12]),
+        EntityId::new([0, 0, 1], EntityKind::WRITER_WITH_KEY_USER_DEFINED),
+      );
+      add(&mut topic_cache, other, 1);
+    }
+    topic_cache.remove_changes_before(Timestamp::ZERO);
+    assert!(!topic_cache.sequence_numbers.contains_key(&writer));
+    assert!(!topic_cache.received_reliably_before.contains_key(&writer));
+    assert!(topic_cache.departed_writers.is_empty());
+
+    // A Writer without samples in the cache is forgotten at once.
+    let empty_writer = GUID::new(
+      GuidPrefix::new(&[9; 12]),
+      EntityId::new([0, 0, 2], EntityKind::WRITER_WITH_KEY_USER_DEFINED),
+    );
+    topic_cache.mark_reliably_received_before(empty_writer, SequenceNumber::new(5));
+    assert!(!topic_cache.forget_reliable_writer(empty_writer));
+    assert!(!topic_cache
+      .received_reliably_before
+      .contains_key(&empty_writer));
   }
 
   #[test]
