@@ -371,6 +371,39 @@ impl Parameters {
         }
     }
 
+    /// The rules between parameters that [`Parameters::validate`] applies to `name`, in words
+    /// (empty if none): what ROS 2 calls a parameter's `additional_constraints`.
+    pub fn constraints(name: &str) -> String {
+        match name {
+            "damper.mass" => "must be < damper.equivalent_mass (m3 is part of m2, eq. 5)",
+            "damper.equivalent_mass" => "must be > damper.mass (m3 is part of m2, eq. 5)",
+            "disc.speed" => "must be <= disc.max_speed",
+            "disc.max_speed" => "must be >= disc.speed",
+            "integration.step" => {
+                return format!(
+                    "must be <= {MAX_STEP_TIMES_STIFFEST_FREQUENCY} / w_max, w_max the stiffest mode with the contact stuck; > integration.event_tolerance"
+                );
+            }
+            "integration.event_tolerance" => "must be < integration.step",
+            "publish_rate" => "must be <= 1 / integration.step",
+            "batch.sample_rate" => "must be <= 1 / integration.step (when batch.enabled)",
+            "batch.period" => {
+                return format!(
+                    "must be >= 1 / batch.sample_rate and <= {MAX_SAMPLES_PER_BATCH:.0} integration steps (when batch.enabled)"
+                );
+            }
+            "real_time_factor" => {
+                return format!("0 (as fast as possible) or >= {MIN_REAL_TIME_FACTOR} (slow motion)");
+            }
+            "mistuning.scatter" => {
+                return format!("must be <= {MAX_MISTUNING_SCATTER} (a relative standard deviation)");
+            }
+            "simulation.duration" => "must be >= integration.step",
+            _ => "",
+        }
+        .to_string()
+    }
+
     /// The physical model (call after [`Parameters::validate`]).
     pub fn model(&self) -> BladeDamper {
         let (b, d, c) = (&self.blade, &self.damper, &self.contact);

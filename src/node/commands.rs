@@ -67,7 +67,7 @@ pub fn excitation(
     cmd: &ExcitationCommand,
     current: &Excitation,
 ) -> Result<Excitation, CommandError> {
-    const C: &str = "excitation_command";
+    const C: &str = "excitation_cmd";
     if !(cmd.amplitude.is_finite() && cmd.amplitude >= 0.0) {
         return Err(reject(
             C,

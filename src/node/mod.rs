@@ -19,17 +19,22 @@
 //! | `excitation_cmd` (sub) | `blade_dynamics/ExcitationCommand` | amplitude, engine order, phase form |
 //! | `excitation_amplitude_cmd` (sub) | `std_msgs/Float64` | amplitude in N |
 //!
-//! `/clock` comes from a second DDS participant: ros2-client's spinner subscribes to `/clock`
-//! with the type `builtin_interfaces/Time` in the node's own participant, and a
-//! `rosgraph_msgs/Clock` writer there would be an inconsistent topic.
+//! Every endpoint, `/clock` included, belongs to the node's one DDS participant and shows under
+//! the node's name in the ROS graph. ros2-client's spinner is not run: it would subscribe to
+//! `/clock` as `builtin_interfaces/Time` (two types on one topic) and serve parameter services
+//! without descriptors; the node serves those itself (`parameter_services`).
 
 pub mod commands;
 pub mod msg;
+pub mod parameter_services;
+pub mod reader_lag;
 pub mod recorder;
 pub mod ros_args;
 pub mod runner;
 pub mod services;
 pub mod topics;
+pub mod type_description_service;
+pub mod type_hash;
 
 use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
 use crate::model::Excitation;
@@ -42,6 +47,7 @@ use msg::{
     GetSimulationState, GetSimulatorFeatures, ResetSimulation, RosService, SetSimulationState,
     StepSimulation, Trigger,
 };
+use parameter_services::ParameterRequest;
 use ros_args::RosArgs;
 use ros2_client::{
     Context, ContextOptions, Name, Node, NodeName, NodeOptions, ParameterValue, Publisher,
@@ -230,7 +236,7 @@ struct Publishers {
     batch: Publisher<BladeStateBatch>,
     stats: Publisher<SimulationStats>,
     events: Publisher<SimulationEvent>,
-    clock: rustdds::no_key::DataWriter<Clock, rustdds::serialization::CDRSerializerAdapter<Clock>>,
+    clock: Publisher<Clock>,
 }
 
 impl Publishers {
@@ -244,7 +250,7 @@ impl Publishers {
                 Message::Batch(m) => self.batch.publish(m).map_err(|e| format!("{e:?}")),
                 Message::Stats(m) => self.stats.publish(m).map_err(|e| format!("{e:?}")),
                 Message::Event(m) => self.events.publish(m).map_err(|e| format!("{e:?}")),
-                Message::Clock(m) => self.clock.write(m, None).map_err(|e| format!("{e:?}")),
+                Message::Clock(m) => self.clock.publish(m).map_err(|e| format!("{e:?}")),
             };
             if result.is_ok() {
                 result = r;
@@ -259,20 +265,22 @@ type LogLine = (bool, String);
 
 fn publisher<M: RosMessage>(
     node: &mut Node,
+    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     name: &str,
 ) -> Result<Publisher<M>, StartError> {
-    let topic = topic::<M>(node, cfg, name)?;
+    let topic = topic::<M>(dp, cfg, name)?;
     node.create_publisher(&topic, None).map_err(dds)
 }
 
 /// A publisher whose last [`LATCHED_DEPTH`] messages late joiners get (transient local).
 fn latched_publisher<M: RosMessage>(
     node: &mut Node,
+    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     name: &str,
 ) -> Result<Publisher<M>, StartError> {
-    let topic = topic::<M>(node, cfg, name)?;
+    let topic = topic::<M>(dp, cfg, name)?;
     node.create_publisher(&topic, Some(latched_qos()))
         .map_err(dds)
 }
@@ -290,10 +298,11 @@ fn latched_qos() -> QosProfile {
 
 fn subscription<M: RosMessage>(
     node: &mut Node,
+    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     name: &str,
 ) -> Result<Subscription<M>, StartError> {
-    let topic = topic::<M>(node, cfg, name)?;
+    let topic = topic::<M>(dp, cfg, name)?;
     node.create_subscription(&topic, None).map_err(dds)
 }
 
@@ -323,7 +332,7 @@ impl NodeConfig {
 }
 
 fn topic<M: RosMessage>(
-    node: &mut Node,
+    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     name: &str,
 ) -> Result<rustdds::Topic, StartError> {
@@ -332,8 +341,21 @@ fn topic<M: RosMessage>(
         name: remapped.clone(),
         reason: format!("{e:?}"),
     })?;
-    node.create_topic(&parsed, M::type_name(), &qos())
-        .map_err(dds)
+    // The topic is created here rather than by ros2-client so that its QoS carries the type's
+    // RIHS01 hash in USER_DATA (`typehash=RIHS01_...;`, as rmw announces it for every
+    // endpoint), which the node's readers and writers on it inherit.
+    let hash = type_hash::message_type_hash(&M::ros_type())
+        .map_err(|e| StartError::Dds(format!("type hash of {}: {e}", M::ros_type())))?;
+    let dds_qos = rustdds::QosPolicies::from(&qos())
+        .with_user_data(rustdds::policy::UserData::new(format!("typehash={hash};")));
+    let node_name = NodeName::new(&cfg.namespace, &cfg.name).map_err(dds)?;
+    dp.create_topic(
+        parsed.to_dds_name("rt", &node_name, ""),
+        M::type_name().dds_msg_type(),
+        &dds_qos,
+        rustdds::TopicKind::NoKey,
+    )
+    .map_err(dds)
 }
 
 /// Runs the node until SIGINT or SIGTERM.
@@ -354,7 +376,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
 
     let mut options = NodeOptions::new()
         .enable_rosout(true)
-        .start_parameter_services(true);
+        .start_parameter_services(false);
     for spec in PARAMETERS {
         options = options.declare_parameter(spec.name, to_ros(&(spec.get)(&cfg.parameters)));
     }
@@ -412,51 +434,48 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         )
         .map_err(dds)?;
 
-    // /clock from its own participant (module docs).
-    let clock_participant = rustdds::DomainParticipant::new(cfg.domain_id).map_err(dds)?;
-    let dds_qos: rustdds::QosPolicies = (&qos()).into();
-    let clock_topic = clock_participant
-        .create_topic(
-            "rt/clock".into(),
-            Clock::type_name().dds_msg_type(),
-            &dds_qos,
-            rustdds::TopicKind::NoKey,
-        )
-        .map_err(dds)?;
-    let clock = clock_participant
-        .create_publisher(&dds_qos)
-        .map_err(dds)?
-        .create_datawriter_no_key_cdr::<Clock>(&clock_topic, None)
-        .map_err(dds)?;
-
+    let dp = context.domain_participant();
     let publishers = Publishers {
-        state: publisher(&mut node, &cfg, "state")?,
-        joints: publisher(&mut node, &cfg, "joint_states")?,
-        wrench: publisher(&mut node, &cfg, "contact_wrench")?,
-        batch: publisher(&mut node, &cfg, "state_batch")?,
-        stats: publisher(&mut node, &cfg, "stats")?,
-        events: latched_publisher(&mut node, &cfg, "events")?,
-        clock,
+        state: publisher(&mut node, &dp, &cfg, "state")?,
+        joints: publisher(&mut node, &dp, &cfg, "joint_states")?,
+        wrench: publisher(&mut node, &dp, &cfg, "contact_wrench")?,
+        batch: publisher(&mut node, &dp, &cfg, "state_batch")?,
+        stats: publisher(&mut node, &dp, &cfg, "stats")?,
+        events: latched_publisher(&mut node, &dp, &cfg, "events")?,
+        clock: publisher(&mut node, &dp, &cfg, "/clock")?,
     };
-    let speed_sub: Subscription<Float64> = subscription(&mut node, &cfg, "disc_speed_cmd")?;
+    // The node's writers whose readers' lag is watched (`reader_lag`).
+    let watched: Vec<(String, rustdds::GUID)> = [
+        ("state", publishers.state.guid()),
+        ("joint_states", publishers.joints.guid()),
+        ("contact_wrench", publishers.wrench.guid()),
+        ("state_batch", publishers.batch.guid()),
+        ("stats", publishers.stats.guid()),
+        ("events", publishers.events.guid()),
+        ("/clock", publishers.clock.guid()),
+    ]
+    .into_iter()
+    .map(|(name, guid)| (cfg.resolve(name), guid))
+    .collect();
+    let speed_sub: Subscription<Float64> = subscription(&mut node, &dp, &cfg, "disc_speed_cmd")?;
     let speed_cmd_sub: Subscription<DiscSpeedCommand> =
-        subscription(&mut node, &cfg, "disc_speed_command")?;
+        subscription(&mut node, &dp, &cfg, "disc_speed_command")?;
     let excitation_sub: Subscription<ExcitationCommand> =
-        subscription(&mut node, &cfg, "excitation_cmd")?;
+        subscription(&mut node, &dp, &cfg, "excitation_cmd")?;
     let amplitude_sub: Subscription<Float64> =
-        subscription(&mut node, &cfg, "excitation_amplitude_cmd")?;
+        subscription(&mut node, &dp, &cfg, "excitation_amplitude_cmd")?;
 
     let mapping = services::service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref());
-    serve::<Trigger>(&mut node, &cfg, mapping, "pause", &control_tx, |_, tx| {
+    serve_control::<Trigger>(&mut node, &cfg, mapping, "pause", &control_tx, |_, tx| {
         Control::Pause(tx)
     })?;
-    serve::<Trigger>(&mut node, &cfg, mapping, "unpause", &control_tx, |_, tx| {
+    serve_control::<Trigger>(&mut node, &cfg, mapping, "unpause", &control_tx, |_, tx| {
         Control::Unpause(tx)
     })?;
-    serve::<Trigger>(&mut node, &cfg, mapping, "reset", &control_tx, |_, tx| {
+    serve_control::<Trigger>(&mut node, &cfg, mapping, "reset", &control_tx, |_, tx| {
         Control::Reset(tx)
     })?;
-    serve::<Trigger>(
+    serve_control::<Trigger>(
         &mut node,
         &cfg,
         mapping,
@@ -464,7 +483,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         &control_tx,
         |_, tx| Control::StartRecording(Some(tx)),
     )?;
-    serve::<Trigger>(
+    serve_control::<Trigger>(
         &mut node,
         &cfg,
         mapping,
@@ -472,7 +491,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         &control_tx,
         |_, tx| Control::StopRecording(Some(tx)),
     )?;
-    serve::<ResetSimulation>(
+    serve_control::<ResetSimulation>(
         &mut node,
         &cfg,
         mapping,
@@ -480,7 +499,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         &control_tx,
         Control::ResetSimulation,
     )?;
-    serve::<StepSimulation>(
+    serve_control::<StepSimulation>(
         &mut node,
         &cfg,
         mapping,
@@ -488,7 +507,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         &control_tx,
         |r, tx| Control::StepSimulation(r.steps, tx),
     )?;
-    serve::<GetSimulationState>(
+    serve_control::<GetSimulationState>(
         &mut node,
         &cfg,
         mapping,
@@ -496,7 +515,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         &control_tx,
         |_, tx| Control::GetSimulationState(tx),
     )?;
-    serve::<SetSimulationState>(
+    serve_control::<SetSimulationState>(
         &mut node,
         &cfg,
         mapping,
@@ -504,7 +523,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         &control_tx,
         |r, tx| Control::SetSimulationState(r.state.state, tx),
     )?;
-    serve::<GetSimulatorFeatures>(
+    serve_control::<GetSimulatorFeatures>(
         &mut node,
         &cfg,
         mapping,
@@ -513,7 +532,16 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         |_, tx| Control::GetSimulatorFeatures(tx),
     )?;
 
-    tokio::spawn(node.spinner().map_err(dds)?.spin());
+    let (param_tx, mut param_rx) = tokio::sync::mpsc::channel::<ParameterRequest>(64);
+    serve_parameters(&mut node, &cfg, mapping, &param_tx)?;
+    let (type_tx, mut type_rx) = tokio::sync::mpsc::channel(16);
+    serve::<type_description_service::GetTypeDescription, _>(
+        &mut node,
+        &format!("{}/get_type_description", cfg.fqn()),
+        mapping,
+        &type_tx,
+        |request, answer| (request, answer),
+    )?;
     let logger = node.logging_handle();
 
     // Commands: validate against the current configuration, forward or refuse with a reason.
@@ -656,6 +684,8 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     }
     let mut shutdown = Box::pin(shutdown_signal());
     let mut poll = tokio::time::interval(std::time::Duration::from_millis(200));
+    let mut lag_poll = tokio::time::interval(std::time::Duration::from_secs(1));
+    let mut lag_monitor = reader_lag::LagMonitor::default();
     loop {
         tokio::select! {
             _ = &mut shutdown => break,
@@ -666,7 +696,30 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                     break;
                 }
             }
+            Some((request, answer)) = type_rx.recv() => {
+                let _ = answer.send(type_description_service::answer(&request));
+            }
+            Some(r) = param_rx.recv() => {
+                parameter_services::handle(&NodeParameters { node: &node, shared: &shared }, r);
+            }
             _ = params_changed.notified() => sync_parameters(&node, &shared),
+            _ = lag_poll.tick() => {
+                for (topic, writer) in &watched {
+                    let lags: Vec<reader_lag::Lag> = dp
+                        .reader_lag(*writer)
+                        .unwrap_or_default()
+                        .iter()
+                        .filter(|l| l.reliable)
+                        .map(|l| reader_lag::Lag {
+                            reader: l.reader.to_bytes(),
+                            overwritten: l.overwritten_unacked,
+                        })
+                        .collect();
+                    for w in lag_monitor.update(topic, &lags, std::time::Instant::now()) {
+                        let _ = log_tx.send((true, w));
+                    }
+                }
+            }
             _ = poll.tick() => {
                 // A recorder that ended by itself (a write error) is reported.
                 let mut effects = services::Effects::default();
@@ -766,9 +819,96 @@ fn sync_parameters(node: &Node, shared: &Mutex<Parameters>) {
     }
 }
 
-/// Serves service `name` of type `S`: each request becomes a [`Control`] for the main loop,
-/// whose answer is the response. A request that does not decode is reported and skipped.
-fn serve<S: RosService>(
+/// The node's parameters as the parameter services see them: ours from the one owner
+/// (`shared`), others (`use_sim_time`) from ros2-client's store; sets through ros2-client, whose
+/// validator and set action are the node's.
+struct NodeParameters<'a> {
+    node: &'a Node,
+    shared: &'a Mutex<Parameters>,
+}
+
+impl parameter_services::ParameterHost for NodeParameters<'_> {
+    fn value(&self, name: &str) -> Option<ParameterValue> {
+        match Parameters::spec(name) {
+            Some(spec) => Some(to_ros(&(spec.get)(&current(self.shared)))),
+            None => self.node.get_parameter(name),
+        }
+    }
+    fn names(&self) -> Vec<String> {
+        self.node.list_parameters()
+    }
+    fn parameters(&self) -> Parameters {
+        current(self.shared)
+    }
+    fn set(&self, name: &str, value: ParameterValue) -> Result<(), String> {
+        if !self.node.has_parameter(name) {
+            // ros2-client would take it as undeclared; say what is wrong and what is allowed.
+            return check_parameter_set(&current(self.shared), name, &value).map(|_| ());
+        }
+        self.node.set_parameter(name, value)
+    }
+}
+
+/// The six parameter services (`parameter_services`), under the node's name.
+fn serve_parameters(
+    node: &mut Node,
+    cfg: &NodeConfig,
+    mapping: ros2_client::ServiceMapping,
+    tx: &tokio::sync::mpsc::Sender<ParameterRequest>,
+) -> Result<(), StartError> {
+    use msg::{
+        DescribeParameters, GetParameterTypes, GetParameters, ListParameters, SetParameters,
+        SetParametersAtomically,
+    };
+    let fqn = cfg.fqn();
+    let at = |s: &str| format!("{fqn}/{s}");
+    serve::<ListParameters, _>(
+        node,
+        &at("list_parameters"),
+        mapping,
+        tx,
+        ParameterRequest::List,
+    )?;
+    serve::<GetParameters, _>(
+        node,
+        &at("get_parameters"),
+        mapping,
+        tx,
+        ParameterRequest::Get,
+    )?;
+    serve::<GetParameterTypes, _>(
+        node,
+        &at("get_parameter_types"),
+        mapping,
+        tx,
+        ParameterRequest::Types,
+    )?;
+    serve::<SetParameters, _>(
+        node,
+        &at("set_parameters"),
+        mapping,
+        tx,
+        ParameterRequest::Set,
+    )?;
+    serve::<SetParametersAtomically, _>(
+        node,
+        &at("set_parameters_atomically"),
+        mapping,
+        tx,
+        ParameterRequest::SetAtomically,
+    )?;
+    serve::<DescribeParameters, _>(
+        node,
+        &at("describe_parameters"),
+        mapping,
+        tx,
+        ParameterRequest::Describe,
+    )
+}
+
+/// Serves control service `name` (relative, remappable) of type `S`: each request becomes a
+/// [`Control`] for the main loop, whose answer is the response.
+fn serve_control<S: RosService>(
     node: &mut Node,
     cfg: &NodeConfig,
     mapping: ros2_client::ServiceMapping,
@@ -776,7 +916,38 @@ fn serve<S: RosService>(
     control: &tokio::sync::mpsc::UnboundedSender<Control>,
     make: impl Fn(S::Request, tokio::sync::oneshot::Sender<S::Response>) -> Control + Send + 'static,
 ) -> Result<(), StartError> {
-    let resolved = cfg.resolve(name);
+    serve::<S, _>(node, &cfg.resolve(name), mapping, control, make)
+}
+
+/// Where a service's requests go: the controller's queue or the parameter services' queue.
+trait RequestQueue<T>: Clone + Send + 'static {
+    /// Queues `item`; false when the receiver is gone.
+    fn queue(&self, item: T) -> impl std::future::Future<Output = bool> + Send;
+}
+
+impl<T: Send + 'static> RequestQueue<T> for tokio::sync::mpsc::UnboundedSender<T> {
+    async fn queue(&self, item: T) -> bool {
+        self.send(item).is_ok()
+    }
+}
+
+impl<T: Send + 'static> RequestQueue<T> for tokio::sync::mpsc::Sender<T> {
+    async fn queue(&self, item: T) -> bool {
+        self.send(item).await.is_ok()
+    }
+}
+
+/// Serves service `resolved` (an absolute name) of type `S`: each request is made into a
+/// queue item by `make`, whose answer is the response. A request that does not decode is
+/// reported and skipped.
+fn serve<S: RosService, T: Send + 'static>(
+    node: &mut Node,
+    resolved: &str,
+    mapping: ros2_client::ServiceMapping,
+    queue: &impl RequestQueue<T>,
+    make: impl Fn(S::Request, tokio::sync::oneshot::Sender<S::Response>) -> T + Send + 'static,
+) -> Result<(), StartError> {
+    let resolved = resolved.to_string();
     let parsed = Name::parse(&resolved).map_err(|e| StartError::Name {
         name: resolved.clone(),
         reason: format!("{e:?}"),
@@ -792,13 +963,13 @@ fn serve<S: RosService>(
             qos,
         )
         .map_err(dds)?;
-    let control = control.clone();
+    let queue = queue.clone();
     tokio::spawn(async move {
         loop {
             match server.async_receive_request().await {
                 Ok((id, req)) => {
                     let (tx, rx) = tokio::sync::oneshot::channel();
-                    if control.send(make(req, tx)).is_err() {
+                    if !queue.queue(make(req, tx)).await {
                         return;
                     }
                     if let Ok(resp) = rx.await

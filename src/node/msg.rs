@@ -670,7 +670,7 @@ ros_service!(
     "ResetSimulation",
     ResetSimulationRequest,
     ResultResponse,
-    "uint8 SCOPE_DEFAULT       = 0\nuint8 SCOPE_TIME          = 1\nuint8 SCOPE_STATE         = 2\nuint8 SCOPE_SPAWNED       = 4\nuint8 SCOPE_ALL           = 255\n\nuint8 scope\n\n---\n\nResult result\n"
+    include_str!("../../msg/simulation_interfaces/srv/ResetSimulation.srv")
 );
 ros_service!(
     StepSimulation,
@@ -678,7 +678,7 @@ ros_service!(
     "StepSimulation",
     StepSimulationRequest,
     ResultResponse,
-    "uint64 steps 1\n\n---\n\nResult result\n"
+    include_str!("../../msg/simulation_interfaces/srv/StepSimulation.srv")
 );
 ros_service!(
     GetSimulationState,
@@ -686,7 +686,7 @@ ros_service!(
     "GetSimulationState",
     EmptyRequest,
     GetSimulationStateResponse,
-    "---\n\nSimulationState state\n\nResult result\n"
+    include_str!("../../msg/simulation_interfaces/srv/GetSimulationState.srv")
 );
 ros_service!(
     SetSimulationState,
@@ -694,7 +694,7 @@ ros_service!(
     "SetSimulationState",
     SetSimulationStateRequest,
     ResultResponse,
-    "SimulationState state\n\n---\n\nuint8 ALREADY_IN_TARGET_STATE   = 101\nuint8 STATE_TRANSITION_ERROR    = 102\nuint8 INCORRECT_TRANSITION      = 103\n\nResult result\n"
+    include_str!("../../msg/simulation_interfaces/srv/SetSimulationState.srv")
 );
 ros_service!(
     GetSimulatorFeatures,
@@ -702,21 +702,109 @@ ros_service!(
     "GetSimulatorFeatures",
     EmptyRequest,
     GetSimulatorFeaturesResponse,
-    "---\n\nSimulatorFeatures features\n"
+    include_str!("../../msg/simulation_interfaces/srv/GetSimulatorFeatures.srv")
 );
 
-/// The `.msg` files of `simulation_interfaces` the services use (release 1.x; comments left out).
+/// The `.msg` files of `simulation_interfaces` the services use (release 1.x; comments left
+/// out), kept in `msg/simulation_interfaces/` so that a workspace without that package can
+/// build them (`launch_scripts/setup_ros.sh`).
 pub static SIMULATION_INTERFACES_MSGS: &[(&str, &str)] = &[
     (
         "simulation_interfaces/Result",
-        "uint8 RESULT_FEATURE_UNSUPPORTED   = 0\nuint8 RESULT_OK                    = 1\nuint8 RESULT_NOT_FOUND             = 2\nuint8 RESULT_INCORRECT_STATE       = 3\nuint8 RESULT_OPERATION_FAILED      = 4\n\nuint8 result\nstring error_message\n",
+        include_str!("../../msg/simulation_interfaces/msg/Result.msg"),
     ),
     (
         "simulation_interfaces/SimulationState",
-        "uint8 STATE_STOPPED          = 0\nuint8 STATE_PLAYING          = 1\nuint8 STATE_PAUSED           = 2\nuint8 STATE_QUITTING         = 3\nuint8 STATE_NO_WORLD         = 4\nuint8 STATE_LOADING_WORLD    = 5\nuint8 state\n",
+        include_str!("../../msg/simulation_interfaces/msg/SimulationState.msg"),
     ),
     (
         "simulation_interfaces/SimulatorFeatures",
-        "uint8 SPAWNING                  = 0\nuint8 DELETING                  = 1\nuint8 NAMED_POSES               = 2\nuint8 POSE_BOUNDS               = 3\nuint8 ENTITY_TAGS               = 4\nuint8 ENTITY_BOUNDS             = 5\nuint8 ENTITY_BOUNDS_BOX         = 6\nuint8 ENTITY_BOUNDS_CONVEX      = 7\nuint8 ENTITY_CATEGORIES         = 8\nuint8 SPAWNING_RESOURCE_STRING  = 9\nuint8 ENTITY_STATE_GETTING      = 10\nuint8 ENTITY_STATE_SETTING      = 11\nuint8 ENTITY_INFO_GETTING       = 12\nuint8 ENTITY_INFO_SETTING       = 13\nuint8 SPAWNABLES                = 14\nuint8 SIMULATION_RESET          = 20\nuint8 SIMULATION_RESET_TIME     = 21\nuint8 SIMULATION_RESET_STATE    = 22\nuint8 SIMULATION_RESET_SPAWNED  = 23\nuint8 SIMULATION_STATE_GETTING  = 24\nuint8 SIMULATION_STATE_SETTING  = 25\nuint8 SIMULATION_STATE_PAUSE    = 26\nuint8 STEP_SIMULATION_SINGLE    = 31\nuint8 STEP_SIMULATION_MULTIPLE  = 32\nuint8 STEP_SIMULATION_ACTION    = 33\nuint8 WORLD_LOADING             = 40\nuint8 WORLD_RESOURCE_STRING     = 41\nuint8 WORLD_TAGS                = 42\nuint8 WORLD_UNLOADING           = 43\nuint8 WORLD_INFO_GETTING        = 44\nuint8 AVAILABLE_WORLDS          = 45\nuint8 SPAWNING_ENTITIES         = 50\n\nuint16[] features\nstring[] spawn_formats\nstring custom_info\n",
+        include_str!("../../msg/simulation_interfaces/msg/SimulatorFeatures.msg"),
+    ),
+];
+
+// The parameter services (rcl_interfaces), which the node serves itself
+// (`node::parameter_services`); the wire types are ros2-client's.
+
+use ros2_client::rcl_interfaces as rcl;
+
+ros_service!(
+    ListParameters,
+    "rcl_interfaces",
+    "ListParameters",
+    rcl::ListParametersRequest,
+    rcl::ListParametersResponse,
+    "uint64 DEPTH_RECURSIVE=0\nstring[] prefixes\nuint64 depth\n---\nListParametersResult result\n"
+);
+ros_service!(
+    GetParameters,
+    "rcl_interfaces",
+    "GetParameters",
+    rcl::GetParametersRequest,
+    rcl::GetParametersResponse,
+    "string[] names\n---\nParameterValue[] values\n"
+);
+ros_service!(
+    GetParameterTypes,
+    "rcl_interfaces",
+    "GetParameterTypes",
+    rcl::GetParameterTypesRequest,
+    rcl::GetParameterTypesResponse,
+    "string[] names\n---\nuint8[] types\n"
+);
+ros_service!(
+    SetParameters,
+    "rcl_interfaces",
+    "SetParameters",
+    rcl::SetParametersRequest,
+    rcl::SetParametersResponse,
+    "Parameter[] parameters\n---\nSetParametersResult[] results\n"
+);
+ros_service!(
+    SetParametersAtomically,
+    "rcl_interfaces",
+    "SetParametersAtomically",
+    rcl::SetParametersRequest,
+    rcl::SetParametersAtomicallyResponse,
+    "Parameter[] parameters\n---\nSetParametersResult result\n"
+);
+ros_service!(
+    DescribeParameters,
+    "rcl_interfaces",
+    "DescribeParameters",
+    rcl::DescribeParametersRequest,
+    rcl::DescribeParametersResponse,
+    "string[] names\n---\nParameterDescriptor[] descriptors\n"
+);
+
+/// The `.msg` files of `rcl_interfaces` the parameter services use (Kilted; comments left out).
+pub static RCL_INTERFACES_MSGS: &[(&str, &str)] = &[
+    (
+        "rcl_interfaces/ListParametersResult",
+        "string[] names\nstring[] prefixes\n",
+    ),
+    (
+        "rcl_interfaces/Parameter",
+        "string name\nParameterValue value\n",
+    ),
+    (
+        "rcl_interfaces/ParameterValue",
+        "uint8 type\nbool bool_value\nint64 integer_value\nfloat64 double_value\nstring string_value\nbyte[] byte_array_value\nbool[] bool_array_value\nint64[] integer_array_value\nfloat64[] double_array_value\nstring[] string_array_value\n",
+    ),
+    (
+        "rcl_interfaces/ParameterDescriptor",
+        "string name\nuint8 type\nstring description\nstring additional_constraints\nbool read_only false\nbool dynamic_typing false\nFloatingPointRange[<=1] floating_point_range\nIntegerRange[<=1] integer_range\n",
+    ),
+    (
+        "rcl_interfaces/FloatingPointRange",
+        "float64 from_value\nfloat64 to_value\nfloat64 step\n",
+    ),
+    (
+        "rcl_interfaces/IntegerRange",
+        "int64 from_value\nint64 to_value\nuint64 step\n",
+    ),
+    (
+        "rcl_interfaces/SetParametersResult",
+        "bool successful\nstring reason\n",
     ),
 ];

@@ -206,6 +206,11 @@ fn steps_per(rate: f64, step: f64) -> u64 {
     ((1.0 / (rate * step)).round() as u64).max(1)
 }
 
+/// The most publication instants the node sends back to back when it is late: half the
+/// default subscription depth of 10 (rclpy, rclcpp), so that a subscriber that takes one
+/// message per period loses nothing to a catch-up.
+pub const MAX_CATCH_UP: u32 = 5;
+
 struct Pacing {
     factor: f64,
     wall_ref: Instant,
@@ -223,9 +228,13 @@ impl Pacing {
         }
     }
 
-    /// Waits until simulated time `t` is due; counts a late instant (by more than `slack`)
-    /// as an overrun and re-anchors if far behind, so a stall is not followed by a burst.
-    fn wait_for(&mut self, t: f64, slack: Duration) {
+    /// Waits until simulated time `t` is due (`period` is the wall time between two
+    /// publications); counts a late instant (by more than a period) as an overrun. Late
+    /// instants are caught up back to back, but never more than [`MAX_CATCH_UP`] of them: a
+    /// longer delay re-anchors the clock (simulated time then trails wall time by it), so that
+    /// a stall is not followed by a burst larger than a subscriber's queue.
+    fn wait_for(&mut self, t: f64, period: Duration) {
+        let slack = period;
         if self.factor <= 0.0 {
             return;
         }
@@ -237,7 +246,7 @@ impl Pacing {
             if late > slack {
                 self.overruns += 1;
             }
-            if late > Duration::from_millis(100) {
+            if late > period * MAX_CATCH_UP {
                 *self = Self {
                     overruns: self.overruns,
                     ..Self::new(self.factor, t)

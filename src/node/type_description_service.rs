@@ -1,0 +1,273 @@
+//! `~/get_type_description` (`type_description_interfaces/srv/GetTypeDescription`), which every
+//! Jazzy/Kilted node serves: the description (and, if asked, the `.msg`/`.srv` texts) of any
+//! type the node uses, so that a tool that has a topic's type hash but not its package can
+//! decode it. Answers come from [`super::type_hash`]; this module only maps the request.
+
+use super::msg::{
+    self, DEFINITIONS, RCL_INTERFACES_MSGS, RosService, SIMULATION_INTERFACES_MSGS, definition,
+};
+use super::type_hash::{
+    self, TypeDescription, TypeHashError, service_type_description, service_type_hashes,
+};
+use serde::{Deserialize, Serialize};
+
+/// `type_description_interfaces/srv/GetTypeDescription` request.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct GetTypeDescriptionRequest {
+    /// `pkg/msg/Name` or `pkg/srv/Name`.
+    pub type_name: String,
+    /// The RIHS01 hash the client has; empty for "any".
+    pub type_hash: String,
+    /// Whether to send the `.msg`/`.srv` texts as well.
+    pub include_type_sources: bool,
+}
+
+/// `type_description_interfaces/msg/TypeSource`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct TypeSource {
+    /// `pkg/msg/Name`.
+    pub type_name: String,
+    /// `msg` or `srv`.
+    pub encoding: String,
+    /// The definition's text.
+    pub raw_file_contents: String,
+}
+
+/// `type_description_interfaces/msg/KeyValue`.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct KeyValue {
+    /// Key.
+    pub key: String,
+    /// Value.
+    pub value: String,
+}
+
+/// `type_description_interfaces/srv/GetTypeDescription` response.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GetTypeDescriptionResponse {
+    /// Whether the type was found (and its hash matched).
+    pub successful: bool,
+    /// Why not.
+    pub failure_reason: String,
+    /// The description (empty when not successful).
+    pub type_description: TypeDescription,
+    /// The texts, when asked for.
+    pub type_sources: Vec<TypeSource>,
+    /// Nothing, for now.
+    pub extra_information: Vec<KeyValue>,
+}
+
+impl ros2_client::Message for GetTypeDescriptionRequest {}
+impl ros2_client::Message for GetTypeDescriptionResponse {}
+
+/// The service type.
+#[derive(Debug, Clone, Copy)]
+pub struct GetTypeDescription;
+
+impl RosService for GetTypeDescription {
+    const PACKAGE: &'static str = "type_description_interfaces";
+    const NAME: &'static str = "GetTypeDescription";
+    const DEFINITION: &'static str = "string type_name\nstring type_hash\nbool include_type_sources true\n---\nbool successful\nstring failure_reason\nTypeDescription type_description\nTypeSource[] type_sources\nKeyValue[] extra_information\n";
+    type Request = GetTypeDescriptionRequest;
+    type Response = GetTypeDescriptionResponse;
+}
+
+/// A service type of the node: its name, description, hash and text.
+struct Service {
+    name: String,
+    description: fn() -> Result<TypeDescription, TypeHashError>,
+    hash: fn() -> Result<String, TypeHashError>,
+    text: &'static str,
+}
+
+fn service<S: RosService>() -> Service {
+    Service {
+        name: format!("{}/srv/{}", S::PACKAGE, S::NAME),
+        description: service_type_description::<S>,
+        hash: || service_type_hashes::<S>().map(|h| h.service),
+        text: S::DEFINITION,
+    }
+}
+
+fn services() -> Vec<Service> {
+    vec![
+        service::<msg::Trigger>(),
+        service::<msg::ResetSimulation>(),
+        service::<msg::StepSimulation>(),
+        service::<msg::GetSimulationState>(),
+        service::<msg::SetSimulationState>(),
+        service::<msg::GetSimulatorFeatures>(),
+        service::<msg::ListParameters>(),
+        service::<msg::GetParameters>(),
+        service::<msg::GetParameterTypes>(),
+        service::<msg::SetParameters>(),
+        service::<msg::SetParametersAtomically>(),
+        service::<msg::DescribeParameters>(),
+    ]
+}
+
+/// Whether `pkg/msg/Name` is a message type the node has a definition of.
+fn known_message(name: &str) -> bool {
+    let short = name.replace("/msg/", "/");
+    DEFINITIONS
+        .iter()
+        .chain(SIMULATION_INTERFACES_MSGS)
+        .chain(RCL_INTERFACES_MSGS)
+        .any(|(n, _)| *n == short)
+}
+
+/// The `.msg` text of a message type of the node, from any of its definition lists.
+fn message_text(name: &str) -> Option<&'static str> {
+    let short = name.replace("/msg/", "/");
+    definition(&short).or_else(|| {
+        SIMULATION_INTERFACES_MSGS
+            .iter()
+            .chain(RCL_INTERFACES_MSGS)
+            .find(|(n, _)| *n == short)
+            .map(|(_, t)| *t)
+    })
+}
+
+/// Longest type name or hash echoed in a refusal.
+const MAX_ECHO: usize = 80;
+
+fn refusal(reason: String) -> GetTypeDescriptionResponse {
+    GetTypeDescriptionResponse {
+        successful: false,
+        failure_reason: reason,
+        type_description: TypeDescription::default(),
+        type_sources: vec![],
+        extra_information: vec![],
+    }
+}
+
+fn shortened(s: &str) -> String {
+    if s.chars().count() <= MAX_ECHO {
+        s.to_string()
+    } else {
+        format!("{}…", s.chars().take(MAX_ECHO).collect::<String>())
+    }
+}
+
+/// The answer to `request`.
+pub fn answer(request: &GetTypeDescriptionRequest) -> GetTypeDescriptionResponse {
+    let name = request.type_name.as_str();
+    let found: Option<(
+        Result<TypeDescription, TypeHashError>,
+        Result<String, TypeHashError>,
+    )> = if name.contains("/srv/") {
+        services()
+            .into_iter()
+            .find(|s| s.name == name)
+            .map(|s| ((s.description)(), (s.hash)()))
+    } else if name.contains("/msg/") && known_message(name) {
+        Some((
+            type_hash::type_description(name),
+            type_hash::message_type_hash(name),
+        ))
+    } else {
+        None
+    };
+    let Some((description, hash)) = found else {
+        return refusal(format!(
+            "type {:?} is not one this node uses: allowed are the `pkg/msg/Name` and \
+             `pkg/srv/Name` types of its topics and services",
+            shortened(name)
+        ));
+    };
+    let (description, hash) = match (description, hash) {
+        (Ok(d), Ok(h)) => (d, h),
+        (Err(e), _) | (_, Err(e)) => return refusal(e.to_string()),
+    };
+    if !request.type_hash.is_empty() && request.type_hash != hash {
+        return refusal(format!(
+            "type {name} has hash {hash} here, not {}",
+            shortened(&request.type_hash)
+        ));
+    }
+    let type_sources = if request.include_type_sources {
+        sources(name, &description)
+    } else {
+        vec![]
+    };
+    GetTypeDescriptionResponse {
+        successful: true,
+        failure_reason: String::new(),
+        type_description: description,
+        type_sources,
+        extra_information: vec![],
+    }
+}
+
+/// The texts of the type and of every message type it references.
+fn sources(name: &str, description: &TypeDescription) -> Vec<TypeSource> {
+    let mut out = Vec::new();
+    if name.contains("/srv/") {
+        if let Some(s) = services().into_iter().find(|s| s.name == name) {
+            out.push(TypeSource {
+                type_name: name.to_string(),
+                encoding: "srv".into(),
+                raw_file_contents: s.text.to_string(),
+            });
+        }
+    } else if let Some(text) = message_text(name) {
+        out.push(TypeSource {
+            type_name: name.to_string(),
+            encoding: "msg".into(),
+            raw_file_contents: text.to_string(),
+        });
+    }
+    for r in &description.referenced_type_descriptions {
+        if let Some(text) = message_text(&r.type_name) {
+            out.push(TypeSource {
+                type_name: r.type_name.clone(),
+                encoding: "msg".into(),
+                raw_file_contents: text.to_string(),
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ask(name: &str, hash: &str) -> GetTypeDescriptionResponse {
+        answer(&GetTypeDescriptionRequest {
+            type_name: name.into(),
+            type_hash: hash.into(),
+            include_type_sources: true,
+        })
+    }
+
+    #[test]
+    fn describes_messages_and_services_of_the_node() {
+        let r = ask("blade_dynamics/msg/BladeState", "");
+        assert!(r.successful, "{}", r.failure_reason);
+        assert_eq!(
+            r.type_description.type_description.type_name,
+            "blade_dynamics/msg/BladeState"
+        );
+        assert!(
+            r.type_sources
+                .iter()
+                .any(|s| s.type_name == "std_msgs/msg/Header")
+        );
+        let h = type_hash::message_type_hash("blade_dynamics/msg/BladeState").unwrap();
+        assert!(ask("blade_dynamics/msg/BladeState", &h).successful);
+        let r = ask("std_srvs/srv/Trigger", "");
+        assert!(r.successful, "{}", r.failure_reason);
+        assert_eq!(r.type_sources[0].encoding, "srv");
+    }
+
+    #[test]
+    fn refuses_unknown_types_and_wrong_hashes_with_a_reason() {
+        let r = ask("nav_msgs/msg/Odometry", "");
+        assert!(!r.successful && r.failure_reason.contains("allowed"));
+        let r = ask("blade_dynamics/msg/BladeState", "RIHS01_00");
+        assert!(!r.successful && r.failure_reason.contains("not RIHS01_00"));
+        let long = "x".repeat(100_000);
+        assert!(ask(&long, "").failure_reason.len() < 400, "the echo is cut");
+    }
+}
