@@ -6,12 +6,11 @@
 //! other way re-runs itself inside `launch_scripts/netns.sh` before touching DDS.
 
 use blade_dynamics::config::{Parameters, Value};
-use blade_dynamics::integrator::{Sample, Simulation};
 use serde_json::Value as Json;
 use std::process::Command;
 
 mod common;
-use common::{ROOT, exclusive, inside_netns};
+use common::{core_samples, exclusive, inside_netns, same};
 
 /// Starts the node with `args`, runs the Python peer in `mode` for `seconds`, stops the node
 /// with SIGINT, and returns the peer's JSON and the node's stderr. Each test uses its own DDS
@@ -28,51 +27,18 @@ fn node_and_peer_in(
     domain: u16,
     ns: &str,
 ) -> (Json, String) {
-    let dir = tempfile::tempdir().unwrap();
-    let (json, log) = (dir.path().join("peer.json"), dir.path().join("node.log"));
-    let script = format!(
-        "{node} --ros-args {args} 2>{log} & NODE=$!; \
-         python3 {root}/tests/wire/peer.py {mode} {seconds} >{json}; PEER=$?; \
-         kill -INT $NODE; wait $NODE; NODE_RC=$?; \
-         [ $PEER -eq 0 ] || {{ echo peer failed >&2; exit 1; }}; exit $NODE_RC",
-        node = env!("CARGO_BIN_EXE_blade_node"),
-        args = args.join(" "),
-        root = ROOT,
-        log = log.display(),
-        json = json.display(),
-    );
-    let status = Command::new("bash")
-        .args(["-c", &script])
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("BLADE_NS", ns)
-        .status()
-        .expect("bash");
-    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
-    assert!(
-        status.success(),
-        "node or peer failed: {status}\nnode log:\n{node_log}"
-    );
-    let text = std::fs::read_to_string(&json).expect("peer output");
-    (serde_json::from_str(&text).expect("peer JSON"), node_log)
+    common::node_and_python(
+        args,
+        "tests/wire/peer.py",
+        mode,
+        seconds,
+        domain,
+        &[("BLADE_NS", ns)],
+    )
 }
 
 fn f(v: &Json) -> f64 {
     v.as_f64().unwrap_or(f64::NAN)
-}
-
-/// The core's samples for the same configuration, every step up to `t_end`.
-fn core_samples(p: &Parameters, t_end: f64) -> Vec<Sample> {
-    let mut sim =
-        Simulation::new(p.model(), p.drive(), p.integration()).with_baseline(p.simulation.baseline);
-    let mut out = vec![sim.sample()];
-    while sim.time() < t_end + 1e-9 {
-        out.push(sim.step());
-    }
-    out
-}
-
-fn same(a: f64, b: f64) -> bool {
-    a == b || (a.is_nan() && b.is_nan())
 }
 
 /// Everything the node publishes reaches the Cyclone peer, with the exact values the core
@@ -557,5 +523,43 @@ fn second_ros2_client_context_subscribes_and_sets_parameters() {
     assert!(
         peak <= 123.0 + 1e-9 && peak > 0.0,
         "peak excitation {peak} N after setting 123 N"
+    );
+}
+
+/// `ros2 topic pub --once` and `ros2 service call` as a Cyclone DDS peer does them, 100 times
+/// each: a fresh writer waits until it sees the node's reader, writes one command and is
+/// deleted at once; every command takes effect (or, refused, gets its reason on `/rosout`),
+/// and every call of a fresh Trigger client is answered.
+#[test]
+fn every_once_writer_and_fresh_client_of_a_cyclone_peer_is_heard() {
+    if !inside_netns("every_once_writer_and_fresh_client_of_a_cyclone_peer_is_heard") {
+        return;
+    }
+    let _dds = exclusive();
+    let (out, log) = common::node_and_python(
+        &[],
+        "tests/wire/once_peer.py",
+        "once",
+        1.0,
+        16,
+        &[("ONCE_COUNT", "100")],
+    );
+    let accepted: Vec<f64> = out["accepted"].as_array().unwrap().iter().map(f).collect();
+    let missing: Vec<f64> = (0..100)
+        .map(|i| 100.0 + i as f64)
+        .filter(|e| !accepted.contains(e))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "{} of 100 once-commands lost: {missing:?}\n{log}",
+        missing.len()
+    );
+    assert_eq!(
+        out["refused"], 100,
+        "refusals on /rosout of 100 bad once-commands"
+    );
+    assert_eq!(
+        out["service_answers"], 100,
+        "answers to 100 fresh Trigger clients"
     );
 }

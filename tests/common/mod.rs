@@ -61,3 +61,64 @@ pub fn ok(out: std::process::Output) -> String {
     );
     text(&out.stdout)
 }
+
+/// Starts `blade_node --ros-args NODE_ARGS` in DDS domain `domain`, runs the Python peer
+/// `peer` (a path under the repository) as `python3 PEER MODE SECONDS` with `env`, stops the
+/// node with SIGINT, and returns the peer's JSON (its stdout) and the node's stderr. Asserts
+/// that the peer and the node both exited 0. Every DDS test uses its own domain.
+pub fn node_and_python(
+    node_args: &[&str],
+    peer: &str,
+    mode: &str,
+    seconds: f64,
+    domain: u16,
+    env: &[(&str, &str)],
+) -> (serde_json::Value, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let (json, log) = (dir.path().join("peer.json"), dir.path().join("node.log"));
+    let script = format!(
+        "{node} --ros-args {args} 2>{log} & NODE=$!; \
+         python3 {ROOT}/{peer} {mode} {seconds} >{json}; PEER=$?; \
+         kill -INT $NODE; wait $NODE; NODE_RC=$?; \
+         [ $PEER -eq 0 ] || {{ echo peer failed: $PEER >&2; exit 1; }}; exit $NODE_RC",
+        node = env!("CARGO_BIN_EXE_blade_node"),
+        args = node_args.join(" "),
+        log = log.display(),
+        json = json.display(),
+    );
+    let status = Command::new("bash")
+        .args(["-c", &script])
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .envs(env.iter().copied())
+        .status()
+        .expect("bash");
+    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(
+        status.success(),
+        "node or peer ({peer} {mode}) failed: {status}\nnode log:\n{node_log}"
+    );
+    let text = std::fs::read_to_string(&json).expect("peer output");
+    let out = serde_json::from_str(&text)
+        .unwrap_or_else(|e| panic!("peer JSON: {e}\n{text}\nnode log:\n{node_log}"));
+    (out, node_log)
+}
+
+/// The core's samples for the same configuration, every step up to `t_end`.
+pub fn core_samples(
+    p: &blade_dynamics::config::Parameters,
+    t_end: f64,
+) -> Vec<blade_dynamics::integrator::Sample> {
+    let mut sim =
+        blade_dynamics::integrator::Simulation::new(p.model(), p.drive(), p.integration())
+            .with_baseline(p.simulation.baseline);
+    let mut out = vec![sim.sample()];
+    while sim.time() < t_end + 1e-9 {
+        out.push(sim.step());
+    }
+    out
+}
+
+/// Equal, or both NaN.
+pub fn same(a: f64, b: f64) -> bool {
+    a == b || (a.is_nan() && b.is_nan())
+}

@@ -1,0 +1,373 @@
+"""A real ROS 2 peer of blade_node: rclpy (ROS 2 Kilted) on rmw_fastrtps_cpp, with our messages
+as colcon builds them (launch_scripts/setup_ros.sh). Nothing here comes from the Rust side.
+
+    python3 tests/rclpy/peer.py MODE SECONDS
+
+Modes (each prints one JSON object on stdout):
+  graph     the node, every topic with its types, every service, who publishes /clock and the
+            type hashes every endpoint announces
+  stream    joint_states, contact_wrench, /clock, state and state_batch as received
+  sim_time  a use_sim_time node's clock against the /clock it receives
+  commands  every command type, valid and refused, with the /rosout lines the node answers
+  services  Trigger and simulation_interfaces calls
+  params    list / get / set / describe through rclpy's parameter client
+  stall     two subscribers at the node's rate: one in this process, one in a child process
+            that is frozen (SIGSTOP) for part of the run; counts for both
+  once      --once publishers and fresh service clients, one after another (issue: pub --once)
+
+Run it in the same private network namespace and ROS_DOMAIN_ID as the node.
+"""
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy, DurabilityPolicy
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import WrenchStamped
+from rcl_interfaces.msg import Log
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
+
+from blade_dynamics.msg import BladeState, BladeStateBatch, DiscSpeedCommand, ExcitationCommand
+from simulation_interfaces.msg import SimulationState
+from simulation_interfaces.srv import (GetSimulationState, GetSimulatorFeatures, SetSimulationState,
+                                       StepSimulation)
+
+NS = os.environ.get("BLADE_NS", "")  # e.g. "disc/blade_00/"
+NODE = os.environ.get("BLADE_NODE_NAME", "blade_node")
+
+
+def qos(depth):
+    return QoSProfile(reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                      depth=depth, durability=DurabilityPolicy.VOLATILE)
+
+
+def secs(t):
+    return t.sec + t.nanosec * 1e-9
+
+
+def clean(v):
+    if isinstance(v, float) and math.isnan(v):
+        return None
+    if isinstance(v, (list, tuple)):
+        return [clean(x) for x in v]
+    if isinstance(v, dict):
+        return {k: clean(x) for k, x in v.items()}
+    return v
+
+
+def spin_for(node, seconds, until=None):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.01)
+        if until is not None and until():
+            return True
+    return until() if until is not None else True
+
+
+def wait_for_node(node, seconds=20.0):
+    fq = f"/{NS}{NODE}".replace("//", "/").rstrip("/")
+    ok = spin_for(node, seconds, lambda: any(
+        (ns.rstrip("/") + "/" + n) == fq for n, ns in node.get_node_names_and_namespaces()))
+    if not ok:
+        raise SystemExit(f"node {fq} not seen in {seconds} s")
+
+
+def topic(name):
+    return f"/{NS}{name}"
+
+
+class Rosout:
+    """Every /rosout line of the blade node."""
+
+    def __init__(self, node):
+        self.lines = []
+        node.create_subscription(Log, "/rosout", self._on, QoSProfile(
+            depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL))
+
+    def _on(self, m):
+        self.lines.append({"level": m.level, "name": m.name, "msg": m.msg})
+
+    def matching(self, text):
+        return [l for l in self.lines if text in l["msg"]]
+
+
+def graph(node, seconds):
+    wait_for_node(node)
+    spin_for(node, 2.0)  # let every endpoint be discovered
+    topics = {n: t for n, t in node.get_topic_names_and_types()}
+    services = {n: t for n, t in node.get_service_names_and_types_by_node(NODE, "/" + NS.rstrip("/"))}
+    ours = node.get_publisher_names_and_types_by_node(NODE, "/" + NS.rstrip("/"))
+    subs = node.get_subscriber_names_and_types_by_node(NODE, "/" + NS.rstrip("/"))
+    hashes = {}
+    for name in topics:
+        for kind, infos in (("pub", node.get_publishers_info_by_topic(name)),
+                            ("sub", node.get_subscriptions_info_by_topic(name))):
+            for i in infos:
+                if i.node_name == NODE:
+                    hashes.setdefault(name, []).append({
+                        "kind": kind, "type": i.topic_type, "hash": str(i.topic_type_hash),
+                        "node": i.node_name, "namespace": i.node_namespace})
+    clock = [{"node": i.node_name, "namespace": i.node_namespace, "type": i.topic_type}
+             for i in node.get_publishers_info_by_topic("/clock")]
+    # What a tool does with a hash it does not know: ask the node for the type.
+    from type_description_interfaces.srv import GetTypeDescription
+    described = {}
+    state_hash = next((e["hash"] for e in hashes.get(topic("state"), [])), "")
+    for type_name, type_hash in (("blade_dynamics/msg/BladeState", state_hash),
+                                 ("std_srvs/srv/Trigger", ""),
+                                 ("blade_dynamics/msg/BladeState", "RIHS01_" + "0" * 64),
+                                 ("nav_msgs/msg/Odometry", "")):
+        r = call(node, node.create_client(GetTypeDescription, f"/{NS}{NODE}/get_type_description"),
+                 GetTypeDescription.Request(type_name=type_name, type_hash=type_hash,
+                                            include_type_sources=True))
+        described.setdefault(type_name, []).append(None if r is None else {
+            "successful": r.successful, "failure_reason": r.failure_reason,
+            "type_name": r.type_description.type_description.type_name,
+            "fields": [f.name for f in r.type_description.type_description.fields],
+            "referenced": [t.type_name for t in r.type_description.referenced_type_descriptions],
+            "sources": [[t.type_name, t.encoding] for t in r.type_sources]})
+    return {"nodes": [[n, ns] for n, ns in node.get_node_names_and_namespaces()],
+            "topics": topics, "services": services,
+            "node_publishes": {n: t for n, t in ours}, "node_subscribes": {n: t for n, t in subs},
+            "clock_publishers": clock, "endpoints": hashes, "described": described}
+
+
+def stream(node, seconds):
+    out = {"joint_states": [], "contact_wrench": [], "clock": [], "state": [], "state_batch": []}
+    depth = int(os.environ.get("PEER_DEPTH", "1000"))
+    node.create_subscription(JointState, topic("joint_states"), lambda m: out["joint_states"].append(
+        [secs(m.header.stamp), list(m.name), list(m.position), list(m.velocity), list(m.effort)]), qos(depth))
+    node.create_subscription(WrenchStamped, topic("contact_wrench"), lambda m: out["contact_wrench"].append(
+        [secs(m.header.stamp), m.wrench.force.y, m.wrench.force.z]), qos(depth))
+    node.create_subscription(Clock, "/clock", lambda m: out["clock"].append(secs(m.clock)), qos(depth))
+    node.create_subscription(BladeState, topic("state"), lambda m: out["state"].append(
+        [secs(m.header.stamp), m.blade_displacement, m.blade_velocity, m.damper_displacement,
+         m.damper_velocity, m.normal_load, m.friction_force, m.contact_state, m.disc_speed,
+         m.disc_acceleration, m.excitation_force, m.undamped_blade_displacement,
+         m.relative_displacement]), qos(depth))
+    node.create_subscription(BladeStateBatch, topic("state_batch"), lambda m: out["state_batch"].append(
+        [secs(m.header.stamp), m.sample_period, list(m.blade_displacement), list(m.friction_force)]), qos(depth))
+    wait_for_node(node)
+    spin_for(node, seconds)
+    return out
+
+
+def sim_time(node, seconds):
+    received = []
+    node.create_subscription(Clock, "/clock", lambda m: received.append(secs(m.clock)), qos(100))
+    wait_for_node(node)
+    samples = []
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        rclpy.spin_once(node, timeout_sec=0.01)
+        if received:
+            samples.append([node.get_clock().now().nanoseconds * 1e-9, received[-1]])
+    return {"use_sim_time": node.get_parameter("use_sim_time").value, "samples": samples,
+            "clock_type": str(node.get_clock().clock_type)}
+
+
+def publish_matched(node, pub, msg, seconds=10.0):
+    """Publish once the node's subscription is matched, as `ros2 topic pub` does."""
+    spin_for(node, seconds, lambda: pub.get_subscription_count() > 0)
+    pub.publish(msg)
+
+
+def commands(node, seconds):
+    log = Rosout(node)
+    wait_for_node(node)
+    speed = node.create_publisher(Float64, topic("disc_speed_cmd"), qos(10))
+    speed_cmd = node.create_publisher(DiscSpeedCommand, topic("disc_speed_command"), qos(10))
+    exc = node.create_publisher(ExcitationCommand, topic("excitation_cmd"), qos(10))
+    amp = node.create_publisher(Float64, topic("excitation_amplitude_cmd"), qos(10))
+    states = []
+    node.create_subscription(BladeState, topic("state"), lambda m: states.append(
+        [secs(m.header.stamp), m.disc_speed, m.excitation_force]), qos(1000))
+    sent = []
+    plan = [
+        ("disc_speed_cmd", speed, Float64(data=300.0)),
+        ("disc_speed_cmd", speed, Float64(data=-5.0)),
+        ("disc_speed_command", speed_cmd, DiscSpeedCommand(target_speed=400.0, ramp_time=0.5)),
+        ("disc_speed_command", speed_cmd, DiscSpeedCommand(target_speed=400.0, ramp_time=-1.0)),
+        ("excitation_cmd", exc, ExcitationCommand(amplitude=120.0, engine_order=4.0, phase_form="integrated")),
+        ("excitation_cmd", exc, ExcitationCommand(amplitude=120.0, engine_order=4.0, phase_form="sideways")),
+        ("excitation_amplitude_cmd", amp, Float64(data=77.0)),
+        ("excitation_amplitude_cmd", amp, Float64(data=float("nan"))),
+    ]
+    for name, pub, msg in plan:
+        publish_matched(node, pub, msg)
+        sent.append([name, states[-1][0] if states else None])
+        spin_for(node, 0.3)
+    spin_for(node, 1.0)
+    return {"sent": sent, "rosout": log.lines, "states": states[-5:]}
+
+
+def call(node, client, request, seconds=10.0):
+    if not client.wait_for_service(timeout_sec=seconds):
+        return None
+    future = client.call_async(request)
+    rclpy.spin_until_future_complete(node, future, timeout_sec=seconds)
+    return future.result()
+
+
+def services(node, seconds):
+    wait_for_node(node)
+    states = []
+    node.create_subscription(BladeState, topic("state"), lambda m: states.append(secs(m.header.stamp)),
+                             qos(1000))
+    c = lambda t, n: node.create_client(t, topic(n))
+    out = {}
+    out["features"] = list(call(node, c(GetSimulatorFeatures, "get_simulator_features"),
+                                GetSimulatorFeatures.Request()).features.features)
+    r = call(node, c(Trigger, "pause"), Trigger.Request())
+    out["pause"] = [r.success, r.message]
+    spin_for(node, 0.5)
+    n_paused = len(states)
+    spin_for(node, 0.5)
+    out["received_while_paused"] = len(states) - n_paused
+    out["state_paused"] = call(node, c(GetSimulationState, "get_simulation_state"),
+                               GetSimulationState.Request()).state.state
+    t_before = states[-1] if states else None
+    r = call(node, c(StepSimulation, "step_simulation"), StepSimulation.Request(steps=5000))
+    out["step"] = [r.result.result, r.result.error_message]
+    spin_for(node, 0.5)
+    out["stepped_to"] = [t_before, states[-1] if states else None]
+    r = call(node, c(Trigger, "unpause"), Trigger.Request())
+    out["unpause"] = [r.success, r.message]
+    r = call(node, c(SetSimulationState, "set_simulation_state"),
+             SetSimulationState.Request(state=SimulationState(state=SimulationState.STATE_PLAYING)))
+    out["set_playing_again"] = [r.result.result, r.result.error_message]
+    r = call(node, c(StepSimulation, "step_simulation"), StepSimulation.Request(steps=10))
+    out["step_while_running"] = [r.result.result, r.result.error_message]
+    n = len(states)
+    spin_for(node, 0.5)
+    out["received_after_unpause"] = len(states) - n
+    return out
+
+
+def params(node, seconds):
+    from rclpy.parameter_client import AsyncParameterClient
+    wait_for_node(node)
+    client = AsyncParameterClient(node, f"/{NS}{NODE}")
+    if not client.wait_for_services(timeout_sec=10.0):
+        return {"error": "parameter services not found"}
+
+    def done(f):
+        rclpy.spin_until_future_complete(node, f, timeout_sec=10.0)
+        return f.result()
+
+    out = {}
+    listed = done(client.list_parameters())
+    out["names"] = list(listed.result.names)
+    got = done(client.get_parameters(["excitation.amplitude", "blade.mass", "no.such"]))
+    out["get"] = [[v.type, v.double_value] for v in got.values]
+    types = done(client.get_parameter_types(["excitation.amplitude", "publish_clock", "no.such"]))
+    out["types"] = list(types.types)
+    described = done(client.describe_parameters(["damper.mass", "excitation.amplitude", "publish_rate",
+                                                 "use_sim_time", "integration.step", "no.such"]))
+    out["describe"] = [{"name": d.name, "type": d.type, "description": d.description,
+                        "additional_constraints": d.additional_constraints, "read_only": d.read_only,
+                        "floating_point_range": [[r.from_value, r.to_value] for r in d.floating_point_range],
+                        "integer_range": [[r.from_value, r.to_value] for r in d.integer_range]}
+                       for d in described.descriptors]
+    set_ok = done(client.set_parameters([Parameter("excitation.amplitude", value=250.0)]))
+    set_bad = done(client.set_parameters([Parameter("blade.mass", value=-1.0),
+                                          Parameter("damper.mass", value=0.02)]))
+    out["set"] = [[r.successful, r.reason] for r in set_ok.results + set_bad.results]
+    atomic = done(client.set_parameters_atomically([Parameter("excitation.amplitude", value=260.0),
+                                                    Parameter("excitation.amplitude", value=-3.0)]))
+    out["set_atomically_bad"] = [atomic.result.successful, atomic.result.reason]
+    after = done(client.get_parameters(["excitation.amplitude"]))
+    out["amplitude_after"] = after.values[0].double_value
+    return out
+
+
+def stall_child(seconds):
+    """The subscriber that will be frozen: counts what it gets, prints it at the end."""
+    count = [0]
+    node = Node("frozen_listener")
+    node.create_subscription(BladeState, topic("state"), lambda m: count.__setitem__(0, count[0] + 1),
+                             qos(10))
+    print("ready", flush=True)
+    spin_for(node, seconds)
+    print(json.dumps({"frozen_received": count[0]}), flush=True)
+
+
+def stall(node, seconds):
+    depth = int(os.environ.get("PEER_DEPTH", "1000"))
+    stamps = []
+    node.create_subscription(BladeState, topic("state"), lambda m: stamps.append(secs(m.header.stamp)),
+                             qos(depth))
+    wait_for_node(node)
+    child = subprocess.Popen([sys.executable, __file__, "stall_child", str(seconds + 2)],
+                             stdout=subprocess.PIPE, text=True)
+    child.stdout.readline()
+    spin_for(node, 2.0)
+    gids = {i.node_name: bytes(i.endpoint_gid[:16]).hex()
+            for i in node.get_subscriptions_info_by_topic(topic("state"))}
+    os.kill(child.pid, signal.SIGSTOP)
+    frozen_at = stamps[-1] if stamps else None
+    spin_for(node, seconds)
+    os.kill(child.pid, signal.SIGCONT)
+    thawed_at = stamps[-1] if stamps else None
+    rest = child.communicate(timeout=seconds + 10)[0]
+    frozen = json.loads(rest.strip().splitlines()[-1]) if rest.strip() else {}
+    return {"stamps": stamps, "frozen_at": frozen_at, "thawed_at": thawed_at, "gids": gids, **frozen}
+
+
+def once(node, seconds):
+    """`ros2 topic pub --once` and `ros2 service call`, N times each: a fresh publisher (or
+    client) that waits for the match, sends one message (or request) and is destroyed."""
+    n = int(os.environ.get("ONCE_COUNT", "100"))
+    log = Rosout(node)
+    wait_for_node(node)
+    sent_valid, sent_bad, answered = 0, 0, 0
+    for i in range(n):
+        pub = node.create_publisher(Float64, topic("excitation_amplitude_cmd"), qos(10))
+        publish_matched(node, pub, Float64(data=100.0 + i))
+        node.destroy_publisher(pub)
+        sent_valid += 1
+    for i in range(n):
+        pub = node.create_publisher(Float64, topic("excitation_amplitude_cmd"), qos(10))
+        publish_matched(node, pub, Float64(data=-1.0 - i))
+        node.destroy_publisher(pub)
+        sent_bad += 1
+    for i in range(n):
+        cl = node.create_client(Trigger, topic("pause" if i % 2 == 0 else "unpause"))
+        r = call(node, cl, Trigger.Request(), seconds=10.0)
+        node.destroy_client(cl)
+        answered += r is not None
+    spin_for(node, 3.0)
+    accepted = [float(l["msg"].split()[-1]) for l in log.matching("accepted excitation_amplitude_cmd")]
+    refused = [l["msg"] for l in log.matching("excitation_amplitude_cmd") if "accepted" not in l["msg"]]
+    return {"sent_valid": sent_valid, "sent_bad": sent_bad, "accepted": accepted,
+            "refused": len(refused), "service_answers": answered, "service_calls": n}
+
+
+def main():
+    mode, seconds = sys.argv[1], float(sys.argv[2])
+    rclpy.init()
+    if mode == "stall_child":
+        stall_child(seconds)
+        return
+    overrides = [Parameter("use_sim_time", value=True)] if mode == "sim_time" else []
+    node = Node("rclpy_peer", parameter_overrides=overrides)
+    out = globals()[mode](node, seconds)
+    print(json.dumps(clean(out)))
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,150 @@
+//! The type hashes and type descriptions of `node::type_hash` against the ones rosidl
+//! generated, for every message type the node knows and every service it serves: the JSON
+//! that rosidl_generator_type_description writes to `<prefix>/share/<pkg>/<msg|srv>/<Name>.json`,
+//! found through `AMENT_PREFIX_PATH` (the venv for the standard packages, the colcon workspace
+//! for `blade_dynamics` and `simulation_interfaces`):
+//!
+//! ```sh
+//! launch_scripts/setup_ros.sh          # once
+//! . launch_scripts/ros_env.sh && cargo test --release --test type_hash
+//! ```
+
+use blade_dynamics::node::msg::{
+    self, DescribeParameters, GetParameterTypes, GetParameters, GetSimulationState,
+    GetSimulatorFeatures, ListParameters, ResetSimulation, RosService, SetParameters,
+    SetParametersAtomically, SetSimulationState, StepSimulation, Trigger,
+};
+use blade_dynamics::node::type_hash::{
+    self, ServiceTypeHashes, service_type_description, service_type_hashes,
+};
+use serde_json::Value;
+use std::path::PathBuf;
+
+/// The install prefixes in `AMENT_PREFIX_PATH`; a missing variable fails the test, since
+/// without it nothing would be compared.
+fn prefixes() -> Vec<PathBuf> {
+    let path = std::env::var("AMENT_PREFIX_PATH").unwrap_or_default();
+    let prefixes: Vec<PathBuf> = path
+        .split(':')
+        .filter(|p| !p.is_empty())
+        .map(PathBuf::from)
+        .collect();
+    assert!(
+        !prefixes.is_empty(),
+        "AMENT_PREFIX_PATH is not set, so rosidl's type hashes cannot be found: run \
+         launch_scripts/setup_ros.sh once, then `. launch_scripts/ros_env.sh && cargo test \
+         --release --test type_hash` (or launch_scripts/run_tests.sh)"
+    );
+    prefixes
+}
+
+/// rosidl's `<Name>.json` for `package/kind/name` (`kind` is `msg` or `srv`).
+fn generated(package: &str, kind: &str, name: &str) -> Value {
+    let relative = format!("share/{package}/{kind}/{name}.json");
+    let prefixes = prefixes();
+    let Some(path) = prefixes
+        .iter()
+        .map(|p| p.join(&relative))
+        .find(|p| p.is_file())
+    else {
+        panic!(
+            "no {relative} under AMENT_PREFIX_PATH {prefixes:?}: run launch_scripts/setup_ros.sh"
+        );
+    };
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The `hash_string` of `type_name` in a generated JSON's `type_hashes`.
+fn generated_hash<'a>(json: &'a Value, type_name: &str) -> &'a str {
+    json["type_hashes"]
+        .as_array()
+        .and_then(|hashes| hashes.iter().find(|h| h["type_name"] == type_name))
+        .and_then(|h| h["hash_string"].as_str())
+        .unwrap_or_else(|| panic!("no hash of {type_name} in its JSON"))
+}
+
+#[test]
+fn every_message_hash_and_description_is_rosidls() {
+    let names: Vec<&str> = msg::DEFINITIONS
+        .iter()
+        .chain(msg::SIMULATION_INTERFACES_MSGS)
+        .chain(msg::RCL_INTERFACES_MSGS)
+        .map(|(name, _)| *name)
+        .collect();
+    let mut wrong = Vec::new();
+    for name in &names {
+        let (package, short) = name.split_once('/').expect("pkg/Name");
+        let json = generated(package, "msg", short);
+        let type_name = format!("{package}/msg/{short}");
+        let hash = type_hash::message_type_hash(name).unwrap_or_else(|e| panic!("{e}"));
+        let expected = generated_hash(&json, &type_name);
+        if hash != expected {
+            wrong.push(format!("{type_name}: {hash}, rosidl {expected}"));
+        }
+        let description = type_hash::type_description(name).unwrap_or_else(|e| panic!("{e}"));
+        if serde_json::to_value(&description).ok().as_ref() != Some(&json["type_description_msg"]) {
+            wrong.push(format!("{type_name}: description differs from rosidl's"));
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    eprintln!(
+        "{} message types: hashes and descriptions as rosidl's",
+        names.len()
+    );
+}
+
+/// What differs between our hashes and description of `S` and rosidl's.
+fn service_differences<S: RosService>() -> Vec<String> {
+    let json = generated(S::PACKAGE, "srv", S::NAME);
+    let name = format!("{}/srv/{}", S::PACKAGE, S::NAME);
+    let hashes = service_type_hashes::<S>().unwrap_or_else(|e| panic!("{e}"));
+    let ServiceTypeHashes {
+        service,
+        request,
+        response,
+        event,
+    } = &hashes;
+    let mut wrong = Vec::new();
+    for (type_name, hash) in [
+        (name.clone(), service),
+        (format!("{name}_Request"), request),
+        (format!("{name}_Response"), response),
+        (format!("{name}_Event"), event),
+    ] {
+        let expected = generated_hash(&json, &type_name);
+        if hash != expected {
+            wrong.push(format!("{type_name}: {hash}, rosidl {expected}"));
+        }
+    }
+    let description = service_type_description::<S>().unwrap_or_else(|e| panic!("{e}"));
+    if serde_json::to_value(&description).ok().as_ref() != Some(&json["type_description_msg"]) {
+        wrong.push(format!("{name}: description differs from rosidl's"));
+    }
+    wrong
+}
+
+#[test]
+fn every_service_hash_and_description_is_rosidls() {
+    let checks: [fn() -> Vec<String>; 12] = [
+        service_differences::<Trigger>,
+        service_differences::<ResetSimulation>,
+        service_differences::<StepSimulation>,
+        service_differences::<GetSimulationState>,
+        service_differences::<SetSimulationState>,
+        service_differences::<GetSimulatorFeatures>,
+        service_differences::<ListParameters>,
+        service_differences::<GetParameters>,
+        service_differences::<GetParameterTypes>,
+        service_differences::<SetParameters>,
+        service_differences::<SetParametersAtomically>,
+        service_differences::<DescribeParameters>,
+    ];
+    let wrong: Vec<String> = checks.iter().flat_map(|check| check()).collect();
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    eprintln!(
+        "{} service types: hashes of service, request, response and event, and descriptions, as rosidl's",
+        checks.len()
+    );
+}
