@@ -14,6 +14,7 @@
 //! Runs itself inside a private loopback network namespace (launch_scripts/netns.sh), like the
 //! DDS tests. A benchmark: it prints a table and asserts nothing.
 
+mod common;
 use blade_dynamics::node::msg::{BladeState, RosMessage, SimulationStats};
 use ros2_client::{Context, ContextOptions, Name, NodeName, NodeOptions, QosProfile};
 use std::path::Path;
@@ -174,18 +175,8 @@ fn measure(n: usize) {
 }
 
 fn main() {
-    if !std::env::args().any(|a| a == "--bench") {
-        println!("fleet: benchmark only; run `cargo bench --bench fleet`");
+    if !common::run_in_netns("fleet") {
         return;
-    }
-    if std::env::var("BLADE_NETNS_INSIDE").as_deref() != Ok("1") {
-        let exe = std::env::current_exe().unwrap();
-        let status = Command::new(Path::new(ROOT).join("launch_scripts/netns.sh"))
-            .arg(exe)
-            .args(std::env::args().skip(1))
-            .status()
-            .expect("launch_scripts/netns.sh runs");
-        std::process::exit(status.code().unwrap_or(1));
     }
     let sizes: Vec<usize> = std::env::args()
         .skip(1)

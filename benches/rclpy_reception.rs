@@ -19,8 +19,8 @@
 //! script's callback. The node's own drops and the achieved real-time factor come from its
 //! `stats`, so that a node slowed by its subscriber is told apart from a subscriber that loses.
 
+mod common;
 use serde_json::Value as Json;
-use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
@@ -153,20 +153,8 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn main() {
-    // `cargo bench` passes --bench; `cargo test --all-targets` runs this binary without it,
-    // and a test run has no use for 3 minutes of DDS traffic.
-    if !std::env::args().any(|a| a == "--bench") {
-        println!("rclpy_reception: benchmark only; run `cargo bench --bench rclpy_reception`");
+    if !common::run_in_netns("rclpy_reception") {
         return;
-    }
-    if std::env::var("BLADE_NETNS_INSIDE").as_deref() != Ok("1") {
-        let exe = std::env::current_exe().unwrap();
-        let status = Command::new(Path::new(ROOT).join("launch_scripts/netns.sh"))
-            .arg(exe)
-            .args(std::env::args().skip(1))
-            .status()
-            .expect("launch_scripts/netns.sh runs");
-        std::process::exit(status.code().unwrap_or(1));
     }
 
     let mut rows = Vec::new();

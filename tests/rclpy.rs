@@ -250,30 +250,7 @@ fn rclpy_receives_every_stream_complete_and_equal_to_the_core() {
     };
     grid("state", states.iter().map(|s| f(&s[0])).collect());
     for s in states {
-        let c = at(f(&s[0]));
-        let expect = [
-            c.time,
-            c.y1,
-            c.v1,
-            c.y2,
-            c.v2,
-            c.normal_load,
-            c.friction_force,
-            c.contact as u8 as f64,
-            c.disc_speed,
-            c.disc_acceleration,
-            c.excitation_force,
-            c.undamped_y1,
-            c.relative_displacement(),
-        ];
-        for (i, e) in expect.iter().enumerate().skip(1) {
-            assert!(
-                same(f(&s[i]), *e),
-                "state at t = {}: field {i} {} vs core {e}",
-                c.time,
-                s[i]
-            );
-        }
+        common::assert_state_row_is_the_core(s, at(f(&s[0])));
     }
     let joints = out["joint_states"].as_array().unwrap();
     assert!(joints.len() > 150);

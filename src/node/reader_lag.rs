@@ -1,5 +1,5 @@
 //! Which subscriber is not keeping up. A reliable keep-last writer overwrites its oldest samples
-//! rather than wait for a slow reader (the patched rustdds, `patches/rustdds/PATCHES.md` 1 and 5),
+//! rather than wait for a slow reader (the patched rustdds, `vendor/rustdds/PATCHES.md` 1 and 5),
 //! so one frozen subscriber costs the others nothing; what it missed is counted per reader, and
 //! this turns the counts into `/rosout` warnings that name it, at most one per reader and topic
 //! every [`WARN_EVERY`].

@@ -122,3 +122,34 @@ pub fn core_samples(
 pub fn same(a: f64, b: f64) -> bool {
     a == b || (a.is_nan() && b.is_nan())
 }
+
+/// A `state` message as the peers write it (`[stamp, y1, v1, y2, v2, N, f1, contact, w, alpha,
+/// Q1, undamped y1, y1 - y2]`) carries exactly the core's sample `c`.
+pub fn assert_state_row_is_the_core(
+    row: &serde_json::Value,
+    c: &blade_dynamics::integrator::Sample,
+) {
+    let expect = [
+        c.time,
+        c.y1,
+        c.v1,
+        c.y2,
+        c.v2,
+        c.normal_load,
+        c.friction_force,
+        c.contact as u8 as f64,
+        c.disc_speed,
+        c.disc_acceleration,
+        c.excitation_force,
+        c.undamped_y1,
+        c.relative_displacement(),
+    ];
+    for (i, e) in expect.iter().enumerate().skip(1) {
+        let got = row[i].as_f64().unwrap_or(f64::NAN);
+        assert!(
+            same(got, *e),
+            "state at t = {}: field {i} is {got} on the wire, {e} in the core",
+            c.time
+        );
+    }
+}
