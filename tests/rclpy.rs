@@ -566,6 +566,6 @@ fn every_once_publisher_and_fresh_client_is_heard() {
     );
     assert_eq!(
         out["service_answers"], 100,
-        "answers to 100 fresh Trigger clients"
+        "answers to 100 fresh Trigger clients\n{log}"
     );
 }

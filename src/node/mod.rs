@@ -466,17 +466,36 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         subscription(&mut node, &dp, &cfg, "excitation_amplitude_cmd")?;
 
     let mapping = services::service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref());
-    serve_control::<Trigger>(&mut node, &cfg, mapping, "pause", &control_tx, |_, tx| {
-        Control::Pause(tx)
-    })?;
-    serve_control::<Trigger>(&mut node, &cfg, mapping, "unpause", &control_tx, |_, tx| {
-        Control::Unpause(tx)
-    })?;
-    serve_control::<Trigger>(&mut node, &cfg, mapping, "reset", &control_tx, |_, tx| {
-        Control::Reset(tx)
-    })?;
     serve_control::<Trigger>(
         &mut node,
+        &dp,
+        &cfg,
+        mapping,
+        "pause",
+        &control_tx,
+        |_, tx| Control::Pause(tx),
+    )?;
+    serve_control::<Trigger>(
+        &mut node,
+        &dp,
+        &cfg,
+        mapping,
+        "unpause",
+        &control_tx,
+        |_, tx| Control::Unpause(tx),
+    )?;
+    serve_control::<Trigger>(
+        &mut node,
+        &dp,
+        &cfg,
+        mapping,
+        "reset",
+        &control_tx,
+        |_, tx| Control::Reset(tx),
+    )?;
+    serve_control::<Trigger>(
+        &mut node,
+        &dp,
         &cfg,
         mapping,
         "start_recording",
@@ -485,6 +504,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     )?;
     serve_control::<Trigger>(
         &mut node,
+        &dp,
         &cfg,
         mapping,
         "stop_recording",
@@ -493,6 +513,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     )?;
     serve_control::<ResetSimulation>(
         &mut node,
+        &dp,
         &cfg,
         mapping,
         "reset_simulation",
@@ -501,6 +522,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     )?;
     serve_control::<StepSimulation>(
         &mut node,
+        &dp,
         &cfg,
         mapping,
         "step_simulation",
@@ -509,6 +531,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     )?;
     serve_control::<GetSimulationState>(
         &mut node,
+        &dp,
         &cfg,
         mapping,
         "get_simulation_state",
@@ -517,6 +540,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     )?;
     serve_control::<SetSimulationState>(
         &mut node,
+        &dp,
         &cfg,
         mapping,
         "set_simulation_state",
@@ -525,6 +549,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     )?;
     serve_control::<GetSimulatorFeatures>(
         &mut node,
+        &dp,
         &cfg,
         mapping,
         "get_simulator_features",
@@ -533,10 +558,11 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     )?;
 
     let (param_tx, mut param_rx) = tokio::sync::mpsc::channel::<ParameterRequest>(64);
-    serve_parameters(&mut node, &cfg, mapping, &param_tx)?;
+    serve_parameters(&mut node, &dp, &cfg, mapping, &param_tx)?;
     let (type_tx, mut type_rx) = tokio::sync::mpsc::channel(16);
     serve::<type_description_service::GetTypeDescription, _>(
         &mut node,
+        &dp,
         &format!("{}/get_type_description", cfg.fqn()),
         mapping,
         &type_tx,
@@ -852,6 +878,7 @@ impl parameter_services::ParameterHost for NodeParameters<'_> {
 /// The six parameter services (`parameter_services`), under the node's name.
 fn serve_parameters(
     node: &mut Node,
+    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     mapping: ros2_client::ServiceMapping,
     tx: &tokio::sync::mpsc::Sender<ParameterRequest>,
@@ -864,6 +891,7 @@ fn serve_parameters(
     let at = |s: &str| format!("{fqn}/{s}");
     serve::<ListParameters, _>(
         node,
+        dp,
         &at("list_parameters"),
         mapping,
         tx,
@@ -871,6 +899,7 @@ fn serve_parameters(
     )?;
     serve::<GetParameters, _>(
         node,
+        dp,
         &at("get_parameters"),
         mapping,
         tx,
@@ -878,6 +907,7 @@ fn serve_parameters(
     )?;
     serve::<GetParameterTypes, _>(
         node,
+        dp,
         &at("get_parameter_types"),
         mapping,
         tx,
@@ -885,6 +915,7 @@ fn serve_parameters(
     )?;
     serve::<SetParameters, _>(
         node,
+        dp,
         &at("set_parameters"),
         mapping,
         tx,
@@ -892,6 +923,7 @@ fn serve_parameters(
     )?;
     serve::<SetParametersAtomically, _>(
         node,
+        dp,
         &at("set_parameters_atomically"),
         mapping,
         tx,
@@ -899,6 +931,7 @@ fn serve_parameters(
     )?;
     serve::<DescribeParameters, _>(
         node,
+        dp,
         &at("describe_parameters"),
         mapping,
         tx,
@@ -910,13 +943,14 @@ fn serve_parameters(
 /// [`Control`] for the main loop, whose answer is the response.
 fn serve_control<S: RosService>(
     node: &mut Node,
+    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     mapping: ros2_client::ServiceMapping,
     name: &str,
     control: &tokio::sync::mpsc::UnboundedSender<Control>,
     make: impl Fn(S::Request, tokio::sync::oneshot::Sender<S::Response>) -> Control + Send + 'static,
 ) -> Result<(), StartError> {
-    serve::<S, _>(node, &cfg.resolve(name), mapping, control, make)
+    serve::<S, _>(node, dp, &cfg.resolve(name), mapping, control, make)
 }
 
 /// Where a service's requests go: the controller's queue or the parameter services' queue.
@@ -942,6 +976,7 @@ impl<T: Send + 'static> RequestQueue<T> for tokio::sync::mpsc::Sender<T> {
 /// reported and skipped.
 fn serve<S: RosService, T: Send + 'static>(
     node: &mut Node,
+    dp: &rustdds::DomainParticipant,
     resolved: &str,
     mapping: ros2_client::ServiceMapping,
     queue: &impl RequestQueue<T>,
@@ -964,6 +999,8 @@ fn serve<S: RosService, T: Send + 'static>(
         )
         .map_err(dds)?;
     let queue = queue.clone();
+    let (dp, reply_topic) = (dp.clone(), format!("rr{resolved}Reply"));
+    let cyclone = matches!(mapping, ros2_client::ServiceMapping::Cyclone);
     tokio::spawn(async move {
         loop {
             match server.async_receive_request().await {
@@ -972,9 +1009,16 @@ fn serve<S: RosService, T: Send + 'static>(
                     if !queue.queue(make(req, tx)).await {
                         return;
                     }
-                    if let Ok(resp) = rx.await
-                        && let Err(e) = server.async_send_response(id, resp).await
+                    let Ok(resp) = rx.await else { continue };
+                    if !client_reader_matched(&dp, &reply_topic, id.writer_gid.into(), cyclone)
+                        .await
                     {
+                        eprintln!(
+                            "[WARN] {resolved}: the client's reply reader is not matched after \
+                             {REPLY_MATCH_WAIT:?}: replying anyway (it may not arrive)"
+                        );
+                    }
+                    if let Err(e) = server.async_send_response(id, resp).await {
                         eprintln!("[WARN] {resolved}: reply not sent: {e:?}");
                     }
                 }
@@ -987,6 +1031,47 @@ fn serve<S: RosService, T: Send + 'static>(
         }
     });
     Ok(())
+}
+
+/// Longest wait for a client's reply reader before a reply is sent (see
+/// [`client_reader_matched`]).
+const REPLY_MATCH_WAIT: std::time::Duration = std::time::Duration::from_secs(1);
+
+/// Whether the node's writer on `reply_topic` has matched the reader the reply is for, waiting
+/// for it up to [`REPLY_MATCH_WAIT`]. Replies are volatile: one written before the node has
+/// matched a fresh client's reader (discovery runs behind the request, which the patched
+/// rustdds keeps) never reaches it. rmw_fastrtps_cpp's servers wait the same way.
+///
+/// `client` is the request id's GUID. A Fast DDS client (rmw_fastrtps_cpp) puts its reply
+/// reader's GUID there: that reader, exactly, must be matched. Other clients give their request
+/// writer's GUID (Cyclone's mapping only its first 8 bytes): then a reader of the same
+/// participant will do (the first 12 bytes, or 8 for `cyclone`), which is exact for a client
+/// alone in its participant, as `ros2 service call` is.
+async fn client_reader_matched(
+    dp: &rustdds::DomainParticipant,
+    reply_topic: &str,
+    client: rustdds::GUID,
+    cyclone: bool,
+) -> bool {
+    let id = client.to_bytes();
+    let participant = if cyclone { 8 } else { 12 };
+    let is_reader = client.entity_id.kind().is_reader();
+    let deadline = tokio::time::Instant::now() + REPLY_MATCH_WAIT;
+    loop {
+        let matched = dp
+            .writers_on_topic(reply_topic)
+            .into_iter()
+            .filter_map(|w| dp.reader_lag(w))
+            .flatten()
+            .any(|l| {
+                l.reader == client
+                    || (!is_reader && l.reader.to_bytes()[..participant] == id[..participant])
+            });
+        if matched || tokio::time::Instant::now() >= deadline {
+            return matched;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(2)).await;
+    }
 }
 
 async fn shutdown_signal() {

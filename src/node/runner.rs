@@ -816,3 +816,46 @@ pub fn run_until(
     let _ = r.stop_recording();
     result.is_ok()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Publication instants the pacing lets through at once, without waiting, when it is
+    /// `late` behind at `period` per instant.
+    fn burst_after_delay(late: Duration, period: Duration) -> u32 {
+        let mut pacing = Pacing::new(1.0, 0.0);
+        pacing.wall_ref -= late;
+        let mut burst = 0;
+        for k in 1..10_000u32 {
+            let before = Instant::now();
+            pacing.wait_for(k as f64 * period.as_secs_f64(), period);
+            if before.elapsed() >= period / 2 {
+                // It had to wait: the catch-up is over.
+                return burst;
+            }
+            burst += 1;
+        }
+        burst
+    }
+
+    /// After a stall the node catches up with at most MAX_CATCH_UP instants back to back
+    /// (plus the one that finds it late), so that a depth-10 subscriber keeps them all.
+    #[test]
+    fn a_stall_is_followed_by_a_bounded_burst() {
+        let period = Duration::from_millis(1);
+        for late in [10, 100, 1000] {
+            let burst = burst_after_delay(Duration::from_millis(late), period);
+            assert!(
+                burst <= MAX_CATCH_UP + 1,
+                "{burst} instants at once after {late} ms late"
+            );
+        }
+        // A delay shorter than the bound (3.5 periods of 10 ms) is caught up in full: three
+        // instants at once, then the pacing waits for the fourth.
+        assert_eq!(
+            burst_after_delay(Duration::from_millis(35), Duration::from_millis(10)),
+            3
+        );
+    }
+}

@@ -1,6 +1,6 @@
 """`ros2 topic pub --once` and `ros2 service call`, done by a Cyclone DDS peer, N times each:
-a fresh writer (or client) waits until it sees the node's reader matched, sends one sample (or
-request) and is deleted at once. Written without any code of this project's Rust side.
+a fresh writer (or a client in a fresh participant, as `ros2 service call` is) waits until it
+sees the node's reader matched, sends one sample (or request) and is deleted at once. Written without any code of this project's Rust side.
 
     python3 tests/wire/once_peer.py once SECONDS      # ONCE_COUNT times each (default 100)
 
@@ -52,13 +52,15 @@ def main():
             drain()
     answered = 0
     for i in range(n):
+        # A fresh client alone in a fresh participant, as `ros2 service call` is.
         name = "pause" if i % 2 == 0 else "unpause"
-        p.service(name, bt.TriggerRequest, bt.TriggerResponse)
-        _, w, r = p.services[name]
+        q = Peer(False)
+        q.service(name, bt.TriggerRequest, bt.TriggerResponse)
+        _, w, r = q.services[name]
         matched(w, "get_matched_subscriptions")
         matched(r, "get_matched_publications")
-        answered += p.call(name, timeout=10.0, structure_needs_at_least_one_member=0) is not None
-        del p.services[name], w, r
+        answered += q.call(name, timeout=10.0, structure_needs_at_least_one_member=0) is not None
+        del q, w, r
         drain()
     end = time.time() + 3.0
     while time.time() < end:
