@@ -851,11 +851,16 @@ mod tests {
                 "{burst} instants at once after {late} ms late"
             );
         }
-        // A delay shorter than the bound (3.5 periods of 10 ms) is caught up in full: three
-        // instants at once, then the pacing waits for the fourth.
-        assert_eq!(
-            burst_after_delay(Duration::from_millis(35), Duration::from_millis(10)),
-            3
-        );
+        // A delay shorter than the bound is caught up (the clock keeps its anchor); a longer
+        // one re-anchors it.
+        let period = Duration::from_millis(10);
+        for (late, re_anchored) in [(25, false), (100, true)] {
+            let mut pacing = Pacing::new(1.0, 0.0);
+            pacing.wall_ref -= period + Duration::from_millis(late);
+            let anchor = pacing.wall_ref;
+            pacing.wait_for(period.as_secs_f64(), period);
+            assert_eq!(pacing.wall_ref != anchor, re_anchored, "{late} ms late");
+            assert_eq!(pacing.overruns, 1);
+        }
     }
 }
