@@ -535,7 +535,7 @@ fn every_once_writer_and_fresh_client_of_a_cyclone_peer_is_heard() {
         out["refused"], 100,
         "refusals on /rosout of 100 bad once-commands"
     );
-    // One call in about 600 (seen: 1 of 100 in 2 of 12 runs) goes unanswered for this peer
+    // One call in about 1500 (seen: 1 of 100 in 2 of 30 runs) goes unanswered for this peer
     // alone: a fresh Cyclone participant per call. Not yet understood; the rclpy test of the
     // same (tests/rclpy.rs) gets every answer.
     let answered = out["service_answers"].as_u64().unwrap_or(0);
