@@ -466,51 +466,18 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         subscription(&mut node, &dp, &cfg, "excitation_amplitude_cmd")?;
 
     let mapping = services::service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref());
-    serve_control::<Trigger>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "pause",
-        &control_tx,
-        |_, tx| Control::Pause(tx),
-    )?;
-    serve_control::<Trigger>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "unpause",
-        &control_tx,
-        |_, tx| Control::Unpause(tx),
-    )?;
-    serve_control::<Trigger>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "reset",
-        &control_tx,
-        |_, tx| Control::Reset(tx),
-    )?;
-    serve_control::<Trigger>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "start_recording",
-        &control_tx,
-        |_, tx| Control::StartRecording(Some(tx)),
-    )?;
-    serve_control::<Trigger>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "stop_recording",
-        &control_tx,
-        |_, tx| Control::StopRecording(Some(tx)),
-    )?;
+    type MakeTrigger =
+        fn(msg::EmptyRequest, tokio::sync::oneshot::Sender<msg::TriggerResponse>) -> Control;
+    let triggers: [(&str, MakeTrigger); 5] = [
+        ("pause", |_, tx| Control::Pause(tx)),
+        ("unpause", |_, tx| Control::Unpause(tx)),
+        ("reset", |_, tx| Control::Reset(tx)),
+        ("start_recording", |_, tx| Control::StartRecording(Some(tx))),
+        ("stop_recording", |_, tx| Control::StopRecording(Some(tx))),
+    ];
+    for (name, make) in triggers {
+        serve_control::<Trigger>(&mut node, &dp, &cfg, mapping, name, &control_tx, make)?;
+    }
     serve_control::<ResetSimulation>(
         &mut node,
         &dp,
