@@ -11,28 +11,9 @@
 //! without them these tests fail and say so. Each test has its own DDS domain (60-62).
 
 use serde_json::Value as Json;
-use std::process::Command;
 
 mod common;
 use common::{ROOT, exclusive, inside_netns};
-
-/// Fails, saying how to get it, unless `python3` has what the examples import.
-fn require_rclpy() {
-    let probe = Command::new("python3")
-        .args([
-            "-c",
-            "import rclpy, rmw_fastrtps_cpp, matplotlib, blade_dynamics.msg",
-        ])
-        .output()
-        .expect("python3 runs");
-    assert!(
-        probe.status.success(),
-        "rclpy, our messages or matplotlib are not installed for the python3 on PATH: run the \
-         tests with launch_scripts/run_tests.sh, or source launch_scripts/ros_env.sh first (after \
-         launch_scripts/setup_ros.sh)\n{}",
-        String::from_utf8_lossy(&probe.stderr)
-    );
-}
 
 /// Starts `blade_node --ros-args NODE_ARGS` in DDS domain `domain`, runs
 /// `python3 examples/EXAMPLE ARGS` (at most 120 s) alongside it, stops the node with SIGINT and
@@ -43,33 +24,17 @@ fn node_and_example(
     args: &[&str],
     domain: u16,
 ) -> (String, String) {
-    require_rclpy();
-    let dir = tempfile::tempdir().unwrap();
-    let (out, log) = (dir.path().join("example.out"), dir.path().join("node.log"));
-    let script = format!(
-        "{node} --ros-args {node_args} 2>{log} & NODE=$!; \
-         timeout 120 python3 {ROOT}/examples/{example} {args} >{out}; EX=$?; \
-         kill -INT $NODE; wait $NODE; NODE_RC=$?; \
-         [ $EX -eq 0 ] || {{ echo {example} exited $EX >&2; exit 1; }}; exit $NODE_RC",
-        node = env!("CARGO_BIN_EXE_blade_node"),
-        node_args = node_args.join(" "),
-        args = args.join(" "),
-        log = log.display(),
-        out = out.display(),
+    common::require_python("rclpy, rmw_fastrtps_cpp, matplotlib, blade_dynamics.msg");
+    let command = format!(
+        "timeout 120 python3 {ROOT}/examples/{example} {}",
+        args.join(" ")
     );
-    let status = Command::new("bash")
-        .args(["-c", &script])
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .status()
-        .expect("bash");
-    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
-    let stdout = std::fs::read_to_string(&out).unwrap_or_default();
-    assert!(
-        status.success(),
-        "node or {example} failed: {status}\n{example} stdout:\n{stdout}\nnode log:\n{node_log}"
-    );
-    (stdout, node_log)
+    common::node_and_command(
+        node_args,
+        &command,
+        domain,
+        &[("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")],
+    )
 }
 
 /// The `--json` summary: the last line of the output.

@@ -22,19 +22,8 @@ fn rclpy(
     domain: u16,
     env: &[(&str, &str)],
 ) -> (Json, String) {
-    let probe = std::process::Command::new("python3")
-        .args([
-            "-c",
-            "import rclpy, rmw_fastrtps_cpp, blade_dynamics.msg, simulation_interfaces.srv",
-        ])
-        .output()
-        .expect("python3 runs");
-    assert!(
-        probe.status.success(),
-        "the rclpy peer is not installed for the python3 on PATH: run the tests with \
-         launch_scripts/run_tests.sh (it runs launch_scripts/setup_ros.sh and sources \
-         launch_scripts/ros_env.sh)\n{}",
-        String::from_utf8_lossy(&probe.stderr)
+    common::require_python(
+        "rclpy, rmw_fastrtps_cpp, blade_dynamics.msg, simulation_interfaces.srv",
     );
     let mut env = env.to_vec();
     env.push(("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"));

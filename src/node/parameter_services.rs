@@ -18,7 +18,7 @@
 //! `/parameter_events` is published, as for any ROS 2 node.
 
 use super::check_parameter_set;
-use crate::config::{PARAMETERS, ParamSpec, Parameters, Rule};
+use crate::config::{ParamSpec, Parameters, Rule};
 use ros2_client::ParameterValue;
 use ros2_client::parameters::raw::{
     self, FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult,
@@ -320,11 +320,6 @@ pub fn descriptor(spec: &ParamSpec) -> ParameterDescriptor {
     }
 }
 
-/// Every parameter of the table has a descriptor (used by the tests).
-pub fn descriptors() -> Vec<ParameterDescriptor> {
-    PARAMETERS.iter().map(descriptor).collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -367,6 +362,15 @@ mod tests {
         assert_eq!(d.r#type, ParameterType::DOUBLE);
         let unknown = describe("no.such", None);
         assert_eq!(unknown.r#type, ParameterType::NOT_SET);
-        assert_eq!(descriptors().len(), PARAMETERS.len());
+        for spec in crate::config::PARAMETERS {
+            let d = descriptor(spec);
+            assert_eq!(d.name, spec.name);
+            assert!(
+                !d.description.is_empty(),
+                "{} has no description",
+                spec.name
+            );
+            assert_eq!(d.read_only, !spec.live, "{}", spec.name);
+        }
     }
 }

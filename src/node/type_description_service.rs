@@ -3,11 +3,10 @@
 //! type the node uses, so that a tool that has a topic's type hash but not its package can
 //! decode it. Answers come from [`super::type_hash`]; this module only maps the request.
 
-use super::msg::{
-    self, DEFINITIONS, RCL_INTERFACES_MSGS, RosService, SIMULATION_INTERFACES_MSGS, definition,
-};
+use super::msg::{self, RosService};
 use super::type_hash::{
-    self, TypeDescription, TypeHashError, service_type_description, service_type_hashes,
+    self, TypeDescription, TypeHashError, node_definition, service_type_description,
+    service_type_hashes,
 };
 use serde::{Deserialize, Serialize};
 
@@ -106,28 +105,6 @@ fn services() -> Vec<Service> {
     ]
 }
 
-/// Whether `pkg/msg/Name` is a message type the node has a definition of.
-fn known_message(name: &str) -> bool {
-    let short = name.replace("/msg/", "/");
-    DEFINITIONS
-        .iter()
-        .chain(SIMULATION_INTERFACES_MSGS)
-        .chain(RCL_INTERFACES_MSGS)
-        .any(|(n, _)| *n == short)
-}
-
-/// The `.msg` text of a message type of the node, from any of its definition lists.
-fn message_text(name: &str) -> Option<&'static str> {
-    let short = name.replace("/msg/", "/");
-    definition(&short).or_else(|| {
-        SIMULATION_INTERFACES_MSGS
-            .iter()
-            .chain(RCL_INTERFACES_MSGS)
-            .find(|(n, _)| *n == short)
-            .map(|(_, t)| *t)
-    })
-}
-
 /// Longest type name or hash echoed in a refusal.
 const MAX_ECHO: usize = 80;
 
@@ -160,7 +137,7 @@ pub fn answer(request: &GetTypeDescriptionRequest) -> GetTypeDescriptionResponse
             .into_iter()
             .find(|s| s.name == name)
             .map(|s| ((s.description)(), (s.hash)()))
-    } else if name.contains("/msg/") && known_message(name) {
+    } else if name.contains("/msg/") && node_definition(name).is_some() {
         Some((
             type_hash::type_description(name),
             type_hash::message_type_hash(name),
@@ -210,7 +187,7 @@ fn sources(name: &str, description: &TypeDescription) -> Vec<TypeSource> {
                 raw_file_contents: s.text.to_string(),
             });
         }
-    } else if let Some(text) = message_text(name) {
+    } else if let Some(text) = node_definition(name) {
         out.push(TypeSource {
             type_name: name.to_string(),
             encoding: "msg".into(),
@@ -218,7 +195,7 @@ fn sources(name: &str, description: &TypeDescription) -> Vec<TypeSource> {
         });
     }
     for r in &description.referenced_type_descriptions {
-        if let Some(text) = message_text(&r.type_name) {
+        if let Some(text) = node_definition(&r.type_name) {
             out.push(TypeSource {
                 type_name: r.type_name.clone(),
                 encoding: "msg".into(),

@@ -201,16 +201,22 @@ pub fn service_type_description<S: RosService>() -> Result<TypeDescription, Type
 /// The `.msg` text of `pkg/Name`, as far as this module is concerned.
 type Lookup<'a> = &'a dyn Fn(&str) -> Option<String>;
 
-/// The node's definitions: [`DEFINITIONS`], [`SIMULATION_INTERFACES_MSGS`],
-/// [`RCL_INTERFACES_MSGS`] and `service_msgs/ServiceEventInfo`.
-fn project_definition(name: &str) -> Option<String> {
+/// The `.msg` text of `pkg/Name` (or `pkg/msg/Name`) among the node's definitions:
+/// [`DEFINITIONS`], [`SIMULATION_INTERFACES_MSGS`], [`RCL_INTERFACES_MSGS`] and
+/// `service_msgs/ServiceEventInfo`.
+pub fn node_definition(name: &str) -> Option<&'static str> {
+    let name = name.replace("/msg/", "/");
     DEFINITIONS
         .iter()
         .chain(SIMULATION_INTERFACES_MSGS)
         .chain(RCL_INTERFACES_MSGS)
         .chain(std::iter::once(&SERVICE_EVENT_INFO))
         .find(|(n, _)| *n == name)
-        .map(|(_, text)| text.to_string())
+        .map(|(_, text)| *text)
+}
+
+fn project_definition(name: &str) -> Option<String> {
+    node_definition(name).map(str::to_string)
 }
 
 /// The element type of a field.

@@ -62,29 +62,27 @@ pub fn ok(out: std::process::Output) -> String {
     text(&out.stdout)
 }
 
-/// Starts `blade_node --ros-args NODE_ARGS` in DDS domain `domain`, runs the Python peer
-/// `peer` (a path under the repository) as `python3 PEER MODE SECONDS` with `env`, stops the
-/// node with SIGINT, and returns the peer's JSON (its stdout) and the node's stderr. Asserts
-/// that the peer and the node both exited 0. Every DDS test uses its own domain.
-pub fn node_and_python(
+/// Starts `blade_node --ros-args NODE_ARGS` in DDS domain `domain`, runs the shell command
+/// `peer` beside it with `env`, stops the node with SIGINT, and returns the peer's stdout and the
+/// node's stderr. Asserts that the peer and the node both exited 0. Every DDS test uses its own
+/// domain.
+pub fn node_and_command(
     node_args: &[&str],
     peer: &str,
-    mode: &str,
-    seconds: f64,
     domain: u16,
     env: &[(&str, &str)],
-) -> (serde_json::Value, String) {
+) -> (String, String) {
     let dir = tempfile::tempdir().unwrap();
-    let (json, log) = (dir.path().join("peer.json"), dir.path().join("node.log"));
+    let (out, log) = (dir.path().join("peer.out"), dir.path().join("node.log"));
     let script = format!(
         "{node} --ros-args {args} 2>{log} & NODE=$!; \
-         python3 {ROOT}/{peer} {mode} {seconds} >{json}; PEER=$?; \
+         {peer} >{out}; PEER=$?; \
          kill -INT $NODE; wait $NODE; NODE_RC=$?; \
          [ $PEER -eq 0 ] || {{ echo peer failed: $PEER >&2; exit 1; }}; exit $NODE_RC",
         node = env!("CARGO_BIN_EXE_blade_node"),
         args = node_args.join(" "),
         log = log.display(),
-        json = json.display(),
+        out = out.display(),
     );
     let status = Command::new("bash")
         .args(["-c", &script])
@@ -93,14 +91,45 @@ pub fn node_and_python(
         .status()
         .expect("bash");
     let node_log = std::fs::read_to_string(&log).unwrap_or_default();
+    let stdout = std::fs::read_to_string(&out).unwrap_or_default();
     assert!(
         status.success(),
-        "node or peer ({peer} {mode}) failed: {status}\nnode log:\n{node_log}"
+        "node or peer ({peer}) failed: {status}\npeer stdout:\n{stdout}\nnode log:\n{node_log}"
     );
-    let text = std::fs::read_to_string(&json).expect("peer output");
+    (stdout, node_log)
+}
+
+/// [`node_and_command`] with the Python peer `peer` (a path under the repository) run as
+/// `python3 PEER MODE SECONDS`, whose stdout is one JSON object.
+pub fn node_and_python(
+    node_args: &[&str],
+    peer: &str,
+    mode: &str,
+    seconds: f64,
+    domain: u16,
+    env: &[(&str, &str)],
+) -> (serde_json::Value, String) {
+    let command = format!("python3 {ROOT}/{peer} {mode} {seconds}");
+    let (text, node_log) = node_and_command(node_args, &command, domain, env);
     let out = serde_json::from_str(&text)
         .unwrap_or_else(|e| panic!("peer JSON: {e}\n{text}\nnode log:\n{node_log}"));
     (out, node_log)
+}
+
+/// Asserts that the `python3` on PATH imports `modules` (the real-ROS tier's peers), with the
+/// way to get them if not.
+pub fn require_python(modules: &str) {
+    let probe = Command::new("python3")
+        .args(["-c", &format!("import {modules}")])
+        .output()
+        .expect("python3 runs");
+    assert!(
+        probe.status.success(),
+        "the python3 on PATH cannot import {modules}: run the tests with \
+         launch_scripts/run_tests.sh (it runs launch_scripts/setup_ros.sh and sources \
+         launch_scripts/ros_env.sh), or do both by hand\n{}",
+        String::from_utf8_lossy(&probe.stderr)
+    );
 }
 
 /// The core's samples for the same configuration, every step up to `t_end`.

@@ -18,7 +18,6 @@ Modes (each prints one JSON object on stdout):
 Run it in the same private network namespace and ROS_DOMAIN_ID as the node.
 """
 import json
-import math
 import os
 import signal
 import subprocess
@@ -43,6 +42,9 @@ from simulation_interfaces.msg import SimulationState
 from simulation_interfaces.srv import (GetSimulationState, GetSimulatorFeatures, SetSimulationState,
                                        StepSimulation)
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "wire"))
+from jsonout import clean  # noqa: E402  (the Cyclone peers' JSON cleaning: NaN -> null)
+
 NS = os.environ.get("BLADE_NS", "")  # e.g. "disc/blade_00/"
 NODE = os.environ.get("BLADE_NODE_NAME", "blade_node")
 
@@ -54,16 +56,6 @@ def qos(depth):
 
 def secs(t):
     return t.sec + t.nanosec * 1e-9
-
-
-def clean(v):
-    if isinstance(v, float) and math.isnan(v):
-        return None
-    if isinstance(v, (list, tuple)):
-        return [clean(x) for x in v]
-    if isinstance(v, dict):
-        return {k: clean(x) for k, x in v.items()}
-    return v
 
 
 def spin_for(node, seconds, until=None):
