@@ -767,12 +767,29 @@ fn each_message<M: RosMessage + Send + Sync>(
                 Err(e) => {
                     let _ = log.send((
                         true,
-                        format!("{topic}: a message that does not decode was skipped: {e:?}"),
+                        format!(
+                            "{topic}: a message that does not decode as {} was skipped: {}",
+                            M::ros_type(),
+                            decode_reason(&e)
+                        ),
                     ));
                 }
             }
         }
     });
+}
+
+/// Why a sample did not decode, without rustdds's wrapping (topic and type are said by the
+/// caller).
+fn decode_reason(e: &ros2_client::ReadError) -> String {
+    match e {
+        ros2_client::ReadError::Deserialization { reason } => reason
+            .strip_prefix("Failed to deserialize sample bytes: ")
+            .and_then(|r| r.split(", , Topic = ").next())
+            .unwrap_or(reason)
+            .to_string(),
+        other => other.to_string(),
+    }
 }
 
 /// Applies a commanded excitation to the node's parameters (the excitation in force is

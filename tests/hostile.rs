@@ -1,0 +1,113 @@
+//! The node under hostile traffic from another process: a Cyclone DDS peer
+//! (`tests/wire/hostile_peer.py`) sending what a buggy or malicious script on the domain could.
+//!
+//! Every process that opens a DDS participant runs in a private loopback-only network
+//! namespace: under `launch_scripts/run_tests.sh` the whole suite already does; a test run any
+//! other way re-runs itself inside `launch_scripts/netns.sh` before touching DDS. Domains 70–79.
+
+use serde_json::Value as Json;
+
+mod common;
+use common::{exclusive, inside_netns};
+
+fn hostile(args: &[&str], mode: &str, seconds: f64, domain: u16) -> (Json, String) {
+    common::require_python("cyclonedds");
+    common::node_and_python(
+        args,
+        "tests/wire/hostile_peer.py",
+        mode,
+        seconds,
+        domain,
+        &[],
+    )
+}
+
+fn rosout(out: &Json) -> Vec<(u64, String)> {
+    out["rosout"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| (r[0].as_u64().unwrap(), r[1].as_str().unwrap().to_string()))
+        .collect()
+}
+
+/// A command whose payload is not exactly its type (short with declared padding, long by more
+/// than padding, a string without its NUL) is refused with a reason and changes nothing; the
+/// well-formed commands after them are taken.
+#[test]
+fn payloads_of_the_wrong_length_are_refused_and_change_nothing() {
+    if !inside_netns("payloads_of_the_wrong_length_are_refused_and_change_nothing") {
+        return;
+    }
+    let _dds = exclusive();
+    let (out, log) = hostile(&["-p disc.profile:=constant"], "lengths", 4.0, 70);
+    let log_lines = rosout(&out);
+    let accepted: Vec<&String> = log_lines
+        .iter()
+        .filter(|(_, m)| m.starts_with("accepted "))
+        .map(|(_, m)| m)
+        .collect();
+    // Only the two good commands are accepted.
+    assert_eq!(
+        accepted,
+        [
+            "accepted excitation_amplitude_cmd 123",
+            "accepted disc_speed_command DiscSpeedCommand { target_speed: 500.0, ramp_time: 0.0 }"
+        ],
+        "node log:\n{log}"
+    );
+    let refused = |topic: &str, reason: &str| {
+        log_lines
+            .iter()
+            .filter(|(level, m)| {
+                *level == 30
+                    && m.starts_with(&format!("{topic}: a message that does not decode as "))
+                    && m.contains(reason)
+            })
+            .count()
+    };
+    for (topic, reason) in [
+        ("excitation_amplitude_cmd", "unexpected end of input"),
+        ("disc_speed_command", "unexpected end of input"),
+        (
+            "disc_speed_command",
+            "sample of 20 bytes, but its type takes 16: 4 bytes left over",
+        ),
+        ("excitation_cmd", "does not end in its NUL terminator"),
+    ] {
+        assert_eq!(
+            refused(topic, reason),
+            5,
+            "{topic}: not 5 refusals with `{reason}` in {log_lines:?}"
+        );
+    }
+    // The disc kept its 600 rad/s until the good command, and the amplitude its 400 N (peak
+    // excitation within 1 % over the bad commands).
+    let sent = out["sent"].as_array().unwrap();
+    let t_good = sent.last().unwrap()[0].as_f64().unwrap();
+    let speeds = out["speeds"].as_array().unwrap();
+    let before: Vec<(f64, f64, f64)> = speeds
+        .iter()
+        .map(|r| {
+            (
+                r[0].as_f64().unwrap(),
+                r[1].as_f64().unwrap(),
+                r[2].as_f64().unwrap(),
+            )
+        })
+        .filter(|(t, _, _)| *t <= t_good)
+        .collect();
+    assert!(
+        before.len() > 100,
+        "{} states before the good command",
+        before.len()
+    );
+    assert!(before.iter().all(|(_, w, _)| *w == 600.0));
+    let peak = before
+        .iter()
+        .filter(|(t, _, _)| *t > 1.0)
+        .fold(0.0_f64, |m, (_, _, q)| m.max(q.abs()));
+    assert!((peak - 400.0).abs() < 4.0, "peak Q1 {peak} N");
+    let last = speeds.last().unwrap();
+    assert_eq!(last[1].as_f64(), Some(500.0), "the good speed command");
+}

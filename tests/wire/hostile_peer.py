@@ -1,0 +1,156 @@
+"""A hostile Cyclone DDS peer of blade_node: traffic a buggy or malicious script on the domain
+could send. Written without any code of this project's Rust side.
+
+    python3 tests/wire/hostile_peer.py lengths SECONDS   # commands whose length is wrong
+
+Prints one JSON object on stdout: what was sent (with the last state stamp seen) and what the
+node said on /rosout. Run it in the same private network namespace and ROS_DOMAIN_ID as the
+node (launch_scripts/netns.sh).
+"""
+import json
+import os
+import sys
+import time
+from dataclasses import dataclass
+
+from cyclonedds.core import Policy, Qos
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+from cyclonedds.idl.types import array, sequence, uint8, float64
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+from jsonout import clean
+from blade_types import BladeState, DiscSpeedCommand, Float64, Log
+
+QOS = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(10),
+          Policy.Durability.Volatile)
+STREAM_QOS = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(1000),
+                 Policy.Durability.Volatile)
+ROSOUT_QOS = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(100000),
+                 Policy.Durability.Volatile)
+
+
+# The wrong-length payloads, each under the real type's DDS name. A sender pads a sample to a
+# multiple of 4 bytes; DDS-XTypes (7.6.3.1.2) has it declare that padding in the last two bits
+# of the representation options. cyclonedds-python pads without declaring it (so does Fast DDS
+# under rclpy), which makes a 7-byte body plus a zero pad byte the same 8 bytes on the wire as a
+# float64 whose top byte is 0: no receiver can tell them apart. These types therefore declare
+# their padding, as XTypes says, or carry bytes that are more than padding.
+def declared_padding(cls):
+    """Makes `cls` serialise as its `data` bytes plus the padding to 4, declared in the
+    options."""
+    def serialize(self, buffer=None, endianness=None, use_version_2=None):
+        body = bytes(self.data)
+        pad = -len(body) % 4
+        return bytes([0x00, 0x01, 0x00, pad]) + body + bytes(pad)
+    cls.serialize = serialize
+    return cls
+
+
+@declared_padding
+@dataclass
+class Float64Of7(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
+    """7 bytes for a float64 (read with its pad byte as the top byte: 1.6e-306 N)."""
+    data: array[uint8, 7]
+
+
+@declared_padding
+@dataclass
+class DiscSpeedCommandOf15(IdlStruct, typename="blade_dynamics::msg::dds_::DiscSpeedCommand_"):
+    """15 bytes for two float64: target 300 rad/s, ramp_time short by its last byte."""
+    data: array[uint8, 15]
+
+
+@dataclass
+class DiscSpeedCommandOf20(IdlStruct, typename="blade_dynamics::msg::dds_::DiscSpeedCommand_"):
+    """20 bytes for two float64: target 300 rad/s, ramp 0 s, then 4 bytes that are no padding."""
+    target_speed: float64
+    ramp_time: float64
+    extra: array[uint8, 4]
+
+
+@dataclass
+class ExcitationCommandNoNul(IdlStruct, typename="blade_dynamics::msg::dds_::ExcitationCommand_"):
+    """phase_form as 6 bytes "paperX" without the NUL a CDR string ends in: read one byte
+    shorter it would be the valid "paper"."""
+    amplitude: float64
+    engine_order: float64
+    phase_form: sequence[uint8]
+
+
+def le_double(x):
+    import struct
+    return list(struct.pack("<d", x))
+
+
+def rosout_rows(reader, out):
+    for s in reader.take(N=100000):
+        out.append([s.level, s.msg])
+
+
+def main():
+    mode, seconds = sys.argv[1], float(sys.argv[2])
+    domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    dp = DomainParticipant(domain)
+    states = DataReader(dp, Topic(dp, "rt/state", BladeState, qos=STREAM_QOS), qos=STREAM_QOS)
+    rosout = DataReader(dp, Topic(dp, "rt/rosout", Log, qos=ROSOUT_QOS), qos=ROSOUT_QOS)
+    out = {"sent": [], "rosout": [], "speeds": []}
+    last = [None]
+
+    def poll():
+        for s in states.take(N=1000):
+            last[0] = s.header.stamp.sec + s.header.stamp.nanosec * 1e-9
+            out["speeds"].append([last[0], s.disc_speed, s.excitation_force])
+        rosout_rows(rosout, out["rosout"])
+
+    def writer(participant, topic, t):
+        return DataWriter(participant, Topic(participant, topic, t, qos=QOS), qos=QOS)
+
+    def wait_for_state():
+        end = time.time() + 10
+        while last[0] is None and time.time() < end:
+            poll()
+            time.sleep(0.01)
+
+    def run_for(t):
+        end = time.time() + t
+        while time.time() < end:
+            poll()
+            time.sleep(0.005)
+
+    if mode == "lengths":
+        # One participant per type name on a topic: a participant holds one type per topic.
+        dps = [DomainParticipant(domain) for _ in range(4)]
+        short_float = writer(dps[0], "rt/excitation_amplitude_cmd", Float64Of7)
+        short_speed = writer(dps[1], "rt/disc_speed_command", DiscSpeedCommandOf15)
+        no_nul = writer(dps[2], "rt/excitation_cmd", ExcitationCommandNoNul)
+        long_speed = writer(dps[3], "rt/disc_speed_command", DiscSpeedCommandOf20)
+        good_speed = writer(dp, "rt/disc_speed_command", DiscSpeedCommand)
+        good_amplitude = writer(dp, "rt/excitation_amplitude_cmd", Float64)
+        wait_for_state()
+        run_for(1.0)  # discovery of the writers settles
+        for _ in range(5):
+            short_float.write(Float64Of7(data=[0, 0, 0, 0, 0, 0, 0x79]))
+            short_speed.write(DiscSpeedCommandOf15(data=(le_double(300.0) + [0] * 7)))
+            no_nul.write(ExcitationCommandNoNul(amplitude=50.0, engine_order=1.0,
+                                                phase_form=list(b"paperX")))
+            long_speed.write(DiscSpeedCommandOf20(target_speed=300.0, ramp_time=0.0,
+                                                  extra=[1, 2, 3, 4]))
+            out["sent"].append([last[0], "bad"])
+            run_for(0.1)
+        run_for(1.0)
+        # Well-formed commands after them still work: the subscriptions go on.
+        good_amplitude.write(Float64(data=123.0))
+        good_speed.write(DiscSpeedCommand(target_speed=500.0, ramp_time=0.0))
+        out["sent"].append([last[0], "good"])
+        run_for(max(0.0, seconds - 2.5))
+    else:
+        raise SystemExit(f"unknown mode {mode!r}")
+    json.dump(clean(out), sys.stdout)
+
+
+if __name__ == "__main__":
+    main()
