@@ -111,3 +111,39 @@ fn payloads_of_the_wrong_length_are_refused_and_change_nothing() {
     let last = speeds.last().unwrap();
     assert_eq!(last[1].as_f64(), Some(500.0), "the good speed command");
 }
+
+/// A service reply too large for one DATA goes out as DATA_FRAG with the request's identity in
+/// inline QoS; Cyclone DDS takes it, and no client connected at the time is wedged after it.
+/// (rustdds wrote a stray byte before the inline QoS of every DATA_FRAG: Cyclone dropped the
+/// fragments and every connected client's in-order reader waited for the lost reply.)
+#[test]
+fn a_fragmented_reply_reaches_its_client_and_wedges_nobody() {
+    if !inside_netns("a_fragmented_reply_reaches_its_client_and_wedges_nobody") {
+        return;
+    }
+    let _dds = exclusive();
+    let (out, log) = hostile(&[], "big_reply", 0.0, 71);
+    let calls = &out["calls"];
+    assert_eq!(
+        calls["found"],
+        serde_json::json!([true, true]),
+        "{out}\n{log}"
+    );
+    let unknown = "unknown parameter `no_such_parameter_0000`";
+    for (call, results) in [
+        ("p_small", 1),
+        ("q_small", 1),
+        ("p_big", 1000),
+        ("p_after", 1),
+        ("q_after", 1),
+    ] {
+        let c = &calls[call];
+        assert_eq!(
+            c[0].as_u64(),
+            Some(results),
+            "{call}: {c} (null: no reply)\n{log}"
+        );
+        assert_eq!(c[1], Json::Bool(false), "{call}: {c}");
+        assert!(c[2].as_str().unwrap().contains(unknown), "{call}: {c}");
+    }
+}

@@ -2,6 +2,7 @@
 could send. Written without any code of this project's Rust side.
 
     python3 tests/wire/hostile_peer.py lengths SECONDS   # commands whose length is wrong
+    python3 tests/wire/hostile_peer.py big_reply SECONDS # a parameter reply sent in fragments
 
 Prints one JSON object on stdout: what was sent (with the last state stamp seen) and what the
 node said on /rosout. Run it in the same private network namespace and ROS_DOMAIN_ID as the
@@ -91,6 +92,34 @@ def rosout_rows(reader, out):
         out.append([s.level, s.msg])
 
 
+def big_reply():
+    """Two clients of set_parameters, both connected first; one asks for 1000 sets (the node's
+    limit per request), whose ~88 KB reply goes out as DATA_FRAG with the request's identity in
+    inline QoS. Both clients must be answered before and after it."""
+    import blade_types as bt
+    from control_peer import Peer, parameter
+    service = "blade_node/set_parameters"
+
+    def client():
+        c = Peer(False)
+        c.service(service, bt.SetParametersRequest, bt.SetParametersResponse)
+        return c
+
+    def call(c, n):
+        r = c.call(service, timeout=10.0,
+                   parameters=[parameter(f"no_such_parameter_{i:04d}", "x") for i in range(n)])
+        return None if r is None else [len(r.results), r.results[0].successful,
+                                       r.results[0].reason]
+
+    p, q = client(), client()
+    found = [p.wait_for_node(), q.wait_for_node()]
+    calls = {"found": found, "p_small": call(p, 1), "q_small": call(q, 1)}
+    calls["p_big"] = call(p, 1000)
+    calls["p_after"] = call(p, 1)
+    calls["q_after"] = call(q, 1)
+    return {"calls": calls}
+
+
 def main():
     mode, seconds = sys.argv[1], float(sys.argv[2])
     domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
@@ -147,6 +176,8 @@ def main():
         good_speed.write(DiscSpeedCommand(target_speed=500.0, ramp_time=0.0))
         out["sent"].append([last[0], "good"])
         run_for(max(0.0, seconds - 2.5))
+    elif mode == "big_reply":
+        out.update(big_reply())
     else:
         raise SystemExit(f"unknown mode {mode!r}")
     json.dump(clean(out), sys.stdout)
