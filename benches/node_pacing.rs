@@ -88,7 +88,8 @@ impl Rec {
         }
         let dir = tempfile::tempdir().expect("temp dir");
         let topics = recorder::bag_topics(|n| format!("/{}", n.trim_start_matches('/')));
-        let (rec, sink) = recorder::Recorder::start(&dir.path().join("bag"), topics).expect("bag");
+        let (rec, sink) =
+            recorder::Recorder::start(&dir.path().join("bag"), topics, None).expect("bag");
         let (reply, _) = tokio::sync::oneshot::channel();
         cmd.send(Command::StartRecording {
             sink,

@@ -57,8 +57,9 @@
       baseline: true                # [-] also integrate the undamped blade y1'; eq. 8-10 (reduction rates)
     record:
       enabled: false                # [-] record every topic to a rosbag2 (MCAP) directory; not in the paper (blade_node --record DIR sets it)
-      path: ""                      # [-] bag directory of the next recording, which must not exist; empty: blade_YYYY_MM_DD-HH_MM_SS; not in the paper
+      path: ""                      # [-] bag directory of the next recording, relative to blade_node --record-dir (default: the working directory), which must not exist; empty: blade_node_YYYY_MM_DD-HH_MM_SS; not in the paper
       every_step: false             # [-] record every integration step on state_batch, not every batch.sample_rate sample; not in the paper
+      max_size: 4294967296          # [B] the recording ends cleanly before its messages pass this size (4 GiB; 0: no limit); not in the paper
     mistuning:
       scatter: 0.0                  # [-] relative standard deviation of k1, kd and mu of this blade (0: tuned); not in the paper (a bladed disc's blades differ)
       seed: 0                       # [-] seed of the scatter (integer >= 0); not in the paper

@@ -273,7 +273,7 @@ fn record_runner(
         ])
         .unwrap();
     let topics = recorder::bag_topics(|n| format!("/{}", n.trim_start_matches('/')));
-    let (rec, sink) = recorder::Recorder::start(bag, topics).unwrap();
+    let (rec, sink) = recorder::Recorder::start(bag, topics, None).unwrap();
     let (cmd, queue) = runner::command_queue();
     let (reply, _) = tokio::sync::oneshot::channel();
     cmd.send(runner::Command::StartRecording {

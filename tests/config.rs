@@ -855,11 +855,48 @@ fn mistuning_out_of_range_is_refused_with_the_limit() {
     assert_wrong_type(&e, "mistuning.seed", "double", "1.5", "integer");
 }
 
-/// A string with quotes, backslashes, a newline, a control character and non-ASCII text reads
+/// `record.path` is a plain relative name inside the recording directory: anything that
+/// would leave it, forge a log line or exceed the file system's limits is refused, naming the
+/// problem and what is allowed.
+#[test]
+fn record_path_stays_inside_the_recording_directory() {
+    for ok in ["", "bag", "runs/2026/bag_1", "a b/ü", "x..y/.hidden"] {
+        assert!(
+            Parameters::default()
+                .with_values([("record.path", &Value::String(ok.into()))])
+                .is_ok(),
+            "{ok:?}"
+        );
+    }
+    let long_component = "x".repeat(256);
+    let long_path = ["y"; 600].join("/");
+    for (bad, problem) in [
+        ("/etc/bag", "is absolute"),
+        ("..", "has a `..` component"),
+        ("runs/../../bag", "has a `..` component"),
+        ("./bag", "has a `.` component"),
+        ("runs//bag", "empty component"),
+        ("runs/", "empty component"),
+        ("bag\nINFO forged", "control character '\\n'"),
+        ("bag\u{1b}[2J", "control character '\\u{1b}'"),
+        ("c:\\bag", "backslash"),
+        (long_component.as_str(), "a component of 256 bytes"),
+        (long_path.as_str(), "1199 bytes long"),
+    ] {
+        let e = values_error(&[("record.path", Value::String(bad.into()))]).to_string();
+        assert!(
+            e.contains("record.path") && e.contains(problem) && e.contains("relative path inside"),
+            "{bad:?}: {e}"
+        );
+        assert!(!e.contains("\nINFO"), "the value is escaped: {e}");
+    }
+}
+
+/// A string with quotes, spaces, YAML punctuation and non-ASCII text reads
 /// back from the YAML the node writes (parameters files, the `events` topic) as it was.
 #[test]
 fn odd_strings_survive_the_yaml_round_trip() {
-    let odd = "bags/a \"b\" \\c\nd\u{1b}é:#{x}";
+    let odd = "bags/a \"b\" 'c' d é:#{x} [y]";
     let p = Parameters::default()
         .with_values([("record.path", &Value::String(odd.into()))])
         .unwrap();

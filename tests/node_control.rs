@@ -544,6 +544,9 @@ fn recording_by_service_and_parameter() {
     let cwd = tempfile::tempdir().unwrap();
     // A regular file where the unwritable path wants a directory (refused even as root).
     std::fs::write(cwd.path().join("afile"), b"").unwrap();
+    // A symbolic link out of the recording directory (the node's cwd).
+    let outside = tempfile::tempdir().unwrap();
+    std::os::unix::fs::symlink(outside.path(), cwd.path().join("link")).unwrap();
     let run = node_and_peer("", "record", 24, cwd.path(), &[]);
     let (out, log) = (&run.out, &run.log);
     assert_eq!(
@@ -591,6 +594,40 @@ fn recording_by_service_and_parameter() {
     let bad = &out["start_bad"];
     assert_eq!(bad["success"], Json::Bool(false), "{bad}");
     assert!(s(&bad["message"]).contains("afile"), "{bad}");
+    // Names out of the recording directory are refused with what is allowed; the empty name
+    // (one from the time) is taken.
+    for (path, problem) in [
+        ("/tmp/anywhere", "is absolute"),
+        ("../up", "has a `..` component"),
+        ("a/../../b", "has a `..` component"),
+        ("bag\nforged", "control character '\\n'"),
+    ] {
+        let r = &out["set_escaping"][path][0];
+        assert_eq!(r[0], Json::Bool(false), "{path:?}: {r}");
+        assert!(
+            s(&r[1]).contains(problem) && s(&r[1]).contains("relative path inside"),
+            "{path:?}: {r}"
+        );
+    }
+    assert_eq!(out["set_escaping"][""][0][0], Json::Bool(true));
+    assert_eq!(
+        out["set_link"][0][0],
+        Json::Bool(true),
+        "{}",
+        out["set_link"]
+    );
+    let link = &out["start_link"];
+    assert_eq!(link["success"], Json::Bool(false), "{link}");
+    assert!(s(&link["message"]).contains("is a symbolic link"), "{link}");
+    assert_eq!(
+        std::fs::read_dir(outside.path()).unwrap().count(),
+        0,
+        "something was written through the link"
+    );
+    assert!(
+        !log.contains("\nforged"),
+        "a record.path forged a log line:\n{log}"
+    );
     assert!(
         !list(&out["after_bad"]).is_empty(),
         "no state after the failed start: the simulation stopped"
@@ -700,4 +737,78 @@ fn a_full_disk_ends_the_recording_and_the_simulation_goes_on() {
         })
         .unwrap();
     assert!(batches > 10, "{batches} batches readable");
+}
+
+/// `record.max_size` ends a recording cleanly: the bag is finished (summary and
+/// `metadata.yaml`) with the messages that fitted, the node says why, and the simulation goes
+/// on. `--record-dir` holds the bag.
+#[test]
+fn a_recording_ends_cleanly_at_its_size_limit() {
+    let _dds = exclusive();
+    if !inside_netns("a_recording_ends_cleanly_at_its_size_limit") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (json, log) = (dir.path().join("peer.json"), dir.path().join("node.log"));
+    let limit = 300_000u64;
+    let script = format!(
+        "{node} --record-dir {dir} --record bag --ros-args -p real_time_factor:=4.0 \
+           -p record.max_size:={limit} 2>{log} & NODE=$!; \
+         python3 {root}/tests/wire/peer.py receive 3 >{json}; PEER=$?; \
+         kill -INT $NODE; wait $NODE; NODE_RC=$?; \
+         [ $PEER -eq 0 ] || {{ echo peer failed >&2; exit 1; }}; exit $NODE_RC",
+        node = env!("CARGO_BIN_EXE_blade_node"),
+        dir = dir.path().display(),
+        log = log.display(),
+        root = ROOT,
+        json = json.display(),
+    );
+    let status = Command::new("bash")
+        .args(["-c", &script])
+        .env("ROS_DOMAIN_ID", "26")
+        .status()
+        .expect("bash runs");
+    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(
+        status.success(),
+        "node or peer failed: {status}\n{node_log}"
+    );
+    let report = node_log
+        .lines()
+        .find(|l| l.contains("recording to") && l.contains("ended"))
+        .unwrap_or_else(|| panic!("no report of the size limit:\n{node_log}"));
+    assert!(
+        report.contains(&format!("size limit of {limit} bytes (record.max_size)"))
+            && report.contains("the bag is complete")
+            && report.contains("the simulation goes on"),
+        "{report}"
+    );
+    let out: Json = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let states = list(&out["state"]);
+    let last = f(&list(&states[states.len() - 1])[0]);
+    assert!(last > 6.0, "the last state at t = {last} s\n{node_log}");
+    // The bag is whole: its metadata counts what the reader reads, and the messages' records
+    // fill the limit without passing it.
+    let bag = dir.path().join("bag");
+    let meta = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
+    let reader = blade_dynamics::bag::BagReader::open(&bag).unwrap();
+    let (mut count, mut bytes) = (0u64, 0u64);
+    let read = reader
+        .read(|m| {
+            count += 1;
+            bytes += 31 + m.data.len() as u64;
+        })
+        .unwrap();
+    assert!(
+        read.truncated.is_empty(),
+        "the bag was not finished: {read:?}"
+    );
+    assert!(
+        meta.contains(&format!("message_count: {count}")),
+        "{count} messages read; metadata:\n{meta}"
+    );
+    assert!(
+        bytes <= limit && bytes > limit - 20_000,
+        "{bytes} bytes of message records"
+    );
 }

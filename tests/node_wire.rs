@@ -309,6 +309,18 @@ fn bad_arguments_exit_with_status_2_and_a_reason() {
             "invalid ROS name",
         ),
         (vec!["--ros-args", "--bogus"], None, "unknown ROS argument"),
+        (
+            vec!["--record-dir", "/nonexistent/dir"],
+            None,
+            "--record-dir \"/nonexistent/dir\": No such file or directory",
+        ),
+        (vec!["--record-dir"], None, "--record-dir needs a directory"),
+        (vec!["--record", "../up"], None, "has a `..` component"),
+        (
+            vec!["--ros-args", "-p", "record.path:=/etc/bag"],
+            None,
+            "is absolute",
+        ),
         (vec![], Some("300"), "ROS_DOMAIN_ID"),
     ] {
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_blade_node"));

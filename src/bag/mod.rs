@@ -48,6 +48,12 @@ pub enum BagError {
         /// Why.
         message: String,
     },
+    /// The recording's messages reached its size limit (`record.max_size`).
+    #[error("the recording reached its size limit of {limit} bytes (record.max_size)")]
+    SizeLimit {
+        /// The limit (bytes).
+        limit: u64,
+    },
     /// Not a bag this reader understands.
     #[error("{path}: {message}")]
     Format {
@@ -109,6 +115,47 @@ pub fn qos_profile(depth: usize, transient_local: bool) -> String {
     )
 }
 
+/// Checks that bag directory `dir` (inside `root`, as `root.join(relative)` gives it) stays
+/// inside `root`: no part of it below `root` that exists already may be a symbolic link or
+/// anything but a directory. (The name itself is checked by the `record.path` rule: relative,
+/// no `..`.)
+pub fn confined(root: &Path, dir: &Path) -> Result<(), BagError> {
+    let relative = dir.strip_prefix(root).map_err(|_| BagError::Format {
+        path: dir.to_path_buf(),
+        message: format!("is not inside the recording directory {}", root.display()),
+    })?;
+    let mut at = root.to_path_buf();
+    let mut parts = relative.components().peekable();
+    while let Some(part) = parts.next() {
+        if !matches!(part, std::path::Component::Normal(_)) {
+            return Err(BagError::Format {
+                path: dir.to_path_buf(),
+                message: "only plain names may follow the recording directory".into(),
+            });
+        }
+        at.push(part);
+        match std::fs::symlink_metadata(&at) {
+            Ok(m) if m.file_type().is_symlink() => {
+                return Err(BagError::Format {
+                    path: at,
+                    message: format!(
+                        "is a symbolic link: recordings stay inside {}",
+                        root.display()
+                    ),
+                });
+            }
+            Ok(m) if parts.peek().is_some() && !m.is_dir() => {
+                return Err(BagError::Format {
+                    path: at,
+                    message: "is not a directory".into(),
+                });
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Uncompressed size at which a chunk is completed (bytes).
 pub const CHUNK_SIZE: u64 = 256 * 1024;
 
@@ -122,7 +169,15 @@ pub struct BagWriter {
     counts: Vec<u64>,
     sequence: u32,
     bounds: Option<(u64, u64)>,
+    /// Bytes of the message records written (header and data).
+    bytes: u64,
+    /// Largest `bytes` allowed ([`BagWriter::with_size_limit`]).
+    size_limit: Option<u64>,
 }
+
+/// Size of an MCAP message record besides its data: opcode, record length, channel id,
+/// sequence, log time and publish time.
+const MESSAGE_RECORD_OVERHEAD: u64 = 1 + 8 + 2 + 4 + 8 + 8;
 
 impl BagWriter {
     /// Creates bag directory `dir` (which must not exist; its parent is created) for `topics`.
@@ -180,14 +235,28 @@ impl BagWriter {
             channels,
             sequence: 0,
             bounds: None,
+            bytes: 0,
+            size_limit: None,
         };
         w.flush()?;
         Ok(w)
     }
 
+    /// Refuses, with [`BagError::SizeLimit`], any message that would take the message records
+    /// past `limit` bytes; the bag stays whole and can be finished.
+    pub fn with_size_limit(mut self, limit: Option<u64>) -> Self {
+        self.size_limit = limit;
+        self
+    }
+
     /// The bag directory.
     pub fn dir(&self) -> &Path {
         &self.dir
+    }
+
+    /// Bytes of the message records written so far.
+    pub fn message_bytes(&self) -> u64 {
+        self.bytes
     }
 
     /// Messages written so far.
@@ -205,6 +274,12 @@ impl BagWriter {
             path: self.file.clone(),
             message: format!("no topic {topic}"),
         })?;
+        let record = MESSAGE_RECORD_OVERHEAD + data.len() as u64;
+        if let Some(limit) = self.size_limit
+            && self.bytes + record > limit
+        {
+            return Err(BagError::SizeLimit { limit });
+        }
         self.sequence = self.sequence.wrapping_add(1);
         mcap.write_to_known_channel(
             &mcap::records::MessageHeader {
@@ -217,6 +292,7 @@ impl BagWriter {
         )
         .map_err(mcap_err(&self.file))?;
         self.counts[topic] += 1;
+        self.bytes += record;
         self.bounds = Some(match self.bounds {
             None => (log_time_ns, log_time_ns),
             Some((a, b)) => (a.min(log_time_ns), b.max(log_time_ns)),

@@ -177,10 +177,12 @@ define_parameters! {
     record("record."): RecordParams {
         /// Record while true; each change to true starts a new bag at `record.path`.
         enabled: bool = false, unit "-", Rule::Any, live true;
-        /// Bag directory of the next recording; it must not exist yet. Empty: `blade_YYYY_MM_DD-HH_MM_SS` in the working directory, as rosbag2 names its bags.
-        path: String = String::new(), unit "-", Rule::Any, live true;
+        /// Bag directory of the next recording, relative to the node's recording directory (`--record-dir`, default the working directory); it must not exist yet. Empty: `<node>_YYYY_MM_DD-HH_MM_SS`, as rosbag2 names its bags.
+        path: String = String::new(), unit "-", Rule::BagPath, live true;
         /// Record every integration step on `state_batch` instead of every sample at `batch.sample_rate` (taken at the start of a recording).
         every_step: bool = false, unit "-", Rule::Any, live true;
+        /// Largest size of a recording's messages (bytes; 0: no limit); when the next message would pass it the recording ends cleanly with a reason, as rosbag2 ends a bag at --max-bag-size. Fixed at start.
+        max_size: i64 = 4_294_967_296, unit "B", Rule::IntegerAtLeast(0), live false;
     }
     /// Mistuning of a blade on a bladed disc: its properties scattered from a seed, so that every blade of a fleet differs and every run of one blade is the same.
     mistuning("mistuning."): MistuningParams {

@@ -15,6 +15,9 @@ pub enum Rule {
     NonNegative,
     /// An integer ≥ the bound.
     IntegerAtLeast(i64),
+    /// A bag directory name: empty, or a plain relative path inside the recording directory
+    /// ([`bag_path_problem`]).
+    BagPath,
 }
 
 impl Rule {
@@ -25,13 +28,19 @@ impl Rule {
             Rule::Positive => "a finite number > 0".into(),
             Rule::NonNegative => "a finite number >= 0".into(),
             Rule::IntegerAtLeast(n) => format!("an integer >= {n}"),
+            Rule::BagPath => format!(
+                "empty, or a relative path inside the node's recording directory (--record-dir): \
+                 components of 1 to {MAX_BAG_COMPONENT} bytes separated by `/`, none `.` or `..`, \
+                 no control characters, at most {MAX_BAG_PATH} bytes in all"
+            ),
         }
     }
 
     fn admits(&self, v: &Value) -> bool {
-        let x = match v {
-            Value::Double(x) => *x,
-            Value::Integer(i) => *i as f64,
+        let x = match (self, v) {
+            (Rule::BagPath, Value::String(s)) => return bag_path_problem(s).is_none(),
+            (_, Value::Double(x)) => *x,
+            (_, Value::Integer(i)) => *i as f64,
             _ => return true,
         };
         match self {
@@ -39,8 +48,46 @@ impl Rule {
             Rule::Positive => x.is_finite() && x > 0.0,
             Rule::NonNegative => x.is_finite() && x >= 0.0,
             Rule::IntegerAtLeast(n) => matches!(v, Value::Integer(i) if i >= n),
+            Rule::BagPath => true,
         }
     }
+}
+
+/// Longest `record.path` (bytes).
+pub const MAX_BAG_PATH: usize = 1024;
+/// Longest component of `record.path` (bytes; `NAME_MAX` of Linux file systems).
+pub const MAX_BAG_COMPONENT: usize = 255;
+
+/// What is wrong with `path` as a bag directory name inside the recording directory, if
+/// anything: absolute, `..` or `.`, an empty component, a control character (a newline would
+/// forge log lines), a backslash, or too long. Empty is allowed (a name from the time).
+pub fn bag_path_problem(path: &str) -> Option<String> {
+    if path.is_empty() {
+        return None;
+    }
+    if path.len() > MAX_BAG_PATH {
+        return Some(format!("{} bytes long", path.len()));
+    }
+    if let Some(c) = path.chars().find(|c| c.is_control()) {
+        return Some(format!("contains the control character {c:?}"));
+    }
+    if path.starts_with('/') {
+        return Some("is absolute".into());
+    }
+    if path.contains('\\') {
+        return Some("contains a backslash".into());
+    }
+    for c in path.split('/') {
+        match c {
+            "" => return Some("has an empty component (`//` or a trailing `/`)".into()),
+            "." | ".." => return Some(format!("has a `{c}` component")),
+            c if c.len() > MAX_BAG_COMPONENT => {
+                return Some(format!("has a component of {} bytes", c.len()));
+            }
+            _ => {}
+        }
+    }
+    None
 }
 
 /// One parameter: its dotted name, documentation and accessors.
@@ -73,10 +120,14 @@ impl ParamSpec {
         if self.rule.admits(value) {
             Ok(())
         } else {
+            let problem = match value {
+                Value::String(s) => bag_path_problem(s).map(|p| format!(" (this one {p})")),
+                _ => None,
+            };
             Err(ConfigError::InvalidParameter {
                 name: self.name.to_string(),
                 value: value.to_string(),
-                allowed: self.rule.allowed(),
+                allowed: format!("{}{}", self.rule.allowed(), problem.unwrap_or_default()),
             })
         }
     }

@@ -106,6 +106,9 @@ pub struct NodeConfig {
     pub domain_id: u16,
     /// The ROS arguments (for remapping).
     pub ros_args: RosArgs,
+    /// The directory recordings are confined to (`--record-dir`); empty: the working
+    /// directory. `record.path` is relative to it.
+    pub record_dir: std::path::PathBuf,
 }
 
 impl NodeConfig {
@@ -160,6 +163,7 @@ impl NodeConfig {
             name,
             domain_id,
             ros_args,
+            record_dir: std::path::PathBuf::new(),
         })
     }
 }
@@ -382,6 +386,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     }
     let validator_params = Arc::clone(&shared);
     let validator_fqn = cfg.fqn();
+    let validator_dir = cfg.record_dir.clone();
     let action_params = Arc::clone(&shared);
     let action_cmd = cmd_tx.clone();
     let action_log = log_tx.clone();
@@ -394,7 +399,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                 .clone();
             let next = check_parameter_set(&current, name, value)?;
             if next.record.enabled && !current.record.enabled {
-                let dir = services::Controller::next_bag_dir(&next, &validator_fqn);
+                let dir = services::Controller::next_bag_dir(&validator_dir, &next, &validator_fqn);
                 if dir.exists() {
                     return Err(format!(
                         "record.path {} exists already: set record.path to a new directory first",
@@ -605,6 +610,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         Arc::clone(&shared),
         recorder::bag_topics(|n| cfg.resolve(n)),
         cfg.fqn(),
+        cfg.record_dir.clone(),
         Box::new(move |warn, text| {
             let _ = control_log.send((warn, text));
         }),

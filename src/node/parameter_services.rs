@@ -295,6 +295,7 @@ pub fn descriptor(spec: &ParamSpec) -> ParameterDescriptor {
             to_value: i64::MAX,
             step: 0,
         }),
+        (Rule::BagPath, _) => constraints.push(format!("must be {}", Rule::BagPath.allowed())),
         _ => {}
     }
     let between = Parameters::constraints(spec.name);

@@ -45,6 +45,8 @@ pub struct Finished {
     pub dir: PathBuf,
     /// Its metadata, or why it could not be finished.
     pub result: Result<BagMetadata, BagError>,
+    /// Why it ended by itself although finished cleanly (its size limit), if it did.
+    pub ended: Option<BagError>,
 }
 
 /// A recording thread.
@@ -56,8 +58,14 @@ pub struct Recorder {
 impl Recorder {
     /// Creates the bag (errors here mean nothing was started) and its thread; the sink goes to
     /// the simulation thread.
-    pub fn start(dir: &Path, topics: Vec<Topic>) -> Result<(Self, RecordSink), BagError> {
-        let writer = BagWriter::create(dir, topics)?;
+    /// `size_limit`: see [`BagWriter::with_size_limit`]; reaching it ends the recording
+    /// cleanly, with a finished bag.
+    pub fn start(
+        dir: &Path,
+        topics: Vec<Topic>,
+        size_limit: Option<u64>,
+    ) -> Result<(Self, RecordSink), BagError> {
+        let writer = BagWriter::create(dir, topics)?.with_size_limit(size_limit);
         let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE_DEPTH);
         let thread = std::thread::Builder::new()
             .name("blade_rec".into())
@@ -94,6 +102,7 @@ impl Recorder {
                 path: dir,
                 message: "the recorder thread panicked".into(),
             }),
+            ended: None,
         })
     }
 }
@@ -221,12 +230,14 @@ fn record(writer: BagWriter, rx: Receiver<Output>) -> Finished {
     }
     // Dropping the receiver tells the simulation thread the recording has ended.
     drop(rx);
-    let result = match result {
-        Ok(()) => sink.finish(),
+    let (result, ended) = match result {
+        Ok(()) => (sink.finish(), None),
+        // The size limit: the bag is whole up to the last message that fitted.
+        Err(e @ BagError::SizeLimit { .. }) => (sink.finish(), Some(e)),
         // Keep what is on disk (the writer's drop); the error is the report.
-        Err(e) => Err(e),
+        Err(e) => (Err(e), None),
     };
-    Finished { dir, result }
+    Finished { dir, result, ended }
 }
 
 /// Runs the node's simulation thread offline, as fast as possible, for `params`'
@@ -246,7 +257,8 @@ pub fn record_offline(
             format!("/{n}")
         }
     });
-    let (recorder, sink) = Recorder::start(dir, topics)?;
+    let limit = u64::try_from(p.record.max_size).ok().filter(|n| *n > 0);
+    let (recorder, sink) = Recorder::start(dir, topics, limit)?;
     let (cmd_tx, cmd_rx) = super::runner::command_queue();
     let (reply, _answer) = tokio::sync::oneshot::channel();
     cmd_tx.send(super::runner::Command::StartRecording {

@@ -25,7 +25,7 @@ use super::runner::{Command, CommandSender, Reply};
 use crate::bag::Topic;
 use crate::config::Parameters;
 use ros2_client::ServiceMapping;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use tokio::sync::oneshot;
 
@@ -82,6 +82,8 @@ pub struct Controller {
     stopped: bool,
     /// The node's fully qualified name.
     fqn: String,
+    /// Where recordings go (`--record-dir`); `record.path` is relative to it.
+    record_dir: PathBuf,
     log: Box<dyn Fn(bool, String) + Send>,
 }
 
@@ -106,10 +108,12 @@ impl Controller {
         params: Arc<Mutex<Parameters>>,
         topics: Vec<Topic>,
         fqn: String,
+        record_dir: PathBuf,
         log: Box<dyn Fn(bool, String) + Send>,
     ) -> Self {
         Self {
             fqn,
+            record_dir,
             commands,
             params,
             topics,
@@ -140,18 +144,18 @@ impl Controller {
         effects.record_enabled = Some(on);
     }
 
-    /// The directory of the next recording of node `fqn` (`/ns/name`): `record.path`, or
-    /// `<node>_YYYY_MM_DD-HH_MM_SS` in the working directory (rosbag2's form, with the node's
-    /// path in front, so that the blades of a fleet started in the same second differ).
-    pub fn next_bag_dir(p: &Parameters, fqn: &str) -> PathBuf {
+    /// The directory of the next recording of node `fqn` (`/ns/name`) inside `record_dir`:
+    /// `record.path`, or `<node>_YYYY_MM_DD-HH_MM_SS` (rosbag2's form, with the node's path in
+    /// front, so that the blades of a fleet started in the same second differ).
+    pub fn next_bag_dir(record_dir: &Path, p: &Parameters, fqn: &str) -> PathBuf {
         if p.record.path.is_empty() {
             let stem = fqn.trim_matches('/').replace('/', "_");
-            PathBuf::from(format!(
+            record_dir.join(format!(
                 "{stem}_{}",
                 chrono::Local::now().format("%Y_%m_%d-%H_%M_%S")
             ))
         } else {
-            PathBuf::from(&p.record.path)
+            record_dir.join(&p.record.path)
         }
     }
 
@@ -169,8 +173,10 @@ impl Controller {
             ));
         }
         let p = self.params();
-        let dir = Self::next_bag_dir(&p, &self.fqn);
-        let (recorder, sink) = Recorder::start(&dir, self.topics.clone())
+        let dir = Self::next_bag_dir(&self.record_dir, &p, &self.fqn);
+        let limit = u64::try_from(p.record.max_size).ok().filter(|n| *n > 0);
+        let (recorder, sink) = crate::bag::confined(&self.record_dir, &dir)
+            .and_then(|()| Recorder::start(&dir, self.topics.clone(), limit))
             .map_err(|e| format!("cannot record to {}: {e}", dir.display()))?;
         self.recorder = Some(recorder);
         let (reply, rx) = oneshot::channel();
@@ -222,10 +228,14 @@ impl Controller {
         self.set_record_enabled(false, effects);
         let r = match finished.result {
             Ok(m) => Ok(format!(
-                "bag {} closed: {} messages, {:.3} s",
+                "bag {} closed: {} messages, {:.3} s{}",
                 finished.dir.display(),
                 m.message_count,
-                m.duration_ns as f64 * 1e-9
+                m.duration_ns as f64 * 1e-9,
+                finished
+                    .ended
+                    .map(|why| format!(" ({why})"))
+                    .unwrap_or_default()
             )),
             Err(e) => Err(format!(
                 "bag {}: recording failed: {e}",
@@ -246,14 +256,24 @@ impl Controller {
         {
             let f = r.join();
             match f.result {
-                Ok(m) => (self.log)(
-                    false,
-                    format!(
-                        "bag {} closed: {} messages",
-                        f.dir.display(),
-                        m.message_count
+                Ok(m) => match f.ended {
+                    Some(why) => (self.log)(
+                        true,
+                        format!(
+                            "recording to {} ended: {why}; the bag is complete with {} messages; the simulation goes on",
+                            f.dir.display(),
+                            m.message_count
+                        ),
                     ),
-                ),
+                    None => (self.log)(
+                        false,
+                        format!(
+                            "bag {} closed: {} messages",
+                            f.dir.display(),
+                            m.message_count
+                        ),
+                    ),
+                },
                 Err(e) => (self.log)(
                     true,
                     format!(

@@ -221,6 +221,12 @@ def record():
     out["enable_existing"] = set_param("record.enabled", True)
     out["set_bad_path"] = set_param("record.path", "afile/bag")
     out["start_bad"] = trigger(p.call("start_recording", **empty))
+    # Names that would leave the recording directory (the node's cwd) or forge log lines are
+    # refused by the parameter; `link` is a symbolic link out of it, refused at the start.
+    out["set_escaping"] = {path: set_param("record.path", path)
+                           for path in ("/tmp/anywhere", "../up", "a/../../b", "bag\nforged", "")}
+    out["set_link"] = set_param("record.path", "link/bag")
+    out["start_link"] = trigger(p.call("start_recording", **empty))
     i = len(p.states)
     p.pump(0.7)
     out["after_bad"] = [s[0] for s in p.states[i:]]

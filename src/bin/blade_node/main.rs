@@ -9,44 +9,92 @@
 //!
 //! Exit status: 0 after SIGINT/SIGTERM, 2 on bad arguments or configuration, 1 if DDS fails.
 
+use blade_dynamics::config::Value;
 use blade_dynamics::node::{self, NodeConfig, StartError};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Takes `--record DIR` (or `--record=DIR`) out of the arguments before `--ros-args`.
-fn take_record(args: &mut Vec<String>) -> Result<Option<String>, String> {
+/// Takes node option `--NAME VALUE` (or `--NAME=VALUE`) out of the arguments before
+/// `--ros-args`.
+fn take_option(args: &mut Vec<String>, name: &str, what: &str) -> Result<Option<String>, String> {
     let end = args
         .iter()
         .position(|a| a == "--ros-args")
         .unwrap_or(args.len());
+    let flag = format!("--{name}");
+    let with_value = format!("--{name}=");
     let Some(i) = args[..end]
         .iter()
-        .position(|a| a == "--record" || a.starts_with("--record="))
+        .position(|a| *a == flag || a.starts_with(&with_value))
     else {
         return Ok(None);
     };
     let a = args.remove(i);
-    if let Some(dir) = a.strip_prefix("--record=") {
-        return Ok(Some(dir.to_string()));
+    if let Some(v) = a.strip_prefix(&with_value) {
+        return Ok(Some(v.to_string()));
     }
     if i < end - 1 && !args[i].starts_with("--") {
         return Ok(Some(args.remove(i)));
     }
-    Err("--record needs a directory: --record DIR (a new rosbag2 directory)".into())
+    Err(format!(
+        "{flag} needs {what}: {flag} {}",
+        what.to_uppercase()
+    ))
+}
+
+/// The recording directory and the first recording's `record.path` from `--record-dir` and
+/// `--record`: an absolute `--record` path without `--record-dir` records into its parent.
+fn record_options(
+    record_dir: Option<String>,
+    record: Option<String>,
+) -> Result<(PathBuf, Option<String>), String> {
+    let (dir, record) = match (record_dir, record) {
+        (None, Some(r)) if Path::new(&r).is_absolute() => {
+            let path = Path::new(&r);
+            match (path.parent(), path.file_name()) {
+                (Some(parent), Some(name)) => (
+                    Some(parent.to_string_lossy().into_owned()),
+                    Some(name.to_string_lossy().into_owned()),
+                ),
+                _ => return Err(format!("--record {r:?}: not a directory name")),
+            }
+        }
+        other => other,
+    };
+    let dir = match dir {
+        None => PathBuf::new(),
+        Some(d) => {
+            let canonical = std::fs::canonicalize(&d).map_err(|e| {
+                format!("--record-dir {d:?}: {e}; it must be an existing directory")
+            })?;
+            if !canonical.is_dir() {
+                return Err(format!("--record-dir {d:?}: not a directory"));
+            }
+            canonical
+        }
+    };
+    Ok((dir, record))
 }
 
 fn main() -> ExitCode {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     if args.iter().any(|a| a == "--help" || a == "-h") {
         println!(
-            "usage: blade_node [--record DIR] [--ros-args [-p name:=value]... [--params-file FILE]... [-r __ns:=/ns] [-r __node:=name] [-r from:=to]...]"
+            "usage: blade_node [--record-dir DIR] [--record BAG] [--ros-args [-p name:=value]... [--params-file FILE]... [-r __ns:=/ns] [-r __node:=name] [-r from:=to]...]"
         );
         println!(
-            "  --record DIR   record every topic to a new rosbag2 (MCAP) directory DIR from the start"
+            "  --record-dir DIR  the directory recordings are confined to (default: the working directory); record.path is relative to it"
+        );
+        println!(
+            "  --record BAG      record every topic to a new rosbag2 (MCAP) directory BAG in it from the start (an absolute BAG without --record-dir: records into its parent)"
         );
         println!("parameters: `blade_sim params`; topics and services: README.md");
         return ExitCode::SUCCESS;
     }
-    let record = match take_record(&mut args) {
+    let options = take_option(&mut args, "record-dir", "a directory")
+        .and_then(|dir| Ok((dir, take_option(&mut args, "record", "a directory")?)))
+        .and_then(|(dir, record)| record_options(dir, record));
+    let (record_dir, record) = match options {
         Ok(r) => r,
         Err(e) => {
             eprintln!("blade_node: {e}");
@@ -62,12 +110,23 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if let Some(dir) = record {
-        cfg.parameters.record.path = dir;
-        cfg.parameters.record.enabled = true;
+    cfg.record_dir = record_dir;
+    if let Some(path) = record {
+        let with = cfg.parameters.with_values([
+            ("record.path", &Value::String(path)),
+            ("record.enabled", &Value::Bool(true)),
+        ]);
+        match with {
+            Ok(p) => cfg.parameters = p,
+            Err(e) => {
+                eprintln!("blade_node: --record: {e}");
+                return ExitCode::from(2);
+            }
+        }
     }
     if cfg.parameters.record.enabled {
-        let dir = node::services::Controller::next_bag_dir(&cfg.parameters, &cfg.fqn());
+        let dir =
+            node::services::Controller::next_bag_dir(&cfg.record_dir, &cfg.parameters, &cfg.fqn());
         if dir.exists() {
             eprintln!(
                 "blade_node: record.path {}: exists already; a recording needs a new directory",
