@@ -91,7 +91,7 @@ impl Rec {
         let (rec, sink) =
             recorder::Recorder::start(&dir.path().join("bag"), topics, None).expect("bag");
         let (reply, _) = tokio::sync::oneshot::channel();
-        cmd.send(Command::StartRecording {
+        cmd.send_waiting(Command::StartRecording {
             sink,
             every_step: self == Rec::EveryStep,
             reply,
@@ -129,7 +129,7 @@ fn real_time(rate: f64, seconds: f64, rec: Rec) {
     let wall = start.elapsed().as_secs_f64();
     let cpu = thread_cpu_seconds("blade_sim");
     let rec_cpu = thread_cpu_seconds("blade_rec");
-    let _ = cmd_tx.send(Command::Stop);
+    cmd_tx.send_waiting(Command::Stop);
     drop(out_rx);
     let _ = sim.join();
     let bag = recording.map(|(dir, r)| (r.join().result.expect("bag finished"), dir));
@@ -189,7 +189,7 @@ fn as_fast_as_possible(simulated: f64, rate: f64, rec: Rec) {
         }
     }
     let node = simulated / t0.elapsed().as_secs_f64();
-    let _ = cmd_tx.send(Command::Stop);
+    cmd_tx.send_waiting(Command::Stop);
     drop(out_rx);
     let _ = th.join();
     if let Some((_dir, r)) = recording {

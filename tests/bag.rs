@@ -276,7 +276,7 @@ fn record_runner(
     let (rec, sink) = recorder::Recorder::start(bag, topics, None).unwrap();
     let (cmd, queue) = runner::command_queue();
     let (reply, _) = tokio::sync::oneshot::channel();
-    cmd.send(runner::Command::StartRecording {
+    cmd.send_waiting(runner::Command::StartRecording {
         sink,
         every_step: false,
         reply,
@@ -297,7 +297,7 @@ fn ask(
     make: impl FnOnce(blade_dynamics::node::runner::Reply) -> blade_dynamics::node::runner::Command,
 ) -> String {
     let (reply, answer) = tokio::sync::oneshot::channel();
-    c.send(make(reply));
+    c.send(make(reply)).unwrap();
     answer.blocking_recv().unwrap().unwrap()
 }
 
@@ -328,7 +328,8 @@ fn the_last_run_of_a_bag_with_resets_is_read_alone() {
         c.send(Command::DiscSpeed {
             target: 400.0,
             ramp_time: 0.2,
-        });
+        })
+        .unwrap();
         ask(c, Command::Resume);
     });
     let run = blade_dynamics::bag::run::read_run(&bag, None, None).unwrap();
@@ -355,7 +356,7 @@ fn the_last_run_of_a_bag_with_resets_is_read_alone() {
             reply,
         });
         ask(c, Command::Reset);
-        c.send(Command::Stop);
+        c.send_waiting(Command::Stop);
     });
     let e = blade_dynamics::bag::run::read_run(&empty, None, None).unwrap_err();
     assert!(e.to_string().contains("fewer than two samples"), "{e}");

@@ -56,28 +56,37 @@ fn payloads_of_the_wrong_length_are_refused_and_change_nothing() {
         ],
         "node log:\n{log}"
     );
+    // Each refused with its reason: the first of a topic in full, the others counted by the
+    // throttling (one line a second per topic and kind).
     let refused = |topic: &str, reason: &str| {
-        log_lines
+        let first = log_lines.iter().any(|(level, m)| {
+            *level == 30
+                && m.starts_with(&format!("{topic}: a message that does not decode as "))
+                && m.contains(reason)
+        });
+        let suppressed: u64 = log_lines
             .iter()
-            .filter(|(level, m)| {
-                *level == 30
-                    && m.starts_with(&format!("{topic}: a message that does not decode as "))
-                    && m.contains(reason)
+            .filter_map(|(_, m)| {
+                m.strip_suffix(&format!(
+                    " more `undecodable {topic}` messages suppressed (throttled to one every 1 s)"
+                ))
             })
-            .count()
+            .map(|n| n.parse::<u64>().unwrap())
+            .sum();
+        (first, 1 + suppressed)
     };
     for (topic, reason) in [
         ("excitation_amplitude_cmd", "unexpected end of input"),
         ("disc_speed_command", "unexpected end of input"),
         (
-            "disc_speed_command",
-            "sample of 20 bytes, but its type takes 16: 4 bytes left over",
+            "disc_speed_cmd",
+            "sample of 12 bytes, but its type takes 8: 4 bytes left over",
         ),
         ("excitation_cmd", "does not end in its NUL terminator"),
     ] {
         assert_eq!(
             refused(topic, reason),
-            5,
+            (true, 5),
             "{topic}: not 5 refusals with `{reason}` in {log_lines:?}"
         );
     }
@@ -146,4 +155,118 @@ fn a_fragmented_reply_reaches_its_client_and_wedges_nobody() {
         assert_eq!(c[1], Json::Bool(false), "{call}: {c}");
         assert!(c[2].as_str().unwrap().contains(unknown), "{call}: {c}");
     }
+}
+
+/// 10 000 Trigger calls at 2 kHz from one client (its writer keep-last 10, as rmw makes it):
+/// every call is answered or counted on `/rosout` as not answered, with the reason.
+#[test]
+fn every_service_request_is_answered_or_counted() {
+    if !inside_netns("every_service_request_is_answered_or_counted") {
+        return;
+    }
+    let _dds = exclusive();
+    let (out, log) = hostile(&[], "trigger_flood", 3.0, 72);
+    assert_eq!(out["found"], Json::Bool(true), "{log}");
+    let calls = out["calls"].as_u64().unwrap();
+    let answered = out["answered"].as_u64().unwrap();
+    // The last report says how many were not answered so far.
+    let last = rosout(&out)
+        .into_iter()
+        .filter(|(level, m)| *level == 30 && m.starts_with("/unpause: "))
+        .map(|(_, m)| m)
+        .next_back();
+    let not_answered = last
+        .as_deref()
+        .and_then(|m| m.split(", ").last())
+        .and_then(|t| t.strip_suffix(" not answered"))
+        .map(|n| n.parse::<u64>().unwrap())
+        .unwrap_or(0);
+    assert_eq!(
+        answered + not_answered,
+        calls,
+        "{answered} answered, {not_answered} counted as not answered of {calls}; last report: \
+         {last:?}\n{log}"
+    );
+    assert!(answered > 0);
+}
+
+/// A flood of invalid commands (NaN speeds as fast as the peer can write, and 1 MB phase forms)
+/// gives a few `/rosout` lines a second that count what they suppressed, none longer than a
+/// screen line's worth of value, and changes nothing; the good command after it is taken.
+#[test]
+fn a_flood_of_bad_commands_is_throttled_counted_and_cut() {
+    if !inside_netns("a_flood_of_bad_commands_is_throttled_counted_and_cut") {
+        return;
+    }
+    let _dds = exclusive();
+    let (out, log) = hostile(&["-p disc.profile:=constant"], "command_flood", 3.0, 73);
+    let lines = rosout(&out);
+    let sent = out["flood_sent"]["disc_speed_cmd"].as_u64().unwrap();
+    assert!(sent > 10_000, "only {sent} commands sent");
+    // Refusals of disc_speed_cmd: the lines, and the counts they say they suppressed.
+    let key = "`rejected disc_speed_cmd` message";
+    let refusal_lines: Vec<&String> = lines
+        .iter()
+        .map(|(_, m)| m)
+        .filter(|m| m.starts_with("rejected disc_speed_cmd") || m.contains(key))
+        .collect();
+    let counted: u64 = refusal_lines
+        .iter()
+        .map(|m| {
+            if let Some(n) = m.split(" more ").next().filter(|_| m.contains(key)) {
+                n.parse::<u64>().unwrap()
+            } else if let Some((_, rest)) = m.split_once(" (") {
+                1 + rest
+                    .split(' ')
+                    .next()
+                    .and_then(|n| n.parse::<u64>().ok())
+                    .unwrap_or(0)
+            } else {
+                1
+            }
+        })
+        .sum();
+    assert!(
+        refusal_lines.len() <= 10,
+        "{} lines for {sent} refusals: {refusal_lines:?}",
+        refusal_lines.len()
+    );
+    // Every refusal the node read is counted; DDS may drop commands from the reader's
+    // keep-last 10 before the node reads them, as for any ROS 2 subscriber.
+    assert!(
+        counted > 1_000 && counted <= sent,
+        "{counted} counted of {sent} sent: {refusal_lines:?}"
+    );
+    // The 1 MB phase forms are refused with the value cut.
+    let phase: Vec<&String> = lines
+        .iter()
+        .map(|(_, m)| m)
+        .filter(|m| m.contains("phase_form = "))
+        .collect();
+    assert!(!phase.is_empty(), "no refusal of the phase form: {lines:?}");
+    for (_, m) in &lines {
+        assert!(
+            m.len() < 1000,
+            "a line of {} bytes: {}…",
+            m.len(),
+            &m[..200]
+        );
+    }
+    assert!(
+        phase[0].contains("(1000000 bytes)"),
+        "the cut value says its length: {}",
+        phase[0]
+    );
+    assert!(log.len() < 100_000, "{} bytes of node log", log.len());
+    // The flood changed nothing; the good command after it is taken.
+    let t_good = out["sent"][0][0].as_f64().unwrap();
+    let speeds = out["speeds"].as_array().unwrap();
+    let last = speeds.last().unwrap();
+    assert_eq!(last[1].as_f64(), Some(500.0));
+    let before: Vec<f64> = speeds
+        .iter()
+        .filter(|r| r[0].as_f64().unwrap() <= t_good)
+        .map(|r| r[1].as_f64().unwrap())
+        .collect();
+    assert!(before.len() > 100 && before.iter().all(|w| *w == 600.0));
 }

@@ -16,7 +16,7 @@ pub enum ConfigError {
         allowed: String,
     },
     /// A name that is not a parameter.
-    #[error("unknown parameter `{name}`{}", did_you_mean(.suggestion))]
+    #[error("unknown parameter `{}`{}", super::value::shown_name(.name), did_you_mean(.suggestion))]
     UnknownParameter {
         /// The name as given.
         name: String,

@@ -12,7 +12,7 @@ pub mod yaml;
 
 pub use error::{ConfigError, ConfigErrors};
 pub use spec::{ParamSpec, Rule};
-pub use value::{DiscProfile, ParamType, Value};
+pub use value::{DiscProfile, ParamType, SHOWN_CHARS, Value, cut, shown, shown_name};
 
 use crate::integrator::IntegrationSettings;
 use crate::model::{BladeDamper, DiscMotion, Drive, Excitation, Jenkins, Oscillator, PhaseForm};
@@ -213,6 +213,10 @@ impl Parameters {
 
     /// The closest parameter name to `name`, if it is close enough to be a likely typo.
     pub fn suggest(name: &str) -> Option<String> {
+        // No parameter name is half this long: a longer one is like none of them.
+        if name.len() > 128 {
+            return None;
+        }
         PARAMETERS
             .iter()
             .map(|s| {

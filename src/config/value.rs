@@ -64,13 +64,44 @@ pub(crate) fn parse_yaml_float(t: &str) -> Option<f64> {
     if looks_numeric { t.parse().ok() } else { None }
 }
 
+/// Characters of a string value shown in messages; longer ones are cut ([`shown`]).
+pub const SHOWN_CHARS: usize = 64;
+
+/// `s` as messages show a value: quoted and escaped (a newline cannot forge a log line),
+/// and cut after [`SHOWN_CHARS`] characters with its length (a 1 MB value is not echoed).
+pub fn shown(s: &str) -> String {
+    match s.char_indices().nth(SHOWN_CHARS) {
+        None => format!("{s:?}"),
+        Some((cut, _)) => format!("{:?}… ({} bytes)", &s[..cut], s.len()),
+    }
+}
+
+/// A name as messages show it: as it is when it is a plain name (no control characters, at
+/// most [`SHOWN_CHARS`] characters), else [`shown`].
+pub fn shown_name(s: &str) -> String {
+    if s.chars().count() <= SHOWN_CHARS && !s.chars().any(char::is_control) {
+        s.to_string()
+    } else {
+        shown(s)
+    }
+}
+
+/// `text` cut after `max` characters, saying how long it was (for `Debug` output of values
+/// from outside).
+pub fn cut(text: String, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        None => text,
+        Some((at, _)) => format!("{}… ({} bytes)", &text[..at], text.len()),
+    }
+}
+
 impl fmt::Display for Value {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Value::Double(x) => write!(f, "{x:?}"),
             Value::Integer(i) => write!(f, "{i}"),
             Value::Bool(b) => write!(f, "{b}"),
-            Value::String(s) => write!(f, "{s:?}"),
+            Value::String(s) => f.write_str(&shown(s)),
         }
     }
 }

@@ -90,7 +90,7 @@ pub fn excitation(
             reject(
                 C,
                 "phase_form",
-                format!("{s:?}"),
+                crate::config::shown(s),
                 format!(
                     "one of {}, or empty to keep it",
                     PhaseForm::NAMES.join(", ")

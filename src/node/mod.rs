@@ -25,10 +25,12 @@
 //! without descriptors; the node serves those itself (`parameter_services`).
 
 pub mod commands;
+pub mod log;
 pub mod msg;
 pub mod parameter_services;
 pub mod reader_lag;
 pub mod recorder;
+pub mod requests;
 pub mod ros_args;
 pub mod runner;
 pub mod services;
@@ -205,8 +207,9 @@ pub fn check_parameter_set(
     })?;
     let v = from_ros(value).ok_or_else(|| {
         format!(
-            "parameter `{name}` takes a {}, not {value:?}",
-            spec.type_name
+            "parameter `{name}` takes a {}, not {}",
+            spec.type_name,
+            crate::config::cut(format!("{value:?}"), crate::config::SHOWN_CHARS)
         )
     })?;
     // Setting a value to what it is changes nothing (and is how declaration looks).
@@ -263,9 +266,6 @@ impl Publishers {
         result
     }
 }
-
-/// A line for `/rosout`.
-type LogLine = (bool, String);
 
 fn publisher<M: RosMessage>(
     node: &mut Node,
@@ -375,8 +375,8 @@ pub fn run(cfg: NodeConfig) -> Result<(), StartError> {
 async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let shared = Arc::new(Mutex::new(cfg.parameters.clone()));
     let (cmd_tx, cmd_rx) = runner::command_queue();
-    let (log_tx, mut log_rx): (LogSender, _) = tokio::sync::mpsc::unbounded_channel();
-    let (control_tx, mut control_rx) = tokio::sync::mpsc::unbounded_channel::<Control>();
+    let (log_tx, mut log_rx) = log::Log::new();
+    let (control_tx, mut control_rx) = tokio::sync::mpsc::channel::<Control>(CONTROL_QUEUE_DEPTH);
 
     let mut options = NodeOptions::new()
         .enable_rosout(true)
@@ -418,15 +418,19 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                 return Ok(());
             }
             if next.record.enabled != current.record.enabled {
-                let _ = action_control.send(if next.record.enabled {
-                    Control::StartRecording(None)
-                } else {
-                    Control::StopRecording(None)
-                });
+                action_control
+                    .try_send(if next.record.enabled {
+                        Control::StartRecording(None)
+                    } else {
+                        Control::StopRecording(None)
+                    })
+                    .map_err(|_| "the node is busy (its control queue is full): try again")?;
             }
-            *current = next.clone();
-            let _ = action_cmd.send(Command::Parameters(Box::new(next)));
-            let _ = action_log.send((false, format!("parameter {name} set to {value:?}")));
+            action_cmd
+                .send(Command::Parameters(Box::new(next.clone())))
+                .map_err(|e| e.to_string())?;
+            *current = next;
+            action_log.send(false, format!("parameter {name} set to {value:?}"));
             Ok(())
         }));
 
@@ -480,85 +484,62 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         ("start_recording", |_, tx| Control::StartRecording(Some(tx))),
         ("stop_recording", |_, tx| Control::StopRecording(Some(tx))),
     ];
-    for (name, make) in triggers {
-        serve_control::<Trigger>(&mut node, &dp, &cfg, mapping, name, &control_tx, make)?;
-    }
-    serve_control::<ResetSimulation>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "reset_simulation",
-        &control_tx,
-        Control::ResetSimulation,
-    )?;
-    serve_control::<StepSimulation>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "step_simulation",
-        &control_tx,
-        |r, tx| Control::StepSimulation(r.steps, tx),
-    )?;
-    serve_control::<GetSimulationState>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "get_simulation_state",
-        &control_tx,
-        |_, tx| Control::GetSimulationState(tx),
-    )?;
-    serve_control::<SetSimulationState>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "set_simulation_state",
-        &control_tx,
-        |r, tx| Control::SetSimulationState(r.state.state, tx),
-    )?;
-    serve_control::<GetSimulatorFeatures>(
-        &mut node,
-        &dp,
-        &cfg,
-        mapping,
-        "get_simulator_features",
-        &control_tx,
-        |_, tx| Control::GetSimulatorFeatures(tx),
-    )?;
-
     let (param_tx, mut param_rx) = tokio::sync::mpsc::channel::<ParameterRequest>(64);
-    serve_parameters(&mut node, &dp, &cfg, mapping, &param_tx)?;
     let (type_tx, mut type_rx) = tokio::sync::mpsc::channel(16);
-    serve::<type_description_service::GetTypeDescription, _>(
-        &mut node,
-        &dp,
-        &format!("{}/get_type_description", cfg.fqn()),
-        mapping,
-        &type_tx,
-        |request, answer| (request, answer),
-    )?;
+    {
+        let mut sv = Services {
+            node: &mut node,
+            dp: &dp,
+            cfg: &cfg,
+            mapping,
+            log: &log_tx,
+        };
+        for (name, make) in triggers {
+            sv.control::<Trigger>(name, &control_tx, make)?;
+        }
+        sv.control::<ResetSimulation>("reset_simulation", &control_tx, Control::ResetSimulation)?;
+        sv.control::<StepSimulation>("step_simulation", &control_tx, |r, tx| {
+            Control::StepSimulation(r.steps, tx)
+        })?;
+        sv.control::<GetSimulationState>("get_simulation_state", &control_tx, |_, tx| {
+            Control::GetSimulationState(tx)
+        })?;
+        sv.control::<SetSimulationState>("set_simulation_state", &control_tx, |r, tx| {
+            Control::SetSimulationState(r.state.state, tx)
+        })?;
+        sv.control::<GetSimulatorFeatures>("get_simulator_features", &control_tx, |_, tx| {
+            Control::GetSimulatorFeatures(tx)
+        })?;
+        sv.parameters(&param_tx)?;
+        sv.serve::<type_description_service::GetTypeDescription, _>(
+            &format!("{}/get_type_description", cfg.fqn()),
+            &type_tx,
+            |request, answer| (request, answer),
+        )?;
+    }
     let logger = node.logging_handle();
 
     // Commands: validate against the current configuration, forward or refuse with a reason.
     // An excitation command changes the node's parameters; `params_changed` tells the main
     // loop to bring ros2-client's store (what `ros2 param get` reads) in line.
     let params_changed = Arc::new(tokio::sync::Notify::new());
-    let forward = |cmd_tx: runner::CommandSender, log_tx: LogSender| {
+    // A flood of commands gives one line per topic and kind a second (`log`).
+    let forward = |cmd_tx: runner::CommandSender, log_tx: log::Log, topic: &'static str| {
         move |r: Result<Command, commands::CommandError>, what: String| match r {
-            Ok(c) => {
-                let _ = cmd_tx.send(c);
-                let _ = log_tx.send((false, format!("accepted {what}")));
-            }
-            Err(e) => {
-                let _ = log_tx.send((true, e.to_string()));
-            }
+            Ok(c) => match cmd_tx.send(c) {
+                Ok(()) => log_tx.throttled(false, ("accepted", topic), format!("accepted {what}")),
+                Err(e) => {
+                    log_tx.throttled(true, ("dropped", topic), format!("dropped {what}: {e}"))
+                }
+            },
+            Err(e) => log_tx.throttled(true, ("rejected", topic), e.to_string()),
         }
     };
     {
-        let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        let (params, h) = (
+            Arc::clone(&shared),
+            forward(cmd_tx.clone(), log_tx.clone(), "disc_speed_cmd"),
+        );
         each_message(speed_sub, "disc_speed_cmd", log_tx.clone(), move |m| {
             let cmd = DiscSpeedCommand {
                 target_speed: m.data,
@@ -570,7 +551,10 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         });
     }
     {
-        let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        let (params, h) = (
+            Arc::clone(&shared),
+            forward(cmd_tx.clone(), log_tx.clone(), "disc_speed_command"),
+        );
         each_message(
             speed_cmd_sub,
             "disc_speed_command",
@@ -583,7 +567,10 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         );
     }
     {
-        let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        let (params, h) = (
+            Arc::clone(&shared),
+            forward(cmd_tx.clone(), log_tx.clone(), "excitation_cmd"),
+        );
         let changed = Arc::clone(&params_changed);
         each_message(excitation_sub, "excitation_cmd", log_tx.clone(), move |m| {
             let r = update_excitation(&params, &changed, |e| commands::excitation(&m, e));
@@ -591,7 +578,10 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         });
     }
     {
-        let (params, h) = (Arc::clone(&shared), forward(cmd_tx.clone(), log_tx.clone()));
+        let (params, h) = (
+            Arc::clone(&shared),
+            forward(cmd_tx.clone(), log_tx.clone(), "excitation_amplitude_cmd"),
+        );
         let changed = Arc::clone(&params_changed);
         each_message(
             amplitude_sub,
@@ -612,7 +602,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         cfg.fqn(),
         cfg.record_dir.clone(),
         Box::new(move |warn, text| {
-            let _ = control_log.send((warn, text));
+            control_log.send(warn, text);
         }),
     );
     // A recording asked for at start is queued before the simulation thread runs: it
@@ -635,35 +625,67 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         let mut failures = 0u64;
         while let Some(o) = out_rx.recv().await {
             if let Output::Log(warn, text) = o {
-                let _ = publish_log.send((warn, text));
+                publish_log.send(warn, text);
                 continue;
             }
             if let Err(e) = publishers.publish(&o) {
                 failures += 1;
                 if failures.is_power_of_two() {
-                    let _ = publish_log
-                        .send((true, format!("publish failed ({failures} so far): {e}")));
+                    publish_log.send(true, format!("publish failed ({failures} so far): {e}"));
                 }
             }
         }
     });
+    let log_counts = log_tx.clone();
     let log_task = tokio::spawn(async move {
-        while let Some((warn, text)) = log_rx.recv().await {
-            let level = if warn {
-                ros2_client::log::LogLevel::Warn
-            } else {
-                ros2_client::log::LogLevel::Info
+        let mut throttle = log::Throttle::default();
+        let mut tick = tokio::time::interval(log::THROTTLE_PERIOD);
+        let mut dropped = 0;
+        loop {
+            let lines: Vec<(bool, String)> = tokio::select! {
+                line = log_rx.recv() => match line {
+                    Some(line) => throttle
+                        .admit(&line, std::time::Instant::now())
+                        .map(|text| (line.warn, text))
+                        .into_iter()
+                        .collect(),
+                    None => break,
+                },
+                _ = tick.tick() => {
+                    let mut lines: Vec<(bool, String)> = throttle
+                        .overdue(std::time::Instant::now())
+                        .into_iter()
+                        .map(|text| (true, text))
+                        .collect();
+                    let now = log_counts.dropped();
+                    if now > dropped {
+                        lines.push((true, format!(
+                            "{} log lines dropped: more than {} were waiting ({now} so far)",
+                            now - dropped,
+                            log::LOG_QUEUE_DEPTH
+                        )));
+                        dropped = now;
+                    }
+                    lines
+                }
             };
-            ros2_client::rosout!(logger, level, "{}", text);
-            if warn {
-                eprintln!("[WARN] {text}");
-            } else {
-                eprintln!("[INFO] {text}");
+            for (warn, text) in lines {
+                let level = if warn {
+                    ros2_client::log::LogLevel::Warn
+                } else {
+                    ros2_client::log::LogLevel::Info
+                };
+                ros2_client::rosout!(logger, level, "{}", text);
+                if warn {
+                    eprintln!("[WARN] {text}");
+                } else {
+                    eprintln!("[INFO] {text}");
+                }
             }
         }
     });
     let p = &cfg.parameters;
-    let _ = log_tx.send((
+    log_tx.send(
         false,
         format!(
             "started {}: disc {} to {} rad/s, F0 = {} N, real_time_factor {}, publish_rate {} Hz, domain {}",
@@ -675,7 +697,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             p.node.publish_rate,
             cfg.domain_id
         ),
-    ));
+    );
 
     if let Some(opened) = initial_recording {
         let _ = controller.complete_recording(opened, &mut effects).await;
@@ -715,7 +737,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                         })
                         .collect();
                     for w in lag_monitor.update(topic, &lags, std::time::Instant::now()) {
-                        let _ = log_tx.send((true, w));
+                        log_tx.send(true, w);
                     }
                 }
             }
@@ -727,20 +749,20 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             }
         }
     }
-    let _ = log_tx.send((false, "shutting down".into()));
+    log_tx.send(false, "shutting down".into());
     // The recording is finished before anything else, so that a bag is complete on SIGINT
     // and SIGTERM; a second signal, or a minute with a disk that does not answer, ends the
     // wait.
     tokio::select! {
         _ = controller.shutdown() => {}
         _ = shutdown_signal() => {
-            let _ = log_tx.send((true, "second signal: exiting without finishing the recording".into()));
+            log_tx.send(true, "second signal: exiting without finishing the recording".into());
         }
         _ = tokio::time::sleep(std::time::Duration::from_secs(60)) => {
-            let _ = log_tx.send((true, "the recording did not finish within 60 s: exiting".into()));
+            log_tx.send(true, "the recording did not finish within 60 s: exiting".into());
         }
     }
-    let _ = cmd_tx.send(Command::Stop);
+    cmd_tx.send_waiting(Command::Stop);
     let _ = tokio::task::spawn_blocking(move || sim_thread.join()).await;
     let _ = publish_task.await;
     drop(log_tx);
@@ -748,9 +770,6 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     log_task.abort();
     Ok(())
 }
-
-/// Where log lines go.
-type LogSender = tokio::sync::mpsc::UnboundedSender<LogLine>;
 
 /// The node's current parameters.
 fn current(params: &Mutex<Parameters>) -> Parameters {
@@ -762,7 +781,7 @@ fn current(params: &Mutex<Parameters>) -> Parameters {
 fn each_message<M: RosMessage + Send + Sync>(
     sub: Subscription<M>,
     topic: &'static str,
-    log: LogSender,
+    log: log::Log,
     mut f: impl FnMut(M) + Send + 'static,
 ) {
     tokio::spawn(async move {
@@ -770,16 +789,15 @@ fn each_message<M: RosMessage + Send + Sync>(
         while let Some(m) = s.next().await {
             match m {
                 Ok((m, _)) => f(m),
-                Err(e) => {
-                    let _ = log.send((
-                        true,
-                        format!(
-                            "{topic}: a message that does not decode as {} was skipped: {}",
-                            M::ros_type(),
-                            decode_reason(&e)
-                        ),
-                    ));
-                }
+                Err(e) => log.throttled(
+                    true,
+                    ("undecodable", topic),
+                    format!(
+                        "{topic}: a message that does not decode as {} was skipped: {}",
+                        M::ros_type(),
+                        decode_reason(&e)
+                    ),
+                ),
             }
         }
     });
@@ -865,162 +883,177 @@ impl parameter_services::ParameterHost for NodeParameters<'_> {
     }
 }
 
-/// The six parameter services (`parameter_services`), under the node's name.
-fn serve_parameters(
-    node: &mut Node,
-    dp: &rustdds::DomainParticipant,
-    cfg: &NodeConfig,
+/// Requests waiting for the main loop (the controller's), beyond which requests are refused
+/// and counted ([`requests`]).
+pub const CONTROL_QUEUE_DEPTH: usize = 256;
+
+/// What serving a service needs: the node, its participant and configuration, the service
+/// mapping and the log.
+struct Services<'a> {
+    node: &'a mut Node,
+    dp: &'a rustdds::DomainParticipant,
+    cfg: &'a NodeConfig,
     mapping: ros2_client::ServiceMapping,
-    tx: &tokio::sync::mpsc::Sender<ParameterRequest>,
-) -> Result<(), StartError> {
-    use msg::{
-        DescribeParameters, GetParameterTypes, GetParameters, ListParameters, SetParameters,
-        SetParametersAtomically,
-    };
-    let fqn = cfg.fqn();
-    let at = |s: &str| format!("{fqn}/{s}");
-    serve::<ListParameters, _>(
-        node,
-        dp,
-        &at("list_parameters"),
-        mapping,
-        tx,
-        ParameterRequest::List,
-    )?;
-    serve::<GetParameters, _>(
-        node,
-        dp,
-        &at("get_parameters"),
-        mapping,
-        tx,
-        ParameterRequest::Get,
-    )?;
-    serve::<GetParameterTypes, _>(
-        node,
-        dp,
-        &at("get_parameter_types"),
-        mapping,
-        tx,
-        ParameterRequest::Types,
-    )?;
-    serve::<SetParameters, _>(
-        node,
-        dp,
-        &at("set_parameters"),
-        mapping,
-        tx,
-        ParameterRequest::Set,
-    )?;
-    serve::<SetParametersAtomically, _>(
-        node,
-        dp,
-        &at("set_parameters_atomically"),
-        mapping,
-        tx,
-        ParameterRequest::SetAtomically,
-    )?;
-    serve::<DescribeParameters, _>(
-        node,
-        dp,
-        &at("describe_parameters"),
-        mapping,
-        tx,
-        ParameterRequest::Describe,
-    )
+    log: &'a log::Log,
 }
 
-/// Serves control service `name` (relative, remappable) of type `S`: each request becomes a
-/// [`Control`] for the main loop, whose answer is the response.
-fn serve_control<S: RosService>(
-    node: &mut Node,
-    dp: &rustdds::DomainParticipant,
-    cfg: &NodeConfig,
-    mapping: ros2_client::ServiceMapping,
-    name: &str,
-    control: &tokio::sync::mpsc::UnboundedSender<Control>,
-    make: impl Fn(S::Request, tokio::sync::oneshot::Sender<S::Response>) -> Control + Send + 'static,
-) -> Result<(), StartError> {
-    serve::<S, _>(node, dp, &cfg.resolve(name), mapping, control, make)
-}
-
-/// Where a service's requests go: the controller's queue or the parameter services' queue.
-trait RequestQueue<T>: Clone + Send + 'static {
-    /// Queues `item`; false when the receiver is gone.
-    fn queue(&self, item: T) -> impl std::future::Future<Output = bool> + Send;
-}
-
-impl<T: Send + 'static> RequestQueue<T> for tokio::sync::mpsc::UnboundedSender<T> {
-    async fn queue(&self, item: T) -> bool {
-        self.send(item).is_ok()
-    }
-}
-
-impl<T: Send + 'static> RequestQueue<T> for tokio::sync::mpsc::Sender<T> {
-    async fn queue(&self, item: T) -> bool {
-        self.send(item).await.is_ok()
-    }
-}
-
-/// Serves service `resolved` (an absolute name) of type `S`: each request is made into a
-/// queue item by `make`, whose answer is the response. A request that does not decode is
-/// reported and skipped.
-fn serve<S: RosService, T: Send + 'static>(
-    node: &mut Node,
-    dp: &rustdds::DomainParticipant,
-    resolved: &str,
-    mapping: ros2_client::ServiceMapping,
-    queue: &impl RequestQueue<T>,
-    make: impl Fn(S::Request, tokio::sync::oneshot::Sender<S::Response>) -> T + Send + 'static,
-) -> Result<(), StartError> {
-    let resolved = resolved.to_string();
-    let parsed = Name::parse(&resolved).map_err(|e| StartError::Name {
-        name: resolved.clone(),
-        reason: format!("{e:?}"),
-    })?;
-    // Services as rmw offers them: reliable, volatile, keep last 10.
-    let qos = qos();
-    let server = node
-        .create_server::<S::Request, S::Response>(
-            mapping,
-            &parsed,
-            &S::type_name(),
-            qos.clone(),
-            qos,
+impl Services<'_> {
+    /// The six parameter services (`parameter_services`), under the node's name.
+    fn parameters(
+        &mut self,
+        tx: &tokio::sync::mpsc::Sender<ParameterRequest>,
+    ) -> Result<(), StartError> {
+        use msg::{
+            DescribeParameters, GetParameterTypes, GetParameters, ListParameters, SetParameters,
+            SetParametersAtomically,
+        };
+        let fqn = self.cfg.fqn();
+        let at = |s: &str| format!("{fqn}/{s}");
+        self.serve::<ListParameters, _>(&at("list_parameters"), tx, ParameterRequest::List)?;
+        self.serve::<GetParameters, _>(&at("get_parameters"), tx, ParameterRequest::Get)?;
+        self.serve::<GetParameterTypes, _>(
+            &at("get_parameter_types"),
+            tx,
+            ParameterRequest::Types,
+        )?;
+        self.serve::<SetParameters, _>(&at("set_parameters"), tx, ParameterRequest::Set)?;
+        self.serve::<SetParametersAtomically, _>(
+            &at("set_parameters_atomically"),
+            tx,
+            ParameterRequest::SetAtomically,
+        )?;
+        self.serve::<DescribeParameters, _>(
+            &at("describe_parameters"),
+            tx,
+            ParameterRequest::Describe,
         )
-        .map_err(dds)?;
-    let queue = queue.clone();
-    let (dp, reply_topic) = (dp.clone(), format!("rr{resolved}Reply"));
-    let cyclone = matches!(mapping, ros2_client::ServiceMapping::Cyclone);
-    tokio::spawn(async move {
-        loop {
-            match server.async_receive_request().await {
-                Ok((id, req)) => {
-                    let (tx, rx) = tokio::sync::oneshot::channel();
-                    if !queue.queue(make(req, tx)).await {
-                        return;
+    }
+
+    /// Serves control service `name` (relative, remappable) of type `S`: each request becomes
+    /// a [`Control`] for the main loop, whose answer is the response.
+    fn control<S: RosService>(
+        &mut self,
+        name: &str,
+        control: &tokio::sync::mpsc::Sender<Control>,
+        make: impl Fn(S::Request, tokio::sync::oneshot::Sender<S::Response>) -> Control + Send + 'static,
+    ) -> Result<(), StartError> {
+        let resolved = self.cfg.resolve(name);
+        self.serve::<S, _>(&resolved, control, make)
+    }
+
+    /// Serves service `resolved` (an absolute name) of type `S`: each request is made into a
+    /// queue item by `make` and handed to `queue` (the controller's, the parameter services' or
+    /// the type descriptions'), whose answer is the response. Requests are read as they come and
+    /// answered as their answers come, so a slow answer does not hold the reader back; a request
+    /// the queue has no room for, and one lost before it was read, is counted and reported on
+    /// `/rosout` at most once a second ([`requests::RequestCounter`]). A request that does not
+    /// decode is reported and skipped.
+    fn serve<S: RosService, T: Send + 'static>(
+        &mut self,
+        resolved: &str,
+        queue: &tokio::sync::mpsc::Sender<T>,
+        make: impl Fn(S::Request, tokio::sync::oneshot::Sender<S::Response>) -> T + Send + 'static,
+    ) -> Result<(), StartError> {
+        let (node, dp, mapping, log) = (&mut *self.node, self.dp, self.mapping, self.log);
+        let resolved = resolved.to_string();
+        let parsed = Name::parse(&resolved).map_err(|e| StartError::Name {
+            name: resolved.clone(),
+            reason: format!("{e:?}"),
+        })?;
+        // Services as rmw offers them (reliable, volatile), with deeper request and reply
+        // queues than rmw's keep-last 10.
+        let service_qos = QosProfile::publisher_default()
+            .history(History::KeepLast {
+                depth: requests::REQUEST_DEPTH,
+            })
+            .durability(Durability::Volatile);
+        let server = node
+            .create_server::<S::Request, S::Response>(
+                mapping,
+                &parsed,
+                &S::type_name(),
+                service_qos.clone(),
+                service_qos,
+            )
+            .map_err(dds)?;
+        let server = Arc::new(server);
+        let (queue, log) = (queue.clone(), log.clone());
+        let (dp, reply_topic) = (dp.clone(), format!("rr{resolved}Reply"));
+        let cyclone = matches!(mapping, ros2_client::ServiceMapping::Cyclone);
+        tokio::spawn(async move {
+            let mut counter = requests::RequestCounter::default();
+            let mut report = tokio::time::interval(std::time::Duration::from_secs(1));
+            loop {
+                let received = tokio::select! {
+                    r = server.async_receive_request() => r,
+                    _ = report.tick() => {
+                        if let Some(text) = counter.report(&resolved) {
+                            log.send(true, text);
+                        }
+                        continue;
                     }
-                    let Ok(resp) = rx.await else { continue };
-                    if !client_reader_matched(&dp, &reply_topic, id.writer_gid.into(), cyclone)
-                        .await
-                    {
-                        eprintln!(
-                            "[WARN] {resolved}: the client's reply reader is not matched after \
-                             {REPLY_MATCH_WAIT:?}: replying anyway (it may not arrive)"
+                };
+                match received {
+                    Ok((id, req)) => {
+                        counter.received(&id.writer_gid, id.sequence_number);
+                        let (tx, rx) = tokio::sync::oneshot::channel();
+                        match queue.try_send(make(req, tx)) {
+                            Ok(()) => {}
+                            Err(tokio::sync::mpsc::error::TrySendError::Full(_)) => {
+                                counter.refused();
+                                continue;
+                            }
+                            Err(tokio::sync::mpsc::error::TrySendError::Closed(_)) => return,
+                        }
+                        let (server, dp, reply_topic, resolved, log) = (
+                            Arc::clone(&server),
+                            dp.clone(),
+                            reply_topic.clone(),
+                            resolved.clone(),
+                            log.clone(),
                         );
+                        tokio::spawn(async move {
+                            let Ok(resp) = rx.await else { return };
+                            if !client_reader_matched(
+                                &dp,
+                                &reply_topic,
+                                id.writer_gid.into(),
+                                cyclone,
+                            )
+                            .await
+                            {
+                                log.throttled(
+                                true,
+                                ("unmatched reply reader", "service"),
+                                format!(
+                                    "{resolved}: the client's reply reader is not matched after \
+                                     {REPLY_MATCH_WAIT:?}: replying anyway (it may not arrive)"
+                                ),
+                            );
+                            }
+                            if let Err(e) = server.async_send_response(id, resp).await {
+                                log.throttled(
+                                    true,
+                                    ("reply not sent", "service"),
+                                    format!("{resolved}: reply not sent: {e:?}"),
+                                );
+                            }
+                        });
                     }
-                    if let Err(e) = server.async_send_response(id, resp).await {
-                        eprintln!("[WARN] {resolved}: reply not sent: {e:?}");
+                    Err(e) => {
+                        log.throttled(
+                            true,
+                            ("request skipped", "service"),
+                            format!("{resolved}: request skipped: {e}"),
+                        );
+                        // A reader that keeps failing must not spin a core.
+                        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
                     }
-                }
-                Err(e) => {
-                    eprintln!("[WARN] {resolved}: request skipped: {e:?}");
-                    // A reader that keeps failing must not spin a core.
-                    tokio::time::sleep(std::time::Duration::from_millis(10)).await;
                 }
             }
-        }
-    });
-    Ok(())
+        });
+        Ok(())
+    }
 }
 
 /// Longest wait for a client's reply reader before a reply is sent (see

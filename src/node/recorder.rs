@@ -261,7 +261,7 @@ pub fn record_offline(
     let (recorder, sink) = Recorder::start(dir, topics, limit)?;
     let (cmd_tx, cmd_rx) = super::runner::command_queue();
     let (reply, _answer) = tokio::sync::oneshot::channel();
-    cmd_tx.send(super::runner::Command::StartRecording {
+    cmd_tx.send_waiting(super::runner::Command::StartRecording {
         sink,
         every_step: p.record.every_step,
         reply,

@@ -11,8 +11,9 @@ use crate::integrator::{Sample, Simulation};
 use crate::model::Excitation;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, Sender as StdSender, TryRecvError};
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError as StdTrySendError};
 use std::time::{Duration, Instant};
+use thiserror::Error;
 use tokio::sync::mpsc::Sender;
 use tokio::sync::mpsc::error::TrySendError;
 
@@ -69,17 +70,46 @@ pub enum Command {
 /// default step; about a second of wall time).
 pub const MAX_STEPS_PER_REQUEST: u64 = 10_000_000;
 
+/// Commands queued for the simulation thread; more are refused ([`QueueError::Full`]) until
+/// it has taken some (it takes every queued command at each step).
+pub const COMMAND_QUEUE_DEPTH: usize = 1024;
+
+/// Why a command was not queued.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Error)]
+pub enum QueueError {
+    /// [`COMMAND_QUEUE_DEPTH`] commands are waiting already.
+    #[error(
+        "the simulation's command queue is full ({COMMAND_QUEUE_DEPTH} commands waiting): try again"
+    )]
+    Full,
+    /// The simulation thread has ended.
+    #[error("the simulation thread has ended")]
+    Ended,
+}
+
 /// The sending end of the command queue (cheap to clone, usable from any thread).
 #[derive(Debug, Clone)]
 pub struct CommandSender {
-    tx: StdSender<Command>,
+    tx: SyncSender<Command>,
     pending: Arc<AtomicBool>,
     paused: Arc<AtomicBool>,
 }
 
 impl CommandSender {
-    /// Queues `c` for the next step; false if the simulation thread has ended.
-    pub fn send(&self, c: Command) -> bool {
+    /// Queues `c` for the next step, unless the queue is full or the thread has ended.
+    pub fn send(&self, c: Command) -> Result<(), QueueError> {
+        let r = self.tx.try_send(c).map_err(|e| match e {
+            StdTrySendError::Full(_) => QueueError::Full,
+            StdTrySendError::Disconnected(_) => QueueError::Ended,
+        });
+        self.pending.store(true, Ordering::Release);
+        r
+    }
+
+    /// Queues `c`, waiting while the queue is full (for what must not be refused: the stop
+    /// at shutdown, an offline recording); false if the thread has ended.
+    pub fn send_waiting(&self, c: Command) -> bool {
+        self.pending.store(true, Ordering::Release);
         let ok = self.tx.send(c).is_ok();
         self.pending.store(true, Ordering::Release);
         ok
@@ -102,7 +132,7 @@ pub struct CommandQueue {
 
 /// A command queue.
 pub fn command_queue() -> (CommandSender, CommandQueue) {
-    let (tx, rx) = std::sync::mpsc::channel();
+    let (tx, rx) = std::sync::mpsc::sync_channel(COMMAND_QUEUE_DEPTH);
     let pending = Arc::new(AtomicBool::new(false));
     let paused = Arc::new(AtomicBool::new(false));
     (

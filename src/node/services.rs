@@ -130,9 +130,7 @@ impl Controller {
     /// Sends a command that answers, and waits for its answer.
     async fn ask(&self, make: impl FnOnce(Reply) -> Command) -> Result<String, String> {
         let (tx, rx) = oneshot::channel();
-        if !self.commands.send(make(tx)) {
-            return Err("the simulation thread has ended".into());
-        }
+        self.commands.send(make(tx)).map_err(|e| e.to_string())?;
         rx.await
             .unwrap_or_else(|_| Err("the simulation thread has ended".into()))
     }
@@ -180,7 +178,9 @@ impl Controller {
             .map_err(|e| format!("cannot record to {}: {e}", dir.display()))?;
         self.recorder = Some(recorder);
         let (reply, rx) = oneshot::channel();
-        if !self.commands.send(Command::StartRecording {
+        // Waits for room rather than dropping the sink (the thread takes every queued command
+        // at its next step).
+        if !self.commands.send_waiting(Command::StartRecording {
             sink,
             every_step: p.record.every_step,
             reply,

@@ -3,6 +3,8 @@ could send. Written without any code of this project's Rust side.
 
     python3 tests/wire/hostile_peer.py lengths SECONDS   # commands whose length is wrong
     python3 tests/wire/hostile_peer.py big_reply SECONDS # a parameter reply sent in fragments
+    python3 tests/wire/hostile_peer.py trigger_flood SECONDS  # 2 kHz of Trigger calls
+    python3 tests/wire/hostile_peer.py command_flood SECONDS  # invalid commands, fast
 
 Prints one JSON object on stdout: what was sent (with the last state stamp seen) and what the
 node said on /rosout. Run it in the same private network namespace and ROS_DOMAIN_ID as the
@@ -66,10 +68,9 @@ class DiscSpeedCommandOf15(IdlStruct, typename="blade_dynamics::msg::dds_::DiscS
 
 
 @dataclass
-class DiscSpeedCommandOf20(IdlStruct, typename="blade_dynamics::msg::dds_::DiscSpeedCommand_"):
-    """20 bytes for two float64: target 300 rad/s, ramp 0 s, then 4 bytes that are no padding."""
-    target_speed: float64
-    ramp_time: float64
+class Float64Of12(IdlStruct, typename="std_msgs::msg::dds_::Float64_"):
+    """12 bytes for a float64: target 300 rad/s, then 4 bytes that are no padding."""
+    data: float64
     extra: array[uint8, 4]
 
 
@@ -90,6 +91,39 @@ def le_double(x):
 def rosout_rows(reader, out):
     for s in reader.take(N=100000):
         out.append([s.level, s.msg])
+
+
+def trigger_flood(calls, rate):
+    """`calls` requests to `unpause` at `rate` per second from one client, its writer and
+    reader as rmw makes them (reliable, keep last 10), without waiting for replies; then the
+    replies are counted (the reply reader keeps every one)."""
+    import blade_types as bt
+    from control_peer import Peer
+    c = Peer(False)
+    deep = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(100000),
+               Policy.Durability.Volatile)
+    writer = DataWriter(c.dp, Topic(c.dp, "rq/unpauseRequest", bt.TriggerRequest, qos=QOS),
+                        qos=QOS)
+    replies = DataReader(c.dp, Topic(c.dp, "rr/unpauseReply", bt.TriggerResponse, qos=QOS),
+                         qos=deep)
+    c.services["unpause"] = (bt.TriggerRequest, writer, replies)
+    found = c.wait_for_node()
+    end = time.time() + 5
+    while not replies.get_matched_publications() and time.time() < end:
+        time.sleep(0.01)
+    answered = 0
+    start = time.time()
+    for i in range(calls):
+        while time.time() < start + i / rate:
+            answered += len(replies.take(N=1000))
+            time.sleep(0.0002)
+        writer.write(bt.TriggerRequest(structure_needs_at_least_one_member=0))
+    sent_for = time.time() - start
+    end = time.time() + 3
+    while time.time() < end:
+        answered += len(replies.take(N=1000))
+        time.sleep(0.01)
+    return {"found": found, "calls": calls, "answered": answered, "sent_for": sent_for}
 
 
 def big_reply():
@@ -156,7 +190,7 @@ def main():
         short_float = writer(dps[0], "rt/excitation_amplitude_cmd", Float64Of7)
         short_speed = writer(dps[1], "rt/disc_speed_command", DiscSpeedCommandOf15)
         no_nul = writer(dps[2], "rt/excitation_cmd", ExcitationCommandNoNul)
-        long_speed = writer(dps[3], "rt/disc_speed_command", DiscSpeedCommandOf20)
+        long_speed = writer(dps[3], "rt/disc_speed_cmd", Float64Of12)
         good_speed = writer(dp, "rt/disc_speed_command", DiscSpeedCommand)
         good_amplitude = writer(dp, "rt/excitation_amplitude_cmd", Float64)
         wait_for_state()
@@ -166,8 +200,7 @@ def main():
             short_speed.write(DiscSpeedCommandOf15(data=(le_double(300.0) + [0] * 7)))
             no_nul.write(ExcitationCommandNoNul(amplitude=50.0, engine_order=1.0,
                                                 phase_form=list(b"paperX")))
-            long_speed.write(DiscSpeedCommandOf20(target_speed=300.0, ramp_time=0.0,
-                                                  extra=[1, 2, 3, 4]))
+            long_speed.write(Float64Of12(data=300.0, extra=[1, 2, 3, 4]))
             out["sent"].append([last[0], "bad"])
             run_for(0.1)
         run_for(1.0)
@@ -176,6 +209,33 @@ def main():
         good_speed.write(DiscSpeedCommand(target_speed=500.0, ramp_time=0.0))
         out["sent"].append([last[0], "good"])
         run_for(max(0.0, seconds - 2.5))
+    elif mode == "trigger_flood":
+        out.update(trigger_flood(int(os.environ.get("FLOOD_CALLS", "10000")),
+                                 float(os.environ.get("FLOOD_RATE", "2000"))))
+        run_for(seconds)
+    elif mode == "command_flood":
+        from blade_types import ExcitationCommand
+        speed = writer(dp, "rt/disc_speed_cmd", Float64)
+        excitation = writer(dp, "rt/excitation_cmd", ExcitationCommand)
+        wait_for_state()
+        run_for(1.0)
+        huge = "x" * 1_000_000
+        sent = {"disc_speed_cmd": 0, "excitation_cmd": 0}
+        end = time.time() + seconds
+        while time.time() < end:
+            for _ in range(200):
+                speed.write(Float64(data=float("nan")))
+                sent["disc_speed_cmd"] += 1
+            if sent["excitation_cmd"] < 20:
+                excitation.write(ExcitationCommand(amplitude=100.0, engine_order=1.0,
+                                                   phase_form=huge))
+                sent["excitation_cmd"] += 1
+            poll()
+        out["flood_sent"] = sent
+        # Well-formed after the flood: taken.
+        out["sent"].append([last[0], "good"])
+        speed.write(Float64(data=500.0))
+        run_for(2.5)
     elif mode == "big_reply":
         out.update(big_reply())
     else:
