@@ -270,3 +270,44 @@ fn a_flood_of_bad_commands_is_throttled_counted_and_cut() {
         .collect();
     assert!(before.len() > 100 && before.iter().all(|w| *w == 600.0));
 }
+
+/// As fast as possible, readers that stop taking do not set the pace (a reliable keep-last
+/// writer overwrites, as DDS keep-last does): the simulation runs on far faster than real
+/// time, each stalled subscriber is named on `/rosout` with the samples overwritten before it
+/// acknowledged them, and what the node itself failed to deliver (none here) is what
+/// `stats.dropped_samples` counts.
+#[test]
+fn stalled_readers_do_not_pace_the_node_and_their_loss_is_reported() {
+    if !inside_netns("stalled_readers_do_not_pace_the_node_and_their_loss_is_reported") {
+        return;
+    }
+    let _dds = exclusive();
+    let (out, log) = hostile(&["-p real_time_factor:=0.0"], "slow_reader", 8.0, 74);
+    let stats = out["stats"].as_array().unwrap();
+    let last = stats.last().unwrap_or_else(|| panic!("no stats\n{log}"));
+    let simulated = last[0].as_f64().unwrap();
+    assert!(
+        simulated > 80.0,
+        "{simulated} s simulated in 8 s: paced by a stalled reader?"
+    );
+    let lines = rosout(&out);
+    for topic in ["/state", "/state_batch"] {
+        assert!(
+            lines.iter().any(|(level, m)| *level == 30
+                && m.starts_with("subscriber ")
+                && m.contains(&format!(" of {topic} is not keeping up: "))
+                && m.contains("samples were overwritten before it acknowledged them")),
+            "no warning naming the stalled subscriber of {topic}: {lines:?}"
+        );
+    }
+    let undelivered = lines
+        .iter()
+        .filter(|(_, m)| m.starts_with("an output not delivered ("))
+        .count();
+    let dropped = last[2].as_u64().unwrap();
+    assert_eq!(
+        dropped > 0,
+        undelivered > 0,
+        "stats.dropped_samples {dropped} and {undelivered} lines of undelivered outputs"
+    );
+}

@@ -11,7 +11,7 @@ mod value;
 pub mod yaml;
 
 pub use error::{ConfigError, ConfigErrors};
-pub use spec::{ParamSpec, Rule};
+pub use spec::{MAX_BAG_COMPONENT, MAX_BAG_PATH, ParamSpec, Rule, bag_path_problem};
 pub use value::{DiscProfile, ParamType, SHOWN_CHARS, Value, cut, shown, shown_name};
 
 use crate::integrator::IntegrationSettings;

@@ -247,23 +247,49 @@ struct Publishers {
 }
 
 impl Publishers {
-    fn publish(&self, o: &Output) -> Result<(), String> {
+    /// Publishes the messages of one output. A write that would block (the writer's unsent
+    /// backlog is full: the node produces faster than its sockets take) is retried for
+    /// `patience`; the first error that remains is returned, with the messages published.
+    async fn publish(&self, o: &Output, patience: std::time::Duration) -> Result<(), String> {
+        let mut messages = Vec::with_capacity(4);
+        topics::messages(o, false, |m| messages.push(m));
         let mut result = Ok(());
-        topics::messages(o, false, |m| {
+        for m in messages {
             let r = match m {
-                Message::State(m) => self.state.publish(m).map_err(|e| format!("{e:?}")),
-                Message::Joints(m) => self.joints.publish(m).map_err(|e| format!("{e:?}")),
-                Message::Wrench(m) => self.wrench.publish(m).map_err(|e| format!("{e:?}")),
-                Message::Batch(m) => self.batch.publish(m).map_err(|e| format!("{e:?}")),
-                Message::Stats(m) => self.stats.publish(m).map_err(|e| format!("{e:?}")),
-                Message::Event(m) => self.events.publish(m).map_err(|e| format!("{e:?}")),
-                Message::Clock(m) => self.clock.publish(m).map_err(|e| format!("{e:?}")),
+                Message::State(m) => patiently(&self.state, m, patience).await,
+                Message::Joints(m) => patiently(&self.joints, m, patience).await,
+                Message::Wrench(m) => patiently(&self.wrench, m, patience).await,
+                Message::Batch(m) => patiently(&self.batch, m, patience).await,
+                Message::Stats(m) => patiently(&self.stats, m, patience).await,
+                Message::Event(m) => patiently(&self.events, m, patience).await,
+                Message::Clock(m) => patiently(&self.clock, m, patience).await,
             };
             if result.is_ok() {
                 result = r;
             }
-        });
+        }
         result
+    }
+}
+
+/// Publishes `m`, retrying while the write would block, until `patience` has passed.
+async fn patiently<M: serde::Serialize>(
+    p: &Publisher<M>,
+    mut m: M,
+    patience: std::time::Duration,
+) -> Result<(), String> {
+    let deadline = tokio::time::Instant::now() + patience;
+    loop {
+        match p.publish(m) {
+            Ok(()) => return Ok(()),
+            Err(ros2_client::WriteError::WouldBlock { data })
+                if tokio::time::Instant::now() < deadline =>
+            {
+                m = data;
+                tokio::time::sleep(std::time::Duration::from_micros(500)).await;
+            }
+            Err(e) => return Err(e.to_string()),
+        }
     }
 }
 
@@ -621,6 +647,11 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         .spawn(move || runner::run(params, cmd_rx, out_tx))
         .map_err(|e| StartError::Dds(e.to_string()))?;
     let publish_log = log_tx.clone();
+    // As fast as possible, the publisher sets the pace: a write that would block is retried
+    // (for up to a second) while the simulation waits on the full queue; paced, it is not
+    // retried. An output not delivered either way counts in `stats.dropped_samples`.
+    let pace_params = Arc::clone(&shared);
+    let undelivered = cmd_tx.clone();
     let publish_task = tokio::spawn(async move {
         let mut failures = 0u64;
         while let Some(o) = out_rx.recv().await {
@@ -628,11 +659,24 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                 publish_log.send(warn, text);
                 continue;
             }
-            if let Err(e) = publishers.publish(&o) {
+            let as_fast_as_possible = pace_params
+                .lock()
+                .is_ok_and(|p| p.node.real_time_factor <= 0.0);
+            let patience = if as_fast_as_possible {
+                std::time::Duration::from_secs(1)
+            } else {
+                std::time::Duration::ZERO
+            };
+            if let Err(e) = publishers.publish(&o, patience).await {
                 failures += 1;
-                if failures.is_power_of_two() {
-                    publish_log.send(true, format!("publish failed ({failures} so far): {e}"));
-                }
+                undelivered.count_undelivered(1);
+                publish_log.throttled(
+                    true,
+                    ("publish failed", "node"),
+                    format!(
+                        "an output not delivered ({failures} so far, counted in stats.dropped_samples): {e}"
+                    ),
+                );
             }
         }
     });

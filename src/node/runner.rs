@@ -10,7 +10,7 @@ use crate::config::Parameters;
 use crate::integrator::{Sample, Simulation};
 use crate::model::Excitation;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError as StdTrySendError};
 use std::time::{Duration, Instant};
 use thiserror::Error;
@@ -93,6 +93,7 @@ pub struct CommandSender {
     tx: SyncSender<Command>,
     pending: Arc<AtomicBool>,
     paused: Arc<AtomicBool>,
+    undelivered: Arc<AtomicU64>,
 }
 
 impl CommandSender {
@@ -119,6 +120,12 @@ impl CommandSender {
     pub fn paused(&self) -> bool {
         self.paused.load(Ordering::Acquire)
     }
+
+    /// The publisher could not deliver `n` more outputs (samples, batches): they count in
+    /// `stats.dropped_samples` as the ones the thread dropped itself.
+    pub fn count_undelivered(&self, n: u64) {
+        self.undelivered.fetch_add(n, Ordering::Relaxed);
+    }
 }
 
 /// The receiving end, read by the simulation thread. A flag says whether anything is queued,
@@ -128,6 +135,7 @@ pub struct CommandQueue {
     rx: Receiver<Command>,
     pending: Arc<AtomicBool>,
     paused: Arc<AtomicBool>,
+    undelivered: Arc<AtomicU64>,
 }
 
 /// A command queue.
@@ -135,16 +143,19 @@ pub fn command_queue() -> (CommandSender, CommandQueue) {
     let (tx, rx) = std::sync::mpsc::sync_channel(COMMAND_QUEUE_DEPTH);
     let pending = Arc::new(AtomicBool::new(false));
     let paused = Arc::new(AtomicBool::new(false));
+    let undelivered = Arc::new(AtomicU64::new(0));
     (
         CommandSender {
             tx,
             pending: Arc::clone(&pending),
             paused: Arc::clone(&paused),
+            undelivered: Arc::clone(&undelivered),
         },
         CommandQueue {
             rx,
             pending,
             paused,
+            undelivered,
         },
     )
 }
@@ -399,13 +410,20 @@ struct Runner {
     paused: bool,
     /// What [`CommandSender::paused`] reads, set before a pause or resume is answered.
     paused_flag: Arc<AtomicBool>,
+    /// Outputs the publisher could not deliver ([`CommandSender::count_undelivered`]).
+    undelivered: Arc<AtomicU64>,
 }
 
 /// Why the thread ends.
 struct Ended;
 
 impl Runner {
-    fn new(params: Parameters, out: Sender<Output>, paused_flag: Arc<AtomicBool>) -> Self {
+    fn new(
+        params: Parameters,
+        out: Sender<Output>,
+        paused_flag: Arc<AtomicBool>,
+        undelivered: Arc<AtomicU64>,
+    ) -> Self {
         let h = params.integration.step;
         let publish_every = steps_per(params.node.publish_rate, h);
         let batch_every = steps_per(params.batch.sample_rate, h);
@@ -433,6 +451,7 @@ impl Runner {
             events: 0,
             paused: false,
             paused_flag,
+            undelivered,
         }
     }
 
@@ -740,7 +759,10 @@ impl Runner {
         })?;
         let since = self.last_stats.0.elapsed();
         if since.as_secs_f64() * self.params.node.stats_rate >= 1.0 {
-            let (overruns, dropped) = (self.pacing.overruns, self.dropped);
+            let (overruns, dropped) = (
+                self.pacing.overruns,
+                self.dropped + self.undelivered.load(Ordering::Relaxed),
+            );
             let stats = SimulationStats {
                 header: Header {
                     stamp: Time::from_seconds(s.time),
@@ -805,7 +827,12 @@ pub fn run_until(
     out: Sender<Output>,
     steps: Option<u64>,
 ) -> bool {
-    let mut r = Runner::new(params, out, Arc::clone(&commands.paused));
+    let mut r = Runner::new(
+        params,
+        out,
+        Arc::clone(&commands.paused),
+        Arc::clone(&commands.undelivered),
+    );
     let result = (|| -> Result<(), Ended> {
         r.event(EventKind::Start, None)?;
         // The initial state goes out first.
@@ -867,6 +894,30 @@ mod tests {
             burst += 1;
         }
         burst
+    }
+
+    /// Outputs the publisher could not deliver count in `stats.dropped_samples` and make
+    /// `keeping_up` false, as at real_time_factor 0 nothing else would show them.
+    #[test]
+    fn undelivered_outputs_show_in_the_stats() {
+        let mut p = Parameters::default();
+        p.node.real_time_factor = 0.0;
+        p.node.stats_rate = 1000.0;
+        let (tx, rx) = command_queue();
+        let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(1 << 16);
+        tx.count_undelivered(3);
+        let sim = std::thread::spawn(move || run_until(p, rx, out_tx, Some(200_000)));
+        let mut stats = Vec::new();
+        while let Some(o) = out_rx.blocking_recv() {
+            if let Output::Stats(s) = o {
+                stats.push((s.dropped_samples, s.keeping_up));
+            }
+        }
+        assert!(sim.join().unwrap());
+        assert!(!stats.is_empty());
+        // Counted from the first stats on, and not keeping up in that period only.
+        assert_eq!(stats[0], (3, false), "{stats:?}");
+        assert!(stats[1..].iter().all(|s| *s == (3, true)), "{stats:?}");
     }
 
     /// After a stall the node catches up with at most MAX_CATCH_UP instants back to back

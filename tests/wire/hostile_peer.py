@@ -5,6 +5,7 @@ could send. Written without any code of this project's Rust side.
     python3 tests/wire/hostile_peer.py big_reply SECONDS # a parameter reply sent in fragments
     python3 tests/wire/hostile_peer.py trigger_flood SECONDS  # 2 kHz of Trigger calls
     python3 tests/wire/hostile_peer.py command_flood SECONDS  # invalid commands, fast
+    python3 tests/wire/hostile_peer.py slow_reader SECONDS    # readers that never take
 
 Prints one JSON object on stdout: what was sent (with the last state stamp seen) and what the
 node said on /rosout. Run it in the same private network namespace and ROS_DOMAIN_ID as the
@@ -236,6 +237,23 @@ def main():
         out["sent"].append([last[0], "good"])
         speed.write(Float64(data=500.0))
         run_for(2.5)
+    elif mode == "slow_reader":
+        from blade_types import BladeStateBatch, SimulationStats
+        # Reliable readers of state and state_batch that never take (their participant goes
+        # on acknowledging what it has room for), and a reader of stats.
+        stalled = DomainParticipant(domain)
+        keep = [DataReader(stalled, Topic(stalled, "rt/" + n, t, qos=QOS), qos=QOS)
+                for n, t in (("state", BladeState), ("state_batch", BladeStateBatch))]
+        stats = DataReader(dp, Topic(dp, "rt/stats", SimulationStats, qos=STREAM_QOS),
+                           qos=STREAM_QOS)
+        out["stats"] = []
+        end = time.time() + seconds
+        while time.time() < end:
+            for s in stats.take(N=100):
+                out["stats"].append([s.simulated_time, s.steps, s.dropped_samples, s.keeping_up])
+            rosout_rows(rosout, out["rosout"])
+            time.sleep(0.01)
+        out["stalled_readers"] = len(keep)
     elif mode == "big_reply":
         out.update(big_reply())
     else:
