@@ -56,24 +56,24 @@ fn payloads_of_the_wrong_length_are_refused_and_change_nothing() {
         ],
         "node log:\n{log}"
     );
-    // Each refused with its reason: the first of a topic in full, the others counted by the
-    // throttling (one line a second per topic and kind).
+    // Each refused with its reason, on a line of its own (or counted by the throttling).
     let refused = |topic: &str, reason: &str| {
-        let first = log_lines.iter().any(|(level, m)| {
-            *level == 30
-                && m.starts_with(&format!("{topic}: a message that does not decode as "))
-                && m.contains(reason)
-        });
+        let lines: Vec<&String> = log_lines
+            .iter()
+            .filter(|(level, m)| {
+                *level == 30
+                    && m.starts_with(&format!("{topic}: a message that does not decode as "))
+                    && m.contains(reason)
+            })
+            .map(|(_, m)| m)
+            .collect();
         let suppressed: u64 = log_lines
             .iter()
-            .filter_map(|(_, m)| {
-                m.strip_suffix(&format!(
-                    " more `undecodable {topic}` messages suppressed (throttled to one every 1 s)"
-                ))
-            })
+            .filter_map(|(_, m)| m.strip_suffix(" suppressed (throttled to 20 a second)"))
+            .filter_map(|m| m.strip_suffix(&format!(" more `undecodable {topic}` messages")))
             .map(|n| n.parse::<u64>().unwrap())
             .sum();
-        (first, 1 + suppressed)
+        (!lines.is_empty(), lines.len() as u64 + suppressed)
     };
     for (topic, reason) in [
         ("excitation_amplitude_cmd", "unexpected end of input"),
@@ -226,8 +226,10 @@ fn a_flood_of_bad_commands_is_throttled_counted_and_cut() {
             }
         })
         .sum();
+    // A burst of 50, then 20 a second (`blade_dynamics::node::log`), over the 3 s flood and
+    // the 2.5 s after it.
     assert!(
-        refusal_lines.len() <= 10,
+        refusal_lines.len() <= 50 + 20 * 6,
         "{} lines for {sent} refusals: {refusal_lines:?}",
         refusal_lines.len()
     );
@@ -310,4 +312,40 @@ fn stalled_readers_do_not_pace_the_node_and_their_loss_is_reported() {
         undelivered > 0,
         "stats.dropped_samples {dropped} and {undelivered} lines of undelivered outputs"
     );
+}
+
+/// `control.read_only`: the node publishes and answers what only reads, but has no command
+/// subscriptions and no control services, and refuses every parameter set with the reason.
+#[test]
+fn a_read_only_node_publishes_and_takes_no_commands() {
+    if !inside_netns("a_read_only_node_publishes_and_takes_no_commands") {
+        return;
+    }
+    let _dds = exclusive();
+    let (out, log) = hostile(
+        &["-p disc.profile:=constant -p control.read_only:=true"],
+        "read_only",
+        0.0,
+        75,
+    );
+    assert_eq!(out["found"], Json::Bool(true), "{log}");
+    for group in ["command_readers", "control_readers"] {
+        let readers = out[group].as_object().unwrap();
+        assert!(!readers.is_empty());
+        assert!(
+            readers.values().all(|n| n.as_u64() == Some(0)),
+            "{group}: {readers:?}"
+        );
+    }
+    let set = &out["set"][0];
+    assert_eq!(set[0], Json::Bool(false), "{set}");
+    assert!(
+        set[1].as_str().unwrap().contains("read-only (control.read_only"),
+        "{set}"
+    );
+    assert_eq!(out["state_answered"], Json::Bool(true));
+    let speeds = out["speeds"].as_array().unwrap();
+    assert!(speeds.len() > 100);
+    assert!(speeds.iter().all(|r| r[1].as_f64() == Some(600.0)));
+    assert!(log.contains("read-only (control.read_only)"), "{log}");
 }

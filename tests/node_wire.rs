@@ -230,7 +230,7 @@ fn cyclone_peer_commands_and_parameters_steer_the_simulation() {
         "data = -1; allowed: a finite force >= 0 N",
         "engine_order = 0; allowed: a finite number > 0",
         "phase_form = \"sideways\"",
-        "disc_speed_cmd: a message that does not decode was skipped",
+        "disc_speed_cmd: a message that does not decode as std_msgs/msg/Float64 was skipped",
     ] {
         assert!(
             warnings.iter().any(|w| w.contains(expected)),

@@ -184,6 +184,11 @@ define_parameters! {
         /// Largest size of a recording's messages (bytes; 0: no limit); when the next message would pass it the recording ends cleanly with a reason, as rosbag2 ends a bag at --max-bag-size. Fixed at start.
         max_size: i64 = 4_294_967_296, unit "B", Rule::IntegerAtLeast(0), live false;
     }
+    /// Who may steer the node.
+    control("control."): ControlParams {
+        /// Publish only: no command topics and no control services (pause, reset, step, recording, simulation state), and every parameter set refused; for a node that others on the domain must not steer. Fixed at start.
+        read_only: bool = false, unit "-", Rule::Any, live false;
+    }
     /// Mistuning of a blade on a bladed disc: its properties scattered from a seed, so that every blade of a fleet differs and every run of one blade is the same.
     mistuning("mistuning."): MistuningParams {
         /// Relative standard deviation of blade stiffness k1, contact stiffness kd and friction coefficient mu (0: the tuned blade); each factor is 1 + scatter z, z standard normal clipped to [-3, 3].

@@ -1,8 +1,9 @@
 //! The node's log lines (`/rosout` and stderr), bounded against floods: a queue of
-//! [`LOG_QUEUE_DEPTH`] lines whose overflow is counted, and throttling of repeated lines by key
-//! as rclcpp's `RCLCPP_WARN_THROTTLE` does, at most one line per key every [`THROTTLE_PERIOD`],
-//! the next one saying how many were suppressed. 50 000 bad commands give a handful of lines,
-//! not 50 000.
+//! [`LOG_QUEUE_DEPTH`] lines whose overflow is counted, and throttling of lines by key (what,
+//! and about which topic or service), in the spirit of rclcpp's `RCLCPP_WARN_THROTTLE` but as a
+//! token bucket: a key may write [`THROTTLE_BURST`] lines at once and [`THROTTLE_RATE`] a second
+//! after that; the next line written says how many were suppressed. Commands at a human (or
+//! `ros2 topic pub --once`) rate are all logged; 50 000 bad commands give a few dozen lines.
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -12,7 +13,13 @@ use std::time::{Duration, Instant};
 /// Lines queued for the log task; more are dropped and counted.
 pub const LOG_QUEUE_DEPTH: usize = 1024;
 
-/// Shortest time between two lines of one throttling key.
+/// Lines one throttling key may write at once.
+pub const THROTTLE_BURST: f64 = 50.0;
+
+/// Lines a second one throttling key may write after its burst.
+pub const THROTTLE_RATE: f64 = 20.0;
+
+/// How often the log task reports keys whose suppressed lines no line has reported yet.
 pub const THROTTLE_PERIOD: Duration = Duration::from_secs(1);
 
 /// A throttling key: what kind of line (`rejected`, `accepted`, ...) and about what.
@@ -79,11 +86,27 @@ impl Log {
     }
 }
 
-/// Throttling state of the log task: per key, when its last line went out and how many were
-/// suppressed since. The keys are the node's own (`&'static str`), so the map stays small.
+/// Throttling state of the log task: per key, its tokens, when they were counted, and how
+/// many lines were suppressed since its last line. The keys are the node's own (`&'static
+/// str` pairs), so the map stays small.
 #[derive(Debug, Default)]
 pub struct Throttle {
-    keys: HashMap<Key, (Instant, u64)>,
+    keys: HashMap<Key, Bucket>,
+}
+
+#[derive(Debug)]
+struct Bucket {
+    tokens: f64,
+    at: Instant,
+    suppressed: u64,
+}
+
+impl Bucket {
+    fn refill(&mut self, now: Instant) {
+        let dt = now.saturating_duration_since(self.at).as_secs_f64();
+        self.tokens = (self.tokens + dt * THROTTLE_RATE).min(THROTTLE_BURST);
+        self.at = now;
+    }
 }
 
 impl Throttle {
@@ -92,35 +115,36 @@ impl Throttle {
         let Some(key) = line.key else {
             return Some(line.text.clone());
         };
-        match self.keys.get_mut(&key) {
-            Some((last, suppressed)) if now.duration_since(*last) < THROTTLE_PERIOD => {
-                *suppressed += 1;
-                None
-            }
-            Some((last, suppressed)) => {
-                let text = with_suppressed(&line.text, *suppressed);
-                (*last, *suppressed) = (now, 0);
-                Some(text)
-            }
-            None => {
-                self.keys.insert(key, (now, 0));
-                Some(line.text.clone())
-            }
+        let b = self.keys.entry(key).or_insert(Bucket {
+            tokens: THROTTLE_BURST,
+            at: now,
+            suppressed: 0,
+        });
+        b.refill(now);
+        if b.tokens < 1.0 {
+            b.suppressed += 1;
+            return None;
         }
+        b.tokens -= 1.0;
+        let text = with_suppressed(&line.text, b.suppressed);
+        b.suppressed = 0;
+        Some(text)
     }
 
-    /// For the keys whose period is over with lines suppressed: a line saying so (so that a
-    /// flood that stops is still counted), at `now`.
+    /// For the keys with suppressed lines that have a token again: a line saying how many
+    /// (so that a flood that stops is still counted), at `now`.
     pub fn overdue(&mut self, now: Instant) -> Vec<String> {
         let mut out = Vec::new();
-        for ((what, about), (last, suppressed)) in &mut self.keys {
-            if *suppressed > 0 && now.duration_since(*last) >= THROTTLE_PERIOD {
+        for ((what, about), b) in &mut self.keys {
+            b.refill(now);
+            if b.suppressed > 0 && b.tokens >= 1.0 {
+                b.tokens -= 1.0;
                 out.push(format!(
-                    "{suppressed} more `{what} {about}` message{} suppressed (throttled to one every {} s)",
-                    if *suppressed == 1 { "" } else { "s" },
-                    THROTTLE_PERIOD.as_secs_f64()
+                    "{} more `{what} {about}` message{} suppressed (throttled to {THROTTLE_RATE} a second)",
+                    b.suppressed,
+                    if b.suppressed == 1 { "" } else { "s" },
                 ));
-                (*last, *suppressed) = (now, 0);
+                b.suppressed = 0;
             }
         }
         out.sort();
@@ -155,14 +179,14 @@ mod tests {
     fn repeated_lines_are_throttled_and_counted() {
         let mut t = Throttle::default();
         let t0 = Instant::now();
-        let a = line(
-            Some(("rejected", "disc_speed_cmd")),
-            "rejected disc_speed_cmd: x",
-        );
-        assert_eq!(
-            t.admit(&a, t0).as_deref(),
-            Some("rejected disc_speed_cmd: x")
-        );
+        let a = line(Some(("rejected", "disc_speed_cmd")), "rejected disc_speed_cmd: x");
+        // The burst goes through, then nothing until a token is back.
+        for _ in 0..THROTTLE_BURST as usize {
+            assert_eq!(
+                t.admit(&a, t0).as_deref(),
+                Some("rejected disc_speed_cmd: x")
+            );
+        }
         for k in 1..=999u64 {
             assert_eq!(t.admit(&a, t0 + Duration::from_micros(k)), None);
         }
@@ -172,18 +196,26 @@ mod tests {
                 .is_some()
         );
         assert!(t.admit(&line(None, "n"), t0).is_some());
+        // One token back after 1 / THROTTLE_RATE: the line says what was suppressed.
+        let next = t0 + Duration::from_secs_f64(1.0 / THROTTLE_RATE) + Duration::from_millis(1);
         assert_eq!(
-            t.admit(&a, t0 + THROTTLE_PERIOD).as_deref(),
+            t.admit(&a, next).as_deref(),
             Some("rejected disc_speed_cmd: x (999 similar messages suppressed)")
         );
-        // A flood that stops is reported once its period is over.
-        assert_eq!(t.admit(&a, t0 + THROTTLE_PERIOD * 3 / 2), None);
-        assert!(t.overdue(t0 + THROTTLE_PERIOD * 3 / 2).is_empty());
+        // A flood that stops is reported once a token is back.
+        assert_eq!(t.admit(&a, next), None);
+        assert!(t.overdue(next).is_empty());
         assert_eq!(
-            t.overdue(t0 + THROTTLE_PERIOD * 2),
-            ["1 more `rejected disc_speed_cmd` message suppressed (throttled to one every 1 s)"]
+            t.overdue(next + Duration::from_secs(1)),
+            ["1 more `rejected disc_speed_cmd` message suppressed (throttled to 20 a second)"]
         );
-        assert!(t.overdue(t0 + THROTTLE_PERIOD * 4).is_empty());
+        assert!(t.overdue(next + Duration::from_secs(3)).is_empty());
+        // A steady 20 a second is never throttled.
+        let mut t = Throttle::default();
+        for k in 0..1000u32 {
+            let at = t0 + Duration::from_secs_f64(f64::from(k) / THROTTLE_RATE);
+            assert!(t.admit(&a, at).is_some(), "line {k}");
+        }
     }
 
     #[test]

@@ -400,6 +400,7 @@ pub fn run(cfg: NodeConfig) -> Result<(), StartError> {
 
 async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let shared = Arc::new(Mutex::new(cfg.parameters.clone()));
+    let read_only = cfg.parameters.control.read_only;
     let (cmd_tx, cmd_rx) = runner::command_queue();
     let (log_tx, mut log_rx) = log::Log::new();
     let (control_tx, mut control_rx) = tokio::sync::mpsc::channel::<Control>(CONTROL_QUEUE_DEPTH);
@@ -492,14 +493,6 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     .into_iter()
     .map(|(name, guid)| (cfg.resolve(name), guid))
     .collect();
-    let speed_sub: Subscription<Float64> = subscription(&mut node, &dp, &cfg, "disc_speed_cmd")?;
-    let speed_cmd_sub: Subscription<DiscSpeedCommand> =
-        subscription(&mut node, &dp, &cfg, "disc_speed_command")?;
-    let excitation_sub: Subscription<ExcitationCommand> =
-        subscription(&mut node, &dp, &cfg, "excitation_cmd")?;
-    let amplitude_sub: Subscription<Float64> =
-        subscription(&mut node, &dp, &cfg, "excitation_amplitude_cmd")?;
-
     let mapping = services::service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref());
     type MakeTrigger =
         fn(msg::EmptyRequest, tokio::sync::oneshot::Sender<msg::TriggerResponse>) -> Control;
@@ -520,18 +513,25 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             mapping,
             log: &log_tx,
         };
-        for (name, make) in triggers {
-            sv.control::<Trigger>(name, &control_tx, make)?;
+        // A read-only node offers the services that only read.
+        if !read_only {
+            for (name, make) in triggers {
+                sv.control::<Trigger>(name, &control_tx, make)?;
+            }
+            sv.control::<ResetSimulation>(
+                "reset_simulation",
+                &control_tx,
+                Control::ResetSimulation,
+            )?;
+            sv.control::<StepSimulation>("step_simulation", &control_tx, |r, tx| {
+                Control::StepSimulation(r.steps, tx)
+            })?;
+            sv.control::<SetSimulationState>("set_simulation_state", &control_tx, |r, tx| {
+                Control::SetSimulationState(r.state.state, tx)
+            })?;
         }
-        sv.control::<ResetSimulation>("reset_simulation", &control_tx, Control::ResetSimulation)?;
-        sv.control::<StepSimulation>("step_simulation", &control_tx, |r, tx| {
-            Control::StepSimulation(r.steps, tx)
-        })?;
         sv.control::<GetSimulationState>("get_simulation_state", &control_tx, |_, tx| {
             Control::GetSimulationState(tx)
-        })?;
-        sv.control::<SetSimulationState>("set_simulation_state", &control_tx, |r, tx| {
-            Control::SetSimulationState(r.state.state, tx)
         })?;
         sv.control::<GetSimulatorFeatures>("get_simulator_features", &control_tx, |_, tx| {
             Control::GetSimulatorFeatures(tx)
@@ -549,75 +549,21 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     // An excitation command changes the node's parameters; `params_changed` tells the main
     // loop to bring ros2-client's store (what `ros2 param get` reads) in line.
     let params_changed = Arc::new(tokio::sync::Notify::new());
-    // A flood of commands gives one line per topic and kind a second (`log`).
-    let forward = |cmd_tx: runner::CommandSender, log_tx: log::Log, topic: &'static str| {
-        move |r: Result<Command, commands::CommandError>, what: String| match r {
-            Ok(c) => match cmd_tx.send(c) {
-                Ok(()) => log_tx.throttled(false, ("accepted", topic), format!("accepted {what}")),
-                Err(e) => {
-                    log_tx.throttled(true, ("dropped", topic), format!("dropped {what}: {e}"))
-                }
-            },
-            Err(e) => log_tx.throttled(true, ("rejected", topic), e.to_string()),
-        }
-    };
-    {
-        let (params, h) = (
-            Arc::clone(&shared),
-            forward(cmd_tx.clone(), log_tx.clone(), "disc_speed_cmd"),
+    if read_only {
+        log_tx.send(
+            false,
+            "read-only (control.read_only): no command topics, no control services, parameter sets refused".into(),
         );
-        each_message(speed_sub, "disc_speed_cmd", log_tx.clone(), move |m| {
-            let cmd = DiscSpeedCommand {
-                target_speed: m.data,
-                ramp_time: 0.0,
-            };
-            let r = commands::disc_speed(&cmd, &current(&params), "disc_speed_cmd")
-                .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
-            h(r, format!("disc_speed_cmd {}", m.data));
-        });
-    }
-    {
-        let (params, h) = (
-            Arc::clone(&shared),
-            forward(cmd_tx.clone(), log_tx.clone(), "disc_speed_command"),
-        );
-        each_message(
-            speed_cmd_sub,
-            "disc_speed_command",
-            log_tx.clone(),
-            move |m| {
-                let r = commands::disc_speed(&m, &current(&params), "disc_speed_command")
-                    .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
-                h(r, format!("disc_speed_command {m:?}"));
-            },
-        );
-    }
-    {
-        let (params, h) = (
-            Arc::clone(&shared),
-            forward(cmd_tx.clone(), log_tx.clone(), "excitation_cmd"),
-        );
-        let changed = Arc::clone(&params_changed);
-        each_message(excitation_sub, "excitation_cmd", log_tx.clone(), move |m| {
-            let r = update_excitation(&params, &changed, |e| commands::excitation(&m, e));
-            h(r, format!("excitation_cmd {m:?}"));
-        });
-    }
-    {
-        let (params, h) = (
-            Arc::clone(&shared),
-            forward(cmd_tx.clone(), log_tx.clone(), "excitation_amplitude_cmd"),
-        );
-        let changed = Arc::clone(&params_changed);
-        each_message(
-            amplitude_sub,
-            "excitation_amplitude_cmd",
-            log_tx.clone(),
-            move |m| {
-                let r = update_excitation(&params, &changed, |e| commands::amplitude(m.data, e));
-                h(r, format!("excitation_amplitude_cmd {}", m.data));
-            },
-        );
+    } else {
+        subscribe_commands(
+            &mut node,
+            &dp,
+            &cfg,
+            &shared,
+            &cmd_tx,
+            &log_tx,
+            &params_changed,
+        )?;
     }
 
     let control_log = log_tx.clone();
@@ -815,6 +761,100 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     Ok(())
 }
 
+/// The command topics: each message is validated against the current configuration and
+/// forwarded to the simulation thread, or refused with a reason. An excitation command changes
+/// the node's parameters and notifies `params_changed`.
+fn subscribe_commands(
+    node: &mut Node,
+    dp: &rustdds::DomainParticipant,
+    cfg: &NodeConfig,
+    shared: &Arc<Mutex<Parameters>>,
+    cmd_tx: &runner::CommandSender,
+    log_tx: &log::Log,
+    params_changed: &Arc<tokio::sync::Notify>,
+) -> Result<(), StartError> {
+    let speed_sub: Subscription<Float64> = subscription(node, dp, cfg, "disc_speed_cmd")?;
+    let speed_cmd_sub: Subscription<DiscSpeedCommand> =
+        subscription(node, dp, cfg, "disc_speed_command")?;
+    let excitation_sub: Subscription<ExcitationCommand> =
+        subscription(node, dp, cfg, "excitation_cmd")?;
+    let amplitude_sub: Subscription<Float64> =
+        subscription(node, dp, cfg, "excitation_amplitude_cmd")?;
+
+    // A flood of commands gives one line per topic and kind a second (`log`).
+    let forward = |cmd_tx: runner::CommandSender, log_tx: log::Log, topic: &'static str| {
+        move |r: Result<Command, commands::CommandError>, what: String| match r {
+            Ok(c) => match cmd_tx.send(c) {
+                Ok(()) => log_tx.throttled(false, ("accepted", topic), format!("accepted {what}")),
+                Err(e) => {
+                    log_tx.throttled(true, ("dropped", topic), format!("dropped {what}: {e}"))
+                }
+            },
+            Err(e) => log_tx.throttled(true, ("rejected", topic), e.to_string()),
+        }
+    };
+    {
+        let (params, h) = (
+            Arc::clone(shared),
+            forward(cmd_tx.clone(), log_tx.clone(), "disc_speed_cmd"),
+        );
+        each_message(speed_sub, "disc_speed_cmd", log_tx.clone(), move |m| {
+            let cmd = DiscSpeedCommand {
+                target_speed: m.data,
+                ramp_time: 0.0,
+            };
+            let r = commands::disc_speed(&cmd, &current(&params), "disc_speed_cmd")
+                .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
+            h(r, format!("disc_speed_cmd {}", m.data));
+        });
+    }
+    {
+        let (params, h) = (
+            Arc::clone(shared),
+            forward(cmd_tx.clone(), log_tx.clone(), "disc_speed_command"),
+        );
+        each_message(
+            speed_cmd_sub,
+            "disc_speed_command",
+            log_tx.clone(),
+            move |m| {
+                let r = commands::disc_speed(&m, &current(&params), "disc_speed_command")
+                    .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
+                h(r, format!("disc_speed_command {m:?}"));
+            },
+        );
+    }
+    {
+        let (params, h) = (
+            Arc::clone(shared),
+            forward(cmd_tx.clone(), log_tx.clone(), "excitation_cmd"),
+        );
+        let changed = Arc::clone(params_changed);
+        each_message(excitation_sub, "excitation_cmd", log_tx.clone(), move |m| {
+            let r = update_excitation(&params, &changed, |e| commands::excitation(&m, e));
+            h(r, format!("excitation_cmd {m:?}"));
+        });
+    }
+    {
+        let (params, h) = (
+            Arc::clone(shared),
+            forward(cmd_tx.clone(), log_tx.clone(), "excitation_amplitude_cmd"),
+        );
+        let changed = Arc::clone(params_changed);
+        each_message(
+            amplitude_sub,
+            "excitation_amplitude_cmd",
+            log_tx.clone(),
+            move |m| {
+                let r = update_excitation(&params, &changed, |e| commands::amplitude(m.data, e));
+                h(r, format!("excitation_amplitude_cmd {}", m.data));
+            },
+        );
+    }
+
+    Ok(())
+}
+
 /// The node's current parameters.
 fn current(params: &Mutex<Parameters>) -> Parameters {
     params.lock().map(|p| p.clone()).unwrap_or_default()
@@ -919,6 +959,12 @@ impl parameter_services::ParameterHost for NodeParameters<'_> {
         current(self.shared)
     }
     fn set(&self, name: &str, value: ParameterValue) -> Result<(), String> {
+        if current(self.shared).control.read_only {
+            return Err(
+                "the node is read-only (control.read_only, fixed at start): no parameter can be set"
+                    .into(),
+            );
+        }
         if !self.node.has_parameter(name) {
             // ros2-client would take it as undeclared; say what is wrong and what is allowed.
             return check_parameter_set(&current(self.shared), name, &value).map(|_| ());

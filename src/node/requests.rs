@@ -110,7 +110,7 @@ mod tests {
         assert_eq!(c.received, 11);
         assert_eq!(c.lost_unread, 3 + 11 + 2);
         // A jump beyond MAX_GAP is another numbering, not a loss.
-        c.received(&"a", 20 + MAX_GAP + 1);
+        c.received(&"a", 20 + MAX_GAP + 2);
         assert_eq!(c.lost_unread, 16);
         c.refused();
         let r = c.report("/pause").unwrap();

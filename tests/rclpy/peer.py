@@ -37,13 +37,14 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from blade_dynamics.msg import BladeState, BladeStateBatch, DiscSpeedCommand, ExcitationCommand
+from blade_dynamics.msg import (BladeState, BladeStateBatch, DiscSpeedCommand, ExcitationCommand,
+                                SimulationEvent)
 from simulation_interfaces.msg import SimulationState
 from simulation_interfaces.srv import (GetSimulationState, GetSimulatorFeatures, SetSimulationState,
                                        StepSimulation)
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "wire"))
-from jsonout import clean  # noqa: E402  (the Cyclone peers' JSON cleaning: NaN -> null)
+from jsonout import clean, excitation_amplitude, throttled_count  # noqa: E402  (the Cyclone peers' JSON cleaning: NaN -> null)
 
 NS = os.environ.get("BLADE_NS", "")  # e.g. "disc/blade_00/"
 NODE = os.environ.get("BLADE_NODE_NAME", "blade_node")
@@ -323,6 +324,11 @@ def once(node, seconds):
     client) that waits for the match, sends one message (or request) and is destroyed."""
     n = int(os.environ.get("ONCE_COUNT", "100"))
     log = Rosout(node)
+    # What took effect: the node's events (latched), one EXCITATION event per accepted command.
+    events = []
+    node.create_subscription(SimulationEvent, topic("events"), events.append, QoSProfile(
+        depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL))
     wait_for_node(node)
     sent_valid, sent_bad, answered = 0, 0, 0
     for i in range(n):
@@ -341,10 +347,11 @@ def once(node, seconds):
         node.destroy_client(cl)
         answered += r is not None
     spin_for(node, 3.0)
-    accepted = [float(l["msg"].split()[-1]) for l in log.matching("accepted excitation_amplitude_cmd")]
-    refused = [l["msg"] for l in log.matching("excitation_amplitude_cmd") if "accepted" not in l["msg"]]
+    accepted = [excitation_amplitude(e.parameters) for e in events if e.kind == 3]
+    refused = throttled_count([l["msg"] for l in log.lines], "rejected excitation_amplitude_cmd",
+                              "rejected excitation_amplitude_cmd")
     return {"sent_valid": sent_valid, "sent_bad": sent_bad, "accepted": accepted,
-            "refused": len(refused), "service_answers": answered, "service_calls": n}
+            "refused": refused, "service_answers": answered, "service_calls": n}
 
 
 def main():

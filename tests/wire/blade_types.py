@@ -349,3 +349,14 @@ class CycloneGetSimulatorFeaturesResponse(IdlStruct, typename="simulation_interf
     guid: uint64
     seq: int64
     features: SimulatorFeatures
+
+
+@dataclass
+class SimulationEvent(IdlStruct, typename="blade_dynamics::msg::dds_::SimulationEvent_"):
+    header: Header
+    sequence: uint64
+    kind: uint8
+    step: uint64
+    target_speed: float64
+    ramp_time: float64
+    parameters: str

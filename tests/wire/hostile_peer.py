@@ -6,6 +6,7 @@ could send. Written without any code of this project's Rust side.
     python3 tests/wire/hostile_peer.py trigger_flood SECONDS  # 2 kHz of Trigger calls
     python3 tests/wire/hostile_peer.py command_flood SECONDS  # invalid commands, fast
     python3 tests/wire/hostile_peer.py slow_reader SECONDS    # readers that never take
+    python3 tests/wire/hostile_peer.py read_only SECONDS      # what a read-only node offers
 
 Prints one JSON object on stdout: what was sent (with the last state stamp seen) and what the
 node said on /rosout. Run it in the same private network namespace and ROS_DOMAIN_ID as the
@@ -254,6 +255,29 @@ def main():
             rosout_rows(rosout, out["rosout"])
             time.sleep(0.01)
         out["stalled_readers"] = len(keep)
+    elif mode == "read_only":
+        import blade_types as bt
+        from control_peer import Peer
+        c = Peer(False)
+        c.service("blade_node/set_parameters", bt.SetParametersRequest, bt.SetParametersResponse)
+        c.service("get_simulation_state", bt.GetSimulationStateRequest,
+                  bt.GetSimulationStateResponse)
+        out["found"] = c.wait_for_node()
+        commands = {n: writer(dp, "rt/" + n, t) for n, t in
+                    (("disc_speed_cmd", Float64), ("excitation_amplitude_cmd", Float64),
+                     ("disc_speed_command", DiscSpeedCommand))}
+        controls = {n: writer(dp, f"rq/{n}Request", bt.TriggerRequest)
+                    for n in ("pause", "reset", "start_recording")}
+        wait_for_state()
+        run_for(2.0)
+        out["command_readers"] = {n: len(w.get_matched_subscriptions()) for n, w in commands.items()}
+        out["control_readers"] = {n: len(w.get_matched_subscriptions()) for n, w in controls.items()}
+        r = c.call("blade_node/set_parameters", parameters=[bt.double_parameter("excitation.amplitude", 100.0)])
+        out["set"] = None if r is None else [[x.successful, x.reason] for x in r.results]
+        r = c.call("get_simulation_state", structure_needs_at_least_one_member=0)
+        out["state_answered"] = r is not None
+        commands["disc_speed_cmd"].write(Float64(data=100.0))
+        run_for(1.0)
     elif mode == "big_reply":
         out.update(big_reply())
     else:

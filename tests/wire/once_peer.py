@@ -4,8 +4,9 @@ sees the node's reader matched, sends one sample (or request) and is deleted at 
 
     python3 tests/wire/once_peer.py once SECONDS      # ONCE_COUNT times each (default 100)
 
-Prints one JSON object: how many were sent, the amplitudes the node accepted and the refusals
-it logged (from /rosout), and how many Trigger calls were answered. Run it in the same private
+Prints one JSON object: how many were sent, the amplitudes that took effect (from the node's
+`events`), the refusals it logged (from /rosout, with the ones its throttling counted), and how
+many Trigger calls were answered. Run it in the same private
 network namespace and ROS_DOMAIN_ID as the node.
 """
 import json
@@ -18,7 +19,7 @@ from cyclonedds.util import duration
 
 import blade_types as bt
 from control_peer import Peer
-from jsonout import clean
+from jsonout import clean, excitation_amplitude, throttled_count
 
 
 def main():
@@ -27,12 +28,19 @@ def main():
     rosout_qos = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(1000),
                      Policy.Durability.TransientLocal)
     rosout = p.DataReader(p.dp, p.Topic(p.dp, "rt/rosout", bt.Log, qos=rosout_qos), qos=rosout_qos)
+    # What took effect: the node's events (latched), one EXCITATION event per accepted command.
+    events = p.DataReader(p.dp, p.Topic(p.dp, "rt/events", bt.SimulationEvent, qos=rosout_qos),
+                          qos=rosout_qos)
+    amplitudes = []
     topic = p.Topic(p.dp, "rt/excitation_amplitude_cmd", bt.Float64, qos=p.qos)
     lines = []
 
     def drain():
         for m in rosout.take(N=1000):
             lines.append(m.msg)
+        for e in events.take(N=1000):
+            if e.kind == 3:
+                amplitudes.append(excitation_amplitude(e.parameters))
 
     def matched(entity, how, timeout=10.0):
         end = time.time() + timeout
@@ -66,9 +74,9 @@ def main():
     while time.time() < end:
         drain()
         p.pump(0.05)
-    accepted = [float(l.split()[-1]) for l in lines if l.startswith("accepted excitation_amplitude_cmd")]
-    refused = [l for l in lines if "excitation_amplitude_cmd" in l and not l.startswith("accepted")]
-    json.dump(clean({"sent_valid": n, "sent_bad": n, "accepted": accepted, "refused": len(refused),
+    refused = throttled_count(lines, "rejected excitation_amplitude_cmd",
+                              "rejected excitation_amplitude_cmd")
+    json.dump(clean({"sent_valid": n, "sent_bad": n, "accepted": amplitudes, "refused": refused,
                      "service_answers": answered, "service_calls": n}), sys.stdout)
 
 
