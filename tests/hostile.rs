@@ -340,7 +340,10 @@ fn a_read_only_node_publishes_and_takes_no_commands() {
     let set = &out["set"][0];
     assert_eq!(set[0], Json::Bool(false), "{set}");
     assert!(
-        set[1].as_str().unwrap().contains("read-only (control.read_only"),
+        set[1]
+            .as_str()
+            .unwrap()
+            .contains("read-only (control.read_only"),
         "{set}"
     );
     assert_eq!(out["state_answered"], Json::Bool(true));

@@ -179,7 +179,10 @@ mod tests {
     fn repeated_lines_are_throttled_and_counted() {
         let mut t = Throttle::default();
         let t0 = Instant::now();
-        let a = line(Some(("rejected", "disc_speed_cmd")), "rejected disc_speed_cmd: x");
+        let a = line(
+            Some(("rejected", "disc_speed_cmd")),
+            "rejected disc_speed_cmd: x",
+        );
         // The burst goes through, then nothing until a token is back.
         for _ in 0..THROTTLE_BURST as usize {
             assert_eq!(
