@@ -668,6 +668,44 @@ fn recording_by_service_and_parameter() {
     states_are_the_core_stream(&states[1..], next, &core, h, "bag1 state");
 }
 
+/// Runs `blade_node NODE_ARGS` beside the Cyclone peer receiving for `seconds`, in DDS domain
+/// `domain`, all in one `wrapper` command (`bash -c`, or `unshare --mount bash -c`), with the
+/// shell text `before` the node and `after` it has stopped; files go to `dir`. Asserts that
+/// all succeeded; returns the peer's JSON and the node's stderr.
+fn recording_with_receiver(
+    wrapper: &[&str],
+    (before, after): (&str, &str),
+    node_args: &str,
+    seconds: f64,
+    domain: u16,
+    dir: &std::path::Path,
+) -> (Json, String) {
+    let (json, log) = (dir.join("peer.json"), dir.join("node.log"));
+    let script = format!(
+        "{before} {node} {node_args} 2>{log} & NODE=$!; \
+         python3 {root}/tests/wire/peer.py receive {seconds} >{json}; PEER=$?; \
+         kill -INT $NODE; wait $NODE; NODE_RC=$?; {after} \
+         [ $PEER -eq 0 ] || {{ echo peer failed >&2; exit 1; }}; exit $NODE_RC",
+        node = env!("CARGO_BIN_EXE_blade_node"),
+        log = log.display(),
+        root = ROOT,
+        json = json.display(),
+    );
+    let status = Command::new(wrapper[0])
+        .args(&wrapper[1..])
+        .arg(&script)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .status()
+        .expect("the wrapper runs");
+    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
+    assert!(
+        status.success(),
+        "node or peer failed: {status}\n{node_log}"
+    );
+    let out = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    (out, node_log)
+}
+
 /// A full disk ends the recording with a report naming the bag and the error; the simulation
 /// goes on publishing, and what was written before is readable. The bag goes to a 1 MiB tmpfs
 /// mounted in a private mount namespace (root in the test's namespaces; no disk is filled).
@@ -678,37 +716,29 @@ fn a_full_disk_ends_the_recording_and_the_simulation_goes_on() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let (small, json, log) = (
-        dir.path().join("small"),
-        dir.path().join("peer.json"),
-        dir.path().join("node.log"),
-    );
+    let small = dir.path().join("small");
     std::fs::create_dir(&small).unwrap();
     // 0.73 MB of bag per simulated second: the 1 MiB fills in about 1.4 s of simulated time,
     // a third of a second at real_time_factor 4; the peer listens for 4 s of wall time.
-    let script = format!(
-        "mount -t tmpfs -o size=1m tmpfs {small} || {{ echo 'cannot mount a tmpfs (needs root in the namespace)' >&2; exit 3; }}; \
-         {node} --record {small}/bag --ros-args -p real_time_factor:=4.0 2>{log} & NODE=$!; \
-         python3 {root}/tests/wire/peer.py receive 4 >{json}; PEER=$?; \
-         kill -INT $NODE; wait $NODE; NODE_RC=$?; \
-         cp -r {small}/bag {out}/bag_copy; \
-         [ $PEER -eq 0 ] || {{ echo peer failed >&2; exit 1; }}; exit $NODE_RC",
-        small = small.display(),
-        node = env!("CARGO_BIN_EXE_blade_node"),
-        log = log.display(),
-        root = ROOT,
-        json = json.display(),
-        out = dir.path().display(),
+    let mount = format!(
+        "mount -t tmpfs -o size=1m tmpfs {small} || {{ echo 'cannot mount a tmpfs (needs root in the namespace)' >&2; exit 3; }};",
+        small = small.display()
     );
-    let status = Command::new("unshare")
-        .args(["--mount", "bash", "-c", &script])
-        .env("ROS_DOMAIN_ID", "25")
-        .status()
-        .expect("unshare runs");
-    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
-    assert!(
-        status.success(),
-        "node or peer failed: {status}\n{node_log}"
+    let copy = format!(
+        "cp -r {small}/bag {out}/bag_copy;",
+        small = small.display(),
+        out = dir.path().display()
+    );
+    let (out, node_log) = recording_with_receiver(
+        &["unshare", "--mount", "bash", "-c"],
+        (&mount, &copy),
+        &format!(
+            "--record {}/bag --ros-args -p real_time_factor:=4.0",
+            small.display()
+        ),
+        4.0,
+        25,
+        dir.path(),
     );
     // Reported, naming the bag and the cause.
     let report = node_log
@@ -721,7 +751,6 @@ fn a_full_disk_ends_the_recording_and_the_simulation_goes_on() {
     );
     assert!(report.contains("the simulation goes on"), "{report}");
     // The simulation went on: states long after the disk was full, on the grid.
-    let out: Json = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let states = list(&out["state"]);
     let last = f(&list(&states[states.len() - 1])[0]);
     assert!(last > 8.0, "the last state at t = {last} s\n{node_log}");
@@ -749,29 +778,17 @@ fn a_recording_ends_cleanly_at_its_size_limit() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let (json, log) = (dir.path().join("peer.json"), dir.path().join("node.log"));
     let limit = 300_000u64;
-    let script = format!(
-        "{node} --record-dir {dir} --record bag --ros-args -p real_time_factor:=4.0 \
-           -p record.max_size:={limit} 2>{log} & NODE=$!; \
-         python3 {root}/tests/wire/peer.py receive 3 >{json}; PEER=$?; \
-         kill -INT $NODE; wait $NODE; NODE_RC=$?; \
-         [ $PEER -eq 0 ] || {{ echo peer failed >&2; exit 1; }}; exit $NODE_RC",
-        node = env!("CARGO_BIN_EXE_blade_node"),
-        dir = dir.path().display(),
-        log = log.display(),
-        root = ROOT,
-        json = json.display(),
-    );
-    let status = Command::new("bash")
-        .args(["-c", &script])
-        .env("ROS_DOMAIN_ID", "26")
-        .status()
-        .expect("bash runs");
-    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
-    assert!(
-        status.success(),
-        "node or peer failed: {status}\n{node_log}"
+    let (out, node_log) = recording_with_receiver(
+        &["bash", "-c"],
+        ("", ""),
+        &format!(
+            "--record-dir {} --record bag --ros-args -p real_time_factor:=4.0 -p record.max_size:={limit}",
+            dir.path().display()
+        ),
+        3.0,
+        26,
+        dir.path(),
     );
     let report = node_log
         .lines()
@@ -783,7 +800,6 @@ fn a_recording_ends_cleanly_at_its_size_limit() {
             && report.contains("the simulation goes on"),
         "{report}"
     );
-    let out: Json = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let states = list(&out["state"]);
     let last = f(&list(&states[states.len() - 1])[0]);
     assert!(last > 6.0, "the last state at t = {last} s\n{node_log}");
