@@ -9,6 +9,7 @@
 #   launch_scripts/blade_node.sh
 #   launch_scripts/blade_node.sh -p real_time_factor:=0.1 -r __ns:=/disc/blade_00
 #   launch_scripts/blade_node.sh --record out/run1     # and record it all to a rosbag2 (MCAP)
+#   launch_scripts/blade_node.sh --record-dir /data --record run1   # recordings confined to /data
 #   ROS_DOMAIN_ID=7 launch_scripts/blade_node.sh -p excitation.amplitude:=600.0
 #
 # Then, in another terminal with ROS 2 (same network, same ROS_DOMAIN_ID; with the namespace
@@ -30,10 +31,10 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 node="$("$root/launch_scripts/node_binary.sh")"
-# Options of the node itself (--record DIR) come before the ROS arguments.
+# Options of the node itself (--record-dir DIR, --record BAG) come before the ROS arguments.
 pre=()
-while [[ $# -gt 0 && ( "$1" == --record || "$1" == --record=* ) ]]; do
-  if [[ "$1" == --record ]]; then pre+=("$1" "${2:?--record needs a directory}"); shift 2
+while [[ $# -gt 0 && ( "$1" == --record || "$1" == --record=* || "$1" == --record-dir || "$1" == --record-dir=* ) ]]; do
+  if [[ "$1" == --record || "$1" == --record-dir ]]; then pre+=("$1" "${2:?$1 needs a directory}"); shift 2
   else pre+=("$1"); shift; fi
 done
 exec "$node" "${pre[@]}" --ros-args --params-file "$root/config/paper.yaml" "$@"
