@@ -174,16 +174,14 @@ fn main() {
     let mut failed_visits = 0usize;
     // The first visit starts after one leave period, as the others do.
     let mut next_join = start + Duration::from_secs_f64(leave_s);
+    let mut node_ended = None;
     loop {
         let now = Instant::now();
         if let Some(node) = procs.node.as_mut()
             && let Ok(Some(status)) = node.try_wait()
         {
-            eprintln!(
-                "churn_soak: blade_node ended ({status}) after {:.0} s",
-                start.elapsed().as_secs_f64()
-            );
-            std::process::exit(1);
+            node_ended = Some(status);
+            break;
         }
         if now >= next_sample {
             let (rss_kb, hwm_kb) = memory_kb(pid).unwrap_or((0, 0));
@@ -228,6 +226,13 @@ fn main() {
         std::thread::sleep(Duration::from_millis(100));
     }
     drop(procs);
+    if let Some(status) = node_ended {
+        eprintln!(
+            "churn_soak: blade_node ended ({status}) after {:.0} s",
+            start.elapsed().as_secs_f64()
+        );
+        std::process::exit(1);
+    }
 
     println!(
         "\n**Node memory under subscriber churn** (real_time_factor 0; a {} `state` subscriber, \
