@@ -3,7 +3,7 @@
 //! (a new Cyclone DDS process, `benches/churn_soak.py`) each visit: JOIN s subscribed, LEAVE s
 //! away, for the whole run. The node's VmRSS and VmHWM (/proc/PID/status) are sampled every
 //! SAMPLE s; the table and the verdict "RSS flat within 10 %" (each of the last three samples
-//! within 10 % of the level at the end of the warm-up, the mean of the three samples up to it)
+//! within 10 % of the level after the warm-up, the mean of the samples of the minute after it)
 //! are printed at the end.
 //!
 //! ```text
@@ -246,8 +246,13 @@ fn main() {
     let warm_up = Duration::from_secs_f64(warm_up_min * 60.0);
     // A sample is taken a little after its instant: count the one due at the end of the warm-up.
     let in_warm_up = |s: &Sample| s.t <= warm_up + period / 2;
-    let reference: Vec<&Sample> = samples.iter().filter(|s| in_warm_up(s)).collect();
-    let reference = &reference[reference.len().saturating_sub(3)..];
+    // The level after warm-up: the samples of the minute after it (at least the first one).
+    let after: Vec<&Sample> = samples.iter().filter(|s| !in_warm_up(s)).collect();
+    let reference_end = warm_up + Duration::from_secs(60) + period / 2;
+    let reference = match after.iter().take_while(|s| s.t <= reference_end).count() {
+        0 => &after[..after.len().min(1)],
+        n => &after[..n],
+    };
     let level =
         reference.iter().map(|s| s.rss_kb as f64).sum::<f64>() / reference.len().max(1) as f64;
     println!("| time [min] | visits | VmRSS [MB] | VmHWM [MB] | vs level after warm-up |");
@@ -277,12 +282,7 @@ fn main() {
     } else {
         println!("\nvisits: none completed ({failed_visits} failed)");
     }
-    let last: Vec<&Sample> = samples
-        .iter()
-        .filter(|s| !in_warm_up(s))
-        .rev()
-        .take(3)
-        .collect();
+    let last: Vec<&Sample> = after.iter().rev().take(3).copied().collect();
     if level <= 0.0 || last.is_empty() {
         println!(
             "RSS flat within 10 %: no verdict (run too short for a warm-up and samples after it)"
@@ -295,8 +295,8 @@ fn main() {
         .fold(0.0f64, |w, d| if d.abs() > w.abs() { d } else { w });
     let flat = worst.abs() <= TOLERANCE;
     println!(
-        "RSS flat within 10 %: {} (level after {warm_up_min:.1} min warm-up {:.1} MB; last {} samples \
-         at most {:+.1} % from it)",
+        "RSS flat within 10 %: {} (level in the minute after the {warm_up_min:.1} min warm-up \
+         {:.1} MB; last {} samples at most {:+.1} % from it)",
         if flat { "yes" } else { "NO" },
         level / 1024.0,
         last.len(),
