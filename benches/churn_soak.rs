@@ -26,6 +26,7 @@
 //! benchmark: it reports whether the flatness criterion holds and asserts nothing.
 
 mod common;
+use common::memory_kb;
 use std::io::Read;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -79,19 +80,6 @@ impl Drop for Procs {
             Procs::stop(&mut n);
         }
     }
-}
-
-/// VmRSS and VmHWM of `pid` [kB].
-fn memory_kb(pid: u32) -> Option<(u64, u64)> {
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
-    let field = |name: &str| {
-        status
-            .lines()
-            .find(|l| l.starts_with(name))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|v| v.parse::<u64>().ok())
-    };
-    Some((field("VmRSS:")?, field("VmHWM:")?))
 }
 
 fn start_peer(join_s: f64, best_effort: bool) -> Child {

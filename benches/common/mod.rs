@@ -1,4 +1,5 @@
-//! Shared by the benchmarks that open DDS participants (`fleet`, `rclpy_reception`).
+//! Shared by the benchmarks that open DDS participants (`fleet`, `rclpy_reception`,
+//! `churn_soak`, `flood_soak`).
 
 use std::path::Path;
 use std::process::Command;
@@ -23,4 +24,18 @@ pub fn run_in_netns(name: &str) -> bool {
         std::process::exit(status.code().unwrap_or(1));
     }
     true
+}
+
+/// VmRSS and VmHWM of `pid` [kB].
+#[allow(dead_code)] // not every benchmark samples memory
+pub fn memory_kb(pid: u32) -> Option<(u64, u64)> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let field = |name: &str| {
+        status
+            .lines()
+            .find(|l| l.starts_with(name))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse::<u64>().ok())
+    };
+    Some((field("VmRSS:")?, field("VmHWM:")?))
 }
