@@ -31,6 +31,33 @@ fn rosout(out: &Json) -> Vec<(u64, String)> {
         .collect()
 }
 
+/// The node's throttled lines (`blade_dynamics::node::log`) about one thing: those of `lines`
+/// that start with `prefix`, and the summaries of what was suppressed under `key`
+/// (`` N more `key` messages suppressed ``). Returns the lines and the count they stand for:
+/// each line, plus the `(N similar messages suppressed)` it carries, plus each summary's N.
+fn throttled<'a>(lines: &'a [(u64, String)], prefix: &str, key: &str) -> (Vec<&'a String>, u64) {
+    let summary = format!(" more `{key}` message");
+    let mut matching = Vec::new();
+    let mut count = 0;
+    for (_, m) in lines {
+        if m.starts_with(prefix) {
+            let similar = m
+                .rsplit_once(" (")
+                .and_then(|(_, tail)| tail.split(' ').next())
+                .filter(|_| m.ends_with(" suppressed)"))
+                .and_then(|n| n.parse::<u64>().ok())
+                .unwrap_or(0);
+            count += 1 + similar;
+        } else if let Some((n, _)) = m.split_once(&summary) {
+            count += n.parse::<u64>().unwrap();
+        } else {
+            continue;
+        }
+        matching.push(m);
+    }
+    (matching, count)
+}
+
 /// A command whose payload is not exactly its type (short with declared padding, long by more
 /// than padding, a string without its NUL) is refused with a reason and changes nothing; the
 /// well-formed commands after them are taken.
@@ -58,22 +85,14 @@ fn payloads_of_the_wrong_length_are_refused_and_change_nothing() {
     );
     // Each refused with its reason, on a line of its own (or counted by the throttling).
     let refused = |topic: &str, reason: &str| {
-        let lines: Vec<&String> = log_lines
-            .iter()
-            .filter(|(level, m)| {
-                *level == 30
-                    && m.starts_with(&format!("{topic}: a message that does not decode as "))
-                    && m.contains(reason)
-            })
-            .map(|(_, m)| m)
-            .collect();
-        let suppressed: u64 = log_lines
-            .iter()
-            .filter_map(|(_, m)| m.strip_suffix(" suppressed (throttled to 20 a second)"))
-            .filter_map(|m| m.strip_suffix(&format!(" more `undecodable {topic}` messages")))
-            .map(|n| n.parse::<u64>().unwrap())
-            .sum();
-        (!lines.is_empty(), lines.len() as u64 + suppressed)
+        let prefix = format!("{topic}: a message that does not decode as ");
+        let (lines, count) = throttled(&log_lines, &prefix, &format!("undecodable {topic}"));
+        (
+            lines
+                .iter()
+                .any(|m| m.starts_with(&prefix) && m.contains(reason)),
+            count,
+        )
     };
     for (topic, reason) in [
         ("excitation_amplitude_cmd", "unexpected end of input"),
@@ -191,7 +210,7 @@ fn every_service_request_is_answered_or_counted() {
 }
 
 /// A flood of invalid commands (NaN speeds as fast as the peer can write, and 1 MB phase forms)
-/// gives a few `/rosout` lines a second that count what they suppressed, none longer than a
+/// gives throttled `/rosout` lines (50, then 20 a second) that count what they suppressed, none longer than a
 /// screen line's worth of value, and changes nothing; the good command after it is taken.
 #[test]
 fn a_flood_of_bad_commands_is_throttled_counted_and_cut() {
@@ -204,28 +223,8 @@ fn a_flood_of_bad_commands_is_throttled_counted_and_cut() {
     let sent = out["flood_sent"]["disc_speed_cmd"].as_u64().unwrap();
     assert!(sent > 10_000, "only {sent} commands sent");
     // Refusals of disc_speed_cmd: the lines, and the counts they say they suppressed.
-    let key = "`rejected disc_speed_cmd` message";
-    let refusal_lines: Vec<&String> = lines
-        .iter()
-        .map(|(_, m)| m)
-        .filter(|m| m.starts_with("rejected disc_speed_cmd") || m.contains(key))
-        .collect();
-    let counted: u64 = refusal_lines
-        .iter()
-        .map(|m| {
-            if let Some(n) = m.split(" more ").next().filter(|_| m.contains(key)) {
-                n.parse::<u64>().unwrap()
-            } else if let Some((_, rest)) = m.split_once(" (") {
-                1 + rest
-                    .split(' ')
-                    .next()
-                    .and_then(|n| n.parse::<u64>().ok())
-                    .unwrap_or(0)
-            } else {
-                1
-            }
-        })
-        .sum();
+    let (refusal_lines, counted) =
+        throttled(&lines, "rejected disc_speed_cmd", "rejected disc_speed_cmd");
     // A burst of 50, then 20 a second (`blade_dynamics::node::log`), over the 3 s flood and
     // the 2.5 s after it.
     assert!(

@@ -36,9 +36,17 @@ impl Rule {
         }
     }
 
+    /// What is wrong with `v` beyond what [`Rule::allowed`] says, where the rule can tell.
+    fn problem(&self, v: &Value) -> Option<String> {
+        match (self, v) {
+            (Rule::BagPath, Value::String(s)) => bag_path_problem(s),
+            _ => None,
+        }
+    }
+
     fn admits(&self, v: &Value) -> bool {
         let x = match (self, v) {
-            (Rule::BagPath, Value::String(s)) => return bag_path_problem(s).is_none(),
+            (Rule::BagPath, Value::String(_)) => return self.problem(v).is_none(),
             (_, Value::Double(x)) => *x,
             (_, Value::Integer(i)) => *i as f64,
             _ => return true,
@@ -120,10 +128,7 @@ impl ParamSpec {
         if self.rule.admits(value) {
             Ok(())
         } else {
-            let problem = match value {
-                Value::String(s) => bag_path_problem(s).map(|p| format!(" (this one {p})")),
-                _ => None,
-            };
+            let problem = self.rule.problem(value).map(|p| format!(" (this one {p})"));
             Err(ConfigError::InvalidParameter {
                 name: self.name.to_string(),
                 value: value.to_string(),

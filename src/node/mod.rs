@@ -781,7 +781,7 @@ fn subscribe_commands(
     let amplitude_sub: Subscription<Float64> =
         subscription(node, dp, cfg, "excitation_amplitude_cmd")?;
 
-    // A flood of commands gives one line per topic and kind a second (`log`).
+    // A flood of commands is throttled per topic and kind (`log`): 50 lines, then 20 a second.
     let forward = |cmd_tx: runner::CommandSender, log_tx: log::Log, topic: &'static str| {
         move |r: Result<Command, commands::CommandError>, what: String| match r {
             Ok(c) => match cmd_tx.send(c) {
@@ -959,7 +959,7 @@ impl parameter_services::ParameterHost for NodeParameters<'_> {
         current(self.shared)
     }
     fn set(&self, name: &str, value: ParameterValue) -> Result<(), String> {
-        if current(self.shared).control.read_only {
+        if self.shared.lock().map_or(true, |p| p.control.read_only) {
             return Err(
                 "the node is read-only (control.read_only, fixed at start): no parameter can be set"
                     .into(),

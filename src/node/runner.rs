@@ -110,6 +110,7 @@ impl CommandSender {
     /// Queues `c`, waiting while the queue is full (for what must not be refused: the stop
     /// at shutdown, an offline recording); false if the thread has ended.
     pub fn send_waiting(&self, c: Command) -> bool {
+        // Flagged first, so that a full queue is drained while this waits.
         self.pending.store(true, Ordering::Release);
         let ok = self.tx.send(c).is_ok();
         self.pending.store(true, Ordering::Release);
