@@ -8,6 +8,7 @@ use super::type_hash::{
     self, TypeDescription, TypeHashError, node_definition, service_type_description,
     service_type_hashes,
 };
+use crate::config::{shown, shown_name};
 use serde::{Deserialize, Serialize};
 
 /// `type_description_interfaces/srv/GetTypeDescription` request.
@@ -105,9 +106,6 @@ fn services() -> Vec<Service> {
     ]
 }
 
-/// Longest type name or hash echoed in a refusal.
-const MAX_ECHO: usize = 80;
-
 fn refusal(reason: String) -> GetTypeDescriptionResponse {
     GetTypeDescriptionResponse {
         successful: false,
@@ -115,14 +113,6 @@ fn refusal(reason: String) -> GetTypeDescriptionResponse {
         type_description: TypeDescription::default(),
         type_sources: vec![],
         extra_information: vec![],
-    }
-}
-
-fn shortened(s: &str) -> String {
-    if s.chars().count() <= MAX_ECHO {
-        s.to_string()
-    } else {
-        format!("{}…", s.chars().take(MAX_ECHO).collect::<String>())
     }
 }
 
@@ -147,9 +137,9 @@ pub fn answer(request: &GetTypeDescriptionRequest) -> GetTypeDescriptionResponse
     };
     let Some((description, hash)) = found else {
         return refusal(format!(
-            "type {:?} is not one this node uses: allowed are the `pkg/msg/Name` and \
+            "type {} is not one this node uses: allowed are the `pkg/msg/Name` and \
              `pkg/srv/Name` types of its topics and services",
-            shortened(name)
+            shown(name)
         ));
     };
     let (description, hash) = match (description, hash) {
@@ -159,7 +149,7 @@ pub fn answer(request: &GetTypeDescriptionRequest) -> GetTypeDescriptionResponse
     if !request.type_hash.is_empty() && request.type_hash != hash {
         return refusal(format!(
             "type {name} has hash {hash} here, not {}",
-            shortened(&request.type_hash)
+            shown_name(&request.type_hash)
         ));
     }
     let type_sources = if request.include_type_sources {
