@@ -26,7 +26,7 @@ fn a_fleet_of_mistuned_blades_shares_one_disc_speed_command() {
     let args = "-p disc.profile:=constant -p real_time_factor:=2.0 -p disc.ramp_time:=0.5";
     let script = format!(
         "{root}/launch_scripts/fleet.sh 3 --seed 5 --scatter 0.03 -- {args} 2>{log} & FLEET=$!; \
-         python3 {root}/tests/wire/fleet_peer.py 3 5.0 300.0 >{json}; PEER=$?; \
+         python3 {root}/tests/wire/fleet_peer.py 3 20.0 300.0 >{json}; PEER=$?; \
          kill -TERM $FLEET; wait $FLEET; FLEET_RC=$?; \
          [ $PEER -eq 0 ] || {{ echo peer failed >&2; exit 1; }}; exit $FLEET_RC",
         root = ROOT,
@@ -52,7 +52,7 @@ fn a_fleet_of_mistuned_blades_shares_one_disc_speed_command() {
     let mut mistuned = Vec::new();
     for (i, samples) in blades.iter().enumerate() {
         let samples = samples.as_array().unwrap();
-        assert!(samples.len() > 100, "blade {i}: {} samples", samples.len());
+        assert!(samples.len() > 80, "blade {i}: {} samples", samples.len());
         // Before the command: the core's samples for this blade's mistuning, exactly.
         let p = Parameters::default()
             .with_values([

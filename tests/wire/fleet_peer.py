@@ -2,9 +2,11 @@
 
     python3 tests/wire/fleet_peer.py BLADES SECONDS TARGET
 
-Subscribes to /disc/blade_NN/state of every blade; once every blade has published for 1 s of
-simulated time and every blade's subscription is matched, publishes TARGET (rad/s) once on the shared /disc/disc_speed_cmd; after
-SECONDS of wall time prints one JSON object: per blade, the (stamp, y1, disc_speed) samples
+Subscribes to /disc/blade_NN/state of every blade; once this peer has received 0.5 s of
+simulated time from every blade (a blade that matched late is heard from for as long as one that
+matched early) and every blade's subscription is matched, publishes TARGET (rad/s) once on the
+shared /disc/disc_speed_cmd; once every blade has then published a disc speed of TARGET, or
+after SECONDS of wall time at the latest, prints one JSON object: per blade, the (stamp, y1, disc_speed) samples
 received, and the stamp each blade had reached when the command went out. Run it in the same
 private network namespace and ROS_DOMAIN_ID as the fleet (launch_scripts/netns.sh).
 """
@@ -22,6 +24,8 @@ from cyclonedds.util import duration
 
 from blade_types import BladeState, Float64
 
+# Simulated seconds received from every blade before the command goes out.
+HEARD_FOR = 0.5
 QOS = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(1000),
           Policy.Durability.Volatile)
 
@@ -40,10 +44,14 @@ def main():
                 out["blades"][i].append([s.header.stamp.sec + s.header.stamp.nanosec * 1e-9,
                                          s.blade_displacement, s.disc_speed])
         last = [b[-1][0] if b else -1.0 for b in out["blades"]]
-        if (out["sent_at"] is None and min(last) >= 1.0
+        heard = [b[-1][0] - b[0][0] if b else -1.0 for b in out["blades"]]
+        if (out["sent_at"] is None and min(heard) >= HEARD_FOR
                 and len(cmd.get_matched_subscriptions()) >= blades):
             cmd.write(Float64(data=target))
             out["sent_at"] = last
+        if out["sent_at"] is not None and all(
+                b[-1][0] > t and b[-1][2] == target for b, t in zip(out["blades"], out["sent_at"])):
+            break
         time.sleep(0.005)
     print(json.dumps(out))
 
