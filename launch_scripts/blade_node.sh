@@ -11,6 +11,8 @@
 #   launch_scripts/blade_node.sh --record out/run1     # and record it all to a rosbag2 (MCAP)
 #   launch_scripts/blade_node.sh --record-dir /data --record run1   # recordings confined to /data
 #   ROS_DOMAIN_ID=7 launch_scripts/blade_node.sh -p excitation.amplitude:=600.0
+#   ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce ROS_SECURITY_KEYSTORE=$PWD/keys \
+#     launch_scripts/blade_node.sh --enclave /blade_dynamics/blade_node   # SROS2 (keystore.sh)
 #
 # Then, in another terminal with ROS 2 (same network, same ROS_DOMAIN_ID; with the namespace
 # above, every name starts with /disc/blade_00):

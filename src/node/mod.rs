@@ -33,6 +33,7 @@ pub mod recorder;
 pub mod requests;
 pub mod ros_args;
 pub mod runner;
+pub mod security;
 pub mod services;
 pub mod topics;
 pub mod type_description_service;
@@ -89,6 +90,9 @@ pub enum StartError {
     /// DDS refused to create an entity.
     #[error("DDS: {0}")]
     Dds(String),
+    /// A DDS Security (SROS2) setup that cannot be used.
+    #[error("DDS Security: {0}")]
+    Security(String),
 }
 
 fn dds<E: std::fmt::Debug>(e: E) -> StartError {
@@ -111,16 +115,22 @@ pub struct NodeConfig {
     /// The directory recordings are confined to (`--record-dir`); empty: the working
     /// directory. `record.path` is relative to it.
     pub record_dir: std::path::PathBuf,
+    /// DDS Security, as the environment decides ([`security`]).
+    pub security: security::Decision,
 }
 
 impl NodeConfig {
-    /// From the process arguments and `ROS_DOMAIN_ID`; `read` reads a parameters file.
+    /// From the process arguments and the environment (`env` looks up `ROS_DOMAIN_ID` and
+    /// the `ROS_SECURITY_*` variables); `read` reads a parameters file.
     pub fn from_args(
         args: Vec<String>,
-        domain_env: Option<String>,
+        env: impl Fn(&str) -> Option<String>,
         read: impl Fn(&str) -> std::io::Result<String>,
     ) -> Result<Self, StartError> {
         let ros_args = RosArgs::parse(args)?;
+        let security = security::decide(&env, ros_args.enclave.as_deref())
+            .map_err(|e| StartError::Security(e.to_string()))?;
+        let domain_env = env("ROS_DOMAIN_ID");
         let namespace = ros_args.namespace.clone().unwrap_or_else(|| "/".into());
         let name = ros_args
             .node_name
@@ -166,6 +176,7 @@ impl NodeConfig {
             domain_id,
             ros_args,
             record_dir: std::path::PathBuf::new(),
+            security,
         })
     }
 }
@@ -461,8 +472,22 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             Ok(())
         }));
 
-    let context =
-        Context::with_options(ContextOptions::new().domain_id(cfg.domain_id)).map_err(dds)?;
+    let context = match &cfg.security {
+        security::Decision::Secure(enclave) => {
+            let dp = rustdds::DomainParticipantBuilder::new(cfg.domain_id)
+                .builtin_security(security::config_files(&enclave.dir))
+                .build()
+                .map_err(|e| {
+                    StartError::Security(format!(
+                        "enclave {} in {}: {e}",
+                        enclave.name,
+                        enclave.dir.display()
+                    ))
+                })?;
+            Context::from_domain_participant(dp).map_err(dds)?
+        }
+        _ => Context::with_options(ContextOptions::new().domain_id(cfg.domain_id)).map_err(dds)?,
+    };
     let mut node = context
         .new_node(
             NodeName::new(&cfg.namespace, &cfg.name).map_err(dds)?,
@@ -689,6 +714,22 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         ),
     );
 
+    match &cfg.security {
+        security::Decision::Off => {}
+        security::Decision::Unsecured(why) => log_tx.send(
+            true,
+            format!("DDS Security is NOT on (ROS_SECURITY_STRATEGY is Permissive): {why}"),
+        ),
+        security::Decision::Secure(e) => log_tx.send(
+            false,
+            format!(
+                "DDS Security on: enclave {} ({}), strategy {}",
+                e.name,
+                e.dir.display(),
+                if e.enforce { "Enforce" } else { "Permissive" }
+            ),
+        ),
+    }
     if let Some(opened) = initial_recording {
         let _ = controller.complete_recording(opened, &mut effects).await;
         reflect(&node, &effects);

@@ -1,6 +1,7 @@
 //! The ROS 2 command line as users type it: `--ros-args` followed by `-p name:=value`,
 //! `--params-file FILE`, `-r __ns:=/ns`, `-r __node:=name`, `-r from:=to` (also the long forms
-//! `--param`, `--remap`), and `--log-level LEVEL` (accepted, applied to the terminal log).
+//! `--param`, `--remap`), `--log-level LEVEL` (accepted, applied to the terminal log) and
+//! `-e/--enclave ENCLAVE` (the DDS Security enclave, see [`super::security`]).
 //! `--` or `--ros-args` ... `--` closes a ROS section; anything outside is the node's own.
 
 use thiserror::Error;
@@ -20,6 +21,8 @@ pub struct RosArgs {
     pub remaps: Vec<(String, String)>,
     /// `--log-level LEVEL`.
     pub log_level: Option<String>,
+    /// `-e/--enclave ENCLAVE`.
+    pub enclave: Option<String>,
     /// Arguments that are not ROS arguments.
     pub other: Vec<String>,
 }
@@ -47,7 +50,7 @@ pub enum RosArgsError {
     },
     /// An unknown flag inside `--ros-args`.
     #[error(
-        "unknown ROS argument `{0}`; allowed: -p/--param, --params-file, -r/--remap, --log-level, --"
+        "unknown ROS argument `{0}`; allowed: -p/--param, --params-file, -r/--remap, --log-level, -e/--enclave, --"
     )]
     Unknown(String),
 }
@@ -90,6 +93,9 @@ impl RosArgs {
                     }
                 }
                 "--log-level" => out.log_level = Some(value("debug, info, warn, error or fatal")?),
+                "-e" | "--enclave" => {
+                    out.enclave = Some(value("an enclave, e.g. /blade_dynamics")?)
+                }
                 other => return Err(RosArgsError::Unknown(other.to_string())),
             }
         }
@@ -140,7 +146,7 @@ mod tests {
 
     #[test]
     fn typical_command_lines() {
-        let a = parse("--quiet --ros-args -p excitation.amplitude:=600 --params-file cfg.yaml -r __ns:=/disc/blade_00 -r __node:=b0 -r state:=blade_state --log-level warn").unwrap();
+        let a = parse("--quiet --ros-args -p excitation.amplitude:=600 --params-file cfg.yaml -r __ns:=/disc/blade_00 -r __node:=b0 -r state:=blade_state --log-level warn -e /lab/blades").unwrap();
         assert_eq!(
             a.parameters,
             [("excitation.amplitude".to_string(), "600".to_string())]
@@ -151,6 +157,7 @@ mod tests {
         assert_eq!(a.remap("state", "/disc/blade_00"), "blade_state");
         assert_eq!(a.remap("stats", "/disc/blade_00"), "stats");
         assert_eq!(a.other, ["--quiet"]);
+        assert_eq!(a.enclave.as_deref(), Some("/lab/blades"));
         let b = parse("--ros-args -r /disc/blade_00/disc_speed_cmd:=/disc/speed -- extra").unwrap();
         assert_eq!(b.remap("disc_speed_cmd", "/disc/blade_00"), "/disc/speed");
         assert_eq!(b.other, ["extra"]);

@@ -14,6 +14,9 @@ Modes (each prints one JSON object on stdout):
   stall     two subscribers at the node's rate: one in this process, one in a child process
             that is frozen (SIGSTOP) for part of the run; counts for both
   once      --once publishers and fresh service clients, one after another (issue: pub --once)
+  outsider  for SECONDS: commands 75 rad/s on disc_speed_cmd, excitation 0 N and a pause every
+            20 ms, and counts what it hears of the node (against a node under DDS Security,
+            with no keystore of its own); prints "publishing" on stderr when it starts
 
 Run it in the same private network namespace and ROS_DOMAIN_ID as the node.
 """
@@ -352,6 +355,29 @@ def once(node, seconds):
                               "rejected excitation_amplitude_cmd")
     return {"sent_valid": sent_valid, "sent_bad": sent_bad, "accepted": accepted,
             "refused": refused, "service_answers": answered, "service_calls": n}
+
+
+def outsider(node, seconds):
+    heard = {"state": 0, "rosout": 0, "pause_replies": 0}
+    node.create_subscription(BladeState, topic("state"),
+                             lambda m: heard.__setitem__("state", heard["state"] + 1), qos(1000))
+    node.create_subscription(Log, "/rosout", lambda m: heard.__setitem__(
+        "rosout", heard["rosout"] + (m.name.endswith(NODE))), qos(1000))
+    speed = node.create_publisher(Float64, topic("disc_speed_cmd"), qos(10))
+    amp = node.create_publisher(Float64, topic("excitation_amplitude_cmd"), qos(10))
+    pause = node.create_client(Trigger, topic("pause"))
+    replies = []
+    print("publishing", file=sys.stderr, flush=True)
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        speed.publish(Float64(data=75.0))
+        amp.publish(Float64(data=0.0))
+        replies.append(pause.call_async(Trigger.Request()))
+        spin_for(node, 0.02)
+    heard["pause_replies"] = sum(f.done() for f in replies)
+    heard["nodes"] = [[n, ns] for n, ns in node.get_node_names_and_namespaces()]
+    heard["sent"] = len(replies)
+    return heard
 
 
 def main():

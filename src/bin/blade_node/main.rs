@@ -7,7 +7,8 @@
 //! ros2 param set /blade_node excitation.amplitude 500.0
 //! ```
 //!
-//! Exit status: 0 after SIGINT/SIGTERM, 2 on bad arguments or configuration, 1 if DDS fails.
+//! Exit status: 0 after SIGINT/SIGTERM, 2 on bad arguments or configuration (a DDS Security
+//! setup that cannot be used among them), 1 if DDS fails.
 
 use blade_dynamics::config::Value;
 use blade_dynamics::node::{self, NodeConfig, StartError};
@@ -80,13 +81,16 @@ fn main() -> ExitCode {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     if args.iter().any(|a| a == "--help" || a == "-h") {
         println!(
-            "usage: blade_node [--record-dir DIR] [--record BAG] [--ros-args [-p name:=value]... [--params-file FILE]... [-r __ns:=/ns] [-r __node:=name] [-r from:=to]...]"
+            "usage: blade_node [--record-dir DIR] [--record BAG] [--ros-args [-p name:=value]... [--params-file FILE]... [-r __ns:=/ns] [-r __node:=name] [-r from:=to]... [--enclave ENCLAVE]]"
         );
         println!(
             "  --record-dir DIR  the directory recordings are confined to (default: the working directory); record.path is relative to it"
         );
         println!(
             "  --record BAG      record every topic to a new rosbag2 (MCAP) directory BAG in it from the start (an absolute BAG without --record-dir: records into its parent)"
+        );
+        println!(
+            "  DDS Security (SROS2): ROS_SECURITY_ENABLE=true, ROS_SECURITY_KEYSTORE=DIR, ROS_SECURITY_STRATEGY=Enforce, and the enclave from --enclave or ROS_SECURITY_ENCLAVE_OVERRIDE (launch_scripts/keystore.sh makes a keystore)"
         );
         println!("parameters: `blade_sim params`; topics and services: README.md");
         return ExitCode::SUCCESS;
@@ -101,9 +105,11 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let mut cfg = match NodeConfig::from_args(args, std::env::var("ROS_DOMAIN_ID").ok(), |f| {
-        std::fs::read_to_string(f)
-    }) {
+    let mut cfg = match NodeConfig::from_args(
+        args,
+        |v| std::env::var(v).ok(),
+        |f| std::fs::read_to_string(f),
+    ) {
         Ok(c) => c,
         Err(e) => {
             eprintln!("blade_node: {e}");

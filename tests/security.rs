@@ -1,0 +1,445 @@
+//! DDS Security (SROS2): a node started with `ROS_SECURITY_ENABLE=true` and an enclave of a
+//! keystore laid out by `launch_scripts/keystore.sh` (as `ros2 security` lays one out) serves
+//! the peers of its keystore and nobody else. The secured peers are ros2-client participants
+//! of this test process (rustdds with its builtin security plugins): rclpy cannot be one here,
+//! because the Kilted Fast DDS wheels are built without security, and neither can the
+//! cyclonedds wheel (no security plugins in it). rclpy is here as the peer without a keystore.
+//! Runs in a private network namespace (see node_wire.rs).
+
+use blade_dynamics::node::msg::{BladeState, EmptyRequest, Float64, RosMessage, TriggerResponse};
+use blade_dynamics::node::security;
+use futures::StreamExt;
+use ros2_client::{Context, ContextOptions, Name, Node, NodeName, NodeOptions, QosProfile};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output};
+use std::time::Duration;
+
+mod common;
+use common::{ROOT, exclusive, inside_netns, text};
+
+/// `launch_scripts/keystore.sh ARGS`, which must succeed.
+fn keystore(args: &[&str]) {
+    let out = Command::new(Path::new(ROOT).join("launch_scripts/keystore.sh"))
+        .args(args)
+        .output()
+        .expect("keystore.sh runs");
+    assert!(
+        out.status.success(),
+        "keystore.sh {args:?}: {}",
+        text(&out.stderr)
+    );
+}
+
+/// A keystore in `dir` with the given enclaves.
+fn keystore_with(dir: &Path, enclaves: &[&str]) -> PathBuf {
+    let ks = dir.to_str().unwrap();
+    keystore(&["create_keystore", ks]);
+    for e in enclaves {
+        keystore(&["create_enclave", ks, e]);
+    }
+    dir.to_path_buf()
+}
+
+/// A ros2-client node of this process: secured with the enclave in `enclave` (a directory of
+/// a keystore), or not secured at all.
+fn peer_node(domain: u16, enclave: Option<&Path>, name: &str) -> Node {
+    let context = match enclave {
+        Some(dir) => {
+            let dp = rustdds::DomainParticipantBuilder::new(domain)
+                .builtin_security(security::config_files(dir))
+                .build()
+                .expect("a secured participant");
+            Context::from_domain_participant(dp).unwrap()
+        }
+        None => Context::with_options(ContextOptions::new().domain_id(domain)).unwrap(),
+    };
+    context
+        .new_node(
+            NodeName::new("/", name).unwrap(),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .unwrap()
+}
+
+fn qos() -> QosProfile {
+    QosProfile::publisher_default().history(ros2_client::qos::History::KeepLast { depth: 10 })
+}
+
+/// A subscription of the node's `state`.
+fn state_subscription(node: &mut Node) -> ros2_client::Subscription<BladeState> {
+    let topic = node
+        .create_topic(
+            &Name::new("/", "state").unwrap(),
+            BladeState::type_name(),
+            &qos(),
+        )
+        .unwrap();
+    node.create_subscription::<BladeState>(&topic, None)
+        .unwrap()
+}
+
+/// A writer of `disc_speed_cmd`, if the peer's own permissions let it have one.
+fn speed_writer(node: &mut Node) -> Option<ros2_client::Publisher<Float64>> {
+    let topic = node
+        .create_topic(
+            &Name::new("/", "disc_speed_cmd").unwrap(),
+            Float64::type_name(),
+            &qos(),
+        )
+        .unwrap();
+    node.create_publisher::<Float64>(&topic, None).ok()
+}
+
+/// A client of the node's `pause`, if the peer's own permissions let it have one.
+fn pause_client(node: &mut Node) -> Option<ros2_client::Client<EmptyRequest, TriggerResponse>> {
+    node.create_client::<EmptyRequest, TriggerResponse>(
+        ros2_client::ServiceMapping::Enhanced,
+        &Name::new("/blade_node", "pause").unwrap(),
+        &ros2_client::ServiceTypeName::new("std_srvs", "Trigger"),
+        qos(),
+        qos(),
+    )
+    .ok()
+}
+
+/// A node process, killed if the test panics before stopping it.
+struct NodeProcess(Option<Child>);
+
+impl Drop for NodeProcess {
+    fn drop(&mut self) {
+        if let Some(mut child) = self.0.take() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+/// `blade_node` with `env`, its stderr into `log`.
+fn start_node(args: &[&str], env: &[(&str, &Path)], domain: u16, log: &Path) -> NodeProcess {
+    let child = Command::new(env!("CARGO_BIN_EXE_blade_node"))
+        .args(args)
+        .env("ROS_DOMAIN_ID", domain.to_string())
+        .envs(env.iter().map(|(k, v)| (*k, v.as_os_str())))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::fs::File::create(log).unwrap())
+        .spawn()
+        .expect("blade_node starts");
+    NodeProcess(Some(child))
+}
+
+/// Stops the node with SIGINT; asserts that it exits 0 within 20 s (else kills it).
+fn stop(mut node: NodeProcess, log: &Path) {
+    let mut child = node.0.take().expect("running");
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let deadline = std::time::Instant::now() + Duration::from_secs(20);
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break Some(status);
+        }
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let node_log = std::fs::read_to_string(log).unwrap_or_default();
+    assert!(
+        status.is_some_and(|s| s.success()),
+        "the node did not exit 0 within 20 s of SIGINT: {status:?}\n{node_log}"
+    );
+}
+
+/// What a peer other than the trusted one got.
+#[derive(Debug)]
+struct Outcome {
+    /// `state` samples received.
+    received: usize,
+    /// Its own DDS let it create the `disc_speed_cmd` writer and the `pause` client.
+    could_command: bool,
+}
+
+/// Every 20 ms, commands `speed` on `disc_speed_cmd` and calls `pause` (where its own DDS
+/// lets it), and counts the `state` samples it receives, until `done` fires.
+async fn outsider(
+    mut node: Node,
+    speed: f64,
+    mut done: tokio::sync::oneshot::Receiver<()>,
+) -> Outcome {
+    let state = state_subscription(&mut node);
+    let (command, pause) = (speed_writer(&mut node), pause_client(&mut node));
+    let could_command = command.is_some() && pause.is_some();
+    tokio::spawn(node.spinner().unwrap().spin());
+    let mut stream = Box::pin(state.async_stream());
+    let mut tick = tokio::time::interval(Duration::from_millis(20));
+    let mut received = 0;
+    loop {
+        tokio::select! {
+            _ = &mut done => return Outcome { received, could_command },
+            Some(_) = stream.next() => received += 1,
+            _ = tick.tick() => {
+                if let Some(c) = &command {
+                    let _ = c.publish(Float64 { data: speed });
+                }
+                if let Some(p) = &pause {
+                    let _ = p.send_request(EmptyRequest::default());
+                }
+            }
+        }
+    }
+}
+
+/// The node on an enclave of keystore A. A peer of keystore A reads `state` and its
+/// `disc_speed_cmd` moves the disc. All the while, three others command other speeds and call
+/// `pause` every 20 ms, and listen: a peer with no security and a peer whose certificate and
+/// permissions come from another keystore's CA (under the same enclave name) receive no
+/// sample; a subscribe-only peer of keystore A (`keystore.sh create_enclave … --subscribe-only`)
+/// receives the samples, but its own DDS refuses it the command writer and the service client.
+/// And rclpy on Fast DDS, with no keystore, does the same and hears nothing: no sample, no
+/// `/rosout` line, no service reply, not even the node in its graph. Nothing any of them
+/// commands takes effect: the disc holds its speed until the trusted peer's command and then
+/// that one, and the stream never pauses.
+#[test]
+fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
+    if !inside_netns("a_secured_node_serves_its_keystores_peers_and_nobody_else") {
+        return;
+    }
+    let _dds = exclusive();
+    const DOMAIN: u16 = 80;
+    let dir = tempfile::tempdir().unwrap();
+    let ks = keystore_with(
+        &dir.path().join("keystore"),
+        &["/blade_dynamics/blade_node", "/lab/peer"],
+    );
+    keystore(&[
+        "create_enclave",
+        ks.to_str().unwrap(),
+        "/lab/monitor",
+        "--subscribe-only",
+    ]);
+    let other = keystore_with(&dir.path().join("other"), &["/lab/peer"]);
+    let log = dir.path().join("node.log");
+    let child = start_node(
+        &[
+            "--ros-args",
+            "--enclave",
+            "/blade_dynamics/blade_node",
+            "-p",
+            "disc.profile:=constant",
+            "-p",
+            "disc.ramp_time:=0.5",
+        ],
+        &[
+            ("ROS_SECURITY_ENABLE", Path::new("true")),
+            ("ROS_SECURITY_STRATEGY", Path::new("Enforce")),
+            ("ROS_SECURITY_KEYSTORE", &ks),
+        ],
+        DOMAIN,
+        &log,
+    );
+    // rclpy on Fast DDS with no keystore (the user's peer), commanding and calling `pause`
+    // through the whole run below.
+    common::require_python("rclpy, rmw_fastrtps_cpp, blade_dynamics.msg");
+    let mut rclpy = Command::new("python3")
+        .arg(Path::new(ROOT).join("tests/rclpy/peer.py"))
+        .args(["outsider", "8"])
+        .env("ROS_DOMAIN_ID", DOMAIN.to_string())
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("python3 runs");
+    let mut peer_err = std::io::BufReader::new(rclpy.stderr.take().unwrap());
+    let mut line = String::new();
+    while !line.contains("publishing") {
+        line.clear();
+        if std::io::BufRead::read_line(&mut peer_err, &mut line).unwrap() == 0 {
+            panic!("the rclpy peer ended before publishing");
+        }
+    }
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let result = rt.block_on(async {
+        let (stop_stranger, stranger_done) = tokio::sync::oneshot::channel();
+        let (stop_impostor, impostor_done) = tokio::sync::oneshot::channel();
+        let (stop_monitor, monitor_done) = tokio::sync::oneshot::channel();
+        let monitor = tokio::spawn(outsider(
+            peer_node(DOMAIN, Some(&ks.join("enclaves/lab/monitor")), "monitor"),
+            150.0,
+            monitor_done,
+        ));
+        let stranger = tokio::spawn(outsider(
+            peer_node(DOMAIN, None, "stranger"),
+            50.0,
+            stranger_done,
+        ));
+        let impostor = tokio::spawn(outsider(
+            peer_node(DOMAIN, Some(&other.join("enclaves/lab/peer")), "impostor"),
+            100.0,
+            impostor_done,
+        ));
+        let mut node = peer_node(DOMAIN, Some(&ks.join("enclaves/lab/peer")), "peer");
+        let state = state_subscription(&mut node);
+        let command = speed_writer(&mut node).expect("the peer may command");
+        tokio::spawn(node.spinner().unwrap().spin());
+        let mut stream = Box::pin(state.async_stream());
+        let mut next = async || -> BladeState {
+            tokio::time::timeout(Duration::from_secs(30), stream.next())
+                .await
+                .expect("a state sample within 30 s")
+                .expect("the stream is open")
+                .expect("a state sample")
+                .0
+        };
+        // 2 s of the constant disc speed, with the outsiders commanding all the while.
+        let first = next().await;
+        let mut before = vec![first.disc_speed];
+        loop {
+            let s = next().await;
+            before.push(s.disc_speed);
+            if s.header.stamp.seconds() >= first.header.stamp.seconds() + 2.0 {
+                break;
+            }
+        }
+        // The peer's command, repeated until the disc follows it (until its writer is matched).
+        let mut after = Vec::new();
+        loop {
+            command.publish(Float64 { data: 300.0 }).unwrap();
+            let s = next().await;
+            if s.disc_speed != first.disc_speed {
+                after.push(s.disc_speed);
+                break;
+            }
+            before.push(s.disc_speed);
+        }
+        while after.last() != Some(&300.0) {
+            after.push(next().await.disc_speed);
+        }
+        // 1 s more at the commanded speed.
+        for _ in 0..100 {
+            after.push(next().await.disc_speed);
+        }
+        let _ = stop_stranger.send(());
+        let _ = stop_impostor.send(());
+        let _ = stop_monitor.send(());
+        (
+            first.disc_speed,
+            before,
+            after,
+            stranger.await.unwrap(),
+            impostor.await.unwrap(),
+            monitor.await.unwrap(),
+        )
+    });
+    let rclpy = rclpy.wait_with_output().unwrap();
+    stop(child, &log);
+    let node_log = std::fs::read_to_string(&log).unwrap();
+    assert!(rclpy.status.success(), "rclpy peer: {rclpy:?}");
+    let heard: serde_json::Value = serde_json::from_slice(&rclpy.stdout).unwrap();
+    assert!(heard["sent"].as_u64().unwrap() > 100, "{heard}");
+    assert_eq!(
+        (&heard["state"], &heard["rosout"], &heard["pause_replies"]),
+        (&0.into(), &0.into(), &0.into()),
+        "what rclpy with no keystore heard of the node: {heard}"
+    );
+    assert!(
+        !heard["nodes"].to_string().contains("blade_node"),
+        "rclpy with no keystore sees the node: {heard}"
+    );
+    let (speed, before, after, stranger, impostor, monitor) = result;
+    assert!(
+        node_log.contains("DDS Security on: enclave /blade_dynamics/blade_node"),
+        "{node_log}"
+    );
+    assert!(before.len() > 150, "{} samples before", before.len());
+    assert!(
+        before.iter().all(|s| *s == speed),
+        "the disc speed moved before the peer's command: {before:?}"
+    );
+    assert!(
+        after
+            .windows(2)
+            .all(|w| (w[1] - w[0]) * (300.0 - speed) >= 0.0)
+            && after.ends_with(&[300.0; 100]),
+        "the disc did not follow the peer's command alone: {after:?}"
+    );
+    assert_eq!(stranger.received, 0, "an unsecured peer: {stranger:?}");
+    assert_eq!(
+        impostor.received, 0,
+        "a peer of another keystore's CA: {impostor:?}"
+    );
+    assert!(
+        monitor.received > 100 && !monitor.could_command,
+        "a subscribe-only peer: {monitor:?}"
+    );
+}
+
+/// Under `ROS_SECURITY_STRATEGY=Enforce` a node whose enclave is missing, incomplete or
+/// unreadable does not start (exit status 2, saying which enclave and what is wrong); a bad
+/// enclave name is refused with what is allowed; and under Permissive a missing enclave starts
+/// the node unsecured, with a warning that says so.
+#[test]
+fn a_node_without_a_usable_enclave_refuses_to_start_or_warns_that_it_is_unsecured() {
+    if !inside_netns(
+        "a_node_without_a_usable_enclave_refuses_to_start_or_warns_that_it_is_unsecured",
+    ) {
+        return;
+    }
+    let _dds = exclusive();
+    const DOMAIN: u16 = 81;
+    let dir = tempfile::tempdir().unwrap();
+    let ks = keystore_with(&dir.path().join("keystore"), &["/broken", "/half"]);
+    std::fs::write(ks.join("enclaves/broken/cert.pem"), "not a certificate\n").unwrap();
+    std::fs::remove_file(ks.join("enclaves/half/permissions.p7s")).unwrap();
+    let run = |enclave: &str, strategy: &str| -> Output {
+        Command::new(env!("CARGO_BIN_EXE_blade_node"))
+            .args(["--ros-args", "--enclave", enclave])
+            .env("ROS_DOMAIN_ID", DOMAIN.to_string())
+            .env("ROS_SECURITY_ENABLE", "true")
+            .env("ROS_SECURITY_STRATEGY", strategy)
+            .env("ROS_SECURITY_KEYSTORE", &ks)
+            .output()
+            .expect("blade_node runs")
+    };
+    for (enclave, says) in [
+        ("/nowhere", "there is no enclave /nowhere in keystore"),
+        ("/half", "lacks permissions.p7s"),
+        ("/broken", "enclave /broken in"),
+        (
+            "/../etc",
+            "not an enclave name; allowed: an absolute ROS name",
+        ),
+    ] {
+        let out = run(enclave, "Enforce");
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{enclave}: {err}");
+        assert!(
+            err.starts_with("blade_node: DDS Security: ") && err.contains(says),
+            "{enclave}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        eprintln!("{enclave}: {err}");
+    }
+    // Permissive: starts unsecured and says why.
+    let log = dir.path().join("permissive.log");
+    let child = start_node(
+        &["--ros-args", "--enclave", "/nowhere"],
+        &[
+            ("ROS_SECURITY_ENABLE", Path::new("true")),
+            ("ROS_SECURITY_KEYSTORE", &ks),
+        ],
+        DOMAIN,
+        &log,
+    );
+    let deadline = std::time::Instant::now() + Duration::from_secs(20);
+    let warning = "[WARN] DDS Security is NOT on (ROS_SECURITY_STRATEGY is Permissive): there is no enclave /nowhere";
+    while !std::fs::read_to_string(&log).unwrap().contains(warning)
+        && std::time::Instant::now() < deadline
+    {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    stop(child, &log);
+    let node_log = std::fs::read_to_string(&log).unwrap();
+    assert!(node_log.contains(warning), "{node_log}");
+}
