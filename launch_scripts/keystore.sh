@@ -13,20 +13,23 @@
 #   KEYSTORE/private/ca.key.pem            identity_ca.key.pem, permissions_ca.key.pem -> it
 #   KEYSTORE/enclaves/governance.xml       and governance.p7s (S/MIME, signed)
 #
-# The governance, as sros2's default: no unauthenticated participants, join access control,
-# discovery and liveliness encrypted, RTPS messages signed, and for every topic read and write
-# access control with data and metadata encrypted; domains 0 to 232.
+# The governance has sros2's default rules: no unauthenticated participants, join access
+# control, discovery and liveliness encrypted, RTPS messages signed, and for every topic read
+# and write access control with data and metadata encrypted. They hold for domains 0 to 232
+# (sros2 writes the one ROS_DOMAIN_ID of its creation).
 #
 # create_enclave gives the enclave (a ROS name such as /blade_dynamics/blade_node) its key
-# and certificate (subject CN=ENCLAVE, signed by the identity CA) and its permissions:
+# and certificate (X.509 v3, subject CN=ENCLAVE, not a CA, signed by the identity CA) and its
+# permissions:
 #
 #   KEYSTORE/enclaves/ENCLAVE/{key.pem, cert.pem, permissions.xml, permissions.p7s,
 #                              identity_ca.cert.pem, permissions_ca.cert.pem, governance.p7s}
 #
 # The permissions allow publishing and subscribing every topic (as sros2's default policy),
 # or with --subscribe-only, subscribing every topic but publishing only what any ROS 2 node
-# publishes of itself (ros_discovery_info, rosout, parameter_events, its services' replies):
-# a monitor that may read but neither command nor call a service.
+# publishes of itself (ros_discovery_info, rosout, parameter_events, and service replies,
+# rr/*, which DDS permissions cannot narrow to its own services): a monitor that may read but
+# neither command nor call a service.
 #
 # A node finds its enclave as rcl does: ROS_SECURITY_ENABLE=true, ROS_SECURITY_KEYSTORE=KEYSTORE,
 # the enclave from `--ros-args --enclave ENCLAVE` or ROS_SECURITY_ENCLAVE_OVERRIDE, and
@@ -34,7 +37,7 @@
 set -euo pipefail
 say() { echo "keystore.sh: $*" >&2; }
 usage() {
-  sed -n '4,6p' "$0" | sed 's/^# *//' >&2
+  sed -n '6,7p' "$0" | sed 's/^# *//' >&2
   exit 2
 }
 command -v openssl >/dev/null || { say "openssl is needed (apt-get install openssl)"; exit 2; }
@@ -50,9 +53,8 @@ create_keystore() {
   local ks=$1
   [[ -e $ks/public/ca.cert.pem ]] && { say "$ks holds a keystore already"; exit 2; }
   mkdir -p "$ks/public" "$ks/private" "$ks/enclaves"
-  openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 \
-    -out "$ks/private/ca.key.pem" 2>/dev/null
-  chmod 600 "$ks/private/ca.key.pem"
+  (umask 077 && openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 \
+    -out "$ks/private/ca.key.pem" 2>/dev/null)
   openssl req -x509 -new -sha256 -key "$ks/private/ca.key.pem" -days "$DAYS" \
     -subj "/CN=sros2CA" -out "$ks/public/ca.cert.pem"
   for role in identity_ca permissions_ca; do
@@ -102,12 +104,12 @@ create_enclave() {
   local dir=$ks/enclaves${enclave}
   [[ -e $dir/cert.pem ]] && { say "enclave $enclave exists already in $ks"; exit 2; }
   mkdir -p "$dir"
-  openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 -out "$dir/key.pem" 2>/dev/null
-  chmod 600 "$dir/key.pem"
+  (umask 077 && openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 \
+    -out "$dir/key.pem" 2>/dev/null)
   openssl req -new -sha256 -key "$dir/key.pem" -subj "/CN=${enclave//\//\\/}" -out "$dir/cert.csr"
   openssl x509 -req -sha256 -in "$dir/cert.csr" -days "$DAYS" -set_serial "0x$(openssl rand -hex 8)" \
     -CA "$ks/public/identity_ca.cert.pem" -CAkey "$ks/private/identity_ca.key.pem" \
-    -out "$dir/cert.pem" 2>/dev/null
+    -extfile <(echo "basicConstraints=critical,CA:false") -out "$dir/cert.pem" 2>/dev/null
   rm -f "$dir/cert.csr"
   ln -sfr "$ks/public/identity_ca.cert.pem" "$dir/identity_ca.cert.pem"
   ln -sfr "$ks/public/permissions_ca.cert.pem" "$dir/permissions_ca.cert.pem"

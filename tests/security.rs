@@ -78,8 +78,8 @@ fn state_subscription(node: &mut Node) -> ros2_client::Subscription<BladeState> 
         .unwrap()
 }
 
-/// A writer of `disc_speed_cmd`, if the peer's own permissions let it have one.
-fn speed_writer(node: &mut Node) -> Option<ros2_client::Publisher<Float64>> {
+/// A writer of `disc_speed_cmd`, or why the peer's own DDS refused it one.
+fn speed_writer(node: &mut Node) -> Result<ros2_client::Publisher<Float64>, String> {
     let topic = node
         .create_topic(
             &Name::new("/", "disc_speed_cmd").unwrap(),
@@ -87,22 +87,25 @@ fn speed_writer(node: &mut Node) -> Option<ros2_client::Publisher<Float64>> {
             &qos(),
         )
         .unwrap();
-    node.create_publisher::<Float64>(&topic, None).ok()
+    node.create_publisher::<Float64>(&topic, None)
+        .map_err(|e| format!("{e:?}"))
 }
 
-/// A client of the node's `pause`, if the peer's own permissions let it have one.
-fn pause_client(node: &mut Node) -> Option<ros2_client::Client<EmptyRequest, TriggerResponse>> {
+/// A client of the node's `/pause`, or why the peer's own DDS refused it one.
+fn pause_client(
+    node: &mut Node,
+) -> Result<ros2_client::Client<EmptyRequest, TriggerResponse>, String> {
     node.create_client::<EmptyRequest, TriggerResponse>(
         ros2_client::ServiceMapping::Enhanced,
-        &Name::new("/blade_node", "pause").unwrap(),
+        &Name::new("/", "pause").unwrap(),
         &ros2_client::ServiceTypeName::new("std_srvs", "Trigger"),
         qos(),
         qos(),
     )
-    .ok()
+    .map_err(|e| format!("{e:?}"))
 }
 
-/// A node process, killed if the test panics before stopping it.
+/// A child process (the node, a peer), killed if the test panics before it ends.
 struct NodeProcess(Option<Child>);
 
 impl Drop for NodeProcess {
@@ -157,8 +160,10 @@ fn stop(mut node: NodeProcess, log: &Path) {
 struct Outcome {
     /// `state` samples received.
     received: usize,
-    /// Its own DDS let it create the `disc_speed_cmd` writer and the `pause` client.
-    could_command: bool,
+    /// Its `disc_speed_cmd` writer, or why its own DDS refused it one.
+    writer: Result<(), String>,
+    /// Its `pause` client, or why its own DDS refused it one.
+    client: Result<(), String>,
 }
 
 /// Every 20 ms, commands `speed` on `disc_speed_cmd` and calls `pause` (where its own DDS
@@ -170,20 +175,23 @@ async fn outsider(
 ) -> Outcome {
     let state = state_subscription(&mut node);
     let (command, pause) = (speed_writer(&mut node), pause_client(&mut node));
-    let could_command = command.is_some() && pause.is_some();
+    let (writer, client) = (
+        command.as_ref().map(|_| ()).map_err(String::clone),
+        pause.as_ref().map(|_| ()).map_err(String::clone),
+    );
     tokio::spawn(node.spinner().unwrap().spin());
     let mut stream = Box::pin(state.async_stream());
     let mut tick = tokio::time::interval(Duration::from_millis(20));
     let mut received = 0;
     loop {
         tokio::select! {
-            _ = &mut done => return Outcome { received, could_command },
+            _ = &mut done => return Outcome { received, writer, client },
             Some(_) = stream.next() => received += 1,
             _ = tick.tick() => {
-                if let Some(c) = &command {
+                if let Ok(c) = &command {
                     let _ = c.publish(Float64 { data: speed });
                 }
-                if let Some(p) = &pause {
+                if let Ok(p) = &pause {
                     let _ = p.send_request(EmptyRequest::default());
                 }
             }
@@ -191,16 +199,17 @@ async fn outsider(
     }
 }
 
-/// The node on an enclave of keystore A. A peer of keystore A reads `state` and its
-/// `disc_speed_cmd` moves the disc. All the while, three others command other speeds and call
-/// `pause` every 20 ms, and listen: a peer with no security and a peer whose certificate and
-/// permissions come from another keystore's CA (under the same enclave name) receive no
-/// sample; a subscribe-only peer of keystore A (`keystore.sh create_enclave … --subscribe-only`)
-/// receives the samples, but its own DDS refuses it the command writer and the service client.
-/// And rclpy on Fast DDS, with no keystore, does the same and hears nothing: no sample, no
-/// `/rosout` line, no service reply, not even the node in its graph. Nothing any of them
-/// commands takes effect: the disc holds its speed until the trusted peer's command and then
-/// that one, and the stream never pauses.
+/// The node on an enclave of keystore A. A peer of keystore A reads `state`, its
+/// `disc_speed_cmd` moves the disc and its `pause` is answered. All the while, two others
+/// command other speeds and call `pause` every 20 ms, and listen: a peer with no security
+/// receives no sample; a subscribe-only peer of keystore A (`keystore.sh create_enclave …
+/// --subscribe-only`) receives the samples, but its own DDS refuses it the command writer and
+/// the service client. And rclpy on Fast DDS, with no keystore, does the same and hears
+/// nothing: no sample, no `/rosout` line, no service reply, not even the node in its graph.
+/// Nothing any of them commands takes effect: the disc holds its speed until the trusted
+/// peer's command and then that one, the excitation stays, and the stream never pauses.
+/// (A peer of another CA is in the next test: joining together with these, it made rustdds
+/// leave one of the legitimate peers without data in 3 of 11 runs; see README.md.)
 #[test]
 fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
     if !inside_netns("a_secured_node_serves_its_keystores_peers_and_nobody_else") {
@@ -219,7 +228,6 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
         "/lab/monitor",
         "--subscribe-only",
     ]);
-    let other = keystore_with(&dir.path().join("other"), &["/lab/peer"]);
     let log = dir.path().join("node.log");
     let child = start_node(
         &[
@@ -242,9 +250,11 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
     // rclpy on Fast DDS with no keystore (the user's peer), commanding and calling `pause`
     // through the whole run below.
     common::require_python("rclpy, rmw_fastrtps_cpp, blade_dynamics.msg");
+    let stop_file = dir.path().join("rclpy.stop");
     let mut rclpy = Command::new("python3")
         .arg(Path::new(ROOT).join("tests/rclpy/peer.py"))
-        .args(["outsider", "8"])
+        .args(["outsider", "60"])
+        .env("BLADE_STOP_FILE", &stop_file)
         .env("ROS_DOMAIN_ID", DOMAIN.to_string())
         .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
         .stdout(std::process::Stdio::piped())
@@ -259,10 +269,17 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
             panic!("the rclpy peer ended before publishing");
         }
     }
+    // The rest of its stderr, read so that it never blocks on a full pipe.
+    let peer_err = std::thread::spawn(move || {
+        let mut rest = String::new();
+        let _ = std::io::Read::read_to_string(&mut peer_err, &mut rest);
+        rest
+    });
+    let rclpy_stdout = rclpy.stdout.take().unwrap();
+    let mut rclpy = NodeProcess(Some(rclpy));
     let rt = tokio::runtime::Runtime::new().unwrap();
     let result = rt.block_on(async {
         let (stop_stranger, stranger_done) = tokio::sync::oneshot::channel();
-        let (stop_impostor, impostor_done) = tokio::sync::oneshot::channel();
         let (stop_monitor, monitor_done) = tokio::sync::oneshot::channel();
         let monitor = tokio::spawn(outsider(
             peer_node(DOMAIN, Some(&ks.join("enclaves/lab/monitor")), "monitor"),
@@ -274,14 +291,10 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
             50.0,
             stranger_done,
         ));
-        let impostor = tokio::spawn(outsider(
-            peer_node(DOMAIN, Some(&other.join("enclaves/lab/peer")), "impostor"),
-            100.0,
-            impostor_done,
-        ));
         let mut node = peer_node(DOMAIN, Some(&ks.join("enclaves/lab/peer")), "peer");
         let state = state_subscription(&mut node);
         let command = speed_writer(&mut node).expect("the peer may command");
+        let pause = pause_client(&mut node).expect("the peer may call pause");
         tokio::spawn(node.spinner().unwrap().spin());
         let mut stream = Box::pin(state.async_stream());
         let mut next = async || -> BladeState {
@@ -293,51 +306,87 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
                 .0
         };
         // 2 s of the constant disc speed, with the outsiders commanding all the while.
-        let first = next().await;
-        let mut before = vec![first.disc_speed];
-        loop {
-            let s = next().await;
-            before.push(s.disc_speed);
-            if s.header.stamp.seconds() >= first.header.stamp.seconds() + 2.0 {
-                break;
+        let phases = async {
+            let first = next().await;
+            let mut before = vec![first.disc_speed];
+            let mut force = vec![first.excitation_force];
+            loop {
+                let s = next().await;
+                before.push(s.disc_speed);
+                force.push(s.excitation_force);
+                if s.header.stamp.seconds() >= first.header.stamp.seconds() + 2.0 {
+                    break;
+                }
             }
-        }
-        // The peer's command, repeated until the disc follows it (until its writer is matched).
-        let mut after = Vec::new();
-        loop {
-            command.publish(Float64 { data: 300.0 }).unwrap();
-            let s = next().await;
-            if s.disc_speed != first.disc_speed {
+            // The peer's command, repeated until the disc follows it (until its writer is matched).
+            let mut after = Vec::new();
+            loop {
+                command.publish(Float64 { data: 300.0 }).unwrap();
+                let s = next().await;
+                force.push(s.excitation_force);
+                if s.disc_speed != first.disc_speed {
+                    after.push(s.disc_speed);
+                    break;
+                }
+                before.push(s.disc_speed);
+            }
+            while after.last() != Some(&300.0) {
+                let s = next().await;
                 after.push(s.disc_speed);
-                break;
+                force.push(s.excitation_force);
             }
-            before.push(s.disc_speed);
-        }
-        while after.last() != Some(&300.0) {
-            after.push(next().await.disc_speed);
-        }
-        // 1 s more at the commanded speed.
-        for _ in 0..100 {
-            after.push(next().await.disc_speed);
-        }
+            // 1 s more at the commanded speed.
+            for _ in 0..100 {
+                let s = next().await;
+                after.push(s.disc_speed);
+                force.push(s.excitation_force);
+            }
+            (first.disc_speed, before, after, force)
+        };
+        let (speed, before, after, force) = tokio::time::timeout(Duration::from_secs(90), phases)
+            .await
+            .expect("the trusted peer's phases within 90 s");
+        // The outsiders stop only now: they commanded through every phase.
+        std::fs::write(&stop_file, "").unwrap();
+        // The trusted peer's own call is answered.
+        tokio::time::timeout(Duration::from_secs(20), pause.wait_for_service(&node))
+            .await
+            .expect("the trusted peer finds /pause within 20 s");
+        let paused = tokio::time::timeout(
+            Duration::from_secs(20),
+            pause.async_call_service(EmptyRequest::default()),
+        )
+        .await
+        .expect("the trusted peer's pause answered within 20 s")
+        .expect("a pause reply");
         let _ = stop_stranger.send(());
-        let _ = stop_impostor.send(());
         let _ = stop_monitor.send(());
         (
-            first.disc_speed,
+            speed,
             before,
             after,
+            force,
+            paused,
             stranger.await.unwrap(),
-            impostor.await.unwrap(),
             monitor.await.unwrap(),
         )
     });
-    let rclpy = rclpy.wait_with_output().unwrap();
+    let mut out = String::new();
+    std::io::Read::read_to_string(&mut { rclpy_stdout }, &mut out).unwrap();
+    let rclpy_status = rclpy.0.take().unwrap().wait().unwrap();
+    let rclpy_err = peer_err.join().unwrap();
     stop(child, &log);
     let node_log = std::fs::read_to_string(&log).unwrap();
-    assert!(rclpy.status.success(), "rclpy peer: {rclpy:?}");
-    let heard: serde_json::Value = serde_json::from_slice(&rclpy.stdout).unwrap();
+    assert!(
+        rclpy_status.success(),
+        "rclpy peer: {rclpy_status}\n{rclpy_err}"
+    );
+    let heard: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(heard["sent"].as_u64().unwrap() > 100, "{heard}");
+    assert_eq!(
+        heard["stopped_by_file"], true,
+        "rclpy stopped commanding before the trusted peer was done: {heard}"
+    );
     assert_eq!(
         (&heard["state"], &heard["rosout"], &heard["pause_replies"]),
         (&0.into(), &0.into(), &0.into()),
@@ -347,7 +396,21 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
         !heard["nodes"].to_string().contains("blade_node"),
         "rclpy with no keystore sees the node: {heard}"
     );
-    let (speed, before, after, stranger, impostor, monitor) = result;
+    let (speed, before, after, force, paused, stranger, monitor) = result;
+    assert_eq!(
+        speed, 600.0,
+        "the configured disc speed (disc.speed) at the first sample"
+    );
+    assert!(paused.success, "the trusted peer's pause: {paused:?}");
+    // F0 = 400 N throughout: the excitation of 0 N that rclpy commanded never took effect.
+    let peaks = force
+        .chunks_exact(50)
+        .map(|c| c.iter().fold(0.0f64, |m, f| m.max(f.abs())));
+    assert!(
+        peaks.clone().all(|p| p > 300.0),
+        "the excitation force fell: 0.5 s peaks {:?}",
+        peaks.collect::<Vec<_>>()
+    );
     assert!(
         node_log.contains("DDS Security on: enclave /blade_dynamics/blade_node"),
         "{node_log}"
@@ -365,18 +428,81 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
         "the disc did not follow the peer's command alone: {after:?}"
     );
     assert_eq!(stranger.received, 0, "an unsecured peer: {stranger:?}");
-    assert_eq!(
-        impostor.received, 0,
-        "a peer of another keystore's CA: {impostor:?}"
+    assert!(
+        stranger.writer.is_ok() && stranger.client.is_ok(),
+        "an unsecured peer could not even try: {stranger:?}"
+    );
+    assert!(monitor.received > 100, "a subscribe-only peer: {monitor:?}");
+    for refused in [&monitor.writer, &monitor.client] {
+        assert!(
+            refused
+                .as_ref()
+                .is_err_and(|e| e.to_lowercase().contains("not allowed by security")),
+            "a subscribe-only peer's writer and client: {monitor:?}"
+        );
+    }
+}
+
+/// A peer whose certificate and permissions come from another keystore's CA, under the same
+/// enclave name as a real peer, commands 100 rad/s on `disc_speed_cmd` and calls `pause` every
+/// 20 ms for 4 s: the node accepts none of it (it logs every command it accepts) and the peer
+/// receives no sample, while the node refuses its handshake.
+#[test]
+fn a_peer_of_another_ca_neither_reads_nor_commands() {
+    if !inside_netns("a_peer_of_another_ca_neither_reads_nor_commands") {
+        return;
+    }
+    let _dds = exclusive();
+    const DOMAIN: u16 = 82;
+    let dir = tempfile::tempdir().unwrap();
+    let ks = keystore_with(
+        &dir.path().join("keystore"),
+        &["/blade_dynamics/blade_node", "/lab/peer"],
+    );
+    let other = keystore_with(&dir.path().join("other"), &["/lab/peer"]);
+    let log = dir.path().join("node.log");
+    let child = start_node(
+        &["--ros-args", "--enclave", "/blade_dynamics/blade_node"],
+        &[
+            ("ROS_SECURITY_ENABLE", Path::new("true")),
+            ("ROS_SECURITY_STRATEGY", Path::new("Enforce")),
+            ("ROS_SECURITY_KEYSTORE", &ks),
+        ],
+        DOMAIN,
+        &log,
+    );
+    let rt = tokio::runtime::Runtime::new().unwrap();
+    let impostor = rt.block_on(async {
+        let (stop, done) = tokio::sync::oneshot::channel();
+        let impostor = tokio::spawn(outsider(
+            peer_node(DOMAIN, Some(&other.join("enclaves/lab/peer")), "impostor"),
+            100.0,
+            done,
+        ));
+        tokio::time::sleep(Duration::from_secs(4)).await;
+        let _ = stop.send(());
+        impostor.await.unwrap()
+    });
+    stop(child, &log);
+    let node_log = std::fs::read_to_string(&log).unwrap();
+    assert!(
+        node_log.contains("DDS Security on: enclave /blade_dynamics/blade_node"),
+        "{node_log}"
+    );
+    assert_eq!(impostor.received, 0, "another CA's peer: {impostor:?}");
+    assert!(
+        impostor.writer.is_ok() && impostor.client.is_ok(),
+        "another CA's peer could not even try: {impostor:?}"
     );
     assert!(
-        monitor.received > 100 && !monitor.could_command,
-        "a subscribe-only peer: {monitor:?}"
+        !node_log.contains("accepted") && !node_log.contains("paused"),
+        "the node took a command of another CA's peer:\n{node_log}"
     );
 }
 
-/// Under `ROS_SECURITY_STRATEGY=Enforce` a node whose enclave is missing, incomplete or
-/// unreadable does not start (exit status 2, saying which enclave and what is wrong); a bad
+/// Under `ROS_SECURITY_STRATEGY=Enforce` a node whose enclave is missing, incomplete, has a
+/// certificate that does not parse, or permissions that do not allow the node its own topics
+/// does not start (exit status 2, saying which enclave and what is wrong); a bad
 /// enclave name is refused with what is allowed; and under Permissive a missing enclave starts
 /// the node unsecured, with a warning that says so.
 #[test]
@@ -392,20 +518,36 @@ fn a_node_without_a_usable_enclave_refuses_to_start_or_warns_that_it_is_unsecure
     let ks = keystore_with(&dir.path().join("keystore"), &["/broken", "/half"]);
     std::fs::write(ks.join("enclaves/broken/cert.pem"), "not a certificate\n").unwrap();
     std::fs::remove_file(ks.join("enclaves/half/permissions.p7s")).unwrap();
+    keystore(&[
+        "create_enclave",
+        ks.to_str().unwrap(),
+        "/denied",
+        "--subscribe-only",
+    ]);
+    // A node that starts after all is killed after 20 s (and fails the exit status check).
     let run = |enclave: &str, strategy: &str| -> Output {
-        Command::new(env!("CARGO_BIN_EXE_blade_node"))
+        let child = Command::new("timeout")
+            .args(["-s", "KILL", "20"])
+            .arg(env!("CARGO_BIN_EXE_blade_node"))
             .args(["--ros-args", "--enclave", enclave])
             .env("ROS_DOMAIN_ID", DOMAIN.to_string())
             .env("ROS_SECURITY_ENABLE", "true")
             .env("ROS_SECURITY_STRATEGY", strategy)
             .env("ROS_SECURITY_KEYSTORE", &ks)
-            .output()
-            .expect("blade_node runs")
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("blade_node runs");
+        child.wait_with_output().unwrap()
     };
     for (enclave, says) in [
         ("/nowhere", "there is no enclave /nowhere in keystore"),
         ("/half", "lacks permissions.p7s"),
         ("/broken", "enclave /broken in"),
+        (
+            "/denied",
+            "the enclave's permissions do not allow this node's topics",
+        ),
         (
             "/../etc",
             "not an enclave name; allowed: an absolute ROS name",

@@ -96,7 +96,16 @@ pub enum StartError {
 }
 
 fn dds<E: std::fmt::Debug>(e: E) -> StartError {
-    StartError::Dds(format!("{e:?}"))
+    let text = format!("{e:?}");
+    // An enclave whose permissions do not allow the node its own topics is a configuration
+    // to mend, not a DDS failure.
+    if text.to_lowercase().contains("not allowed by security") {
+        StartError::Security(format!(
+            "the enclave's permissions do not allow this node's topics: {text}"
+        ))
+    } else {
+        StartError::Dds(text)
+    }
 }
 
 /// Everything the node needs to start, from the command line and the environment.
@@ -720,15 +729,26 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             true,
             format!("DDS Security is NOT on (ROS_SECURITY_STRATEGY is Permissive): {why}"),
         ),
-        security::Decision::Secure(e) => log_tx.send(
-            false,
-            format!(
-                "DDS Security on: enclave {} ({}), strategy {}",
-                e.name,
-                e.dir.display(),
-                if e.enforce { "Enforce" } else { "Permissive" }
-            ),
-        ),
+        security::Decision::Secure(e) => {
+            log_tx.send(
+                false,
+                format!(
+                    "DDS Security on: enclave {} ({}), strategy {}",
+                    e.name,
+                    e.dir.display(),
+                    if e.enforce { "Enforce" } else { "Permissive" }
+                ),
+            );
+            if e.has_crl {
+                log_tx.send(
+                    true,
+                    format!(
+                        "{}/crl.pem is not used: rustdds reads no certificate revocation list",
+                        e.dir.display()
+                    ),
+                );
+            }
+        }
     }
     if let Some(opened) = initial_recording {
         let _ = controller.complete_recording(opened, &mut effects).await;

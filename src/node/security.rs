@@ -7,7 +7,9 @@
 //!   its files are in `KEYSTORE/enclaves/NAME`: `identity_ca.cert.pem`, `cert.pem`, `key.pem`,
 //!   `permissions_ca.cert.pem`, `governance.p7s`, `permissions.p7s`;
 //! - `ROS_SECURITY_STRATEGY=Enforce` refuses to start without them; otherwise (Permissive)
-//!   the node starts unsecured and says why.
+//!   the node starts unsecured and says why;
+//! - a certificate revocation list (`crl.pem`) is not used: rustdds does not read one, and the
+//!   node says so when the enclave has one.
 //!
 //! The participant is then built with rustdds's builtin security plugins: peers must
 //! authenticate with a certificate of the same identity CA, their permissions (signed by the
@@ -40,7 +42,7 @@ pub enum SecurityError {
         "enclave {0}: not an enclave name; allowed: an absolute ROS name such as /blade_dynamics (components of letters, digits and underscores, at most {MAX_ENCLAVE} characters)"
     )]
     Enclave(String),
-    /// `ROS_SECURITY_KEYSTORE` unset, empty or too long.
+    /// `ROS_SECURITY_KEYSTORE` too long, or (under Enforce) unset or empty.
     #[error(
         "ROS_SECURITY_ENABLE is true but ROS_SECURITY_KEYSTORE {0}; set it to the keystore directory (launch_scripts/keystore.sh create_keystore DIR)"
     )]
@@ -66,6 +68,8 @@ pub enum Decision {
 /// An enclave whose files are all present.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Enclave {
+    /// The enclave has a `crl.pem`, which is not used.
+    pub has_crl: bool,
     /// Its name, e.g. `/blade_dynamics/blade_node`.
     pub name: String,
     /// `KEYSTORE/enclaves/NAME`.
@@ -91,6 +95,10 @@ pub fn decide(
     env: impl Fn(&str) -> Option<String>,
     enclave_arg: Option<&str>,
 ) -> Result<Decision, SecurityError> {
+    // rcl checks the enclave name whether security is on or not.
+    if let Some(arg) = enclave_arg.filter(|a| !valid_enclave(a)) {
+        return Err(SecurityError::Enclave(crate::config::shown(arg)));
+    }
     if env("ROS_SECURITY_ENABLE").as_deref() != Some("true") {
         return Ok(Decision::Off);
     }
@@ -103,14 +111,24 @@ pub fn decide(
         return Err(SecurityError::Enclave(crate::config::shown(&name)));
     }
     let keystore = match env("ROS_SECURITY_KEYSTORE") {
-        None => return Err(SecurityError::Keystore("is not set".into())),
-        Some(k) if k.is_empty() => return Err(SecurityError::Keystore("is empty".into())),
         Some(k) if k.len() > MAX_KEYSTORE => {
             return Err(SecurityError::Keystore(format!(
                 "is longer than {MAX_KEYSTORE} bytes"
             )));
         }
-        Some(k) => PathBuf::from(k),
+        Some(k) if !k.is_empty() => PathBuf::from(k),
+        // As rcl: no keystore, no secure root; refused under Enforce, unsecured otherwise.
+        unset => {
+            let what = if unset.is_none() {
+                "is not set"
+            } else {
+                "is empty"
+            };
+            if enforce {
+                return Err(SecurityError::Keystore(what.into()));
+            }
+            return Ok(Decision::Unsecured(format!("ROS_SECURITY_KEYSTORE {what}")));
+        }
     };
     let dir = keystore.join("enclaves").join(name.trim_start_matches('/'));
     let missing: Vec<&str> = ENCLAVE_FILES
@@ -119,7 +137,12 @@ pub fn decide(
         .filter(|f| !dir.join(f).is_file())
         .collect();
     if missing.is_empty() {
-        return Ok(Decision::Secure(Enclave { name, dir, enforce }));
+        return Ok(Decision::Secure(Enclave {
+            has_crl: dir.join("crl.pem").exists(),
+            name,
+            dir,
+            enforce,
+        }));
     }
     let why = if dir.is_dir() {
         format!(
@@ -208,8 +231,11 @@ mod tests {
             "{why}"
         );
         let enforce = [on[0], on[1], ("ROS_SECURITY_STRATEGY", "Enforce")];
-        let e = with(&enforce, None).unwrap_err();
-        assert!(e.to_string().contains("no enclave / in keystore"), "{e}");
+        let e = with(&enforce, Some("/nowhere")).unwrap_err();
+        assert!(
+            e.to_string().contains("no enclave /nowhere in keystore"),
+            "{e}"
+        );
         assert!(matches!(
             with(&enforce, Some("/lab/blade")),
             Ok(Decision::Secure(Enclave { enforce: true, .. }))
@@ -240,12 +266,25 @@ mod tests {
             with(&on, Some(&long)),
             Err(SecurityError::Enclave(_))
         ));
-        let e = with(&[on[0]], None).unwrap_err();
+        // rcl checks --enclave with security off too.
+        assert!(matches!(
+            with(&[], Some("/../etc")),
+            Err(SecurityError::Enclave(_))
+        ));
+        // No keystore: refused under Enforce, unsecured (saying why) under Permissive.
+        let enforce = ("ROS_SECURITY_STRATEGY", "Enforce");
+        let e = with(&[on[0], enforce], None).unwrap_err();
         assert!(
             e.to_string().contains("ROS_SECURITY_KEYSTORE is not set"),
             "{e}"
         );
-        let e = with(&[on[0], ("ROS_SECURITY_KEYSTORE", "")], None).unwrap_err();
+        let e = with(&[on[0], enforce, ("ROS_SECURITY_KEYSTORE", "")], None).unwrap_err();
         assert!(e.to_string().contains("is empty"), "{e}");
+        assert_eq!(
+            with(&[on[0]], None),
+            Ok(Decision::Unsecured(
+                "ROS_SECURITY_KEYSTORE is not set".into()
+            ))
+        );
     }
 }

@@ -14,9 +14,10 @@ Modes (each prints one JSON object on stdout):
   stall     two subscribers at the node's rate: one in this process, one in a child process
             that is frozen (SIGSTOP) for part of the run; counts for both
   once      --once publishers and fresh service clients, one after another (issue: pub --once)
-  outsider  for SECONDS: commands 75 rad/s on disc_speed_cmd, excitation 0 N and a pause every
-            20 ms, and counts what it hears of the node (against a node under DDS Security,
-            with no keystore of its own); prints "publishing" on stderr when it starts
+  outsider  for SECONDS, or until the file $BLADE_STOP_FILE exists: commands 75 rad/s on
+            disc_speed_cmd, excitation 0 N and a pause every 20 ms, and counts what it hears of
+            the node (against a node under DDS Security, with no keystore of its own); prints
+            "publishing" on stderr when it starts
 
 Run it in the same private network namespace and ROS_DOMAIN_ID as the node.
 """
@@ -368,8 +369,13 @@ def outsider(node, seconds):
     pause = node.create_client(Trigger, topic("pause"))
     replies = []
     print("publishing", file=sys.stderr, flush=True)
+    stop_file = os.environ.get("BLADE_STOP_FILE")
     end = time.monotonic() + seconds
+    heard["stopped_by_file"] = False
     while time.monotonic() < end:
+        if stop_file and os.path.exists(stop_file):
+            heard["stopped_by_file"] = True
+            break
         speed.publish(Float64(data=75.0))
         amp.publish(Float64(data=0.0))
         replies.append(pause.call_async(Trigger.Request()))
