@@ -18,7 +18,8 @@ launch_scripts/setup_ros.sh
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -D warnings"
-cargo clippy --release --all-targets -- -D warnings
+# The dev profile, as cargo doc: the two share one check of the dependencies.
+cargo clippy --all-targets -- -D warnings
 echo "== cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet
 echo "== cargo test --release (private network namespace)"
