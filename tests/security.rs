@@ -130,6 +130,23 @@ fn start_node(args: &[&str], env: &[(&str, &Path)], domain: u16, log: &Path) -> 
     NodeProcess(Some(child))
 }
 
+/// The node on enclave `/blade_dynamics/blade_node` of keystore `ks`, under Enforce, with the
+/// ROS arguments `args`.
+fn secured_node(ks: &Path, args: &[&str], domain: u16, log: &Path) -> NodeProcess {
+    let mut all = vec!["--ros-args", "--enclave", "/blade_dynamics/blade_node"];
+    all.extend_from_slice(args);
+    start_node(
+        &all,
+        &[
+            ("ROS_SECURITY_ENABLE", Path::new("true")),
+            ("ROS_SECURITY_STRATEGY", Path::new("Enforce")),
+            ("ROS_SECURITY_KEYSTORE", ks),
+        ],
+        domain,
+        log,
+    )
+}
+
 /// Stops the node with SIGINT; asserts that it exits 0 within 20 s (else kills it).
 fn stop(mut node: NodeProcess, log: &Path) {
     let mut child = node.0.take().expect("running");
@@ -229,21 +246,9 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
         "--subscribe-only",
     ]);
     let log = dir.path().join("node.log");
-    let child = start_node(
-        &[
-            "--ros-args",
-            "--enclave",
-            "/blade_dynamics/blade_node",
-            "-p",
-            "disc.profile:=constant",
-            "-p",
-            "disc.ramp_time:=0.5",
-        ],
-        &[
-            ("ROS_SECURITY_ENABLE", Path::new("true")),
-            ("ROS_SECURITY_STRATEGY", Path::new("Enforce")),
-            ("ROS_SECURITY_KEYSTORE", &ks),
-        ],
+    let child = secured_node(
+        &ks,
+        &["-p", "disc.profile:=constant", "-p", "disc.ramp_time:=0.5"],
         DOMAIN,
         &log,
     );
@@ -461,16 +466,7 @@ fn a_peer_of_another_ca_neither_reads_nor_commands() {
     );
     let other = keystore_with(&dir.path().join("other"), &["/lab/peer"]);
     let log = dir.path().join("node.log");
-    let child = start_node(
-        &["--ros-args", "--enclave", "/blade_dynamics/blade_node"],
-        &[
-            ("ROS_SECURITY_ENABLE", Path::new("true")),
-            ("ROS_SECURITY_STRATEGY", Path::new("Enforce")),
-            ("ROS_SECURITY_KEYSTORE", &ks),
-        ],
-        DOMAIN,
-        &log,
-    );
+    let child = secured_node(&ks, &[], DOMAIN, &log);
     let rt = tokio::runtime::Runtime::new().unwrap();
     let impostor = rt.block_on(async {
         let (stop, done) = tokio::sync::oneshot::channel();

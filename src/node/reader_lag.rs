@@ -13,8 +13,10 @@ pub const WARN_EVERY: Duration = Duration::from_secs(5);
 /// Fewest newly overwritten samples worth a warning. A sample overwritten before its
 /// acknowledgement came back may still have been received: at 1 kHz a depth of 10 is 10 ms of
 /// history, about an ACKNACK round trip on a loaded machine, so a healthy reader can count a
-/// few (seen: 1 at start). A reader that falls a whole default depth behind is not keeping up.
-pub const MIN_WORTH_A_WARNING: u64 = 10;
+/// few (seen: 1 at start, and 12 for an rclpy subscriber that received every sample, in 3 of 6
+/// runs of `a_frozen_subscriber_costs_a_healthy_one_nothing`). A reader 50 samples behind is
+/// 5 such round trips behind at 1 kHz; a frozen one passes that within 50 samples.
+pub const MIN_WORTH_A_WARNING: u64 = 50;
 
 /// One matched reader's count, as the DDS layer reports it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -95,20 +97,30 @@ mod tests {
                 },
             ]
         };
-        let w = m.update("/state", &lags(40), t0);
+        // A few samples acknowledged late are not worth a warning.
+        assert!(
+            m.update("/state", &lags(MIN_WORTH_A_WARNING - 1), t0)
+                .is_empty()
+        );
+        let first = MIN_WORTH_A_WARNING + 30;
+        let w = m.update("/state", &lags(first), t0);
         assert_eq!(w.len(), 1);
         assert!(
-            w[0].contains(&guid_hex(&slow)) && w[0].contains("40 samples"),
+            w[0].contains(&guid_hex(&slow)) && w[0].contains(&format!("{first} samples")),
             "{w:?}"
         );
         assert!(
-            m.update("/state", &lags(80), t0 + Duration::from_secs(1))
+            m.update("/state", &lags(first + 40), t0 + Duration::from_secs(1))
                 .is_empty()
         );
-        let w = m.update("/state", &lags(90), t0 + WARN_EVERY);
-        assert!(w[0].contains("50 since the last warning"), "{w:?}");
+        let second = first + MIN_WORTH_A_WARNING;
+        let w = m.update("/state", &lags(second), t0 + WARN_EVERY);
         assert!(
-            m.update("/state", &lags(90), t0 + 3 * WARN_EVERY)
+            w[0].contains(&format!("{MIN_WORTH_A_WARNING} since the last warning")),
+            "{w:?}"
+        );
+        assert!(
+            m.update("/state", &lags(second), t0 + 3 * WARN_EVERY)
                 .is_empty(),
             "no news"
         );

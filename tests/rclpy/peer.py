@@ -304,8 +304,8 @@ def stall_child(seconds):
 def stall(node, seconds):
     depth = int(os.environ.get("PEER_DEPTH", "1000"))
     stamps = []
-    node.create_subscription(BladeState, topic("state"), lambda m: stamps.append(secs(m.header.stamp)),
-                             qos(depth))
+    sub = node.create_subscription(BladeState, topic("state"),
+                                   lambda m: stamps.append(secs(m.header.stamp)), qos(depth))
     wait_for_node(node)
     child = subprocess.Popen([sys.executable, __file__, "stall_child", str(seconds + 2)],
                              stdout=subprocess.PIPE, text=True)
@@ -318,7 +318,11 @@ def stall(node, seconds):
     spin_for(node, seconds)
     os.kill(child.pid, signal.SIGCONT)
     thawed_at = stamps[-1] if stamps else None
-    rest = child.communicate(timeout=seconds + 10)[0]
+    # Keep taking until the thawed child has finished, then leave the topic at once: a
+    # subscriber that stops taking while it is still matched is, rightly, named as a slow one.
+    spin_for(node, seconds + 10, lambda: child.poll() is not None)
+    node.destroy_subscription(sub)
+    rest = child.communicate(timeout=10)[0]
     frozen = json.loads(rest.strip().splitlines()[-1]) if rest.strip() else {}
     return {"stamps": stamps, "frozen_at": frozen_at, "thawed_at": thawed_at, "gids": gids, **frozen}
 
