@@ -118,7 +118,8 @@ create_enclave() {
   from=$(date -u +%Y-%m-%dT%H:%M:%S)
   to=$(date -u -d "+$DAYS days" +%Y-%m-%dT%H:%M:%S)
   # Subscribe-only still publishes what every ROS 2 node must: the discovery info, its log,
-  # parameter events and the replies of its own services; no other topic and no request.
+  # parameter events and service replies (rr/*: permissions cannot name only its own
+  # services); no other topic and no request.
   local topics="<topic>ros_discovery_info</topic><topic>rt/rosout</topic><topic>rt/parameter_events</topic><topic>rr/*</topic>"
   [[ $publish == yes ]] && topics="<topic>*</topic>"
   rule="<publish><topics>$topics</topics></publish>

@@ -52,7 +52,7 @@ fn a_fleet_of_mistuned_blades_shares_one_disc_speed_command() {
     let mut mistuned = Vec::new();
     for (i, samples) in blades.iter().enumerate() {
         let samples = samples.as_array().unwrap();
-        assert!(samples.len() > 80, "blade {i}: {} samples", samples.len());
+        assert!(samples.len() > 100, "blade {i}: {} samples", samples.len());
         // Before the command: the core's samples for this blade's mistuning, exactly.
         let p = Parameters::default()
             .with_values([

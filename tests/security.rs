@@ -6,7 +6,9 @@
 //! cyclonedds wheel (no security plugins in it). rclpy is here as the peer without a keystore.
 //! Runs in a private network namespace (see node_wire.rs).
 
-use blade_dynamics::node::msg::{BladeState, EmptyRequest, Float64, RosMessage, TriggerResponse};
+use blade_dynamics::node::msg::{
+    BladeState, EmptyRequest, Float64, RosMessage, RosService, Trigger, TriggerResponse,
+};
 use blade_dynamics::node::security;
 use futures::StreamExt;
 use ros2_client::{Context, ContextOptions, Name, Node, NodeName, NodeOptions, QosProfile};
@@ -40,17 +42,21 @@ fn keystore_with(dir: &Path, enclaves: &[&str]) -> PathBuf {
     dir.to_path_buf()
 }
 
+/// A keystore in `dir/keystore` with the node's enclave and `/lab/peer`, and the path of the
+/// node's log.
+fn node_keystore(dir: &Path) -> (PathBuf, PathBuf) {
+    let ks = keystore_with(
+        &dir.join("keystore"),
+        &["/blade_dynamics/blade_node", "/lab/peer"],
+    );
+    (ks, dir.join("node.log"))
+}
+
 /// A ros2-client node of this process: secured with the enclave in `enclave` (a directory of
 /// a keystore), or not secured at all.
 fn peer_node(domain: u16, enclave: Option<&Path>, name: &str) -> Node {
     let context = match enclave {
-        Some(dir) => {
-            let dp = rustdds::DomainParticipantBuilder::new(domain)
-                .builtin_security(security::config_files(dir))
-                .build()
-                .expect("a secured participant");
-            Context::from_domain_participant(dp).unwrap()
-        }
+        Some(dir) => security::secured_context(domain, dir).expect("a secured participant"),
         None => Context::with_options(ContextOptions::new().domain_id(domain)).unwrap(),
     };
     context
@@ -98,7 +104,7 @@ fn pause_client(
     node.create_client::<EmptyRequest, TriggerResponse>(
         ros2_client::ServiceMapping::Enhanced,
         &Name::new("/", "pause").unwrap(),
-        &ros2_client::ServiceTypeName::new("std_srvs", "Trigger"),
+        &Trigger::type_name(),
         qos(),
         qos(),
     )
@@ -235,17 +241,13 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
     let _dds = exclusive();
     const DOMAIN: u16 = 80;
     let dir = tempfile::tempdir().unwrap();
-    let ks = keystore_with(
-        &dir.path().join("keystore"),
-        &["/blade_dynamics/blade_node", "/lab/peer"],
-    );
+    let (ks, log) = node_keystore(dir.path());
     keystore(&[
         "create_enclave",
         ks.to_str().unwrap(),
         "/lab/monitor",
         "--subscribe-only",
     ]);
-    let log = dir.path().join("node.log");
     let child = secured_node(
         &ks,
         &["-p", "disc.profile:=constant", "-p", "disc.ramp_time:=0.5"],
@@ -280,7 +282,6 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
         let _ = std::io::Read::read_to_string(&mut peer_err, &mut rest);
         rest
     });
-    let rclpy_stdout = rclpy.stdout.take().unwrap();
     let mut rclpy = NodeProcess(Some(rclpy));
     let rt = tokio::runtime::Runtime::new().unwrap();
     let result = rt.block_on(async {
@@ -376,17 +377,16 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
             monitor.await.unwrap(),
         )
     });
-    let mut out = String::new();
-    std::io::Read::read_to_string(&mut { rclpy_stdout }, &mut out).unwrap();
-    let rclpy_status = rclpy.0.take().unwrap().wait().unwrap();
+    let rclpy = rclpy.0.take().unwrap().wait_with_output().unwrap();
     let rclpy_err = peer_err.join().unwrap();
     stop(child, &log);
     let node_log = std::fs::read_to_string(&log).unwrap();
     assert!(
-        rclpy_status.success(),
-        "rclpy peer: {rclpy_status}\n{rclpy_err}"
+        rclpy.status.success(),
+        "rclpy peer: {}\n{rclpy_err}",
+        rclpy.status
     );
-    let heard: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let heard: serde_json::Value = serde_json::from_slice(&rclpy.stdout).unwrap();
     assert!(heard["sent"].as_u64().unwrap() > 100, "{heard}");
     assert_eq!(
         heard["stopped_by_file"], true,
@@ -450,8 +450,10 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
 
 /// A peer whose certificate and permissions come from another keystore's CA, under the same
 /// enclave name as a real peer, commands 100 rad/s on `disc_speed_cmd` and calls `pause` every
-/// 20 ms for 4 s: the node accepts none of it (it logs every command it accepts) and the peer
-/// receives no sample, while the node refuses its handshake.
+/// 20 ms for 4 s, and receives no sample. The node accepts none of it: it logs no accepted
+/// command, and a peer of its keystore that joins once the other has left finds the disc at
+/// its 600 rad/s and the simulation running (a paused node publishes nothing, and its clock
+/// would stand near the start).
 #[test]
 fn a_peer_of_another_ca_neither_reads_nor_commands() {
     if !inside_netns("a_peer_of_another_ca_neither_reads_nor_commands") {
@@ -460,15 +462,11 @@ fn a_peer_of_another_ca_neither_reads_nor_commands() {
     let _dds = exclusive();
     const DOMAIN: u16 = 82;
     let dir = tempfile::tempdir().unwrap();
-    let ks = keystore_with(
-        &dir.path().join("keystore"),
-        &["/blade_dynamics/blade_node", "/lab/peer"],
-    );
+    let (ks, log) = node_keystore(dir.path());
     let other = keystore_with(&dir.path().join("other"), &["/lab/peer"]);
-    let log = dir.path().join("node.log");
-    let child = secured_node(&ks, &[], DOMAIN, &log);
-    let rt = tokio::runtime::Runtime::new().unwrap();
-    let impostor = rt.block_on(async {
+    let child = secured_node(&ks, &["-p", "disc.profile:=constant"], DOMAIN, &log);
+    // The other CA's peer, in a runtime of its own: dropped, it leaves the domain.
+    let impostor = tokio::runtime::Runtime::new().unwrap().block_on(async {
         let (stop, done) = tokio::sync::oneshot::channel();
         let impostor = tokio::spawn(outsider(
             peer_node(DOMAIN, Some(&other.join("enclaves/lab/peer")), "impostor"),
@@ -478,6 +476,18 @@ fn a_peer_of_another_ca_neither_reads_nor_commands() {
         tokio::time::sleep(Duration::from_secs(4)).await;
         let _ = stop.send(());
         impostor.await.unwrap()
+    });
+    let sample = tokio::runtime::Runtime::new().unwrap().block_on(async {
+        let mut node = peer_node(DOMAIN, Some(&ks.join("enclaves/lab/peer")), "peer");
+        let state = state_subscription(&mut node);
+        tokio::spawn(node.spinner().unwrap().spin());
+        let mut stream = Box::pin(state.async_stream());
+        tokio::time::timeout(Duration::from_secs(30), stream.next())
+            .await
+            .expect("the node's peer gets a state sample within 30 s: it is not paused")
+            .expect("the stream is open")
+            .expect("a state sample")
+            .0
     });
     stop(child, &log);
     let node_log = std::fs::read_to_string(&log).unwrap();
@@ -491,8 +501,13 @@ fn a_peer_of_another_ca_neither_reads_nor_commands() {
         "another CA's peer could not even try: {impostor:?}"
     );
     assert!(
-        !node_log.contains("accepted") && !node_log.contains("paused"),
+        !node_log.contains("accepted"),
         "the node took a command of another CA's peer:\n{node_log}"
+    );
+    assert_eq!(sample.disc_speed, 600.0, "{sample:?}");
+    assert!(
+        sample.header.stamp.seconds() > 3.5,
+        "the simulation stood still: {sample:?}"
     );
 }
 

@@ -483,17 +483,13 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
 
     let context = match &cfg.security {
         security::Decision::Secure(enclave) => {
-            let dp = rustdds::DomainParticipantBuilder::new(cfg.domain_id)
-                .builtin_security(security::config_files(&enclave.dir))
-                .build()
-                .map_err(|e| {
-                    StartError::Security(format!(
-                        "enclave {} in {}: {e}",
-                        enclave.name,
-                        enclave.dir.display()
-                    ))
-                })?;
-            Context::from_domain_participant(dp).map_err(dds)?
+            security::secured_context(cfg.domain_id, &enclave.dir).map_err(|e| {
+                StartError::Security(format!(
+                    "enclave {} in {}: {e}",
+                    enclave.name,
+                    enclave.dir.display()
+                ))
+            })?
         }
         _ => Context::with_options(ContextOptions::new().domain_id(cfg.domain_id)).map_err(dds)?,
     };

@@ -13,9 +13,10 @@ pub const WARN_EVERY: Duration = Duration::from_secs(5);
 /// Fewest newly overwritten samples worth a warning. A sample overwritten before its
 /// acknowledgement came back may still have been received: at 1 kHz a depth of 10 is 10 ms of
 /// history, about an ACKNACK round trip on a loaded machine, so a healthy reader can count a
-/// few (seen: 1 at start, and 12 for an rclpy subscriber that received every sample, in 3 of 6
-/// runs of `a_frozen_subscriber_costs_a_healthy_one_nothing`). A reader 50 samples behind is
-/// 5 such round trips behind at 1 kHz; a frozen one passes that within 50 samples.
+/// few (seen: 1 at start, and 12, in 2 of 6 runs of
+/// `a_frozen_subscriber_costs_a_healthy_one_nothing`, for an rclpy subscriber that received
+/// every sample). A reader 50 samples behind is 5 such round trips behind at 1 kHz; a frozen
+/// one passes that within 50 samples.
 pub const MIN_WORTH_A_WARNING: u64 = 50;
 
 /// One matched reader's count, as the DDS layer reports it.

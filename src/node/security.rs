@@ -164,9 +164,17 @@ pub fn decide(
     }
 }
 
-/// The enclave's directory for rustdds's builtin plugins (file names as rcl's).
-pub fn config_files(dir: &Path) -> rustdds::DomainParticipantSecurityConfigFiles {
-    rustdds::DomainParticipantSecurityConfigFiles::with_ros_default_names(dir, String::new())
+/// A ros2-client context on `domain` whose participant has rustdds's builtin security
+/// plugins, with the enclave in `dir` (rcl's file names, unencrypted key); the error is
+/// rustdds's reason.
+pub fn secured_context(domain: u16, dir: &Path) -> Result<ros2_client::Context, String> {
+    let files =
+        rustdds::DomainParticipantSecurityConfigFiles::with_ros_default_names(dir, String::new());
+    let dp = rustdds::DomainParticipantBuilder::new(domain)
+        .builtin_security(files)
+        .build()
+        .map_err(|e| e.to_string())?;
+    ros2_client::Context::from_domain_participant(dp).map_err(|e| format!("{e:?}"))
 }
 
 #[cfg(test)]

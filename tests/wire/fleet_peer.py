@@ -2,7 +2,7 @@
 
     python3 tests/wire/fleet_peer.py BLADES SECONDS TARGET
 
-Subscribes to /disc/blade_NN/state of every blade; once this peer has received 0.5 s of
+Subscribes to /disc/blade_NN/state of every blade; once this peer has received 1 s of
 simulated time from every blade (a blade that matched late is heard from for as long as one that
 matched early) and every blade's subscription is matched, publishes TARGET (rad/s) once on the
 shared /disc/disc_speed_cmd; once every blade has then published a disc speed of TARGET, or
@@ -25,7 +25,7 @@ from cyclonedds.util import duration
 from blade_types import BladeState, Float64
 
 # Simulated seconds received from every blade before the command goes out.
-HEARD_FOR = 0.5
+HEARD_FOR = 1.0
 QOS = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepLast(1000),
           Policy.Durability.Volatile)
 
