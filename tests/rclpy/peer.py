@@ -311,8 +311,13 @@ def stall(node, seconds):
                              stdout=subprocess.PIPE, text=True)
     child.stdout.readline()
     spin_for(node, 2.0)
-    gids = {i.node_name: bytes(i.endpoint_gid[:16]).hex()
-            for i in node.get_subscriptions_info_by_topic(topic("state"))}
+
+    def subscribers():
+        return {i.node_name: bytes(i.endpoint_gid[:16]).hex()
+                for i in node.get_subscriptions_info_by_topic(topic("state"))}
+    # Both subscriptions in this peer's graph (discovery of the child's can take longer).
+    spin_for(node, 10.0, lambda: {"frozen_listener", "rclpy_peer"} <= subscribers().keys())
+    gids = subscribers()
     os.kill(child.pid, signal.SIGSTOP)
     frozen_at = stamps[-1] if stamps else None
     spin_for(node, seconds)
