@@ -781,6 +781,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                         .map(|l| reader_lag::Lag {
                             reader: l.reader.to_bytes(),
                             overwritten: l.overwritten_unacked,
+                            acked_before: l.acked_before.into(),
                         })
                         .collect();
                     for w in lag_monitor.update(topic, &lags, std::time::Instant::now()) {
