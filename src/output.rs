@@ -81,6 +81,13 @@ impl CsvWriter {
         Ok(())
     }
 
+    /// Drops what was written: the partial file is removed, and nothing is left at the path.
+    pub fn abandon(self) {
+        let part = self.part.clone();
+        drop(self);
+        let _ = std::fs::remove_file(part);
+    }
+
     /// Flushes and renames the file into place.
     pub fn finish(self) -> io::Result<()> {
         let mut w = self.writer.into_inner().map_err(|e| e.into_error())?;

@@ -550,7 +550,7 @@ fn a_sweep_sets_linked_parameters_and_reports_bad_points() {
 #[test]
 fn a_simulated_run_is_analysed_with_both_blades_steady() {
     let p = quick(1.5);
-    let run = simulate(&p, Columns::Full, &mut |_, _| {});
+    let run = simulate(&p, Columns::Full, &mut |_, _| {}).expect("a finite run");
     let mut options = AnalysisOptions::for_parameters(&p);
     options.cross_check = true;
     let a = RunAnalysis::new(&run.record, &options).unwrap();
@@ -590,7 +590,9 @@ fn analyze_reads_a_run_directory() {
     assert_eq!(back, quick(1.5));
     // The CSV reads back to the record the simulation makes in memory.
     let record = blade_dynamics::output::read_timeseries(&run_dir.join("timeseries.csv")).unwrap();
-    let memory = simulate(&quick(1.5), Columns::Full, &mut |_, _| {}).record;
+    let memory = simulate(&quick(1.5), Columns::Full, &mut |_, _| {})
+        .expect("a finite run")
+        .record;
     assert_eq!(record.len(), memory.len());
     assert_eq!(record.y1, memory.y1);
     assert_eq!(record.friction_force, memory.friction_force);

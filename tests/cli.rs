@@ -401,3 +401,123 @@ fn params_yaml_reads_back_as_the_defaults() {
     );
     assert_success(&run);
 }
+
+/// What would carry the state beyond what `f64` holds, or the bisection below what it
+/// resolves, is refused with the parameter, its value and the bound (issue: holes in the
+/// seams, 1 and 2).
+#[test]
+fn values_that_would_make_the_state_non_finite_or_the_bisection_endless_are_refused() {
+    for (args, expected) in [
+        (
+            &["-p", "excitation.amplitude:=1e300"][..],
+            &["`excitation.amplitude` = 1e300", "[0, 1e6]"][..],
+        ),
+        (
+            &["-p", "disc.max_speed:=1e200", "-p", "disc.speed:=1e200"],
+            &["`disc.max_speed` = 1e200", "<= 1e5"],
+        ),
+        (
+            &["-p", "integration.step:=1e-300"],
+            &["`integration.step` = 1e-300", ">= 1e-9"],
+        ),
+        (
+            &["-p", "integration.event_tolerance:=1e-21"],
+            &[
+                "`integration.event_tolerance` = 1e-21",
+                "at least 1e-12 integration.step",
+            ],
+        ),
+        (
+            &["-p", "disc.ramp_time:=1e-300"],
+            &["`disc.ramp_time` = 1e-300", "at least 10 integration steps"],
+        ),
+        (
+            &["-p", "disc.spin_up_time:=1e-6"],
+            &["`disc.spin_up_time` = 1e-6", "at least 10 integration steps"],
+        ),
+        (
+            &["-p", "excitation.engine_order:=1e6"],
+            &["`excitation.engine_order` = 1000000.0", "at most 5.2360e1"],
+        ),
+        (
+            &["--duration", "1e12"],
+            &[
+                "`simulation.duration` = 1000000000000.0",
+                "at most 1e11 integration steps",
+            ],
+        ),
+    ] {
+        assert_rejected(args, expected);
+    }
+}
+
+/// A run whose state overflows (a step far outside RK4's stable region for the blade's
+/// damping, h c1 / m1 = 4e4, which the step bound on the undamped modes lets through) stops
+/// with exit 2, the time and the quantity, and leaves nothing behind.
+#[test]
+fn a_run_that_diverges_exits_2_with_the_time_and_the_quantity_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let bag = tmp.path().join("bag");
+    let out = blade_sim(
+        &[
+            "run",
+            "-p",
+            "blade.damping:=1e9",
+            "--duration",
+            "0.01",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+            "--bag",
+            bag.to_str().unwrap(),
+        ],
+        tmp.path(),
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("the simulation diverged at t = ")
+            && stderr.contains("nothing was written"),
+        "{stderr}"
+    );
+    assert!(
+        [
+            "y1 = ",
+            "v1 = ",
+            "y2 = ",
+            "v2 = ",
+            "normal_load = ",
+            "friction_force = "
+        ]
+        .iter()
+        .any(|q| stderr.contains(q)),
+        "{stderr}"
+    );
+    assert!(
+        files_in(tmp.path()).is_empty(),
+        "{:?}",
+        files_in(tmp.path())
+    );
+    assert!(!dir.exists() && !bag.exists());
+}
+
+/// `--bag` on a directory that exists is bad input (exit 2), refused before the run.
+#[test]
+fn a_bag_directory_that_exists_is_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = blade_sim(
+        &[
+            "run",
+            "--duration",
+            "0.01",
+            "--quiet",
+            "--bag",
+            tmp.path().to_str().unwrap(),
+        ],
+        tmp.path(),
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("exists already"), "{stderr}");
+}

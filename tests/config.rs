@@ -914,3 +914,45 @@ fn odd_strings_survive_the_yaml_round_trip() {
         "at most 1000000 integration steps",
     );
 }
+
+/// Aliases are refused before anything is expanded: a few hundred bytes of nested aliases
+/// ("billion laughs") would otherwise expand to gigabytes (here 10^5 nodes, in a section no
+/// node reads, which the loader expanded and the file then passed).
+#[test]
+fn yaml_aliases_are_refused_before_they_are_expanded() {
+    let mut bomb = String::from("a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n");
+    for i in 1..5 {
+        let p = format!("*a{}", i - 1);
+        bomb.push_str(&format!(
+            "a{i}: &a{i} [{}]\n",
+            vec![p.as_str(); 10].join(", ")
+        ));
+    }
+    let text = format!("{}{bomb}", file("blade:\n  mass: 0.5"));
+    let e = load_error(&text);
+    assert_mentions(&e, &["line 6", "YAML aliases (`*name`) are not accepted"]);
+    assert!(e.to_string().len() < 300, "{e}");
+}
+
+/// One parameter given dotted and nested in one section is an error, not a silent last-wins.
+#[test]
+fn a_parameter_given_dotted_and_nested_in_one_section_is_refused() {
+    let e = load_error(&file("blade.mass: 0.4\nblade:\n  mass: 0.6"));
+    assert_mentions(&e, &["section `/**` gives blade.mass twice"]);
+}
+
+/// A file of many errors lists the first few and counts the rest.
+#[test]
+fn a_file_of_many_errors_lists_twenty_and_counts_the_rest() {
+    let body: String = (0..1000).map(|i| format!("no_such_{i}: 1\n")).collect();
+    let Err(errors) = load(&file(&body)) else {
+        panic!("accepted")
+    };
+    assert_eq!(errors.0.len(), 1000);
+    let message = errors.to_string();
+    assert_eq!(message.lines().count(), 21, "{message}");
+    assert!(
+        message.ends_with("… and 980 more errors (the first 20 are listed)"),
+        "{message}"
+    );
+}

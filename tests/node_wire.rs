@@ -310,6 +310,16 @@ fn bad_arguments_exit_with_status_2_and_a_reason() {
         ),
         (vec!["--ros-args", "--bogus"], None, "unknown ROS argument"),
         (
+            vec!["--bogus"],
+            None,
+            "unknown argument `--bogus`; blade_node takes",
+        ),
+        (
+            vec!["--ros-args", "-p", "excitation.amplitude:=1e300"],
+            None,
+            "`excitation.amplitude` = 1e300",
+        ),
+        (
             vec!["--record-dir", "/nonexistent/dir"],
             None,
             "--record-dir \"/nonexistent/dir\": No such file or directory",

@@ -558,3 +558,73 @@ fn every_once_publisher_and_fresh_client_is_heard() {
         "answers to 100 fresh Trigger clients\n{log}"
     );
 }
+
+/// A node whose step does not resolve its damping (h c1 / m1 = 4e4, far outside RK4's stable
+/// region; the parameters pass validation, which bounds the step by the stiffest undamped
+/// mode): its state overflows within a few steps. The node publishes nothing non-finite,
+/// pauses by itself, says why on `/rosout` (level ERROR) and in `get_simulation_state`, refuses
+/// to resume or step, and runs again once the damping is mended and the simulation reset.
+#[test]
+fn a_diverging_simulation_pauses_says_why_and_runs_again_after_a_reset() {
+    if !inside_netns("a_diverging_simulation_pauses_says_why_and_runs_again_after_a_reset") {
+        return;
+    }
+    let _dds = exclusive();
+    let (out, log) = rclpy(&["-p blade.damping:=1e9"], "diverged", 1.0, 49, &[]);
+    let why = "the simulation diverged at t = ";
+    let (state, message) = (&out["state"][0], out["state"][1].as_str().unwrap_or(""));
+    assert_eq!(state, 2, "STATE_PAUSED expected: {out}\n{log}");
+    assert!(message.contains(why), "{out}\n{log}");
+    // Trigger: success false; StepSimulation: RESULT_OPERATION_FAILED (4).
+    assert_eq!(out["unpause"][0], false, "{out}\n{log}");
+    assert_eq!(out["step"][0], 4, "{out}\n{log}");
+    for refused in [&out["unpause"], &out["step"]] {
+        assert!(
+            refused[1].as_str().unwrap_or("").contains(why)
+                && refused[1].as_str().unwrap_or("").contains("reset"),
+            "{refused}\n{log}"
+        );
+    }
+    // Nothing non-finite was published (JSON has no NaN: the peer writes it as null).
+    for s in out["states_while_diverged"].as_array().unwrap() {
+        assert!(
+            s.as_array()
+                .unwrap()
+                .iter()
+                .all(|v| v.as_f64().is_some_and(f64::is_finite)),
+            "a non-finite state was published: {s}\n{log}"
+        );
+    }
+    let errors: Vec<&Json> = out["rosout"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|l| l["msg"].as_str().unwrap_or("").contains(why))
+        .collect();
+    assert_eq!(errors.len(), 1, "{out}\n{log}");
+    assert_eq!(
+        errors[0]["level"], 40,
+        "ERROR level expected: {}",
+        errors[0]
+    );
+    assert!(log.contains(&format!("[ERROR] {why}")), "{log}");
+    // Mended and reset: it runs, and says nothing of the divergence any more.
+    assert_eq!(out["set"][0][0], true, "{out}");
+    assert_eq!(out["reset"][0], 1, "RESULT_OK expected: {out}");
+    assert_eq!(out["unpause_after_reset"][0], true, "{out}");
+    let after = out["states_after_reset"].as_array().unwrap();
+    assert!(after.len() > 10, "{out}\n{log}");
+    assert!(
+        after.iter().all(|s| s
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|v| v.as_f64().is_some_and(f64::is_finite))),
+        "{out}"
+    );
+    assert_eq!(
+        out["state_after_reset"][0], 1,
+        "STATE_PLAYING expected: {out}"
+    );
+    assert_eq!(out["state_after_reset"][1], "", "{out}");
+}

@@ -5,6 +5,9 @@ use thiserror::Error;
 /// Why an analysis could not be done.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum AnalysisError {
+    /// The simulation's state became non-finite: there is nothing to analyse.
+    #[error("{0}")]
+    Diverged(crate::integrator::Divergence),
     /// A setting is out of range.
     #[error("analysis setting {name} = {value}: expected {allowed}")]
     InvalidSetting {

@@ -110,12 +110,13 @@ pub struct SimulatedRun {
 }
 
 /// Integrates `p` for `simulation.duration` and records it; `progress(done, total)` is called
-/// every 65 536 steps.
+/// every 65 536 steps. A run whose state becomes non-finite ends with
+/// [`AnalysisError::Diverged`].
 pub fn simulate(
     p: &Parameters,
     columns: Columns,
     progress: &mut dyn FnMut(u64, u64),
-) -> SimulatedRun {
+) -> Result<SimulatedRun, AnalysisError> {
     let mut sim =
         Simulation::new(p.model(), p.drive(), p.integration()).with_baseline(p.simulation.baseline);
     let steps = p.steps();
@@ -131,6 +132,9 @@ pub fn simulate(
     recorder.observe(&first);
     for i in 1..=steps {
         let s = sim.step();
+        if let Some(d) = sim.divergence() {
+            return Err(AnalysisError::Diverged(d));
+        }
         for e in sim.step_events() {
             acc.observe_event(e);
         }
@@ -149,12 +153,12 @@ pub fn simulate(
         sim.stored_energy(),
         0.0,
     );
-    SimulatedRun {
+    Ok(SimulatedRun {
         record: recorder.finish(),
         normal_load: summary.normal_load_n,
         friction_force: summary.friction_force_n,
         transitions: summary.transitions.total(),
-    }
+    })
 }
 
 /// Something a user should know about an analysis that still has a result.

@@ -224,7 +224,7 @@ pub fn run_point(p: &Parameters, options: &AnalysisOptions) -> Result<PointAnaly
     if !p.simulation.baseline {
         return Err(SweepError::NoBaseline);
     }
-    let run = simulate(p, Columns::Displacements, &mut |_, _| {});
+    let run = simulate(p, Columns::Displacements, &mut |_, _| {})?;
     let analysis = RunAnalysis::new(&run.record, options)?;
     Ok(PointAnalysis {
         analysis,

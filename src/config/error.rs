@@ -68,8 +68,30 @@ fn did_you_mean(s: &Option<String>) -> String {
 
 /// All errors found in one configuration, reported together.
 #[derive(Debug, Clone, PartialEq, Error)]
-#[error("{}", .0.iter().map(|e| e.to_string()).collect::<Vec<_>>().join("\n"))]
 pub struct ConfigErrors(pub Vec<ConfigError>);
+
+/// Most errors a message lists; the rest are counted (a file of a million unknown keys is not
+/// echoed a million times).
+pub const MAX_LISTED_ERRORS: usize = 20;
+
+impl std::fmt::Display for ConfigErrors {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for (i, e) in self.0.iter().take(MAX_LISTED_ERRORS).enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{e}")?;
+        }
+        if self.0.len() > MAX_LISTED_ERRORS {
+            write!(
+                f,
+                "\n… and {} more errors (the first {MAX_LISTED_ERRORS} are listed)",
+                self.0.len() - MAX_LISTED_ERRORS
+            )?;
+        }
+        Ok(())
+    }
+}
 
 impl From<ConfigError> for ConfigErrors {
     fn from(e: ConfigError) -> Self {

@@ -144,12 +144,12 @@ define_parameters! {
         /// Duration of a commanded speed change (same cosine-shaped acceleration).
         ramp_time: f64 = 1.0, unit "s", Rule::Positive, live true;
         /// Highest speed accepted, for w0 and for speed commands.
-        max_speed: f64 = 3000.0, unit "rad/s", Rule::Positive, live false;
+        max_speed: f64 = 3000.0, unit "rad/s", Rule::PositiveAtMost(MAX_DISC_SPEED), live false;
     }
     /// The aerodynamic excitation Q1 on the blade (Table 1).
     excitation("excitation."): ExcitationParams {
         /// Excitation amplitude F0 (Tables 4-6).
-        amplitude: f64 = 400.0, unit "N", Rule::NonNegative, live true;
+        amplitude: f64 = 400.0, unit "N", Rule::Within(0.0, MAX_AMPLITUDE), live true;
         /// Phase form: `paper` for Q1 = F0 sin(EO w(t) t) (Table 1, literal), `integrated` for Q1 = F0 sin(EO theta(t)), theta = integral of w.
         phase: PhaseForm = PhaseForm::Paper, unit "-", Rule::Any, live true;
         /// Engine order EO: excitations per revolution.
@@ -158,7 +158,7 @@ define_parameters! {
     /// The integrator (Section 3: fourth-order Runge-Kutta).
     integration("integration."): IntegrationParams {
         /// Fixed RK4 time step h; the default comes from the convergence study in the README.
-        step: f64 = 2.0e-5, unit "s", Rule::Positive, live false;
+        step: f64 = 2.0e-5, unit "s", Rule::Within(MIN_STEP, f64::INFINITY), live false;
         /// Width to which contact transitions are located by bisection.
         event_tolerance: f64 = 1.0e-12, unit "s", Rule::Positive, live false;
         /// Keep every n-th step in the output (1 = every step).
@@ -205,6 +205,30 @@ pub const MIN_REAL_TIME_FACTOR: f64 = 1e-3;
 
 /// Most integration steps in one `batch.period` (a batch's samples are held in memory).
 pub const MAX_SAMPLES_PER_BATCH: f64 = 1e6;
+
+/// Largest `disc.max_speed` (rad/s): about 950 000 rpm, beyond any turbomachine.
+pub const MAX_DISC_SPEED: f64 = 1e5;
+
+/// Largest `excitation.amplitude` (N).
+pub const MAX_AMPLITUDE: f64 = 1e6;
+
+/// Smallest `integration.step` (s): 20 000 times finer than the default, which converged.
+pub const MIN_STEP: f64 = 1e-9;
+
+/// Smallest `integration.event_tolerance` as a share of `integration.step`: a bisection halves
+/// the step at most 40 times, and its bracket stays thousands of float spacings wide.
+pub const MIN_EVENT_TOLERANCE_PER_STEP: f64 = 1e-12;
+
+/// Fewest integration steps in a speed change (`disc.ramp_time`, `disc.spin_up_time`, a
+/// commanded ramp): a shorter ramp's acceleration is not resolved by the step.
+pub const MIN_RAMP_STEPS: f64 = 10.0;
+
+/// Largest `EO ω h`: the step samples the excitation at least twice per period at
+/// `disc.max_speed` (Nyquist); above it the sampled excitation is another one (aliased).
+pub const MAX_EXCITATION_PHASE_PER_STEP: f64 = std::f64::consts::PI;
+
+/// Most integration steps in `simulation.duration`: 1e11 (about a day at a microsecond each).
+pub const MAX_STEPS: f64 = 1e11;
 
 /// Largest `mistuning.scatter`: with z clipped to 3 standard deviations, every factor stays
 /// above 0.7.
@@ -309,14 +333,57 @@ impl Parameters {
                 ),
             ));
         }
-        if self.integration.event_tolerance >= self.integration.step {
+        let h = self.integration.step;
+        let tol = self.integration.event_tolerance;
+        if tol >= h || tol < MIN_EVENT_TOLERANCE_PER_STEP * h {
             errors.push(invalid(
                 "integration.event_tolerance",
-                self.integration.event_tolerance,
-                format!("less than integration.step = {} s", self.integration.step),
+                tol,
+                format!(
+                    "at least {MIN_EVENT_TOLERANCE_PER_STEP:e} integration.step = {:e} s (a \
+                     narrower bracket is not resolved in floating point) and less than \
+                     integration.step = {h} s",
+                    MIN_EVENT_TOLERANCE_PER_STEP * h
+                ),
             ));
         }
-        let h = self.integration.step;
+        let min_ramp = self.min_ramp_time();
+        for (name, value) in [
+            ("disc.ramp_time", self.disc.ramp_time),
+            ("disc.spin_up_time", self.disc.spin_up_time),
+        ] {
+            if value < min_ramp {
+                errors.push(invalid(
+                    name,
+                    value,
+                    format!(
+                        "at least {MIN_RAMP_STEPS} integration steps, {min_ramp:e} s (a shorter \
+                         speed change is not resolved by the step)"
+                    ),
+                ));
+            }
+        }
+        let max_eo = self.max_engine_order();
+        if self.excitation.engine_order > max_eo {
+            errors.push(invalid(
+                "excitation.engine_order",
+                self.excitation.engine_order,
+                format!(
+                    "at most {max_eo:.4e}: EO disc.max_speed integration.step <= pi, so that \
+                     the step samples the excitation at least twice per period"
+                ),
+            ));
+        }
+        if self.simulation.duration > MAX_STEPS * h {
+            errors.push(invalid(
+                "simulation.duration",
+                self.simulation.duration,
+                format!(
+                    "at most {MAX_STEPS:e} integration steps, {:e} s at integration.step = {h} s",
+                    MAX_STEPS * h
+                ),
+            ));
+        }
         // The rate checks depend on the step; with a bad step they would only repeat its error.
         let step_ok = !errors.iter().any(|e| matches!(e, ConfigError::InvalidParameter { name, .. } if name == "integration.step"));
         let batch = self.batch.enabled;
@@ -389,13 +456,23 @@ impl Parameters {
             "damper.mass" => "must be < damper.equivalent_mass (m3 is part of m2, eq. 5)",
             "damper.equivalent_mass" => "must be > damper.mass (m3 is part of m2, eq. 5)",
             "disc.speed" => "must be <= disc.max_speed",
-            "disc.max_speed" => "must be >= disc.speed",
+            "disc.max_speed" => "must be >= disc.speed; excitation.engine_order disc.max_speed integration.step <= pi",
             "integration.step" => {
                 return format!(
-                    "must be <= {MAX_STEP_TIMES_STIFFEST_FREQUENCY} / w_max, w_max the stiffest mode with the contact stuck; > integration.event_tolerance"
+                    "must be <= {MAX_STEP_TIMES_STIFFEST_FREQUENCY} / w_max, w_max the stiffest mode with the contact stuck; > integration.event_tolerance; <= pi / (excitation.engine_order disc.max_speed)"
                 );
             }
-            "integration.event_tolerance" => "must be < integration.step",
+            "integration.event_tolerance" => {
+                return format!(
+                    "must be >= {MIN_EVENT_TOLERANCE_PER_STEP:e} integration.step and < integration.step"
+                );
+            }
+            "disc.ramp_time" | "disc.spin_up_time" => {
+                return format!("must be >= {MIN_RAMP_STEPS} integration.step");
+            }
+            "excitation.engine_order" => {
+                "must be <= pi / (disc.max_speed integration.step)"
+            }
             "publish_rate" => "must be <= 1 / integration.step",
             "batch.sample_rate" => "must be <= 1 / integration.step (when batch.enabled)",
             "batch.period" => {
@@ -409,7 +486,9 @@ impl Parameters {
             "mistuning.scatter" => {
                 return format!("must be <= {MAX_MISTUNING_SCATTER} (a relative standard deviation)");
             }
-            "simulation.duration" => "must be >= integration.step",
+            "simulation.duration" => {
+                return format!("must be >= integration.step and <= {MAX_STEPS:e} integration.step");
+            }
             _ => "",
         }
         .to_string()
@@ -494,6 +573,17 @@ impl Parameters {
             event_tolerance: self.integration.event_tolerance,
             energy_account: self.integration.energy_account,
         }
+    }
+
+    /// Shortest speed change the step resolves: [`MIN_RAMP_STEPS`] steps (s).
+    pub fn min_ramp_time(&self) -> f64 {
+        MIN_RAMP_STEPS * self.integration.step
+    }
+
+    /// Largest engine order whose excitation the step samples at least twice per period at
+    /// `disc.max_speed` ([`MAX_EXCITATION_PHASE_PER_STEP`]).
+    pub fn max_engine_order(&self) -> f64 {
+        MAX_EXCITATION_PHASE_PER_STEP / (self.disc.max_speed * self.integration.step)
     }
 
     /// Number of steps in `simulation.duration` (rounded to the nearest whole step).

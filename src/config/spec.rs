@@ -15,6 +15,10 @@ pub enum Rule {
     NonNegative,
     /// An integer ≥ the bound.
     IntegerAtLeast(i64),
+    /// A finite number in `[min, max]` (`max` infinite: no upper bound).
+    Within(f64, f64),
+    /// A finite number > 0 and ≤ the bound.
+    PositiveAtMost(f64),
     /// A bag directory name: empty, or a plain relative path inside the recording directory
     /// ([`bag_path_problem`]).
     BagPath,
@@ -28,6 +32,9 @@ impl Rule {
             Rule::Positive => "a finite number > 0".into(),
             Rule::NonNegative => "a finite number >= 0".into(),
             Rule::IntegerAtLeast(n) => format!("an integer >= {n}"),
+            Rule::Within(min, max) if max.is_infinite() => format!("a finite number >= {min:e}"),
+            Rule::Within(min, max) => format!("a finite number in [{min}, {max:e}]"),
+            Rule::PositiveAtMost(max) => format!("a finite number > 0 and <= {max:e}"),
             Rule::BagPath => format!(
                 "empty, or a relative path inside the node's recording directory (--record-dir): \
                  components of 1 to {MAX_BAG_COMPONENT} bytes separated by `/`, none `.` or `..`, \
@@ -56,6 +63,8 @@ impl Rule {
             Rule::Positive => x.is_finite() && x > 0.0,
             Rule::NonNegative => x.is_finite() && x >= 0.0,
             Rule::IntegerAtLeast(n) => matches!(v, Value::Integer(i) if i >= n),
+            Rule::Within(min, max) => x.is_finite() && (*min..=*max).contains(&x),
+            Rule::PositiveAtMost(max) => x.is_finite() && x > 0.0 && x <= *max,
             Rule::BagPath => true,
         }
     }

@@ -12,7 +12,27 @@
 use super::error::{ConfigError, ConfigErrors};
 use super::value::{Value, parse_yaml_float};
 use super::{PARAMETERS, Parameters};
+use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
+use yaml_rust2::scanner::Marker;
 use yaml_rust2::{Yaml, YamlLoader};
+
+/// The line of the first alias (`*name`) in `text`, if it has one. A parameters file has no
+/// use for aliases, and expanding them is how a few hundred bytes of YAML become gigabytes
+/// ("billion laughs"): they are refused before anything is expanded. The scan is one pass
+/// over the events, in the parser's bounded nesting.
+fn first_alias(text: &str) -> Result<Option<usize>, yaml_rust2::ScanError> {
+    struct Aliases(Option<usize>);
+    impl MarkedEventReceiver for Aliases {
+        fn on_event(&mut self, ev: Event, mark: Marker) {
+            if matches!(ev, Event::Alias(_)) && self.0.is_none() {
+                self.0 = Some(mark.line());
+            }
+        }
+    }
+    let mut found = Aliases(None);
+    Parser::new_from_str(text).load(&mut found, true)?;
+    Ok(found.0)
+}
 
 /// Does the top-level key `key` of a parameters file address the node `fqn`
 /// (fully qualified, e.g. `/blade_node` or `/disc/blade_00/blade_node`)?
@@ -35,8 +55,15 @@ pub fn parse(
         source_name: source_name.to_string(),
         message,
     };
-    let docs =
-        YamlLoader::load_from_str(text).map_err(|e| file_error(format!("not valid YAML: {e}")))?;
+    let not_yaml = |e: yaml_rust2::ScanError| file_error(format!("not valid YAML: {e}"));
+    if let Some(line) = first_alias(text).map_err(not_yaml)? {
+        return Err(file_error(format!(
+            "line {line}: YAML aliases (`*name`) are not accepted in a parameters file; write \
+             the value out"
+        ))
+        .into());
+    }
+    let docs = YamlLoader::load_from_str(text).map_err(not_yaml)?;
     let Some(Yaml::Hash(top)) = docs.first() else {
         return Err(file_error(
             "expected a mapping from node name (e.g. /** or blade_node) to `ros__parameters:`"
@@ -64,7 +91,21 @@ pub fn parse(
         };
         match params {
             Some(Yaml::Hash(_)) => {
-                flatten("", params.unwrap_or(&Yaml::Null), &mut out, &mut errors)
+                let from = out.len();
+                flatten("", params.unwrap_or(&Yaml::Null), &mut out, &mut errors);
+                // `blade.mass` dotted and `blade: {mass}` nested name one parameter: given
+                // both ways in one section, neither silently wins.
+                let mut seen = std::collections::HashSet::new();
+                for (name, _) in &out[from..] {
+                    if !seen.insert(name.as_str()) {
+                        errors.push(file_error(format!(
+                            "section `{}` gives {} twice (as a dotted and as a nested key); \
+                             give it once",
+                            super::value::shown_name(&key),
+                            super::value::shown_name(name)
+                        )));
+                    }
+                }
             }
             Some(Yaml::Null) => {}
             _ => errors.push(file_error(format!(
@@ -126,7 +167,7 @@ fn flatten(
                     Yaml::Null => "null",
                     _ => "unsupported YAML value",
                 },
-                value: format!("{other:?}"),
+                value: super::value::cut(format!("{other:?}"), super::value::SHOWN_CHARS),
                 expected: "a double, integer, bool or string",
             }),
         }

@@ -180,6 +180,31 @@ impl Sample {
     }
 }
 
+/// A quantity of the state that is no longer finite: the step has carried the state beyond
+/// what `f64` holds (an unstable step for the model's damping or stiffness, or loads past every
+/// physical scale). The run cannot go on from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Divergence {
+    /// Time of the first state found not finite (s).
+    pub time: f64,
+    /// Which quantity, as the sample names it (`y1`, `v1`, `y2`, `v2`, `normal_load`,
+    /// `friction_force`, `undamped_y1`, `undamped_v1`).
+    pub quantity: &'static str,
+    /// Its value (NaN or infinite).
+    pub value: f64,
+}
+
+impl std::fmt::Display for Divergence {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "the simulation diverged at t = {} s: {} = {} (the step does not resolve the model; \
+             a smaller integration.step, or smaller damping, stiffness or loads, keep it finite)",
+            self.time, self.quantity, self.value
+        )
+    }
+}
+
 /// The damped blade and its undamped baseline, advanced together under one drive.
 #[derive(Debug, Clone)]
 pub struct Simulation {
@@ -283,6 +308,38 @@ impl Simulation {
             _ => self.model.contact.spring_energy(self.rates.friction_force),
         };
         mechanical_energy(&self.model, &self.x) + spring
+    }
+
+    /// The first quantity of the current state that is not finite, if any. Once one is, every
+    /// later state is meaningless: a caller checks after each step and stops.
+    #[inline]
+    pub fn divergence(&self) -> Option<Divergence> {
+        let [y1, v1, y2, v2] = self.x;
+        let (n, f) = (self.rates.normal_load, self.rates.friction_force);
+        let [uy, uv] = self.undamped.unwrap_or([0.0; 2]);
+        // One test in the common case: a sum of finite numbers that is not finite overflowed,
+        // which the named check below then finds (or not: a mere overflow of the sum).
+        if (y1 + v1 + y2 + v2 + n + f + uy + uv).is_finite() {
+            return None;
+        }
+        let named = [
+            ("y1", y1),
+            ("v1", v1),
+            ("y2", y2),
+            ("v2", v2),
+            ("normal_load", n),
+            ("friction_force", f),
+            ("undamped_y1", uy),
+            ("undamped_v1", uv),
+        ];
+        named
+            .into_iter()
+            .find(|(_, v)| !v.is_finite())
+            .map(|(quantity, value)| Divergence {
+                time: self.time(),
+                quantity,
+                value,
+            })
     }
 
     /// Current contact state.
@@ -566,8 +623,7 @@ impl Simulation {
     fn locate(&self, t: f64, len: f64) -> (f64, DampedStep) {
         let (mut lo, mut hi) = (0.0, len);
         let mut at_hi = None;
-        while hi - lo > self.settings.event_tolerance {
-            let mid = 0.5 * (lo + hi);
+        while let Some(mid) = midpoint(lo, hi, self.settings.event_tolerance) {
             let s = self.sub_step(t, mid);
             if self.pending(&s).is_some() {
                 hi = mid;
@@ -626,8 +682,7 @@ impl Simulation {
             // (sin, cos) of the phase at t + lo (end) and at t + lo/2 (middle stage).
             let mut end = self.cursor.uniform_excitation_sin_cos(&self.drive, t);
             let mut middle = end;
-            while hi - lo > self.settings.event_tolerance {
-                let mid = 0.5 * (lo + hi);
+            while let Some(mid) = midpoint(lo, hi, self.settings.event_tolerance) {
                 let half_width = mid - lo;
                 let mid_end = rotate(end, drive_cursor::increment_sin_cos(rate * half_width));
                 let mid_middle = rotate(
@@ -648,8 +703,7 @@ impl Simulation {
                 }
             }
         } else {
-            while hi - lo > self.settings.event_tolerance {
-                let mid = 0.5 * (lo + hi);
+            while let Some(mid) = midpoint(lo, hi, self.settings.event_tolerance) {
                 let s = sub_step(mid);
                 if self.pending(&s).is_some() {
                     hi = mid;
@@ -700,5 +754,51 @@ fn kinematics(x: &DampedState, r: &DampedRates) -> ContactKinematics {
         v2: x[3],
         normal_load: r.normal_load,
         normal_load_rate: r.normal_load_rate,
+    }
+}
+
+/// The next bisection point of the bracket `[lo, hi]`, or `None` once the bracket is no longer
+/// than `tolerance` or has no float strictly inside it. The second condition ends every
+/// bisection by construction: each point strictly shrinks the bracket, and there are finitely
+/// many floats in it, so a tolerance below the resolution of the bracket (1e-21 s at a 1e-5 s
+/// step) cannot make it loop forever.
+fn midpoint(lo: f64, hi: f64, tolerance: f64) -> Option<f64> {
+    let mid = 0.5 * (lo + hi);
+    (hi - lo > tolerance && lo < mid && mid < hi).then_some(mid)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bisection_ends_below_the_resolution_of_its_bracket() {
+        for tolerance in [1e-21, 1e-25, 0.0, 1e-300] {
+            let (mut lo, mut hi, mut n) = (0.0, 1e-5, 0);
+            while let Some(mid) = midpoint(lo, hi, tolerance) {
+                // Transition due from 3.3e-6 s on.
+                if mid >= 3.3e-6 {
+                    hi = mid
+                } else {
+                    lo = mid
+                }
+                n += 1;
+                assert!(n < 2000, "tolerance {tolerance:e}: no end");
+            }
+            assert!(lo < hi && hi - lo <= 1e-21, "{lo:e} {hi:e}");
+            assert!((hi - 3.3e-6).abs() < 1e-20);
+        }
+        // A tolerance above resolution: the usual bisection.
+        let (mut lo, mut hi, mut n) = (0.0_f64, 1e-5_f64, 0);
+        while let Some(mid) = midpoint(lo, hi, 1e-12) {
+            if mid >= 3.3e-6 {
+                hi = mid
+            } else {
+                lo = mid
+            }
+            n += 1;
+        }
+        assert_eq!(n, 24);
+        assert!(hi - lo <= 1e-12 && hi >= 3.3e-6 && lo < 3.3e-6);
     }
 }

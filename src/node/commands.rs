@@ -2,7 +2,7 @@
 //! for what is not, a message naming the value and the allowed range. Pure functions.
 
 use super::msg::{DiscSpeedCommand, ExcitationCommand};
-use crate::config::Parameters;
+use crate::config::{MAX_AMPLITUDE, Parameters};
 use crate::model::{Excitation, PhaseForm};
 use thiserror::Error;
 
@@ -34,6 +34,12 @@ fn reject(
     }
 }
 
+/// A number as messages show it: the shortest text that reads back to it (`1e300`, not 301
+/// digits).
+fn number(x: f64) -> String {
+    format!("{x:?}")
+}
+
 /// A validated speed change: target (rad/s) and ramp time (s).
 pub fn disc_speed(
     cmd: &DiscSpeedCommand,
@@ -46,42 +52,53 @@ pub fn disc_speed(
         return Err(reject(
             command,
             "target_speed",
-            target,
+            number(target),
             format!("a speed in [0, disc.max_speed = {max}] rad/s"),
         ));
     }
     let ramp = cmd.ramp_time;
-    if !ramp.is_finite() || ramp < 0.0 {
+    let min = p.min_ramp_time();
+    if !(ramp.is_finite() && (ramp == 0.0 || ramp >= min)) {
         return Err(reject(
             command,
             "ramp_time",
-            ramp,
-            "a duration > 0 s, or 0 for disc.ramp_time".into(),
+            number(ramp),
+            format!(
+                "a duration of at least {min:e} s ({} integration steps), or 0 for disc.ramp_time",
+                crate::config::MIN_RAMP_STEPS
+            ),
         ));
     }
     Ok((target, if ramp == 0.0 { p.disc.ramp_time } else { ramp }))
 }
 
-/// A validated excitation, starting from the current one.
-pub fn excitation(
-    cmd: &ExcitationCommand,
-    current: &Excitation,
-) -> Result<Excitation, CommandError> {
-    const C: &str = "excitation_cmd";
-    if !(cmd.amplitude.is_finite() && cmd.amplitude >= 0.0) {
-        return Err(reject(
-            C,
-            "amplitude",
-            cmd.amplitude,
-            "a finite force >= 0 N".into(),
-        ));
+fn check_amplitude(command: &'static str, field: &'static str, a: f64) -> Result<(), CommandError> {
+    if a.is_finite() && (0.0..=MAX_AMPLITUDE).contains(&a) {
+        return Ok(());
     }
-    if !(cmd.engine_order.is_finite() && cmd.engine_order > 0.0) {
+    Err(reject(
+        command,
+        field,
+        number(a),
+        format!("a force in [0, {MAX_AMPLITUDE:e}] N"),
+    ))
+}
+
+/// A validated excitation, starting from the one of `p`.
+pub fn excitation(cmd: &ExcitationCommand, p: &Parameters) -> Result<Excitation, CommandError> {
+    const C: &str = "excitation_cmd";
+    let current = p.excitation();
+    check_amplitude(C, "amplitude", cmd.amplitude)?;
+    let max_eo = p.max_engine_order();
+    if !(cmd.engine_order.is_finite() && cmd.engine_order > 0.0 && cmd.engine_order <= max_eo) {
         return Err(reject(
             C,
             "engine_order",
-            cmd.engine_order,
-            "a finite number > 0".into(),
+            number(cmd.engine_order),
+            format!(
+                "a number > 0 and <= {max_eo:.4e} (pi / (disc.max_speed integration.step): the \
+                 step samples the excitation at least twice per period)"
+            ),
         ));
     }
     let phase_form = match cmd.phase_form.as_str() {
@@ -106,18 +123,11 @@ pub fn excitation(
 }
 
 /// A validated amplitude alone (std_msgs/Float64 on `excitation_amplitude_cmd`).
-pub fn amplitude(value: f64, current: &Excitation) -> Result<Excitation, CommandError> {
-    if !(value.is_finite() && value >= 0.0) {
-        return Err(reject(
-            "excitation_amplitude_cmd",
-            "data",
-            value,
-            "a finite force >= 0 N".into(),
-        ));
-    }
+pub fn amplitude(value: f64, p: &Parameters) -> Result<Excitation, CommandError> {
+    check_amplitude("excitation_amplitude_cmd", "data", value)?;
     Ok(Excitation {
         amplitude: value,
-        ..*current
+        ..p.excitation()
     })
 }
 
@@ -141,15 +151,51 @@ mod tests {
             ramp_time: 0.0,
         };
         assert_eq!(disc_speed(&ok, &p, "disc_speed_cmd").unwrap(), (300.0, 1.0));
-        let cur = p.excitation();
-        assert!(amplitude(-1.0, &cur).is_err());
+        // A ramp shorter than 10 steps would accelerate beyond what the step resolves.
+        for bad in [1e-300, 1e-5, -1.0, f64::NAN] {
+            let cmd = DiscSpeedCommand {
+                target_speed: 300.0,
+                ramp_time: bad,
+            };
+            let e = disc_speed(&cmd, &p, "disc_speed_cmd").unwrap_err();
+            assert!(
+                e.to_string()
+                    .contains("at least 2e-4 s (10 integration steps)"),
+                "{e}"
+            );
+        }
+        let short = DiscSpeedCommand {
+            target_speed: 300.0,
+            ramp_time: 2e-4,
+        };
+        assert_eq!(
+            disc_speed(&short, &p, "disc_speed_cmd").unwrap(),
+            (300.0, 2e-4)
+        );
+        for bad in [-1.0, 1.000001e6, 1e300, f64::INFINITY] {
+            let e = amplitude(bad, &p).unwrap_err();
+            assert!(e.to_string().contains("a force in [0, 1e6] N"), "{e}");
+            assert!(e.to_string().len() < 120, "{e}");
+        }
+        assert_eq!(amplitude(1e6, &p).unwrap().amplitude, 1e6);
+        // pi / (3000 rad/s 2e-5 s) = 52.36
+        let e = excitation(
+            &ExcitationCommand {
+                amplitude: 100.0,
+                engine_order: 53.0,
+                phase_form: String::new(),
+            },
+            &p,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("<= 5.2360e1"), "{e}");
         let e = excitation(
             &ExcitationCommand {
                 amplitude: 100.0,
                 engine_order: 0.0,
                 phase_form: String::new(),
             },
-            &cur,
+            &p,
         )
         .unwrap_err();
         assert_eq!(e.field, "engine_order");
@@ -159,7 +205,7 @@ mod tests {
                 engine_order: 2.0,
                 phase_form: "sideways".into(),
             },
-            &cur,
+            &p,
         )
         .unwrap_err();
         assert!(e.to_string().contains("paper, integrated"));

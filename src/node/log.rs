@@ -25,11 +25,29 @@ pub const THROTTLE_PERIOD: Duration = Duration::from_secs(1);
 /// A throttling key: what kind of line (`rejected`, `accepted`, ...) and about what.
 pub type Key = (&'static str, &'static str);
 
+/// How severe a line is (the `/rosout` level).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// Information.
+    Info,
+    /// A warning: something refused or not keeping up; the simulation goes on.
+    Warn,
+    /// An error: the simulation cannot go on as it was (it diverged).
+    Error,
+}
+
+impl Level {
+    /// Warn if `warn`, else Info.
+    pub fn warn_if(warn: bool) -> Self {
+        if warn { Level::Warn } else { Level::Info }
+    }
+}
+
 /// One line for the log task.
 #[derive(Debug)]
 pub struct LogLine {
-    /// A warning (else information).
-    pub warn: bool,
+    /// How severe.
+    pub level: Level,
     /// Throttling key, (what, topic or service): lines of one key are throttled together.
     pub key: Option<Key>,
     /// The text.
@@ -58,8 +76,13 @@ impl Log {
 
     /// A line that is always written (unless the queue is full).
     pub fn send(&self, warn: bool, text: String) {
+        self.at(Level::warn_if(warn), text);
+    }
+
+    /// A line at `level` that is always written (unless the queue is full).
+    pub fn at(&self, level: Level, text: String) {
         self.line(LogLine {
-            warn,
+            level,
             key: None,
             text,
         });
@@ -68,7 +91,7 @@ impl Log {
     /// A line throttled with the others of `key`.
     pub fn throttled(&self, warn: bool, key: Key, text: String) {
         self.line(LogLine {
-            warn,
+            level: Level::warn_if(warn),
             key: Some(key),
             text,
         });
@@ -169,7 +192,7 @@ mod tests {
 
     fn line(key: Option<Key>, text: &str) -> LogLine {
         LogLine {
-            warn: true,
+            level: Level::Warn,
             key,
             text: text.into(),
         }

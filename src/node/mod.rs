@@ -137,6 +137,9 @@ impl NodeConfig {
         read: impl Fn(&str) -> std::io::Result<String>,
     ) -> Result<Self, StartError> {
         let ros_args = RosArgs::parse(args)?;
+        if let Some(a) = ros_args.other.first() {
+            return Err(ros_args::RosArgsError::NotAnOption(crate::config::shown_name(a)).into());
+        }
         let security = security::decide(&env, ros_args.enclave.as_deref())
             .map_err(|e| StartError::Security(e.to_string()))?;
         let domain_env = env("ROS_DOMAIN_ID");
@@ -631,8 +634,8 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let publish_task = tokio::spawn(async move {
         let mut failures = 0u64;
         while let Some(o) = out_rx.recv().await {
-            if let Output::Log(warn, text) = o {
-                publish_log.send(warn, text);
+            if let Output::Log(level, text) = o {
+                publish_log.at(level, text);
                 continue;
             }
             let as_fast_as_possible = pace_params
@@ -662,24 +665,24 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         let mut tick = tokio::time::interval(log::THROTTLE_PERIOD);
         let mut dropped = 0;
         loop {
-            let lines: Vec<(bool, String)> = tokio::select! {
+            let lines: Vec<(log::Level, String)> = tokio::select! {
                 line = log_rx.recv() => match line {
                     Some(line) => throttle
                         .admit(&line, std::time::Instant::now())
-                        .map(|text| (line.warn, text))
+                        .map(|text| (line.level, text))
                         .into_iter()
                         .collect(),
                     None => break,
                 },
                 _ = tick.tick() => {
-                    let mut lines: Vec<(bool, String)> = throttle
+                    let mut lines: Vec<(log::Level, String)> = throttle
                         .overdue(std::time::Instant::now())
                         .into_iter()
-                        .map(|text| (true, text))
+                        .map(|text| (log::Level::Warn, text))
                         .collect();
                     let now = log_counts.dropped();
                     if now > dropped {
-                        lines.push((true, format!(
+                        lines.push((log::Level::Warn, format!(
                             "{} log lines dropped: more than {} were waiting ({now} so far)",
                             now - dropped,
                             log::LOG_QUEUE_DEPTH
@@ -689,18 +692,14 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                     lines
                 }
             };
-            for (warn, text) in lines {
-                let level = if warn {
-                    ros2_client::log::LogLevel::Warn
-                } else {
-                    ros2_client::log::LogLevel::Info
+            for (level, text) in lines {
+                let (rosout, tag) = match level {
+                    log::Level::Info => (ros2_client::log::LogLevel::Info, "INFO"),
+                    log::Level::Warn => (ros2_client::log::LogLevel::Warn, "WARN"),
+                    log::Level::Error => (ros2_client::log::LogLevel::Error, "ERROR"),
                 };
-                ros2_client::rosout!(logger, level, "{}", text);
-                if warn {
-                    eprintln!("[WARN] {text}");
-                } else {
-                    eprintln!("[INFO] {text}");
-                }
+                ros2_client::rosout!(logger, rosout, "{}", text);
+                eprintln!("[{tag}] {text}");
             }
         }
     });
@@ -810,14 +809,41 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             log_tx.send(true, "the recording did not finish within 60 s: exiting".into());
         }
     }
-    cmd_tx.send_waiting(Command::Stop);
-    let _ = tokio::task::spawn_blocking(move || sim_thread.join()).await;
+    // The stop is queued without waiting (a simulation thread that takes no commands must not
+    // hold the node), and the thread is given a few seconds: one stuck inside a step, or ended
+    // by a panic, cannot keep the node from exiting.
+    let deadline = tokio::time::Instant::now() + SIMULATION_STOP_PATIENCE;
+    while cmd_tx.send(Command::Stop) == Err(runner::QueueError::Full)
+        && tokio::time::Instant::now() < deadline
+    {
+        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+    }
+    while !sim_thread.is_finished() && tokio::time::Instant::now() < deadline {
+        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+    }
+    if !sim_thread.is_finished() {
+        log_tx.send(
+            true,
+            format!(
+                "the simulation thread did not stop within {} s: exiting without it",
+                SIMULATION_STOP_PATIENCE.as_secs()
+            ),
+        );
+        tokio::time::sleep(std::time::Duration::from_millis(50)).await;
+        return Ok(());
+    }
+    if sim_thread.join().is_err() {
+        log_tx.send(true, "the simulation thread had panicked".into());
+    }
     let _ = publish_task.await;
     drop(log_tx);
     tokio::time::sleep(std::time::Duration::from_millis(50)).await;
     log_task.abort();
     Ok(())
 }
+
+/// How long the node waits at shutdown for the simulation thread to take its stop.
+const SIMULATION_STOP_PATIENCE: std::time::Duration = std::time::Duration::from_secs(5);
 
 /// The command topics: each message is validated against the current configuration and
 /// forwarded to the simulation thread, or refused with a reason. An excitation command changes
@@ -889,7 +915,7 @@ fn subscribe_commands(
         );
         let changed = Arc::clone(params_changed);
         each_message(excitation_sub, "excitation_cmd", log_tx.clone(), move |m| {
-            let r = update_excitation(&params, &changed, |e| commands::excitation(&m, e));
+            let r = update_excitation(&params, &changed, |p| commands::excitation(&m, p));
             h(r, format!("excitation_cmd {m:?}"));
         });
     }
@@ -904,7 +930,7 @@ fn subscribe_commands(
             "excitation_amplitude_cmd",
             log_tx.clone(),
             move |m| {
-                let r = update_excitation(&params, &changed, |e| commands::amplitude(m.data, e));
+                let r = update_excitation(&params, &changed, |p| commands::amplitude(m.data, p));
                 h(r, format!("excitation_amplitude_cmd {}", m.data));
             },
         );
@@ -963,10 +989,10 @@ fn decode_reason(e: &ros2_client::ReadError) -> String {
 fn update_excitation(
     params: &Mutex<Parameters>,
     changed: &tokio::sync::Notify,
-    f: impl FnOnce(&Excitation) -> Result<Excitation, commands::CommandError>,
+    f: impl FnOnce(&Parameters) -> Result<Excitation, commands::CommandError>,
 ) -> Result<Command, commands::CommandError> {
     let mut p = params.lock().unwrap_or_else(|p| p.into_inner());
-    let next = f(&p.excitation())?;
+    let next = f(&p)?;
     p.excitation.amplitude = next.amplitude;
     p.excitation.engine_order = next.engine_order;
     p.excitation.phase = next.phase_form;

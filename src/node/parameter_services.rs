@@ -280,6 +280,22 @@ pub fn descriptor(spec: &ParamSpec) -> ParameterDescriptor {
             });
             constraints.push("must be finite and >= 0".to_string());
         }
+        (Rule::Within(min, max), ParameterType::DOUBLE) => {
+            floating_point_range.push(FloatingPointRange {
+                from_value: min,
+                to_value: max.min(f64::MAX),
+                step: 0.0,
+            });
+            constraints.push(format!("must be {}", spec.rule.allowed()));
+        }
+        (Rule::PositiveAtMost(max), ParameterType::DOUBLE) => {
+            floating_point_range.push(FloatingPointRange {
+                from_value: f64::MIN_POSITIVE,
+                to_value: max,
+                step: 0.0,
+            });
+            constraints.push(format!("must be {}", spec.rule.allowed()));
+        }
         (Rule::Positive, ParameterType::INTEGER) => integer_range.push(IntegerRange {
             from_value: 1,
             to_value: i64::MAX,

@@ -53,6 +53,11 @@ pub enum RosArgsError {
         "unknown ROS argument `{0}`; allowed: -p/--param, --params-file, -r/--remap, --log-level, -e/--enclave, --"
     )]
     Unknown(String),
+    /// An argument outside `--ros-args` that the node does not have.
+    #[error(
+        "unknown argument `{0}`; blade_node takes --record-dir DIR, --record BAG and --help, then --ros-args with ROS arguments (see blade_node --help)"
+    )]
+    NotAnOption(String),
 }
 
 impl RosArgs {

@@ -7,11 +7,11 @@
 
 use super::msg::{Header, SimulationStats, Time};
 use crate::config::Parameters;
-use crate::integrator::{Sample, Simulation};
+use crate::integrator::{Divergence, Sample, Simulation};
 use crate::model::Excitation;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError as StdTrySendError};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use thiserror::Error;
 use tokio::sync::mpsc::Sender;
@@ -94,6 +94,7 @@ pub struct CommandSender {
     pending: Arc<AtomicBool>,
     paused: Arc<AtomicBool>,
     undelivered: Arc<AtomicU64>,
+    diverged: Arc<Mutex<Option<Divergence>>>,
 }
 
 impl CommandSender {
@@ -122,6 +123,12 @@ impl CommandSender {
         self.paused.load(Ordering::Acquire)
     }
 
+    /// Why the simulation paused by itself, if it did: its state became non-finite (until a
+    /// reset).
+    pub fn diverged(&self) -> Option<Divergence> {
+        *self.diverged.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
     /// The publisher could not deliver `n` more outputs (samples, batches): they count in
     /// `stats.dropped_samples` as the ones the thread dropped itself.
     pub fn count_undelivered(&self, n: u64) {
@@ -137,6 +144,7 @@ pub struct CommandQueue {
     pending: Arc<AtomicBool>,
     paused: Arc<AtomicBool>,
     undelivered: Arc<AtomicU64>,
+    diverged: Arc<Mutex<Option<Divergence>>>,
 }
 
 /// A command queue.
@@ -145,18 +153,21 @@ pub fn command_queue() -> (CommandSender, CommandQueue) {
     let pending = Arc::new(AtomicBool::new(false));
     let paused = Arc::new(AtomicBool::new(false));
     let undelivered = Arc::new(AtomicU64::new(0));
+    let diverged = Arc::new(Mutex::new(None));
     (
         CommandSender {
             tx,
             pending: Arc::clone(&pending),
             paused: Arc::clone(&paused),
             undelivered: Arc::clone(&undelivered),
+            diverged: Arc::clone(&diverged),
         },
         CommandQueue {
             rx,
             pending,
             paused,
             undelivered,
+            diverged,
         },
     )
 }
@@ -239,8 +250,8 @@ pub enum Output {
     Stats(SimulationStats),
     /// A change to the simulation.
     Event(Box<Event>),
-    /// A line for `/rosout`: (is a warning, text).
-    Log(bool, String),
+    /// A line for `/rosout`: its level and text.
+    Log(super::log::Level, String),
 }
 
 /// Whole steps between two events at `rate` (Hz) of simulated time, at least 1.
@@ -413,18 +424,16 @@ struct Runner {
     paused_flag: Arc<AtomicBool>,
     /// Outputs the publisher could not deliver ([`CommandSender::count_undelivered`]).
     undelivered: Arc<AtomicU64>,
+    /// The state became non-finite: paused until a reset ([`CommandSender::diverged`]).
+    diverged: Option<Divergence>,
+    diverged_shared: Arc<Mutex<Option<Divergence>>>,
 }
 
 /// Why the thread ends.
 struct Ended;
 
 impl Runner {
-    fn new(
-        params: Parameters,
-        out: Sender<Output>,
-        paused_flag: Arc<AtomicBool>,
-        undelivered: Arc<AtomicU64>,
-    ) -> Self {
+    fn new(params: Parameters, out: Sender<Output>, queue: &CommandQueue) -> Self {
         let h = params.integration.step;
         let publish_every = steps_per(params.node.publish_rate, h);
         let batch_every = steps_per(params.batch.sample_rate, h);
@@ -451,9 +460,34 @@ impl Runner {
             history: Vec::new(),
             events: 0,
             paused: false,
-            paused_flag,
-            undelivered,
+            paused_flag: Arc::clone(&queue.paused),
+            undelivered: Arc::clone(&queue.undelivered),
+            diverged: None,
+            diverged_shared: Arc::clone(&queue.diverged),
         }
+    }
+
+    /// The state became non-finite: the sample is not handed on, the simulation pauses, and
+    /// `/rosout` and `get_simulation_state` say why, until a reset.
+    #[cold]
+    fn diverge(&mut self, d: Divergence) -> Result<(), Ended> {
+        self.diverged = Some(d);
+        *self
+            .diverged_shared
+            .lock()
+            .unwrap_or_else(|p| p.into_inner()) = Some(d);
+        self.set_paused(true);
+        self.event(EventKind::Pause, None)?;
+        self.send(Output::Log(
+            super::log::Level::Error,
+            format!("{d}; paused: change the parameters and reset (the reset service) to go on"),
+        ))
+    }
+
+    /// The refusal of a resume or step after a divergence.
+    fn diverged_refusal(&self) -> Option<String> {
+        self.diverged
+            .map(|d| format!("{d}; reset (the reset service) to go on"))
     }
 
     fn simulation(p: &Parameters) -> Simulation {
@@ -557,7 +591,9 @@ impl Runner {
                 }
             }
             Command::Resume(reply) => {
-                if self.paused {
+                if let Some(why) = self.diverged_refusal() {
+                    Self::reply(reply, Err(why));
+                } else if self.paused {
                     self.set_paused(false);
                     self.event(EventKind::Resume, None)?;
                     Self::reply(reply, Ok(format!("resumed at t = {} s", self.sim.time())));
@@ -569,7 +605,9 @@ impl Runner {
                 }
             }
             Command::Step { count, reply } => {
-                if !self.paused {
+                if let Some(why) = self.diverged_refusal() {
+                    Self::reply(reply, Err(why));
+                } else if !self.paused {
                     Self::reply(
                         reply,
                         Err("the simulation is running: pause it first (pause service or set_simulation_state PAUSED), then step".into()),
@@ -585,13 +623,19 @@ impl Runner {
                 } else {
                     for _ in 0..count {
                         self.step(false)?;
+                        if self.diverged.is_some() {
+                            break;
+                        }
                     }
                     Self::reply(
                         reply,
-                        Ok(format!(
-                            "stepped {count} steps to t = {} s",
-                            self.sim.time()
-                        )),
+                        match self.diverged_refusal() {
+                            Some(why) => Err(why),
+                            None => Ok(format!(
+                                "stepped {count} steps to t = {} s",
+                                self.sim.time()
+                            )),
+                        },
                     );
                 }
             }
@@ -604,6 +648,11 @@ impl Runner {
                 }
                 self.flush_recording_batch()?;
                 self.sim = Self::simulation(&self.params);
+                self.diverged = None;
+                *self
+                    .diverged_shared
+                    .lock()
+                    .unwrap_or_else(|p| p.into_inner()) = None;
                 self.batcher = self.params.batch.enabled.then(|| {
                     Batcher::starting_at(self.batch_every, self.batch_len, self.h, &self.sim)
                 });
@@ -728,6 +777,9 @@ impl Runner {
     #[inline(always)]
     fn step(&mut self, paced: bool) -> Result<(), Ended> {
         let s = self.sim.step();
+        if let Some(d) = self.sim.divergence() {
+            return self.diverge(d);
+        }
         if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(&s)) {
             self.send(Output::Batch(b))?;
         }
@@ -786,7 +838,7 @@ impl Runner {
                     dropped - self.last_stats.3,
                     since.as_secs_f64()
                 );
-                self.send(Output::Log(true, text))?;
+                self.send(Output::Log(super::log::Level::Warn, text))?;
             }
             self.last_stats = (Instant::now(), s.time, overruns, dropped);
             self.send(Output::Stats(stats))?;
@@ -828,12 +880,7 @@ pub fn run_until(
     out: Sender<Output>,
     steps: Option<u64>,
 ) -> bool {
-    let mut r = Runner::new(
-        params,
-        out,
-        Arc::clone(&commands.paused),
-        Arc::clone(&commands.undelivered),
-    );
+    let mut r = Runner::new(params, out, &commands);
     let result = (|| -> Result<(), Ended> {
         r.event(EventKind::Start, None)?;
         // The initial state goes out first.
@@ -865,8 +912,14 @@ pub fn run_until(
                 continue;
             }
             r.step(true)?;
-            if steps.is_some_and(|n| r.sim.steps() >= n) {
-                return Ok(());
+            if let Some(n) = steps {
+                if r.diverged.is_some() {
+                    // Offline, nobody resets it.
+                    return Err(Ended);
+                }
+                if r.sim.steps() >= n {
+                    return Ok(());
+                }
             }
         }
     })();

@@ -383,7 +383,12 @@ impl Controller {
                     state: SimulationState {
                         state: self.state(),
                     },
-                    result: SimResult::ok(""),
+                    result: SimResult::ok(
+                        self.commands
+                            .diverged()
+                            .map(|d| format!("paused by itself: {d}; reset to go on"))
+                            .unwrap_or_default(),
+                    ),
                 });
             }
             Control::SetSimulationState(target, tx) => {

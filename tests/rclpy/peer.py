@@ -18,6 +18,8 @@ Modes (each prints one JSON object on stdout):
             disc_speed_cmd, excitation 0 N and a pause every 20 ms, and counts what it hears of
             the node (against a node under DDS Security, with no keystore of its own); prints
             "publishing" on stderr when it starts
+  diverged  against a node whose step does not resolve its damping: the state, unpause and step
+            answers while it is paused by itself, then a parameter set, a reset and what follows
 
 Run it in the same private network namespace and ROS_DOMAIN_ID as the node.
 """
@@ -44,7 +46,8 @@ from std_srvs.srv import Trigger
 from blade_dynamics.msg import (BladeState, BladeStateBatch, DiscSpeedCommand, ExcitationCommand,
                                 SimulationEvent)
 from simulation_interfaces.msg import SimulationState
-from simulation_interfaces.srv import (GetSimulationState, GetSimulatorFeatures, SetSimulationState,
+from simulation_interfaces.srv import (GetSimulationState, GetSimulatorFeatures, ResetSimulation,
+                                       SetSimulationState,
                                        StepSimulation)
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "wire"))
@@ -393,6 +396,44 @@ def outsider(node, seconds):
     heard["nodes"] = [[n, ns] for n, ns in node.get_node_names_and_namespaces()]
     heard["sent"] = len(replies)
     return heard
+
+
+def diverged(node, seconds):
+    """A node whose step does not resolve its damping: it pauses by itself, says why on
+    /rosout and in get_simulation_state, refuses to go on, and runs again once the parameter
+    is mended and the simulation reset."""
+    from rclpy.parameter_client import AsyncParameterClient
+    log = Rosout(node)
+    wait_for_node(node)
+    states = []
+    node.create_subscription(BladeState, topic("state"), lambda m: states.append(
+        [secs(m.header.stamp), m.blade_displacement, m.normal_load]), qos(1000))
+    c = lambda t, n: node.create_client(t, topic(n))
+    spin_for(node, 10.0, until=lambda: log.matching("diverged"))
+    out = {}
+    r = call(node, c(GetSimulationState, "get_simulation_state"), GetSimulationState.Request())
+    out["state"] = [r.state.state, r.result.error_message]
+    r = call(node, c(Trigger, "unpause"), Trigger.Request())
+    out["unpause"] = [r.success, r.message]
+    r = call(node, c(StepSimulation, "step_simulation"), StepSimulation.Request(steps=10))
+    out["step"] = [r.result.result, r.result.error_message]
+    out["states_while_diverged"] = list(states)
+    client = AsyncParameterClient(node, f"/{NS}{NODE}")
+    client.wait_for_services(timeout_sec=10.0)
+    f = client.set_parameters([Parameter("blade.damping", value=1.0)])
+    rclpy.spin_until_future_complete(node, f, timeout_sec=10.0)
+    out["set"] = [[x.successful, x.reason] for x in f.result().results]
+    r = call(node, c(ResetSimulation, "reset_simulation"), ResetSimulation.Request())
+    out["reset"] = [r.result.result, r.result.error_message]
+    r = call(node, c(Trigger, "unpause"), Trigger.Request())
+    out["unpause_after_reset"] = [r.success, r.message]
+    n = len(states)
+    spin_for(node, seconds)
+    out["states_after_reset"] = states[n:]
+    r = call(node, c(GetSimulationState, "get_simulation_state"), GetSimulationState.Request())
+    out["state_after_reset"] = [r.state.state, r.result.error_message]
+    out["rosout"] = log.lines
+    return out
 
 
 def main():

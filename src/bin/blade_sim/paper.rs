@@ -125,7 +125,8 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     let cases: Vec<Result<SteadyCase, CliError>> = case_params
         .par_iter()
         .map(|p| {
-            let run = simulate(p, Columns::Full, &mut |_, _| {});
+            let run = simulate(p, Columns::Full, &mut |_, _| {})
+                .map_err(|e| CliError::Failure(e.to_string()))?;
             let mut options = AnalysisOptions::for_parameters(p);
             options.cross_check = true;
             let analysis = RunAnalysis::new(&run.record, &options)

@@ -31,24 +31,31 @@ pub struct RunArgs {
 /// Runs the command.
 pub fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let params = parameters_or_exit(&args.params, None)?;
-    run(&params, args).map_err(CliError::from)
+    run(&params, args)
 }
 
-fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
+/// An I/O error that names the path it happened on.
+fn at(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
+    move |e| CliError::Failure(format!("{}: {e}", path.display()))
+}
+
+fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     if let Some(bag) = &args.bag {
         // Checked before the run, so that a bad directory costs nothing.
         if bag.exists() {
-            return Err(std::io::Error::other(format!(
+            return Err(CliError::Input(format!(
                 "--bag {}: exists already; a bag needs a new directory",
                 bag.display()
             )));
         }
     }
+    let created = args.out.as_ref().filter(|dir| !dir.exists());
     if let Some(dir) = &args.out {
-        std::fs::create_dir_all(dir)?;
+        std::fs::create_dir_all(dir).map_err(at(dir))?;
     }
-    let mut csv = match &args.out {
-        Some(dir) => Some(CsvWriter::create(&dir.join("timeseries.csv"))?),
+    let csv_path = args.out.as_ref().map(|dir| dir.join("timeseries.csv"));
+    let mut csv = match &csv_path {
+        Some(path) => Some(CsvWriter::create(path).map_err(at(path))?),
         None => None,
     };
     let mut sim = Simulation::new(params.model(), params.drive(), params.integration())
@@ -58,13 +65,26 @@ fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
     let mut acc = SummaryAccumulator::new();
     let first = sim.sample();
     acc.observe(&first);
+    let written =
+        |r: std::io::Result<()>| r.map_err(at(csv_path.as_deref().unwrap_or(Path::new("-"))));
     if let Some(w) = csv.as_mut() {
-        w.write(&first)?;
+        written(w.write(&first))?;
     }
     let mut progress = StepProgress::new(steps, args.quiet);
     let start = Instant::now();
     for i in 1..=steps {
         let s = sim.step();
+        if let Some(d) = sim.divergence() {
+            progress.finish();
+            if let Some(w) = csv {
+                w.abandon();
+            }
+            if let Some(dir) = created {
+                // Only if it is still empty (nothing else is removed).
+                let _ = std::fs::remove_dir(dir);
+            }
+            return Err(CliError::Input(format!("{d}; nothing was written")));
+        }
         for e in sim.step_events() {
             acc.observe_event(e);
         }
@@ -72,7 +92,7 @@ fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
         if i % every == 0
             && let Some(w) = csv.as_mut()
         {
-            w.write(&s)?;
+            written(w.write(&s))?;
         }
         if i % 16_384 == 0 {
             progress.update(i);
@@ -89,7 +109,7 @@ fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
     );
     if let Some(bag) = &args.bag {
         let m = blade_dynamics::node::recorder::record_offline(params, bag)
-            .map_err(|e| std::io::Error::other(e.to_string()))?;
+            .map_err(|e| CliError::Failure(format!("--bag {}: {e}", bag.display())))?;
         if !args.quiet {
             eprintln!(
                 "wrote bag {}: {} messages on {} topics",
@@ -101,9 +121,11 @@ fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
     }
     match (&args.out, csv) {
         (Some(dir), Some(w)) => {
-            w.finish()?;
-            write_summary(&dir.join("summary.json"), &summary)?;
-            write_text(&dir.join("parameters.yaml"), &parameters_file(params))?;
+            written(w.finish())?;
+            let summary_path = dir.join("summary.json");
+            write_summary(&summary_path, &summary).map_err(at(&summary_path))?;
+            let params_path = dir.join("parameters.yaml");
+            write_text(&params_path, &parameters_file(params)).map_err(at(&params_path))?;
             if !args.quiet {
                 eprintln!(
                     "wrote {}, summary.json and parameters.yaml",
@@ -113,7 +135,7 @@ fn run(params: &Parameters, args: &RunArgs) -> std::io::Result<()> {
         }
         _ => println!(
             "{}",
-            serde_json::to_string_pretty(&summary).map_err(std::io::Error::other)?
+            serde_json::to_string_pretty(&summary).map_err(|e| CliError::Failure(e.to_string()))?
         ),
     }
     Ok(())
