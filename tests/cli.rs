@@ -433,7 +433,10 @@ fn values_that_would_make_the_state_non_finite_or_the_bisection_endless_are_refu
         ),
         (
             &["-p", "disc.spin_up_time:=1e-6"],
-            &["`disc.spin_up_time` = 1e-6", "at least 10 integration steps"],
+            &[
+                "`disc.spin_up_time` = 1e-6",
+                "at least 10 integration steps",
+            ],
         ),
         (
             &["-p", "excitation.engine_order:=1e6"],
