@@ -923,10 +923,7 @@ fn yaml_aliases_are_refused_before_they_are_expanded() {
     let mut bomb = String::from("a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n");
     for i in 1..5 {
         let p = format!("*a{}", i - 1);
-        bomb.push_str(&format!(
-            "a{i}: &a{i} [{}]\n",
-            vec![p.as_str(); 10].join(", ")
-        ));
+        bomb.push_str(&format!("a{i}: &a{i} [{}]\n", [p.as_str(); 10].join(", ")));
     }
     let text = format!("{}{bomb}", file("blade:\n  mass: 0.5"));
     let e = load_error(&text);
