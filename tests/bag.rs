@@ -210,7 +210,7 @@ fn bad_bags_and_bag_options_are_refused_with_a_reason() {
     // An existing directory for --bag: refused before running.
     std::fs::create_dir(d.join("taken")).unwrap();
     let out = blade_sim(&["run", "-q", "--bag", path(&d.join("taken"))]);
-    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
     assert!(
         text(&out.stderr).contains("exists already"),
         "{}",

@@ -227,8 +227,8 @@ fn cyclone_peer_commands_and_parameters_steer_the_simulation() {
         "target_speed = NaN; allowed: a speed in [0, disc.max_speed = 3000] rad/s",
         "target_speed = -5",
         "target_speed = 1000000000",
-        "data = -1; allowed: a finite force >= 0 N",
-        "engine_order = 0; allowed: a finite number > 0",
+        "data = -1.0; allowed: a force in [0, 1e6] N",
+        "engine_order = 0.0; allowed: a number > 0 and <= 5.2360e1",
         "phase_form = \"sideways\"",
         "disc_speed_cmd: a message that does not decode as std_msgs/msg/Float64 was skipped",
     ] {

@@ -448,9 +448,10 @@ fn rclpy_parameter_client_lists_gets_sets_and_describes() {
             .unwrap()
             .contains("damper.equivalent_mass")
     );
+    // excitation.amplitude: [0, MAX_AMPLITUDE].
     assert_eq!(
         d[1]["floating_point_range"],
-        serde_json::json!([[0.0, f64::MAX]])
+        serde_json::json!([[0.0, blade_dynamics::config::MAX_AMPLITUDE]])
     );
     assert_eq!(d[2]["name"], "publish_rate");
     assert!(
