@@ -15,7 +15,7 @@
 //! DDS tests. A benchmark: it prints a table and asserts nothing.
 
 mod common;
-use blade_dynamics::node::msg::{BladeState, RosMessage, SimulationStats};
+use blade_dynamics::node::msg::{BladeState, DdsTypeName, SimulationStats};
 use ros2_client::{Context, ContextOptions, Name, NodeName, NodeOptions, QosProfile};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};

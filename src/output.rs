@@ -300,3 +300,10 @@ pub fn field(x: f64) -> String {
         format!("{x:e}")
     }
 }
+
+/// `timeseries.csv`: every sample it is given (thin it with `session::Every`).
+impl crate::session::Sink for CsvWriter {
+    fn sample(&mut self, _step: u64, s: &Sample) -> Result<(), crate::session::SinkError> {
+        self.write(s).map_err(Into::into)
+    }
+}

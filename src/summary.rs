@@ -289,6 +289,17 @@ impl SummaryAccumulator {
     }
 }
 
+/// The summary of a run: every sample and every located transition.
+impl crate::session::Sink for SummaryAccumulator {
+    #[inline(always)]
+    fn sample(&mut self, _step: u64, s: &Sample) -> Result<(), crate::session::SinkError> {
+        self.observe(s);
+        Ok(())
+    }
+    fn transition(&mut self, e: &TransitionEvent) {
+        self.observe_event(e);
+    }
+}
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,15 +20,15 @@
 use blade_dynamics::config::PARAMETERS;
 use blade_dynamics::model::{ContactKind, PhaseForm};
 use blade_dynamics::node::msg::{
-    self, BladeState, BladeStateBatch, Clock, DEFINITION_SEPARATOR, DEFINITIONS, DiscSpeedCommand,
-    EmptyRequest, ExcitationCommand, Float64, GetSimulationState, GetSimulatorFeatures, Header,
-    JointState, ResetSimulation, ResetSimulationRequest, RosMessage, RosService,
-    SIMULATION_INTERFACES_MSGS, SetSimulationState, SimResult, SimulationEvent, SimulationState,
-    SimulationStats, SimulatorFeatures, StepSimulation, Trigger, WrenchStamped,
+    self, BladeState, BladeStateBatch, Clock, DEFINITION_SEPARATOR, DEFINITIONS, DdsTypeName,
+    DiscSpeedCommand, EmptyRequest, ExcitationCommand, Float64, GetSimulationState,
+    GetSimulatorFeatures, Header, JointState, ResetSimulation, ResetSimulationRequest, RosMessage,
+    RosService, SIMULATION_INTERFACES_MSGS, SetSimulationState, SimResult, SimulationEvent,
+    SimulationState, SimulationStats, SimulatorFeatures, StepSimulation, Trigger, WrenchStamped,
     concatenated_definition,
 };
-use blade_dynamics::node::runner::EventKind;
 use blade_dynamics::node::topics::PUBLISHED;
+use blade_dynamics::session::EventKind;
 use serde::Deserialize;
 use serde_json::{Value as Json, json};
 use serde_reflection::{ContainerFormat, Format, Registry, Tracer, TracerConfig};

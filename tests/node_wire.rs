@@ -354,7 +354,7 @@ fn second_ros2_client_context_subscribes_and_sets_parameters() {
         return;
     }
     let _dds = exclusive();
-    use blade_dynamics::node::msg::{BladeState, Float64, RosMessage};
+    use blade_dynamics::node::msg::{BladeState, DdsTypeName, Float64};
     use futures::StreamExt;
     use ros2_client::rcl_interfaces::{
         GetParametersRequest, GetParametersResponse, SetParametersRequest, SetParametersResponse,

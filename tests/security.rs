@@ -7,7 +7,7 @@
 //! Runs in a private network namespace (see node_wire.rs).
 
 use blade_dynamics::node::msg::{
-    BladeState, EmptyRequest, Float64, RosMessage, RosService, Trigger, TriggerResponse,
+    BladeState, DdsTypeName, EmptyRequest, Float64, RosService, Trigger, TriggerResponse,
 };
 use blade_dynamics::node::security;
 use futures::StreamExt;

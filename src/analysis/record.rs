@@ -250,6 +250,13 @@ pub fn peak_abs(
     Some(best)
 }
 
+/// The analysis record: every sample it is given (thin it with `session::Every`).
+impl crate::session::Sink for Recorder {
+    fn sample(&mut self, _step: u64, s: &Sample) -> Result<(), crate::session::SinkError> {
+        self.observe(s);
+        Ok(())
+    }
+}
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -20,7 +20,7 @@ use super::steady_state::{
     SearchMethod, Signal, SteadyState, SteadyStateSearch, steady_state_time,
 };
 use crate::config::{DiscProfile, Parameters};
-use crate::integrator::Simulation;
+use crate::session::{Every, Session, SessionError};
 use crate::summary::{Range, SummaryAccumulator};
 use std::f64::consts::PI;
 
@@ -117,35 +117,27 @@ pub fn simulate(
     columns: Columns,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<SimulatedRun, AnalysisError> {
-    let mut sim =
-        Simulation::new(p.model(), p.drive(), p.integration()).with_baseline(p.simulation.baseline);
+    let mut session = Session::new(p);
     let steps = p.steps();
     let every = p.integration.output_every.max(1) as u64;
-    let mut recorder = Recorder::new(
+    let recorder = Recorder::new(
         columns,
         p.integration.step * every as f64,
         (steps / every + 1) as usize,
     );
-    let mut acc = SummaryAccumulator::new();
-    let first = sim.sample();
-    acc.observe(&first);
-    recorder.observe(&first);
-    for i in 1..=steps {
-        let s = sim.step();
-        if let Some(d) = sim.divergence() {
-            return Err(AnalysisError::Diverged(d));
-        }
-        for e in sim.step_events() {
-            acc.observe_event(e);
-        }
-        acc.observe(&s);
-        if i % every == 0 {
-            recorder.observe(&s);
-        }
-        if i % 65_536 == 0 {
-            progress(i, steps);
-        }
+    let mut sinks = (SummaryAccumulator::new(), Every::new(every, recorder));
+    let run = session
+        .emit_current(&mut sinks)
+        .map_err(SessionError::from)
+        .and_then(|()| session.run(steps, &mut sinks, |i| progress(i, steps)));
+    match run {
+        Ok(()) => {}
+        Err(SessionError::Diverged(d)) => return Err(AnalysisError::Diverged(d)),
+        // The summary and the record take every sample.
+        Err(SessionError::Sink(e)) => unreachable!("an in-memory sink failed: {e}"),
     }
+    let (acc, recorder) = (sinks.0, sinks.1.inner);
+    let sim = session.simulation();
     let summary = acc.finish(
         sim.steps(),
         sim.transition_counts(),

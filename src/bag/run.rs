@@ -13,9 +13,8 @@ use crate::analysis::Record;
 use crate::config::Parameters;
 use crate::integrator::Simulation;
 use crate::model::ContactKind;
-use crate::node::msg::{BladeState, BladeStateBatch, RosMessage, SimulationEvent};
-use crate::node::runner::EventKind;
-use crate::node::topics::from_cdr;
+use crate::msg::{BladeState, BladeStateBatch, RosMessage, SimulationEvent, from_cdr};
+use crate::session::{EventKind, Session, apply_physics};
 use std::path::Path;
 
 /// A run read from a bag.
@@ -365,28 +364,29 @@ pub fn read_run(
     let mut undamped_y1: Vec<f64> = samples.iter().map(|s| s.undamped_y1).collect();
     let mut undamped_v1 = vec![f64::NAN; samples.len()];
     if replay_ok {
-        let mut sim = Simulation::new(
-            parameters.model(),
-            parameters.drive(),
-            parameters.integration(),
-        )
-        .with_baseline(true);
+        let mut session = Session::new(&parameters).with_baseline(true);
         let mut current = parameters.clone();
         let mut pending = events.iter().skip(1).peekable();
         let (mut dev_y1, mut dev_base) = (0.0f64, 0.0f64);
         let mut has_recorded_baseline = false;
         for (i, s) in samples.iter().enumerate() {
             let target = (s.time / h).round() as u64;
-            while sim.steps() < target {
-                while let Some(e) = pending.next_if(|e| e.step <= sim.steps()) {
-                    apply_event(&mut sim, &mut current, e).map_err(|m| format_err(path, m))?;
+            while session.simulation().steps() < target {
+                let done = session.simulation().steps();
+                while let Some(e) = pending.next_if(|e| e.step <= done) {
+                    apply_event(session.simulation_mut(), &mut current, e)
+                        .map_err(|m| format_err(path, m))?;
                 }
-                sim.step();
+                if let Err(e) = session.step(&mut ()) {
+                    return Err(format_err(path, format!("the replay of the events: {e}")));
+                }
             }
-            while let Some(e) = pending.next_if(|e| e.step <= sim.steps()) {
-                apply_event(&mut sim, &mut current, e).map_err(|m| format_err(path, m))?;
+            let done = session.simulation().steps();
+            while let Some(e) = pending.next_if(|e| e.step <= done) {
+                apply_event(session.simulation_mut(), &mut current, e)
+                    .map_err(|m| format_err(path, m))?;
             }
-            let r = sim.sample();
+            let r = session.simulation().sample();
             v2[i] = r.v2;
             undamped_v1[i] = r.undamped_v1;
             dev_y1 = dev_y1.max((r.y1 - s.y1).abs());
@@ -457,7 +457,7 @@ fn apply_event(
             let next = Parameters::default()
                 .with_yaml(&e.parameters, "a bag event", "/blade_node")
                 .map_err(|err| format!("parameters of the event at step {}: {err}", e.step))?;
-            crate::node::runner::apply_physics(sim, current, &next);
+            apply_physics(sim, current, &next);
             *current = next;
         }
         EventKind::Start | EventKind::Reset | EventKind::Pause | EventKind::Resume => {}

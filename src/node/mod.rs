@@ -43,8 +43,8 @@ use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
 use crate::model::Excitation;
 use futures::StreamExt;
 use msg::{
-    BladeState, BladeStateBatch, Clock, DiscSpeedCommand, ExcitationCommand, Float64, JointState,
-    RosMessage, SimulationEvent, SimulationStats, WrenchStamped,
+    BladeState, BladeStateBatch, Clock, DdsTypeName, DiscSpeedCommand, ExcitationCommand, Float64,
+    JointState, RosMessage, SimulationEvent, SimulationStats, WrenchStamped,
 };
 use msg::{
     GetSimulationState, GetSimulatorFeatures, ResetSimulation, RosService, SetSimulationState,

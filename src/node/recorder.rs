@@ -184,7 +184,7 @@ impl BagSink {
     pub fn write(&mut self, o: &Output) -> Result<(), BagError> {
         let sample = !matches!(o, Output::Event(_));
         if let Output::Event(e) = o
-            && e.kind == super::runner::EventKind::Reset
+            && e.kind == crate::session::EventKind::Reset
         {
             self.clock.reset();
         }

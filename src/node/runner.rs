@@ -7,8 +7,10 @@
 
 use super::msg::{Header, SimulationStats, Time};
 use crate::config::Parameters;
-use crate::integrator::{Divergence, Sample, Simulation};
+use crate::integrator::{Divergence, Sample};
 use crate::model::Excitation;
+pub use crate::session::{Batch, Event, EventKind, apply_physics};
+use crate::session::{Batcher, Session, SessionError};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError as StdTrySendError};
 use std::sync::{Arc, Mutex};
@@ -172,68 +174,6 @@ pub fn command_queue() -> (CommandSender, CommandQueue) {
     )
 }
 
-/// What happened to the simulation (the `events` topic): enough, from a `Start` or `Reset`
-/// on, to replay the run exactly.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum EventKind {
-    /// The simulation started (t = 0).
-    Start = 0,
-    /// It was reset to t = 0.
-    Reset = 1,
-    /// A disc speed command took effect.
-    DiscSpeed = 2,
-    /// An excitation command took effect.
-    Excitation = 3,
-    /// A parameter set took effect.
-    Parameters = 4,
-    /// Stepping paused.
-    Pause = 5,
-    /// Stepping resumed.
-    Resume = 6,
-}
-
-impl EventKind {
-    /// From its wire value.
-    pub fn from_u8(v: u8) -> Option<Self> {
-        use EventKind::*;
-        [
-            Start, Reset, DiscSpeed, Excitation, Parameters, Pause, Resume,
-        ]
-        .into_iter()
-        .find(|k| *k as u8 == v)
-    }
-}
-
-/// One change to the simulation, as it took effect.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Event {
-    /// Number of this event since the thread started (0, 1, ...): a reader drops repeats
-    /// (a latched topic delivered twice) by it.
-    pub sequence: u64,
-    /// What.
-    pub kind: EventKind,
-    /// Integration steps done before it took effect.
-    pub step: u64,
-    /// Simulated time at which it took effect (s).
-    pub time: f64,
-    /// The parameters in force after it.
-    pub parameters: Parameters,
-    /// For [`EventKind::DiscSpeed`]: target speed (rad/s) and ramp time (s).
-    pub disc_speed: Option<(f64, f64)>,
-}
-
-/// Samples of one batch period, column-wise.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Batch {
-    /// Simulated time of the first sample (s).
-    pub start_time: f64,
-    /// Time between samples (s).
-    pub sample_period: f64,
-    /// The samples.
-    pub samples: Vec<Sample>,
-}
-
 /// What the simulation thread hands to the publisher (and to a recording).
 #[derive(Debug, Clone)]
 pub enum Output {
@@ -324,71 +264,6 @@ impl Pacing {
     }
 }
 
-/// Collects every `every`-th sample into batches of `len`.
-struct Batcher {
-    every: u64,
-    countdown: u64,
-    len: usize,
-    period: f64,
-    current: Batch,
-}
-
-impl Batcher {
-    /// Starting after `steps` steps, on the grid of whole multiples of `every` steps.
-    fn new(every: u64, len: usize, h: f64, steps: u64) -> Self {
-        Self {
-            every,
-            countdown: every - steps % every,
-            len,
-            period: every as f64 * h,
-            current: Batch {
-                start_time: 0.0,
-                sample_period: every as f64 * h,
-                samples: Vec::with_capacity(len),
-            },
-        }
-    }
-
-    /// Takes the sample of one step; a batch when it is full.
-    #[inline(always)]
-    fn push(&mut self, s: &Sample) -> Option<Batch> {
-        self.countdown -= 1;
-        if self.countdown != 0 {
-            return None;
-        }
-        self.countdown = self.every;
-        if self.current.samples.is_empty() {
-            self.current.start_time = s.time;
-        }
-        self.current.samples.push(*s);
-        (self.current.samples.len() == self.len).then(|| self.take())
-    }
-
-    /// A batcher starting at `sim`'s current step, holding its current sample first when that
-    /// is on the grid: every sample from t = 0 (or a reset) on, the initial state included.
-    fn starting_at(every: u64, len: usize, h: f64, sim: &Simulation) -> Self {
-        let mut b = Self::new(every, len, h, sim.steps());
-        if sim.steps().is_multiple_of(every) {
-            let s = sim.sample();
-            b.current.start_time = s.time;
-            b.current.samples.push(s);
-        }
-        b
-    }
-
-    /// The batch so far, possibly empty, leaving a new one.
-    fn take(&mut self) -> Batch {
-        std::mem::replace(
-            &mut self.current,
-            Batch {
-                start_time: 0.0,
-                sample_period: self.period,
-                samples: Vec::with_capacity(self.len),
-            },
-        )
-    }
-}
-
 /// A recording in progress.
 struct Recording {
     sink: RecordSink,
@@ -402,7 +277,7 @@ struct Recording {
 /// The simulation thread's state.
 struct Runner {
     params: Parameters,
-    sim: Simulation,
+    session: Session,
     h: f64,
     publish_every: u64,
     to_publish: u64,
@@ -438,15 +313,16 @@ impl Runner {
         let publish_every = steps_per(params.node.publish_rate, h);
         let batch_every = steps_per(params.batch.sample_rate, h);
         let batch_len = ((params.batch.period * params.batch.sample_rate).round() as usize).max(1);
-        let sim = Self::simulation(&params);
+        let session = Session::new(&params);
+        let sim = session.simulation();
         Self {
             batcher: params
                 .batch
                 .enabled
-                .then(|| Batcher::starting_at(batch_every, batch_len, h, &sim)),
+                .then(|| Batcher::starting_at(batch_every, batch_len, h, sim)),
             pacing: Pacing::new(params.node.real_time_factor, 0.0),
             params,
-            sim,
+            session,
             h,
             publish_every,
             to_publish: publish_every,
@@ -490,10 +366,6 @@ impl Runner {
             .map(|d| format!("{d}; reset (the reset service) to go on"))
     }
 
-    fn simulation(p: &Parameters) -> Simulation {
-        Simulation::new(p.model(), p.drive(), p.integration()).with_baseline(p.simulation.baseline)
-    }
-
     /// Hands `o` to the publisher (and the recording); `Err` once the publisher is gone.
     fn send(&mut self, o: Output) -> Result<(), Ended> {
         if let Some(r) = &self.recording {
@@ -526,8 +398,8 @@ impl Runner {
         let e = Event {
             sequence: self.events,
             kind,
-            step: self.sim.steps(),
-            time: self.sim.time(),
+            step: self.session.simulation().steps(),
+            time: self.session.simulation().time(),
             parameters: self.params.clone(),
             disc_speed,
         };
@@ -548,11 +420,13 @@ impl Runner {
         match c {
             Command::Stop => return Err(Ended),
             Command::DiscSpeed { target, ramp_time } => {
-                self.sim.command_disc_speed(target, ramp_time);
+                self.session
+                    .simulation_mut()
+                    .command_disc_speed(target, ramp_time);
                 self.event(EventKind::DiscSpeed, Some((target, ramp_time)))?;
             }
             Command::Excitation(e) => {
-                self.sim.set_excitation(e);
+                self.session.simulation_mut().set_excitation(e);
                 let p = &mut self.params.excitation;
                 p.amplitude = e.amplitude;
                 p.engine_order = e.engine_order;
@@ -561,17 +435,18 @@ impl Runner {
             }
             Command::Parameters(p) => {
                 let p = *p;
-                let physics_changed = apply_physics(&mut self.sim, &self.params, &p);
+                let physics_changed =
+                    apply_physics(self.session.simulation_mut(), &self.params, &p);
                 if p.node.real_time_factor != self.params.node.real_time_factor {
                     self.pacing = Pacing {
                         overruns: self.pacing.overruns,
-                        ..Pacing::new(p.node.real_time_factor, self.sim.time())
+                        ..Pacing::new(p.node.real_time_factor, self.session.simulation().time())
                     };
                 }
                 let every = steps_per(p.node.publish_rate, self.h);
                 if every != self.publish_every {
                     self.publish_every = every;
-                    self.to_publish = every - self.sim.steps() % every;
+                    self.to_publish = every - self.session.simulation().steps() % every;
                 }
                 self.params = p;
                 if physics_changed {
@@ -582,12 +457,21 @@ impl Runner {
                 if self.paused {
                     Self::reply(
                         reply,
-                        Ok(format!("already paused at t = {} s", self.sim.time())),
+                        Ok(format!(
+                            "already paused at t = {} s",
+                            self.session.simulation().time()
+                        )),
                     );
                 } else {
                     self.set_paused(true);
                     self.event(EventKind::Pause, None)?;
-                    Self::reply(reply, Ok(format!("paused at t = {} s", self.sim.time())));
+                    Self::reply(
+                        reply,
+                        Ok(format!(
+                            "paused at t = {} s",
+                            self.session.simulation().time()
+                        )),
+                    );
                 }
             }
             Command::Resume(reply) => {
@@ -596,11 +480,20 @@ impl Runner {
                 } else if self.paused {
                     self.set_paused(false);
                     self.event(EventKind::Resume, None)?;
-                    Self::reply(reply, Ok(format!("resumed at t = {} s", self.sim.time())));
+                    Self::reply(
+                        reply,
+                        Ok(format!(
+                            "resumed at t = {} s",
+                            self.session.simulation().time()
+                        )),
+                    );
                 } else {
                     Self::reply(
                         reply,
-                        Ok(format!("already running at t = {} s", self.sim.time())),
+                        Ok(format!(
+                            "already running at t = {} s",
+                            self.session.simulation().time()
+                        )),
                     );
                 }
             }
@@ -633,7 +526,7 @@ impl Runner {
                             Some(why) => Err(why),
                             None => Ok(format!(
                                 "stepped {count} steps to t = {} s",
-                                self.sim.time()
+                                self.session.simulation().time()
                             )),
                         },
                     );
@@ -647,14 +540,19 @@ impl Runner {
                     self.send(Output::Batch(b))?;
                 }
                 self.flush_recording_batch()?;
-                self.sim = Self::simulation(&self.params);
+                self.session = Session::new(&self.params);
                 self.diverged = None;
                 *self
                     .diverged_shared
                     .lock()
                     .unwrap_or_else(|p| p.into_inner()) = None;
                 self.batcher = self.params.batch.enabled.then(|| {
-                    Batcher::starting_at(self.batch_every, self.batch_len, self.h, &self.sim)
+                    Batcher::starting_at(
+                        self.batch_every,
+                        self.batch_len,
+                        self.h,
+                        self.session.simulation(),
+                    )
                 });
                 if let Some(every_step) = self.recording.as_ref().map(|r| r.every_step) {
                     let batcher = self.recording_batcher(every_step);
@@ -668,7 +566,7 @@ impl Runner {
                     ..Pacing::new(self.params.node.real_time_factor, 0.0)
                 };
                 self.event(EventKind::Reset, None)?;
-                let sample = self.sim.sample();
+                let sample = self.session.simulation().sample();
                 self.send(Output::State {
                     sample,
                     clock: self.params.node.publish_clock,
@@ -692,7 +590,7 @@ impl Runner {
                     }
                 }
                 let _ = sink.send(Output::State {
-                    sample: self.sim.sample(),
+                    sample: self.session.simulation().sample(),
                     clock: true,
                 });
                 let batcher = self.recording_batcher(every_step);
@@ -703,7 +601,10 @@ impl Runner {
                 });
                 Self::reply(
                     reply,
-                    Ok(format!("recording from t = {} s", self.sim.time())),
+                    Ok(format!(
+                        "recording from t = {} s",
+                        self.session.simulation().time()
+                    )),
                 );
             }
             Command::StopRecording(reply) => {
@@ -712,7 +613,10 @@ impl Runner {
                 Self::reply(
                     reply,
                     if was {
-                        Ok(format!("recording stopped at t = {} s", self.sim.time()))
+                        Ok(format!(
+                            "recording stopped at t = {} s",
+                            self.session.simulation().time()
+                        ))
                     } else {
                         Err("not recording".into())
                     },
@@ -728,7 +632,10 @@ impl Runner {
         if !paused {
             self.pacing = Pacing {
                 overruns: self.pacing.overruns,
-                ..Pacing::new(self.params.node.real_time_factor, self.sim.time())
+                ..Pacing::new(
+                    self.params.node.real_time_factor,
+                    self.session.simulation().time(),
+                )
             };
         }
     }
@@ -745,7 +652,12 @@ impl Runner {
         } else {
             (self.batch_every, self.batch_len)
         };
-        Some(Batcher::starting_at(every, len, self.h, &self.sim))
+        Some(Batcher::starting_at(
+            every,
+            len,
+            self.h,
+            self.session.simulation(),
+        ))
     }
 
     /// The partial batch so far, to the recording: its own, or a copy of the published one.
@@ -758,7 +670,7 @@ impl Runner {
             None => self
                 .batcher
                 .as_ref()
-                .map(|b| b.current.clone())
+                .map(|b| b.current().clone())
                 .unwrap_or_default(),
         };
         if !partial.samples.is_empty() && r.sink.send(Output::Batch(partial)).is_err() {
@@ -776,10 +688,12 @@ impl Runner {
     /// One integration step with its outputs; `paced` waits for the wall clock.
     #[inline(always)]
     fn step(&mut self, paced: bool) -> Result<(), Ended> {
-        let s = self.sim.step();
-        if let Some(d) = self.sim.divergence() {
-            return self.diverge(d);
-        }
+        // The session's step (with its divergence check); the fan-out below is the node's.
+        let s = match self.session.step(&mut ()) {
+            Ok(s) => s,
+            Err(SessionError::Diverged(d)) => return self.diverge(d),
+            Err(SessionError::Sink(_)) => return Ok(()),
+        };
         if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(&s)) {
             self.send(Output::Batch(b))?;
         }
@@ -825,8 +739,8 @@ impl Runner {
                 wall_time: self.start.elapsed().as_secs_f64(),
                 real_time_factor: (s.time - self.last_stats.1) / since.as_secs_f64(),
                 target_real_time_factor: factor,
-                steps: self.sim.steps(),
-                transitions: self.sim.transition_counts().total(),
+                steps: self.session.simulation().steps(),
+                transitions: self.session.simulation().transition_counts().total(),
                 overruns,
                 dropped_samples: dropped,
                 keeping_up: overruns == self.last_stats.2 && dropped == self.last_stats.3,
@@ -845,21 +759,6 @@ impl Runner {
         }
         Ok(())
     }
-}
-
-/// Applies the physics of parameter set `next` (model and excitation) to `sim`, which runs
-/// with `current`, as the node does at a parameter set (and a replay of its events must);
-/// true if anything changed.
-pub fn apply_physics(sim: &mut Simulation, current: &Parameters, next: &Parameters) -> bool {
-    let model = next.model() != current.model();
-    let excitation = next.excitation() != current.excitation();
-    if model {
-        sim.set_model(next.model());
-    }
-    if excitation {
-        sim.set_excitation(next.excitation());
-    }
-    model || excitation
 }
 
 /// Samples per recorded batch when every step is recorded: one batch period.
@@ -884,7 +783,7 @@ pub fn run_until(
     let result = (|| -> Result<(), Ended> {
         r.event(EventKind::Start, None)?;
         // The initial state goes out first.
-        let sample = r.sim.sample();
+        let sample = r.session.simulation().sample();
         r.send(Output::State {
             sample,
             clock: r.params.node.publish_clock,
@@ -917,7 +816,7 @@ pub fn run_until(
                     // Offline, nobody resets it.
                     return Err(Ended);
                 }
-                if r.sim.steps() >= n {
+                if r.session.simulation().steps() >= n {
                     return Ok(());
                 }
             }

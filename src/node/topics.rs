@@ -3,11 +3,12 @@
 //! recording holds exactly what a subscriber sees.
 
 use super::msg::{
-    BladeState, BladeStateBatch, Clock, Header, JointState, RosMessage, SimulationEvent,
-    SimulationStats, Time, Vector3, Wrench, WrenchStamped,
+    BladeState, BladeStateBatch, Clock, Header, JointState, SimulationEvent, SimulationStats, Time,
+    Vector3, Wrench, WrenchStamped,
 };
-use super::runner::{Batch, Event, Output};
+use super::runner::Output;
 use crate::integrator::Sample;
+use crate::session::{Batch, Event};
 
 /// A published topic: its name (relative to the node's namespace unless it starts with `/`)
 /// and its type.
@@ -121,33 +122,7 @@ impl Message {
     }
 }
 
-/// CDR encapsulation header of little-endian plain CDR (`CDR_LE`).
-pub const CDR_LE_HEADER: [u8; 4] = [0x00, 0x01, 0x00, 0x00];
-
-/// `m` as CDR little endian with its encapsulation header.
-pub fn cdr<M: RosMessage>(m: &M) -> Vec<u8> {
-    let mut out = CDR_LE_HEADER.to_vec();
-    // Writing to a Vec fails only if a type cannot be serialised, which ours all can.
-    if let Err(e) = cdr_encoding::to_writer::<M, byteorder::LittleEndian, _>(&mut out, m) {
-        unreachable!("CDR serialisation of {} failed: {e}", M::NAME);
-    }
-    out
-}
-
-/// Decodes CDR with its encapsulation header (either byte order).
-pub fn from_cdr<M: RosMessage>(data: &[u8]) -> Result<M, String> {
-    if data.len() < 4 {
-        return Err(format!("{} bytes: shorter than the CDR header", data.len()));
-    }
-    let body = &data[4..];
-    let r = match data[1] {
-        0x01 | 0x03 => cdr_encoding::from_bytes::<M, byteorder::LittleEndian>(body),
-        0x00 | 0x02 => cdr_encoding::from_bytes::<M, byteorder::BigEndian>(body),
-        k => return Err(format!("encapsulation kind {k:#04x}: not plain CDR")),
-    };
-    r.map(|(m, _)| m)
-        .map_err(|e| format!("{}: {e}", M::full_name()))
-}
+pub use crate::msg::{CDR_LE_HEADER, cdr, from_cdr};
 
 fn frame(t: f64) -> Header {
     Header {

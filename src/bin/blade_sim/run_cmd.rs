@@ -5,8 +5,8 @@ use crate::CliError;
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::StepProgress;
 use blade_dynamics::config::Parameters;
-use blade_dynamics::integrator::Simulation;
 use blade_dynamics::output::{CsvWriter, write_text};
+use blade_dynamics::session::{Every, Session, SessionError};
 use blade_dynamics::summary::{RunSummary, SummaryAccumulator};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -54,52 +54,42 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
         std::fs::create_dir_all(dir).map_err(at(dir))?;
     }
     let csv_path = args.out.as_ref().map(|dir| dir.join("timeseries.csv"));
-    let mut csv = match &csv_path {
+    let csv = match &csv_path {
         Some(path) => Some(CsvWriter::create(path).map_err(at(path))?),
         None => None,
     };
-    let mut sim = Simulation::new(params.model(), params.drive(), params.integration())
-        .with_baseline(params.simulation.baseline);
+    let mut session = Session::new(params);
     let steps = params.steps();
     let every = params.integration.output_every.max(1) as u64;
-    let mut acc = SummaryAccumulator::new();
-    let first = sim.sample();
-    acc.observe(&first);
-    let written =
-        |r: std::io::Result<()>| r.map_err(at(csv_path.as_deref().unwrap_or(Path::new("-"))));
-    if let Some(w) = csv.as_mut() {
-        written(w.write(&first))?;
-    }
+    // One run into the summary and, thinned to every output_every-th step, the CSV.
+    let mut sinks = (SummaryAccumulator::new(), Every::new(every, csv));
     let mut progress = StepProgress::new(steps, args.quiet);
     let start = Instant::now();
-    for i in 1..=steps {
-        let s = sim.step();
-        if let Some(d) = sim.divergence() {
-            progress.finish();
-            if let Some(w) = csv {
-                w.abandon();
-            }
-            if let Some(dir) = created {
-                // Only if it is still empty (nothing else is removed).
-                let _ = std::fs::remove_dir(dir);
-            }
-            return Err(CliError::Input(format!("{d}; nothing was written")));
-        }
-        for e in sim.step_events() {
-            acc.observe_event(e);
-        }
-        acc.observe(&s);
-        if i % every == 0
-            && let Some(w) = csv.as_mut()
-        {
-            written(w.write(&s))?;
-        }
-        if i % 16_384 == 0 {
-            progress.update(i);
-        }
-    }
-    let wall = start.elapsed().as_secs_f64();
+    let run = session
+        .emit_current(&mut sinks)
+        .map_err(SessionError::from)
+        .and_then(|()| session.run(steps, &mut sinks, |i| progress.update(i)));
     progress.finish();
+    if let Err(e) = run {
+        // Nothing is left behind: the partial CSV goes, and the directory if this run made it
+        // (and it is still empty).
+        if let Some(w) = sinks.1.inner {
+            w.abandon();
+        }
+        if let Some(dir) = created {
+            let _ = std::fs::remove_dir(dir);
+        }
+        return Err(match e {
+            SessionError::Diverged(d) => CliError::Input(format!("{d}; nothing was written")),
+            SessionError::Sink(e) => CliError::Failure(format!(
+                "{}: {e}; nothing was written",
+                csv_path.as_deref().unwrap_or(Path::new("-")).display()
+            )),
+        });
+    }
+    let (acc, csv) = (sinks.0, sinks.1.inner);
+    let sim = session.simulation();
+    let wall = start.elapsed().as_secs_f64();
     let summary = acc.finish(
         sim.steps(),
         sim.transition_counts(),
@@ -121,7 +111,8 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     }
     match (&args.out, csv) {
         (Some(dir), Some(w)) => {
-            written(w.finish())?;
+            w.finish()
+                .map_err(at(csv_path.as_deref().unwrap_or(Path::new("-"))))?;
             let summary_path = dir.join("summary.json");
             write_summary(&summary_path, &summary).map_err(at(&summary_path))?;
             let params_path = dir.join("parameters.yaml");
