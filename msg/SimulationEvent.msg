@@ -16,4 +16,5 @@ uint8 kind               # START, RESET, DISC_SPEED, EXCITATION, PARAMETERS, PAU
 uint64 step              # integration steps done before it took effect (0 for START and RESET)
 float64 target_speed     # DISC_SPEED: target w [rad/s]; otherwise NaN
 float64 ramp_time        # DISC_SPEED: duration of the change [s]; otherwise NaN
-string parameters        # every parameter in force after it, as a ROS 2 parameters YAML file
+string parameters        # START, RESET, EXCITATION, PARAMETERS: every parameter in force after it, as a
+                         # ROS 2 parameters YAML file; empty for DISC_SPEED, PAUSE and RESUME (unchanged)

@@ -10,7 +10,7 @@ use crate::config::Parameters;
 use crate::integrator::{Divergence, Sample};
 use crate::model::Excitation;
 pub use crate::session::{Batch, Event, EventKind, apply_physics};
-use crate::session::{Batcher, Session, SessionError};
+use crate::session::{Batcher, History, MAX_HISTORY, Session, SessionError};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError as StdTrySendError};
 use std::sync::{Arc, Mutex};
@@ -292,7 +292,7 @@ struct Runner {
     recording: Option<Recording>,
     /// Events since the last start or reset: a recording begins with them, so that it can be
     /// replayed from t = 0.
-    history: Vec<Event>,
+    history: History,
     events: u64,
     paused: bool,
     /// What [`CommandSender::paused`] reads, set before a pause or resume is answered.
@@ -333,7 +333,7 @@ impl Runner {
             last_stats: (Instant::now(), 0.0, 0, 0),
             out,
             recording: None,
-            history: Vec::new(),
+            history: History::default(),
             events: 0,
             paused: false,
             paused_flag: Arc::clone(&queue.paused),
@@ -400,14 +400,23 @@ impl Runner {
             kind,
             step: self.session.simulation().steps(),
             time: self.session.simulation().time(),
-            parameters: self.params.clone(),
+            parameters: kind
+                .carries_parameters()
+                .then(|| Box::new(self.params.clone())),
             disc_speed,
         };
         self.events += 1;
-        if matches!(kind, EventKind::Start | EventKind::Reset) {
-            self.history.clear();
+        if self.history.push(e.clone()) {
+            self.send(Output::Log(
+                super::log::Level::Warn,
+                format!(
+                    "more than {MAX_HISTORY} events since the last start or reset: the node lets \
+                     go of them, so a recording started from now on cannot be replayed from t = 0 \
+                     (blade_sim analyze then uses its samples as recorded); reset for a complete \
+                     history"
+                ),
+            ))?;
         }
-        self.history.push(e.clone());
         self.send(Output::Event(Box::new(e)))
     }
 
@@ -583,12 +592,14 @@ impl Runner {
             } => {
                 self.stop_recording()?;
                 // The history first, so the recording replays from t = 0.
-                for e in &self.history {
+                let complete = self.history.complete();
+                for e in complete.unwrap_or_default() {
                     if sink.send(Output::Event(Box::new(e.clone()))).is_err() {
                         Self::reply(reply, Err("the recorder ended before it started".into()));
                         return Ok(());
                     }
                 }
+                let replayable = complete.is_some();
                 let _ = sink.send(Output::State {
                     sample: self.session.simulation().sample(),
                     clock: true,
@@ -602,8 +613,15 @@ impl Runner {
                 Self::reply(
                     reply,
                     Ok(format!(
-                        "recording from t = {} s",
-                        self.session.simulation().time()
+                        "recording from t = {} s{}",
+                        self.session.simulation().time(),
+                        if replayable {
+                            String::new()
+                        } else {
+                            format!(
+                                " (without the run's history: more than {MAX_HISTORY} events since the last reset; it cannot be replayed from t = 0)"
+                            )
+                        }
                     )),
                 );
             }
@@ -896,5 +914,59 @@ mod tests {
             assert_eq!(pacing.wall_ref != anchor, re_anchored, "{late} ms late");
             assert_eq!(pacing.overruns, 1);
         }
+    }
+
+    /// A stream of accepted speed commands (a set-point stream at 1 kHz for 30 s) keeps the
+    /// node's history bounded and lean: the commands carry no parameters, and past
+    /// MAX_HISTORY the history is let go of, with one warning, until a reset.
+    #[test]
+    fn accepted_commands_keep_the_history_bounded_and_lean() {
+        let (_tx, queue) = command_queue();
+        let (out, mut rx) = tokio::sync::mpsc::channel(64);
+        let mut r = Runner::new(Parameters::default(), out, &queue);
+        r.event(EventKind::Start, None)
+            .unwrap_or_else(|_| panic!("start"));
+        let mut warnings = 0;
+        for i in 0..30_000 {
+            let target = 100.0 + (i % 500) as f64;
+            r.apply(Command::DiscSpeed {
+                target,
+                ramp_time: 0.01,
+            })
+            .unwrap_or_else(|_| panic!("command {i}"));
+            while let Ok(o) = rx.try_recv() {
+                match o {
+                    Output::Log(_, text) if text.contains("lets go of them") => warnings += 1,
+                    Output::Event(e) if e.kind == EventKind::DiscSpeed => {
+                        assert!(e.parameters.is_none());
+                        assert_eq!(super::super::topics::simulation_event(&e).parameters, "");
+                    }
+                    _ => {}
+                }
+            }
+            assert!(r.history.complete().is_none_or(|h| h.len() <= MAX_HISTORY));
+        }
+        assert_eq!(warnings, 1);
+        assert!(r.history.complete().is_none());
+        // A recording started now says that it cannot be replayed from t = 0.
+        let (sink, recorded) = std::sync::mpsc::sync_channel(16);
+        let (reply, mut answer) = tokio::sync::oneshot::channel();
+        r.apply(Command::StartRecording {
+            sink,
+            every_step: false,
+            reply,
+        })
+        .unwrap_or_else(|_| panic!("recording"));
+        let said = answer.try_recv().unwrap().unwrap();
+        assert!(said.contains("cannot be replayed from t = 0"), "{said}");
+        assert!(
+            !recorded.try_iter().any(|o| matches!(o, Output::Event(_))),
+            "no partial history"
+        );
+        // A reset begins a complete history again.
+        let (reply, _answer) = tokio::sync::oneshot::channel();
+        r.apply(Command::Reset(reply))
+            .unwrap_or_else(|_| panic!("reset"));
+        assert_eq!(r.history.complete().map(<[Event]>::len), Some(1));
     }
 }

@@ -178,7 +178,11 @@ pub fn simulation_event(e: &Event) -> SimulationEvent {
         step: e.step,
         target_speed,
         ramp_time,
-        parameters: e.parameters.to_yaml("/**"),
+        parameters: e
+            .parameters
+            .as_ref()
+            .map(|p| p.to_yaml("/**"))
+            .unwrap_or_default(),
     }
 }
 

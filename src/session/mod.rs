@@ -13,7 +13,7 @@ mod batch;
 mod event;
 
 pub use batch::{Batch, Batcher};
-pub use event::{Event, EventKind, apply_physics};
+pub use event::{Event, EventKind, History, MAX_HISTORY, apply_physics};
 
 use crate::config::Parameters;
 use crate::integrator::{Divergence, Sample, Simulation, TransitionEvent};
