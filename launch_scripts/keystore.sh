@@ -33,7 +33,7 @@
 #
 # A node finds its enclave as rcl does: ROS_SECURITY_ENABLE=true, ROS_SECURITY_KEYSTORE=KEYSTORE,
 # the enclave from `--ros-args --enclave ENCLAVE` or ROS_SECURITY_ENCLAVE_OVERRIDE, and
-# ROS_SECURITY_STRATEGY=Enforce to refuse to start without it (README.md, "DDS Security (SROS2)").
+# ROS_SECURITY_STRATEGY=Enforce to refuse to start without it (docs/node.md, "DDS Security (SROS2)").
 set -euo pipefail
 say() { echo "keystore.sh: $*" >&2; }
 usage() {

@@ -11,7 +11,7 @@ use std::fs::File;
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 
-/// CSV columns, with units, in order (documented in README).
+/// CSV columns, with units, in order (documented in docs/analysis.md).
 pub const CSV_COLUMNS: [&str; 13] = [
     "time_s",
     "y1_m",

@@ -170,7 +170,7 @@ impl PeakTracker {
     }
 }
 
-/// Summary of a run (`summary.json` of `blade_sim run`; every key is documented in README).
+/// Summary of a run (`summary.json` of `blade_sim run`; every key is documented in docs/analysis.md).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
     /// Simulated time at the end (s).

@@ -232,7 +232,7 @@ async fn outsider(
 /// Nothing any of them commands takes effect: the disc holds its speed until the trusted
 /// peer's command and then that one, the excitation stays, and the stream never pauses.
 /// (A peer of another CA is in the next test: joining together with these, it made rustdds
-/// leave one of the legitimate peers without data in 3 of 11 runs; see README.md.)
+/// leave one of the legitimate peers without data in 3 of 11 runs; see docs/node.md.)
 #[test]
 fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
     if !inside_netns("a_secured_node_serves_its_keystores_peers_and_nobody_else") {

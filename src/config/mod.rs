@@ -157,7 +157,7 @@ define_parameters! {
     }
     /// The integrator (Section 3: fourth-order Runge-Kutta).
     integration("integration."): IntegrationParams {
-        /// Fixed RK4 time step h; the default comes from the convergence study in the README.
+        /// Fixed RK4 time step h; the default comes from the convergence study (docs/model.md).
         step: f64 = 2.0e-5, unit "s", Rule::Within(MIN_STEP, f64::INFINITY), live false;
         /// Width to which contact transitions are located by bisection.
         event_tolerance: f64 = 1.0e-12, unit "s", Rule::Positive, live false;

@@ -92,7 +92,7 @@ fn main() -> ExitCode {
         println!(
             "  DDS Security (SROS2): ROS_SECURITY_ENABLE=true, ROS_SECURITY_KEYSTORE=DIR, ROS_SECURITY_STRATEGY=Enforce, and the enclave from --enclave or ROS_SECURITY_ENCLAVE_OVERRIDE (launch_scripts/keystore.sh makes a keystore)"
         );
-        println!("parameters: `blade_sim params`; topics and services: README.md");
+        println!("parameters: `blade_sim params`; topics and services: docs/node.md");
         return ExitCode::SUCCESS;
     }
     let options = take_option(&mut args, "record-dir", "a directory")

@@ -46,7 +46,7 @@ enum Command {
         /// Print a complete ROS 2 parameters file instead of the table.
         #[arg(long, conflicts_with = "markdown")]
         yaml: bool,
-        /// Print the table as Markdown (the README's parameter table).
+        /// Print the table as Markdown (the table of docs/parameters.md).
         #[arg(long)]
         markdown: bool,
     },
