@@ -217,9 +217,21 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
                 .parse::<f64>()
                 .map_err(|_| bad(format!("`{text}` in column {} is not a number", &header[i])))
         };
-        times.push(number(c_time)?);
-        for (values, &i) in cols.iter_mut().zip(&numeric) {
-            values.push(number(i)?);
+        // Every value finite but the undamped blade's (NaN without the baseline).
+        let finite = |i: usize, nan_allowed: bool| -> Result<f64, ReadError> {
+            let x = number(i)?;
+            if x.is_finite() || (nan_allowed && x.is_nan()) {
+                Ok(x)
+            } else {
+                Err(bad(format!(
+                    "{x} in column {}: a finite number is needed",
+                    &header[i]
+                )))
+            }
+        };
+        times.push(finite(c_time, false)?);
+        for (k, (values, &i)) in cols.iter_mut().zip(&numeric).enumerate() {
+            values.push(finite(i, k == numeric.len() - 1)?);
         }
         contact.push(match row.get(c_state).unwrap_or("") {
             "stick" => ContactKind::Stick,
@@ -240,6 +252,18 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
     }
     let start = times[0];
     let interval = (times[times.len() - 1] - start) / (times.len() - 1) as f64;
+    if !(interval > 0.0) {
+        return Err(ReadError::BadRow {
+            path: path.to_path_buf(),
+            line: times.len() + 1,
+            message: format!(
+                "time_s goes from {start} s to {} s over {} rows: it must increase by a constant \
+                 step",
+                times[times.len() - 1],
+                times.len()
+            ),
+        });
+    }
     for (i, &t) in times.iter().enumerate() {
         let expected = start + i as f64 * interval;
         if (t - expected).abs() > 1e-6 * interval + 1e-12 * t.abs() {

@@ -757,6 +757,44 @@ fn a_timeseries_that_is_not_a_run_is_rejected_with_the_reason() {
         read_timeseries(&bad),
         Err(ReadError::BadRow { line: 3, .. })
     ));
+    // A time column that is not finite, constant or decreasing is no run either.
+    for (name, times, says) in [
+        ("nan.csv", [0.0, f64::NAN, 0.2], "NaN in column time_s"),
+        ("inf.csv", [0.0, 0.1, f64::INFINITY], "inf in column time_s"),
+        (
+            "constant.csv",
+            [0.1, 0.1, 0.1],
+            "it must increase by a constant step",
+        ),
+        (
+            "decreasing.csv",
+            [0.2, 0.1, 0.0],
+            "it must increase by a constant step",
+        ),
+    ] {
+        let p = write(
+            name,
+            format!(
+                "{header}\n{}\n{}\n{}\n",
+                row(times[0]),
+                row(times[1]),
+                row(times[2])
+            ),
+        );
+        let e = read_timeseries(&p).expect_err(name);
+        assert!(e.to_string().contains(says), "{name}: {e}");
+    }
+    // Nor is a non-finite load (the undamped blade alone may be NaN: no baseline).
+    let p = write(
+        "load.csv",
+        format!(
+            "{header}\n{}\n{}\n",
+            row(0.0),
+            row(0.1).replace(",180,", ",NaN,")
+        ),
+    );
+    let e = read_timeseries(&p).expect_err("NaN load");
+    assert!(e.to_string().contains("NaN in column normal_load_n"), "{e}");
 }
 
 #[test]
@@ -817,4 +855,30 @@ fn paper_writes_every_figure_its_data_and_the_report() {
         serde_json::from_str(&std::fs::read_to_string(out.join("headline.json")).unwrap()).unwrap();
     assert_eq!(headline["cases"].as_array().unwrap().len(), 4);
     assert!(headline["conclusions"].as_array().unwrap().len() >= 4);
+}
+
+/// A run that ends inside the spin-up has no response at the working speed: `analyze` refuses
+/// it with exit 2 and the reason, instead of reporting rates of 0.00 % from two blades that
+/// have not yet been loaded differently.
+#[test]
+fn analyze_refuses_a_run_that_ends_before_the_working_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let out = blade_sim(&[
+        "run",
+        "--duration",
+        "0.19",
+        "--quiet",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = blade_sim(&["analyze", run.to_str().unwrap()]);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("the record ends at 0.19 s, before the disc reaches its working speed"),
+        "{stderr}"
+    );
+    assert!(!run.join("analysis").exists());
 }

@@ -8,6 +8,18 @@ pub enum AnalysisError {
     /// The simulation's state became non-finite: there is nothing to analyse.
     #[error("{0}")]
     Diverged(crate::integrator::Divergence),
+    /// The record ends before the disc reaches its working speed.
+    #[error(
+        "the record ends at {end} s, before the disc reaches its working speed (the spin-up ends \
+         at {at_speed_from} s): there is no response at that speed to analyse; run longer than \
+         the spin-up (at least a few seconds beyond it)"
+    )]
+    EndsBeforeWorkingSpeed {
+        /// Time of the last sample (s).
+        end: f64,
+        /// End of the spin-up (s).
+        at_speed_from: f64,
+    },
     /// A setting is out of range.
     #[error("analysis setting {name} = {value}: expected {allowed}")]
     InvalidSetting {

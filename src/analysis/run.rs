@@ -67,6 +67,10 @@ pub struct AnalysisOptions {
     /// Also search t0 with the other method (linear scan for bisection and back) and warn
     /// where the two differ.
     pub cross_check: bool,
+    /// Time from which the disc turns at its working speed (s): the end of the spin-up, 0 at
+    /// constant speed. A record that ends before it holds no response at the speed the
+    /// period is that of, and is refused.
+    pub at_speed_from: f64,
 }
 
 impl AnalysisOptions {
@@ -86,6 +90,10 @@ impl AnalysisOptions {
             },
             steady_margin: steady_margin(p),
             cross_check: false,
+            at_speed_from: match p.disc.profile {
+                DiscProfile::SpinUp => p.disc.spin_up_time,
+                DiscProfile::Constant => 0.0,
+            },
         }
     }
 }
@@ -274,6 +282,13 @@ pub struct CrossCheck {
 impl RunAnalysis {
     /// Analyses `record` with `options`.
     pub fn new(record: &Record, options: &AnalysisOptions) -> Result<Self, AnalysisError> {
+        let end = record.start_time + record.len().saturating_sub(1) as f64 * record.interval;
+        if end <= options.at_speed_from {
+            return Err(AnalysisError::EndsBeforeWorkingSpeed {
+                end,
+                at_speed_from: options.at_speed_from,
+            });
+        }
         let signal = |name, values| Signal {
             name,
             values,

@@ -443,10 +443,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let action_control = control_tx.clone();
     options = options
         .parameter_validator(Box::new(move |name, value| {
-            let current = validator_params
-                .lock()
-                .map_err(|_| "parameter store unavailable".to_string())?
-                .clone();
+            let current = lock(&validator_params).clone();
             let next = check_parameter_set(&current, name, value)?;
             if next.record.enabled && !current.record.enabled {
                 let dir = services::Controller::next_bag_dir(&validator_dir, &next, &validator_fqn);
@@ -460,9 +457,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             Ok(())
         }))
         .parameter_set_action(Box::new(move |name, value| {
-            let mut current = action_params
-                .lock()
-                .map_err(|_| "parameter store unavailable".to_string())?;
+            let mut current = lock(&action_params);
             let next = check_parameter_set(&current, name, value)?;
             if next == *current {
                 return Ok(());
@@ -638,9 +633,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                 publish_log.at(level, text);
                 continue;
             }
-            let as_fast_as_possible = pace_params
-                .lock()
-                .is_ok_and(|p| p.node.real_time_factor <= 0.0);
+            let as_fast_as_possible = lock(&pace_params).node.real_time_factor <= 0.0;
             let patience = if as_fast_as_possible {
                 std::time::Duration::from_secs(1)
             } else {
@@ -941,7 +934,18 @@ fn subscribe_commands(
 
 /// The node's current parameters.
 fn current(params: &Mutex<Parameters>) -> Parameters {
-    params.lock().map(|p| p.clone()).unwrap_or_default()
+    lock(params).clone()
+}
+
+/// The node's parameters, locked: the one copy that services, commands and parameter services
+/// read and write (the simulation thread gets each change whole, and ros2-client's store is
+/// brought in line from it). A lock poisoned by a panic elsewhere is taken as it is, not
+/// replaced by the defaults: every write stores a whole validated set, so what it holds is
+/// always a valid configuration.
+pub(crate) fn lock(params: &Mutex<Parameters>) -> std::sync::MutexGuard<'_, Parameters> {
+    params
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// Runs `f` on every message of `sub`. A message that does not decode is reported on
@@ -991,7 +995,7 @@ fn update_excitation(
     changed: &tokio::sync::Notify,
     f: impl FnOnce(&Parameters) -> Result<Excitation, commands::CommandError>,
 ) -> Result<Command, commands::CommandError> {
-    let mut p = params.lock().unwrap_or_else(|p| p.into_inner());
+    let mut p = lock(params);
     let next = f(&p)?;
     p.excitation.amplitude = next.amplitude;
     p.excitation.engine_order = next.engine_order;
@@ -1010,9 +1014,7 @@ fn reflect(node: &Node, effects: &services::Effects) {
 /// Brings ros2-client's parameter store in line with the node's own parameters, which
 /// commands (excitation_cmd, ...) change too.
 fn sync_parameters(node: &Node, shared: &Mutex<Parameters>) {
-    let Ok(current) = shared.lock().map(|p| p.clone()) else {
-        return;
-    };
+    let current = current(shared);
     for spec in PARAMETERS {
         let v = to_ros(&(spec.get)(&current));
         if node.get_parameter(spec.name).as_ref() != Some(&v) {
@@ -1043,7 +1045,7 @@ impl parameter_services::ParameterHost for NodeParameters<'_> {
         current(self.shared)
     }
     fn set(&self, name: &str, value: ParameterValue) -> Result<(), String> {
-        if self.shared.lock().map_or(true, |p| p.control.read_only) {
+        if lock(self.shared).control.read_only {
             return Err(
                 "the node is read-only (control.read_only, fixed at start): no parameter can be set"
                     .into(),

@@ -124,7 +124,7 @@ impl Controller {
     }
 
     fn params(&self) -> Parameters {
-        self.params.lock().map(|p| p.clone()).unwrap_or_default()
+        super::lock(&self.params).clone()
     }
 
     /// Sends a command that answers, and waits for its answer.
@@ -136,9 +136,7 @@ impl Controller {
     }
 
     fn set_record_enabled(&self, on: bool, effects: &mut Effects) {
-        if let Ok(mut p) = self.params.lock() {
-            p.record.enabled = on;
-        }
+        super::lock(&self.params).record.enabled = on;
         effects.record_enabled = Some(on);
     }
 

@@ -16,6 +16,7 @@ use crate::figures::{
 use crate::params::NODE_NAME;
 use crate::plot::{Stroke, colour};
 use crate::report::{HARMONICS_HEADER, comparison_json, harmonics_rows, run_json, steady_json};
+use blade_dynamics::analysis::AnalysisError;
 use blade_dynamics::analysis::Record;
 use blade_dynamics::analysis::run::{AnalysisOptions, RunAnalysis};
 use blade_dynamics::analysis::steady_response::SteadyResponse;
@@ -85,7 +86,15 @@ pub struct FullAnalysis {
 impl FullAnalysis {
     /// Analyses `record` with `options`.
     pub fn new(record: &Record, options: &AnalysisOptions) -> Result<Self, CliError> {
-        let fail = |e: blade_dynamics::analysis::AnalysisError| CliError::Failure(e.to_string());
+        // A record that cannot be analysed as it is (too short, ending in the spin-up) is bad
+        // input (exit 2); anything else is a failure of the analysis (exit 1).
+        let fail = |e: AnalysisError| match e {
+            AnalysisError::EndsBeforeWorkingSpeed { .. }
+            | AnalysisError::RecordTooShort { .. }
+            | AnalysisError::PeriodTooShort { .. }
+            | AnalysisError::InvalidSetting { .. } => CliError::Input(e.to_string()),
+            _ => CliError::Failure(e.to_string()),
+        };
         let (run, baseline_error) = match RunAnalysis::new(record, options) {
             Ok(a) => (a, None),
             Err(e) if record.has_baseline() => {
