@@ -252,7 +252,7 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
     }
     let start = times[0];
     let interval = (times[times.len() - 1] - start) / (times.len() - 1) as f64;
-    if !(interval > 0.0) {
+    if interval <= 0.0 {
         return Err(ReadError::BadRow {
             path: path.to_path_buf(),
             line: times.len() + 1,
