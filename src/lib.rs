@@ -16,5 +16,6 @@ pub mod model;
 pub mod msg;
 pub mod node;
 pub mod output;
+pub mod report;
 pub mod session;
 pub mod summary;

@@ -5,7 +5,7 @@
 //! | --- | --- |
 //! | core | `model`, `integrator`, `config` |
 //! | session | `session` |
-//! | analysis and storage | `analysis`, `summary`, `output`, `bag`, `msg` |
+//! | analysis and storage | `analysis`, `summary`, `output`, `bag`, `msg`, `report` |
 //! | shells | `node`, the binaries |
 
 use std::path::{Path, PathBuf};
@@ -16,7 +16,7 @@ fn layer(module: &str) -> Option<u8> {
     Some(match module {
         "model" | "integrator" | "config" => 0,
         "session" => 1,
-        "analysis" | "summary" | "output" | "bag" | "msg" => 2,
+        "analysis" | "summary" | "output" | "bag" | "msg" | "report" => 2,
         "node" => 3,
         _ => return None,
     })

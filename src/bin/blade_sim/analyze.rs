@@ -9,13 +9,7 @@
 //! ```
 
 use crate::CliError;
-use crate::figures::{
-    Case, FLAGS, SteadyStateCase, phase_and_loop, save_with_data, steady_dynamics,
-    steady_state_figure,
-};
 use crate::params::NODE_NAME;
-use crate::plot::{Stroke, colour};
-use crate::report::{HARMONICS_HEADER, comparison_json, harmonics_rows, run_json, steady_json};
 use blade_dynamics::analysis::AnalysisError;
 use blade_dynamics::analysis::Record;
 use blade_dynamics::analysis::run::{AnalysisOptions, RunAnalysis};
@@ -25,6 +19,14 @@ use blade_dynamics::analysis::steady_state::{
 };
 use blade_dynamics::config::Parameters;
 use blade_dynamics::output::{read_timeseries, write_table, write_text};
+use blade_dynamics::report::figures::{
+    Case, FLAGS, SteadyStateCase, phase_and_loop, save_with_data, steady_dynamics,
+    steady_state_figure,
+};
+use blade_dynamics::report::plot::{Stroke, colour};
+use blade_dynamics::report::{
+    HARMONICS_HEADER, comparison_json, harmonics_rows, run_json, steady_json,
+};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -161,15 +163,15 @@ impl FullAnalysis {
             },
             "t0_for_flags_s": FLAGS.iter().enumerate().map(|(j, (f, _))| json!({
                 "flag": f,
-                "y1": crate::report::num(self.flag_t0[0][j]),
-                "y1_undamped": crate::report::num(self.flag_t0[1][j]),
+                "y1": blade_dynamics::report::num(self.flag_t0[0][j]),
+                "y1_undamped": blade_dynamics::report::num(self.flag_t0[1][j]),
             })).collect::<Vec<_>>(),
             "steady": steady_json(&self.steady),
         })
     }
 
     /// Fig. 10 for this run.
-    pub fn steady_state_figure(&self, record: &Record) -> crate::plot::Figure {
+    pub fn steady_state_figure(&self, record: &Record) -> blade_dynamics::report::plot::Figure {
         let mut cases = vec![SteadyStateCase {
             label: "damped blade y₁",
             values: &record.y1,

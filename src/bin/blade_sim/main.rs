@@ -13,12 +13,9 @@
 //! working (I/O, or an analysis that the data do not allow).
 
 mod analyze;
-mod figures;
 mod paper;
 mod params;
-mod plot;
 mod progress;
-mod report;
 mod run_cmd;
 mod sweep_cmd;
 
@@ -76,8 +73,8 @@ impl From<std::io::Error> for CliError {
     }
 }
 
-impl From<plot::PlotError> for CliError {
-    fn from(e: plot::PlotError) -> Self {
+impl From<blade_dynamics::report::plot::PlotError> for CliError {
+    fn from(e: blade_dynamics::report::plot::PlotError) -> Self {
         CliError::Failure(e.to_string())
     }
 }

@@ -12,13 +12,10 @@
 
 use crate::CliError;
 use crate::analyze::FullAnalysis;
-use crate::figures::{Case, parameter_axis, phase_and_loop, save_with_data, steady_dynamics};
 use crate::params::{ParamArgs, parameters_or_exit};
-use crate::plot::{Stroke, colour};
-use crate::report::{Html, run_json, steady_json};
 use crate::sweep_cmd::{run_sweep_with_bar, write_sweep_csv, write_sweep_plots};
 use blade_dynamics::analysis::expression::Link;
-use blade_dynamics::analysis::record::{Columns, Record};
+use blade_dynamics::analysis::record::Columns;
 use blade_dynamics::analysis::run::{
     AnalysisOptions, DEFAULT_ANALYSIS_DURATION, RunAnalysis, simulate,
 };
@@ -26,6 +23,12 @@ use blade_dynamics::analysis::steady_response::SteadyResponse;
 use blade_dynamics::analysis::sweep::{Sweep, SweepPoint};
 use blade_dynamics::config::{Parameters, Value};
 use blade_dynamics::output::write_text;
+use blade_dynamics::report::figures::{
+    Case, parameter_axis, phase_and_loop, save_with_data, steady_dynamics,
+};
+use blade_dynamics::report::paper::{Check, PaperSweep, SteadyCase, conclusions};
+use blade_dynamics::report::plot::{Stroke, colour};
+use blade_dynamics::report::{Html, run_json, steady_json};
 use rayon::prelude::*;
 use serde_json::json;
 use std::path::PathBuf;
@@ -54,20 +57,10 @@ pub struct PaperArgs {
     pub quiet: bool,
 }
 
-/// One steady case (Table 2 or 3, with or without Coriolis).
-struct SteadyCase {
-    record: Record,
-    run: RunAnalysis,
-    steady: SteadyResponse,
-}
-
 fn with(base: &Parameters, values: &[(&str, Value)]) -> Result<Parameters, CliError> {
     base.with_values(values.iter().map(|(n, v)| (*n, v)))
         .map_err(|e| CliError::Input(format!("paper case parameters rejected: {e}")))
 }
-
-/// One of the paper's sweeps: short name, title, the numbers of its two figures, the sweep.
-type PaperSweep = (&'static str, &'static str, [u8; 2], Sweep);
 
 /// The paper's three sweeps (Tables 4, 5, 6).
 fn sweeps(points: usize) -> Result<Vec<PaperSweep>, CliError> {
@@ -115,7 +108,7 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     ];
     let sweeps = sweeps(args.points)?;
     std::fs::create_dir_all(&args.out)?;
-    crate::plot::ensure_font()?;
+    blade_dynamics::report::plot::ensure_font()?;
 
     // 1. The four steady cases, in parallel.
     let t = Instant::now();
@@ -317,252 +310,6 @@ struct Timing {
     points: usize,
 }
 
-/// One of the paper's qualitative conclusions, checked on our results.
-struct Check {
-    claim: &'static str,
-    holds: Verdict,
-    evidence: String,
-}
-
-#[derive(Clone, Copy, PartialEq)]
-enum Verdict {
-    Holds,
-    Partly,
-    DoesNotHold,
-}
-
-impl Verdict {
-    fn text(self) -> &'static str {
-        match self {
-            Verdict::Holds => "holds",
-            Verdict::Partly => "holds in part",
-            Verdict::DoesNotHold => "does not hold",
-        }
-    }
-}
-
-/// Spearman's rank correlation of y against x (-).
-fn spearman(pairs: &[(f64, f64)]) -> f64 {
-    let rank = |v: Vec<f64>| {
-        let mut idx: Vec<usize> = (0..v.len()).collect();
-        idx.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
-        let mut r = vec![0.0; v.len()];
-        for (k, &i) in idx.iter().enumerate() {
-            r[i] = k as f64;
-        }
-        r
-    };
-    let n = pairs.len() as f64;
-    if n < 3.0 {
-        return f64::NAN;
-    }
-    let rx = rank(pairs.iter().map(|p| p.0).collect());
-    let ry = rank(pairs.iter().map(|p| p.1).collect());
-    let d2: f64 = rx.iter().zip(&ry).map(|(a, b)| (a - b) * (a - b)).sum();
-    1.0 - 6.0 * d2 / (n * (n * n - 1.0))
-}
-
-/// (x, rate) pairs of a sweep for one rate.
-fn rate_pairs(
-    points: &[SweepPoint],
-    f: &dyn Fn(&blade_dynamics::analysis::sweep::PointAnalysis) -> Option<f64>,
-) -> Vec<(f64, f64)> {
-    points
-        .iter()
-        .filter_map(|p| p.outcome.as_ref().ok().and_then(f).map(|v| (p.abscissa, v)))
-        .collect()
-}
-
-fn conclusions(
-    cases: &[SteadyCase],
-    sweeps: &[PaperSweep],
-    results: &[Vec<SweepPoint>],
-) -> Vec<Check> {
-    let mut checks = Vec::new();
-    // 1. Only odd harmonics.
-    let even = |c: &SteadyCase| {
-        (
-            c.steady.harmonics_y1.largest_even,
-            c.steady.harmonics_f1.largest_even,
-        )
-    };
-    let (e2c, f2c) = even(&cases[0]);
-    let (e2n, f2n) = even(&cases[1]);
-    let (e3c, f3c) = even(&cases[2]);
-    let (e3n, f3n) = even(&cases[3]);
-    let max_with = e2c.max(f2c).max(e3c).max(f3c);
-    let max_without = e2n.max(f2n).max(e3n).max(f3n);
-    checks.push(Check {
-        claim: "Only odd multiples of f_e appear in the spectra of y1 and f1 (Fig. 6, 8)",
-        holds: if max_with < 1e-3 {
-            Verdict::Holds
-        } else if max_without < 1e-6 {
-            Verdict::Partly
-        } else {
-            Verdict::DoesNotHold
-        },
-        evidence: format!(
-            "Without Coriolis the largest even harmonic is {:.1e} of the fundamental (y1 and f1, \
-             Tables 2 and 3): numerically zero. With Coriolis, N = m3(l2ω² − 2ωẏ2) varies at f_e \
-             and the slip force ±μN gets even harmonics: largest even harmonic / fundamental = \
-             {:.2} % (y1) and {:.2} % (f1) for Table 2, {:.2} % (y1) and {:.2} % (f1) for Table 3.",
-            max_without,
-            100.0 * e2c,
-            100.0 * f2c,
-            100.0 * e3c,
-            100.0 * f3c
-        ),
-    });
-    // 2. Period T.
-    let worst_t = cases
-        .iter()
-        .map(|c| c.steady.portrait.periodicity.at_period)
-        .fold(0.0, f64::max);
-    let least_half = cases
-        .iter()
-        .map(|c| {
-            c.steady
-                .portrait
-                .periodicity
-                .at_half_period
-                .min(c.steady.portrait.periodicity.at_third_period)
-        })
-        .fold(f64::INFINITY, f64::min);
-    let non_harmonic = cases
-        .iter()
-        .map(|c| c.steady.harmonics_y1.largest_non_harmonic)
-        .fold(0.0, f64::max);
-    checks.push(Check {
-        claim: "The steady motion is periodic with minimum period T = 2π/ω0; no fractional frequencies, bifurcation or chaos",
-        holds: if worst_t < 1e-5 && least_half > 0.1 {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
-        evidence: format!(
-            "rms(y1(t) − y1(t − T)) / rms(y1) ≤ {worst_t:.1e} over the last 5 periods in all four \
-             cases, against ≥ {least_half:.2} at T/2 and T/3; the largest spectral line of y1 off \
-             the harmonics is {non_harmonic:.1e} of the fundamental. (In f1, lines near 2e-5 of \
-             the fundamental between the harmonics are aliases of f1's high harmonics: the sample \
-             rate is 523.6 f_e, not a multiple of f_e.)"
-        ),
-    });
-    // 3. Asymmetric loops.
-    let asym = |c: &SteadyCase| c.steady.hysteresis.force_asymmetry;
-    checks.push(Check {
-        claim: "With Coriolis the hysteresis loop is not symmetrical (Fig. 5b, 7b)",
-        holds: if asym(&cases[0]) > 10.0 * asym(&cases[1])
-            && asym(&cases[2]) > 10.0 * asym(&cases[3])
-        {
-            Verdict::Holds
-        } else {
-            Verdict::DoesNotHold
-        },
-        evidence: format!(
-            "Half-period asymmetry index rms(f1(t) + f1(t + T/2)) / (2 rms f1): {:.3} with and \
-             {:.1e} without Coriolis (Table 2); {:.3} and {:.1e} (Table 3). f1 ranges {:.1} … \
-             {:.1} N with Coriolis, {:.1} … {:.1} N without (Table 2).",
-            asym(&cases[0]),
-            asym(&cases[1]),
-            asym(&cases[2]),
-            asym(&cases[3]),
-            cases[0].steady.hysteresis.force_range.0,
-            cases[0].steady.hysteresis.force_range.1,
-            cases[1].steady.hysteresis.force_range.0,
-            cases[1].steady.hysteresis.force_range.1
-        ),
-    });
-    // 4. Reduction falls as F0 rises.
-    if let Some(k) = sweeps.iter().position(|s| s.0 == "F0") {
-        let pts = &results[k];
-        let rho = |f: &dyn Fn(&blade_dynamics::analysis::sweep::PointAnalysis) -> Option<f64>| {
-            spearman(&rate_pairs(pts, f))
-        };
-        let r_eds = rho(&|a| a.analysis.rates.map(|r| r.steady_power));
-        let r_edt = rho(&|a| a.analysis.rates.and_then(|r| r.transient_power));
-        let r_ads = rho(&|a| a.analysis.rates.map(|r| r.steady_amplitude));
-        let r_adt = rho(&|a| a.analysis.rates.and_then(|r| r.transient_amplitude));
-        let edt = rate_pairs(pts, &|a| a.analysis.rates.and_then(|r| r.transient_power));
-        let first_negative = edt.iter().find(|(_, v)| *v < 0.0).map(|p| p.0);
-        let all = [r_eds, r_edt, r_ads, r_adt];
-        checks.push(Check {
-            claim: "The reduction falls as F0 rises, and E_dt can become negative (Fig. 15, 16)",
-            holds: if all.iter().all(|r| *r < -0.9) {
-                Verdict::Holds
-            } else if all.iter().all(|r| *r < 0.0) {
-                Verdict::Partly
-            } else {
-                Verdict::DoesNotHold
-            },
-            evidence: format!(
-                "Spearman rank correlation with F0 over 200–800 N: E_ds {r_eds:.3}, E_dt \
-                 {r_edt:.3}, A_ds {r_ads:.3}, A_dt {r_adt:.3} (−1 is a strictly falling curve). \
-                 E_dt is negative {}.",
-                match first_negative {
-                    Some(f) => format!("from F0 = {f:.0} N on"),
-                    None => "nowhere in the range".to_string(),
-                }
-            ),
-        });
-    }
-    // 5. Transient reductions larger than steady ones.
-    let mut lines = Vec::new();
-    let mut larger = 0;
-    for ((name, _, _, _), pts) in sweeps.iter().zip(results) {
-        let max = |f: &dyn Fn(&blade_dynamics::analysis::sweep::PointAnalysis) -> Option<f64>| {
-            rate_pairs(pts, f)
-                .iter()
-                .map(|p| p.1)
-                .fold(f64::NEG_INFINITY, f64::max)
-        };
-        let eds = max(&|a| a.analysis.rates.map(|r| r.steady_power));
-        let ads = max(&|a| a.analysis.rates.map(|r| r.steady_amplitude));
-        let edt = max(&|a| a.analysis.rates.and_then(|r| r.transient_power));
-        let adt = max(&|a| a.analysis.rates.and_then(|r| r.transient_amplitude));
-        if eds.max(ads) < edt.min(adt) {
-            larger += 1;
-        }
-        lines.push(format!(
-            "{name}: max E_ds {:.1} %, A_ds {:.1} %; max E_dt {:.1} %, A_dt {:.1} %",
-            100.0 * eds,
-            100.0 * ads,
-            100.0 * edt,
-            100.0 * adt
-        ));
-    }
-    checks.push(Check {
-        claim: "The maxima of E_ds and A_ds are smaller than those of E_dt and A_dt (Section 3.3)",
-        holds: if larger == sweeps.len() {
-            Verdict::Holds
-        } else if larger > 0 {
-            Verdict::Partly
-        } else {
-            Verdict::DoesNotHold
-        },
-        evidence: lines.join("; ") + ".",
-    });
-    // 6. A_dt rises with damper mass.
-    if let Some(k) = sweeps.iter().position(|s| s.0 == "m3") {
-        let r = spearman(&rate_pairs(&results[k], &|a| {
-            a.analysis.rates.and_then(|r| r.transient_amplitude)
-        }));
-        checks.push(Check {
-            claim: "A_dt increases with the damper mass m3 (Fig. 12)",
-            holds: if r > 0.9 {
-                Verdict::Holds
-            } else if r > 0.0 {
-                Verdict::Partly
-            } else {
-                Verdict::DoesNotHold
-            },
-            evidence: format!(
-                "Spearman rank correlation of A_dt with m3 over 0.04–0.08 kg: {r:.3}."
-            ),
-        });
-    }
-    checks
-}
-
 /// Harmonics 1-15 of y1 (m) and f1 (N), with and without Coriolis, for one table.
 fn harmonics_table(
     with: &SteadyCase,
@@ -682,12 +429,7 @@ const CASE_HEADER: [&str; 13] = [
     "largest even harmonic y1 / f1 (% of fundamental)",
 ];
 
-const CASE_NAMES: [&str; 4] = [
-    "Table 2, with Coriolis",
-    "Table 2, without Coriolis",
-    "Table 3, with Coriolis",
-    "Table 3, without Coriolis",
-];
+use blade_dynamics::report::paper::CASE_NAMES;
 
 fn headline_json(
     cases: &[SteadyCase],

@@ -8,7 +8,6 @@
 //! ```
 
 use crate::CliError;
-use crate::figures::{save_with_data, sweep_figures};
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::job_bar;
 use blade_dynamics::analysis::expression::Link;
@@ -17,6 +16,7 @@ use blade_dynamics::analysis::steady_state::SearchMethod;
 use blade_dynamics::analysis::sweep::{Sweep, SweepPoint, run_sweep};
 use blade_dynamics::config::{Parameters, Value};
 use blade_dynamics::output::{field, write_table};
+use blade_dynamics::report::figures::{save_with_data, sweep_figures};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -117,7 +117,7 @@ pub fn sweep_command(args: &SweepArgs) -> Result<(), CliError> {
         Some(dir) => {
             std::fs::create_dir_all(dir)?;
             write_sweep_csv(&dir.join("sweep.csv"), &sweep, &points)?;
-            let title = crate::figures::parameter_axis(&sweep.parameter, &[]).0;
+            let title = blade_dynamics::report::figures::parameter_axis(&sweep.parameter, &[]).0;
             let title = title.split(" (").next().unwrap_or(&title).to_string();
             write_sweep_plots(dir, "sweep", &title, &sweep, &points)?;
             std::fs::write(

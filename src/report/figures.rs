@@ -2,15 +2,15 @@
 //! the CSV behind each: every plotted point, in long form (`panel, series, x, y`, with the
 //! axis quantities and units in the header).
 
-use crate::plot::{Figure, Legend, Panel, Rule, Series, Stroke, colour, decimate};
-use blade_dynamics::analysis::hysteresis::HysteresisLoop;
-use blade_dynamics::analysis::phase_portrait::PhasePortrait;
-use blade_dynamics::analysis::record::Record;
-use blade_dynamics::analysis::spectrum::Spectrum;
-use blade_dynamics::analysis::steady_state::CorrelationTrace;
-use blade_dynamics::analysis::sweep::SweepPoint;
-use blade_dynamics::config::Parameters;
-use blade_dynamics::output::{field, write_table};
+use super::plot::{Figure, Legend, Panel, PlotError, Rule, Series, Stroke, colour, decimate};
+use crate::analysis::hysteresis::HysteresisLoop;
+use crate::analysis::phase_portrait::PhasePortrait;
+use crate::analysis::record::Record;
+use crate::analysis::spectrum::Spectrum;
+use crate::analysis::steady_state::CorrelationTrace;
+use crate::analysis::sweep::SweepPoint;
+use crate::config::Parameters;
+use crate::output::{field, write_table};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};
 
@@ -21,9 +21,13 @@ pub const ENVELOPE_BUCKETS: usize = 2000;
 pub const SPECTRUM_ORDERS: f64 = 12.5;
 
 /// Writes `<stem>.png`, `<stem>.svg` and `<stem>.csv` (the plotted points); returns the PNG.
-pub fn save_with_data(figure: &Figure, stem: &Path) -> Result<PathBuf, crate::CliError> {
+pub fn save_with_data(figure: &Figure, stem: &Path) -> Result<PathBuf, PlotError> {
     let [png, _svg] = figure.save(stem)?;
-    write_figure_csv(figure, &stem.with_extension("csv"))?;
+    let csv = stem.with_extension("csv");
+    write_figure_csv(figure, &csv).map_err(|e| PlotError::Draw {
+        path: csv.clone(),
+        message: e.to_string(),
+    })?;
     Ok(png)
 }
 
@@ -417,7 +421,7 @@ pub fn parameter_axis(name: &str, values: &[f64]) -> (String, f64) {
         0
     };
     if exponent >= 4 || exponent <= -3 {
-        let sup: String = crate::plot::tick_label(10f64.powi(exponent))
+        let sup: String = super::plot::tick_label(10f64.powi(exponent))
             .trim_start_matches("1×")
             .to_string();
         (format!("{symbol} ({sup} {unit})"), 10f64.powi(-exponent))
@@ -433,7 +437,7 @@ pub fn parameter_axis(name: &str, values: &[f64]) -> (String, f64) {
 /// carry a cross-check, the t0-dependent rates are also drawn with the linear scan's t0
 /// (dotted).
 pub fn sweep_figures(title: &str, parameter: &str, points: &[SweepPoint]) -> [Figure; 3] {
-    use blade_dynamics::analysis::sweep::PointAnalysis;
+    use crate::analysis::sweep::PointAnalysis;
     let xs: Vec<f64> = points.iter().map(|p| p.abscissa).collect();
     let (x_label, scale) = parameter_axis(parameter, &xs);
     let ok: Vec<_> = points

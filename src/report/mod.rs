@@ -1,10 +1,18 @@
 //! Results as JSON (analysis.json, headline.json) and the HTML report of `blade_sim paper`.
+//!
+//! The reports of the analyses, as a library: the JSON of `analysis.json` and `headline.json`, the
+//! HTML report, the plotting layer ([`plot`]) and the paper's figures ([`figures`]). `blade_sim`
+//! parses arguments and calls them.
 
-use blade_dynamics::analysis::hysteresis::HysteresisLoop;
-use blade_dynamics::analysis::run::{BladeAnalysis, RunAnalysis};
-use blade_dynamics::analysis::spectrum::{HarmonicContent, Spectrum};
-use blade_dynamics::analysis::steady_response::{HARMONIC_ORDERS, SteadyResponse};
-use blade_dynamics::analysis::steady_state::{MethodComparison, SteadyState};
+pub mod figures;
+pub mod paper;
+pub mod plot;
+
+use crate::analysis::hysteresis::HysteresisLoop;
+use crate::analysis::run::{BladeAnalysis, RunAnalysis};
+use crate::analysis::spectrum::{HarmonicContent, Spectrum};
+use crate::analysis::steady_response::{HARMONIC_ORDERS, SteadyResponse};
+use crate::analysis::steady_state::{MethodComparison, SteadyState};
 use serde_json::{Value as Json, json};
 
 /// A finite number, or null.
@@ -142,7 +150,7 @@ pub fn steady_json(s: &SteadyResponse) -> Json {
 /// Rows of a harmonics table: order, f/f_e, frequency, amplitudes and relative amplitudes of
 /// y1 and f1.
 pub fn harmonics_rows(s: &SteadyResponse) -> Vec<Vec<String>> {
-    use blade_dynamics::output::field;
+    use crate::output::field;
     let hy = s.spectrum_y1.harmonics(HARMONIC_ORDERS);
     let hf = s.spectrum_f1.harmonics(HARMONIC_ORDERS);
     hy.iter()
