@@ -524,3 +524,26 @@ fn a_bag_directory_that_exists_is_bad_input() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("exists already"), "{stderr}");
 }
+
+/// The node's publishing rules do not hold an offline run (it publishes nothing), but they do
+/// hold one that writes a bag of what the node would publish.
+#[test]
+fn an_offline_run_is_not_held_to_the_rules_of_publishing_but_a_bag_is() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fast = ["-p", "publish_rate:=1e6", "--duration", "0.01", "--quiet"];
+    let out = blade_sim(&[&["run"][..], &fast[..]].concat(), tmp.path());
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let bag = tmp.path().join("bag");
+    let out = blade_sim(
+        &[&["run"][..], &fast[..], &["--bag", bag.to_str().unwrap()]].concat(),
+        tmp.path(),
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("`publish_rate` = 1000000.0")
+            && stderr.contains("at most 1 / integration.step"),
+        "{stderr}"
+    );
+    assert!(!bag.exists());
+}

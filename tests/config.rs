@@ -65,6 +65,55 @@ fn values_error(values: &[(&str, Value)]) -> ConfigError {
     }
 }
 
+/// The single error of the node's publishing rules after setting `values` on the defaults
+/// (which the rules of a run accept).
+fn publishing_error(values: &[(&str, Value)]) -> ConfigError {
+    let p = Parameters::default()
+        .with_values(values.iter().map(|(n, v)| (*n, v)))
+        .unwrap_or_else(|e| panic!("{values:?} refused as a run: {e}"));
+    match p.validate_publishing() {
+        Ok(()) => panic!("the node accepts {values:?}"),
+        Err(ConfigErrors(errors)) => {
+            assert_eq!(errors.len(), 1, "{errors:#?}");
+            errors.into_iter().next().unwrap()
+        }
+    }
+}
+
+/// The node's rules (rates against the step, the batch period, slow motion) hold for the node
+/// and a recording, not for an offline run that publishes nothing.
+#[test]
+fn the_node_rules_apply_to_the_node_only() {
+    for (name, value, allowed) in [
+        (
+            "publish_rate",
+            Value::Double(1e6),
+            "at most 1 / integration.step",
+        ),
+        (
+            "batch.sample_rate",
+            Value::Double(1e6),
+            "at most 1 / integration.step",
+        ),
+        (
+            "batch.period",
+            Value::Double(1e-6),
+            "at least one sample period",
+        ),
+    ] {
+        let e = publishing_error(&[(name, value)]);
+        assert_mentions(&e, &[name, allowed]);
+    }
+    // Batches off: their rules do not apply.
+    let p = Parameters::default()
+        .with_values([
+            ("batch.enabled", &Value::Bool(false)),
+            ("batch.sample_rate", &Value::Double(1e6)),
+        ])
+        .unwrap();
+    p.validate_for_node().unwrap();
+}
+
 fn assert_mentions(e: &ConfigError, parts: &[&str]) {
     let message = e.to_string();
     for part in parts {
@@ -904,9 +953,9 @@ fn odd_strings_survive_the_yaml_round_trip() {
         .with_yaml(&p.to_yaml("/**"), "round trip", "/blade_node")
         .unwrap();
     assert_eq!(back.record.path, odd);
-    let e = values_error(&[("real_time_factor", Value::Double(1e-20))]);
+    let e = publishing_error(&[("real_time_factor", Value::Double(1e-20))]);
     assert_invalid(&e, "real_time_factor", "1e-20", "at least 0.001");
-    let e = values_error(&[("batch.period", Value::Double(100.0))]);
+    let e = publishing_error(&[("batch.period", Value::Double(100.0))]);
     assert_invalid(
         &e,
         "batch.period",

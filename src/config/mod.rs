@@ -385,14 +385,41 @@ impl Parameters {
             ));
         }
         // The rate checks depend on the step; with a bad step they would only repeat its error.
-        let step_ok = !errors.iter().any(|e| matches!(e, ConfigError::InvalidParameter { name, .. } if name == "integration.step"));
+        if self.mistuning.scatter > MAX_MISTUNING_SCATTER {
+            errors.push(invalid(
+                "mistuning.scatter",
+                self.mistuning.scatter,
+                format!("at most {MAX_MISTUNING_SCATTER} (a relative standard deviation)"),
+            ));
+        }
+        if self.simulation.duration < self.integration.step {
+            errors.push(invalid(
+                "simulation.duration",
+                self.simulation.duration,
+                format!("at least integration.step = {} s", self.integration.step),
+            ));
+        }
+        if errors.is_empty() {
+            Ok(())
+        } else {
+            Err(ConfigErrors(errors))
+        }
+    }
+
+    /// The rules of what a node publishes and records, on top of [`Parameters::validate`]:
+    /// rates against the step, the batch period, slow motion. The node applies them at start
+    /// and to every parameter set, and so does a recording (`blade_sim run --bag`); an offline
+    /// run that publishes nothing is not held to them.
+    pub fn validate_publishing(&self) -> Result<(), ConfigErrors> {
+        let mut errors: Vec<ConfigError> = Vec::new();
+        let h = self.integration.step;
         let batch = self.batch.enabled;
         let rates = [
             ("publish_rate", self.node.publish_rate, true),
             ("batch.sample_rate", self.batch.sample_rate, batch),
         ];
         for (name, rate, _) in rates.into_iter().filter(|r| r.2) {
-            if step_ok && rate * h > 1.0 + 1e-9 {
+            if rate * h > 1.0 + 1e-9 {
                 errors.push(invalid(
                     name,
                     rate,
@@ -418,7 +445,7 @@ impl Parameters {
                 format!("0 (as fast as possible) or at least {MIN_REAL_TIME_FACTOR} (slow motion)"),
             ));
         }
-        if step_ok && self.batch.period / self.integration.step > MAX_SAMPLES_PER_BATCH {
+        if self.batch.period / self.integration.step > MAX_SAMPLES_PER_BATCH {
             errors.push(invalid(
                 "batch.period",
                 self.batch.period,
@@ -428,25 +455,17 @@ impl Parameters {
                 ),
             ));
         }
-        if self.mistuning.scatter > MAX_MISTUNING_SCATTER {
-            errors.push(invalid(
-                "mistuning.scatter",
-                self.mistuning.scatter,
-                format!("at most {MAX_MISTUNING_SCATTER} (a relative standard deviation)"),
-            ));
-        }
-        if self.simulation.duration < self.integration.step {
-            errors.push(invalid(
-                "simulation.duration",
-                self.simulation.duration,
-                format!("at least integration.step = {} s", self.integration.step),
-            ));
-        }
         if errors.is_empty() {
             Ok(())
         } else {
             Err(ConfigErrors(errors))
         }
+    }
+
+    /// [`Parameters::validate`] and [`Parameters::validate_publishing`]: every rule of a node.
+    pub fn validate_for_node(&self) -> Result<(), ConfigErrors> {
+        self.validate()?;
+        self.validate_publishing()
     }
 
     /// The rules between parameters that [`Parameters::validate`] applies to `name`, in words

@@ -173,6 +173,7 @@ impl NodeConfig {
             .map(|(n, v)| (n.clone(), Value::parse_scalar(v)))
             .collect();
         parameters = parameters.with_values(overrides.iter().map(|(n, v)| (n.as_str(), v)))?;
+        parameters.validate_publishing()?;
         let domain_id = match domain_env.as_deref().map(str::trim) {
             None | Some("") => 0,
             Some(s) => s
@@ -250,7 +251,11 @@ pub fn check_parameter_set(
         }
         .to_string());
     }
-    current.with_values([(name, &v)]).map_err(|e| e.to_string())
+    let next = current
+        .with_values([(name, &v)])
+        .map_err(|e| e.to_string())?;
+    next.validate_publishing().map_err(|e| e.to_string())?;
+    Ok(next)
 }
 
 fn qos() -> QosProfile {

@@ -41,6 +41,10 @@ fn at(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
 
 fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     if let Some(bag) = &args.bag {
+        // A bag holds what the node would publish: the node's rules apply.
+        params.validate_publishing().map_err(|e| {
+            CliError::Input(format!("--bag: bad configuration for a recording:\n{e}"))
+        })?;
         // Checked before the run, so that a bad directory costs nothing.
         if bag.exists() {
             return Err(CliError::Input(format!(
