@@ -69,17 +69,19 @@ fn payloads_of_the_wrong_length_are_refused_and_change_nothing() {
     let _dds = exclusive();
     let (out, log) = hostile(&["-p disc.profile:=constant"], "lengths", 4.0, 70);
     let log_lines = rosout(&out);
-    let accepted: Vec<&String> = log_lines
+    let mut accepted: Vec<&String> = log_lines
         .iter()
         .filter(|(_, m)| m.starts_with("accepted "))
         .map(|(_, m)| m)
         .collect();
-    // Only the two good commands are accepted.
+    // Only the two good commands are accepted. They come on two topics, whose samples DDS
+    // orders per writer, not across writers: seen in either order.
+    accepted.sort();
     assert_eq!(
         accepted,
         [
-            "accepted excitation_amplitude_cmd 123",
-            "accepted disc_speed_command DiscSpeedCommand { target_speed: 500.0, ramp_time: 0.0 }"
+            "accepted disc_speed_command DiscSpeedCommand { target_speed: 500.0, ramp_time: 0.0 }",
+            "accepted excitation_amplitude_cmd 123"
         ],
         "node log:\n{log}"
     );
