@@ -26,7 +26,9 @@ echo "== cargo test --release (private network namespace)"
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
 status=0
-launch_scripts/netns.sh cargo test --release --all-targets --no-fail-fast 2>&1 | tee "$log" || status=$?
+# Benches are type-checked by clippy above and run with `cargo bench`; not linking seven
+# release bench binaries here saves CI a minute or more.
+launch_scripts/netns.sh cargo test --release --lib --bins --tests --examples --no-fail-fast 2>&1 | tee "$log" || status=$?
 # One closing line over all test binaries (cargo prints one "test result" line per binary).
 awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
      END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
