@@ -134,10 +134,7 @@ pub fn simulate(
         (steps / every + 1) as usize,
     );
     let mut sinks = (SummaryAccumulator::new(), Every::new(every, recorder));
-    let run = session
-        .emit_current(&mut sinks)
-        .map_err(SessionError::from)
-        .and_then(|()| session.run(steps, &mut sinks, |i| progress(i, steps)));
+    let run = session.run(steps, &mut sinks, |i| progress(i, steps));
     match run {
         Ok(()) => {}
         Err(SessionError::Diverged(d)) => return Err(AnalysisError::Diverged(d)),

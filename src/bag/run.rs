@@ -371,21 +371,22 @@ pub fn read_run(
         let mut has_recorded_baseline = false;
         for (i, s) in samples.iter().enumerate() {
             let target = (s.time / h).round() as u64;
-            while session.simulation().steps() < target {
+            // The events due at the current step, as the node applied them before stepping.
+            let mut apply_due = |session: &mut Session| -> Result<(), BagError> {
                 let done = session.simulation().steps();
                 while let Some(e) = pending.next_if(|e| e.step <= done) {
                     apply_event(session.simulation_mut(), &mut current, e)
                         .map_err(|m| format_err(path, m))?;
                 }
-                if let Err(e) = session.step(&mut ()) {
-                    return Err(format_err(path, format!("the replay of the events: {e}")));
+                Ok(())
+            };
+            while session.simulation().steps() < target {
+                apply_due(&mut session)?;
+                if let Err(d) = session.advance() {
+                    return Err(format_err(path, format!("the replay of the events: {d}")));
                 }
             }
-            let done = session.simulation().steps();
-            while let Some(e) = pending.next_if(|e| e.step <= done) {
-                apply_event(session.simulation_mut(), &mut current, e)
-                    .map_err(|m| format_err(path, m))?;
-            }
+            apply_due(&mut session)?;
             let r = session.simulation().sample();
             v2[i] = r.v2;
             undamped_v1[i] = r.undamped_v1;

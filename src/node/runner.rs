@@ -10,7 +10,7 @@ use crate::config::Parameters;
 use crate::integrator::{Divergence, Sample};
 use crate::model::Excitation;
 pub use crate::session::{Batch, Event, EventKind, apply_physics};
-use crate::session::{Batcher, History, MAX_HISTORY, Session, SessionError};
+use crate::session::{Batcher, History, MAX_HISTORY, Session};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError as StdTrySendError};
 use std::sync::{Arc, Mutex};
@@ -360,6 +360,11 @@ impl Runner {
         ))
     }
 
+    /// The simulation being run.
+    fn sim(&self) -> &crate::integrator::Simulation {
+        self.session.simulation()
+    }
+
     /// The refusal of a resume or step after a divergence.
     fn diverged_refusal(&self) -> Option<String> {
         self.diverged
@@ -398,8 +403,8 @@ impl Runner {
         let e = Event {
             sequence: self.events,
             kind,
-            step: self.session.simulation().steps(),
-            time: self.session.simulation().time(),
+            step: self.sim().steps(),
+            time: self.sim().time(),
             parameters: kind
                 .carries_parameters()
                 .then(|| Box::new(self.params.clone())),
@@ -449,13 +454,13 @@ impl Runner {
                 if p.node.real_time_factor != self.params.node.real_time_factor {
                     self.pacing = Pacing {
                         overruns: self.pacing.overruns,
-                        ..Pacing::new(p.node.real_time_factor, self.session.simulation().time())
+                        ..Pacing::new(p.node.real_time_factor, self.sim().time())
                     };
                 }
                 let every = steps_per(p.node.publish_rate, self.h);
                 if every != self.publish_every {
                     self.publish_every = every;
-                    self.to_publish = every - self.session.simulation().steps() % every;
+                    self.to_publish = every - self.sim().steps() % every;
                 }
                 self.params = p;
                 if physics_changed {
@@ -466,21 +471,12 @@ impl Runner {
                 if self.paused {
                     Self::reply(
                         reply,
-                        Ok(format!(
-                            "already paused at t = {} s",
-                            self.session.simulation().time()
-                        )),
+                        Ok(format!("already paused at t = {} s", self.sim().time())),
                     );
                 } else {
                     self.set_paused(true);
                     self.event(EventKind::Pause, None)?;
-                    Self::reply(
-                        reply,
-                        Ok(format!(
-                            "paused at t = {} s",
-                            self.session.simulation().time()
-                        )),
-                    );
+                    Self::reply(reply, Ok(format!("paused at t = {} s", self.sim().time())));
                 }
             }
             Command::Resume(reply) => {
@@ -489,20 +485,11 @@ impl Runner {
                 } else if self.paused {
                     self.set_paused(false);
                     self.event(EventKind::Resume, None)?;
-                    Self::reply(
-                        reply,
-                        Ok(format!(
-                            "resumed at t = {} s",
-                            self.session.simulation().time()
-                        )),
-                    );
+                    Self::reply(reply, Ok(format!("resumed at t = {} s", self.sim().time())));
                 } else {
                     Self::reply(
                         reply,
-                        Ok(format!(
-                            "already running at t = {} s",
-                            self.session.simulation().time()
-                        )),
+                        Ok(format!("already running at t = {} s", self.sim().time())),
                     );
                 }
             }
@@ -535,7 +522,7 @@ impl Runner {
                             Some(why) => Err(why),
                             None => Ok(format!(
                                 "stepped {count} steps to t = {} s",
-                                self.session.simulation().time()
+                                self.sim().time()
                             )),
                         },
                     );
@@ -556,12 +543,7 @@ impl Runner {
                     .lock()
                     .unwrap_or_else(|p| p.into_inner()) = None;
                 self.batcher = self.params.batch.enabled.then(|| {
-                    Batcher::starting_at(
-                        self.batch_every,
-                        self.batch_len,
-                        self.h,
-                        self.session.simulation(),
-                    )
+                    Batcher::starting_at(self.batch_every, self.batch_len, self.h, self.sim())
                 });
                 if let Some(every_step) = self.recording.as_ref().map(|r| r.every_step) {
                     let batcher = self.recording_batcher(every_step);
@@ -575,7 +557,7 @@ impl Runner {
                     ..Pacing::new(self.params.node.real_time_factor, 0.0)
                 };
                 self.event(EventKind::Reset, None)?;
-                let sample = self.session.simulation().sample();
+                let sample = self.sim().sample();
                 self.send(Output::State {
                     sample,
                     clock: self.params.node.publish_clock,
@@ -601,7 +583,7 @@ impl Runner {
                 }
                 let replayable = complete.is_some();
                 let _ = sink.send(Output::State {
-                    sample: self.session.simulation().sample(),
+                    sample: self.sim().sample(),
                     clock: true,
                 });
                 let batcher = self.recording_batcher(every_step);
@@ -614,7 +596,7 @@ impl Runner {
                     reply,
                     Ok(format!(
                         "recording from t = {} s{}",
-                        self.session.simulation().time(),
+                        self.sim().time(),
                         if replayable {
                             String::new()
                         } else {
@@ -631,10 +613,7 @@ impl Runner {
                 Self::reply(
                     reply,
                     if was {
-                        Ok(format!(
-                            "recording stopped at t = {} s",
-                            self.session.simulation().time()
-                        ))
+                        Ok(format!("recording stopped at t = {} s", self.sim().time()))
                     } else {
                         Err("not recording".into())
                     },
@@ -650,10 +629,7 @@ impl Runner {
         if !paused {
             self.pacing = Pacing {
                 overruns: self.pacing.overruns,
-                ..Pacing::new(
-                    self.params.node.real_time_factor,
-                    self.session.simulation().time(),
-                )
+                ..Pacing::new(self.params.node.real_time_factor, self.sim().time())
             };
         }
     }
@@ -670,12 +646,7 @@ impl Runner {
         } else {
             (self.batch_every, self.batch_len)
         };
-        Some(Batcher::starting_at(
-            every,
-            len,
-            self.h,
-            self.session.simulation(),
-        ))
+        Some(Batcher::starting_at(every, len, self.h, self.sim()))
     }
 
     /// The partial batch so far, to the recording: its own, or a copy of the published one.
@@ -707,10 +678,9 @@ impl Runner {
     #[inline(always)]
     fn step(&mut self, paced: bool) -> Result<(), Ended> {
         // The session's step (with its divergence check); the fan-out below is the node's.
-        let s = match self.session.step(&mut ()) {
+        let s = match self.session.advance() {
             Ok(s) => s,
-            Err(SessionError::Diverged(d)) => return self.diverge(d),
-            Err(SessionError::Sink(_)) => return Ok(()),
+            Err(d) => return self.diverge(d),
         };
         if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(&s)) {
             self.send(Output::Batch(b))?;
@@ -757,8 +727,8 @@ impl Runner {
                 wall_time: self.start.elapsed().as_secs_f64(),
                 real_time_factor: (s.time - self.last_stats.1) / since.as_secs_f64(),
                 target_real_time_factor: factor,
-                steps: self.session.simulation().steps(),
-                transitions: self.session.simulation().transition_counts().total(),
+                steps: self.sim().steps(),
+                transitions: self.sim().transition_counts().total(),
                 overruns,
                 dropped_samples: dropped,
                 keeping_up: overruns == self.last_stats.2 && dropped == self.last_stats.3,

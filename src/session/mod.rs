@@ -49,14 +49,6 @@ impl<S: Sink + ?Sized> Sink for &mut S {
     }
 }
 
-/// No sink: the step alone (a shell that fans out itself).
-impl Sink for () {
-    #[inline(always)]
-    fn sample(&mut self, _: u64, _: &Sample) -> Result<(), SinkError> {
-        Ok(())
-    }
-}
-
 /// No sink, or one: `--out` not given is `None`.
 impl<S: Sink> Sink for Option<S> {
     #[inline(always)]
@@ -164,19 +156,23 @@ impl Session {
         &mut self.sim
     }
 
-    /// The current sample into `sink` (the initial state, before the first [`Session::run`]).
-    pub fn emit_current(&self, sink: &mut impl Sink) -> Result<(), SinkError> {
-        sink.sample(self.sim.steps(), &self.sim.sample())
+    /// One step alone, for a shell that fans its outputs out itself (the node, a replay): its
+    /// sample, or the divergence that ends the run (the transitions of the step are in
+    /// `simulation().step_events()`).
+    #[inline(always)]
+    pub fn advance(&mut self) -> Result<Sample, Divergence> {
+        let s = self.sim.step();
+        match self.sim.divergence() {
+            None => Ok(s),
+            Some(d) => Err(d),
+        }
     }
 
     /// One step: its transitions, then its sample, into `sink`; a state that became
     /// non-finite goes nowhere and ends the run.
     #[inline(always)]
     pub fn step(&mut self, sink: &mut impl Sink) -> Result<Sample, SessionError> {
-        let s = self.sim.step();
-        if let Some(d) = self.sim.divergence() {
-            return Err(SessionError::Diverged(d));
-        }
+        let s = self.advance().map_err(SessionError::Diverged)?;
         for e in self.sim.step_events() {
             sink.transition(e);
         }
@@ -184,13 +180,15 @@ impl Session {
         Ok(s)
     }
 
-    /// `steps` steps into `sink`; `progress(done)` every [`PROGRESS_EVERY`] steps.
+    /// The current sample (the initial state of a new session), then `steps` steps, into
+    /// `sink`; `progress(done)` every [`PROGRESS_EVERY`] steps.
     pub fn run(
         &mut self,
         steps: u64,
         sink: &mut impl Sink,
         mut progress: impl FnMut(u64),
     ) -> Result<(), SessionError> {
+        sink.sample(self.sim.steps(), &self.sim.sample())?;
         for i in 1..=steps {
             self.step(sink)?;
             if i % PROGRESS_EVERY == 0 {
@@ -227,7 +225,6 @@ mod tests {
         let mut session = Session::new(&p);
         let (mut all, mut thinned) = (Count::default(), Every::new(10, Count::default()));
         let mut both = (&mut all, &mut thinned);
-        session.emit_current(&mut both).unwrap();
         session.run(2000, &mut both, |_| {}).unwrap();
         assert_eq!(all.samples, (0..=2000).collect::<Vec<_>>());
         assert_eq!(
@@ -276,5 +273,15 @@ mod tests {
         let e = session.run(100, &mut sink, |_| {}).unwrap_err();
         assert!(matches!(e, SessionError::Sink(_)) && e.to_string() == "disk full");
         assert_eq!((sink.0, session.simulation().steps()), (7, 7));
+        // A failure on the initial sample: no step is taken.
+        let mut session = Session::new(&Parameters::default());
+        struct Refuses;
+        impl Sink for Refuses {
+            fn sample(&mut self, _: u64, _: &Sample) -> Result<(), SinkError> {
+                Err(SinkError("read-only".into()))
+            }
+        }
+        assert!(session.run(100, &mut Refuses, |_| {}).is_err());
+        assert_eq!(session.simulation().steps(), 0);
     }
 }

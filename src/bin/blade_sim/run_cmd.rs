@@ -58,6 +58,7 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
         std::fs::create_dir_all(dir).map_err(at(dir))?;
     }
     let csv_path = args.out.as_ref().map(|dir| dir.join("timeseries.csv"));
+    let csv_name = csv_path.as_deref().unwrap_or(Path::new("-"));
     let csv = match &csv_path {
         Some(path) => Some(CsvWriter::create(path).map_err(at(path))?),
         None => None,
@@ -69,10 +70,7 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     let mut sinks = (SummaryAccumulator::new(), Every::new(every, csv));
     let mut progress = StepProgress::new(steps, args.quiet);
     let start = Instant::now();
-    let run = session
-        .emit_current(&mut sinks)
-        .map_err(SessionError::from)
-        .and_then(|()| session.run(steps, &mut sinks, |i| progress.update(i)));
+    let run = session.run(steps, &mut sinks, |i| progress.update(i));
     progress.finish();
     if let Err(e) = run {
         // Nothing is left behind: the partial CSV goes, and the directory if this run made it
@@ -85,10 +83,9 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
         }
         return Err(match e {
             SessionError::Diverged(d) => CliError::Input(format!("{d}; nothing was written")),
-            SessionError::Sink(e) => CliError::Failure(format!(
-                "{}: {e}; nothing was written",
-                csv_path.as_deref().unwrap_or(Path::new("-")).display()
-            )),
+            SessionError::Sink(e) => {
+                CliError::Failure(format!("{}: {e}; nothing was written", csv_name.display()))
+            }
         });
     }
     let (acc, csv) = (sinks.0, sinks.1.inner);
@@ -115,8 +112,7 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     }
     match (&args.out, csv) {
         (Some(dir), Some(w)) => {
-            w.finish()
-                .map_err(at(csv_path.as_deref().unwrap_or(Path::new("-"))))?;
+            w.finish().map_err(at(csv_name))?;
             let summary_path = dir.join("summary.json");
             write_summary(&summary_path, &summary).map_err(at(&summary_path))?;
             let params_path = dir.join("parameters.yaml");
