@@ -294,7 +294,8 @@ impl Parameters {
         }
     }
 
-    /// Checks every parameter's rule and the rules between parameters.
+    /// Checks every parameter's rule and the rules between parameters of a run (the rules of
+    /// publishing are [`Parameters::validate_publishing`]'s).
     pub fn validate(&self) -> Result<(), ConfigErrors> {
         let mut errors: Vec<ConfigError> = PARAMETERS
             .iter()
@@ -468,8 +469,8 @@ impl Parameters {
         self.validate_publishing()
     }
 
-    /// The rules between parameters that [`Parameters::validate`] applies to `name`, in words
-    /// (empty if none): what ROS 2 calls a parameter's `additional_constraints`.
+    /// The rules between parameters that [`Parameters::validate`] and
+    /// [`Parameters::validate_publishing`] apply to `name`, in words (empty if none): what ROS 2 calls a parameter's `additional_constraints`.
     pub fn constraints(name: &str) -> String {
         match name {
             "damper.mass" => "must be < damper.equivalent_mass (m3 is part of m2, eq. 5)",
