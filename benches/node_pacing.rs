@@ -87,7 +87,7 @@ impl Rec {
             return None;
         }
         let dir = tempfile::tempdir().expect("temp dir");
-        let topics = recorder::bag_topics(|n| format!("/{}", n.trim_start_matches('/')));
+        let topics = blade_dynamics::bag::node_topics(blade_dynamics::bag::root_namespace);
         let (rec, sink) =
             recorder::Recorder::start(&dir.path().join("bag"), topics, None).expect("bag");
         let (reply, _) = tokio::sync::oneshot::channel();

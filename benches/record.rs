@@ -9,11 +9,11 @@
 //!
 //! The cost of recording to the node's real-time margin is in `node_pacing`.
 
-use blade_dynamics::bag::BagWriter;
+use blade_dynamics::bag::{BagWriter, OutputWriter, node_topics, root_namespace};
 use blade_dynamics::config::Parameters;
 use blade_dynamics::integrator::Simulation;
-use blade_dynamics::node::recorder::{BagSink, bag_topics};
-use blade_dynamics::node::runner::{Batch, Output};
+use blade_dynamics::session::Batch;
+use blade_dynamics::topics::Output;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
 /// One simulated second of outputs: state every `publish_every` steps, batches of `len`
@@ -48,7 +48,7 @@ fn outputs(every: usize, len: usize, publish_every: usize) -> (Vec<Output>, u64)
 }
 
 fn bench(c: &mut Criterion) {
-    let topics = bag_topics(|n| format!("/{}", n.trim_start_matches('/')));
+    let topics = node_topics(root_namespace);
     let mut g = c.benchmark_group("record");
     g.sample_size(20);
     for (name, every, len) in [("batch_10kHz", 5, 100), ("every_step", 1, 500)] {
@@ -58,7 +58,7 @@ fn bench(c: &mut Criterion) {
             b.iter_with_large_drop(|| {
                 let dir = tempfile::tempdir().expect("temp dir");
                 let w = BagWriter::create(&dir.path().join("bag"), topics.clone()).expect("bag");
-                let mut sink = BagSink::new(w);
+                let mut sink = OutputWriter::new(w);
                 for o in &outs {
                     sink.write(o).expect("write");
                 }

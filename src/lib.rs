@@ -19,3 +19,4 @@ pub mod output;
 pub mod report;
 pub mod session;
 pub mod summary;
+pub mod topics;

@@ -325,9 +325,11 @@ pub fn field(x: f64) -> String {
     }
 }
 
-/// `timeseries.csv`: every sample it is given (thin it with `session::Every`).
+/// `timeseries.csv`: every sample it is given (thin it with `session::Every`); an error names
+/// the file.
 impl crate::session::Sink for CsvWriter {
     fn sample(&mut self, _step: u64, s: &Sample) -> Result<(), crate::session::SinkError> {
-        self.write(s).map_err(Into::into)
+        self.write(s)
+            .map_err(|e| crate::session::SinkError(format!("{}: {e}", self.path.display())))
     }
 }

@@ -272,7 +272,7 @@ fn record_runner(
             ("disc.profile", &Value::String("constant".into())),
         ])
         .unwrap();
-    let topics = recorder::bag_topics(|n| format!("/{}", n.trim_start_matches('/')));
+    let topics = blade_dynamics::bag::node_topics(blade_dynamics::bag::root_namespace);
     let (rec, sink) = recorder::Recorder::start(bag, topics, None).unwrap();
     let (cmd, queue) = runner::command_queue();
     let (reply, _) = tokio::sync::oneshot::channel();
@@ -360,4 +360,57 @@ fn the_last_run_of_a_bag_with_resets_is_read_alone() {
     });
     let e = blade_dynamics::bag::run::read_run(&empty, None, None).unwrap_err();
     assert!(e.to_string().contains("fewer than two samples"), "{e}");
+}
+
+/// `run --out --bag` is one run into both: a bag that reaches `record.max_size` ends there
+/// whole, with a warning, while the CSV holds the whole run; the bag is read up to its end.
+#[test]
+fn an_offline_bag_at_its_size_limit_ends_whole_and_the_run_goes_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bag, run) = (dir.path().join("bag"), dir.path().join("run"));
+    let out = blade_sim(&[
+        "run",
+        "-q",
+        "--bag",
+        path(&bag),
+        "--out",
+        path(&run),
+        "-p",
+        "simulation.duration:=1.0",
+        "-p",
+        "record.max_size:=300000",
+    ]);
+    let stderr = text(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("size limit of 300000 bytes") && stderr.contains("up to there"),
+        "{stderr}"
+    );
+    let series = read_timeseries(&run.join("timeseries.csv")).unwrap();
+    assert!((series.time(series.len() - 1) - 1.0).abs() < 1e-9);
+    let meta = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();
+    let m = blade_dynamics::bag::BagMetadata::parse(&meta).unwrap();
+    let end = m.duration_ns as f64 * 1e-9;
+    assert!(
+        end > 0.05 && end < 0.9,
+        "the bag covers {end} s of the 1 s run"
+    );
+    // Read whole (no cut chunk), from t = 0, and replayed exactly.
+    let r = blade_dynamics::bag::run::read_run(&bag, None, None).unwrap();
+    assert!(
+        r.record.start_time.abs() < 1e-9,
+        "starts at {}",
+        r.record.start_time
+    );
+    assert!(r.report.read.truncated.is_empty(), "{:?}", r.report);
+    assert!(
+        r.report.replayed && r.report.warnings.is_empty(),
+        "{:?}",
+        r.report
+    );
+    assert!(
+        r.record.len() > 1000 && r.record.len() < 9000,
+        "{} samples",
+        r.record.len()
+    );
 }

@@ -27,8 +27,8 @@ use blade_dynamics::node::msg::{
     SimulationState, SimulationStats, SimulatorFeatures, StepSimulation, Trigger, WrenchStamped,
     concatenated_definition,
 };
-use blade_dynamics::node::topics::PUBLISHED;
 use blade_dynamics::session::EventKind;
+use blade_dynamics::topics::PUBLISHED;
 use serde::Deserialize;
 use serde_json::{Value as Json, json};
 use serde_reflection::{ContainerFormat, Format, Registry, Tracer, TracerConfig};

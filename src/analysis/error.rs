@@ -8,6 +8,10 @@ pub enum AnalysisError {
     /// The simulation's state became non-finite: there is nothing to analyse.
     #[error("{0}")]
     Diverged(crate::integrator::Divergence),
+    /// A sink of the run refused a sample (the in-memory record and summary never do; a sink
+    /// a caller adds may).
+    #[error("{0}")]
+    Sink(#[from] crate::session::SinkError),
     /// The record ends before the disc reaches its working speed.
     #[error(
         "the record ends at {end} s, before the disc reaches its working speed (the spin-up ends \

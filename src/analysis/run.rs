@@ -138,8 +138,7 @@ pub fn simulate(
     match run {
         Ok(()) => {}
         Err(SessionError::Diverged(d)) => return Err(AnalysisError::Diverged(d)),
-        // The summary and the record take every sample.
-        Err(SessionError::Sink(e)) => unreachable!("an in-memory sink failed: {e}"),
+        Err(SessionError::Sink(e)) => return Err(AnalysisError::Sink(e)),
     }
     let (acc, recorder) = (sinks.0, sinks.1.inner);
     let sim = session.simulation();

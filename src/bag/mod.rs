@@ -1,5 +1,6 @@
-//! rosbag2 directories in MCAP storage: a writer (the node's recorder and `blade_sim run
-//! --bag`) and a reader (`blade_sim analyze BAG_DIR`).
+//! rosbag2 directories in MCAP storage: a writer ([`BagWriter`]; the run's outputs as the
+//! node's topics, [`OutputWriter`], for the node's recorder; a session recorded as the node
+//! would, [`Recording`], for `blade_sim run --bag`) and a reader (`blade_sim analyze BAG_DIR`).
 //!
 //! A bag is a directory holding `metadata.yaml` and `<dir name>_0.mcap`, as `ros2 bag record
 //! -s mcap` leaves it: MCAP profile `ros2`, one `ros2msg` schema per type with the `.msg`
@@ -14,9 +15,11 @@
 //! a killed recorder leaves it), and a bare `.mcap` file.
 
 mod metadata;
+pub mod record;
 pub mod run;
 
 pub use metadata::{BagMetadata, FileInfo, TopicInfo};
+pub use record::{OutputWriter, Recorded, Recording, node_topics, root_namespace};
 
 use std::collections::BTreeMap;
 use std::fs::File;

@@ -25,23 +25,7 @@ pub const THROTTLE_PERIOD: Duration = Duration::from_secs(1);
 /// A throttling key: what kind of line (`rejected`, `accepted`, ...) and about what.
 pub type Key = (&'static str, &'static str);
 
-/// How severe a line is (the `/rosout` level).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Level {
-    /// Information.
-    Info,
-    /// A warning: something refused or not keeping up; the simulation goes on.
-    Warn,
-    /// An error: the simulation cannot go on as it was (it diverged).
-    Error,
-}
-
-impl Level {
-    /// Warn if `warn`, else Info.
-    pub fn warn_if(warn: bool) -> Self {
-        if warn { Level::Warn } else { Level::Info }
-    }
-}
+pub use crate::topics::Level;
 
 /// One line for the log task.
 #[derive(Debug)]

@@ -35,12 +35,13 @@ pub mod ros_args;
 pub mod runner;
 pub mod security;
 pub mod services;
-pub mod topics;
 pub mod type_description_service;
 pub mod type_hash;
 
 use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
 use crate::model::Excitation;
+use crate::topics::{self, Message};
+pub use crate::topics::{LATCHED_DEPTH, blade_state, blade_state_batch};
 use futures::StreamExt;
 use msg::{
     BladeState, BladeStateBatch, Clock, DdsTypeName, DiscSpeedCommand, ExcitationCommand, Float64,
@@ -61,8 +62,6 @@ use runner::{Command, Output};
 use services::Control;
 use std::sync::{Arc, Mutex};
 use thiserror::Error;
-use topics::Message;
-pub use topics::{blade_state, blade_state_batch};
 
 /// Default node name.
 pub const NODE_NAME: &str = "blade_node";
@@ -260,7 +259,9 @@ pub fn check_parameter_set(
 
 fn qos() -> QosProfile {
     QosProfile::publisher_default()
-        .history(History::KeepLast { depth: 10 })
+        .history(History::KeepLast {
+            depth: topics::VOLATILE_DEPTH,
+        })
         .durability(Durability::Volatile)
 }
 
@@ -342,9 +343,6 @@ fn latched_publisher<M: RosMessage>(
     node.create_publisher(&topic, Some(latched_qos()))
         .map_err(dds)
 }
-
-/// History a late subscriber of `events` gets.
-pub const LATCHED_DEPTH: usize = 1000;
 
 fn latched_qos() -> QosProfile {
     QosProfile::publisher_default()
@@ -603,7 +601,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let mut controller = services::Controller::new(
         cmd_tx.clone(),
         Arc::clone(&shared),
-        recorder::bag_topics(|n| cfg.resolve(n)),
+        crate::bag::node_topics(|n| cfg.resolve(n)),
         cfg.fqn(),
         cfg.record_dir.clone(),
         Box::new(move |warn, text| {

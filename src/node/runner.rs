@@ -1,16 +1,19 @@
-//! The simulation thread of the node: steps the core, applies commands at the next step, picks
-//! the samples to publish (rates in simulated time, so the stream is the same sample for
-//! sample at any pacing), paces against the wall clock, and hands outputs to the publisher
-//! through a bounded queue. It never waits on the network: when paced and the queue is full, a
+//! The simulation thread of the node: steps the session into the node's sink (the
+//! [`Fanout`]), applies commands at the next step, picks the samples to publish (the
+//! [`StreamRates`], in simulated time, so the stream is the same sample for sample at any
+//! pacing), paces against the wall clock, and hands outputs to the publisher through a bounded
+//! queue. It never waits on the network: when paced and the queue is full, a
 //! sample is dropped and counted; only as fast as possible (real_time_factor 0) does it wait
 //! for the publisher, which is then the pace.
 
 use super::msg::{Header, SimulationStats, Time};
-use crate::config::Parameters;
-use crate::integrator::{Divergence, Sample};
+use crate::config::{NodeParams, Parameters};
+use crate::integrator::{Divergence, Sample, Simulation, TransitionEvent};
 use crate::model::Excitation;
 pub use crate::session::{Batch, Event, EventKind, apply_physics};
-use crate::session::{Batcher, History, MAX_HISTORY, Session};
+use crate::session::{Batcher, History, MAX_HISTORY, Session, SessionError, Sink, SinkError};
+pub use crate::topics::Output;
+use crate::topics::{Level, StreamRates};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError as StdTrySendError};
 use std::sync::{Arc, Mutex};
@@ -174,31 +177,6 @@ pub fn command_queue() -> (CommandSender, CommandQueue) {
     )
 }
 
-/// What the simulation thread hands to the publisher (and to a recording).
-#[derive(Debug, Clone)]
-pub enum Output {
-    /// A sample at `publish_rate`; `clock` says whether `/clock` goes out with it.
-    State {
-        /// The sample.
-        sample: Sample,
-        /// Publish `/clock` too.
-        clock: bool,
-    },
-    /// A full batch (or the partial one before a reset or the end of a recording).
-    Batch(Batch),
-    /// Pacing statistics.
-    Stats(SimulationStats),
-    /// A change to the simulation.
-    Event(Box<Event>),
-    /// A line for `/rosout`: its level and text.
-    Log(super::log::Level, String),
-}
-
-/// Whole steps between two events at `rate` (Hz) of simulated time, at least 1.
-fn steps_per(rate: f64, step: f64) -> u64 {
-    ((1.0 / (rate * step)).round() as u64).max(1)
-}
-
 /// The most publication instants the node sends back to back when it is late: half the
 /// default subscription depth of 10 (rclpy, rclcpp), so that a subscriber that takes one
 /// message per period loses nothing to a catch-up.
@@ -274,22 +252,238 @@ struct Recording {
     batcher: Option<Batcher>,
 }
 
-/// The simulation thread's state.
-struct Runner {
-    params: Parameters,
-    session: Session,
+/// The node's sink: what one step of the session becomes (batches, the recording's batches,
+/// the published states with pacing and stats), handed to the publisher and the recording.
+struct Fanout {
     h: f64,
-    publish_every: u64,
+    node: NodeParams,
+    rates: StreamRates,
     to_publish: u64,
-    batch_every: u64,
-    batch_len: usize,
     batcher: Option<Batcher>,
+    recording: Option<Recording>,
     pacing: Pacing,
+    /// Wait for the wall clock at publication instants (not while stepping on request).
+    paced: bool,
     dropped: u64,
+    /// Transitions the session reported since the last start or reset.
+    transitions: u64,
     start: Instant,
     last_stats: (Instant, f64, u64, u64),
     out: Sender<Output>,
-    recording: Option<Recording>,
+    /// Outputs the publisher could not deliver ([`CommandSender::count_undelivered`]).
+    undelivered: Arc<AtomicU64>,
+}
+
+/// The publisher has gone: the thread ends.
+const PUBLISHER_GONE: &str = "the publisher has ended";
+
+impl Fanout {
+    fn new(p: &Parameters, sim: &Simulation, out: Sender<Output>, queue: &CommandQueue) -> Self {
+        let rates = StreamRates::of(p);
+        let h = p.integration.step;
+        Self {
+            h,
+            node: p.node.clone(),
+            rates,
+            to_publish: rates.publish_every,
+            batcher: p.batch.enabled.then(|| rates.batcher(h, sim)),
+            recording: None,
+            pacing: Pacing::new(p.node.real_time_factor, 0.0),
+            paced: true,
+            dropped: 0,
+            transitions: 0,
+            start: Instant::now(),
+            last_stats: (Instant::now(), 0.0, 0, 0),
+            out,
+            undelivered: Arc::clone(&queue.undelivered),
+        }
+    }
+
+    /// Back to t = 0 (a reset, `sim` being the new simulation): new batches, the publication
+    /// grid from 0, the pacing anchored at 0.
+    fn reset(&mut self, batch_enabled: bool, sim: &Simulation) {
+        self.batcher = batch_enabled.then(|| self.rates.batcher(self.h, sim));
+        if let Some(every_step) = self.recording.as_ref().map(|r| r.every_step) {
+            let batcher = self.recording_batcher(every_step, sim);
+            if let Some(r) = self.recording.as_mut() {
+                r.batcher = batcher;
+            }
+        }
+        self.to_publish = self.rates.publish_every;
+        self.transitions = 0;
+        self.re_anchor(0.0);
+    }
+
+    /// The pacing starts again from simulated time `t` (its overruns kept).
+    fn re_anchor(&mut self, t: f64) {
+        self.pacing = Pacing {
+            overruns: self.pacing.overruns,
+            ..Pacing::new(self.node.real_time_factor, t)
+        };
+    }
+
+    /// New live parameters (those of the node and `publish_rate`) after `steps` steps.
+    fn set_parameters(&mut self, p: &Parameters, steps: u64, t: f64) {
+        let rtf_changed = p.node.real_time_factor != self.node.real_time_factor;
+        self.node = p.node.clone();
+        if rtf_changed {
+            self.re_anchor(t);
+        }
+        let every = StreamRates::of(p).publish_every;
+        if every != self.rates.publish_every {
+            self.rates.publish_every = every;
+            self.to_publish = every - steps % every;
+        }
+    }
+
+    /// Hands `o` to the publisher (and the recording); `Err` once the publisher is gone.
+    fn send(&mut self, o: Output) -> Result<(), Ended> {
+        if let Some(r) = &self.recording {
+            let to_record = match &o {
+                Output::Batch(_) => r.batcher.is_none(),
+                Output::Log(..) => false,
+                _ => true,
+            };
+            if to_record && r.sink.send(o.clone()).is_err() {
+                // The recorder ended (it reports why itself); the simulation goes on.
+                self.recording = None;
+            }
+        }
+        match self.out.try_send(o) {
+            Ok(()) => Ok(()),
+            // As fast as possible: wait for the publisher (the slow path, taken only when full).
+            Err(TrySendError::Full(o)) if self.node.real_time_factor <= 0.0 => {
+                self.out.blocking_send(o).map_err(|_| Ended)
+            }
+            Err(TrySendError::Full(_)) => {
+                self.dropped += 1;
+                Ok(())
+            }
+            Err(TrySendError::Closed(_)) => Err(Ended),
+        }
+    }
+
+    /// The batcher of a recording that needs its own (every step, or nothing published),
+    /// starting at the current step and with the current sample when it is on its grid, so
+    /// that a recording from t = 0 holds the initial state as `blade_sim run` writes it.
+    fn recording_batcher(&self, every_step: bool, sim: &Simulation) -> Option<Batcher> {
+        self.rates
+            .recording_batcher(every_step, self.batcher.is_some(), self.h, sim)
+    }
+
+    /// The partial batch so far, to the recording: its own, or a copy of the published one.
+    fn flush_recording_batch(&mut self) {
+        let Some(r) = self.recording.as_mut() else {
+            return;
+        };
+        let partial = match r.batcher.as_mut() {
+            Some(b) => b.take(),
+            None => self
+                .batcher
+                .as_ref()
+                .map(|b| b.current().clone())
+                .unwrap_or_default(),
+        };
+        if !partial.samples.is_empty() && r.sink.send(Output::Batch(partial)).is_err() {
+            self.recording = None;
+        }
+    }
+
+    fn stop_recording(&mut self) {
+        self.flush_recording_batch();
+        self.recording = None;
+    }
+
+    /// A publication instant: waits for the wall clock when paced, then the state and, at
+    /// `stats_rate` of wall time, the stats.
+    #[inline(never)]
+    fn publish(&mut self, step: u64, s: Sample) -> Result<(), Ended> {
+        let factor = self.node.real_time_factor;
+        if self.paced {
+            self.pacing.wait_for(
+                s.time,
+                Duration::from_secs_f64(
+                    self.rates.publish_every as f64 * self.h / factor.max(1e-9),
+                ),
+            );
+        }
+        self.send(Output::State {
+            sample: s,
+            clock: self.node.publish_clock,
+        })?;
+        let since = self.last_stats.0.elapsed();
+        if since.as_secs_f64() * self.node.stats_rate >= 1.0 {
+            let (overruns, dropped) = (
+                self.pacing.overruns,
+                self.dropped + self.undelivered.load(Ordering::Relaxed),
+            );
+            let stats = SimulationStats {
+                header: Header {
+                    stamp: Time::from_seconds(s.time),
+                    frame_id: "disc".into(),
+                },
+                simulated_time: s.time,
+                wall_time: self.start.elapsed().as_secs_f64(),
+                real_time_factor: (s.time - self.last_stats.1) / since.as_secs_f64(),
+                target_real_time_factor: factor,
+                steps: step,
+                transitions: self.transitions,
+                overruns,
+                dropped_samples: dropped,
+                keeping_up: overruns == self.last_stats.2 && dropped == self.last_stats.3,
+            };
+            if !stats.keeping_up && self.paced {
+                let text = format!(
+                    "not keeping up: {} late publication instants and {} dropped samples in the last {:.1} s (real_time_factor {factor})",
+                    overruns - self.last_stats.2,
+                    dropped - self.last_stats.3,
+                    since.as_secs_f64()
+                );
+                self.send(Output::Log(Level::Warn, text))?;
+            }
+            self.last_stats = (Instant::now(), s.time, overruns, dropped);
+            self.send(Output::Stats(stats))?;
+        }
+        Ok(())
+    }
+}
+
+impl Sink for Fanout {
+    #[inline(always)]
+    fn sample(&mut self, step: u64, s: &Sample) -> Result<(), SinkError> {
+        let gone = |_: Ended| SinkError(PUBLISHER_GONE.into());
+        if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(s)) {
+            self.send(Output::Batch(b)).map_err(gone)?;
+        }
+        if let Some(r) = self.recording.as_mut()
+            && let Some(b) = r.batcher.as_mut().and_then(|b| b.push(s))
+            && r.sink.send(Output::Batch(b)).is_err()
+        {
+            self.recording = None;
+        }
+        self.to_publish -= 1;
+        if self.to_publish == 0 {
+            self.to_publish = self.rates.publish_every;
+            self.publish(step, *s).map_err(gone)?;
+        }
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn transition(&mut self, _event: &TransitionEvent) {
+        self.transitions += 1;
+    }
+}
+
+/// The simulation thread's state: the session, its history and the commands' effects; what
+/// a step becomes is the [`Fanout`]'s.
+struct Runner {
+    /// The thread's parameters: each change arrives whole ([`Command::Parameters`]) from the
+    /// node's one owner.
+    params: Parameters,
+    session: Session,
+    h: f64,
+    fan: Fanout,
     /// Events since the last start or reset: a recording begins with them, so that it can be
     /// replayed from t = 0.
     history: History,
@@ -297,8 +491,6 @@ struct Runner {
     paused: bool,
     /// What [`CommandSender::paused`] reads, set before a pause or resume is answered.
     paused_flag: Arc<AtomicBool>,
-    /// Outputs the publisher could not deliver ([`CommandSender::count_undelivered`]).
-    undelivered: Arc<AtomicU64>,
     /// The state became non-finite: paused until a reset ([`CommandSender::diverged`]).
     diverged: Option<Divergence>,
     diverged_shared: Arc<Mutex<Option<Divergence>>>,
@@ -309,35 +501,17 @@ struct Ended;
 
 impl Runner {
     fn new(params: Parameters, out: Sender<Output>, queue: &CommandQueue) -> Self {
-        let h = params.integration.step;
-        let publish_every = steps_per(params.node.publish_rate, h);
-        let batch_every = steps_per(params.batch.sample_rate, h);
-        let batch_len = ((params.batch.period * params.batch.sample_rate).round() as usize).max(1);
         let session = Session::new(&params);
-        let sim = session.simulation();
+        let fan = Fanout::new(&params, session.simulation(), out, queue);
         Self {
-            batcher: params
-                .batch
-                .enabled
-                .then(|| Batcher::starting_at(batch_every, batch_len, h, sim)),
-            pacing: Pacing::new(params.node.real_time_factor, 0.0),
+            h: params.integration.step,
             params,
             session,
-            h,
-            publish_every,
-            to_publish: publish_every,
-            batch_every,
-            batch_len,
-            dropped: 0,
-            start: Instant::now(),
-            last_stats: (Instant::now(), 0.0, 0, 0),
-            out,
-            recording: None,
+            fan,
             history: History::default(),
             events: 0,
             paused: false,
             paused_flag: Arc::clone(&queue.paused),
-            undelivered: Arc::clone(&queue.undelivered),
             diverged: None,
             diverged_shared: Arc::clone(&queue.diverged),
         }
@@ -355,13 +529,13 @@ impl Runner {
         self.set_paused(true);
         self.event(EventKind::Pause, None)?;
         self.send(Output::Log(
-            super::log::Level::Error,
+            Level::Error,
             format!("{d}; paused: change the parameters and reset (the reset service) to go on"),
         ))
     }
 
     /// The simulation being run.
-    fn sim(&self) -> &crate::integrator::Simulation {
+    fn sim(&self) -> &Simulation {
         self.session.simulation()
     }
 
@@ -373,30 +547,7 @@ impl Runner {
 
     /// Hands `o` to the publisher (and the recording); `Err` once the publisher is gone.
     fn send(&mut self, o: Output) -> Result<(), Ended> {
-        if let Some(r) = &self.recording {
-            let to_record = match &o {
-                Output::Batch(_) => r.batcher.is_none(),
-                Output::Log(..) => false,
-                _ => true,
-            };
-            if to_record && r.sink.send(o.clone()).is_err() {
-                // The recorder ended (it reports why itself); the simulation goes on.
-                self.recording = None;
-            }
-        }
-        let factor = self.params.node.real_time_factor;
-        match self.out.try_send(o) {
-            Ok(()) => Ok(()),
-            // As fast as possible: wait for the publisher (the slow path, taken only when full).
-            Err(TrySendError::Full(o)) if factor <= 0.0 => {
-                self.out.blocking_send(o).map_err(|_| Ended)
-            }
-            Err(TrySendError::Full(_)) => {
-                self.dropped += 1;
-                Ok(())
-            }
-            Err(TrySendError::Closed(_)) => Err(Ended),
-        }
+        self.fan.send(o)
     }
 
     fn event(&mut self, kind: EventKind, disc_speed: Option<(f64, f64)>) -> Result<(), Ended> {
@@ -451,17 +602,8 @@ impl Runner {
                 let p = *p;
                 let physics_changed =
                     apply_physics(self.session.simulation_mut(), &self.params, &p);
-                if p.node.real_time_factor != self.params.node.real_time_factor {
-                    self.pacing = Pacing {
-                        overruns: self.pacing.overruns,
-                        ..Pacing::new(p.node.real_time_factor, self.sim().time())
-                    };
-                }
-                let every = steps_per(p.node.publish_rate, self.h);
-                if every != self.publish_every {
-                    self.publish_every = every;
-                    self.to_publish = every - self.sim().steps() % every;
-                }
+                let (steps, t) = (self.sim().steps(), self.sim().time());
+                self.fan.set_parameters(&p, steps, t);
                 self.params = p;
                 if physics_changed {
                     self.event(EventKind::Parameters, None)?;
@@ -530,32 +672,20 @@ impl Runner {
             }
             Command::Reset(reply) => {
                 // The samples so far are data: the partial batch goes out before the reset.
-                if let Some(b) = self.batcher.as_mut().map(Batcher::take)
+                if let Some(b) = self.fan.batcher.as_mut().map(Batcher::take)
                     && !b.samples.is_empty()
                 {
                     self.send(Output::Batch(b))?;
                 }
-                self.flush_recording_batch()?;
+                self.fan.flush_recording_batch();
                 self.session = Session::new(&self.params);
                 self.diverged = None;
                 *self
                     .diverged_shared
                     .lock()
                     .unwrap_or_else(|p| p.into_inner()) = None;
-                self.batcher = self.params.batch.enabled.then(|| {
-                    Batcher::starting_at(self.batch_every, self.batch_len, self.h, self.sim())
-                });
-                if let Some(every_step) = self.recording.as_ref().map(|r| r.every_step) {
-                    let batcher = self.recording_batcher(every_step);
-                    if let Some(r) = self.recording.as_mut() {
-                        r.batcher = batcher;
-                    }
-                }
-                self.to_publish = self.publish_every;
-                self.pacing = Pacing {
-                    overruns: self.pacing.overruns,
-                    ..Pacing::new(self.params.node.real_time_factor, 0.0)
-                };
+                self.fan
+                    .reset(self.params.batch.enabled, self.session.simulation());
                 self.event(EventKind::Reset, None)?;
                 let sample = self.sim().sample();
                 self.send(Output::State {
@@ -572,7 +702,7 @@ impl Runner {
                 every_step,
                 reply,
             } => {
-                self.stop_recording()?;
+                self.stop_recording();
                 // The history first, so the recording replays from t = 0.
                 let complete = self.history.complete();
                 for e in complete.unwrap_or_default() {
@@ -586,8 +716,10 @@ impl Runner {
                     sample: self.sim().sample(),
                     clock: true,
                 });
-                let batcher = self.recording_batcher(every_step);
-                self.recording = Some(Recording {
+                let batcher = self
+                    .fan
+                    .recording_batcher(every_step, self.session.simulation());
+                self.fan.recording = Some(Recording {
                     sink,
                     every_step,
                     batcher,
@@ -608,8 +740,8 @@ impl Runner {
                 );
             }
             Command::StopRecording(reply) => {
-                let was = self.recording.is_some();
-                self.stop_recording()?;
+                let was = self.fan.recording.is_some();
+                self.stop_recording();
                 Self::reply(
                     reply,
                     if was {
@@ -627,131 +759,25 @@ impl Runner {
         self.paused = paused;
         self.paused_flag.store(paused, Ordering::Release);
         if !paused {
-            self.pacing = Pacing {
-                overruns: self.pacing.overruns,
-                ..Pacing::new(self.params.node.real_time_factor, self.sim().time())
-            };
+            let t = self.sim().time();
+            self.fan.re_anchor(t);
         }
     }
 
-    /// The batcher of a recording that needs its own (every step, or nothing published),
-    /// starting at the current step and with the current sample when it is on its grid, so
-    /// that a recording from t = 0 holds the initial state as `blade_sim run` writes it.
-    fn recording_batcher(&self, every_step: bool) -> Option<Batcher> {
-        if !every_step && self.batcher.is_some() {
-            return None;
-        }
-        let (every, len) = if every_step {
-            (1, r_len(&self.params))
-        } else {
-            (self.batch_every, self.batch_len)
-        };
-        Some(Batcher::starting_at(every, len, self.h, self.sim()))
+    fn stop_recording(&mut self) {
+        self.fan.stop_recording();
     }
 
-    /// The partial batch so far, to the recording: its own, or a copy of the published one.
-    fn flush_recording_batch(&mut self) -> Result<(), Ended> {
-        let Some(r) = self.recording.as_mut() else {
-            return Ok(());
-        };
-        let partial = match r.batcher.as_mut() {
-            Some(b) => b.take(),
-            None => self
-                .batcher
-                .as_ref()
-                .map(|b| b.current().clone())
-                .unwrap_or_default(),
-        };
-        if !partial.samples.is_empty() && r.sink.send(Output::Batch(partial)).is_err() {
-            self.recording = None;
-        }
-        Ok(())
-    }
-
-    fn stop_recording(&mut self) -> Result<(), Ended> {
-        self.flush_recording_batch()?;
-        self.recording = None;
-        Ok(())
-    }
-
-    /// One integration step with its outputs; `paced` waits for the wall clock.
+    /// One integration step into the fan-out; `paced` waits for the wall clock.
     #[inline(always)]
     fn step(&mut self, paced: bool) -> Result<(), Ended> {
-        // The session's step (with its divergence check); the fan-out below is the node's.
-        let s = match self.session.advance() {
-            Ok(s) => s,
-            Err(d) => return self.diverge(d),
-        };
-        if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(&s)) {
-            self.send(Output::Batch(b))?;
+        self.fan.paced = paced;
+        match self.session.step(&mut self.fan) {
+            Ok(_) => Ok(()),
+            Err(SessionError::Diverged(d)) => self.diverge(d),
+            Err(SessionError::Sink(_)) => Err(Ended),
         }
-        if let Some(r) = self.recording.as_mut()
-            && let Some(b) = r.batcher.as_mut().and_then(|b| b.push(&s))
-            && r.sink.send(Output::Batch(b)).is_err()
-        {
-            self.recording = None;
-        }
-        self.to_publish -= 1;
-        if self.to_publish == 0 {
-            self.to_publish = self.publish_every;
-            self.publish(s, paced)?;
-        }
-        Ok(())
     }
-
-    #[inline(never)]
-    fn publish(&mut self, s: Sample, paced: bool) -> Result<(), Ended> {
-        let factor = self.params.node.real_time_factor;
-        if paced {
-            self.pacing.wait_for(
-                s.time,
-                Duration::from_secs_f64(self.publish_every as f64 * self.h / factor.max(1e-9)),
-            );
-        }
-        self.send(Output::State {
-            sample: s,
-            clock: self.params.node.publish_clock,
-        })?;
-        let since = self.last_stats.0.elapsed();
-        if since.as_secs_f64() * self.params.node.stats_rate >= 1.0 {
-            let (overruns, dropped) = (
-                self.pacing.overruns,
-                self.dropped + self.undelivered.load(Ordering::Relaxed),
-            );
-            let stats = SimulationStats {
-                header: Header {
-                    stamp: Time::from_seconds(s.time),
-                    frame_id: "disc".into(),
-                },
-                simulated_time: s.time,
-                wall_time: self.start.elapsed().as_secs_f64(),
-                real_time_factor: (s.time - self.last_stats.1) / since.as_secs_f64(),
-                target_real_time_factor: factor,
-                steps: self.sim().steps(),
-                transitions: self.sim().transition_counts().total(),
-                overruns,
-                dropped_samples: dropped,
-                keeping_up: overruns == self.last_stats.2 && dropped == self.last_stats.3,
-            };
-            if !stats.keeping_up && paced {
-                let text = format!(
-                    "not keeping up: {} late publication instants and {} dropped samples in the last {:.1} s (real_time_factor {factor})",
-                    overruns - self.last_stats.2,
-                    dropped - self.last_stats.3,
-                    since.as_secs_f64()
-                );
-                self.send(Output::Log(super::log::Level::Warn, text))?;
-            }
-            self.last_stats = (Instant::now(), s.time, overruns, dropped);
-            self.send(Output::Stats(stats))?;
-        }
-        Ok(())
-    }
-}
-
-/// Samples per recorded batch when every step is recorded: one batch period.
-fn r_len(p: &Parameters) -> usize {
-    ((p.batch.period / p.integration.step).round() as usize).max(1)
 }
 
 /// Runs the simulation until [`Command::Stop`] or until the publisher goes away.
@@ -811,7 +837,7 @@ pub fn run_until(
         }
     })();
     // Whatever ends the thread, a recording gets its partial batch.
-    let _ = r.stop_recording();
+    r.stop_recording();
     result.is_ok()
 }
 
@@ -909,7 +935,7 @@ mod tests {
                     Output::Log(_, text) if text.contains("lets go of them") => warnings += 1,
                     Output::Event(e) if e.kind == EventKind::DiscSpeed => {
                         assert!(e.parameters.is_none());
-                        assert_eq!(super::super::topics::simulation_event(&e).parameters, "");
+                        assert_eq!(crate::topics::simulation_event(&e).parameters, "");
                     }
                     _ => {}
                 }

@@ -28,7 +28,7 @@ pub trait Sink {
 }
 
 /// A sink that cannot take more (a write failed); the run ends with it.
-#[derive(Debug, Error)]
+#[derive(Debug, Clone, PartialEq, Error)]
 #[error("{0}")]
 pub struct SinkError(pub String);
 

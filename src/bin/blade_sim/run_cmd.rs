@@ -4,6 +4,7 @@
 use crate::CliError;
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::StepProgress;
+use blade_dynamics::bag::Recording;
 use blade_dynamics::config::Parameters;
 use blade_dynamics::output::{CsvWriter, write_text};
 use blade_dynamics::session::{Every, Session, SessionError};
@@ -64,31 +65,39 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
         None => None,
     };
     let mut session = Session::new(params);
+    let bag = match &args.bag {
+        Some(dir) => Some(
+            Recording::create(dir, params, session.simulation())
+                .map_err(|e| CliError::Failure(format!("--bag: {e}")))?,
+        ),
+        None => None,
+    };
     let steps = params.steps();
     let every = params.integration.output_every.max(1) as u64;
-    // One run into the summary and, thinned to every output_every-th step, the CSV.
-    let mut sinks = (SummaryAccumulator::new(), Every::new(every, csv));
+    // One run into the summary, the CSV (every output_every-th step) and the bag.
+    let mut sinks = (SummaryAccumulator::new(), (Every::new(every, csv), bag));
     let mut progress = StepProgress::new(steps, args.quiet);
     let start = Instant::now();
     let run = session.run(steps, &mut sinks, |i| progress.update(i));
     progress.finish();
+    let (acc, (csv, bag)) = (sinks.0, (sinks.1.0.inner, sinks.1.1));
     if let Err(e) = run {
-        // Nothing is left behind: the partial CSV goes, and the directory if this run made it
-        // (and it is still empty).
-        if let Some(w) = sinks.1.inner {
+        // Nothing is left behind: the partial CSV and bag go, and the directory if this run
+        // made it (and it is still empty).
+        if let Some(w) = csv {
             w.abandon();
+        }
+        if let Some(b) = bag {
+            b.abandon();
         }
         if let Some(dir) = created {
             let _ = std::fs::remove_dir(dir);
         }
         return Err(match e {
             SessionError::Diverged(d) => CliError::Input(format!("{d}; nothing was written")),
-            SessionError::Sink(e) => {
-                CliError::Failure(format!("{}: {e}; nothing was written", csv_name.display()))
-            }
+            SessionError::Sink(e) => CliError::Failure(format!("{e}; nothing was written")),
         });
     }
-    let (acc, csv) = (sinks.0, sinks.1.inner);
     let sim = session.simulation();
     let wall = start.elapsed().as_secs_f64();
     let summary = acc.finish(
@@ -98,15 +107,22 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
         sim.stored_energy(),
         wall,
     );
-    if let Some(bag) = &args.bag {
-        let m = blade_dynamics::node::recorder::record_offline(params, bag)
-            .map_err(|e| CliError::Failure(format!("--bag {}: {e}", bag.display())))?;
+    if let (Some(dir), Some(b)) = (&args.bag, bag) {
+        let r = b
+            .finish()
+            .map_err(|e| CliError::Failure(format!("--bag: {e}")))?;
+        if let Some(why) = &r.ended {
+            eprintln!(
+                "warning: --bag {}: {why}; the bag holds the run up to there",
+                dir.display()
+            );
+        }
         if !args.quiet {
             eprintln!(
                 "wrote bag {}: {} messages on {} topics",
-                bag.display(),
-                m.message_count,
-                m.topics.len()
+                dir.display(),
+                r.metadata.message_count,
+                r.metadata.topics.len()
             );
         }
     }

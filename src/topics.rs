@@ -1,14 +1,24 @@
-//! The messages the node sends, built from the simulation thread's outputs: one place for
-//! what goes on which topic, shared by the DDS publishers and the bag recorder, so that a
-//! recording holds exactly what a subscriber sees.
+//! What a run publishes, whatever carries it: the topics and their types, the outputs of a
+//! run in publication order ([`Output`]), the messages built from them ([`messages`]) and the
+//! stream rates ([`StreamRates`]) by which a run's steps become states and batches. One place
+//! for what goes on which topic, shared by the node's DDS publishers, its recorder and the
+//! offline recording of `blade_sim run --bag`, so that a recording holds exactly what a
+//! subscriber sees. No transport here: the DDS type names and the QoS are the node's.
 
-use super::msg::{
+use crate::config::Parameters;
+use crate::integrator::{Sample, Simulation};
+use crate::msg::{
     BladeState, BladeStateBatch, Clock, Header, JointState, SimulationEvent, SimulationStats, Time,
     Vector3, Wrench, WrenchStamped,
 };
-use super::runner::Output;
-use crate::integrator::Sample;
-use crate::session::{Batch, Event};
+use crate::session::{Batch, Batcher, Event};
+
+/// Messages on a latched topic (`events`) that a late joiner gets (transient local depth).
+pub const LATCHED_DEPTH: usize = 1000;
+
+/// Messages a subscriber of a volatile topic keeps by default (rclpy, rclcpp), and the depth
+/// the node offers.
+pub const VOLATILE_DEPTH: usize = 10;
 
 /// A published topic: its name (relative to the node's namespace unless it starts with `/`)
 /// and its type.
@@ -123,6 +133,102 @@ impl Message {
 }
 
 pub use crate::msg::{CDR_LE_HEADER, cdr, from_cdr};
+
+/// How severe a `/rosout` line is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// Information.
+    Info,
+    /// A warning: something refused or not keeping up; the simulation goes on.
+    Warn,
+    /// An error: the simulation cannot go on as it was (it diverged).
+    Error,
+}
+
+impl Level {
+    /// Warn if `warn`, else Info.
+    pub fn warn_if(warn: bool) -> Self {
+        if warn { Level::Warn } else { Level::Info }
+    }
+}
+
+/// What a run hands to its publishers and recordings, in order.
+#[derive(Debug, Clone)]
+pub enum Output {
+    /// A sample at `publish_rate`; `clock` says whether `/clock` goes out with it.
+    State {
+        /// The sample.
+        sample: Sample,
+        /// Publish `/clock` too.
+        clock: bool,
+    },
+    /// A full batch (or the partial one before a reset or the end of a recording).
+    Batch(Batch),
+    /// Pacing statistics (the node's, against the wall clock).
+    Stats(SimulationStats),
+    /// A change to the simulation.
+    Event(Box<Event>),
+    /// A line for `/rosout`: its level and text (not recorded).
+    Log(Level, String),
+}
+
+/// Whole steps between two instants at `rate` (Hz) of simulated time, at least 1.
+pub fn steps_per(rate: f64, step: f64) -> u64 {
+    ((1.0 / (rate * step)).round() as u64).max(1)
+}
+
+/// The stream rates of a parameter set, in integration steps: a state every
+/// `publish_every` steps (on the grid of whole multiples from t = 0 or a reset), a batch
+/// sample every `batch_every` steps in batches of `batch_len`, and, when every step is
+/// recorded (`record.every_step`), batches of `every_step_len` (one batch period).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StreamRates {
+    /// Steps between two published states (`publish_rate`).
+    pub publish_every: u64,
+    /// Steps between two batch samples (`batch.sample_rate`).
+    pub batch_every: u64,
+    /// Samples per batch (`batch.period · batch.sample_rate`).
+    pub batch_len: usize,
+    /// Samples per batch of a recording of every step (`batch.period / integration.step`).
+    pub every_step_len: usize,
+}
+
+impl StreamRates {
+    /// The rates of `p`.
+    pub fn of(p: &Parameters) -> Self {
+        let h = p.integration.step;
+        Self {
+            publish_every: steps_per(p.node.publish_rate, h),
+            batch_every: steps_per(p.batch.sample_rate, h),
+            batch_len: ((p.batch.period * p.batch.sample_rate).round() as usize).max(1),
+            every_step_len: ((p.batch.period / h).round() as usize).max(1),
+        }
+    }
+
+    /// The batcher of the published `state_batch` stream, from `sim`'s current step.
+    pub fn batcher(&self, h: f64, sim: &Simulation) -> Batcher {
+        Batcher::starting_at(self.batch_every, self.batch_len, h, sim)
+    }
+
+    /// The batcher of a recording, from `sim`'s current step: every step when `every_step`,
+    /// else the `state_batch` stream's (which a recording takes from the published batches
+    /// when there are any: then `None`).
+    pub fn recording_batcher(
+        &self,
+        every_step: bool,
+        published_batches: bool,
+        h: f64,
+        sim: &Simulation,
+    ) -> Option<Batcher> {
+        if every_step {
+            Some(Batcher::starting_at(1, self.every_step_len, h, sim))
+        } else if published_batches {
+            None
+        } else {
+            Some(self.batcher(h, sim))
+        }
+    }
+}
 
 fn frame(t: f64) -> Header {
     Header {

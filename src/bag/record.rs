@@ -1,0 +1,266 @@
+//! Writing a run's outputs ([`Output`]) as the node's topics: [`OutputWriter`] (what the
+//! node's recorder thread runs) and [`Recording`], the [`Sink`] that records a session as the
+//! node would record it from t = 0 (`blade_sim run --bag`, teed beside the CSV and summary).
+//!
+//! Log times are the wall time at the start of the recording plus the simulated time recorded
+//! since (monotonic across resets), so that `ros2 bag play` replays simulated time in real
+//! time; the header stamps carry the simulated time itself.
+
+use super::{BagError, BagMetadata, BagWriter, Topic, qos_profile};
+use crate::config::Parameters;
+use crate::integrator::{Sample, Simulation};
+use crate::msg::concatenated_definition;
+use crate::session::{Batcher, Event, EventKind, Sink, SinkError};
+use crate::topics::{self, LATCHED_DEPTH, Output, PUBLISHED, StreamRates, VOLATILE_DEPTH};
+use std::path::{Path, PathBuf};
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// The bag's topics (every one the node publishes but `/rosout`, in [`PUBLISHED`] order) for
+/// a node whose names `resolve` makes absolute.
+pub fn node_topics(resolve: impl Fn(&str) -> String) -> Vec<Topic> {
+    PUBLISHED
+        .iter()
+        .map(|t| Topic {
+            name: resolve(t.name),
+            type_name: t.type_name.replacen('/', "/msg/", 1),
+            definition: concatenated_definition(t.type_name)
+                .unwrap_or_else(|| unreachable!("no definition of {}", t.type_name)),
+            qos: qos_profile(
+                if t.latched {
+                    LATCHED_DEPTH
+                } else {
+                    VOLATILE_DEPTH
+                },
+                t.latched,
+            ),
+        })
+        .collect()
+}
+
+/// The names of a node in the root namespace: `state` is `/state`.
+pub fn root_namespace(name: &str) -> String {
+    format!("/{}", name.trim_start_matches('/'))
+}
+
+/// Maps simulated time to log time: the wall time at the start of the recording plus the
+/// simulated time recorded since, never decreasing. A batch is stamped with its first sample
+/// and goes out after later states, so it takes the latest log time so far; a reset adds the
+/// time reached before it; events of the history (before the first sample) take the start.
+struct LogClock {
+    anchor_ns: u64,
+    /// Simulated time of the first sample of the recording.
+    first: Option<f64>,
+    /// Simulated time recorded before the last reset.
+    offset: f64,
+    /// Latest simulated time since the last reset.
+    reached: f64,
+    last_ns: u64,
+}
+
+impl LogClock {
+    fn new() -> Self {
+        let now = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map(|d| d.as_nanos() as u64)
+            .unwrap_or(0);
+        Self {
+            anchor_ns: now,
+            first: None,
+            offset: 0.0,
+            reached: 0.0,
+            last_ns: now,
+        }
+    }
+
+    /// A reset: simulated time starts again at 0, log time goes on.
+    fn reset(&mut self) {
+        if let Some(first) = self.first {
+            self.offset += self.reached - first;
+            self.first = Some(0.0);
+            self.reached = 0.0;
+        }
+    }
+
+    /// Log time of a message at simulated time `t`; `sample` for the samples (not events).
+    fn log_time(&mut self, t: f64, sample: bool) -> u64 {
+        if self.first.is_none() {
+            if !sample {
+                return self.last_ns;
+            }
+            self.first = Some(t);
+            self.reached = t;
+        }
+        let first = self.first.unwrap_or(t);
+        self.reached = self.reached.max(t);
+        let since = (t - first + self.offset).max(0.0);
+        let ns = self.anchor_ns + (since * 1e9).round() as u64;
+        self.last_ns = self.last_ns.max(ns);
+        self.last_ns
+    }
+}
+
+/// A run's outputs into a bag: every message of [`topics::messages`] (with `/clock`), with log
+/// times as the module docs say.
+pub struct OutputWriter {
+    writer: BagWriter,
+    clock: LogClock,
+}
+
+impl OutputWriter {
+    /// Writes into `writer`, whose topics are [`node_topics`].
+    pub fn new(writer: BagWriter) -> Self {
+        Self {
+            writer,
+            clock: LogClock::new(),
+        }
+    }
+
+    /// The bag directory.
+    pub fn dir(&self) -> &Path {
+        self.writer.dir()
+    }
+
+    /// Writes the messages of one output.
+    pub fn write(&mut self, o: &Output) -> Result<(), BagError> {
+        let sample = !matches!(o, Output::Event(_));
+        if let Output::Event(e) = o
+            && e.kind == EventKind::Reset
+        {
+            self.clock.reset();
+        }
+        let mut result = Ok(());
+        topics::messages(o, true, |m| {
+            if result.is_ok() {
+                let t = self.clock.log_time(m.time(), sample);
+                result = self.writer.write(m.topic(), t, &m.to_cdr());
+            }
+        });
+        result
+    }
+
+    /// See [`BagWriter::flush`].
+    pub fn flush(&mut self) -> Result<(), BagError> {
+        self.writer.flush()
+    }
+
+    /// See [`BagWriter::finish`].
+    pub fn finish(self) -> Result<BagMetadata, BagError> {
+        self.writer.finish()
+    }
+}
+
+/// A finished [`Recording`].
+#[derive(Debug)]
+pub struct Recorded {
+    /// The bag's metadata.
+    pub metadata: BagMetadata,
+    /// Why it stopped recording before the run ended (its size limit, `record.max_size`), if
+    /// it did; the bag is whole up to there.
+    pub ended: Option<BagError>,
+}
+
+/// A session recorded as the node records a run from t = 0, with the node's stream rates
+/// ([`StreamRates`]): the START event with the parameters, the initial state, then every
+/// state at `publish_rate` (with `/clock`) and the batches at `batch.sample_rate` (every step
+/// with `record.every_step`). There are no `stats`: pacing against a wall clock is the node's.
+/// A [`Sink`]: the first sample it takes is the run's first.
+pub struct Recording {
+    out: OutputWriter,
+    publish_every: u64,
+    batcher: Batcher,
+    /// The START event, written with the first sample.
+    start: Option<Box<Event>>,
+    ended: Option<BagError>,
+    dir: PathBuf,
+}
+
+impl Recording {
+    /// Creates bag `dir` (which must not exist) for a run of `p` starting at `sim`'s state,
+    /// with the topic names of a node in the root namespace; `record.max_size` bounds it.
+    pub fn create(dir: &Path, p: &Parameters, sim: &Simulation) -> Result<Self, BagError> {
+        let limit = u64::try_from(p.record.max_size).ok().filter(|n| *n > 0);
+        let writer = BagWriter::create(dir, node_topics(root_namespace))?.with_size_limit(limit);
+        let rates = StreamRates::of(p);
+        let h = p.integration.step;
+        // Nothing is published offline: the recording's batches are its own.
+        let batcher = rates
+            .recording_batcher(p.record.every_step, false, h, sim)
+            .unwrap_or_else(|| rates.batcher(h, sim));
+        Ok(Self {
+            out: OutputWriter::new(writer),
+            publish_every: rates.publish_every,
+            batcher,
+            start: Some(Box::new(Event {
+                sequence: 0,
+                kind: EventKind::Start,
+                step: sim.steps(),
+                time: sim.time(),
+                parameters: Some(Box::new(p.clone())),
+                disc_speed: None,
+            })),
+            ended: None,
+            dir: dir.to_path_buf(),
+        })
+    }
+
+    fn write(&mut self, step: u64, s: &Sample) -> Result<(), BagError> {
+        if let Some(e) = self.start.take() {
+            // The batcher holds the first sample already.
+            self.out.write(&Output::Event(e))?;
+            return self.out.write(&Output::State {
+                sample: *s,
+                clock: true,
+            });
+        }
+        if let Some(b) = self.batcher.push(s) {
+            self.out.write(&Output::Batch(b))?;
+        }
+        if step.is_multiple_of(self.publish_every) {
+            self.out.write(&Output::State {
+                sample: *s,
+                clock: true,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The partial batch, the summary and `metadata.yaml`.
+    pub fn finish(mut self) -> Result<Recorded, BagError> {
+        let partial = self.batcher.take();
+        if self.ended.is_none() && !partial.samples.is_empty() {
+            match self.out.write(&Output::Batch(partial)) {
+                Ok(()) => {}
+                Err(e @ BagError::SizeLimit { .. }) => self.ended = Some(e),
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(Recorded {
+            metadata: self.out.finish()?,
+            ended: self.ended,
+        })
+    }
+
+    /// Removes the bag (a run that failed leaves nothing behind).
+    pub fn abandon(self) {
+        let dir = self.dir.clone();
+        drop(self.out);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
+
+impl Sink for Recording {
+    fn sample(&mut self, step: u64, sample: &Sample) -> Result<(), SinkError> {
+        if self.ended.is_some() {
+            return Ok(());
+        }
+        match self.write(step, sample) {
+            Ok(()) => Ok(()),
+            // The bag is whole up to the last message that fitted; the run goes on.
+            Err(e @ BagError::SizeLimit { .. }) => {
+                self.ended = Some(e);
+                Ok(())
+            }
+            Err(e) => Err(SinkError(e.to_string())),
+        }
+    }
+}
