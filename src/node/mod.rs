@@ -27,6 +27,7 @@
 pub mod commands;
 pub mod log;
 pub mod msg;
+pub mod owner;
 pub mod parameter_services;
 pub mod reader_lag;
 pub mod recorder;
@@ -51,6 +52,7 @@ use msg::{
     GetSimulationState, GetSimulatorFeatures, ResetSimulation, RosService, SetSimulationState,
     StepSimulation, Trigger,
 };
+use owner::ParameterOwner;
 use parameter_services::ParameterRequest;
 use ros_args::RosArgs;
 use ros2_client::{
@@ -60,7 +62,7 @@ use ros2_client::{
 };
 use runner::{Command, Output};
 use services::Control;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Default node name.
@@ -425,62 +427,20 @@ pub fn run(cfg: NodeConfig) -> Result<(), StartError> {
 }
 
 async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
-    let shared = Arc::new(Mutex::new(cfg.parameters.clone()));
+    let shared = Arc::new(ParameterOwner::new(cfg.parameters.clone()));
     let read_only = cfg.parameters.control.read_only;
     let (cmd_tx, cmd_rx) = runner::command_queue();
     let (log_tx, mut log_rx) = log::Log::new();
     let (control_tx, mut control_rx) = tokio::sync::mpsc::channel::<Control>(CONTROL_QUEUE_DEPTH);
 
+    // ros2-client's store mirrors the owner's parameters (`sync_parameters`): no validator or
+    // set action of its own, since every set goes through the owner first (`NodeParameters`).
     let mut options = NodeOptions::new()
         .enable_rosout(true)
         .start_parameter_services(false);
     for spec in PARAMETERS {
         options = options.declare_parameter(spec.name, to_ros(&(spec.get)(&cfg.parameters)));
     }
-    let validator_params = Arc::clone(&shared);
-    let validator_fqn = cfg.fqn();
-    let validator_dir = cfg.record_dir.clone();
-    let action_params = Arc::clone(&shared);
-    let action_cmd = cmd_tx.clone();
-    let action_log = log_tx.clone();
-    let action_control = control_tx.clone();
-    options = options
-        .parameter_validator(Box::new(move |name, value| {
-            let current = lock(&validator_params).clone();
-            let next = check_parameter_set(&current, name, value)?;
-            if next.record.enabled && !current.record.enabled {
-                let dir = services::Controller::next_bag_dir(&validator_dir, &next, &validator_fqn);
-                if dir.exists() {
-                    return Err(format!(
-                        "record.path {} exists already: set record.path to a new directory first",
-                        dir.display()
-                    ));
-                }
-            }
-            Ok(())
-        }))
-        .parameter_set_action(Box::new(move |name, value| {
-            let mut current = lock(&action_params);
-            let next = check_parameter_set(&current, name, value)?;
-            if next == *current {
-                return Ok(());
-            }
-            if next.record.enabled != current.record.enabled {
-                action_control
-                    .try_send(if next.record.enabled {
-                        Control::StartRecording(None)
-                    } else {
-                        Control::StopRecording(None)
-                    })
-                    .map_err(|_| "the node is busy (its control queue is full): try again")?;
-            }
-            action_cmd
-                .send(Command::Parameters(Box::new(next.clone())))
-                .map_err(|e| e.to_string())?;
-            *current = next;
-            action_log.send(false, format!("parameter {name} set to {value:?}"));
-            Ok(())
-        }));
 
     let context = match &cfg.security {
         security::Decision::Secure(enclave) => {
@@ -577,24 +537,14 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let logger = node.logging_handle();
 
     // Commands: validate against the current configuration, forward or refuse with a reason.
-    // An excitation command changes the node's parameters; `params_changed` tells the main
-    // loop to bring ros2-client's store (what `ros2 param get` reads) in line.
-    let params_changed = Arc::new(tokio::sync::Notify::new());
+    // An excitation command changes the owner's parameters (the main loop mirrors them).
     if read_only {
         log_tx.send(
             false,
             "read-only (control.read_only): no command topics, no control services, parameter sets refused".into(),
         );
     } else {
-        subscribe_commands(
-            &mut node,
-            &dp,
-            &cfg,
-            &shared,
-            &cmd_tx,
-            &log_tx,
-            &params_changed,
-        )?;
+        subscribe_commands(&mut node, &dp, &cfg, &shared, &cmd_tx, &log_tx)?;
     }
 
     let control_log = log_tx.clone();
@@ -610,12 +560,11 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     );
     // A recording asked for at start is queued before the simulation thread runs: it
     // begins at t = 0.
-    let mut effects = services::Effects::default();
     let initial_recording = cfg
         .parameters
         .record
         .enabled
-        .then(|| controller.open_recording(&mut effects));
+        .then(|| controller.open_recording());
     // The simulation thread and the publisher.
     let (out_tx, mut out_rx) = tokio::sync::mpsc::channel::<Output>(1024);
     let params = cfg.parameters.clone();
@@ -636,7 +585,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                 publish_log.at(level, text);
                 continue;
             }
-            let as_fast_as_possible = lock(&pace_params).node.real_time_factor <= 0.0;
+            let as_fast_as_possible = pace_params.lock().node.real_time_factor <= 0.0;
             let patience = if as_fast_as_possible {
                 std::time::Duration::from_secs(1)
             } else {
@@ -742,9 +691,9 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         }
     }
     if let Some(opened) = initial_recording {
-        let _ = controller.complete_recording(opened, &mut effects).await;
-        reflect(&node, &effects);
+        let _ = controller.complete_recording(opened).await;
     }
+    let fqn = cfg.fqn();
     let mut shutdown = Box::pin(shutdown_signal());
     let mut poll = tokio::time::interval(std::time::Duration::from_millis(200));
     let mut lag_poll = tokio::time::interval(std::time::Duration::from_secs(1));
@@ -753,9 +702,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         tokio::select! {
             _ = &mut shutdown => break,
             Some(c) = control_rx.recv() => {
-                let effects = controller.handle(c).await;
-                reflect(&node, &effects);
-                if effects.quit {
+                if controller.handle(c).await.quit {
                     break;
                 }
             }
@@ -763,9 +710,18 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                 let _ = answer.send(type_description_service::answer(&request));
             }
             Some(r) = param_rx.recv() => {
-                parameter_services::handle(&NodeParameters { node: &node, shared: &shared }, r);
+                let host = NodeParameters {
+                    node: &node,
+                    owner: &shared,
+                    commands: &cmd_tx,
+                    control: &control_tx,
+                    log: &log_tx,
+                    fqn: &fqn,
+                    record_dir: &cfg.record_dir,
+                };
+                parameter_services::handle(&host, r);
             }
-            _ = params_changed.notified() => sync_parameters(&node, &shared),
+            _ = shared.changed() => sync_parameters(&node, &shared),
             _ = lag_poll.tick() => {
                 for (topic, writer) in &watched {
                     let lags: Vec<reader_lag::Lag> = dp
@@ -786,9 +742,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             }
             _ = poll.tick() => {
                 // A recorder that ended by itself (a write error) is reported.
-                let mut effects = services::Effects::default();
-                controller.poll_recorder(&mut effects);
-                reflect(&node, &effects);
+                controller.poll_recorder();
             }
         }
     }
@@ -843,15 +797,14 @@ const SIMULATION_STOP_PATIENCE: std::time::Duration = std::time::Duration::from_
 
 /// The command topics: each message is validated against the current configuration and
 /// forwarded to the simulation thread, or refused with a reason. An excitation command changes
-/// the node's parameters and notifies `params_changed`.
+/// the owner's parameters.
 fn subscribe_commands(
     node: &mut Node,
     dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
-    shared: &Arc<Mutex<Parameters>>,
+    shared: &Arc<ParameterOwner>,
     cmd_tx: &runner::CommandSender,
     log_tx: &log::Log,
-    params_changed: &Arc<tokio::sync::Notify>,
 ) -> Result<(), StartError> {
     let speed_sub: Subscription<Float64> = subscription(node, dp, cfg, "disc_speed_cmd")?;
     let speed_cmd_sub: Subscription<DiscSpeedCommand> =
@@ -883,7 +836,7 @@ fn subscribe_commands(
                 target_speed: m.data,
                 ramp_time: 0.0,
             };
-            let r = commands::disc_speed(&cmd, &current(&params), "disc_speed_cmd")
+            let r = commands::disc_speed(&cmd, &params.lock(), "disc_speed_cmd")
                 .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
             h(r, format!("disc_speed_cmd {}", m.data));
         });
@@ -898,7 +851,7 @@ fn subscribe_commands(
             "disc_speed_command",
             log_tx.clone(),
             move |m| {
-                let r = commands::disc_speed(&m, &current(&params), "disc_speed_command")
+                let r = commands::disc_speed(&m, &params.lock(), "disc_speed_command")
                     .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
                 h(r, format!("disc_speed_command {m:?}"));
             },
@@ -909,9 +862,8 @@ fn subscribe_commands(
             Arc::clone(shared),
             forward(cmd_tx.clone(), log_tx.clone(), "excitation_cmd"),
         );
-        let changed = Arc::clone(params_changed);
         each_message(excitation_sub, "excitation_cmd", log_tx.clone(), move |m| {
-            let r = update_excitation(&params, &changed, |p| commands::excitation(&m, p));
+            let r = update_excitation(&params, |p| commands::excitation(&m, p));
             h(r, format!("excitation_cmd {m:?}"));
         });
     }
@@ -920,35 +872,18 @@ fn subscribe_commands(
             Arc::clone(shared),
             forward(cmd_tx.clone(), log_tx.clone(), "excitation_amplitude_cmd"),
         );
-        let changed = Arc::clone(params_changed);
         each_message(
             amplitude_sub,
             "excitation_amplitude_cmd",
             log_tx.clone(),
             move |m| {
-                let r = update_excitation(&params, &changed, |p| commands::amplitude(m.data, p));
+                let r = update_excitation(&params, |p| commands::amplitude(m.data, p));
                 h(r, format!("excitation_amplitude_cmd {}", m.data));
             },
         );
     }
 
     Ok(())
-}
-
-/// The node's current parameters.
-fn current(params: &Mutex<Parameters>) -> Parameters {
-    lock(params).clone()
-}
-
-/// The node's parameters, locked: the one copy that services, commands and parameter services
-/// read and write (the simulation thread gets each change whole, and ros2-client's store is
-/// brought in line from it). A lock poisoned by a panic elsewhere is taken as it is, not
-/// replaced by the defaults: every write stores a whole validated set, so what it holds is
-/// always a valid configuration.
-pub(crate) fn lock(params: &Mutex<Parameters>) -> std::sync::MutexGuard<'_, Parameters> {
-    params
-        .lock()
-        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// Runs `f` on every message of `sub`. A message that does not decode is reported on
@@ -994,30 +929,22 @@ fn decode_reason(e: &ros2_client::ReadError) -> String {
 /// Applies a commanded excitation to the node's parameters (the excitation in force is
 /// theirs, so a later parameter set compares against it) and gives the command.
 fn update_excitation(
-    params: &Mutex<Parameters>,
-    changed: &tokio::sync::Notify,
+    owner: &ParameterOwner,
     f: impl FnOnce(&Parameters) -> Result<Excitation, commands::CommandError>,
 ) -> Result<Command, commands::CommandError> {
-    let mut p = lock(params);
-    let next = f(&p)?;
-    p.excitation.amplitude = next.amplitude;
-    p.excitation.engine_order = next.engine_order;
-    p.excitation.phase = next.phase_form;
-    changed.notify_one();
-    Ok(Command::Excitation(next))
+    owner.update(|p| {
+        let next = f(p)?;
+        p.excitation.amplitude = next.amplitude;
+        p.excitation.engine_order = next.engine_order;
+        p.excitation.phase = next.phase_form;
+        Ok(Command::Excitation(next))
+    })
 }
 
-/// Tells ros2-client's parameter store (what `ros2 param get` reads) what the controller did.
-fn reflect(node: &Node, effects: &services::Effects) {
-    if let Some(on) = effects.record_enabled {
-        let _ = node.set_parameter("record.enabled", ParameterValue::Boolean(on));
-    }
-}
-
-/// Brings ros2-client's parameter store in line with the node's own parameters, which
-/// commands (excitation_cmd, ...) change too.
-fn sync_parameters(node: &Node, shared: &Mutex<Parameters>) {
-    let current = current(shared);
+/// Brings ros2-client's parameter store (and through it `/parameter_events`) in line with the
+/// owner's parameters: the one direction in which they flow.
+fn sync_parameters(node: &Node, owner: &ParameterOwner) {
+    let current = owner.current();
     for spec in PARAMETERS {
         let v = to_ros(&(spec.get)(&current));
         if node.get_parameter(spec.name).as_ref() != Some(&v) {
@@ -1026,18 +953,63 @@ fn sync_parameters(node: &Node, shared: &Mutex<Parameters>) {
     }
 }
 
-/// The node's parameters as the parameter services see them: ours from the one owner
-/// (`shared`), others (`use_sim_time`) from ros2-client's store; sets through ros2-client, whose
-/// validator and set action are the node's.
+/// The node's parameters as the parameter services see them: ours from the owner, others
+/// (`use_sim_time`) from ros2-client's store. A set of ours is checked and applied by the
+/// owner (with its effects: the simulation thread's copy, a recording started or stopped),
+/// then mirrored into ros2-client's store.
 struct NodeParameters<'a> {
     node: &'a Node,
-    shared: &'a Mutex<Parameters>,
+    owner: &'a ParameterOwner,
+    commands: &'a runner::CommandSender,
+    control: &'a tokio::sync::mpsc::Sender<Control>,
+    log: &'a log::Log,
+    fqn: &'a str,
+    record_dir: &'a std::path::Path,
+}
+
+impl NodeParameters<'_> {
+    /// Sets one of ours: validated against the current set, a recording to start checked
+    /// for its directory, the change handed to the simulation thread, then stored.
+    fn set_ours(&self, name: &str, value: &ParameterValue) -> Result<(), String> {
+        self.owner.update(|current| {
+            let next = check_parameter_set(current, name, value)?;
+            if next == *current {
+                return Ok(());
+            }
+            if next.record.enabled != current.record.enabled {
+                if next.record.enabled {
+                    let dir = services::Controller::next_bag_dir(self.record_dir, &next, self.fqn);
+                    if dir.exists() {
+                        return Err(format!(
+                            "record.path {} exists already: set record.path to a new directory first",
+                            dir.display()
+                        ));
+                    }
+                }
+                self.control
+                    .try_send(if next.record.enabled {
+                        Control::StartRecording(None)
+                    } else {
+                        Control::StopRecording(None)
+                    })
+                    .map_err(|_| "the node is busy (its control queue is full): try again")?;
+            }
+            self.commands
+                .send(Command::Parameters(Box::new(next.clone())))
+                .map_err(|e| e.to_string())?;
+            *current = next;
+            self.log.send(false, format!("parameter {name} set to {value:?}"));
+            Ok(())
+        })?;
+        sync_parameters(self.node, self.owner);
+        Ok(())
+    }
 }
 
 impl parameter_services::ParameterHost for NodeParameters<'_> {
     fn value(&self, name: &str) -> Option<ParameterValue> {
         match Parameters::spec(name) {
-            Some(spec) => Some(to_ros(&(spec.get)(&current(self.shared)))),
+            Some(spec) => Some(to_ros(&(spec.get)(&self.owner.lock()))),
             None => self.node.get_parameter(name),
         }
     }
@@ -1045,20 +1017,24 @@ impl parameter_services::ParameterHost for NodeParameters<'_> {
         self.node.list_parameters()
     }
     fn parameters(&self) -> Parameters {
-        current(self.shared)
+        self.owner.current()
     }
     fn set(&self, name: &str, value: ParameterValue) -> Result<(), String> {
-        if lock(self.shared).control.read_only {
+        if self.owner.lock().control.read_only {
             return Err(
                 "the node is read-only (control.read_only, fixed at start): no parameter can be set"
                     .into(),
             );
         }
-        if !self.node.has_parameter(name) {
-            // ros2-client would take it as undeclared; say what is wrong and what is allowed.
-            return check_parameter_set(&current(self.shared), name, &value).map(|_| ());
+        if Parameters::spec(name).is_some() {
+            self.set_ours(name, &value)
+        } else if self.node.has_parameter(name) {
+            // ros2-client's own (`use_sim_time`), which it checks itself.
+            self.node.set_parameter(name, value)
+        } else {
+            // Undeclared: say what is wrong and what is allowed.
+            check_parameter_set(&self.owner.current(), name, &value).map(|_| ())
         }
-        self.node.set_parameter(name, value)
     }
 }
 

@@ -20,13 +20,14 @@ use super::msg::{
     INCORRECT_TRANSITION, ResetSimulationRequest, ResultResponse, SimResult, SimulationState,
     SimulatorFeatures, TriggerResponse,
 };
+use super::owner::ParameterOwner;
 use super::recorder::Recorder;
 use super::runner::{Command, CommandSender, Reply};
 use crate::bag::Topic;
 use crate::config::Parameters;
 use ros2_client::ServiceMapping;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use tokio::sync::oneshot;
 
 /// The service mapping for `RMW_IMPLEMENTATION` (module docs).
@@ -66,8 +67,6 @@ pub enum Control {
 /// What the controller asks of the node after a request.
 #[derive(Debug, Default, PartialEq)]
 pub struct Effects {
-    /// `record.enabled` now has this value: tell ros2-client's parameter store.
-    pub record_enabled: Option<bool>,
     /// Shut the node down (SetSimulationState QUITTING).
     pub quit: bool,
 }
@@ -75,7 +74,7 @@ pub struct Effects {
 /// Runs the simulation-control and recording requests.
 pub struct Controller {
     commands: CommandSender,
-    params: Arc<Mutex<Parameters>>,
+    params: Arc<ParameterOwner>,
     topics: Vec<Topic>,
     recorder: Option<Recorder>,
     /// Reset and paused, with no step since (SetSimulationState STOPPED).
@@ -105,7 +104,7 @@ impl Controller {
     /// recorded topics; `log` takes (is a warning, text).
     pub fn new(
         commands: CommandSender,
-        params: Arc<Mutex<Parameters>>,
+        params: Arc<ParameterOwner>,
         topics: Vec<Topic>,
         fqn: String,
         record_dir: PathBuf,
@@ -124,7 +123,7 @@ impl Controller {
     }
 
     fn params(&self) -> Parameters {
-        super::lock(&self.params).clone()
+        self.params.current()
     }
 
     /// Sends a command that answers, and waits for its answer.
@@ -135,9 +134,13 @@ impl Controller {
             .unwrap_or_else(|_| Err("the simulation thread has ended".into()))
     }
 
-    fn set_record_enabled(&self, on: bool, effects: &mut Effects) {
-        super::lock(&self.params).record.enabled = on;
-        effects.record_enabled = Some(on);
+    /// What the controller did to `record.enabled`, in the owner's parameters (the main loop
+    /// mirrors it into ros2-client's store).
+    fn set_record_enabled(&self, on: bool) {
+        let _ = self.params.update(|p| {
+            p.record.enabled = on;
+            Ok::<(), std::convert::Infallible>(())
+        });
     }
 
     /// The directory of the next recording of node `fqn` (`/ns/name`) inside `record_dir`:
@@ -159,9 +162,8 @@ impl Controller {
     /// thread has taken it (so a recording asked for before the thread starts begins at t = 0).
     pub fn open_recording(
         &mut self,
-        effects: &mut Effects,
     ) -> Result<(PathBuf, oneshot::Receiver<Result<String, String>>), String> {
-        self.poll_recorder(effects);
+        self.poll_recorder();
         if let Some(r) = &self.recorder {
             return Err(format!(
                 "already recording to {}: call stop_recording first",
@@ -192,7 +194,6 @@ impl Controller {
     pub async fn complete_recording(
         &mut self,
         opened: Result<(PathBuf, oneshot::Receiver<Result<String, String>>), String>,
-        effects: &mut Effects,
     ) -> Result<String, String> {
         let result = match opened {
             Ok((dir, rx)) => rx
@@ -201,7 +202,7 @@ impl Controller {
                 .map(|m| format!("{m} to {}", dir.display())),
             Err(e) => Err(e),
         };
-        self.set_record_enabled(result.is_ok(), effects);
+        self.set_record_enabled(result.is_ok());
         match &result {
             Ok(m) => (self.log)(false, m.clone()),
             Err(m) => (self.log)(true, m.clone()),
@@ -209,21 +210,21 @@ impl Controller {
         result
     }
 
-    async fn start_recording(&mut self, effects: &mut Effects) -> Result<String, String> {
-        let opened = self.open_recording(effects);
-        self.complete_recording(opened, effects).await
+    async fn start_recording(&mut self) -> Result<String, String> {
+        let opened = self.open_recording();
+        self.complete_recording(opened).await
     }
 
-    async fn stop_recording(&mut self, effects: &mut Effects) -> Result<String, String> {
+    async fn stop_recording(&mut self) -> Result<String, String> {
         let Some(recorder) = self.recorder.take() else {
-            self.set_record_enabled(false, effects);
+            self.set_record_enabled(false);
             return Err("not recording".into());
         };
         let _ = self.ask(Command::StopRecording).await;
         let finished = tokio::task::spawn_blocking(move || recorder.join())
             .await
             .map_err(|e| format!("recorder: {e}"))?;
-        self.set_record_enabled(false, effects);
+        self.set_record_enabled(false);
         let r = match finished.result {
             Ok(m) => Ok(format!(
                 "bag {} closed: {} messages, {:.3} s{}",
@@ -248,7 +249,7 @@ impl Controller {
     }
 
     /// Notices a recorder that ended by itself (a write error) and reports it.
-    pub fn poll_recorder(&mut self, effects: &mut Effects) {
+    pub fn poll_recorder(&mut self) {
         if self.recorder.as_ref().is_some_and(Recorder::is_finished)
             && let Some(r) = self.recorder.take()
         {
@@ -280,15 +281,14 @@ impl Controller {
                     ),
                 ),
             }
-            self.set_record_enabled(false, effects);
+            self.set_record_enabled(false);
         }
     }
 
     /// Finishes a recording in progress (at shutdown).
     pub async fn shutdown(&mut self) {
-        let mut effects = Effects::default();
         if self.recorder.is_some() {
-            let _ = self.stop_recording(&mut effects).await;
+            let _ = self.stop_recording().await;
         }
     }
 
@@ -333,13 +333,13 @@ impl Controller {
                 let _ = tx.send(trigger(r));
             }
             Control::StartRecording(tx) => {
-                let r = self.start_recording(&mut effects).await;
+                let r = self.start_recording().await;
                 if let Some(tx) = tx {
                     let _ = tx.send(trigger(r));
                 }
             }
             Control::StopRecording(tx) => {
-                let r = self.stop_recording(&mut effects).await;
+                let r = self.stop_recording().await;
                 if let Some(tx) = tx {
                     let _ = tx.send(trigger(r));
                 }
