@@ -5,8 +5,11 @@
 //! parses arguments and calls them.
 
 pub mod figures;
+pub mod full;
 pub mod paper;
+pub mod paper_report;
 pub mod plot;
+pub mod sweep;
 
 use crate::analysis::hysteresis::HysteresisLoop;
 use crate::analysis::run::{BladeAnalysis, RunAnalysis};

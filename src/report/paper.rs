@@ -1,10 +1,77 @@
-//! The paper's conclusions, checked on our results: what `blade_sim paper` reports in
-//! `report.html` and `headline.json`, reachable from the library and its tests.
+//! The paper's Section 3 as a library: its parameter cases (Tables 2 and 3, with and without
+//! Coriolis), its three sweeps (Tables 4, 5, 6), the steady cases computed from them, and its
+//! conclusions checked on our results (what `blade_sim paper` reports in `report.html` and
+//! `headline.json`).
+//!
+//! The paper's Tables 2 and 3 (the parameters of Fig. 5-8 and 10) are missing from our copy;
+//! Table 2 is taken as the paper's defaults (Table 1 with Table 5's m2, m3 and Tables 4/6's
+//! k2 = 8e5 N/m, F0 = 400 N), and Table 3 as the heavy-damper, low-excitation corner of the
+//! sweeps (m3 = 0.08 kg, m2 = 0.089 kg, F0 = 200 N). See [`TABLE3`].
 
-use crate::analysis::record::Record;
-use crate::analysis::run::RunAnalysis;
+use crate::analysis::AnalysisError;
+use crate::analysis::expression::Link;
+use crate::analysis::record::{Columns, Record};
+use crate::analysis::run::{AnalysisOptions, RunAnalysis, simulate};
 use crate::analysis::steady_response::SteadyResponse;
 use crate::analysis::sweep::{Sweep, SweepPoint};
+use crate::config::{ConfigErrors, Parameters, Value};
+
+/// Our stand-in for the paper's missing Table 3 (Fig. 7 and 8), on top of Table 2.
+pub const TABLE3: [(&str, f64); 3] = [
+    ("damper.mass", 0.08),
+    ("damper.equivalent_mass", 0.089),
+    ("excitation.amplitude", 200.0),
+];
+
+/// Table 3 on top of `table2`.
+pub fn table3(table2: &Parameters) -> Result<Parameters, ConfigErrors> {
+    let values: Vec<(&str, Value)> = TABLE3
+        .iter()
+        .map(|(n, v)| (*n, Value::Double(*v)))
+        .collect();
+    table2.with_values(values.iter().map(|(n, v)| (*n, v)))
+}
+
+/// The four steady cases' parameters, in [`CASE_NAMES`] order, from Table 2's (`base`).
+pub fn case_parameters(base: &Parameters) -> Result<[Parameters; 4], ConfigErrors> {
+    let no_coriolis = |p: &Parameters| p.with_values([("contact.coriolis", &Value::Bool(false))]);
+    let t3 = table3(base)?;
+    let (base_nc, t3_nc) = (no_coriolis(base)?, no_coriolis(&t3)?);
+    Ok([base.clone(), base_nc, t3, t3_nc])
+}
+
+/// The analysis options of the paper's runs: `p`'s, with the bisection checked against the
+/// linear scan.
+pub fn options(p: &Parameters) -> AnalysisOptions {
+    let mut o = AnalysisOptions::for_parameters(p);
+    o.cross_check = true;
+    o
+}
+
+/// The paper's three sweeps (Tables 4, 5, 6) with `points` points each (at least 2).
+pub fn sweeps(points: usize) -> Result<Vec<PaperSweep>, String> {
+    if points < 2 {
+        return Err(format!(
+            "{points} points per sweep: at least 2 (a sweep from one end to the other)"
+        ));
+    }
+    let s = |e: &dyn std::fmt::Display| e.to_string();
+    let m3 = Sweep::range("damper.mass", 0.04, 0.08, points)
+        .map_err(|e| s(&e))?
+        .with_link(Link::parse("damper.equivalent_mass=damper.mass+0.009").map_err(|e| s(&e))?);
+    let k2 = Sweep::range("damper.stiffness", 6e5, 1e6, points).map_err(|e| s(&e))?;
+    let f0 = Sweep::range("excitation.amplitude", 200.0, 800.0, points).map_err(|e| s(&e))?;
+    Ok(vec![
+        (
+            "m3",
+            "Table 4: damper mass (m₂ = m₃ + 0.009 kg)",
+            [11, 12],
+            m3,
+        ),
+        ("k2", "Table 5: damper stiffness", [13, 14], k2),
+        ("F0", "Table 6: excitation amplitude", [15, 16], f0),
+    ])
+}
 
 /// One steady case of the paper (Table 2 or 3, with or without Coriolis): its record, the run's
 /// analysis and the steady response.
@@ -15,6 +82,25 @@ pub struct SteadyCase {
     pub run: RunAnalysis,
     /// Its steady response.
     pub steady: SteadyResponse,
+}
+
+impl SteadyCase {
+    /// Simulates `p` (every column) and analyses it with [`options`].
+    pub fn compute(p: &Parameters) -> Result<Self, AnalysisError> {
+        let run = simulate(p, Columns::Full, &mut |_, _| {})?;
+        let options = options(p);
+        let analysis = RunAnalysis::new(&run.record, &options)?;
+        let steady = SteadyResponse::new(
+            &run.record,
+            options.period,
+            analysis.damped.steady_state.time,
+        )?;
+        Ok(SteadyCase {
+            record: run.record,
+            run: analysis,
+            steady,
+        })
+    }
 }
 
 /// One of the paper's sweeps: (name, title, figure numbers, the sweep).
@@ -295,5 +381,38 @@ mod tests {
         assert!((spearman(&up) - 1.0).abs() < 1e-12);
         assert!((spearman(&down) + 1.0).abs() < 1e-12);
         assert!(spearman(&up[..2]).is_nan(), "too few points");
+    }
+
+    /// The four cases are Table 2 and Table 3, each with and without Coriolis, in
+    /// CASE_NAMES order; Table 3 differs from Table 2 by TABLE3 only.
+    #[test]
+    fn the_cases_are_the_two_tables_with_and_without_coriolis() {
+        let base = Parameters::default();
+        let [a, b, c, d] = case_parameters(&base).unwrap();
+        assert_eq!(a, base);
+        assert!(a.contact.coriolis && !b.contact.coriolis);
+        assert!(c.contact.coriolis && !d.contact.coriolis);
+        for (name, v) in TABLE3 {
+            let get = |p: &Parameters| Parameters::spec(name).map(|s| (s.get)(p));
+            assert_eq!(get(&c), Some(Value::Double(v)), "{name}");
+            assert_eq!(get(&d), Some(Value::Double(v)), "{name}");
+        }
+        let mut t3_as_t2 = c.clone();
+        t3_as_t2.damper = base.damper.clone();
+        t3_as_t2.excitation = base.excitation.clone();
+        assert_eq!(t3_as_t2, base, "Table 3 changes nothing but TABLE3");
+        assert_eq!(
+            b.with_values([("contact.coriolis", &Value::Bool(true))])
+                .unwrap(),
+            a
+        );
+        // Each sweep has its points and the paper's figure numbers.
+        let s = sweeps(5).unwrap();
+        assert_eq!(
+            s.iter().map(|x| x.2).collect::<Vec<_>>(),
+            [[11, 12], [13, 14], [15, 16]]
+        );
+        assert!(s.iter().all(|x| x.3.values.len() == 5));
+        assert!(sweeps(1).is_err());
     }
 }

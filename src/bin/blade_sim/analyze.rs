@@ -10,23 +10,14 @@
 
 use crate::CliError;
 use crate::params::NODE_NAME;
-use blade_dynamics::analysis::AnalysisError;
-use blade_dynamics::analysis::Record;
-use blade_dynamics::analysis::run::{AnalysisOptions, RunAnalysis};
-use blade_dynamics::analysis::steady_response::SteadyResponse;
-use blade_dynamics::analysis::steady_state::{
-    MethodComparison, SearchMethod, Signal, SteadyStateSearch, steady_state_time,
-};
+use blade_dynamics::analysis::run::AnalysisOptions;
+use blade_dynamics::analysis::steady_state::MethodComparison;
 use blade_dynamics::config::Parameters;
 use blade_dynamics::output::{read_timeseries, write_table, write_text};
-use blade_dynamics::report::figures::{
-    Case, FLAGS, SteadyStateCase, phase_and_loop, save_with_data, steady_dynamics,
-    steady_state_figure,
-};
+use blade_dynamics::report::figures::{Case, phase_and_loop, save_with_data, steady_dynamics};
+use blade_dynamics::report::full::FullAnalysis;
 use blade_dynamics::report::plot::{Stroke, colour};
-use blade_dynamics::report::{
-    HARMONICS_HEADER, comparison_json, harmonics_rows, run_json, steady_json,
-};
+use blade_dynamics::report::{HARMONICS_HEADER, harmonics_rows};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -67,135 +58,6 @@ pub fn run_parameters(dir: &Path, given: Option<&Path>) -> Result<Parameters, Cl
     Parameters::default()
         .with_yaml(&text, &path.display().to_string(), NODE_NAME)
         .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
-}
-
-/// Everything `analyze` computes for one full record.
-pub struct FullAnalysis {
-    /// The run's analysis (rates etc.), of the damped blade alone if the baseline failed.
-    pub run: RunAnalysis,
-    /// Why the baseline could not be analysed, if it could not.
-    pub baseline_error: Option<String>,
-    /// Bisection against linear scan, damped blade.
-    pub damped_methods: MethodComparison,
-    /// The same for the undamped blade.
-    pub undamped_methods: Option<MethodComparison>,
-    /// Bisection t0 for each of [`FLAGS`], damped and undamped (s) (NaN where none).
-    pub flag_t0: [[f64; 3]; 2],
-    /// Loop, portrait, spectra.
-    pub steady: SteadyResponse,
-}
-
-impl FullAnalysis {
-    /// Analyses `record` with `options`.
-    pub fn new(record: &Record, options: &AnalysisOptions) -> Result<Self, CliError> {
-        // A record that cannot be analysed as it is (too short, ending in the spin-up) is bad
-        // input (exit 2); anything else is a failure of the analysis (exit 1).
-        let fail = |e: AnalysisError| match e {
-            AnalysisError::EndsBeforeWorkingSpeed { .. }
-            | AnalysisError::RecordTooShort { .. }
-            | AnalysisError::PeriodTooShort { .. }
-            | AnalysisError::InvalidSetting { .. } => CliError::Input(e.to_string()),
-            _ => CliError::Failure(e.to_string()),
-        };
-        let (run, baseline_error) = match RunAnalysis::new(record, options) {
-            Ok(a) => (a, None),
-            Err(e) if record.has_baseline() => {
-                let mut damped_only = record.clone();
-                damped_only.undamped_y1.clear();
-                damped_only.undamped_v1.clear();
-                let a = RunAnalysis::new(&damped_only, options).map_err(fail)?;
-                (a, Some(e.to_string()))
-            }
-            Err(e) => return Err(fail(e)),
-        };
-        let signal = |name, values| Signal {
-            name,
-            values,
-            start_time: record.start_time,
-            interval: record.interval,
-        };
-        let flag = options.search.flag;
-        let damped_methods =
-            MethodComparison::new(&signal("y1", &record.y1), options.period, flag).map_err(fail)?;
-        let undamped_methods = if baseline_error.is_none() && record.has_baseline() {
-            Some(
-                MethodComparison::new(&signal("y1'", &record.undamped_y1), options.period, flag)
-                    .map_err(fail)?,
-            )
-        } else {
-            None
-        };
-        let mut flag_t0 = [[f64::NAN; 3]; 2];
-        for (k, values) in [&record.y1, &record.undamped_y1].into_iter().enumerate() {
-            if k == 1 && undamped_methods.is_none() {
-                continue;
-            }
-            for (j, (f, _)) in FLAGS.iter().enumerate() {
-                let search = SteadyStateSearch {
-                    flag: *f,
-                    method: SearchMethod::Bisection,
-                };
-                if let Ok(s) = steady_state_time(&signal("y1", values), options.period, &search) {
-                    flag_t0[k][j] = s.time;
-                }
-            }
-        }
-        let steady = SteadyResponse::new(record, options.period, run.damped.steady_state.time)
-            .map_err(fail)?;
-        Ok(Self {
-            run,
-            baseline_error,
-            damped_methods,
-            undamped_methods,
-            flag_t0,
-            steady,
-        })
-    }
-
-    /// The JSON of everything.
-    pub fn to_json(&self) -> serde_json::Value {
-        json!({
-            "run": run_json(&self.run),
-            "baseline_error": self.baseline_error,
-            "methods": {
-                "y1": comparison_json(&self.damped_methods),
-                "y1_undamped": self.undamped_methods.as_ref().map(comparison_json),
-            },
-            "t0_for_flags_s": FLAGS.iter().enumerate().map(|(j, (f, _))| json!({
-                "flag": f,
-                "y1": blade_dynamics::report::num(self.flag_t0[0][j]),
-                "y1_undamped": blade_dynamics::report::num(self.flag_t0[1][j]),
-            })).collect::<Vec<_>>(),
-            "steady": steady_json(&self.steady),
-        })
-    }
-
-    /// Fig. 10 for this run.
-    pub fn steady_state_figure(&self, record: &Record) -> blade_dynamics::report::plot::Figure {
-        let mut cases = vec![SteadyStateCase {
-            label: "damped blade y₁",
-            values: &record.y1,
-            start_time: record.start_time,
-            interval: record.interval,
-            trace: &self.damped_methods.trace,
-            t0: self.flag_t0[0],
-            bisection_path: &self.damped_methods.bisection_path,
-            linear_t0: self.damped_methods.linear.time,
-        }];
-        if let Some(u) = &self.undamped_methods {
-            cases.push(SteadyStateCase {
-                label: "undamped blade y₁′",
-                values: &record.undamped_y1,
-                start_time: record.start_time,
-                interval: record.interval,
-                trace: &u.trace,
-                t0: self.flag_t0[1],
-                bisection_path: &u.bisection_path,
-                linear_t0: u.linear.time,
-            });
-        }
-        steady_state_figure(&cases)
-    }
 }
 
 /// Runs the command.

@@ -73,6 +73,18 @@ impl From<std::io::Error> for CliError {
     }
 }
 
+/// An analysis that cannot be done on its input (too short, ending in the spin-up) is bad
+/// input (exit 2); anything else is a failure of the analysis (exit 1).
+impl From<blade_dynamics::analysis::AnalysisError> for CliError {
+    fn from(e: blade_dynamics::analysis::AnalysisError) -> Self {
+        if e.is_bad_input() {
+            CliError::Input(e.to_string())
+        } else {
+            CliError::Failure(e.to_string())
+        }
+    }
+}
+
 impl From<blade_dynamics::report::plot::PlotError> for CliError {
     fn from(e: blade_dynamics::report::plot::PlotError) -> Self {
         CliError::Failure(e.to_string())

@@ -5,41 +5,20 @@
 //! blade_sim paper --out out/quick --points 11   # coarser sweeps
 //! ```
 //!
-//! The paper's Tables 2 and 3 (the parameters of Fig. 5-8 and 10) are missing from our copy;
-//! Table 2 is taken as the paper's defaults (Table 1 with Table 5's m2, m3 and Tables 4/6's
-//! k2 = 8e5 N/m, F0 = 400 N), and Table 3 as the heavy-damper, low-excitation corner of the
-//! sweeps (m3 = 0.08 kg, m2 = 0.089 kg, F0 = 200 N). See [`TABLE3`].
+//! The cases, sweeps, checks, figures and report are `blade_dynamics::report::paper` and
+//! `report::paper_report`; this command runs them with progress and timing.
 
 use crate::CliError;
-use crate::analyze::FullAnalysis;
 use crate::params::{ParamArgs, parameters_or_exit};
-use crate::sweep_cmd::{run_sweep_with_bar, write_sweep_csv, write_sweep_plots};
-use blade_dynamics::analysis::expression::Link;
-use blade_dynamics::analysis::record::Columns;
-use blade_dynamics::analysis::run::{
-    AnalysisOptions, DEFAULT_ANALYSIS_DURATION, RunAnalysis, simulate,
-};
-use blade_dynamics::analysis::steady_response::SteadyResponse;
-use blade_dynamics::analysis::sweep::{Sweep, SweepPoint};
-use blade_dynamics::config::{Parameters, Value};
+use crate::sweep_cmd::run_sweep_with_bar;
+use blade_dynamics::analysis::run::DEFAULT_ANALYSIS_DURATION;
 use blade_dynamics::output::write_text;
-use blade_dynamics::report::figures::{
-    Case, parameter_axis, phase_and_loop, save_with_data, steady_dynamics,
-};
-use blade_dynamics::report::paper::{Check, PaperSweep, SteadyCase, conclusions};
-use blade_dynamics::report::plot::{Stroke, colour};
-use blade_dynamics::report::{Html, run_json, steady_json};
+use blade_dynamics::report::full::FullAnalysis;
+use blade_dynamics::report::paper::{self, SteadyCase, conclusions};
+use blade_dynamics::report::paper_report::{self, Cases, Timing, headline_json, report_html};
 use rayon::prelude::*;
-use serde_json::json;
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// Our stand-in for the paper's missing Table 3 (Fig. 7 and 8), on top of Table 2.
-pub const TABLE3: [(&str, f64); 3] = [
-    ("damper.mass", 0.08),
-    ("damper.equivalent_mass", 0.089),
-    ("excitation.amplitude", 200.0),
-];
 
 /// Arguments of `blade_sim paper`.
 #[derive(clap::Args)]
@@ -57,56 +36,14 @@ pub struct PaperArgs {
     pub quiet: bool,
 }
 
-fn with(base: &Parameters, values: &[(&str, Value)]) -> Result<Parameters, CliError> {
-    base.with_values(values.iter().map(|(n, v)| (*n, v)))
-        .map_err(|e| CliError::Input(format!("paper case parameters rejected: {e}")))
-}
-
-/// The paper's three sweeps (Tables 4, 5, 6).
-fn sweeps(points: usize) -> Result<Vec<PaperSweep>, CliError> {
-    let input = |e: String| CliError::Input(e);
-    let m3 = Sweep::range("damper.mass", 0.04, 0.08, points)
-        .map_err(|e| input(e.to_string()))?
-        .with_link(
-            Link::parse("damper.equivalent_mass=damper.mass+0.009")
-                .map_err(|e| input(e.to_string()))?,
-        );
-    let k2 =
-        Sweep::range("damper.stiffness", 6e5, 1e6, points).map_err(|e| input(e.to_string()))?;
-    let f0 = Sweep::range("excitation.amplitude", 200.0, 800.0, points)
-        .map_err(|e| input(e.to_string()))?;
-    Ok(vec![
-        (
-            "m3",
-            "Table 4: damper mass (m₂ = m₃ + 0.009 kg)",
-            [11, 12],
-            m3,
-        ),
-        ("k2", "Table 5: damper stiffness", [13, 14], k2),
-        ("F0", "Table 6: excitation amplitude", [15, 16], f0),
-    ])
-}
-
 /// Runs the command.
 pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     let started = Instant::now();
-    if args.points < 2 {
-        return Err(CliError::Input("--points: at least 2".into()));
-    }
+    let sweeps =
+        paper::sweeps(args.points).map_err(|e| CliError::Input(format!("--points: {e}")))?;
     let base = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?;
-    let table3_values: Vec<(&str, Value)> = TABLE3
-        .iter()
-        .map(|(n, v)| (*n, Value::Double(*v)))
-        .collect();
-    let table3 = with(&base, &table3_values)?;
-    let no_coriolis = [("contact.coriolis", Value::Bool(false))];
-    let case_params = vec![
-        base.clone(),
-        with(&base, &no_coriolis)?,
-        table3.clone(),
-        with(&table3, &no_coriolis)?,
-    ];
-    let sweeps = sweeps(args.points)?;
+    let case_params = paper::case_parameters(&base)
+        .map_err(|e| CliError::Input(format!("paper case parameters rejected: {e}")))?;
     std::fs::create_dir_all(&args.out)?;
     blade_dynamics::report::plot::ensure_font()?;
 
@@ -115,48 +52,26 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     if !args.quiet {
         eprintln!("steady cases (Table 2 and 3, with and without Coriolis) ...");
     }
-    let cases: Vec<Result<SteadyCase, CliError>> = case_params
+    let steady: Vec<SteadyCase> = case_params
         .par_iter()
-        .map(|p| {
-            let run = simulate(p, Columns::Full, &mut |_, _| {})
-                .map_err(|e| CliError::Failure(e.to_string()))?;
-            let mut options = AnalysisOptions::for_parameters(p);
-            options.cross_check = true;
-            let analysis = RunAnalysis::new(&run.record, &options)
-                .map_err(|e| CliError::Failure(e.to_string()))?;
-            let steady = SteadyResponse::new(
-                &run.record,
-                options.period,
-                analysis.damped.steady_state.time,
-            )
-            .map_err(|e| CliError::Failure(e.to_string()))?;
-            Ok(SteadyCase {
-                record: run.record,
-                run: analysis,
-                steady,
-            })
-        })
-        .collect();
-    let cases: Vec<SteadyCase> = cases.into_iter().collect::<Result<_, _>>()?;
-    let fig10_options = {
-        let mut o = AnalysisOptions::for_parameters(&base);
-        o.cross_check = true;
-        o
-    };
-    let fig10 = FullAnalysis::new(&cases[0].record, &fig10_options)?;
+        .map(SteadyCase::compute)
+        .collect::<Result<_, _>>()
+        .map_err(|e| CliError::Failure(e.to_string()))?;
+    let fig10_options = paper::options(&base);
+    let fig10 = FullAnalysis::new(&steady[0].record, &fig10_options)?;
     let steady_time = t.elapsed().as_secs_f64();
 
     // 2. The sweeps.
     let t = Instant::now();
-    let options = |p: &Parameters| {
-        let mut o = AnalysisOptions::for_parameters(p);
-        o.cross_check = true;
-        o
-    };
     let mut sweep_results = Vec::new();
     for (name, _, _, sweep) in &sweeps {
-        let points =
-            run_sweep_with_bar(&base, sweep, &options, &format!("sweep {name}"), args.quiet)?;
+        let points = run_sweep_with_bar(
+            &base,
+            sweep,
+            &paper::options,
+            &format!("sweep {name}"),
+            args.quiet,
+        )?;
         sweep_results.push(points);
     }
     let sweep_time = t.elapsed().as_secs_f64();
@@ -164,97 +79,16 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     // 3. Figures, CSV, report.
     let t = Instant::now();
     let out = &args.out;
-    let with_c = |label| Case {
-        label,
-        colour: colour::BLUE,
-        stroke: Stroke::Solid,
+    let cases = Cases {
+        base: &base,
+        table3: &case_params[2],
+        steady: &steady,
+        fig10: &fig10,
+        period: fig10_options.period,
     };
-    let without_c = |label| Case {
-        label,
-        colour: colour::RED,
-        stroke: Stroke::Dashed,
-    };
-    let period = fig10_options.period;
-    for (k, (fig_a, fig_b, table)) in [(5, 6, "Table 2"), (7, 8, "Table 3")]
-        .into_iter()
-        .enumerate()
-    {
-        let (a, b) = (&cases[2 * k], &cases[2 * k + 1]);
-        save_with_data(
-            &phase_and_loop(
-                table,
-                &[
-                    (
-                        with_c("with Coriolis"),
-                        &a.steady.portrait,
-                        &a.steady.hysteresis,
-                    ),
-                    (
-                        without_c("without Coriolis"),
-                        &b.steady.portrait,
-                        &b.steady.hysteresis,
-                    ),
-                ],
-            ),
-            &out.join(format!("fig{fig_a:02}_phase_portrait_loop")),
-        )?;
-        save_with_data(
-            &steady_dynamics(
-                table,
-                period,
-                3,
-                &[
-                    (
-                        with_c("with Coriolis"),
-                        &a.record,
-                        &a.steady.spectrum_y1,
-                        &a.steady.spectrum_f1,
-                    ),
-                    (
-                        without_c("without Coriolis"),
-                        &b.record,
-                        &b.steady.spectrum_y1,
-                        &b.steady.spectrum_f1,
-                    ),
-                ],
-            ),
-            &out.join(format!("fig{fig_b:02}_steady_response_spectra")),
-        )?;
-    }
-    save_with_data(
-        &fig10.steady_state_figure(&cases[0].record),
-        &out.join("fig10_steady_state_time"),
-    )?;
-    for ((name, title, figs, sweep), points) in sweeps.iter().zip(&sweep_results) {
-        write_sweep_csv(&out.join(format!("sweep_{name}.csv")), sweep, points)?;
-        let pngs = write_sweep_plots(out, &format!("sweep_{name}"), title, sweep, points)?;
-        // The paper's numbering for the two rate figures.
-        for (png, fig) in pngs.iter().take(2).zip(figs) {
-            let stem = png.with_extension("");
-            let kind = if *fig % 2 == 1 { "power" } else { "amplitude" };
-            let target = out.join(format!("fig{fig}_{kind}_vs_{name}"));
-            for ext in ["png", "svg", "csv"] {
-                std::fs::rename(stem.with_extension(ext), target.with_extension(ext))?;
-            }
-        }
-    }
-    for (k, table) in ["table2", "table3"].into_iter().enumerate() {
-        let (header, rows) = harmonics_table(&cases[2 * k], &cases[2 * k + 1]);
-        blade_dynamics::output::write_table(
-            &out.join(format!("harmonics_{table}.csv")),
-            &header,
-            &rows,
-        )?;
-    }
-    write_text(
-        &out.join("parameters.yaml"),
-        &crate::run_cmd::parameters_file(&base),
-    )?;
-    write_text(
-        &out.join("parameters_table3.yaml"),
-        &crate::run_cmd::parameters_file(&table3),
-    )?;
-    let checks = conclusions(&cases, &sweeps, &sweep_results);
+    paper_report::write_figures_and_tables(out, &cases, &sweeps, &sweep_results)
+        .map_err(|e| CliError::Failure(e.to_string()))?;
+    let checks = conclusions(&steady, &sweeps, &sweep_results);
     let figures_time = t.elapsed().as_secs_f64();
     let total = started.elapsed().as_secs_f64();
     let timing = Timing {
@@ -264,7 +98,7 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
         total,
         points: args.points,
     };
-    let headline = headline_json(&cases, &fig10, &sweeps, &sweep_results, &checks, &timing);
+    let headline = headline_json(&steady, &fig10, &sweeps, &sweep_results, &checks, &timing);
     write_text(
         &out.join("headline.json"),
         &(serde_json::to_string_pretty(&headline).map_err(std::io::Error::other)? + "\n"),
@@ -273,8 +107,8 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
         &out.join("report.html"),
         &report_html(
             &base,
-            &table3,
-            &cases,
+            &case_params[2],
+            &steady,
             &fig10,
             &sweeps,
             &sweep_results,
@@ -299,413 +133,4 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
         out.join("report.html").display()
     );
     Ok(())
-}
-
-/// Wall times of the stages (s).
-struct Timing {
-    steady: f64,
-    sweeps: f64,
-    figures: f64,
-    total: f64,
-    points: usize,
-}
-
-/// Harmonics 1-15 of y1 (m) and f1 (N), with and without Coriolis, for one table.
-fn harmonics_table(
-    with: &SteadyCase,
-    without: &SteadyCase,
-) -> ([&'static str; 6], Vec<Vec<String>>) {
-    use blade_dynamics::analysis::steady_response::HARMONIC_ORDERS;
-    use blade_dynamics::output::field;
-    let h = |s: &blade_dynamics::analysis::spectrum::Spectrum| s.harmonics(HARMONIC_ORDERS);
-    let (yw, yn) = (h(&with.steady.spectrum_y1), h(&without.steady.spectrum_y1));
-    let (fw, f_n) = (h(&with.steady.spectrum_f1), h(&without.steady.spectrum_f1));
-    let rows = (0..yw.len())
-        .map(|i| {
-            vec![
-                yw[i].order.to_string(),
-                field(yw[i].frequency),
-                field(yw[i].amplitude),
-                field(yn[i].amplitude),
-                field(fw[i].amplitude),
-                field(f_n[i].amplitude),
-            ]
-        })
-        .collect();
-    (
-        [
-            "order",
-            "frequency_hz",
-            "y1_with_coriolis_m",
-            "y1_without_coriolis_m",
-            "f1_with_coriolis_n",
-            "f1_without_coriolis_n",
-        ],
-        rows,
-    )
-}
-
-/// A fraction as a percentage, in scientific form when below 0.01 %.
-fn percent_small(x: f64) -> String {
-    if 100.0 * x >= 0.01 {
-        format!("{:.2}", 100.0 * x)
-    } else {
-        format!("{:.1e}", 100.0 * x)
-    }
-}
-
-fn pct(x: Option<f64>) -> String {
-    x.map_or("–".into(), |v| format!("{:.2}", 100.0 * v))
-}
-
-fn case_rows(names: &[&str], cases: &[SteadyCase]) -> Vec<Vec<String>> {
-    names
-        .iter()
-        .zip(cases)
-        .map(|(name, c)| {
-            let r = c.run.rates;
-            let x = c.run.companions;
-            let t0 = c.run.damped.steady_state.time;
-            let t0u = c.run.undamped.map(|u| u.steady_state.time);
-            let lin = c.run.cross_check;
-            let l = &c.steady.hysteresis;
-            vec![
-                name.to_string(),
-                format!(
-                    "{t0:.4} / {}",
-                    lin.map_or("–".into(), |l| format!("{:.4}", l.damped.time))
-                ),
-                format!(
-                    "{} / {}",
-                    t0u.map_or("–".into(), |t| format!("{t:.4}")),
-                    lin.and_then(|l| l.undamped)
-                        .map_or("–".into(), |l| format!("{:.4}", l.time))
-                ),
-                pct(r.map(|r| r.steady_power)),
-                pct(r.and_then(|r| r.transient_power)),
-                pct(r.map(|r| r.steady_amplitude)),
-                pct(r.and_then(|r| r.transient_amplitude)),
-                format!(
-                    "{} / {} / {} / {}",
-                    pct(x.map(|x| x.steady_power)),
-                    pct(x.map(|x| x.transient_power)),
-                    pct(x.map(|x| x.steady_amplitude)),
-                    pct(x.map(|x| x.transient_amplitude))
-                ),
-                format!("{:.4}", l.dissipated_energy),
-                format!(
-                    "{:.1} / {:.1}",
-                    100.0 * l.stick_fraction,
-                    100.0 * l.slip_fraction
-                ),
-                format!("{:.1} … {:.1}", l.force_range.0, l.force_range.1),
-                format!(
-                    "{:.1} … {:.1}",
-                    l.normal_load_range.0, l.normal_load_range.1
-                ),
-                format!(
-                    "{} / {}",
-                    percent_small(c.steady.harmonics_y1.largest_even),
-                    percent_small(c.steady.harmonics_f1.largest_even)
-                ),
-            ]
-        })
-        .collect()
-}
-
-const CASE_HEADER: [&str; 13] = [
-    "case",
-    "t0 (s) bisection / linear",
-    "t0' (s) bisection / linear",
-    "E_ds (%)",
-    "E_dt (%)",
-    "A_ds (%)",
-    "A_dt (%)",
-    "companions E_ds / E_dt / A_ds / A_dt (%)",
-    "loop energy (J/cycle)",
-    "stick / slip (%)",
-    "f1 range (N)",
-    "N range (N)",
-    "largest even harmonic y1 / f1 (% of fundamental)",
-];
-
-use blade_dynamics::report::paper::CASE_NAMES;
-
-fn headline_json(
-    cases: &[SteadyCase],
-    fig10: &FullAnalysis,
-    sweeps: &[PaperSweep],
-    results: &[Vec<SweepPoint>],
-    checks: &[Check],
-    timing: &Timing,
-) -> serde_json::Value {
-    json!({
-        "cases": CASE_NAMES.iter().zip(cases).map(|(n, c)| json!({
-            "name": n,
-            "run": run_json(&c.run),
-            "linear_scan_t0_s": c.run.cross_check.map(|l| json!({
-                "y1": l.damped.time,
-                "y1_undamped": l.undamped.map(|u| u.time),
-            })),
-            "steady": steady_json(&c.steady),
-        })).collect::<Vec<_>>(),
-        "fig10": fig10.to_json(),
-        "sweeps": sweeps.iter().zip(results).map(|((name, title, _, s), pts)| json!({
-            "name": name,
-            "title": title,
-            "parameter": s.parameter,
-            "points": pts.len(),
-            "failed_points": pts.iter().filter(|p| p.outcome.is_err()).count(),
-        })).collect::<Vec<_>>(),
-        "conclusions": checks.iter().map(|c| json!({
-            "claim": c.claim,
-            "verdict": c.holds.text(),
-            "evidence": c.evidence,
-        })).collect::<Vec<_>>(),
-        "wall_time_s": {
-            "steady_cases_and_fig10": timing.steady,
-            "sweeps": timing.sweeps,
-            "figures_and_report": timing.figures,
-            "total": timing.total,
-            "points_per_sweep": timing.points,
-        },
-    })
-}
-
-#[allow(clippy::too_many_arguments)]
-fn report_html(
-    base: &Parameters,
-    table3: &Parameters,
-    cases: &[SteadyCase],
-    fig10: &FullAnalysis,
-    sweeps: &[PaperSweep],
-    results: &[Vec<SweepPoint>],
-    checks: &[Check],
-    timing: &Timing,
-) -> String {
-    let mut h = Html::default();
-    let period = 2.0 * std::f64::consts::PI / (base.excitation.engine_order * base.disc.speed);
-    h.para(&format!(
-        "Reproduction of Section 3 of “Dynamics of a Turbine Blade with an Under-Platform Damper \
-         Considering the Bladed Disc's Rotation” with blade_sim {}. Every run: spin-up over {} s to \
-         ω0 = {} rad/s, then {} s at uniform speed ({} s simulated, step {} s); steady-state time \
-         t0 by normalised cross-correlation with the last excitation period T = {:.6} s and \
-         bisection (flag 0.999), as in Section 3.2; the linear scan's t0 is given beside it.",
-        env!("CARGO_PKG_VERSION"),
-        base.disc.spin_up_time,
-        base.disc.speed,
-        base.simulation.duration - base.disc.spin_up_time,
-        base.simulation.duration,
-        base.integration.step,
-        period
-    ));
-    h.heading(2, "Parameters");
-    h.para(
-        "The paper's Tables 2 and 3 (the parameters of Fig. 5–8 and 10) are missing from our copy. \
-         Table 2 is taken as the paper's defaults: Table 1 with m2 = 0.059 kg, m3 = 0.05 kg \
-         (Table 5), k2 = 8e5 N/m and F0 = 400 N (Tables 4 and 6). Table 3 is our choice: the \
-         heavy-damper, low-excitation corner of the sweeps, m3 = 0.08 kg, m2 = 0.089 kg, \
-         F0 = 200 N, the rest as Table 2. The sweeps follow Tables 4–6. The excitation is the \
-         paper's literal Q1 = F0 sin(ω(t)·t) (Table 1).",
-    );
-    let rows: Vec<Vec<String>> = [
-        ("m1 (kg)", base.blade.mass, table3.blade.mass),
-        ("k1 (N/m)", base.blade.stiffness, table3.blade.stiffness),
-        ("c1 (N s/m)", base.blade.damping, table3.blade.damping),
-        ("l1 (m)", base.blade.radius, table3.blade.radius),
-        (
-            "m2 (kg)",
-            base.damper.equivalent_mass,
-            table3.damper.equivalent_mass,
-        ),
-        ("m3 (kg)", base.damper.mass, table3.damper.mass),
-        ("k2 (N/m)", base.damper.stiffness, table3.damper.stiffness),
-        ("c2 (N s/m)", base.damper.damping, table3.damper.damping),
-        ("l2 (m)", base.damper.radius, table3.damper.radius),
-        ("kd (N/m)", base.contact.stiffness, table3.contact.stiffness),
-        (
-            "μ (-)",
-            base.contact.friction_coefficient,
-            table3.contact.friction_coefficient,
-        ),
-        ("ω0 (rad/s)", base.disc.speed, table3.disc.speed),
-        (
-            "F0 (N)",
-            base.excitation.amplitude,
-            table3.excitation.amplitude,
-        ),
-    ]
-    .iter()
-    .map(|(n, a, b)| vec![n.to_string(), format!("{a}"), format!("{b}")])
-    .collect();
-    h.table(&["parameter", "Table 2 (ours)", "Table 3 (ours)"], &rows);
-    h.raw(
-        "<p>Complete parameter sets: <a href=\"parameters.yaml\">parameters.yaml</a> (Table 2, the \
-         base of the sweeps) and <a href=\"parameters_table3.yaml\">parameters_table3.yaml</a>; \
-         each reproduces a run with <code>blade_sim run --params FILE</code>.</p>",
-    );
-
-    h.heading(2, "Headline numbers");
-    h.table(&CASE_HEADER, &case_rows(&CASE_NAMES, cases));
-    h.para(
-        "Rates are (undamped − damped)/undamped: positive means the damper reduces the vibration. \
-         Companions: E_ds from the last 10 periods, E_dt over [0, 3 s] (the spin-up) for both \
-         blades, A_ds from the last period's peak, A_dt from the whole run's peaks; none depends \
-         on t0.",
-    );
-
-    h.heading(2, "Does the paper's qualitative picture hold?");
-    let rows: Vec<Vec<String>> = checks
-        .iter()
-        .map(|c| {
-            vec![
-                c.claim.to_string(),
-                c.holds.text().to_string(),
-                c.evidence.clone(),
-            ]
-        })
-        .collect();
-    h.table(&["paper's conclusion", "our result", "evidence"], &rows);
-
-    h.heading(2, "Steady state (Section 3.1)");
-    let (_, rows) = harmonics_table(&cases[0], &cases[1]);
-    let rows: Vec<Vec<String>> = rows
-        .iter()
-        .take(9)
-        .map(|r| {
-            let num = |t: &str| t.parse::<f64>().unwrap_or(f64::NAN);
-            vec![
-                r[0].clone(),
-                format!("{:.2}", num(&r[1])),
-                format!("{:.3e}", 1e3 * num(&r[2])),
-                format!("{:.3e}", 1e3 * num(&r[3])),
-                format!("{:.3e}", num(&r[4])),
-                format!("{:.3e}", num(&r[5])),
-            ]
-        })
-        .collect();
-    h.para(
-        "Harmonics of the steady state in multiples of f_e = ω0/2π (Table 2; all 15 orders for \
-         both tables in harmonics_table2.csv and harmonics_table3.csv):",
-    );
-    h.table(
-        &[
-            "order j",
-            "frequency j·f_e (Hz)",
-            "|Y1| with Coriolis (mm)",
-            "|Y1| without (mm)",
-            "|F1| with Coriolis (N)",
-            "|F1| without (N)",
-        ],
-        &rows,
-    );
-    h.figure(
-        "fig05_phase_portrait_loop",
-        "Fig. 5 (Table 2): (a) phase portrait y1–ẏ1 over the last 5 steady periods; (b) hysteresis \
-         loop f1 against y1 − y2 over the last period, with and without the Coriolis term in N.",
-    );
-    h.figure(
-        "fig06_steady_response_spectra",
-        "Fig. 6 (Table 2): y1 and f1 over the last 3 periods, and their amplitude spectra against \
-         f/f_e over whole steady periods (log scale; each bin drawn as a line). Lines between the \
-         harmonics of f1, near 2e-5 of its fundamental, are aliases of f1's high harmonics (its \
-         kinks), since the sample rate is not a multiple of f_e.",
-    );
-    h.figure(
-        "fig07_phase_portrait_loop",
-        "Fig. 7 (Table 3, m3 = 0.08 kg, F0 = 200 N): phase portrait and hysteresis loop.",
-    );
-    h.figure(
-        "fig08_steady_response_spectra",
-        "Fig. 8 (Table 3): steady response, friction force and spectra.",
-    );
-
-    h.heading(2, "Steady-state time (Section 3.2)");
-    let d = &fig10.damped_methods;
-    let mut text = format!(
-        "Table 2: bisection t0 = {:.4} s ({} correlations) and linear scan t0 = {:.4} s ({} windows \
-         decided, {} evaluated) for the damped blade",
-        d.bisection.time,
-        d.bisection.correlations,
-        d.linear.time,
-        d.linear.correlations,
-        d.linear.evaluations
-    );
-    if let Some(u) = &fig10.undamped_methods {
-        text.push_str(&format!(
-            "; t0' = {:.4} s ({} correlations) and {:.4} s ({} windows, {} evaluated) for the \
-             undamped blade, where the bisection stepped over {} failing windows",
-            u.bisection.time,
-            u.bisection.correlations,
-            u.linear.time,
-            u.linear.correlations,
-            u.linear.evaluations,
-            u.stepped_over
-        ));
-    }
-    text.push_str(&format!(
-        ". t0 for flag 0.999 / 0.998 / 0.997: {:.4} / {:.4} / {:.4} s (damped), {:.4} / {:.4} / \
-         {:.4} s (undamped). Near t0 the blade's decaying free vibration beats against the forced \
-         response, so C oscillates about the flag from window to window (panels e, f): the linear \
-         scan stops at the last failing window going back, while the bisection, stepping a whole \
-         period at first, can land beyond short runs of failing windows and report an earlier t0.",
-        fig10.flag_t0[0][0],
-        fig10.flag_t0[0][1],
-        fig10.flag_t0[0][2],
-        fig10.flag_t0[1][0],
-        fig10.flag_t0[1][1],
-        fig10.flag_t0[1][2]
-    ));
-    h.para(&text);
-    h.figure(
-        "fig10_steady_state_time",
-        "Fig. 10 (Table 2): (a, b) the damped and undamped response with t0 for flag 0.999, 0.998 \
-         and 0.997; (c, d) the correlation coefficient C of every window (grey) and the windows \
-         the bisection evaluated (black); (e, f) the same near t0, with both methods' t0.",
-    );
-
-    h.heading(2, "Vibration reduction (Section 3.3)");
-    for ((name, title, figs, sweep), pts) in sweeps.iter().zip(results) {
-        let xs: Vec<f64> = pts.iter().map(|p| p.abscissa).collect();
-        let (axis, _) = parameter_axis(&sweep.parameter, &xs);
-        h.heading(3, title);
-        let failed = pts.iter().filter(|p| p.outcome.is_err()).count();
-        h.para(&format!(
-            "{} points over {}{}. Solid: the paper's rates with the bisection's t0; dotted: the \
-             same with the linear scan's t0; dashed: the t0-free companions. Data: sweep_{name}.csv.",
-            pts.len(),
-            axis,
-            if failed > 0 {
-                format!(" ({failed} points failed; see the CSV's error column)")
-            } else {
-                String::new()
-            }
-        ));
-        let kind = |f: u8| if f % 2 == 1 { "power" } else { "amplitude" };
-        h.figure(
-            &format!("fig{}_{}_vs_{name}", figs[0], kind(figs[0])),
-            &format!("Fig. {}: E_dt and E_ds against {axis}.", figs[0]),
-        );
-        h.figure(
-            &format!("fig{}_{}_vs_{name}", figs[1], kind(figs[1])),
-            &format!("Fig. {}: A_dt and A_ds against {axis}.", figs[1]),
-        );
-        h.figure(
-            &format!("sweep_{name}_t0_peaks"),
-            &format!(
-                "t0, t0' and the peaks of |y1| behind Fig. {} and {}.",
-                figs[0], figs[1]
-            ),
-        );
-    }
-
-    h.heading(2, "Run time");
-    h.para(&format!(
-        "This report took {:.1} s of wall time: steady cases and Fig. 10 {:.1} s, the three \
-         sweeps of {} points {:.1} s, figures and report {:.1} s.",
-        timing.total, timing.steady, timing.points, timing.sweeps, timing.figures
-    ));
-    h.heading(2, "Parameters used (Table 2, YAML)");
-    h.pre(&base.to_yaml("/**"));
-    h.page("blade_dynamics: the paper's Section 3")
 }

@@ -6,7 +6,7 @@ use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::StepProgress;
 use blade_dynamics::bag::Recording;
 use blade_dynamics::config::Parameters;
-use blade_dynamics::output::{CsvWriter, write_text};
+use blade_dynamics::output::{CsvWriter, parameters_file, write_text};
 use blade_dynamics::session::{Every, Session, SessionError};
 use blade_dynamics::summary::{RunSummary, SummaryAccumulator};
 use std::path::{Path, PathBuf};
@@ -146,15 +146,6 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
         ),
     }
     Ok(())
-}
-
-/// The parameters of a run as a ROS 2 parameters file, with a header saying what it is.
-pub fn parameters_file(params: &Parameters) -> String {
-    format!(
-        "# The parameters of this run (blade_sim {}); `blade_sim run --params` reads it back.\n{}",
-        env!("CARGO_PKG_VERSION"),
-        params.to_yaml("/**")
-    )
 }
 
 fn write_summary(path: &Path, summary: &RunSummary) -> std::io::Result<()> {
