@@ -300,6 +300,24 @@ pub fn write_text(path: &Path, text: &str) -> io::Result<()> {
     std::fs::rename(&part, path)
 }
 
+/// Most bytes one row of `timeseries.csv` takes: twelve numbers of at most 24 characters
+/// each (`-2.2250738585072014e-308`), the contact state (`separated` the longest), commas and
+/// the newline. Rows of a typical run take about 250.
+pub const MAX_CSV_ROW_BYTES: u64 = 12 * 24 + 9 + 12 + 1;
+
+/// Bytes free for an unprivileged writer on the file system that holds `path` (or its nearest
+/// existing ancestor), if it can be asked.
+pub fn free_bytes(path: &Path) -> Option<u64> {
+    let dir = path.ancestors().find(|a| a.exists())?;
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    let s = rustix::fs::statvfs(dir).ok()?;
+    Some(s.f_bavail.saturating_mul(s.f_frsize))
+}
+
 /// Writes a CSV table (header, then rows of already formatted fields) to `path`, atomically.
 pub fn write_table(path: &Path, header: &[&str], rows: &[Vec<String>]) -> io::Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());

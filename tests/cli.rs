@@ -454,6 +454,27 @@ fn values_that_would_make_the_state_non_finite_or_the_bisection_endless_are_refu
     }
 }
 
+/// A run whose time series cannot fit on the disk (1e6 s at every step: 5e10 rows, up to
+/// 15.5 TB) is refused before it starts, with its size and the free space, and leaves nothing.
+#[test]
+fn a_run_whose_csv_cannot_fit_is_refused_with_its_size_before_it_starts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("huge");
+    let out = blade_sim(
+        &["run", "--duration", "1e6", "--out", dir.to_str().unwrap()],
+        tmp.path(),
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("50000000001 rows of at most 310 bytes")
+            && stderr.contains("GB free")
+            && stderr.contains("integration.output_every"),
+        "{stderr}"
+    );
+    assert!(files_in(tmp.path()).is_empty());
+}
+
 /// A run whose state overflows (a step far outside RK4's stable region for the blade's
 /// damping, h c1 / m1 = 4e4, which the step bound on the undamped modes lets through) stops
 /// with exit 2, the time and the quantity, and leaves nothing behind.

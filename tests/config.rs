@@ -788,6 +788,36 @@ fn on_error_nothing_is_applied() {
 // ---------------------------------------------------------------------------------------------
 // Scalars and the table
 
+/// `-p` and a parameters file read the same integer forms (YAML 1.2 core: decimal, `0x`,
+/// `0o`) to the same value, and refuse the same non-integers.
+#[test]
+fn a_value_means_the_same_in_a_file_and_in_dash_p() {
+    for (text, expected) in [("0x10", 16), ("0o17", 15), ("12", 12)] {
+        let from_file = load(&file(&format!("integration:\n  output_every: {text}")))
+            .unwrap_or_else(|e| panic!("{text} in a file: {e}"));
+        let from_p = Parameters::default()
+            .with_values([("integration.output_every", &Value::parse_scalar(text))])
+            .unwrap_or_else(|e| panic!("-p {text}: {e}"));
+        assert_eq!(
+            from_file.integration.output_every, expected,
+            "{text} in a file"
+        );
+        assert_eq!(from_p, from_file, "-p integration.output_every:={text}");
+    }
+    for text in ["0x", "0x-1", "0xg", "0o8"] {
+        assert!(
+            load(&file(&format!("integration:\n  output_every: {text}"))).is_err(),
+            "{text} in a file"
+        );
+        assert!(
+            Parameters::default()
+                .with_values([("integration.output_every", &Value::parse_scalar(text))])
+                .is_err(),
+            "-p {text}"
+        );
+    }
+}
+
 #[test]
 fn scalars_are_typed_as_ros_types_them() {
     assert_eq!(Value::parse_scalar("1"), Value::Integer(1));

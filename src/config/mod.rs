@@ -380,7 +380,7 @@ impl Parameters {
                 "simulation.duration",
                 self.simulation.duration,
                 format!(
-                    "at most {MAX_STEPS:e} integration steps, {:e} s at integration.step = {h} s",
+                    "at most {MAX_STEPS:e} integration steps, {:.4e} s at integration.step = {h} s",
                     MAX_STEPS * h
                 ),
             ));

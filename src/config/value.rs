@@ -29,10 +29,20 @@ impl Value {
         }
     }
 
-    /// Parses a scalar as YAML types it, as ROS 2 does for `-p name:=value`.
+    /// Parses a scalar as YAML types it, as ROS 2 does for `-p name:=value`, and as the
+    /// parameters file's parser does: YAML 1.2 core-schema integers (decimal, `0x` hex, `0o`
+    /// octal), floats, booleans, else a string.
     pub fn parse_scalar(text: &str) -> Value {
         let t = text.trim();
         if let Ok(i) = t.parse::<i64>() {
+            return Value::Integer(i);
+        }
+        let radix = |prefix: &str, radix: u32| {
+            t.strip_prefix(prefix)
+                .filter(|d| !d.is_empty() && !d.starts_with(['+', '-']))
+                .and_then(|d| i64::from_str_radix(d, radix).ok())
+        };
+        if let Some(i) = radix("0x", 16).or_else(|| radix("0o", 8)) {
             return Value::Integer(i);
         }
         if let Some(f) = parse_yaml_float(t) {

@@ -54,6 +54,9 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
             )));
         }
     }
+    if let Some(dir) = &args.out {
+        check_room(params, dir, args.quiet)?;
+    }
     let created = args.out.as_ref().filter(|dir| !dir.exists());
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(at(dir))?;
@@ -146,6 +149,37 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
         ),
     }
     Ok(())
+}
+
+/// Runs whose `timeseries.csv` may exceed this are announced with their size (bytes).
+const ANNOUNCED_CSV_BYTES: u64 = 1 << 30;
+
+/// Says how large a long run's `timeseries.csv` can grow, and refuses one that cannot fit in
+/// the free space of `dir`'s file system, before anything is run or written.
+fn check_room(params: &Parameters, dir: &Path, quiet: bool) -> Result<(), CliError> {
+    let every = params.integration.output_every.max(1) as u64;
+    let rows = params.steps() / every + 1;
+    let bound = rows.saturating_mul(blade_dynamics::output::MAX_CSV_ROW_BYTES);
+    let gb = |b: u64| b as f64 / 1e9;
+    let size = format!(
+        "{rows} rows of at most {} bytes (output_every = {every}), up to {:.3} GB",
+        blade_dynamics::output::MAX_CSV_ROW_BYTES,
+        gb(bound)
+    );
+    match blade_dynamics::output::free_bytes(dir) {
+        Some(free) if bound > free => Err(CliError::Input(format!(
+            "--out {}: timeseries.csv would take {size}, and its file system has {:.3} GB free: \
+             raise integration.output_every or shorten simulation.duration",
+            dir.display(),
+            gb(free)
+        ))),
+        _ => {
+            if bound > ANNOUNCED_CSV_BYTES && !quiet {
+                eprintln!("this run: {} steps; timeseries.csv: {size}", params.steps());
+            }
+            Ok(())
+        }
+    }
 }
 
 fn write_summary(path: &Path, summary: &RunSummary) -> std::io::Result<()> {
