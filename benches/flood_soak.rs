@@ -1,14 +1,16 @@
-//! Memory and log volume of the node under a flood of invalid commands (issue 10.4):
-//! `blade_node` at real time while a Cyclone DDS peer (`tests/wire/hostile_peer.py
-//! command_flood`) writes NaN disc speeds as fast as it can, and twenty 1 MB phase forms, for
-//! the whole run. The node's VmRSS and VmHWM are sampled every 5 s; at the end the table, the
+//! Memory and log volume of the node under a stream of commands: `blade_node` at real time
+//! while a Cyclone DDS peer (`tests/wire/hostile_peer.py`) writes, for the whole run, either
+//! invalid commands (`command_flood`: NaN disc speeds as fast as it can, and twenty 1 MB phase
+//! forms) or, with `BLADE_FLOOD_KIND=setpoints`, accepted ones (`setpoint_stream`: a disc
+//! speed set-point every millisecond, each an event in the node's history and on `events`). The node's VmRSS and VmHWM are sampled every 5 s; at the end the table, the
 //! commands sent, the `/rosout` lines the peer received and the bytes of the node's stderr are
 //! printed, with the verdict "RSS flat within 10 %" (every sample after the first 10 s within
 //! 10 % of the sample at 10 s).
 //!
 //! ```text
-//! cargo bench --bench flood_soak                          # 60 s
-//! BLADE_FLOOD_SECONDS=600 cargo bench --bench flood_soak  # longer
+//! cargo bench --bench flood_soak                             # 60 s of invalid commands
+//! BLADE_FLOOD_SECONDS=600 cargo bench --bench flood_soak     # longer
+//! BLADE_FLOOD_KIND=setpoints cargo bench --bench flood_soak  # 60 s of accepted set-points
 //! ```
 //!
 //! Runs itself inside a private loopback network namespace (launch_scripts/netns.sh) and finds
@@ -31,6 +33,10 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(60.0);
+    let (mode, what) = match std::env::var("BLADE_FLOOD_KIND").as_deref() {
+        Ok("setpoints") => ("setpoint_stream", "accepted disc speed set-points at 1 kHz"),
+        _ => ("command_flood", "invalid commands"),
+    };
     let dir = tempfile::tempdir().expect("a temporary directory");
     let (log, result) = (dir.path().join("node.log"), dir.path().join("peer.json"));
     let mut node = Command::new(env!("CARGO_BIN_EXE_blade_node"))
@@ -44,7 +50,7 @@ fn main() {
             "-c",
             &format!(
                 ". {ROOT}/launch_scripts/ros_env.sh && cd {ROOT}/tests/wire && \
-                 exec python3 hostile_peer.py command_flood {seconds}"
+                 exec python3 hostile_peer.py {mode} {seconds}"
             ),
         ])
         .env("ROS_DOMAIN_ID", DOMAIN.to_string())
@@ -79,7 +85,7 @@ fn main() {
         .args(["-INT", &node.id().to_string()])
         .status();
     let _ = node.wait();
-    println!("flood_soak: {seconds} s of invalid commands; node memory");
+    println!("flood_soak: {seconds} s of {what}; node memory");
     println!("| t [s] | VmRSS [MB] | VmHWM [MB] |\n|---|---|---|");
     for (t, (rss, hwm)) in &samples {
         println!(

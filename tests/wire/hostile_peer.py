@@ -5,6 +5,7 @@ could send. Written without any code of this project's Rust side.
     python3 tests/wire/hostile_peer.py big_reply SECONDS # a parameter reply sent in fragments
     python3 tests/wire/hostile_peer.py trigger_flood SECONDS  # 2 kHz of Trigger calls
     python3 tests/wire/hostile_peer.py command_flood SECONDS  # invalid commands, fast
+    python3 tests/wire/hostile_peer.py setpoint_stream SECONDS  # valid speed set-points, 1 kHz
     python3 tests/wire/hostile_peer.py slow_reader SECONDS    # readers that never take
     python3 tests/wire/hostile_peer.py read_only SECONDS      # what a read-only node offers
 
@@ -238,6 +239,26 @@ def main():
         out["sent"].append([last[0], "good"])
         speed.write(Float64(data=500.0))
         run_for(2.5)
+    elif mode == "setpoint_stream":
+        # Accepted commands: a speed set-point every millisecond, each taken by the node (an
+        # event, a history entry, a log line before throttling).
+        speed = writer(dp, "rt/disc_speed_command", DiscSpeedCommand)
+        wait_for_state()
+        run_for(1.0)
+        sent = {"disc_speed_command": 0}
+        end = time.time() + seconds
+        next_at = time.time()
+        while time.time() < end:
+            target = 100.0 + (sent["disc_speed_command"] % 500)
+            speed.write(DiscSpeedCommand(target_speed=target, ramp_time=0.01))
+            sent["disc_speed_command"] += 1
+            next_at += 0.001
+            if sent["disc_speed_command"] % 100 == 0:
+                poll()
+            delay = next_at - time.time()
+            if delay > 0:
+                time.sleep(delay)
+        out["flood_sent"] = sent
     elif mode == "slow_reader":
         from blade_types import BladeStateBatch, SimulationStats
         # Reliable readers of state and state_batch that never take (their participant goes
