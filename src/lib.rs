@@ -7,6 +7,42 @@
 //! [`session::Sink`]s: [`summary`], [`output`] (CSV), [`analysis`], [`bag`] (with [`msg`], the
 //! message layouts) -> shells: the `blade_sim` command-line tool and the ROS 2 node ([`node`],
 //! binary `blade_node`). The dependency rule and its test: `docs/ARCHITECTURE.md`.
+//!
+//! # The API
+//!
+//! What a library user needs is re-exported here; the modules hold the rest (the node's
+//! internals are crate-private).
+//!
+//! ```
+//! use blade_dynamics::{Every, Parameters, Session, Sink, SinkError, Sample};
+//!
+//! /// The largest |y1| of a run.
+//! struct PeakY1(f64);
+//! impl Sink for PeakY1 {
+//!     fn sample(&mut self, _step: u64, s: &Sample) -> Result<(), SinkError> {
+//!         self.0 = self.0.max(s.y1.abs());
+//!         Ok(())
+//!     }
+//! }
+//!
+//! let p = Parameters::default()
+//!     .with_values([("simulation.duration", &blade_dynamics::config::Value::Double(0.05))])
+//!     .unwrap();
+//! let mut peak = Every::new(10, PeakY1(0.0));
+//! Session::new(&p).run(p.steps(), &mut peak, |_| {}).unwrap();
+//! assert!(peak.inner.0 > 0.0);
+//! ```
+//!
+//! - Parameters: [`Parameters`] (defaults, YAML files, `-p` values, validation), [`Value`],
+//!   [`ConfigError`], [`ConfigErrors`].
+//! - The core: [`Simulation`] (one step at a time), [`Sample`], [`Divergence`].
+//! - A run: [`Session`] pushing into any [`Sink`] ([`Every`], tuples, `Option`), [`SinkError`],
+//!   [`SessionError`].
+//! - Sinks and readers: [`SummaryAccumulator`] / [`RunSummary`], [`CsvWriter`] /
+//!   [`read_timeseries`], [`Recorder`] / [`Record`], [`bag::Recording`] / [`read_run`].
+//! - Analysis: [`simulate`], [`RunAnalysis`] with [`AnalysisOptions`], [`run_sweep`] of a
+//!   [`Sweep`], [`AnalysisError`]; the paper's Section 3: [`report::paper`].
+//! - The node: [`node::run`] of a [`node::NodeConfig`].
 
 pub mod analysis;
 pub mod bag;
@@ -20,3 +56,13 @@ pub mod report;
 pub mod session;
 pub mod summary;
 pub mod topics;
+
+pub use analysis::run::{AnalysisOptions, RunAnalysis, simulate};
+pub use analysis::sweep::{Sweep, run_sweep};
+pub use analysis::{AnalysisError, Record, Recorder};
+pub use bag::run::read_run;
+pub use config::{ConfigError, ConfigErrors, Parameters, Value};
+pub use integrator::{Divergence, Sample, Simulation};
+pub use output::{CsvWriter, read_timeseries};
+pub use session::{Every, Session, SessionError, Sink, SinkError};
+pub use summary::{RunSummary, SummaryAccumulator};

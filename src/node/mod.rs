@@ -24,19 +24,19 @@
 //! `/clock` as `builtin_interfaces/Time` (two types on one topic) and serve parameter services
 //! without descriptors; the node serves those itself (`parameter_services`).
 
-pub mod commands;
-pub mod log;
+pub(crate) mod commands;
+pub(crate) mod log;
 pub mod msg;
-pub mod owner;
-pub mod parameter_services;
-pub mod reader_lag;
+pub(crate) mod owner;
+pub(crate) mod parameter_services;
+pub(crate) mod reader_lag;
 pub mod recorder;
-pub mod requests;
-pub mod ros_args;
+pub(crate) mod requests;
+pub(crate) mod ros_args;
 pub mod runner;
 pub mod security;
-pub mod services;
-pub mod type_description_service;
+pub(crate) mod services;
+pub(crate) mod type_description_service;
 pub mod type_hash;
 
 use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
@@ -365,6 +365,12 @@ fn subscription<M: RosMessage>(
 }
 
 impl NodeConfig {
+    /// The directory of the node's next recording (`record.path` inside `--record-dir`, or a
+    /// stamped name).
+    pub fn next_bag_dir(&self) -> std::path::PathBuf {
+        services::Controller::next_bag_dir(&self.record_dir, &self.parameters, &self.fqn())
+    }
+
     /// The node's fully qualified name, `/ns/name`.
     pub fn fqn(&self) -> String {
         if self.namespace == "/" {
@@ -1039,7 +1045,7 @@ impl parameter_services::ParameterHost for NodeParameters<'_> {
 }
 
 /// Requests waiting for the main loop (the controller's), beyond which requests are refused
-/// and counted ([`requests`]).
+/// and counted (`requests`).
 pub const CONTROL_QUEUE_DEPTH: usize = 256;
 
 /// What serving a service needs: the node, its participant and configuration, the service

@@ -1,5 +1,5 @@
 //! The simulation thread of the node: steps the session into the node's sink (the
-//! [`Fanout`]), applies commands at the next step, picks the samples to publish (the
+//! `Fanout`), applies commands at the next step, picks the samples to publish (the
 //! [`StreamRates`], in simulated time, so the stream is the same sample for sample at any
 //! pacing), paces against the wall clock, and hands outputs to the publisher through a bounded
 //! queue. It never waits on the network: when paced and the queue is full, a

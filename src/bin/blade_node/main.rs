@@ -131,8 +131,7 @@ fn main() -> ExitCode {
         }
     }
     if cfg.parameters.record.enabled {
-        let dir =
-            node::services::Controller::next_bag_dir(&cfg.record_dir, &cfg.parameters, &cfg.fqn());
+        let dir = cfg.next_bag_dir();
         if dir.exists() {
             eprintln!(
                 "blade_node: record.path {}: exists already; a recording needs a new directory",
