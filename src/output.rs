@@ -300,6 +300,13 @@ pub fn write_text(path: &Path, text: &str) -> io::Result<()> {
     std::fs::rename(&part, path)
 }
 
+/// Most bytes `timeseries.csv` takes for `rows` rows: the header and [`MAX_CSV_ROW_BYTES`] a row.
+pub fn csv_size_bound(rows: u64) -> u64 {
+    let header = CSV_COLUMNS.iter().map(|c| c.len() as u64 + 1).sum::<u64>();
+    rows.saturating_mul(MAX_CSV_ROW_BYTES)
+        .saturating_add(header)
+}
+
 /// Most bytes one row of `timeseries.csv` takes: twelve numbers of at most 24 characters
 /// each (`-2.2250738585072014e-308`), the contact state (`separated` the longest), commas and
 /// the newline. Rows of a typical run take about 250.
@@ -308,12 +315,17 @@ pub const MAX_CSV_ROW_BYTES: u64 = 12 * 24 + 9 + 12 + 1;
 /// Bytes free for an unprivileged writer on the file system that holds `path` (or its nearest
 /// existing ancestor), if it can be asked.
 pub fn free_bytes(path: &Path) -> Option<u64> {
-    let dir = path.ancestors().find(|a| a.exists())?;
-    let dir = if dir.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        dir
-    };
+    // A relative path's last ancestor is "": the working directory.
+    let dir = path
+        .ancestors()
+        .map(|a| {
+            if a.as_os_str().is_empty() {
+                Path::new(".")
+            } else {
+                a
+            }
+        })
+        .find(|a| a.exists())?;
     let s = rustix::fs::statvfs(dir).ok()?;
     Some(s.f_bavail.saturating_mul(s.f_frsize))
 }

@@ -459,9 +459,10 @@ fn values_that_would_make_the_state_non_finite_or_the_bisection_endless_are_refu
 #[test]
 fn a_run_whose_csv_cannot_fit_is_refused_with_its_size_before_it_starts() {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path().join("huge");
+    // Relative, inside a directory that does not exist yet: its file system is the working
+    // directory's.
     let out = blade_sim(
-        &["run", "--duration", "1e6", "--out", dir.to_str().unwrap()],
+        &["run", "--duration", "1e6", "--out", "huge/run"],
         tmp.path(),
     );
     let stderr = text(&out.stderr);

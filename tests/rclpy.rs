@@ -477,10 +477,17 @@ fn rclpy_parameter_client_lists_gets_sets_and_describes() {
     assert_eq!(out["set"][1][0], Json::Bool(false));
     assert!(out["set"][1][1].as_str().unwrap().contains("blade.mass"));
     assert_eq!(out["set_atomically_bad"][0], Json::Bool(false));
+    // An integer for a double is refused with what to write instead, and changes nothing.
+    assert_eq!(out["set_integer_for_double"][0], Json::Bool(false));
+    let reason = out["set_integer_for_double"][1].as_str().unwrap();
+    assert!(
+        reason.contains("`excitation.amplitude` is a double") && reason.contains("300.0"),
+        "{reason}"
+    );
     assert_eq!(
         f(&out["amplitude_after"]),
         250.0,
-        "an atomic set that failed changed nothing"
+        "an atomic set that failed, and a set of the wrong type, changed nothing"
     );
 }
 

@@ -94,8 +94,8 @@ pub enum AnalysisError {
 
 impl AnalysisError {
     /// Whether the input cannot be analysed as it is (a record too short or ending in the
-    /// spin-up, a bad setting, a diverged run), rather than the analysis failing on it: what a
-    /// command-line tool reports as bad input (exit 2).
+    /// spin-up, a period too short for it, a bad setting), rather than the analysis failing on
+    /// it: what a command-line tool reports as bad input (exit 2).
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,

@@ -216,6 +216,33 @@ pub fn from_ros(v: &ParameterValue) -> Option<Value> {
     })
 }
 
+/// Refuses a set that would change a declared parameter's ROS type, as rclcpp and rclpy do
+/// (an integer for a double: give 50.0, not 50); what the parameter services check first.
+pub(crate) fn check_ros_type(
+    current: &Parameters,
+    name: &str,
+    value: &ParameterValue,
+) -> Result<(), String> {
+    let Some(spec) = Parameters::spec(name) else {
+        return Ok(());
+    };
+    let declared = to_ros(&(spec.get)(current));
+    if std::mem::discriminant(value) == std::mem::discriminant(&declared) {
+        return Ok(());
+    }
+    Err(format!(
+        "parameter `{name}` is a {}: a set keeps a parameter's type, so {} is refused{}",
+        spec.type_name,
+        crate::config::cut(format!("{value:?}"), crate::config::SHOWN_CHARS),
+        match (&declared, value) {
+            (ParameterValue::Double(_), ParameterValue::Integer(i)) => {
+                format!(" (write it with a decimal point: {i}.0)")
+            }
+            _ => String::new(),
+        }
+    ))
+}
+
 /// Checks a parameter set coming from a ROS 2 client against the current parameters:
 /// the new parameter set, or the reason for refusing it.
 pub fn check_parameter_set(
@@ -821,36 +848,41 @@ fn subscribe_commands(
         subscription(node, dp, cfg, "excitation_amplitude_cmd")?;
 
     // A flood of commands is throttled per topic and kind (`log`): 50 lines, then 20 a second.
-    let forward = |cmd_tx: runner::CommandSender, log_tx: log::Log, topic: &'static str| {
-        move |r: Result<Command, commands::CommandError>, what: String| match r {
-            Ok(c) => match cmd_tx.send(c) {
-                Ok(()) => log_tx.throttled(false, ("accepted", topic), format!("accepted {what}")),
-                Err(e) => {
-                    log_tx.throttled(true, ("dropped", topic), format!("dropped {what}: {e}"))
-                }
-            },
-            Err(e) => log_tx.throttled(true, ("rejected", topic), e.to_string()),
+    let report = |log_tx: log::Log, topic: &'static str| {
+        move |r: Result<(), Refused>, what: String| match r {
+            Ok(()) => log_tx.throttled(false, ("accepted", topic), format!("accepted {what}")),
+            Err(Refused::Dropped(e)) => {
+                log_tx.throttled(true, ("dropped", topic), format!("dropped {what}: {e}"))
+            }
+            Err(Refused::Invalid(e)) => log_tx.throttled(true, ("rejected", topic), e.to_string()),
         }
     };
+    let speed = |cmd: &runner::CommandSender, (target, ramp_time)| {
+        cmd.send(Command::DiscSpeed { target, ramp_time })
+            .map_err(Refused::Dropped)
+    };
     {
-        let (params, h) = (
+        let (params, cmd, h) = (
             Arc::clone(shared),
-            forward(cmd_tx.clone(), log_tx.clone(), "disc_speed_cmd"),
+            cmd_tx.clone(),
+            report(log_tx.clone(), "disc_speed_cmd"),
         );
         each_message(speed_sub, "disc_speed_cmd", log_tx.clone(), move |m| {
-            let cmd = DiscSpeedCommand {
+            let c = DiscSpeedCommand {
                 target_speed: m.data,
                 ramp_time: 0.0,
             };
-            let r = commands::disc_speed(&cmd, &params.lock(), "disc_speed_cmd")
-                .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
+            let r = commands::disc_speed(&c, &params.lock(), "disc_speed_cmd")
+                .map_err(Refused::Invalid)
+                .and_then(|t| speed(&cmd, t));
             h(r, format!("disc_speed_cmd {}", m.data));
         });
     }
     {
-        let (params, h) = (
+        let (params, cmd, h) = (
             Arc::clone(shared),
-            forward(cmd_tx.clone(), log_tx.clone(), "disc_speed_command"),
+            cmd_tx.clone(),
+            report(log_tx.clone(), "disc_speed_command"),
         );
         each_message(
             speed_cmd_sub,
@@ -858,38 +890,49 @@ fn subscribe_commands(
             log_tx.clone(),
             move |m| {
                 let r = commands::disc_speed(&m, &params.lock(), "disc_speed_command")
-                    .map(|(target, ramp_time)| Command::DiscSpeed { target, ramp_time });
+                    .map_err(Refused::Invalid)
+                    .and_then(|t| speed(&cmd, t));
                 h(r, format!("disc_speed_command {m:?}"));
             },
         );
     }
     {
-        let (params, h) = (
+        let (params, cmd, h) = (
             Arc::clone(shared),
-            forward(cmd_tx.clone(), log_tx.clone(), "excitation_cmd"),
+            cmd_tx.clone(),
+            report(log_tx.clone(), "excitation_cmd"),
         );
         each_message(excitation_sub, "excitation_cmd", log_tx.clone(), move |m| {
-            let r = update_excitation(&params, |p| commands::excitation(&m, p));
+            let r = update_excitation(&params, &cmd, |p| commands::excitation(&m, p));
             h(r, format!("excitation_cmd {m:?}"));
         });
     }
     {
-        let (params, h) = (
+        let (params, cmd, h) = (
             Arc::clone(shared),
-            forward(cmd_tx.clone(), log_tx.clone(), "excitation_amplitude_cmd"),
+            cmd_tx.clone(),
+            report(log_tx.clone(), "excitation_amplitude_cmd"),
         );
         each_message(
             amplitude_sub,
             "excitation_amplitude_cmd",
             log_tx.clone(),
             move |m| {
-                let r = update_excitation(&params, |p| commands::amplitude(m.data, p));
+                let r = update_excitation(&params, &cmd, |p| commands::amplitude(m.data, p));
                 h(r, format!("excitation_amplitude_cmd {}", m.data));
             },
         );
     }
 
     Ok(())
+}
+
+/// Why a command did not reach the simulation thread.
+enum Refused {
+    /// Not valid against the current configuration.
+    Invalid(commands::CommandError),
+    /// Valid, but not queued (the queue is full, or the thread has ended).
+    Dropped(runner::QueueError),
 }
 
 /// Runs `f` on every message of `sub`. A message that does not decode is reported on
@@ -932,18 +975,24 @@ fn decode_reason(e: &ros2_client::ReadError) -> String {
     }
 }
 
-/// Applies a commanded excitation to the node's parameters (the excitation in force is
-/// theirs, so a later parameter set compares against it) and gives the command.
+/// Applies a commanded excitation: hands it to the simulation thread and stores it in the
+/// node's parameters (the excitation in force is theirs, so a later parameter set compares
+/// against it), both under the owner's lock, so that the two cannot disagree; a command the
+/// queue does not take changes nothing.
 fn update_excitation(
     owner: &ParameterOwner,
+    commands: &runner::CommandSender,
     f: impl FnOnce(&Parameters) -> Result<Excitation, commands::CommandError>,
-) -> Result<Command, commands::CommandError> {
+) -> Result<(), Refused> {
     owner.update(|p| {
-        let next = f(p)?;
+        // `p` is the owner's copy to change: a refusal below leaves the owner as it was.
+        let next = f(p).map_err(Refused::Invalid)?;
         p.excitation.amplitude = next.amplitude;
         p.excitation.engine_order = next.engine_order;
         p.excitation.phase = next.phase_form;
-        Ok(Command::Excitation(next))
+        commands
+            .send(Command::Excitation(next))
+            .map_err(Refused::Dropped)
     })
 }
 
@@ -978,6 +1027,7 @@ impl NodeParameters<'_> {
     /// for its directory, the change handed to the simulation thread, then stored.
     fn set_ours(&self, name: &str, value: &ParameterValue) -> Result<(), String> {
         self.owner.update(|current| {
+            check_ros_type(current, name, value)?;
             let next = check_parameter_set(current, name, value)?;
             if next == *current {
                 return Ok(());
@@ -1276,6 +1326,42 @@ async fn shutdown_signal() {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_excitation_command_the_queue_refuses_changes_no_parameter() {
+        let owner = ParameterOwner::new(Parameters::default());
+        let (tx, _queue) = runner::command_queue();
+        for _ in 0..runner::COMMAND_QUEUE_DEPTH {
+            tx.send(Command::Stop).unwrap();
+        }
+        let r = update_excitation(&owner, &tx, |p| commands::amplitude(123.0, p));
+        assert!(matches!(r, Err(Refused::Dropped(runner::QueueError::Full))));
+        assert_eq!(owner.current(), Parameters::default());
+        // A command it takes changes the owner's excitation with it.
+        let (tx, _queue) = runner::command_queue();
+        assert!(update_excitation(&owner, &tx, |p| commands::amplitude(123.0, p)).is_ok());
+        assert_eq!(owner.current().excitation.amplitude, 123.0);
+        // An invalid one changes nothing.
+        let r = update_excitation(&owner, &tx, |p| commands::amplitude(f64::NAN, p));
+        assert!(matches!(r, Err(Refused::Invalid(_))));
+        assert_eq!(owner.current().excitation.amplitude, 123.0);
+    }
+
+    #[test]
+    fn a_set_keeps_a_parameters_ros_type() {
+        let p = Parameters::default();
+        let e = check_ros_type(&p, "publish_rate", &ParameterValue::Integer(50)).unwrap_err();
+        assert!(
+            e.contains("`publish_rate` is a double") && e.contains("decimal point: 50.0"),
+            "{e}"
+        );
+        assert!(check_ros_type(&p, "publish_rate", &ParameterValue::Double(50.0)).is_ok());
+        let e =
+            check_ros_type(&p, "publish_clock", &ParameterValue::String("yes".into())).unwrap_err();
+        assert!(e.contains("`publish_clock` is a bool"), "{e}");
+        // Names that are not ours are for the other checks to refuse or ros2-client to take.
+        assert!(check_ros_type(&p, "use_sim_time", &ParameterValue::Integer(1)).is_ok());
+    }
 
     #[test]
     fn parameter_sets_are_validated_like_a_file() {

@@ -17,7 +17,7 @@
 //! ros2-client's `Node::set_parameter`, so the node's validator and set action run and
 //! `/parameter_events` is published, as for any ROS 2 node.
 
-use super::check_parameter_set;
+use super::{check_parameter_set, check_ros_type};
 use crate::config::{ParamSpec, Parameters, Rule};
 use ros2_client::ParameterValue;
 use ros2_client::parameters::raw::{
@@ -146,7 +146,9 @@ fn set_atomically(host: &dyn ParameterHost, r: SetParametersRequest) -> SetParam
         .collect();
     let mut next = host.parameters();
     for (name, value) in &values {
-        match check_parameter_set(&next, name, value) {
+        match check_ros_type(&next, name, value)
+            .and_then(|()| check_parameter_set(&next, name, value))
+        {
             Ok(p) => next = p,
             Err(reason) => return refused(reason),
         }

@@ -288,6 +288,9 @@ def params(node, seconds):
     atomic = done(client.set_parameters_atomically([Parameter("excitation.amplitude", value=260.0),
                                                     Parameter("excitation.amplitude", value=-3.0)]))
     out["set_atomically_bad"] = [atomic.result.successful, atomic.result.reason]
+    # An integer for a double parameter: refused, as rclcpp and rclpy nodes refuse it.
+    as_int = done(client.set_parameters([Parameter("excitation.amplitude", value=300)]))
+    out["set_integer_for_double"] = [as_int.results[0].successful, as_int.results[0].reason]
     after = done(client.get_parameters(["excitation.amplitude"]))
     out["amplitude_after"] = after.values[0].double_value
     return out

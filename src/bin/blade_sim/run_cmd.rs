@@ -68,12 +68,17 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
         None => None,
     };
     let mut session = Session::new(params);
-    let bag = match &args.bag {
-        Some(dir) => Some(
-            Recording::create(dir, params, session.simulation())
-                .map_err(|e| CliError::Failure(format!("--bag: {e}")))?,
-        ),
-        None => None,
+    let bag = match args
+        .bag
+        .as_ref()
+        .map(|dir| Recording::create(dir, params, session.simulation()))
+        .transpose()
+    {
+        Ok(bag) => bag,
+        Err(e) => {
+            leave_nothing(csv, None, created);
+            return Err(CliError::Failure(format!("--bag: {e}")));
+        }
     };
     let steps = params.steps();
     let every = params.integration.output_every.max(1) as u64;
@@ -85,17 +90,7 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     progress.finish();
     let (acc, (csv, bag)) = (sinks.0, (sinks.1.0.inner, sinks.1.1));
     if let Err(e) = run {
-        // Nothing is left behind: the partial CSV and bag go, and the directory if this run
-        // made it (and it is still empty).
-        if let Some(w) = csv {
-            w.abandon();
-        }
-        if let Some(b) = bag {
-            b.abandon();
-        }
-        if let Some(dir) = created {
-            let _ = std::fs::remove_dir(dir);
-        }
+        leave_nothing(csv, bag, created);
         return Err(match e {
             SessionError::Diverged(d) => CliError::Input(format!("{d}; nothing was written")),
             SessionError::Sink(e) => CliError::Failure(format!("{e}; nothing was written")),
@@ -151,6 +146,20 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// A run that failed leaves nothing behind: the partial CSV and bag go, and the directory if
+/// this run made it (and it is still empty).
+fn leave_nothing(csv: Option<CsvWriter>, bag: Option<Recording>, created: Option<&PathBuf>) {
+    if let Some(w) = csv {
+        w.abandon();
+    }
+    if let Some(b) = bag {
+        b.abandon();
+    }
+    if let Some(dir) = created {
+        let _ = std::fs::remove_dir(dir);
+    }
+}
+
 /// Runs whose `timeseries.csv` may exceed this are announced with their size (bytes).
 const ANNOUNCED_CSV_BYTES: u64 = 1 << 30;
 
@@ -159,7 +168,7 @@ const ANNOUNCED_CSV_BYTES: u64 = 1 << 30;
 fn check_room(params: &Parameters, dir: &Path, quiet: bool) -> Result<(), CliError> {
     let every = params.integration.output_every.max(1) as u64;
     let rows = params.steps() / every + 1;
-    let bound = rows.saturating_mul(blade_dynamics::output::MAX_CSV_ROW_BYTES);
+    let bound = blade_dynamics::output::csv_size_bound(rows);
     let gb = |b: u64| b as f64 / 1e9;
     let size = format!(
         "{rows} rows of at most {} bytes (output_every = {every}), up to {:.3} GB",
