@@ -414,3 +414,97 @@ fn an_offline_bag_at_its_size_limit_ends_whole_and_the_run_goes_on() {
         r.record.len()
     );
 }
+
+/// Every message of a bag but `/stats` (the node's pacing against the wall clock), as
+/// (topic, CDR bytes) in the order written.
+fn messages_but_stats(bag: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    blade_dynamics::bag::BagReader::open(bag)
+        .unwrap()
+        .read(|m| {
+            if m.topic != "/stats" {
+                out.push((m.topic.to_string(), m.data.to_vec()));
+            }
+        })
+        .unwrap();
+    out
+}
+
+/// The node's recording of a run from t = 0 (its simulation thread and recorder thread, no
+/// DDS) and the offline `bag::Recording` of a session of the same parameters hold the same
+/// messages, byte for byte, on every topic but `stats`: the two take their streams from one
+/// place (`topics::StreamRates`), with the default batches and with every step recorded.
+#[test]
+fn the_node_and_the_offline_recording_write_the_same_messages() {
+    use blade_dynamics::config::{Parameters, Value};
+    use blade_dynamics::node::{recorder, runner};
+    use blade_dynamics::session::Session;
+    let dir = tempfile::tempdir().unwrap();
+    for every_step in [false, true] {
+        let p = Parameters::default()
+            .with_values([
+                ("real_time_factor", &Value::Double(0.0)),
+                ("record.every_step", &Value::Bool(every_step)),
+            ])
+            .unwrap();
+        let steps = 12_345;
+        let (node_bag, offline_bag) = (
+            dir.path().join(format!("node_{every_step}")),
+            dir.path().join(format!("offline_{every_step}")),
+        );
+        // The node: the recording is queued before the thread starts, as `--record` does.
+        let topics = blade_dynamics::bag::node_topics(blade_dynamics::bag::root_namespace);
+        let (rec, sink) = recorder::Recorder::start(&node_bag, topics, None).unwrap();
+        let (cmd, queue) = runner::command_queue();
+        let (reply, _) = tokio::sync::oneshot::channel();
+        cmd.send_waiting(runner::Command::StartRecording {
+            sink,
+            every_step,
+            reply,
+        });
+        let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(1024);
+        let drain = std::thread::spawn(move || while out_rx.blocking_recv().is_some() {});
+        let node_params = p.clone();
+        let sim =
+            std::thread::spawn(move || runner::run_until(node_params, queue, out_tx, Some(steps)));
+        assert!(sim.join().unwrap(), "the node's thread ran its steps");
+        drain.join().unwrap();
+        drop(cmd);
+        rec.join().result.unwrap();
+        // Offline: one session into the recording.
+        let mut session = Session::new(&p);
+        let mut bag =
+            blade_dynamics::bag::Recording::create(&offline_bag, &p, session.simulation()).unwrap();
+        session.run(steps, &mut bag, |_| {}).unwrap();
+        let r = bag.finish().unwrap();
+        assert!(r.ended.is_none());
+
+        let (a, b) = (
+            messages_but_stats(&node_bag),
+            messages_but_stats(&offline_bag),
+        );
+        assert!(a.len() > 100, "{} messages", a.len());
+        let topics_of = |v: &[(String, Vec<u8>)]| {
+            let mut t: Vec<String> = v.iter().map(|m| m.0.clone()).collect();
+            t.dedup();
+            t.sort();
+            t.dedup();
+            t
+        };
+        assert_eq!(topics_of(&a), topics_of(&b), "every_step {every_step}");
+        for topic in topics_of(&a) {
+            let of = |v: &[(String, Vec<u8>)]| {
+                v.iter()
+                    .filter(|m| m.0 == topic)
+                    .map(|m| m.1.clone())
+                    .collect::<Vec<_>>()
+            };
+            let (x, y) = (of(&a), of(&b));
+            assert_eq!(x.len(), y.len(), "{topic}, every_step {every_step}");
+            assert!(
+                x == y,
+                "{topic}, every_step {every_step}: the messages differ"
+            );
+        }
+    }
+}
