@@ -21,6 +21,7 @@ pub mod correlation;
 mod error;
 pub mod expression;
 pub mod hysteresis;
+pub mod linear;
 pub mod phase_portrait;
 pub mod record;
 pub mod reduction;
