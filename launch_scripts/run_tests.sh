@@ -18,10 +18,12 @@ launch_scripts/setup_ros.sh
 echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy --all-targets -D warnings"
-# The dev profile, as cargo doc: the two share one check of the dependencies.
-cargo clippy --all-targets -- -D warnings
+# The release profile, as cargo doc and the tests below: the three share one build of the
+# build scripts and proc macros (openssl-sys, zstd's C library, the derives), and clippy and doc
+# one check of the dependencies.
+cargo clippy --release --all-targets -- -D warnings
 echo "== cargo doc (warnings are errors)"
-RUSTDOCFLAGS="-D warnings" cargo doc --no-deps --quiet
+RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet
 echo "== cargo test --release (private network namespace)"
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT

@@ -440,6 +440,7 @@ fn the_node_and_the_offline_recording_write_the_same_messages() {
     use blade_dynamics::node::{recorder, runner};
     use blade_dynamics::session::Session;
     let dir = tempfile::tempdir().unwrap();
+    let mut batch_bytes = Vec::new();
     for every_step in [false, true] {
         let p = Parameters::default()
             .with_values([
@@ -506,5 +507,16 @@ fn the_node_and_the_offline_recording_write_the_same_messages() {
                 "{topic}, every_step {every_step}: the messages differ"
             );
         }
+        batch_bytes.push(
+            a.iter()
+                .filter(|m| m.0 == "/state_batch")
+                .map(|m| m.1.len())
+                .sum::<usize>(),
+        );
     }
+    // Every step (50 kHz) is five times the default 10 kHz batches' samples.
+    assert!(
+        batch_bytes[1] > 4 * batch_bytes[0],
+        "state_batch bytes {batch_bytes:?}"
+    );
 }

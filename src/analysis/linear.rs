@@ -69,17 +69,22 @@ pub fn undamped_response(m: &BladeDamper, omega: f64, force: f64) -> Complex64 {
 /// The complex amplitude at `omega` (rad/s) of a signal sampled every `interval` s from
 /// `start_time`, over the whole periods it holds from its end backwards: `Re` the sine part,
 /// `Im` the cosine part, as [`LinearResponse`] has them (trapezoidal projection; exact for a
-/// pure harmonic up to the sampling of the integrals). `None` if it holds less than a period.
+/// pure harmonic up to the sampling of the integrals). `None` if it holds less than a period,
+/// or `omega` or `interval` is not a positive number.
 pub fn harmonic_amplitude(
     values: &[f64],
     start_time: f64,
     interval: f64,
     omega: f64,
 ) -> Option<Complex64> {
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if values.is_empty() || !positive(omega) || !positive(interval) {
+        return None;
+    }
     let period = std::f64::consts::TAU / omega;
-    let span = (values.len().saturating_sub(1)) as f64 * interval;
+    let span = (values.len() - 1) as f64 * interval;
     let periods = (span / period).floor();
-    if periods < 1.0 {
+    if periods.is_nan() || periods < 1.0 {
         return None;
     }
     let samples = (periods * period / interval).round() as usize;
@@ -101,8 +106,9 @@ mod tests {
     use crate::config::Parameters;
 
     /// Free, the blade is the undamped blade and the damper stays at rest; stuck, the static
-    /// limit is the springs in series and parallel, and the response has the system's
-    /// resonances (the amplitude peaks between the uncoupled ones).
+    /// limit is the springs in series and parallel, and the blade's amplitude peaks at the
+    /// stuck system's first natural frequency (from det(K − ω² M) = 0; kd stiffens it above
+    /// the blade's own).
     #[test]
     fn the_limits_are_the_springs_they_say() {
         let m = Parameters::default().model();
@@ -134,10 +140,16 @@ mod tests {
                 r(*a).total_cmp(&r(*b))
             })
             .unwrap();
-        let blade_alone = (k1 / m.blade.mass).sqrt();
+        let (a, d) = ((k1 + kd) / m.blade.mass, (k2 + kd) / m.damper.mass);
+        let coupling = kd * kd / (m.blade.mass * m.damper.mass);
+        let first = (0.5 * (a + d - ((a - d).powi(2) + 4.0 * coupling).sqrt())).sqrt();
         assert!(
-            peak > 100.0 && peak < blade_alone * 1.5,
-            "first peak at {peak} rad/s"
+            first > (k1 / m.blade.mass).sqrt(),
+            "kd stiffens the blade's mode"
+        );
+        assert!(
+            (peak - first).abs() < 2.0,
+            "peak at {peak} rad/s, ω1 = {first} rad/s"
         );
     }
 
@@ -158,5 +170,12 @@ mod tests {
             "{a}"
         );
         assert!(harmonic_amplitude(&y[..10], 0.0, h, omega).is_none());
+        for (values, omega, h) in [
+            (&y[..0], 900.0, h),
+            (&y[..], f64::NAN, h),
+            (&y[..], 900.0, 0.0),
+        ] {
+            assert!(harmonic_amplitude(values, 0.0, h, omega).is_none());
+        }
     }
 }
