@@ -210,22 +210,14 @@ impl StreamRates {
         Batcher::starting_at(self.batch_every, self.batch_len, h, sim)
     }
 
-    /// The batcher of a recording, from `sim`'s current step: every step when `every_step`,
-    /// else the `state_batch` stream's (which a recording takes from the published batches
-    /// when there are any: then `None`).
-    pub fn recording_batcher(
-        &self,
-        every_step: bool,
-        published_batches: bool,
-        h: f64,
-        sim: &Simulation,
-    ) -> Option<Batcher> {
+    /// The batcher of a recording that batches for itself, from `sim`'s current step: every
+    /// step when `every_step`, else the `state_batch` stream's. (A node that publishes
+    /// `state_batch` records its published batches instead, unless every step is recorded.)
+    pub fn recording_batcher(&self, every_step: bool, h: f64, sim: &Simulation) -> Batcher {
         if every_step {
-            Some(Batcher::starting_at(1, self.every_step_len, h, sim))
-        } else if published_batches {
-            None
+            Batcher::starting_at(1, self.every_step_len, h, sim)
         } else {
-            Some(self.batcher(h, sim))
+            self.batcher(h, sim)
         }
     }
 }

@@ -183,9 +183,7 @@ impl Recording {
         let rates = StreamRates::of(p);
         let h = p.integration.step;
         // Nothing is published offline: the recording's batches are its own.
-        let batcher = rates
-            .recording_batcher(p.record.every_step, false, h, sim)
-            .unwrap_or_else(|| rates.batcher(h, sim));
+        let batcher = rates.recording_batcher(p.record.every_step, h, sim);
         Ok(Self {
             out: OutputWriter::new(writer),
             publish_every: rates.publish_every,

@@ -367,8 +367,8 @@ impl Fanout {
     /// starting at the current step and with the current sample when it is on its grid, so
     /// that a recording from t = 0 holds the initial state as `blade_sim run` writes it.
     fn recording_batcher(&self, every_step: bool, sim: &Simulation) -> Option<Batcher> {
-        self.rates
-            .recording_batcher(every_step, self.batcher.is_some(), self.h, sim)
+        (every_step || self.batcher.is_none())
+            .then(|| self.rates.recording_batcher(every_step, self.h, sim))
     }
 
     /// The partial batch so far, to the recording: its own, or a copy of the published one.
@@ -690,7 +690,7 @@ impl Runner {
                 let sample = self.sim().sample();
                 self.send(Output::State {
                     sample,
-                    clock: self.params.node.publish_clock,
+                    clock: self.fan.node.publish_clock,
                 })?;
                 Self::reply(
                     reply,
@@ -702,7 +702,7 @@ impl Runner {
                 every_step,
                 reply,
             } => {
-                self.stop_recording();
+                self.fan.stop_recording();
                 // The history first, so the recording replays from t = 0.
                 let complete = self.history.complete();
                 for e in complete.unwrap_or_default() {
@@ -741,7 +741,7 @@ impl Runner {
             }
             Command::StopRecording(reply) => {
                 let was = self.fan.recording.is_some();
-                self.stop_recording();
+                self.fan.stop_recording();
                 Self::reply(
                     reply,
                     if was {
@@ -762,10 +762,6 @@ impl Runner {
             let t = self.sim().time();
             self.fan.re_anchor(t);
         }
-    }
-
-    fn stop_recording(&mut self) {
-        self.fan.stop_recording();
     }
 
     /// One integration step into the fan-out; `paced` waits for the wall clock.
@@ -800,7 +796,7 @@ pub fn run_until(
         let sample = r.session.simulation().sample();
         r.send(Output::State {
             sample,
-            clock: r.params.node.publish_clock,
+            clock: r.fan.node.publish_clock,
         })?;
         loop {
             if r.paused {
@@ -837,7 +833,7 @@ pub fn run_until(
         }
     })();
     // Whatever ends the thread, a recording gets its partial batch.
-    r.stop_recording();
+    r.fan.stop_recording();
     result.is_ok()
 }
 

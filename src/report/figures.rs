@@ -432,6 +432,79 @@ pub fn parameter_axis(name: &str, values: &[f64]) -> (String, f64) {
     }
 }
 
+/// The two kinds of reduction rate a sweep draws: of vibrational power (E, eq. 8 and 9) and of
+/// the maximum |y1| (A, eq. 10).
+#[derive(Clone, Copy)]
+enum RateKind {
+    Power,
+    Amplitude,
+}
+
+impl RateKind {
+    /// Panel heading, symbol, the equations of the transient and steady rates, and the labels
+    /// of the transient and steady companions.
+    fn text(
+        self,
+    ) -> (
+        &'static str,
+        &'static str,
+        &'static str,
+        &'static str,
+        [&'static str; 2],
+    ) {
+        match self {
+            RateKind::Power => (
+                "vibrational power reduction",
+                "E",
+                "eq. 9",
+                "eq. 8",
+                [
+                    "E_dt over [0, spin-up end] (t₀-free companion)",
+                    "E_ds over the last 10 periods (companion)",
+                ],
+            ),
+            RateKind::Amplitude => (
+                "reduction of the maximum |y₁|",
+                "A",
+                "eq. 10",
+                "eq. 10",
+                [
+                    "A_dt from whole-run peaks (companion)",
+                    "A_ds from the last period's peak (companion)",
+                ],
+            ),
+        }
+    }
+
+    /// Whether the steady rate is drawn with t0 by both methods (A_ds, the peak after t0);
+    /// E_ds, over one period, is drawn once.
+    fn steady_needs_t0(self) -> bool {
+        matches!(self, RateKind::Amplitude)
+    }
+
+    fn transient(self, r: &crate::analysis::reduction::ReductionRates) -> Option<f64> {
+        match self {
+            RateKind::Power => r.transient_power,
+            RateKind::Amplitude => r.transient_amplitude,
+        }
+    }
+
+    fn steady(self, r: &crate::analysis::reduction::ReductionRates) -> f64 {
+        match self {
+            RateKind::Power => r.steady_power,
+            RateKind::Amplitude => r.steady_amplitude,
+        }
+    }
+
+    /// (transient, steady) of the companions.
+    fn companion(self, c: &crate::analysis::reduction::CompanionRates) -> (f64, f64) {
+        match self {
+            RateKind::Power => (c.transient_power, c.steady_power),
+            RateKind::Amplitude => (c.transient_amplitude, c.steady_amplitude),
+        }
+    }
+}
+
 /// The figures of a sweep: power rates (Fig. 11/13/15), amplitude rates (Fig. 12/14/16), and
 /// t0, t0' with the peaks of |y1| of both blades. `title` names the sweep. Where the points
 /// carry a cross-check, the t0-dependent rates are also drawn with the linear scan's t0
@@ -471,104 +544,69 @@ pub fn sweep_figures(title: &str, parameter: &str, points: &[SweepPoint]) -> [Fi
     };
     let line =
         |label: &str, pts, c, stroke, w| Series::line(label, pts, c).stroke(stroke).weight(w);
-    let mut power = Panel::new(
-        &format!("{title}: vibrational power reduction"),
-        &x_label,
-        "reduction rate (%)",
-    )
-    .with(line(
-        &format!("E_dt (transient, eq. 9), t₀ by {main_method}"),
-        series(&|a| main(a).and_then(|r| r.transient_power).map(|v| v * pct)),
-        colour::RED,
-        Stroke::LineMarkers,
-        1.0,
-    ))
-    .with(line(
-        "E_ds (steady, eq. 8)",
-        series(&|a| main(a).map(|r| r.steady_power * pct)),
-        colour::BLUE,
-        Stroke::LineMarkers,
-        1.0,
-    ));
-    if has_other {
-        power = power.with(line(
-            &format!("E_dt, t₀ by {other_method} scan"),
-            series(&|a| other(a).and_then(|r| r.transient_power).map(|v| v * pct)),
-            colour::RED,
-            Stroke::Dotted,
-            1.0,
-        ));
-    }
-    power = power
+    // One panel per rate kind: the transient and steady rates with t0 by the main method (and
+    // by the other, where cross-checked), then their t0-free companions.
+    let rate_panel = |kind: RateKind| {
+        let (heading, e, eq_t, eq_s, companion_labels) = kind.text();
+        let steady_label = if kind.steady_needs_t0() {
+            format!("{e}_ds (steady, {eq_s}), t₀ by {main_method}")
+        } else {
+            format!("{e}_ds (steady, {eq_s})")
+        };
+        let mut panel = Panel::new(
+            &format!("{title}: {heading}"),
+            &x_label,
+            "reduction rate (%)",
+        )
         .with(line(
-            "E_dt over [0, spin-up end] (t₀-free companion)",
-            series(&|a| a.analysis.companions.map(|r| r.transient_power * pct)),
+            &format!("{e}_dt (transient, {eq_t}), t₀ by {main_method}"),
+            series(&|a| main(a).and_then(|r| kind.transient(&r)).map(|v| v * pct)),
             colour::RED,
-            Stroke::Dashed,
-            0.8,
+            Stroke::LineMarkers,
+            1.0,
         ))
         .with(line(
-            "E_ds over the last 10 periods (companion)",
-            series(&|a| a.analysis.companions.map(|r| r.steady_power * pct)),
+            &steady_label,
+            series(&|a| main(a).map(|r| kind.steady(&r) * pct)),
             colour::BLUE,
-            Stroke::Dashed,
-            0.8,
+            Stroke::LineMarkers,
+            1.0,
         ));
-    let mut amplitude = Panel::new(
-        &format!("{title}: reduction of the maximum |y₁|"),
-        &x_label,
-        "reduction rate (%)",
-    )
-    .with(line(
-        &format!("A_dt (transient, eq. 10), t₀ by {main_method}"),
-        series(&|a| main(a).and_then(|r| r.transient_amplitude).map(|v| v * pct)),
-        colour::RED,
-        Stroke::LineMarkers,
-        1.0,
-    ))
-    .with(line(
-        &format!("A_ds (steady, eq. 10), t₀ by {main_method}"),
-        series(&|a| main(a).map(|r| r.steady_amplitude * pct)),
-        colour::BLUE,
-        Stroke::LineMarkers,
-        1.0,
-    ));
-    if has_other {
-        amplitude = amplitude
-            .with(line(
-                &format!("A_dt, t₀ by {other_method} scan"),
-                series(&|a| {
-                    other(a)
-                        .and_then(|r| r.transient_amplitude)
-                        .map(|v| v * pct)
-                }),
+        if has_other {
+            panel = panel.with(line(
+                &format!("{e}_dt, t₀ by {other_method} scan"),
+                series(&|a| other(a).and_then(|r| kind.transient(&r)).map(|v| v * pct)),
                 colour::RED,
                 Stroke::Dotted,
                 1.0,
+            ));
+            if kind.steady_needs_t0() {
+                panel = panel.with(line(
+                    &format!("{e}_ds, t₀ by {other_method} scan"),
+                    series(&|a| other(a).map(|r| kind.steady(&r) * pct)),
+                    colour::BLUE,
+                    Stroke::Dotted,
+                    1.0,
+                ));
+            }
+        }
+        panel
+            .with(line(
+                companion_labels[0],
+                series(&|a| a.analysis.companions.map(|c| kind.companion(&c).0 * pct)),
+                colour::RED,
+                Stroke::Dashed,
+                0.8,
             ))
             .with(line(
-                &format!("A_ds, t₀ by {other_method} scan"),
-                series(&|a| other(a).map(|r| r.steady_amplitude * pct)),
+                companion_labels[1],
+                series(&|a| a.analysis.companions.map(|c| kind.companion(&c).1 * pct)),
                 colour::BLUE,
-                Stroke::Dotted,
-                1.0,
-            ));
-    }
-    amplitude = amplitude
-        .with(line(
-            "A_dt from whole-run peaks (companion)",
-            series(&|a| a.analysis.companions.map(|r| r.transient_amplitude * pct)),
-            colour::RED,
-            Stroke::Dashed,
-            0.8,
-        ))
-        .with(line(
-            "A_ds from the last period's peak (companion)",
-            series(&|a| a.analysis.companions.map(|r| r.steady_amplitude * pct)),
-            colour::BLUE,
-            Stroke::Dashed,
-            0.8,
-        ));
+                Stroke::Dashed,
+                0.8,
+            ))
+    };
+    let (power, amplitude) = (rate_panel(RateKind::Power), rate_panel(RateKind::Amplitude));
     let mut t0 = Panel::new(&format!("{title}: steady-state times"), &x_label, "t₀ (s)")
         .with(line(
             &format!("t₀ damped, {main_method}"),

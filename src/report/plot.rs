@@ -403,6 +403,20 @@ fn draw_panel<DB: DrawingBackend>(
         builder.caption(&p.title, font(15.0));
     }
     let line_width = |w: f64| px(1.6 * w);
+    // A rule (a horizontal or vertical reference line), dashed or solid.
+    macro_rules! rule_line {
+        ($chart:ident, $pts:expr, $style:expr, $dashed:expr) => {
+            if $dashed {
+                $chart
+                    .draw_series(DashedLineSeries::new($pts, px(6.0), px(4.0), $style))
+                    .map_err(|e| e.to_string())?;
+            } else {
+                $chart
+                    .draw_series(LineSeries::new($pts, $style))
+                    .map_err(|e| e.to_string())?;
+            }
+        };
+    }
     // The same drawing code for a linear and a logarithmic y axis (different coordinate types).
     macro_rules! body {
         ($chart:ident, $y_fmt:expr, $y_lo:expr, $y_hi:expr) => {{
@@ -431,15 +445,7 @@ fn draw_panel<DB: DrawingBackend>(
             {
                 let style = r.colour.stroke_width(px(1.2));
                 let pts = vec![(x_range.0, r.at), (x_range.1, r.at)];
-                if r.dashed {
-                    $chart
-                        .draw_series(DashedLineSeries::new(pts, px(6.0), px(4.0), style))
-                        .map_err(|e| e.to_string())?;
-                } else {
-                    $chart
-                        .draw_series(LineSeries::new(pts, style))
-                        .map_err(|e| e.to_string())?;
-                }
+                rule_line!($chart, pts, style, r.dashed);
             }
             for s_ in &p.series {
                 let style = s_.colour.stroke_width(line_width(s_.weight));
@@ -619,15 +625,7 @@ fn draw_panel<DB: DrawingBackend>(
                 let yr = $chart.plotting_area().get_y_range();
                 let (ylo, yhi) = (yr.start, yr.end);
                 let pts = vec![(r.at, ylo), (r.at, yhi)];
-                if r.dashed {
-                    $chart
-                        .draw_series(DashedLineSeries::new(pts, px(6.0), px(4.0), style))
-                        .map_err(|e| e.to_string())?;
-                } else {
-                    $chart
-                        .draw_series(LineSeries::new(pts, style))
-                        .map_err(|e| e.to_string())?;
-                }
+                rule_line!($chart, pts, style, r.dashed);
                 if !r.label.is_empty() {
                     let pos = $chart.backend_coord(&(r.at, yhi));
                     area.draw(&Text::new(

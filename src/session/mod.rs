@@ -32,12 +32,6 @@ pub trait Sink {
 #[error("{0}")]
 pub struct SinkError(pub String);
 
-impl From<std::io::Error> for SinkError {
-    fn from(e: std::io::Error) -> Self {
-        SinkError(e.to_string())
-    }
-}
-
 impl<S: Sink + ?Sized> Sink for &mut S {
     #[inline(always)]
     fn sample(&mut self, step: u64, sample: &Sample) -> Result<(), SinkError> {
