@@ -222,6 +222,47 @@ pub struct SteadyStateCase<'a> {
     pub linear_t0: f64,
 }
 
+/// A panel of C against window start: C of every window (decimated) and the bisection's
+/// evaluations (markers of `marker_weight`), within `window` (s) if given.
+fn correlation_panel(
+    title: &str,
+    c: &SteadyStateCase<'_>,
+    window: Option<(f64, f64)>,
+    marker_weight: f64,
+) -> Panel {
+    let inside = |t: f64| window.is_none_or(|(lo, hi)| t >= lo && t <= hi);
+    let trace: Vec<(f64, f64)> = c
+        .trace
+        .values
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (c.trace.start_time + i as f64 * c.trace.interval, *v))
+        .filter(|(t, _)| inside(*t))
+        .collect();
+    Panel::new(title, "window start (s)", "C (-)")
+        .with(
+            Series::line(
+                "C of every window",
+                decimate(&trace, ENVELOPE_BUCKETS),
+                colour::GREY,
+            )
+            .weight(0.7),
+        )
+        .with(
+            Series::line(
+                "bisection evaluations (flag 0.999)",
+                c.bisection_path
+                    .iter()
+                    .copied()
+                    .filter(|(t, _)| inside(*t))
+                    .collect(),
+                colour::BLACK,
+            )
+            .stroke(Stroke::Markers)
+            .weight(marker_weight),
+        )
+}
+
 /// Fig. 10: each blade's response with t0 for flags 0.999, 0.998, 0.997 (top), and C of every
 /// window with the flags and the bisection's evaluations (bottom).
 pub fn steady_state_figure(cases: &[SteadyStateCase<'_>]) -> Figure {
@@ -242,12 +283,7 @@ pub fn steady_state_figure(cases: &[SteadyStateCase<'_>]) -> Figure {
         )
         .with(Series::line("", decimate(&pts, ENVELOPE_BUCKETS), colour::GREY).weight(0.6));
         for ((flag, col), t0) in FLAGS.iter().zip(c.t0) {
-            p.vertical.push(Rule {
-                at: t0,
-                label: String::new(),
-                colour: *col,
-                dashed: false,
-            });
+            p.vertical.push(Rule::line(t0, *col, false));
             // Legend entries for the rules.
             p.series.push(Series::line(
                 &format!("t₀ = {t0:.3} s (flag {flag})"),
@@ -257,48 +293,15 @@ pub fn steady_state_figure(cases: &[SteadyStateCase<'_>]) -> Figure {
         }
         top.push(p);
 
-        let trace: Vec<(f64, f64)> = c
-            .trace
-            .values
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (c.trace.start_time + i as f64 * c.trace.interval, *v))
-            .collect();
-        let mut q = Panel::new(
+        let mut q = correlation_panel(
             &format!("({}) {}: correlation coefficient C", letter(1), c.label),
-            "window start (s)",
-            "C (-)",
-        )
-        .with(
-            Series::line(
-                "C of every window",
-                decimate(&trace, ENVELOPE_BUCKETS),
-                colour::GREY,
-            )
-            .weight(0.7),
-        )
-        .with(
-            Series::line(
-                "bisection evaluations (flag 0.999)",
-                c.bisection_path.to_vec(),
-                colour::BLACK,
-            )
-            .stroke(Stroke::Markers)
-            .weight(0.45),
+            c,
+            None,
+            0.45,
         );
         for ((flag, col), t0) in FLAGS.iter().zip(c.t0) {
-            q.horizontal.push(Rule {
-                at: *flag,
-                label: String::new(),
-                colour: *col,
-                dashed: true,
-            });
-            q.vertical.push(Rule {
-                at: t0,
-                label: String::new(),
-                colour: *col,
-                dashed: false,
-            });
+            q.horizontal.push(Rule::line(*flag, *col, true));
+            q.vertical.push(Rule::line(t0, *col, false));
         }
         q.y_range = Some((0.990, 1.0008));
         q.legend = Legend::LowerRight;
@@ -310,42 +313,14 @@ pub fn steady_state_figure(cases: &[SteadyStateCase<'_>]) -> Figure {
         let t_bis = c.t0[0];
         let lo = c.t0.iter().copied().fold(t_bis, f64::min).min(c.linear_t0) - 0.08;
         let hi = c.linear_t0.max(t_bis) + 0.08;
-        let trace: Vec<(f64, f64)> = c
-            .trace
-            .values
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (c.trace.start_time + i as f64 * c.trace.interval, *v))
-            .filter(|(t, _)| *t >= lo && *t <= hi)
-            .collect();
-        let mut q = Panel::new(
+        let mut q = correlation_panel(
             &format!(
                 "({letter}) {}: near t₀, bisection against linear scan",
                 c.label
             ),
-            "window start (s)",
-            "C (-)",
-        )
-        .with(
-            Series::line(
-                "C of every window",
-                decimate(&trace, ENVELOPE_BUCKETS),
-                colour::GREY,
-            )
-            .weight(0.7),
-        )
-        .with(
-            Series::line(
-                "bisection evaluations (flag 0.999)",
-                c.bisection_path
-                    .iter()
-                    .copied()
-                    .filter(|(t, _)| *t >= lo && *t <= hi)
-                    .collect(),
-                colour::BLACK,
-            )
-            .stroke(Stroke::Markers)
-            .weight(0.8),
+            c,
+            Some((lo, hi)),
+            0.8,
         )
         .with(Series::line(
             &format!("t₀ = {t_bis:.4} s, bisection"),
@@ -360,24 +335,10 @@ pub fn steady_state_figure(cases: &[SteadyStateCase<'_>]) -> Figure {
             )
             .stroke(Stroke::Dashed),
         );
-        q.horizontal.push(Rule {
-            at: FLAGS[0].0,
-            label: String::new(),
-            colour: FLAGS[0].1,
-            dashed: true,
-        });
-        q.vertical.push(Rule {
-            at: t_bis,
-            label: String::new(),
-            colour: colour::BLUE,
-            dashed: false,
-        });
-        q.vertical.push(Rule {
-            at: c.linear_t0,
-            label: String::new(),
-            colour: colour::BLACK,
-            dashed: true,
-        });
+        q.horizontal.push(Rule::line(FLAGS[0].0, FLAGS[0].1, true));
+        q.vertical.push(Rule::line(t_bis, colour::BLUE, false));
+        q.vertical
+            .push(Rule::line(c.linear_t0, colour::BLACK, true));
         q.x_range = Some((lo, hi));
         q.y_range = Some((0.9975, 1.0003));
         q.legend = Legend::LowerRight;

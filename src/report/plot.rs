@@ -149,6 +149,18 @@ pub struct Rule {
     pub dashed: bool,
 }
 
+impl Rule {
+    /// An unlabelled line at `at`.
+    pub fn line(at: f64, colour: RGBColor, dashed: bool) -> Self {
+        Self {
+            at,
+            label: String::new(),
+            colour,
+            dashed,
+        }
+    }
+}
+
 /// Where the legend goes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Legend {
