@@ -967,3 +967,194 @@ fn free_stuck_and_undamped_steady_responses_are_the_closed_forms() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Forced response: harmonic balance against the closed forms and the time integration.
+
+use blade_dynamics::analysis::forced::{
+    Direction, FrfRequest, SteadySettings, floquet, frf, steady_point, stuck_start, time_sweep,
+};
+use blade_dynamics::analysis::harmonic_balance::{HarmonicBalance, HbSettings, SweepKind};
+
+fn model_with_mu(mu: f64) -> blade_dynamics::model::BladeDamper {
+    let mut m = Parameters::default().model();
+    m.contact.friction_coefficient = mu;
+    m
+}
+
+/// With the damper stuck (μ so large it never slips) and free (μ = 0), the harmonic balance
+/// is the closed-form linear 2-DOF response to 1e-6, in amplitude and phase, and carries no
+/// higher harmonic; below, at and above the blade's resonance and near the stuck one.
+#[test]
+fn harmonic_balance_stuck_and_free_is_the_closed_form() {
+    let kind = SweepKind::Frequency { disc_speed: 600.0 };
+    for (mu, contact) in [(1e6, LinearContact::Stuck), (0.0, LinearContact::Free)] {
+        // 1 N keeps the stuck damper's normal load positive at the stuck resonance.
+        let hb = HarmonicBalance::new(model_with_mu(mu), 1.0, kind, HbSettings::default()).unwrap();
+        for w in [500.0, 894.0, 1100.0, 1250.0, 1600.0] {
+            let s = hb.solve(w, None).unwrap();
+            let expected = linear_response(hb.model(), contact, w, 1.0);
+            let e1 = rel(s.blade_fundamental(), expected.blade);
+            eprintln!(
+                "{contact:?}, Ω = {w}: |y1| = {:.6e} m, {e1:.1e} from the closed form",
+                s.contact.y1_fundamental
+            );
+            assert!(
+                e1 < 1e-6,
+                "{contact:?} Ω = {w}: {} vs {}",
+                s.blade_fundamental(),
+                expected.blade
+            );
+            match contact {
+                LinearContact::Stuck => {
+                    assert!(rel(s.damper_fundamental(), expected.damper) < 1e-6);
+                    assert_eq!(s.contact.shares, [1.0, 0.0, 0.0], "stuck throughout");
+                }
+                LinearContact::Free => assert!(s.damper_fundamental().norm() < 1e-12),
+            }
+            let m = s.coefficients.len() / 2;
+            let higher = (3..m).map(|j| s.coefficients[j].abs()).fold(0.0, f64::max);
+            assert!(
+                higher < 1e-9 * s.contact.y1_fundamental,
+                "harmonics above the first: {higher}"
+            );
+        }
+    }
+}
+
+/// The balance (H = 32) and the time integration agree on the same orbit over the
+/// friction-damped resonance of the paper's blade at F0 = 40 N, in the blade's fundamental
+/// to 1e-3 everywhere, and in the energy the contact dissipates per cycle to 1e-3 wherever it
+/// slips for at least 5 % of the period (seen 2026-12-22 on the 41 points of the README's
+/// curve: 1.7e-4 and 8.5e-4). Where slip has only just begun (2 % of the period at 840 rad/s)
+/// the energy, a thousandth of the excitation's work there, differs by 3.4e-3: the short slip
+/// phase converges slowly in H (it does not improve with more AFT samples). Stick and slip
+/// share the periods here, so the friction is far from either linear limit.
+#[test]
+fn harmonic_balance_and_time_domain_agree_on_the_same_orbit() {
+    let mut p = Parameters::default();
+    p.excitation.amplitude = 40.0;
+    let request = FrfRequest {
+        kind: SweepKind::Frequency { disc_speed: 600.0 },
+        from: 840.0,
+        to: 1240.0,
+        points: 9,
+        curve_points: 60,
+        hb: HbSettings::default(),
+        steady: SteadySettings::default(),
+        up_down: false,
+        time_domain: true,
+    };
+    let r = frf(&p.model(), 40.0, &request, &|| {}).unwrap();
+    let mut slipping = 0;
+    for g in &r.grid {
+        let c = g.up.as_ref().unwrap();
+        let t = c.time.as_ref().unwrap();
+        assert!(
+            t.steady,
+            "Ω = {}: not steady ({:.1e})",
+            g.omega, t.remaining
+        );
+        let (df, de) = (
+            c.fundamental_difference().unwrap(),
+            c.energy_difference().unwrap(),
+        );
+        eprintln!(
+            "Ω = {:.1}: y1 {:.6e} m, differences {df:.1e} (fundamental), {de:.1e} (energy), slip {:.2}",
+            g.omega, t.period.y1_fundamental, t.period.shares[1]
+        );
+        assert!(df < 1e-3, "Ω = {}: fundamental {df:.2e}", g.omega);
+        if t.period.shares[1] >= 0.05 {
+            assert!(de < 1e-3, "Ω = {}: energy {de:.2e}", g.omega);
+        }
+        if t.period.shares[1] > 0.2 && t.period.shares[0] > 0.1 {
+            slipping += 1;
+        }
+    }
+    assert!(slipping >= 6, "{slipping} points with stick and slip");
+    // The damped peak is far below the undamped one: the damper matters at this level.
+    let peak = r
+        .curve
+        .iter()
+        .map(|s| s.contact.y1_fundamental)
+        .fold(0.0, f64::max);
+    let undamped = blade_dynamics::analysis::forced::undamped_peak(&p.model(), 40.0).0;
+    eprintln!("peak {peak:.4e} m, undamped {undamped:.4e} m");
+    assert!(peak < 0.02 * undamped);
+}
+
+/// Where the Floquet multipliers of the balance's orbit leave the unit circle the time
+/// integration finds no periodic response, and where they are inside it it does: a
+/// period-doubling window near Ω = 1367 rad/s at F0 = 40 N (multiplier through −1), and a
+/// Neimark–Sacker stretch of the speed sweep at F0 = 400 N (complex pair), both found on
+/// 2026-12-22 and neither visible to the turning-point rule.
+#[test]
+fn floquet_instability_is_where_the_time_domain_is_not_periodic() {
+    let m = model_with_mu(0.2);
+    let steady = SteadySettings {
+        max_time: 10.0,
+        ..SteadySettings::default()
+    };
+    let cases = [
+        (
+            40.0,
+            SweepKind::Frequency { disc_speed: 600.0 },
+            1362.755,
+            true,
+        ),
+        (
+            40.0,
+            SweepKind::Frequency { disc_speed: 600.0 },
+            1367.557,
+            false,
+        ),
+        (
+            400.0,
+            SweepKind::Speed { engine_order: 1.0 },
+            1219.359,
+            false,
+        ),
+        (400.0, SweepKind::Speed { engine_order: 1.0 }, 1300.0, true),
+    ];
+    for (force, kind, w, stable) in cases {
+        let hb = HarmonicBalance::new(m, force, kind, HbSettings::default()).unwrap();
+        let t = steady_point(&m, force, &kind, w, &stuck_start(&m, w, force), &steady).unwrap();
+        let s = hb.solve(w, Some(&t.coefficients(hb.harmonics()))).unwrap();
+        let f = floquet(&hb, &s, 2e-5).unwrap().expect("multipliers");
+        eprintln!(
+            "F0 = {force}, Ω = {w}: largest multiplier {:.4} ({:?}); time domain steady: {} \
+             after {} periods",
+            f.largest, f.multipliers, t.steady, t.periods
+        );
+        assert_eq!(f.stable(), stable, "F0 = {force}, Ω = {w}: {f:?}");
+        assert_eq!(t.steady, stable, "F0 = {force}, Ω = {w}: time domain");
+        assert_eq!(
+            s.stable, None,
+            "a lone solve has no turning-point indication"
+        );
+    }
+}
+
+/// Stepping up and down from the previous steady state: at F0 = 40 N there is one stable
+/// orbit at each frequency of the grid, and both directions land on it (to the periodicity
+/// tolerance).
+#[test]
+fn time_sweeps_up_and_down_continue_from_the_previous_state() {
+    let m = model_with_mu(0.2);
+    let kind = SweepKind::Frequency { disc_speed: 600.0 };
+    let ws = [880.0, 920.0, 960.0];
+    let s = SteadySettings::default();
+    let up = time_sweep(&m, 40.0, &kind, &ws, Direction::Up, &s, &|| {});
+    let down = time_sweep(&m, 40.0, &kind, &ws, Direction::Down, &s, &|| {});
+    for (u, d) in up.iter().zip(&down) {
+        let (u, d) = (u.as_ref().unwrap(), d.as_ref().unwrap());
+        assert!(u.steady && d.steady);
+        let diff = (u.period.y1_fundamental - d.period.y1_fundamental).abs();
+        assert!(
+            diff < 1e-4 * u.period.y1_fundamental,
+            "{} vs {}",
+            u.period.y1_fundamental,
+            d.period.y1_fundamental
+        );
+    }
+}

@@ -16,10 +16,15 @@
 //!   for one run by [`steady_response`].
 //! - [`run`]: simulate one parameter set into a record and analyse it; the default duration.
 //! - [`sweep`] and [`expression`]: parameter sweeps with linked parameters (Fig. 11–16).
+//! - [`linear`], [`harmonic_balance`] and [`forced`]: the forced response at constant speed —
+//!   closed-form linear limits, harmonic balance with continuation, and the time-domain steady
+//!   points that check it (speed and frequency sweeps, step up and down).
 
 pub mod correlation;
 mod error;
 pub mod expression;
+pub mod forced;
+pub mod harmonic_balance;
 pub mod hysteresis;
 pub mod linear;
 pub mod phase_portrait;

@@ -5,6 +5,7 @@
 //! parses arguments and calls them.
 
 pub mod figures;
+pub mod frf;
 pub mod full;
 pub mod paper;
 pub mod paper_report;

@@ -7,12 +7,15 @@
 //! cargo run --release --bin blade_sim -- analyze out/paper
 //! cargo run --release --bin blade_sim -- sweep --param excitation.amplitude --from 200 --to 800 --points 13 --out out/f0
 //! cargo run --release --bin blade_sim -- paper --out out/section3
+//! cargo run --release --bin blade_sim -- frf --up-down -p excitation.amplitude:=40 --out out/frf
+//! cargo run --release --bin blade_sim -- design --param damper.mass --from 0.01 --to 0.2 --points 41 --out out/design
 //! ```
 //!
 //! Exit status: 0 on success, 2 on bad input (nothing is written then), 1 on a failure while
 //! working (I/O, or an analysis that the data do not allow).
 
 mod analyze;
+mod frf_cmd;
 mod paper;
 mod params;
 mod progress;
@@ -52,6 +55,12 @@ enum Command {
     /// Sweep one parameter (optionally with linked ones) in parallel; CSV and plots (20 s runs
     /// unless --duration says otherwise).
     Sweep(sweep_cmd::SweepArgs),
+    /// Forced response at constant disc speed: harmonic balance with continuation over a
+    /// frequency or speed range, checked by the time integration (stepping up and down).
+    Frf(frf_cmd::FrfArgs),
+    /// Design curve: the resonant peak (harmonic balance) against a parameter, with
+    /// time-domain spot checks and the optimum.
+    Design(frf_cmd::DesignArgs),
     /// Reproduce the paper's Section 3 (Fig. 5-16) with plots, CSV and report.html (20 s runs
     /// unless --duration says otherwise).
     Paper(paper::PaperArgs),
@@ -102,6 +111,8 @@ fn main() -> ExitCode {
         Command::Analyze(args) => analyze::analyze_command(&args),
         Command::Sweep(args) => sweep_cmd::sweep_command(&args),
         Command::Paper(args) => paper::paper_command(&args),
+        Command::Frf(args) => frf_cmd::frf_command(&args),
+        Command::Design(args) => frf_cmd::design_command(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

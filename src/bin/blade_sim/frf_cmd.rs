@@ -1,0 +1,314 @@
+//! `blade_sim frf` and `blade_sim design`: the forced response at constant disc speed by
+//! harmonic balance with continuation, checked point by point by the time integration, and the
+//! design curve (resonant peak against a parameter).
+//!
+//! ```text
+//! blade_sim frf --sweep frequency --from 700 --to 1400 --points 41 --up-down -p excitation.amplitude:=40 --out out/frf
+//! blade_sim design --param damper.mass --from 0.01 --to 0.2 --points 41 \
+//!     --link damper.equivalent_mass=damper.mass+0.009 -p excitation.amplitude:=40 --out out/design
+//! ```
+
+use crate::CliError;
+use crate::params::{ParamArgs, parameters_or_exit};
+use crate::progress::job_bar;
+use blade_dynamics::analysis::expression::Link;
+use blade_dynamics::analysis::forced::{
+    DesignRequest, ForcedError, FrfRequest, KindOf, SteadySettings, default_range, design, frf,
+};
+use blade_dynamics::analysis::harmonic_balance::{DEFAULT_HARMONICS, HbError, HbSettings};
+use blade_dynamics::analysis::sweep::Sweep;
+use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::report::frf::{frf_report, frf_rows, write_design, write_frf};
+use std::path::PathBuf;
+
+/// What both commands share: how each curve is swept and computed.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CurveArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// Sweep the excitation frequency at the disc speed of `disc.speed`, or the disc speed
+    /// at the engine order of `excitation.engine_order` (always at constant speed: the
+    /// spin-up profile does not apply).
+    #[arg(long, default_value = "frequency", value_parser = ["frequency", "speed"])]
+    pub sweep: String,
+    /// Harmonics H of the balance (even and odd; 1 to 256).
+    #[arg(long, default_value_t = DEFAULT_HARMONICS)]
+    pub harmonics: usize,
+    /// AFT samples per period (more than 2H; 0 chooses max(256, 16H) rounded to a power of 2).
+    #[arg(long, default_value_t = 0)]
+    pub samples: usize,
+    /// Least points of each continued curve (its steps are bounded by the range over this).
+    #[arg(long, default_value_t = 200)]
+    pub curve_points: usize,
+    /// Time domain: a point is steady when its estimated distance to the periodic orbit is
+    /// below this fraction of the blade's amplitude.
+    #[arg(long, default_value_t = 1e-6)]
+    pub tolerance: f64,
+    /// Time domain: simulated seconds allowed per point.
+    #[arg(long, default_value_t = 60.0, value_name = "S")]
+    pub max_time: f64,
+    /// Write the CSV, figures and report here (default: frf.csv on stdout).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+impl CurveArgs {
+    fn kind(&self) -> KindOf {
+        if self.sweep == "speed" {
+            KindOf::Speed
+        } else {
+            KindOf::Frequency
+        }
+    }
+
+    fn hb(&self) -> HbSettings {
+        HbSettings {
+            harmonics: self.harmonics,
+            samples: self.samples,
+            ..HbSettings::default()
+        }
+    }
+
+    fn steady(&self, p: &Parameters) -> Result<SteadySettings, CliError> {
+        for (name, v) in [
+            ("--tolerance", self.tolerance),
+            ("--max-time", self.max_time),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(CliError::Input(format!(
+                    "{name} {v}: expected a positive number"
+                )));
+            }
+        }
+        Ok(SteadySettings {
+            tolerance: self.tolerance,
+            max_time: self.max_time,
+            max_step: p.integration.step,
+        })
+    }
+}
+
+/// Arguments of `blade_sim frf`.
+#[derive(clap::Args)]
+pub struct FrfArgs {
+    #[command(flatten)]
+    pub curve: CurveArgs,
+    /// First swept value (rad/s: Ω, or the disc speed); default 0.7 times the blade's own
+    /// resonance.
+    #[arg(long, requires = "to")]
+    pub from: Option<f64>,
+    /// Last swept value (rad/s); default 1.3 times the stuck system's first resonance.
+    #[arg(long, requires = "from")]
+    pub to: Option<f64>,
+    /// Grid points of the time domain and the cross-check, both ends included.
+    #[arg(long, default_value_t = 41)]
+    pub points: usize,
+    /// Step the time domain down as well as up (in parallel), each point from the previous
+    /// steady state.
+    #[arg(long)]
+    pub up_down: bool,
+    /// The balance alone: no time integration.
+    #[arg(long)]
+    pub no_time_domain: bool,
+}
+
+/// Bad settings are bad input; a balance that does not converge is a failure of the work.
+fn forced_error(e: ForcedError) -> CliError {
+    match e {
+        ForcedError::Invalid { .. } | ForcedError::Hb(HbError::Invalid { .. }) => {
+            CliError::Input(e.to_string())
+        }
+        _ => CliError::Failure(e.to_string()),
+    }
+}
+
+fn check_range(from: f64, to: f64) -> Result<(), CliError> {
+    if !(from.is_finite() && to.is_finite() && from > 0.0 && to > 0.0 && from != to) {
+        return Err(CliError::Input(format!(
+            "--from {from} --to {to}: expected two different positive frequencies (rad/s)"
+        )));
+    }
+    Ok(())
+}
+
+/// Runs `blade_sim frf`.
+pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
+    let c = &args.curve;
+    let p = parameters_or_exit(&c.params, None)?;
+    let model = p.model();
+    let force = p.excitation.amplitude;
+    let kind = c.kind().kind(&p);
+    let (from, to) = match (args.from, args.to) {
+        (Some(a), Some(b)) => (a, b),
+        _ => default_range(&model, &kind),
+    };
+    check_range(from, to)?;
+    if !(2..=100_000).contains(&args.points) {
+        return Err(CliError::Input(format!(
+            "--points {}: expected 2 to 100000",
+            args.points
+        )));
+    }
+    let request = FrfRequest {
+        kind,
+        from,
+        to,
+        points: args.points,
+        curve_points: c.curve_points,
+        hb: c.hb(),
+        steady: c.steady(&p)?,
+        up_down: args.up_down,
+        time_domain: !args.no_time_domain,
+    };
+    let jobs = if request.time_domain {
+        args.points * if args.up_down { 2 } else { 1 }
+    } else {
+        0
+    };
+    let bar = job_bar(jobs, "time domain", c.quiet || jobs == 0);
+    let result = frf(&model, force, &request, &|| bar.inc(1)).map_err(forced_error)?;
+    bar.finish_and_clear();
+    match &c.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)?;
+            let png = write_frf(dir, &result, &model, force)?;
+            std::fs::write(
+                dir.join("parameters.yaml"),
+                blade_dynamics::output::parameters_file(&p),
+            )?;
+            if !c.quiet {
+                eprint!("{}", frf_report(&result, &model, force));
+                eprintln!("wrote {} and the CSV beside it", png.display());
+            }
+        }
+        None => {
+            let (h, rows) = frf_rows(&result);
+            let mut w = csv::Writer::from_writer(std::io::stdout());
+            let _ = w.write_record(&h);
+            for r in rows {
+                let _ = w.write_record(&r);
+            }
+            let _ = w.flush();
+            if !c.quiet {
+                eprint!("{}", frf_report(&result, &model, force));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Arguments of `blade_sim design`.
+#[derive(clap::Args)]
+pub struct DesignArgs {
+    #[command(flatten)]
+    pub curve: CurveArgs,
+    /// Dotted name of the design parameter, e.g. damper.mass.
+    #[arg(long, value_name = "NAME")]
+    pub param: String,
+    /// First value of the parameter (its SI unit).
+    #[arg(long, allow_hyphen_values = true, requires = "to")]
+    pub from: f64,
+    /// Last value of the parameter.
+    #[arg(long, allow_hyphen_values = true)]
+    pub to: f64,
+    /// Points of the parameter range, both ends included.
+    #[arg(long, default_value_t = 41)]
+    pub points: usize,
+    /// Linked parameter, NAME=EXPR, set at each point after the swept one (repeatable).
+    #[arg(long, value_name = "NAME=EXPR")]
+    pub link: Vec<String>,
+    /// First swept value of each curve (rad/s); default 0.7 times the blade's resonance.
+    #[arg(long, requires = "range_to")]
+    pub range_from: Option<f64>,
+    /// Last swept value of each curve (rad/s); default 1.3 times the stuck resonance.
+    #[arg(long, requires = "range_from")]
+    pub range_to: Option<f64>,
+    /// No time-domain spot checks (the ends and the optimum otherwise).
+    #[arg(long)]
+    pub no_checks: bool,
+}
+
+/// Runs `blade_sim design`.
+pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
+    let c = &args.curve;
+    let base = parameters_or_exit(&c.params, None)?;
+    if !(2..=10_000).contains(&args.points) {
+        return Err(CliError::Input(format!(
+            "--points {}: expected 2 to 10000",
+            args.points
+        )));
+    }
+    let input = |e: String| CliError::Input(e);
+    let mut sweep = Sweep::range(&args.param, args.from, args.to, args.points)
+        .map_err(|e| input(e.to_string()))?;
+    for l in &args.link {
+        sweep = sweep.with_link(Link::parse(l).map_err(|e| input(e.to_string()))?);
+    }
+    sweep.check(&base).map_err(|e| input(e.to_string()))?;
+    if !matches!(base.get(&args.param), Ok(Value::Double(_))) {
+        return Err(input(format!(
+            "--param {}: a design parameter must be a number (double)",
+            args.param
+        )));
+    }
+    let range = match (args.range_from, args.range_to) {
+        (Some(a), Some(b)) => {
+            check_range(a, b)?;
+            Some((a, b))
+        }
+        _ => None,
+    };
+    let request = DesignRequest {
+        kind: c.kind(),
+        range,
+        curve_points: c.curve_points,
+        hb: c.hb(),
+        steady: c.steady(&base)?,
+        checks: !args.no_checks,
+    };
+    let bar = job_bar(args.points, "design", c.quiet);
+    let result = design(&base, &sweep, &request, &|| bar.inc(1))
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    bar.finish_and_clear();
+    let what = format!(
+        "Each point: the {} sweep {} by harmonic balance (H = {}), peak of the blade's \
+         fundamental; F₀ = {} N.",
+        c.kind().name(),
+        range.map_or("over 0.7 ω_blade to 1.3 ω_stuck".into(), |(a, b)| format!(
+            "from {a} to {b} rad/s"
+        )),
+        c.harmonics,
+        base.excitation.amplitude
+    );
+    let text = blade_dynamics::report::frf::design_report(&sweep, &result, &what);
+    match &c.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir)?;
+            let png = write_design(dir, &sweep, &result, &what)?;
+            std::fs::write(
+                dir.join("parameters.yaml"),
+                blade_dynamics::output::parameters_file(&base),
+            )?;
+            if !c.quiet {
+                eprint!("{text}");
+                eprintln!("wrote {} and the CSV beside it", png.display());
+            }
+        }
+        None => {
+            let (h, rows) = blade_dynamics::report::frf::design_rows(&sweep, &result);
+            let mut w = csv::Writer::from_writer(std::io::stdout());
+            let _ = w.write_record(&h);
+            for r in rows {
+                let _ = w.write_record(&r);
+            }
+            let _ = w.flush();
+            if !c.quiet {
+                eprint!("{text}");
+            }
+        }
+    }
+    Ok(())
+}
