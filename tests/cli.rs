@@ -569,3 +569,208 @@ fn an_offline_run_is_not_held_to_the_rules_of_publishing_but_a_bag_is() {
     );
     assert!(!bag.exists());
 }
+
+/// The unit suffixes a forced-response column may end in (or a dimensionless name).
+fn has_unit(column: &str) -> bool {
+    [
+        "_m",
+        "_n",
+        "_s",
+        "_rad_s",
+        "_j",
+        "_share",
+        "_difference",
+        "error",
+        "_steady",
+        "periods",
+        "remaining",
+        "stability",
+        "multiplier",
+        "_rule",
+        "iterations",
+        "_of_f0",
+        "index",
+        "_factor",
+        "_points",
+    ]
+    .iter()
+    .any(|u| column.ends_with(u))
+}
+
+/// `blade_sim frf` writes the grid of both methods, the curve, the convergence study, the
+/// figure and the report, with a unit in every column name; bad settings exit 2, name what was
+/// wrong and what is allowed, and write nothing.
+#[test]
+fn frf_writes_both_methods_with_units_and_refuses_bad_settings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("frf");
+    let o = out.to_str().unwrap();
+    let common = [
+        "frf",
+        "--from",
+        "850",
+        "--to",
+        "1000",
+        "--points",
+        "3",
+        "--curve-points",
+        "20",
+        "--harmonics",
+        "8",
+        "-p",
+        "excitation.amplitude:=40",
+        "-q",
+    ];
+    let run = blade_sim(
+        &[&common[..], &["--up-down", "--out", o]].concat(),
+        tmp.path(),
+    );
+    assert_success(&run);
+    for f in [
+        "frf.csv",
+        "curve.csv",
+        "convergence.csv",
+        "frf_figure.png",
+        "frf_figure.svg",
+        "frf_figure.csv",
+        "report.md",
+        "parameters.yaml",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let (header, rows) = read_csv(&out.join("frf.csv"));
+    assert_eq!(rows.len(), 3);
+    for c in &header {
+        assert!(has_unit(c), "frf.csv column {c} has no unit");
+    }
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for r in &rows {
+        // Both directions ran, and the balance on the same orbit agrees as well as H = 8
+        // allows (seen: 1.2e-2; H = 32 is held to 1e-3 in tests/analysis.rs).
+        for d in ["up_", "down_"] {
+            let diff: f64 = r[col(&format!("{d}y1_fundamental_difference"))]
+                .parse()
+                .unwrap();
+            assert!(diff < 5e-2, "{d}: {diff}");
+        }
+    }
+    let (curve_header, curve) = read_csv(&out.join("curve.csv"));
+    assert!(curve.len() >= 20, "{} curve points", curve.len());
+    assert!(curve_header.iter().all(|c| has_unit(c)), "{curve_header:?}");
+    let (_, convergence) = read_csv(&out.join("convergence.csv"));
+    assert_eq!(
+        convergence.len(),
+        14,
+        "H = 1..64 at the peak and on the flank"
+    );
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("Resonant peak") && report.contains("Floquet"),
+        "{report}"
+    );
+
+    for (bad, says) in [
+        (
+            &["--harmonics", "0"][..],
+            "harmonics = 0: expected 1 to 256",
+        ),
+        (&["--samples", "10"][..], "samples = 10"),
+        (
+            &["--tolerance", "0"][..],
+            "--tolerance 0: expected a positive number",
+        ),
+        (
+            &["--max-time", "nan"][..],
+            "--max-time NaN: expected a positive number",
+        ),
+    ] {
+        let dir = tmp.path().join("bad");
+        let args = [
+            &["frf", "--points", "3", "-q"][..],
+            bad,
+            &["--out", dir.to_str().unwrap()],
+        ]
+        .concat();
+        let r = blade_sim(&args, tmp.path());
+        assert_eq!(r.status.code(), Some(2), "{bad:?}: {}", text(&r.stderr));
+        assert!(
+            text(&r.stderr).contains(says),
+            "{bad:?}: {}",
+            text(&r.stderr)
+        );
+        assert!(!dir.exists(), "{bad:?} wrote {}", dir.display());
+    }
+    let r = blade_sim(&["frf", "--from", "-5", "--to", "900", "-q"], tmp.path());
+    assert_eq!(r.status.code(), Some(2));
+    assert!(text(&r.stderr).contains("expected two different positive frequencies"));
+    let r = blade_sim(&["frf", "--points", "1", "-q"], tmp.path());
+    assert_eq!(r.status.code(), Some(2));
+    assert!(text(&r.stderr).contains("--points 1: expected 2 to 100000"));
+}
+
+/// `blade_sim design` writes one row per parameter value with the peak, states the optimum,
+/// and refuses a parameter that is not a number.
+#[test]
+fn design_states_the_optimum_and_refuses_a_non_numeric_parameter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("design");
+    let run = blade_sim(
+        &[
+            "design",
+            "--param",
+            "damper.mass",
+            "--from",
+            "0.05",
+            "--to",
+            "0.12",
+            "--points",
+            "3",
+            "--link",
+            "damper.equivalent_mass=damper.mass+0.009",
+            "--curve-points",
+            "20",
+            "--harmonics",
+            "8",
+            "-p",
+            "excitation.amplitude:=40",
+            "--no-checks",
+            "-q",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        tmp.path(),
+    );
+    assert_success(&run);
+    let (header, rows) = read_csv(&out.join("design.csv"));
+    assert_eq!(rows.len(), 3);
+    assert_eq!(header[1], "damper.mass");
+    assert_eq!(header[2], "damper.equivalent_mass");
+    for c in &header[3..] {
+        assert!(has_unit(c), "design.csv column {c} has no unit");
+    }
+    let peak = header
+        .iter()
+        .position(|h| h == "peak_y1_fundamental_m")
+        .unwrap();
+    for r in &rows {
+        let a: f64 = r[peak].parse().unwrap();
+        assert!(a > 1e-5 && a < 1e-2, "{a}");
+    }
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("Optimum: damper.mass = "), "{report}");
+    assert!(out.join("design_figure.svg").exists());
+    for (param, says) in [("disc.profile", "must be a number"), ("no.such", "no.such")] {
+        let r = blade_sim(
+            &[
+                "design", "--param", param, "--from", "1", "--to", "2", "--points", "3", "-q",
+            ],
+            tmp.path(),
+        );
+        assert_eq!(r.status.code(), Some(2), "{param}: {}", text(&r.stderr));
+        assert!(
+            text(&r.stderr).contains(says),
+            "{param}: {}",
+            text(&r.stderr)
+        );
+    }
+}

@@ -3,7 +3,8 @@
 //! side, and the design curve (resonant peak against a parameter).
 //!
 //! **Time domain.** Each point integrates the paper's model (event-located RK4 of
-//! [`crate::integrator`]) at constant disc speed under `F0 sin(Ω t)`, with a step that divides
+//! [`crate::integrator`], stepped by a [`Session`] into a sink holding the period) at constant
+//! disc speed under `F0 sin(Ω t)`, with a step that divides
 //! the excitation period exactly (the largest not above `max_step`), so that the state one
 //! period later is on the grid. After each period the mismatch `r` of the state with the one a
 //! period before (displacements relative to the blade's amplitude, velocities to Ω times it)
@@ -23,8 +24,9 @@ use crate::analysis::harmonic_balance::{
     HarmonicBalance, HbError, HbSettings, HbSolution, SweepKind, harmonic_convergence,
 };
 use crate::analysis::linear::{LinearContact, linear_response, undamped_response};
-use crate::integrator::{Divergence, IntegrationSettings, Simulation};
+use crate::integrator::{Divergence, IntegrationSettings, Sample, Simulation};
 use crate::model::{BladeDamper, Contact, ContactKind, DiscMotion, Drive, Excitation, PhaseForm};
+use crate::session::{Session, SessionError, Sink, SinkError};
 use nalgebra::DVector;
 use std::time::Instant;
 use thiserror::Error;
@@ -43,6 +45,9 @@ pub enum ForcedError {
         /// What diverged.
         divergence: Divergence,
     },
+    /// A sink of the session refused a sample (the period's buffer never does).
+    #[error("forced response: {0}")]
+    Sink(String),
     /// A setting is out of range.
     #[error("forced response: {name} = {value}: expected {allowed}")]
     Invalid {
@@ -154,6 +159,16 @@ impl TimePoint {
     }
 }
 
+/// The sink of a steady point's session: the samples of the period being integrated.
+struct PeriodBuffer(Vec<Sample>);
+
+impl Sink for PeriodBuffer {
+    fn sample(&mut self, _step: u64, sample: &Sample) -> Result<(), SinkError> {
+        self.0.push(*sample);
+        Ok(())
+    }
+}
+
 /// The model at constant disc speed under `F0 sin(Ω t)` for the time integration.
 fn drive(kind: &SweepKind, omega: f64, force: f64) -> Drive {
     let disc_speed = kind.disc_speed(omega);
@@ -207,24 +222,27 @@ pub fn steady_point(
         step,
         ..IntegrationSettings::default()
     };
-    let mut sim = Simulation::new(*model, drive(kind, omega, force), integration)
-        .with_baseline(false)
-        .with_initial_state(start.state, start.contact);
+    let mut session = Session::from_simulation(
+        Simulation::new(*model, drive(kind, omega, force), integration)
+            .with_baseline(false)
+            .with_initial_state(start.state, start.contact),
+    );
     let max_periods = ((settings.max_time / period).ceil() as usize).max(4);
-    let mut samples = Vec::with_capacity(steps + 1);
+    let mut buffer = PeriodBuffer(Vec::with_capacity(steps + 1));
     let mut mismatches: Vec<f64> = Vec::new();
     let mut remaining = f64::INFINITY;
     let mut periods = 0;
+    let diverged = |e: SessionError| match e {
+        SessionError::Diverged(divergence) => ForcedError::Diverged { omega, divergence },
+        SessionError::Sink(e) => ForcedError::Sink(e.0),
+    };
     loop {
-        samples.clear();
-        samples.push(sim.sample());
+        buffer.0.clear();
+        buffer.0.push(session.simulation().sample());
         for _ in 0..steps {
-            let s = sim.step();
-            if let Some(divergence) = sim.divergence() {
-                return Err(ForcedError::Diverged { omega, divergence });
-            }
-            samples.push(s);
+            session.step(&mut buffer).map_err(diverged)?;
         }
+        let samples = &buffer.0;
         periods += 1;
         let (a, b) = (&samples[0], &samples[steps]);
         let (lo, hi) = samples
@@ -258,27 +276,32 @@ pub fn steady_point(
             break;
         }
     }
-    let last = &samples[..steps];
+    let last = &buffer.0[..steps];
     let mut summary = period_summary(last, omega, step);
-    let end = sim.sample();
+    let end = session.simulation().sample();
+    let end_contact = session.simulation().contact();
     // The energy per cycle from the integrator's own account (the friction power integrated
     // with the steps' stages, and the spring energy released at separations) over one more
     // period from the end state: a trapezoid over the samples resolves a short slip phase
     // poorly.
-    let mut account = Simulation::new(
-        *model,
-        drive(kind, omega, force),
-        IntegrationSettings {
-            energy_account: true,
-            ..integration
-        },
-    )
-    .with_baseline(false)
-    .with_initial_state([end.y1, end.v1, end.y2, end.v2], sim.contact());
+    let mut account = Session::from_simulation(
+        Simulation::new(
+            *model,
+            drive(kind, omega, force),
+            IntegrationSettings {
+                energy_account: true,
+                ..integration
+            },
+        )
+        .with_baseline(false)
+        .with_initial_state([end.y1, end.v1, end.y2, end.v2], end_contact),
+    );
     for _ in 0..steps {
-        account.step();
+        account
+            .advance()
+            .map_err(|divergence| ForcedError::Diverged { omega, divergence })?;
     }
-    if let Some(e) = account.energy() {
+    if let Some(e) = account.simulation().energy() {
         summary.energy_per_cycle = e.friction + e.separation;
     }
     Ok(TimePoint {
@@ -293,7 +316,7 @@ pub fn steady_point(
         wall_seconds: clock.elapsed().as_secs_f64(),
         end: EndState {
             state: [end.y1, end.v1, end.y2, end.v2],
-            contact: sim.contact(),
+            contact: end_contact,
         },
         last_period: last.iter().map(|s| [s.y1, s.y2]).collect(),
     })
@@ -415,20 +438,24 @@ pub fn floquet(
             Contact::Stick { .. } if stick => Contact::Stick { offset: v[4] },
             other => other,
         };
-        let mut sim = Simulation::new(model, drive(&kind, sol.omega, hb.force()), integration)
-            .with_baseline(false)
-            .with_initial_state([v[0], v[1], v[2], v[3]], c);
+        let mut session = Session::from_simulation(
+            Simulation::new(model, drive(&kind, sol.omega, hb.force()), integration)
+                .with_baseline(false)
+                .with_initial_state([v[0], v[1], v[2], v[3]], c),
+        );
         for _ in 0..steps {
-            sim.step();
+            session
+                .advance()
+                .map_err(|divergence| ForcedError::Diverged {
+                    omega: sol.omega,
+                    divergence,
+                })?;
         }
-        if let Some(divergence) = sim.divergence() {
-            return Err(ForcedError::Diverged {
-                omega: sol.omega,
-                divergence,
-            });
-        }
-        let s = sim.sample();
-        Ok(pack([s.y1, s.v1, s.y2, s.v2], sim.contact()))
+        let s = session.simulation().sample();
+        Ok(pack(
+            [s.y1, s.v1, s.y2, s.v2],
+            session.simulation().contact(),
+        ))
     };
     let base = pack(x0, contact).unwrap_or_default();
     let a = sol.contact.y1_peak.max(f64::MIN_POSITIVE);
@@ -1056,7 +1083,7 @@ fn parabola_minimum(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> Option<(f64,
     let d1 = (b.1 - a.1) / (b.0 - a.0);
     let d2 = (c.1 - b.1) / (c.0 - b.0);
     let curvature = (d2 - d1) / (c.0 - a.0);
-    if !(curvature > 0.0) {
+    if curvature.is_nan() || curvature <= 0.0 {
         return None;
     }
     let slope_b = d1 + curvature * (b.0 - a.0);

@@ -112,8 +112,8 @@ pub struct HbSettings {
 
 /// The default number of harmonics, chosen from the convergence study in `docs/analysis.md`
 /// (paper's blade, F0 = 40 N, frequency sweep at 600 rad/s; measured 2026-12-22): doubling H
-/// from 32 changes the blade's fundamental by 2.0e-4 at the resonant peak and 2.9e-4 on the
-/// steepest flank, and the time domain agrees with H = 32 to 1.7e-4 (energy per cycle 8.5e-4);
+/// from 32 changes the blade's fundamental by 1.3e-5 at the resonant peak and 1.6e-4 on the
+/// steepest flank (from 16 to 32: 9.4e-4 and 7.6e-4), and the time domain agrees with H = 32 to 1.7e-4 (energy per cycle 8.5e-4);
 /// with H = 16 it misses by 1.1e-3 (energy 1.5e-3), more than the 1e-3 asked of the
 /// cross-check. Odd and even harmonics are both carried.
 pub const DEFAULT_HARMONICS: usize = 32;
@@ -123,7 +123,7 @@ impl Default for HbSettings {
         Self {
             harmonics: DEFAULT_HARMONICS,
             samples: 0,
-            tolerance: 1e-10,
+            tolerance: 1e-8,
             max_iterations: 40,
         }
     }
@@ -725,7 +725,7 @@ impl HarmonicBalance {
         to: f64,
         points: usize,
     ) -> Result<Vec<HbSolution>, HbError> {
-        if points < 2 || points > 100_000 {
+        if !(2..=100_000).contains(&points) {
             return Err(HbError::Invalid {
                 name: "points",
                 value: points as f64,
@@ -780,7 +780,13 @@ impl HarmonicBalance {
         let mut out = vec![first];
         let mut ds = dl_max;
         let ds_min = dl_max * 1e-6;
-        let max_points = points * 50;
+        let max_points = points * 20;
+        // Where the corrector fails however small the step (a kink of the non-smooth curve),
+        // or the curve runs back over itself, a natural-parameter step (Newton at a slightly
+        // larger Ω from the farthest point) takes it past; `jumps` counts them.
+        let mut jumps = 0usize;
+        let mut jump_next = false;
+        let mut farthest = (0.0f64, 0usize);
         let tol = self.settings.tolerance;
         let stalled = |z: &DVector<f64>, points| HbError::Stalled {
             omega: omega_of(z[m2]),
@@ -813,9 +819,9 @@ impl HarmonicBalance {
             };
             // Predictor and chord corrector; the step halves until the corrector converges
             // within the step's bounds.
-            let (y, iterations) = loop {
-                if ds < ds_min {
-                    return Err(stalled(&z, out.len()));
+            let step = loop {
+                if ds < ds_min || jump_next {
+                    break None;
                 }
                 let pred = &z + &tangent * ds;
                 // The chord first; where the contact's state sequence changes within the step
@@ -856,10 +862,41 @@ impl HarmonicBalance {
                     }
                 }
                 match converged {
-                    Some(it) if within(&y) => break (y, it),
+                    Some(it) if within(&y) => break Some((y, it)),
                     _ => ds *= 0.5,
                 }
             };
+            let (y, iterations) = match step {
+                Some(s) => s,
+                None => {
+                    jump_next = false;
+                    jumps += 1;
+                    if jumps > 50 {
+                        return Err(stalled(&z, out.len()));
+                    }
+                    let l = (z[m2] + 0.25 * dl_max).min(1.0);
+                    let guess = z.rows(0, m2) * scale;
+                    let s = self
+                        .solve(omega_of(l), Some(&guess))
+                        .map_err(|_| stalled(&z, out.len()))?;
+                    let mut y = DVector::zeros(m2 + 1);
+                    y.rows_mut(0, m2).copy_from(&(&s.coefficients / scale));
+                    y[m2] = l;
+                    tangent = DVector::zeros(m2 + 1);
+                    tangent[m2] = 1.0;
+                    ds = 0.1 * dl_max;
+                    (y, s.iterations)
+                }
+            };
+            if y[m2] < farthest.0 - 0.05 {
+                // Running back over the curve: return to the farthest point and step past it.
+                out.truncate(farthest.1 + 1);
+                z.rows_mut(0, m2)
+                    .copy_from(&(&out[farthest.1].coefficients / scale));
+                z[m2] = farthest.0;
+                jump_next = true;
+                continue;
+            }
             ds = (ds * if iterations <= 5 { 1.4 } else { 0.7 }).min(4.0 * dl_max * amplitude);
             if y[m2] >= 1.0 {
                 // The end of the range: solve there exactly, from the point interpolated
@@ -872,6 +909,9 @@ impl HarmonicBalance {
                 return Ok(out);
             }
             out.push(self.solution(y.rows(0, m2) * scale, omega_of(y[m2]), iterations));
+            if y[m2] > farthest.0 {
+                farthest = (y[m2], out.len() - 1);
+            }
             z = y;
             if out.len() >= max_points {
                 return Err(stalled(&z, out.len()));

@@ -17,6 +17,12 @@ use crate::report::plot::{Figure, Panel, PlotError, Series, Stroke, colour};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// Plotted points (x, y).
+type Points = Vec<(f64, f64)>;
+
+/// The largest difference and the swept value where it occurs (rad/s).
+pub type Worst = Option<(f64, f64)>;
+
 /// Columns of one period's summary, with units.
 pub const PERIOD_COLUMNS: [&str; 12] = [
     "y1_fundamental_m",
@@ -223,7 +229,7 @@ fn closed_forms(
     force: f64,
     kind: &SweepKind,
     range: (f64, f64),
-) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+) -> (Points, Points) {
     let (a, b) = (range.0.min(range.1), range.0.max(range.1));
     let mut xs: Vec<f64> = (0..=600).map(|i| a + (b - a) * i as f64 / 600.0).collect();
     for w in [
@@ -323,7 +329,7 @@ pub fn frf_figure(frf: &Frf, model: &BladeDamper, force: f64) -> Figure {
 
 /// The largest of the grid's differences between the methods at the steady time-domain points:
 /// `(fundamental, energy)`, with the swept value where each occurs.
-pub fn largest_differences(frf: &Frf) -> (Option<(f64, f64)>, Option<(f64, f64)>) {
+pub fn largest_differences(frf: &Frf) -> (Worst, Worst) {
     let mut fund: Option<(f64, f64)> = None;
     let mut energy: Option<(f64, f64)> = None;
     let keep = |best: &mut Option<(f64, f64)>, d: Option<f64>, x: f64| {
@@ -641,7 +647,7 @@ pub fn design_figure(sweep: &Sweep, design: &Design) -> Figure {
         design
             .points
             .iter()
-            .filter_map(|d| d.peak.as_ref().ok().map(|p| (d.value / scale, f(p))))
+            .filter_map(|d| d.peak.as_ref().ok().map(|p| (d.value * scale, f(p))))
             .collect()
     };
     let mut amplitude = Panel::new(
@@ -662,7 +668,7 @@ pub fn design_figure(sweep: &Sweep, design: &Design) -> Figure {
         .iter()
         .filter_map(|d| {
             let t = d.check.as_ref()?.time.as_ref().ok()?;
-            Some((d.value / scale, t.period.y1_fundamental))
+            Some((d.value * scale, t.period.y1_fundamental))
         })
         .collect();
     if !checks.is_empty() {
@@ -670,11 +676,12 @@ pub fn design_figure(sweep: &Sweep, design: &Design) -> Figure {
             Series::line("time-domain spot checks", checks, colour::RED).stroke(Stroke::Markers),
         );
     }
+    amplitude.log_y = true;
     if let Some((x, y)) = design.optimum {
         amplitude = amplitude.with(
             Series::line(
                 &format!("optimum {y:.3e} m"),
-                vec![(x / scale, y)],
+                vec![(x * scale, y)],
                 colour::BLACK,
             )
             .stroke(Stroke::Markers),

@@ -134,6 +134,12 @@ impl Session {
         }
     }
 
+    /// Around a simulation built otherwise (a state to continue from, a step that divides an
+    /// excitation period: the forced response's steady points).
+    pub fn from_simulation(sim: Simulation) -> Self {
+        Self { sim }
+    }
+
     /// With the undamped baseline on or off whatever the parameters say (a replay needs it).
     pub fn with_baseline(mut self, on: bool) -> Self {
         self.sim = self.sim.with_baseline(on);

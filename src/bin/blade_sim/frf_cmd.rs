@@ -21,6 +21,10 @@ use blade_dynamics::config::{Parameters, Value};
 use blade_dynamics::report::frf::{frf_report, frf_rows, write_design, write_frf};
 use std::path::PathBuf;
 
+/// The design command's least points per curve: its peaks are refined by a parabola, and on
+/// the README's design curve 40 and 200 give optima 1e-5 apart.
+pub const DESIGN_CURVE_POINTS: usize = 40;
+
 /// What both commands share: how each curve is swept and computed.
 #[derive(clap::Args, Debug, Clone)]
 pub struct CurveArgs {
@@ -37,9 +41,10 @@ pub struct CurveArgs {
     /// AFT samples per period (more than 2H; 0 chooses max(256, 16H) rounded to a power of 2).
     #[arg(long, default_value_t = 0)]
     pub samples: usize,
-    /// Least points of each continued curve (its steps are bounded by the range over this).
-    #[arg(long, default_value_t = 200)]
-    pub curve_points: usize,
+    /// Least points of each continued curve (its steps are bounded by the range over this);
+    /// default 200 for frf, 40 for design (whose peaks are refined by a parabola).
+    #[arg(long)]
+    pub curve_points: Option<usize>,
     /// Time domain: a point is steady when its estimated distance to the periodic orbit is
     /// below this fraction of the blade's amplitude.
     #[arg(long, default_value_t = 1e-6)]
@@ -98,10 +103,10 @@ pub struct FrfArgs {
     pub curve: CurveArgs,
     /// First swept value (rad/s: Ω, or the disc speed); default 0.7 times the blade's own
     /// resonance.
-    #[arg(long, requires = "to")]
+    #[arg(long, requires = "to", allow_hyphen_values = true)]
     pub from: Option<f64>,
     /// Last swept value (rad/s); default 1.3 times the stuck system's first resonance.
-    #[arg(long, requires = "from")]
+    #[arg(long, requires = "from", allow_hyphen_values = true)]
     pub to: Option<f64>,
     /// Grid points of the time domain and the cross-check, both ends included.
     #[arg(long, default_value_t = 41)]
@@ -125,10 +130,11 @@ fn forced_error(e: ForcedError) -> CliError {
     }
 }
 
-fn check_range(from: f64, to: f64) -> Result<(), CliError> {
+fn check_range(names: (&str, &str), from: f64, to: f64) -> Result<(), CliError> {
     if !(from.is_finite() && to.is_finite() && from > 0.0 && to > 0.0 && from != to) {
         return Err(CliError::Input(format!(
-            "--from {from} --to {to}: expected two different positive frequencies (rad/s)"
+            "{} {from} {} {to}: expected two different positive frequencies (rad/s)",
+            names.0, names.1
         )));
     }
     Ok(())
@@ -145,7 +151,7 @@ pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
         (Some(a), Some(b)) => (a, b),
         _ => default_range(&model, &kind),
     };
-    check_range(from, to)?;
+    check_range(("--from", "--to"), from, to)?;
     if !(2..=100_000).contains(&args.points) {
         return Err(CliError::Input(format!(
             "--points {}: expected 2 to 100000",
@@ -157,7 +163,7 @@ pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
         from,
         to,
         points: args.points,
-        curve_points: c.curve_points,
+        curve_points: c.curve_points.unwrap_or(200),
         hb: c.hb(),
         steady: c.steady(&p)?,
         up_down: args.up_down,
@@ -221,10 +227,10 @@ pub struct DesignArgs {
     #[arg(long, value_name = "NAME=EXPR")]
     pub link: Vec<String>,
     /// First swept value of each curve (rad/s); default 0.7 times the blade's resonance.
-    #[arg(long, requires = "range_to")]
+    #[arg(long, requires = "range_to", allow_hyphen_values = true)]
     pub range_from: Option<f64>,
     /// Last swept value of each curve (rad/s); default 1.3 times the stuck resonance.
-    #[arg(long, requires = "range_from")]
+    #[arg(long, requires = "range_from", allow_hyphen_values = true)]
     pub range_to: Option<f64>,
     /// No time-domain spot checks (the ends and the optimum otherwise).
     #[arg(long)]
@@ -256,7 +262,7 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
     }
     let range = match (args.range_from, args.range_to) {
         (Some(a), Some(b)) => {
-            check_range(a, b)?;
+            check_range(("--range-from", "--range-to"), a, b)?;
             Some((a, b))
         }
         _ => None,
@@ -264,7 +270,7 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
     let request = DesignRequest {
         kind: c.kind(),
         range,
-        curve_points: c.curve_points,
+        curve_points: c.curve_points.unwrap_or(DESIGN_CURVE_POINTS),
         hb: c.hb(),
         steady: c.steady(&base)?,
         checks: !args.no_checks,
