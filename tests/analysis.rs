@@ -1135,9 +1135,10 @@ fn floquet_instability_is_where_the_time_domain_is_not_periodic() {
     }
 }
 
-/// Stepping up and down from the previous steady state: at F0 = 40 N there is one stable
-/// orbit at each frequency of the grid, and both directions land on it (to the periodicity
-/// tolerance).
+/// Stepping up and down from the previous steady state: each point starts where the one
+/// before it in its direction ended (the first from the stuck linear response), and at
+/// F0 = 40 N there is one stable orbit at each frequency of the grid, which both directions
+/// land on (to the periodicity tolerance).
 #[test]
 fn time_sweeps_up_and_down_continue_from_the_previous_state() {
     let m = model_with_mu(0.2);
@@ -1146,6 +1147,19 @@ fn time_sweeps_up_and_down_continue_from_the_previous_state() {
     let s = SteadySettings::default();
     let up = time_sweep(&m, 40.0, &kind, &ws, Direction::Up, &s, &|| {});
     let down = time_sweep(&m, 40.0, &kind, &ws, Direction::Down, &s, &|| {});
+    let point = |v: &[Result<_, _>], i: usize| -> blade_dynamics::analysis::forced::TimePoint {
+        v[i].as_ref().cloned().unwrap()
+    };
+    assert_eq!(point(&up, 0).start, stuck_start(&m, ws[0], 40.0));
+    assert_eq!(point(&down, 2).start, stuck_start(&m, ws[2], 40.0));
+    for i in 1..ws.len() {
+        assert_eq!(point(&up, i).start, point(&up, i - 1).end, "up, point {i}");
+        assert_eq!(
+            point(&down, i - 1).start,
+            point(&down, i).end,
+            "down, point {i}"
+        );
+    }
     for (u, d) in up.iter().zip(&down) {
         let (u, d) = (u.as_ref().unwrap(), d.as_ref().unwrap());
         assert!(u.steady && d.steady);

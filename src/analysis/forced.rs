@@ -132,6 +132,8 @@ pub struct TimePoint {
     pub step: f64,
     /// Wall time of the point (s).
     pub wall_seconds: f64,
+    /// The state it started from.
+    pub start: EndState,
     /// The state it ended in.
     pub end: EndState,
     /// y1 and y2 over the last period, one sample per step (m).
@@ -217,7 +219,7 @@ pub fn steady_point(
     }
     let clock = Instant::now();
     let period = std::f64::consts::TAU / omega;
-    let (steps, step) = period_step(omega, settings.max_step);
+    let (steps, step) = period_step(omega, settings.max_step)?;
     let integration = IntegrationSettings {
         step,
         ..IntegrationSettings::default()
@@ -314,6 +316,7 @@ pub fn steady_point(
         steady: remaining < settings.tolerance || mismatches.last() == Some(&0.0),
         step,
         wall_seconds: clock.elapsed().as_secs_f64(),
+        start: *start,
         end: EndState {
             state: [end.y1, end.v1, end.y2, end.v2],
             contact: end_contact,
@@ -390,11 +393,24 @@ impl Floquet {
     }
 }
 
+/// The most steps one excitation period may take (20 s at the default 2e-5 s step): below
+/// Ω = 2π / (this × step) a point would hold more than a period's samples in memory than is
+/// reasonable, and a run would take hours.
+pub const MAX_STEPS_PER_PERIOD: f64 = 1e6;
+
 /// The largest step not above `max_step` that divides the period of Ω into whole steps.
-fn period_step(omega: f64, max_step: f64) -> (usize, f64) {
+fn period_step(omega: f64, max_step: f64) -> Result<(usize, f64), ForcedError> {
     let period = std::f64::consts::TAU / omega;
-    let steps = (period / max_step).ceil().max(8.0) as usize;
-    (steps, period / steps as f64)
+    let steps = (period / max_step).ceil().max(8.0);
+    if steps.is_nan() || steps > MAX_STEPS_PER_PERIOD {
+        return Err(ForcedError::Invalid {
+            name: "excitation frequency (rad/s)",
+            value: omega,
+            allowed: "at least 2π / (1e6 × integration.step): a period of at most a million steps",
+        });
+    }
+    let steps = steps as usize;
+    Ok((steps, period / steps as f64))
 }
 
 /// Floquet multipliers of the balance's orbit `sol`: the Jacobian of the time integration's
@@ -411,7 +427,7 @@ pub fn floquet(
     let (x0, contact) = hb.start_state(sol);
     let model = *hb.model();
     let kind = hb.kind();
-    let (steps, step) = period_step(sol.omega, max_step);
+    let (steps, step) = period_step(sol.omega, max_step)?;
     let integration = IntegrationSettings {
         step,
         ..IntegrationSettings::default()
@@ -756,6 +772,9 @@ pub fn frf(
         kind.excitation_frequency(request.from),
         kind.excitation_frequency(request.to),
     );
+    // The lowest frequency bounds the steps per period of the time domain and the Floquet
+    // runs: refused before anything runs.
+    period_step(w0.min(w1), request.steady.max_step)?;
     let clock = Instant::now();
     let curve = hb.continuation(w0, w1, request.curve_points.max(2))?;
     let curve_seconds = clock.elapsed().as_secs_f64();
@@ -903,15 +922,18 @@ pub struct Peak {
     pub omega: f64,
     /// Its swept value (rad/s).
     pub swept: f64,
-    /// Stability there (turning-point rule).
+    /// Stability there: by the Floquet multipliers of the curve's point nearest the peak, by
+    /// the turning-point rule where they cannot be had.
     pub stable: Option<bool>,
+    /// The largest Floquet multiplier's modulus there, if found.
+    pub largest_multiplier: Option<f64>,
     /// Points of the continued curve.
     pub curve_points: usize,
     /// The undamped blade's resonant amplitude (m), closed form.
     pub undamped: f64,
     /// Wall time of the curve (s).
     pub seconds: f64,
-    /// The balance solution at the curve point nearest the peak (start of a spot check).
+    /// The balance solution at the curve point nearest the peak.
     pub solution: HbSolution,
 }
 
@@ -942,6 +964,27 @@ pub struct Design {
     pub seconds: f64,
 }
 
+/// Checks a design request against the base parameters before anything runs: the balance's
+/// settings, the excitation, the sweep kind, the time-domain settings and the range's lowest
+/// frequency.
+pub fn check_design(
+    base: &crate::config::Parameters,
+    request: &DesignRequest,
+) -> Result<(), ForcedError> {
+    let model = base.model();
+    let kind = request.kind.kind(base);
+    HarmonicBalance::new(model, base.excitation.amplitude, kind, request.hb)?;
+    request.steady.check()?;
+    let (from, to) = request
+        .range
+        .unwrap_or_else(|| default_range(&model, &kind));
+    period_step(
+        kind.excitation_frequency(from.min(to)),
+        request.steady.max_step,
+    )?;
+    Ok(())
+}
+
 /// The peak of the curve at one parameter set.
 fn peak_of(
     p: &crate::config::Parameters,
@@ -965,12 +1008,19 @@ fn peak_of(
         value: 0.0,
         allowed: "a curve with points",
     })?;
+    let multipliers = floquet(&hb, &curve[i], request.steady.max_step)
+        .ok()
+        .flatten();
     Ok((
         Peak {
             amplitude,
             omega,
             swept: kind.swept(omega),
-            stable: curve[i].stable,
+            stable: multipliers
+                .as_ref()
+                .map(Floquet::stable)
+                .or(curve[i].stable),
+            largest_multiplier: multipliers.map(|f| f.largest),
             curve_points: curve.len(),
             undamped: undamped_peak(&model, force).0,
             seconds: clock.elapsed().as_secs_f64(),
@@ -991,6 +1041,14 @@ pub fn design(
 ) -> Result<Design, crate::analysis::sweep::SweepError> {
     use rayon::prelude::*;
     sweep.check(base)?;
+    if sweep.values.is_empty() {
+        return Err(crate::analysis::sweep::SweepError::BadRange {
+            from: f64::NAN,
+            to: f64::NAN,
+            points: 0,
+            allowed: "a design curve needs at least one point",
+        });
+    }
     let clock = Instant::now();
     let mut points: Vec<(DesignPoint, Option<crate::config::Parameters>)> = (0..sweep.values.len())
         .into_par_iter()

@@ -28,10 +28,15 @@
 //! sequence itself changes.
 //!
 //! **Continuation.** Pseudo-arclength in `(x / x_ref, λ)`, `x_ref = F0/k1` and
-//! `Ω = Ω_from + λ (Ω_to − Ω_from)`: a tangent predictor, a Newton corrector orthogonal to it,
-//! the step adapted to the corrector's iterations and bounded so that the curve stays resolved
-//! (λ by at most `1/(points − 1)` and the amplitude by at most 10 % per step). Turning points
-//! are passed, and marked.
+//! `Ω = Ω_from + λ (Ω_to − Ω_from)`: a tangent predictor, a corrector on the hyperplane through
+//! the predictor orthogonal to the previous tangent, the step adapted to the corrector's
+//! iterations and bounded so that the curve stays resolved (λ by at most `1/(points − 1)`, and
+//! `x / x_ref` by at most 10 % of `max(|x / x_ref|, 1)` per step). Turning points are passed
+//! and marked, as long as the curve runs back less than [`RETRACE`] of the range: further
+//! back it is taken for running over itself (seen at kinks of the non-smooth curve), and a
+//! natural-parameter step from the farthest point goes on, which would also cut off a fold
+//! that long (none was met on the paper's blade). After such a step the turning-point rule
+//! restarts in the sweep's direction.
 //!
 //! **Stability indication.** Along a curve that starts stable (far from resonance the response
 //! is nearly linear and damped), a Floquet multiplier crosses +1 at each simple turning point,
@@ -85,6 +90,23 @@ impl SweepKind {
         match *self {
             SweepKind::Frequency { .. } => omega,
             SweepKind::Speed { engine_order } => omega / engine_order,
+        }
+    }
+
+    /// Checks the kind's own number: a positive disc speed, or a positive engine order.
+    pub fn check(&self) -> Result<(), HbError> {
+        let (name, value) = match *self {
+            SweepKind::Frequency { disc_speed } => ("disc speed (rad/s)", disc_speed),
+            SweepKind::Speed { engine_order } => ("engine order", engine_order),
+        };
+        if value.is_finite() && value > 0.0 {
+            Ok(())
+        } else {
+            Err(HbError::Invalid {
+                name,
+                value,
+                allowed: "a positive number (the forced response runs at a constant, non-zero speed)",
+            })
         }
     }
 
@@ -313,6 +335,7 @@ impl HarmonicBalance {
                 allowed: "a positive number",
             });
         }
+        kind.check()?;
         if !(settings.tolerance.is_finite() && settings.tolerance > 0.0) {
             return Err(HbError::Invalid {
                 name: "tolerance",
@@ -702,9 +725,17 @@ impl HarmonicBalance {
             loop {
                 let trial = &x - &dx * step;
                 let (rt, _, _) = self.residual(&trial, omega, false);
-                if rt.amax() < r.amax() || step < 1e-3 {
+                let finite = rt.iter().all(|v| v.is_finite());
+                if finite && (rt.amax() < r.amax() || step < 1e-3) {
                     x = trial;
                     break;
+                }
+                if step < 1e-3 {
+                    return Err(HbError::NoConvergence {
+                        omega,
+                        iterations: it + 1,
+                        residual: best,
+                    });
                 }
                 step *= 0.5;
             }
@@ -888,7 +919,7 @@ impl HarmonicBalance {
                     (y, s.iterations)
                 }
             };
-            if y[m2] < farthest.0 - 0.05 {
+            if y[m2] < farthest.0 - RETRACE {
                 // Running back over the curve: return to the farthest point and step past it.
                 out.truncate(farthest.1 + 1);
                 z.rows_mut(0, m2)
@@ -920,8 +951,12 @@ impl HarmonicBalance {
     }
 }
 
+/// How far back in λ (a fraction of the range) the continuation may run before it is taken
+/// for running back over the curve rather than round a fold: a quarter of the range.
+pub const RETRACE: f64 = 0.25;
+
 /// The blade's fundamental amplitude at one Ω for each number of harmonics in `harmonics`,
-/// each solved from the stuck guess: `(H, amplitude (m), relative change from the previous H)`.
+/// each solved from `guess` (its harmonics carried over) or from the stuck guess: `(H, amplitude (m), relative change from the previous H)`.
 pub fn harmonic_convergence(
     model: BladeDamper,
     force: f64,

@@ -292,7 +292,7 @@ pub fn frf_figure(frf: &Frf, model: &BladeDamper, force: f64) -> Figure {
             let label = match (labelled[k], stable) {
                 (true, _) => "",
                 (false, true) => "harmonic balance, stable",
-                (false, false) => "harmonic balance, unstable (Floquet)",
+                (false, false) => "harmonic balance, unstable",
             };
             labelled[k] = true;
             let s = Series::line(label, pts, colour::BLUE).weight(1.5);
@@ -377,16 +377,21 @@ pub fn frf_report(frf: &Frf, model: &BladeDamper, force: f64) -> String {
         frf.curve_seconds
     );
     if r.time_domain {
-        let n = frf
+        let points: Vec<&Checked> = frf
             .grid
             .iter()
             .flat_map(|p| [p.up.as_ref(), p.down.as_ref()])
             .flatten()
+            .collect();
+        let steady = points
+            .iter()
+            .filter(|c| c.time.as_ref().is_ok_and(|t| t.steady))
             .count();
         let _ = writeln!(
             s,
-            "- Time domain: {n} steady points ({}) in {:.2} s wall, periodic to an estimated \
-             {:.0e} of the amplitude.",
+            "- Time domain: {steady} of {} points steady ({}) in {:.2} s wall, periodic to an \
+             estimated {:.0e} of the amplitude.",
+            points.len(),
             if r.up_down {
                 "stepping up and down, in parallel"
             } else {
@@ -490,7 +495,9 @@ pub fn frf_report(frf: &Frf, model: &BladeDamper, force: f64) -> String {
                 })
         })
         .collect();
-    if over.is_empty() {
+    if fund.is_none() {
+        let _ = writeln!(s, "- No steady time-domain point to compare with.");
+    } else if over.is_empty() {
         let _ = writeln!(
             s,
             "- Every steady grid point agrees to 1e-3 or better in the y1 fundamental and the \
@@ -583,6 +590,7 @@ pub fn design_rows(sweep: &Sweep, design: &Design) -> (Vec<String>, Vec<Vec<Stri
             "peak_excitation_frequency_rad_s",
             "peak_swept_rad_s",
             "peak_stability",
+            "peak_largest_floquet_multiplier",
             "undamped_peak_y1_m",
             "reduction_factor",
             "curve_points",
@@ -613,12 +621,13 @@ pub fn design_rows(sweep: &Sweep, design: &Design) -> (Vec<String>, Vec<Vec<Stri
                     field(p.omega),
                     field(p.swept),
                     stable_field(p.stable),
+                    p.largest_multiplier.map_or(String::new(), field),
                     field(p.undamped),
                     field(p.undamped / p.amplitude),
                     p.curve_points.to_string(),
                     field(p.seconds),
                 ]),
-                Err(_) => r.extend(vec![String::new(); 8]),
+                Err(_) => r.extend(vec![String::new(); 9]),
             }
             let c = d.check.as_ref();
             let td = c.and_then(|c| c.time.as_ref().ok().map(|t| t.period.y1_fundamental));

@@ -13,7 +13,8 @@ use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::job_bar;
 use blade_dynamics::analysis::expression::Link;
 use blade_dynamics::analysis::forced::{
-    DesignRequest, ForcedError, FrfRequest, KindOf, SteadySettings, default_range, design, frf,
+    DesignRequest, ForcedError, FrfRequest, KindOf, SteadySettings, check_design, default_range,
+    design, frf,
 };
 use blade_dynamics::analysis::harmonic_balance::{DEFAULT_HARMONICS, HbError, HbSettings};
 use blade_dynamics::analysis::sweep::Sweep;
@@ -275,10 +276,22 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
         steady: c.steady(&base)?,
         checks: !args.no_checks,
     };
+    check_design(&base, &request).map_err(forced_error)?;
     let bar = job_bar(args.points, "design", c.quiet);
     let result = design(&base, &sweep, &request, &|| bar.inc(1))
         .map_err(|e| CliError::Input(e.to_string()))?;
     bar.finish_and_clear();
+    if result.optimum.is_none() {
+        let first = result
+            .points
+            .iter()
+            .find_map(|d| d.peak.as_ref().err().cloned())
+            .unwrap_or_default();
+        return Err(CliError::Failure(format!(
+            "no point of the design curve has a peak, nothing was written; the first point \
+             failed with: {first}"
+        )));
+    }
     let what = format!(
         "Each point: the {} sweep {} by harmonic balance (H = {}), peak of the blade's \
          fundamental; F₀ = {} N.",
