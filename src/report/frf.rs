@@ -327,6 +327,28 @@ pub fn frf_figure(frf: &Frf, model: &BladeDamper, force: f64) -> Figure {
     Figure::single(panel).sized((860, 520))
 }
 
+/// Every time-domain point of the grid that ran: the grid point, its direction, the check and
+/// the time-domain result.
+fn time_points(
+    frf: &Frf,
+) -> impl Iterator<
+    Item = (
+        &FrfPoint,
+        &'static str,
+        &Checked,
+        &crate::analysis::forced::TimePoint,
+    ),
+> {
+    frf.grid.iter().flat_map(|p| {
+        [("up", p.up.as_ref()), ("down", p.down.as_ref())]
+            .into_iter()
+            .filter_map(move |(d, c)| {
+                let c = c?;
+                Some((p, d, c, c.time.as_ref().ok()?))
+            })
+    })
+}
+
 /// The largest of the grid's differences between the methods at the steady time-domain points:
 /// `(fundamental, energy)`, with the swept value where each occurs.
 pub fn largest_differences(frf: &Frf) -> (Worst, Worst) {
@@ -339,16 +361,9 @@ pub fn largest_differences(frf: &Frf) -> (Worst, Worst) {
             *best = Some((d, x));
         }
     };
-    for p in &frf.grid {
-        let steady = |c: &&Checked| c.time.as_ref().is_ok_and(|t| t.steady);
-        for c in [p.up.as_ref(), p.down.as_ref()]
-            .into_iter()
-            .flatten()
-            .filter(steady)
-        {
-            keep(&mut fund, c.fundamental_difference(), p.swept);
-            keep(&mut energy, c.energy_difference(), p.swept);
-        }
+    for (p, _, c, _) in time_points(frf).filter(|(_, _, _, t)| t.steady) {
+        keep(&mut fund, c.fundamental_difference(), p.swept);
+        keep(&mut energy, c.energy_difference(), p.swept);
     }
     (fund, energy)
 }
@@ -442,17 +457,9 @@ pub fn frf_report(frf: &Frf, model: &BladeDamper, force: f64) -> String {
             _ => String::new(),
         }
     );
-    let unsteady: Vec<String> = frf
-        .grid
-        .iter()
-        .flat_map(|p| {
-            [("up", p.up.as_ref()), ("down", p.down.as_ref())]
-                .into_iter()
-                .filter_map(move |(d, c)| {
-                    let t = c?.time.as_ref().ok()?;
-                    (!t.steady).then(|| format!("{:.3} ({d})", p.swept))
-                })
-        })
+    let unsteady: Vec<String> = time_points(frf)
+        .filter(|(_, _, _, t)| !t.steady)
+        .map(|(p, d, _, _)| format!("{:.3} ({d})", p.swept))
         .collect();
     if !unsteady.is_empty() {
         let _ = writeln!(
@@ -474,25 +481,17 @@ pub fn frf_report(frf: &Frf, model: &BladeDamper, force: f64) -> String {
             ))
         );
     }
-    let over: Vec<String> = frf
-        .grid
-        .iter()
-        .flat_map(|p| {
-            [("up", p.up.as_ref()), ("down", p.down.as_ref())]
-                .into_iter()
-                .filter_map(move |(d, c)| {
-                    let c = c?;
-                    let f = c.fundamental_difference()?;
-                    let t = c.time.as_ref().ok()?;
-                    let e = c.energy_difference().unwrap_or(0.0);
-                    ((f > 1e-3 || e > 1e-3) && t.steady).then(|| {
-                        format!(
-                            "{:.3} rad/s ({d}): fundamental {f:.2e}, energy {e:.2e}; stick \
-                             {:.2}, slip {:.2}, separated {:.2}",
-                            p.swept, t.period.shares[0], t.period.shares[1], t.period.shares[2]
-                        )
-                    })
-                })
+    let over: Vec<String> = time_points(frf)
+        .filter_map(|(p, d, c, t)| {
+            let f = c.fundamental_difference()?;
+            let e = c.energy_difference().unwrap_or(0.0);
+            ((f > 1e-3 || e > 1e-3) && t.steady).then(|| {
+                format!(
+                    "{:.3} rad/s ({d}): fundamental {f:.2e}, energy {e:.2e}; stick {:.2}, slip \
+                     {:.2}, separated {:.2}",
+                    p.swept, t.period.shares[0], t.period.shares[1], t.period.shares[2]
+                )
+            })
         })
         .collect();
     if fund.is_none() {

@@ -141,6 +141,18 @@ fn check_range(names: (&str, &str), from: f64, to: f64) -> Result<(), CliError> 
     Ok(())
 }
 
+/// A table as CSV on stdout.
+fn print_csv((header, rows): (Vec<String>, Vec<Vec<String>>)) -> Result<(), CliError> {
+    let mut w = csv::Writer::from_writer(std::io::stdout());
+    let fail = |e: csv::Error| CliError::Failure(format!("cannot write to stdout: {e}"));
+    w.write_record(&header).map_err(fail)?;
+    for r in rows {
+        w.write_record(&r).map_err(fail)?;
+    }
+    w.flush()?;
+    Ok(())
+}
+
 /// Runs `blade_sim frf`.
 pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
     let c = &args.curve;
@@ -192,13 +204,7 @@ pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
             }
         }
         None => {
-            let (h, rows) = frf_rows(&result);
-            let mut w = csv::Writer::from_writer(std::io::stdout());
-            let _ = w.write_record(&h);
-            for r in rows {
-                let _ = w.write_record(&r);
-            }
-            let _ = w.flush();
+            print_csv(frf_rows(&result))?;
             if !c.quiet {
                 eprint!("{}", frf_report(&result, &model, force));
             }
@@ -317,13 +323,7 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
             }
         }
         None => {
-            let (h, rows) = blade_dynamics::report::frf::design_rows(&sweep, &result);
-            let mut w = csv::Writer::from_writer(std::io::stdout());
-            let _ = w.write_record(&h);
-            for r in rows {
-                let _ = w.write_record(&r);
-            }
-            let _ = w.flush();
+            print_csv(blade_dynamics::report::frf::design_rows(&sweep, &result))?;
             if !c.quiet {
                 eprint!("{text}");
             }
