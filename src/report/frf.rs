@@ -606,14 +606,7 @@ pub fn design_rows(sweep: &Sweep, design: &Design) -> (Vec<String>, Vec<Vec<Stri
         .iter()
         .map(|d| {
             let mut r = vec![d.index.to_string(), field(d.value)];
-            for l in &sweep.links {
-                r.push(
-                    d.linked
-                        .iter()
-                        .find(|(n, _)| *n == l.parameter)
-                        .map_or(String::new(), |(_, v)| field(*v)),
-                );
-            }
+            r.extend(crate::report::sweep::linked_fields(sweep, &d.linked));
             match &d.peak {
                 Ok(p) => r.extend([
                     field(p.amplitude),

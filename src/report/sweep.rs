@@ -44,6 +44,20 @@ pub const SWEEP_COLUMNS: [&str; 31] = [
     "error",
 ];
 
+/// The linked parameters' values of one point, in the sweep's order (empty where missing).
+pub fn linked_fields(sweep: &Sweep, linked: &[(String, f64)]) -> Vec<String> {
+    sweep
+        .links
+        .iter()
+        .map(|l| {
+            linked
+                .iter()
+                .find(|(n, _)| *n == l.parameter)
+                .map_or(String::new(), |(_, v)| field(*v))
+        })
+        .collect()
+}
+
 /// The header and rows of sweep.csv.
 pub fn sweep_rows(sweep: &Sweep, points: &[SweepPoint]) -> (Vec<String>, Vec<Vec<String>>) {
     let mut header = vec!["index".to_string(), sweep.parameter.clone()];
@@ -54,14 +68,7 @@ pub fn sweep_rows(sweep: &Sweep, points: &[SweepPoint]) -> (Vec<String>, Vec<Vec
         .iter()
         .map(|p| {
             let mut row = vec![p.index.to_string(), value_field(&p.value)];
-            for l in &sweep.links {
-                row.push(
-                    p.linked
-                        .iter()
-                        .find(|(n, _)| *n == l.parameter)
-                        .map_or(String::new(), |(_, v)| field(*v)),
-                );
-            }
+            row.extend(linked_fields(sweep, &p.linked));
             match &p.outcome {
                 Ok(a) => {
                     let d = &a.analysis.damped;
