@@ -23,7 +23,9 @@
 use crate::analysis::harmonic_balance::{
     HarmonicBalance, HbError, HbSettings, HbSolution, SweepKind, harmonic_convergence,
 };
-use crate::analysis::linear::{LinearContact, linear_response, undamped_response};
+use crate::analysis::linear::{
+    LinearContact, harmonic_amplitude, linear_response, undamped_response,
+};
 use crate::integrator::{Divergence, IntegrationSettings, Sample, Simulation};
 use crate::model::{BladeDamper, Contact, ContactKind, DiscMotion, Drive, Excitation, PhaseForm};
 use crate::session::{Session, SessionError, Sink, SinkError};
@@ -136,25 +138,24 @@ pub struct TimePoint {
     pub start: EndState,
     /// The state it ended in.
     pub end: EndState,
-    /// y1 and y2 over the last period, one sample per step (m).
-    pub last_period: Vec<[f64; 2]>,
+    /// y1 and y2 over the last period, one sample per step, both ends included (m).
+    pub last_period: [Vec<f64>; 2],
 }
 
 impl TimePoint {
-    /// The harmonic coefficients up to H of the last period (m), as the balance orders them.
+    /// The harmonic coefficients up to H of the last period (m), as the balance orders them
+    /// (`analysis::linear::harmonic_amplitude` at each kΩ; its real part is the sine's).
     pub fn coefficients(&self, harmonics: usize) -> DVector<f64> {
         let m = 2 * harmonics + 1;
-        let n = self.last_period.len();
         let mut x = DVector::zeros(2 * m);
-        for (i, y) in self.last_period.iter().enumerate() {
-            let tau = std::f64::consts::TAU * i as f64 / n as f64;
-            for b in 0..2 {
-                x[b * m] += y[b] / n as f64;
-                for k in 1..=harmonics {
-                    let (s, c) = (k as f64 * tau).sin_cos();
-                    x[b * m + 2 * k - 1] += 2.0 * y[b] * c / n as f64;
-                    x[b * m + 2 * k] += 2.0 * y[b] * s / n as f64;
-                }
+        for (b, y) in self.last_period.iter().enumerate() {
+            let n = y.len().saturating_sub(1).max(1);
+            x[b * m] = y[..n].iter().sum::<f64>() / n as f64;
+            for k in 1..=harmonics {
+                let a = harmonic_amplitude(y, 0.0, self.step, k as f64 * self.omega)
+                    .unwrap_or_default();
+                x[b * m + 2 * k - 1] = a.im;
+                x[b * m + 2 * k] = a.re;
             }
         }
         x
@@ -278,8 +279,6 @@ pub fn steady_point(
             break;
         }
     }
-    let last = &buffer.0[..steps];
-    let mut summary = period_summary(last, omega, step);
     let end = session.simulation().sample();
     let end_contact = session.simulation().contact();
     // The energy per cycle from the integrator's own account (the friction power integrated
@@ -303,9 +302,11 @@ pub fn steady_point(
             .advance()
             .map_err(|divergence| ForcedError::Diverged { omega, divergence })?;
     }
-    if let Some(e) = account.simulation().energy() {
-        summary.energy_per_cycle = e.friction + e.separation;
-    }
+    let energy = account
+        .simulation()
+        .energy()
+        .map_or(f64::NAN, |e| e.friction + e.separation);
+    let summary = period_summary(&buffer.0, omega, step, energy);
     Ok(TimePoint {
         omega,
         disc_speed: kind.disc_speed(omega),
@@ -321,33 +322,33 @@ pub fn steady_point(
             state: [end.y1, end.v1, end.y2, end.v2],
             contact: end_contact,
         },
-        last_period: last.iter().map(|s| [s.y1, s.y2]).collect(),
+        last_period: [
+            buffer.0.iter().map(|s| s.y1).collect(),
+            buffer.0.iter().map(|s| s.y2).collect(),
+        ],
     })
 }
 
-/// Amplitudes, forces, shares and the loop's energy over one period of samples (one per step,
-/// the period's end left out).
+/// Amplitudes, forces and shares over one period of samples (one per step, both ends
+/// included, the period starting at phase zero), with the contact's `energy` per cycle (J).
 fn period_summary(
-    last: &[crate::integrator::Sample],
+    period: &[Sample],
     omega: f64,
     step: f64,
+    energy: f64,
 ) -> crate::analysis::harmonic_balance::PeriodSummary {
+    let last = &period[..period.len() - 1];
     let n = last.len() as f64;
-    let range = |f: &dyn Fn(&crate::integrator::Sample) -> f64| {
+    let range = |f: &dyn Fn(&Sample) -> f64| {
         last.iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), s| {
                 (l.min(f(s)), h.max(f(s)))
             })
     };
     let half = |r: (f64, f64)| 0.5 * (r.1 - r.0);
-    let fundamental = |f: &dyn Fn(&crate::integrator::Sample) -> f64| {
-        let (mut s, mut c) = (0.0, 0.0);
-        for (i, x) in last.iter().enumerate() {
-            let (si, co) = (omega * i as f64 * step).sin_cos();
-            s += f(x) * si;
-            c += f(x) * co;
-        }
-        (2.0 / n) * s.hypot(c)
+    let fundamental = |f: &dyn Fn(&Sample) -> f64| {
+        let values: Vec<f64> = period.iter().map(f).collect();
+        harmonic_amplitude(&values, 0.0, step, omega).map_or(f64::NAN, |a| a.norm())
     };
     let mut shares = [0.0; 3];
     for s in last {
@@ -358,13 +359,6 @@ fn period_summary(
         };
         shares[k] += 1.0 / n;
     }
-    // ∮ f1 d(y1 − y2) = ∫ f1 (ẏ1 − ẏ2) dt over the period (trapezoid on a periodic grid);
-    // `steady_point` replaces it by the integrator's account.
-    let energy = step
-        * last
-            .iter()
-            .map(|s| s.friction_force * (s.v1 - s.v2))
-            .sum::<f64>();
     crate::analysis::harmonic_balance::PeriodSummary {
         y1_peak: half(range(&|s| s.y1)),
         y1_fundamental: fundamental(&|s| s.y1),
@@ -397,6 +391,12 @@ impl Floquet {
 /// Ω = 2π / (this × step) a point would hold more than a period's samples in memory than is
 /// reasonable, and a run would take hours.
 pub const MAX_STEPS_PER_PERIOD: f64 = 1e6;
+
+/// A point's stability: by its Floquet multipliers where they were found, by the continuation's
+/// turning-point rule otherwise.
+pub fn stability(floquet: Option<&Floquet>, turning_point_rule: Option<bool>) -> Option<bool> {
+    floquet.map(Floquet::stable).or(turning_point_rule)
+}
 
 /// The largest step not above `max_step` that divides the period of Ω into whole steps.
 fn period_step(omega: f64, max_step: f64) -> Result<(usize, f64), ForcedError> {
@@ -443,9 +443,6 @@ pub fn floquet(
             (_, true) => return None,
             (c, false) if c.kind() != contact.kind() => return None,
             _ => {}
-        }
-        if stick && v.len() != 5 {
-            return None;
         }
         Some(v)
     };
@@ -643,10 +640,8 @@ impl Frf {
     /// Stability of curve point `i`: by its Floquet multipliers where they were found, by the
     /// turning-point rule otherwise.
     pub fn stable(&self, i: usize) -> Option<bool> {
-        match self.floquet.get(i) {
-            Some(Some(f)) => Some(f.stable()),
-            _ => self.curve.get(i).and_then(|s| s.stable),
-        }
+        let turning = self.curve.get(i).and_then(|s| s.stable);
+        stability(self.floquet.get(i).and_then(Option::as_ref), turning)
     }
 }
 
@@ -1016,10 +1011,7 @@ fn peak_of(
             amplitude,
             omega,
             swept: kind.swept(omega),
-            stable: multipliers
-                .as_ref()
-                .map(Floquet::stable)
-                .or(curve[i].stable),
+            stable: stability(multipliers.as_ref(), curve[i].stable),
             largest_multiplier: multipliers.map(|f| f.largest),
             curve_points: curve.len(),
             undamped: undamped_peak(&model, force).0,

@@ -83,7 +83,9 @@ pub fn harmonic_amplitude(
     }
     let period = std::f64::consts::TAU / omega;
     let span = (values.len() - 1) as f64 * interval;
-    let periods = (span / period).floor();
+    // A record of exactly whole periods on a grid that divides them (the forced response's
+    // steady points) holds them up to rounding: 1e-9 of a period is not lost to it.
+    let periods = (span / period + 1e-9).floor();
     if periods.is_nan() || periods < 1.0 {
         return None;
     }
