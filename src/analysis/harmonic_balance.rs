@@ -828,11 +828,10 @@ impl HarmonicBalance {
             // (A t = [0; 1]) and is the chord of the corrector, which solves R = 0 on the
             // hyperplane through the predictor orthogonal to t_prev.
             let (_, j) = eval(&z, true);
-            let Some(j) = j else { unreachable!() };
-            let mut a = DMatrix::zeros(m2 + 1, m2 + 1);
-            a.view_mut((0, 0), (m2, m2 + 1)).copy_from(&j);
-            a.row_mut(m2).copy_from(&tangent.transpose());
-            let lu = a.lu();
+            let Some(j) = j else {
+                return Err(stalled(&z, out.len()));
+            };
+            let lu = bordered(&j, &tangent).lu();
             let mut rhs = DVector::zeros(m2 + 1);
             rhs[m2] = 1.0;
             let Some(t) = lu.solve(&rhs) else {
@@ -855,45 +854,8 @@ impl HarmonicBalance {
                     break None;
                 }
                 let pred = &z + &tangent * ds;
-                // The chord first; where the contact's state sequence changes within the step
-                // the chord can stall, and Newton with a fresh Jacobian each iteration takes
-                // over.
-                let mut converged = None;
-                let mut y = pred.clone();
-                for full in [false, true] {
-                    y = pred.clone();
-                    for it in 0..16 {
-                        let (r, jy) = eval(&y, full);
-                        if r.amax() < tol {
-                            converged = Some(it);
-                            break;
-                        }
-                        let mut g = DVector::zeros(m2 + 1);
-                        g.rows_mut(0, m2).copy_from(&r);
-                        g[m2] = plane.dot(&(&y - &pred));
-                        let step = match jy {
-                            Some(jy) => {
-                                let mut a = DMatrix::zeros(m2 + 1, m2 + 1);
-                                a.view_mut((0, 0), (m2, m2 + 1)).copy_from(&jy);
-                                a.row_mut(m2).copy_from(&plane.transpose());
-                                a.lu().solve(&g)
-                            }
-                            None => lu.solve(&g),
-                        };
-                        match step {
-                            Some(d) => y -= d,
-                            None => break,
-                        }
-                        if !y.iter().all(|v| v.is_finite()) {
-                            break;
-                        }
-                    }
-                    if converged.is_some() {
-                        break;
-                    }
-                }
-                match converged {
-                    Some(it) if within(&y) => break Some((y, it)),
+                match correct(&eval, &pred, &plane, &lu, tol) {
+                    Some((y, it)) if within(&y) => break Some((y, it)),
                     _ => ds *= 0.5,
                 }
             };
@@ -949,6 +911,53 @@ impl HarmonicBalance {
             }
         }
     }
+}
+
+/// The residual and, if asked for, its Jacobian at a point `(x / x_ref, λ)` of the continuation.
+type Eval<'a> = dyn Fn(&DVector<f64>, bool) -> (DVector<f64>, Option<DMatrix<f64>>) + 'a;
+
+/// `[J; rowᵀ]`: a Jacobian bordered by the arclength condition's row.
+fn bordered(j: &DMatrix<f64>, row: &DVector<f64>) -> DMatrix<f64> {
+    let n = j.nrows();
+    let mut a = DMatrix::zeros(n + 1, j.ncols());
+    a.view_mut((0, 0), (n, j.ncols())).copy_from(j);
+    a.row_mut(n).copy_from(&row.transpose());
+    a
+}
+
+/// The corrector: R = 0 on the hyperplane through `pred` orthogonal to `plane`. The chord
+/// (`chord`, the bordered Jacobian factorised at the previous point) first; where the contact's
+/// state sequence changes within the step the chord can stall, and Newton with a fresh
+/// Jacobian each iteration takes over (16 iterations each). The point and its iterations.
+fn correct(
+    eval: &Eval,
+    pred: &DVector<f64>,
+    plane: &DVector<f64>,
+    chord: &nalgebra::linalg::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    tol: f64,
+) -> Option<(DVector<f64>, usize)> {
+    for full in [false, true] {
+        let mut y = pred.clone();
+        for it in 0..16 {
+            let (r, j) = eval(&y, full);
+            if r.amax() < tol {
+                return Some((y, it));
+            }
+            let g = r.push(plane.dot(&(&y - pred)));
+            let step = match j {
+                Some(j) => bordered(&j, plane).lu().solve(&g),
+                None => chord.solve(&g),
+            };
+            match step {
+                Some(d) => y -= d,
+                None => break,
+            }
+            if !y.iter().all(|v| v.is_finite()) {
+                break;
+            }
+        }
+    }
+    None
 }
 
 /// How far back in λ (a fraction of the range) the continuation may run before it is taken
