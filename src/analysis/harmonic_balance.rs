@@ -1088,6 +1088,10 @@ mod tests {
             let out = viscous(0, hb.model.blade.damping)
                 + viscous(1, hb.model.damper.damping)
                 + s.contact.energy_per_cycle;
+            eprintln!(
+                "Ω = {omega}: energy balance {:.1e} of the input",
+                (input - out).abs() / input
+            );
             assert!(
                 (input - out).abs() < 1e-8 * input,
                 "Ω = {omega}: in {input}, out {out}"
