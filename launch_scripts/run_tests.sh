@@ -15,8 +15,12 @@ echo "== setup (launch_scripts/setup_ros.sh)"
 launch_scripts/setup_ros.sh
 # shellcheck disable=SC1091
 . launch_scripts/ros_env.sh
+echo "== cargo fetch (every crate the workspace needs, the vendored crates' dev-dependencies too: the tests build inside a network namespace that reaches no registry)"
+cargo fetch --quiet --target "$(rustc -vV | sed -n 's/^host: //p')"
 echo "== cargo fmt --check"
-cargo fmt --all -- --check
+# This package only: the vendored crates keep their upstream formatting, so that their patches
+# stay diffs against upstream.
+cargo fmt -p blade_dynamics -- --check
 echo "== cargo clippy --all-targets -D warnings"
 # The release profile, as cargo doc and the tests below: the three share one build of the
 # build scripts and proc macros (openssl-sys, zstd's C library, the derives), and clippy and doc
@@ -31,6 +35,9 @@ status=0
 # Benches are type-checked by clippy above and run with `cargo bench`; not linking seven
 # release bench binaries here saves CI a minute or more.
 launch_scripts/netns.sh cargo test --release --lib --bins --tests --examples --no-fail-fast 2>&1 | tee "$log" || status=$?
+echo "== the vendored crates' unit tests (rustdds with DDS Security, cdr-encoding), the receive-path fuzzer among them"
+# RUSTDDS_FUZZ_SECONDS sets the fuzzer's budget (vendor/rustdds/src/rtps/receive_fuzz.rs).
+RUSTDDS_FUZZ_SECONDS=${RUSTDDS_FUZZ_SECONDS:-5} launch_scripts/netns.sh cargo test --release -p rustdds -p cdr-encoding --features rustdds/security --lib --no-fail-fast 2>&1 | tee -a "$log" || status=$?
 # One closing line over all test binaries (cargo prints one "test result" line per binary).
 awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
      END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
