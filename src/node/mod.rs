@@ -31,6 +31,7 @@ pub(crate) mod owner;
 pub(crate) mod parameter_services;
 pub(crate) mod reader_lag;
 pub mod recorder;
+pub(crate) mod refusals;
 pub(crate) mod requests;
 pub(crate) mod ros_args;
 pub mod runner;
@@ -460,6 +461,7 @@ pub fn run(cfg: NodeConfig) -> Result<(), StartError> {
 }
 
 async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
+    rustdds::set_max_received_sample_size(refusals::MAX_RECEIVED_SAMPLE_SIZE);
     let shared = Arc::new(ParameterOwner::new(cfg.parameters.clone()));
     let read_only = cfg.parameters.control.read_only;
     let (cmd_tx, cmd_rx) = runner::command_queue();
@@ -642,6 +644,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         let mut throttle = log::Throttle::default();
         let mut tick = tokio::time::interval(log::THROTTLE_PERIOD);
         let mut dropped = 0;
+        let mut refused = refusals::RefusalReport::default();
         loop {
             let lines: Vec<(log::Level, String)> = tokio::select! {
                 line = log_rx.recv() => match line {
@@ -667,6 +670,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
                         )));
                         dropped = now;
                     }
+                    lines.extend(refused.since_last().map(|text| (log::Level::Warn, text)));
                     lines
                 }
             };

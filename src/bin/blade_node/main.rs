@@ -8,7 +8,7 @@
 //! ```
 //!
 //! Exit status: 0 after SIGINT/SIGTERM, 2 on bad arguments or configuration (a DDS Security
-//! setup that cannot be used among them), 1 if DDS fails.
+//! setup that cannot be used among them), 1 if DDS fails, 101 if any thread panicked.
 
 use blade_dynamics::config::Value;
 use blade_dynamics::node::{self, NodeConfig, StartError};
@@ -77,7 +77,21 @@ fn record_options(
     Ok((dir, record))
 }
 
+/// A panic in any thread ends the node with exit status 101 once the panic is printed. The
+/// DDS event loop, Discovery and the simulation run on threads of their own: before, a panic
+/// in one of them (a hostile NACK_FRAG's index out of bounds) left a process that published
+/// nothing, answered nothing and exited 0 on SIGINT, so a supervisor saw nothing wrong.
+fn exit_on_panic() {
+    let print = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        print(info);
+        eprintln!("blade_node: a thread panicked; exiting with status 101");
+        std::process::exit(101);
+    }));
+}
+
 fn main() -> ExitCode {
+    exit_on_panic();
     let mut args: Vec<String> = std::env::args().skip(1).collect();
     if args.iter().any(|a| a == "--help" || a == "-h") {
         println!(
