@@ -226,6 +226,56 @@ fn cyclone_peer_controls_the_simulation() {
     );
 }
 
+/// A step request of 10 000 000 steps while paused does not hold the node's services: it
+/// answers get_simulation_state meanwhile, and a pause or a reset stops the step, whose answer
+/// says so. 99 such requests at once: one is taken, the others refused at once, and the node
+/// still answers (issue 19.6: every control service, get_simulation_state included, went
+/// unanswered for about 5 minutes).
+#[test]
+fn a_long_step_holds_no_service_and_a_pause_or_reset_stops_it() {
+    let _dds = exclusive();
+    if !inside_netns("a_long_step_holds_no_service_and_a_pause_or_reset_stops_it") {
+        return;
+    }
+    let cwd = tempfile::tempdir().unwrap();
+    let run = node_and_peer("", "long_step", 27, cwd.path(), &[]);
+    let (out, log) = (&run.out, &run.log);
+    let ctx = format!("{out}\nnode log:\n{log}");
+    assert_eq!(out["discovered"], Json::Bool(true), "node not found; {ctx}");
+    assert_eq!(out["pause"]["success"], Json::Bool(true), "{ctx}");
+    const PAUSED: u64 = 2; // simulation_interfaces/msg/SimulationState STATE_PAUSED
+    for stop in ["pause", "reset"] {
+        assert_eq!(
+            out[format!("{stop}_state_while_stepping")].as_u64(),
+            Some(PAUSED),
+            "get_simulation_state while stepping; {ctx}"
+        );
+        let step = &out[format!("{stop}_step")];
+        assert!(
+            s(&step["message"]).starts_with(&format!("interrupted by a {stop} after ")),
+            "the step's answer; {ctx}"
+        );
+        assert_eq!(
+            step["result"].as_u64(),
+            Some(4),
+            "RESULT_OPERATION_FAILED; {ctx}"
+        );
+    }
+    assert_eq!(out["pause_stop"]["success"], Json::Bool(true), "{ctx}");
+    assert!(
+        s(&out["pause_stop"]["message"]).contains("the step request in progress was stopped"),
+        "{ctx}"
+    );
+    assert_eq!(
+        out["reset_stop"]["result"].as_u64(),
+        Some(1),
+        "RESULT_OK; {ctx}"
+    );
+    assert_eq!(out["flood_state"].as_u64(), Some(PAUSED), "{ctx}");
+    assert_eq!(out["flood_pause"]["success"], Json::Bool(true), "{ctx}");
+    assert!(run.alive_at_end && run.node_rc == 0, "{ctx}");
+}
+
 fn control_in_mapping(mapping: &str, env: &[(&str, &str)], domain: u16) {
     let cwd = tempfile::tempdir().unwrap();
     let run = node_and_peer("", &format!("control {mapping}"), domain, cwd.path(), env);

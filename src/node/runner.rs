@@ -75,6 +75,20 @@ pub enum Command {
 /// default step; about a second of wall time).
 pub const MAX_STEPS_PER_REQUEST: u64 = 10_000_000;
 
+/// Steps a step request advances between two looks at the command queue (a millisecond or
+/// two of wall time), so that a pause or reset interrupts it and parameter sets go on being
+/// taken.
+pub const STEPS_PER_CHUNK: u64 = 10_000;
+
+/// A step request in progress: one at a time.
+struct PendingStep {
+    /// Steps asked for.
+    count: u64,
+    /// Steps still to take.
+    remaining: u64,
+    reply: Reply,
+}
+
 /// Commands queued for the simulation thread; more are refused ([`QueueError::Full`]) until
 /// it has taken some (it takes every queued command at each step).
 pub const COMMAND_QUEUE_DEPTH: usize = 1024;
@@ -494,6 +508,8 @@ struct Runner {
     /// The state became non-finite: paused until a reset ([`CommandSender::diverged`]).
     diverged: Option<Divergence>,
     diverged_shared: Arc<Mutex<Option<Divergence>>>,
+    /// The step request being taken, chunk by chunk ([`STEPS_PER_CHUNK`]).
+    stepping: Option<PendingStep>,
 }
 
 /// Why the thread ends.
@@ -514,7 +530,61 @@ impl Runner {
             paused_flag: Arc::clone(&queue.paused),
             diverged: None,
             diverged_shared: Arc::clone(&queue.diverged),
+            stepping: None,
         }
+    }
+
+    /// Ends the step request in progress, if any, with `why` (a pause, resume or reset came).
+    fn interrupt_stepping(&mut self, why: &str) {
+        if let Some(s) = self.stepping.take() {
+            Self::reply(
+                s.reply,
+                Err(format!(
+                    "interrupted by {why} after {} of {} steps, at t = {} s",
+                    s.count - s.remaining,
+                    s.count,
+                    self.sim().time()
+                )),
+            );
+        }
+    }
+
+    /// Takes up to [`STEPS_PER_CHUNK`] steps of the step request in progress, and answers it
+    /// when it is done or the state diverged.
+    fn step_chunk(&mut self) -> Result<(), Ended> {
+        let Some(mut s) = self.stepping.take() else {
+            return Ok(());
+        };
+        let chunk = s.remaining.min(STEPS_PER_CHUNK);
+        for _ in 0..chunk {
+            self.step(false)?;
+            s.remaining -= 1;
+            if self.diverged.is_some() {
+                break;
+            }
+        }
+        if let Some(why) = self.diverged_refusal() {
+            Self::reply(
+                s.reply,
+                Err(format!(
+                    "after {} of {} steps: {why}",
+                    s.count - s.remaining,
+                    s.count
+                )),
+            );
+        } else if s.remaining == 0 {
+            Self::reply(
+                s.reply,
+                Ok(format!(
+                    "stepped {} steps to t = {} s",
+                    s.count,
+                    self.sim().time()
+                )),
+            );
+        } else {
+            self.stepping = Some(s);
+        }
+        Ok(())
     }
 
     /// The state became non-finite: the sample is not handed on, the simulation pauses, and
@@ -583,7 +653,10 @@ impl Runner {
     /// Applies one command; `Err` to end the thread.
     fn apply(&mut self, c: Command) -> Result<(), Ended> {
         match c {
-            Command::Stop => return Err(Ended),
+            Command::Stop => {
+                self.interrupt_stepping("the node's shutdown");
+                return Err(Ended);
+            }
             Command::DiscSpeed { target, ramp_time } => {
                 self.session
                     .simulation_mut()
@@ -610,7 +683,16 @@ impl Runner {
                 }
             }
             Command::Pause(reply) => {
-                if self.paused {
+                if self.stepping.is_some() {
+                    self.interrupt_stepping("a pause");
+                    Self::reply(
+                        reply,
+                        Ok(format!(
+                            "paused at t = {} s; the step request in progress was stopped",
+                            self.sim().time()
+                        )),
+                    );
+                } else if self.paused {
                     Self::reply(
                         reply,
                         Ok(format!("already paused at t = {} s", self.sim().time())),
@@ -622,6 +704,7 @@ impl Runner {
                 }
             }
             Command::Resume(reply) => {
+                self.interrupt_stepping("an unpause");
                 if let Some(why) = self.diverged_refusal() {
                     Self::reply(reply, Err(why));
                 } else if self.paused {
@@ -651,26 +734,28 @@ impl Runner {
                             self.h
                         )),
                     );
-                } else {
-                    for _ in 0..count {
-                        self.step(false)?;
-                        if self.diverged.is_some() {
-                            break;
-                        }
-                    }
+                } else if let Some(s) = &self.stepping {
                     Self::reply(
                         reply,
-                        match self.diverged_refusal() {
-                            Some(why) => Err(why),
-                            None => Ok(format!(
-                                "stepped {count} steps to t = {} s",
-                                self.sim().time()
-                            )),
-                        },
+                        Err(format!(
+                            "a step request of {} steps is in progress ({} done, t = {} s): one at \
+                             a time; wait for its answer, or pause or reset to stop it",
+                            s.count,
+                            s.count - s.remaining,
+                            self.sim().time()
+                        )),
                     );
+                } else {
+                    // Taken chunk by chunk by the thread's loop, between commands.
+                    self.stepping = Some(PendingStep {
+                        count,
+                        remaining: count,
+                        reply,
+                    });
                 }
             }
             Command::Reset(reply) => {
+                self.interrupt_stepping("a reset");
                 // The samples so far are data: the partial batch goes out before the reset.
                 if let Some(b) = self.fan.batcher.as_mut().map(Batcher::take)
                     && !b.samples.is_empty()
@@ -799,7 +884,7 @@ pub fn run_until(
             clock: r.fan.node.publish_clock,
         })?;
         loop {
-            if r.paused {
+            if r.paused && r.stepping.is_none() {
                 // Nothing to do until a command arrives.
                 match commands.rx.recv() {
                     Ok(c) => r.apply(c)?,
@@ -818,6 +903,8 @@ pub fn run_until(
                 commands.pending.store(true, Ordering::Relaxed);
             }
             if r.paused {
+                // A step request, if one is in progress: a chunk of it, then the commands.
+                r.step_chunk()?;
                 continue;
             }
             r.step(true)?;
@@ -960,5 +1047,68 @@ mod tests {
         r.apply(Command::Reset(reply))
             .unwrap_or_else(|_| panic!("reset"));
         assert_eq!(r.history.complete().map(<[Event]>::len), Some(1));
+    }
+
+    /// A step request is taken in chunks between commands (issue 19.6: 99 requests of 10 000 000
+    /// steps held every service for 5 minutes): one at a time, and a pause or reset stops it.
+    #[test]
+    fn a_step_request_goes_in_chunks_one_at_a_time_and_a_pause_or_reset_stops_it() {
+        let (_tx, queue) = command_queue();
+        let (out, mut rx) = tokio::sync::mpsc::channel(1 << 16);
+        let mut r = Runner::new(Parameters::default(), out, &queue);
+        let drain = |rx: &mut tokio::sync::mpsc::Receiver<Output>| while rx.try_recv().is_ok() {};
+        let ask = |r: &mut Runner, c: fn(Reply) -> Command| {
+            let (reply, answer) = tokio::sync::oneshot::channel();
+            r.apply(c(reply)).unwrap_or_else(|_| panic!("command"));
+            answer
+        };
+        let step = |r: &mut Runner, count: u64| {
+            let (reply, answer) = tokio::sync::oneshot::channel();
+            r.apply(Command::Step { count, reply })
+                .unwrap_or_else(|_| panic!("step"));
+            answer
+        };
+        ask(&mut r, Command::Pause);
+        let count = 2 * STEPS_PER_CHUNK + 7;
+        let mut first = step(&mut r, count);
+        assert!(first.try_recv().is_err(), "not answered before any step");
+        // A second request while the first is in progress is refused, with why.
+        let refused = step(&mut r, 5).blocking_recv().unwrap().unwrap_err();
+        assert!(refused.contains("in progress (0 done"), "{refused}");
+        for done in [STEPS_PER_CHUNK, 2 * STEPS_PER_CHUNK] {
+            r.step_chunk().unwrap_or_else(|_| panic!("chunk"));
+            drain(&mut rx);
+            assert_eq!(r.sim().steps(), done);
+            assert!(first.try_recv().is_err(), "still in progress at {done}");
+        }
+        r.step_chunk().unwrap_or_else(|_| panic!("chunk"));
+        assert_eq!(r.sim().steps(), count);
+        let said = first.try_recv().unwrap().unwrap();
+        assert!(
+            said.starts_with(&format!("stepped {count} steps")),
+            "{said}"
+        );
+        assert!(r.stepping.is_none());
+        // A pause stops the next one, a reset the one after.
+        for (stop, why) in [
+            (Command::Pause as fn(Reply) -> Command, "a pause"),
+            (Command::Reset, "a reset"),
+        ] {
+            let mut long = step(&mut r, MAX_STEPS_PER_REQUEST);
+            r.step_chunk().unwrap_or_else(|_| panic!("chunk"));
+            drain(&mut rx);
+            let mut stopped = ask(&mut r, stop);
+            let stopped = stopped.try_recv().unwrap().unwrap();
+            let interrupted = long.try_recv().unwrap().unwrap_err();
+            assert!(
+                interrupted.starts_with(&format!(
+                    "interrupted by {why} after {STEPS_PER_CHUNK} of {MAX_STEPS_PER_REQUEST} steps"
+                )),
+                "{interrupted}"
+            );
+            assert!(r.stepping.is_none(), "{stopped}");
+            assert!(r.paused);
+        }
+        assert_eq!(r.sim().steps(), 0, "the reset went back to t = 0");
     }
 }

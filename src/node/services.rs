@@ -365,16 +365,29 @@ impl Controller {
                 let _ = tx.send(resp);
             }
             Control::StepSimulation(steps, tx) => {
-                let r = self
-                    .ask(|reply| Command::Step {
-                        count: steps,
-                        reply,
-                    })
-                    .await;
-                if r.is_ok() {
-                    self.stopped = false;
+                // Answered by a task of its own when the steps are done: a long step must not
+                // hold the controller, so that get_simulation_state, pause and reset are
+                // answered meanwhile (pause and reset stop it).
+                let (reply, answer) = oneshot::channel();
+                match self.commands.send(Command::Step {
+                    count: steps,
+                    reply,
+                }) {
+                    Err(e) => {
+                        let _ = tx.send(Self::result(Err(e.to_string())));
+                    }
+                    Ok(()) => {
+                        if (1..=super::runner::MAX_STEPS_PER_REQUEST).contains(&steps) {
+                            self.stopped = false;
+                        }
+                        tokio::spawn(async move {
+                            let r = answer
+                                .await
+                                .unwrap_or_else(|_| Err("the simulation thread has ended".into()));
+                            let _ = tx.send(Self::result(r));
+                        });
+                    }
                 }
-                let _ = tx.send(Self::result(r));
             }
             Control::GetSimulationState(tx) => {
                 let _ = tx.send(GetSimulationStateResponse {

@@ -2,6 +2,7 @@
 written without any code of this project's Rust side (tests/node_control.rs runs it).
 
     python3 tests/wire/control_peer.py control plain|cyclone   # the simulation-control services
+    python3 tests/wire/control_peer.py long_step                # a 10 000 000-step request, stopped
     python3 tests/wire/control_peer.py record                   # recording by service and parameter
     python3 tests/wire/control_peer.py bag DIR                  # a finished bag: rosbags, mcap_ros2
     python3 tests/wire/control_peer.py killed DIR               # a bag of a node killed with -9
@@ -94,8 +95,8 @@ class Peer:
                 return True
         return False
 
-    def call(self, name, timeout=10.0, **fields):
-        """Sends one request and returns the reply (a dataclass), or None on timeout."""
+    def send(self, name, **fields):
+        """Sends one request without waiting for its reply ([`reply`] takes it)."""
         request, writer, reader = self.services[name]
         for _ in reader.take(N=100):
             pass  # nothing stale
@@ -103,6 +104,17 @@ class Peer:
             self.seq += 1
             fields = dict(guid=self.guid, seq=self.seq, **fields)
         writer.write(request(**fields))
+        return fields
+
+    def reply(self, name, timeout=10.0):
+        """The next reply of service `name`, or None on timeout."""
+        return self.call(name, timeout, _sent=True)
+
+    def call(self, name, timeout=10.0, _sent=False, **fields):
+        """Sends one request and returns the reply (a dataclass), or None on timeout."""
+        request, writer, reader = self.services[name]
+        if not _sent:
+            fields = self.send(name, **fields)
         end = time.time() + timeout
         while time.time() < end:
             replies = reader.take(N=1)
@@ -183,6 +195,37 @@ def control(mapping):
     p.pump(0.7)
     out["playing_states"] = since(i)
     out["echo"] = p.echo
+    return out
+
+
+def long_step():
+    """A step request of 10 000 000 steps (the most one may ask) while paused: the node
+    answers get_simulation_state, a second step request and a pause meanwhile, and the pause
+    stops the step; then the same with a reset."""
+    p = Peer(False)
+    p.service("pause", bt.TriggerRequest, bt.TriggerResponse)
+    for name, t in [("reset_simulation", "ResetSimulation"), ("step_simulation", "StepSimulation"),
+                    ("get_simulation_state", "GetSimulationState")]:
+        p.service(name, getattr(bt, f"{t}Request"), getattr(bt, f"{t}Response"))
+    out = {"discovered": p.wait_for_node()}
+    empty = {"structure_needs_at_least_one_member": 0}
+    out["pause"] = trigger(p.call("pause", **empty))
+    for stop in ("pause", "reset"):
+        p.send("step_simulation", steps=10_000_000)
+        st = p.call("get_simulation_state", **empty)
+        out[f"{stop}_state_while_stepping"] = None if st is None else st.state.state
+        if stop == "pause":
+            out[f"{stop}_stop"] = trigger(p.call("pause", **empty))
+        else:
+            out[f"{stop}_stop"] = result(p.call("reset_simulation", scope=0))
+        out[f"{stop}_step"] = result(p.reply("step_simulation"))
+    # 99 requests at once, as the tester sent them: one is taken, the others are refused at
+    # once, and the node still answers.
+    for _ in range(99):
+        p.send("step_simulation", steps=10_000_000)
+    st = p.call("get_simulation_state", **empty)
+    out["flood_state"] = None if st is None else st.state.state
+    out["flood_pause"] = trigger(p.call("pause", **empty))
     return out
 
 
@@ -328,6 +371,8 @@ def main():
     mode = sys.argv[1]
     if mode == "control":
         out = control(sys.argv[2])
+    elif mode == "long_step":
+        out = long_step()
     elif mode == "record":
         out = record()
     elif mode == "bag":
