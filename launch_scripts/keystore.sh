@@ -26,10 +26,15 @@
 #                              identity_ca.cert.pem, permissions_ca.cert.pem, governance.p7s}
 #
 # The permissions allow publishing and subscribing every topic (as sros2's default policy),
-# or with --subscribe-only, subscribing every topic but publishing only what any ROS 2 node
-# publishes of itself (ros_discovery_info, rosout, parameter_events, and service replies,
-# rr/*, which DDS permissions cannot narrow to its own services): a monitor that may read but
-# neither command nor call a service.
+# or with --subscribe-only, subscribing every topic but publishing only ros_discovery_info (the
+# RMW's graph) and parameter_events (every client library, rclpy, rclcpp and ros2-client,
+# creates that writer with the node and fails without it): a monitor that may read but neither
+# command, nor call a service, nor answer one, nor write /rosout. DDS permissions name topics,
+# not senders, so a writer of a shared topic can write any node's name into it: a monitor that
+# could write rt/rosout or rr/* could speak for the node there. What is left is
+# parameter_events, which no ROS 2 node can do without. A monitor runs with its rosout off and
+# no parameter services (rclpy: Node(..., enable_rosout=False, start_parameter_services=False);
+# ros2-client: NodeOptions::new().enable_rosout(false).start_parameter_services(false)).
 #
 # A node finds its enclave as rcl does: ROS_SECURITY_ENABLE=true, ROS_SECURITY_KEYSTORE=KEYSTORE,
 # the enclave from `--ros-args --enclave ENCLAVE` or ROS_SECURITY_ENCLAVE_OVERRIDE, and
@@ -117,10 +122,10 @@ create_enclave() {
   local from to rule
   from=$(date -u +%Y-%m-%dT%H:%M:%S)
   to=$(date -u -d "+$DAYS days" +%Y-%m-%dT%H:%M:%S)
-  # Subscribe-only still publishes what every ROS 2 node must: the discovery info, its log,
-  # parameter events and service replies (rr/*: permissions cannot name only its own
-  # services); no other topic and no request.
-  local topics="<topic>ros_discovery_info</topic><topic>rt/rosout</topic><topic>rt/parameter_events</topic><topic>rr/*</topic>"
+  # Subscribe-only still publishes what every ROS 2 node must: the graph info and its
+  # parameter events. Not rt/rosout nor rr/*: those are shared by every node, and whoever
+  # may write them may write any node's name into them (issue 19.7).
+  local topics="<topic>ros_discovery_info</topic><topic>rt/parameter_events</topic>"
   [[ $publish == yes ]] && topics="<topic>*</topic>"
   rule="<publish><topics>$topics</topics></publish>
         <subscribe><topics><topic>*</topic></topics></subscribe>"

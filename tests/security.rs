@@ -11,7 +11,9 @@ use blade_dynamics::node::msg::{
 };
 use blade_dynamics::node::security;
 use futures::StreamExt;
-use ros2_client::{Context, ContextOptions, Name, Node, NodeName, NodeOptions, QosProfile};
+use ros2_client::{
+    Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, QosProfile,
+};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output};
 use std::time::Duration;
@@ -59,12 +61,45 @@ fn peer_node(domain: u16, enclave: Option<&Path>, name: &str) -> Node {
         Some(dir) => security::secured_context(domain, dir).expect("a secured participant"),
         None => Context::with_options(ContextOptions::new().domain_id(domain)).unwrap(),
     };
+    // No rosout and no parameter services: a subscribe-only enclave may not write rt/rosout or
+    // rr/* (launch_scripts/keystore.sh).
     context
         .new_node(
             NodeName::new("/", name).unwrap(),
-            NodeOptions::new().enable_rosout(false),
+            NodeOptions::new()
+                .enable_rosout(false)
+                .start_parameter_services(false),
         )
         .unwrap()
+}
+
+/// A writer of `/rosout` (which would let it log as any node), or why the peer's own DDS
+/// refused it one.
+fn rosout_writer(node: &mut Node) -> Result<(), String> {
+    let topic = node
+        .create_topic(
+            &Name::new("/", "rosout").unwrap(),
+            MessageTypeName::new("rcl_interfaces", "Log"),
+            &qos(),
+        )
+        .unwrap();
+    node.create_publisher::<ros2_client::log::Log>(&topic, None)
+        .map(|_| ())
+        .map_err(|e| format!("{e:?}"))
+}
+
+/// A writer of the replies of the node's `/pause` (which would let it answer as the node), or
+/// why the peer's own DDS refused it one: a server of `/pause` writes `rr/pauseReply`.
+fn pause_server(node: &mut Node) -> Result<(), String> {
+    node.create_server::<EmptyRequest, TriggerResponse>(
+        ros2_client::ServiceMapping::Enhanced,
+        &Name::new("/", "pause").unwrap(),
+        &Trigger::type_name(),
+        qos(),
+        qos(),
+    )
+    .map(|_| ())
+    .map_err(|e| format!("{e:?}"))
 }
 
 fn qos() -> QosProfile {
@@ -187,6 +222,11 @@ struct Outcome {
     writer: Result<(), String>,
     /// Its `pause` client, or why its own DDS refused it one.
     client: Result<(), String>,
+    /// Its `/rosout` writer, or why its own DDS refused it one.
+    rosout: Result<(), String>,
+    /// Its server of `/pause` (a writer of the node's replies), or why its own DDS refused it
+    /// one.
+    server: Result<(), String>,
 }
 
 /// Every 20 ms, commands `speed` on `disc_speed_cmd` and calls `pause` (where its own DDS
@@ -202,13 +242,14 @@ async fn outsider(
         command.as_ref().map(|_| ()).map_err(String::clone),
         pause.as_ref().map(|_| ()).map_err(String::clone),
     );
+    let (rosout, server) = (rosout_writer(&mut node), pause_server(&mut node));
     tokio::spawn(node.spinner().unwrap().spin());
     let mut stream = Box::pin(state.async_stream());
     let mut tick = tokio::time::interval(Duration::from_millis(20));
     let mut received = 0;
     loop {
         tokio::select! {
-            _ = &mut done => return Outcome { received, writer, client },
+            _ = &mut done => return Outcome { received, writer, client, rosout, server },
             Some(_) = stream.next() => received += 1,
             _ = tick.tick() => {
                 if let Ok(c) = &command {
@@ -438,12 +479,19 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
         "an unsecured peer could not even try: {stranger:?}"
     );
     assert!(monitor.received > 100, "a subscribe-only peer: {monitor:?}");
-    for refused in [&monitor.writer, &monitor.client] {
+    // Nor may it speak for the node: no /rosout line, no reply (issue 19.7: 133 forged lines
+    // as blade_node reached a trusted subscriber).
+    for refused in [
+        &monitor.writer,
+        &monitor.client,
+        &monitor.rosout,
+        &monitor.server,
+    ] {
         assert!(
             refused
                 .as_ref()
                 .is_err_and(|e| e.to_lowercase().contains("not allowed by security")),
-            "a subscribe-only peer's writer and client: {monitor:?}"
+            "a subscribe-only peer's writers, client and server: {monitor:?}"
         );
     }
 }
