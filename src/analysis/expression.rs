@@ -15,9 +15,18 @@
 //! ```
 //!
 //! Names are looked up when the expression is evaluated; values are in the parameters' own SI
-//! units.
+//! units. An expression is at most [`MAX_EXPRESSION_CHARS`] characters long and nests at most
+//! [`MAX_NESTING`] deep (parentheses, signs and powers): the parser and the evaluation recurse,
+//! and a deeper expression from a command line would overflow the stack.
 
 use thiserror::Error;
+
+/// Longest expression accepted (characters); a link of the paper is a few dozen.
+pub const MAX_EXPRESSION_CHARS: usize = 1024;
+
+/// Deepest nesting accepted: parentheses, unary signs and `^` (each level is a recursion of the
+/// parser and of the evaluation).
+pub const MAX_NESTING: usize = 64;
 
 /// Why an expression could not be parsed or evaluated.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -48,6 +57,32 @@ pub enum ExpressionError {
         /// The result.
         value: f64,
     },
+    /// Longer than [`MAX_EXPRESSION_CHARS`].
+    #[error(
+        "expression {} is {length} characters long; at most {max} are accepted",
+        crate::config::shown(.expression)
+    )]
+    TooLong {
+        /// The expression (shown cut).
+        expression: String,
+        /// Its length (characters).
+        length: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// Nested deeper than [`MAX_NESTING`].
+    #[error(
+        "{}: nested more than {max} deep (parentheses, signs and `^`) at character {position}",
+        crate::config::shown(.expression)
+    )]
+    TooDeep {
+        /// The expression.
+        expression: String,
+        /// 0-based character position where the limit was passed.
+        position: usize,
+        /// The limit.
+        max: usize,
+    },
     /// A link is not of the form `NAME=EXPR`.
     #[error("link `{given}`: expected NAME=EXPR, e.g. damper.equivalent_mass=damper.mass+0.009")]
     BadLink {
@@ -75,6 +110,8 @@ struct Parser<'a> {
     text: &'a str,
     chars: Vec<char>,
     pos: usize,
+    /// Current nesting (parentheses, signs, `^`).
+    depth: usize,
 }
 
 impl Parser<'_> {
@@ -84,6 +121,19 @@ impl Parser<'_> {
             position: self.pos,
             message: message.to_string(),
         }
+    }
+
+    /// One level deeper, refused past [`MAX_NESTING`].
+    fn nest(&mut self) -> Result<(), ExpressionError> {
+        self.depth += 1;
+        if self.depth > MAX_NESTING {
+            return Err(ExpressionError::TooDeep {
+                expression: self.text.to_string(),
+                position: self.pos,
+                max: MAX_NESTING,
+            });
+        }
+        Ok(())
     }
 
     fn skip_space(&mut self) {
@@ -117,13 +167,16 @@ impl Parser<'_> {
 
     fn unary(&mut self) -> Result<Node, ExpressionError> {
         match self.peek() {
-            Some('-') => {
+            Some(sign @ ('-' | '+')) => {
                 self.pos += 1;
-                Ok(Node::Negate(Box::new(self.unary()?)))
-            }
-            Some('+') => {
-                self.pos += 1;
-                self.unary()
+                self.nest()?;
+                let operand = self.unary()?;
+                self.depth -= 1;
+                Ok(if sign == '-' {
+                    Node::Negate(Box::new(operand))
+                } else {
+                    operand
+                })
             }
             _ => self.power(),
         }
@@ -133,7 +186,10 @@ impl Parser<'_> {
         let base = self.primary()?;
         if self.peek() == Some('^') {
             self.pos += 1;
-            return Ok(Node::Binary('^', Box::new(base), Box::new(self.unary()?)));
+            self.nest()?;
+            let exponent = self.unary()?;
+            self.depth -= 1;
+            return Ok(Node::Binary('^', Box::new(base), Box::new(exponent)));
         }
         Ok(base)
     }
@@ -142,11 +198,13 @@ impl Parser<'_> {
         match self.peek() {
             Some('(') => {
                 self.pos += 1;
+                self.nest()?;
                 let inner = self.expr()?;
                 if self.peek() != Some(')') {
                     return Err(self.error("expected `)`"));
                 }
                 self.pos += 1;
+                self.depth -= 1;
                 Ok(inner)
             }
             Some(c) if c.is_ascii_digit() || c == '.' => self.number(),
@@ -202,12 +260,22 @@ impl Parser<'_> {
 }
 
 impl Expression {
-    /// Parses `text`.
+    /// Parses `text` (at most [`MAX_EXPRESSION_CHARS`] characters, nested at most
+    /// [`MAX_NESTING`] deep).
     pub fn parse(text: &str) -> Result<Self, ExpressionError> {
+        let length = text.chars().count();
+        if length > MAX_EXPRESSION_CHARS {
+            return Err(ExpressionError::TooLong {
+                expression: text.to_string(),
+                length,
+                max: MAX_EXPRESSION_CHARS,
+            });
+        }
         let mut p = Parser {
             text,
             chars: text.chars().collect(),
             pos: 0,
+            depth: 0,
         };
         let root = p.expr()?;
         if p.peek().is_some() {
@@ -351,5 +419,71 @@ mod tests {
             Err(ExpressionError::BadLink { .. })
         ));
         assert!(matches!(eval("1e"), Err(ExpressionError::Syntax { .. })));
+    }
+
+    /// Issue 19: 60 000 nested parentheses, 100 000 unary minus signs and a 40 000-term `^`
+    /// chain overflowed the stack (the parser recursed without a limit).
+    #[test]
+    fn deep_or_long_expressions_are_refused_with_the_limit() {
+        for (text, what) in [
+            (
+                format!("{}1{}", "(".repeat(60_000), ")".repeat(60_000)),
+                "long",
+            ),
+            (format!("{}1", "-".repeat(100_000)), "long"),
+            (vec!["2"; 40_000].join("^"), "long"),
+            (format!("{}1{}", "(".repeat(65), ")".repeat(65)), "deep"),
+            (format!("{}1", "-".repeat(65)), "deep"),
+            (format!("{}1", "+".repeat(65)), "deep"),
+            (vec!["1"; 66].join("^"), "deep"),
+        ] {
+            let e = Expression::parse(&text).unwrap_err();
+            let message = e.to_string();
+            match what {
+                "long" => {
+                    assert!(
+                        matches!(
+                            e,
+                            ExpressionError::TooLong {
+                                max: MAX_EXPRESSION_CHARS,
+                                ..
+                            }
+                        ),
+                        "{message}"
+                    );
+                    assert!(message.contains("at most 1024 are accepted"), "{message}");
+                }
+                _ => {
+                    assert!(
+                        matches!(
+                            e,
+                            ExpressionError::TooDeep {
+                                max: MAX_NESTING,
+                                ..
+                            }
+                        ),
+                        "{message}"
+                    );
+                    assert!(message.contains("nested more than 64 deep"), "{message}");
+                }
+            }
+            // The expression is echoed cut, not whole.
+            assert!(
+                message.len() < 200,
+                "{} bytes: {message:.200}",
+                message.len()
+            );
+        }
+        // At the limits, and a long left-associative chain (no recursion), all parse.
+        let deep = format!("{}1{}", "(".repeat(64), ")".repeat(64));
+        assert_eq!(eval(&deep).unwrap(), 1.0);
+        assert_eq!(eval(&format!("{}1", "-".repeat(64))).unwrap(), 1.0);
+        assert_eq!(eval(&vec!["1"; 65].join("^")).unwrap(), 1.0);
+        let chain = vec!["1"; 512].join("+");
+        assert!(chain.len() <= MAX_EXPRESSION_CHARS);
+        assert_eq!(eval(&chain).unwrap(), 512.0);
+        // Siblings do not add up: depth is nesting, not count.
+        let siblings = vec!["(-(1))"; 100].join("+");
+        assert_eq!(eval(&siblings).unwrap(), -100.0);
     }
 }
