@@ -32,7 +32,8 @@ fn load(text: &str) -> Result<Parameters, ConfigErrors> {
 fn load_errors(text: &str) -> Vec<ConfigError> {
     match load(text) {
         Ok(p) => panic!("accepted:\n{text}\nas {p:?}"),
-        Err(ConfigErrors(errors)) => {
+        Err(errors) => {
+            let errors = errors.into_vec();
             assert!(!errors.is_empty(), "an Err without errors");
             errors
         }
@@ -54,7 +55,8 @@ fn load_error(text: &str) -> ConfigError {
 fn values_error(values: &[(&str, Value)]) -> ConfigError {
     match Parameters::default().with_values(values.iter().map(|(n, v)| (*n, v))) {
         Ok(p) => panic!("accepted {values:?} as {p:?}"),
-        Err(ConfigErrors(errors)) => {
+        Err(errors) => {
+            let errors = errors.into_vec();
             assert_eq!(
                 errors.len(),
                 1,
@@ -73,7 +75,8 @@ fn publishing_error(values: &[(&str, Value)]) -> ConfigError {
         .unwrap_or_else(|e| panic!("{values:?} refused as a run: {e}"));
     match p.validate_publishing() {
         Ok(()) => panic!("the node accepts {values:?}"),
-        Err(ConfigErrors(errors)) => {
+        Err(errors) => {
+            let errors = errors.into_vec();
             assert_eq!(errors.len(), 1, "{errors:#?}");
             errors.into_iter().next().unwrap()
         }
@@ -1024,11 +1027,138 @@ fn a_file_of_many_errors_lists_twenty_and_counts_the_rest() {
     let Err(errors) = load(&file(&body)) else {
         panic!("accepted")
     };
-    assert_eq!(errors.0.len(), 1000);
+    assert_eq!(errors.len(), 1000);
+    // Only the listed ones are kept (issue 19: 50 MB of unknown keys gave 176 MB of errors).
+    assert_eq!((errors.listed().len(), errors.unlisted()), (20, 980));
     let message = errors.to_string();
     assert_eq!(message.lines().count(), 21, "{message}");
     assert!(
         message.ends_with("… and 980 more errors (the first 20 are listed)"),
         "{message}"
+    );
+}
+
+/// Issue 19: a 50 MB flow-style list took 3.4 GB to load. A file past 1 MiB is refused by its
+/// length before it is parsed, naming the file, its size and the limit.
+#[test]
+fn a_file_larger_than_the_limit_is_refused_before_it_is_parsed() {
+    use blade_dynamics::config::MAX_PARAMETERS_FILE_BYTES;
+    let mut text = file("blade:\n  mass: [");
+    text.pop();
+    while text.len() <= MAX_PARAMETERS_FILE_BYTES {
+        text.push_str("x, ");
+    }
+    text.push_str("x]\n");
+    let e = load_error(&text);
+    assert_mentions(
+        &e,
+        &[
+            SOURCE,
+            &format!("{} bytes", text.len()),
+            "at most 1048576 bytes (1 MiB)",
+        ],
+    );
+    // At the limit, a file is parsed (and this one's list is the error).
+    let mut text = file("blade:\n  mass: 0.5\n# ");
+    text.pop();
+    text.push_str(&"x".repeat(MAX_PARAMETERS_FILE_BYTES - text.len() - 1));
+    text.push('\n');
+    assert_eq!(text.len(), MAX_PARAMETERS_FILE_BYTES);
+    assert!(load(&text).is_ok());
+}
+
+/// Issue 19: `--params /dev/zero` read 2 GiB before it was refused. The reader takes at most
+/// the limit and one byte from an endless input.
+#[test]
+fn reading_stops_one_byte_past_the_limit() {
+    use blade_dynamics::config::{MAX_PARAMETERS_FILE_BYTES, read_parameters};
+    struct Endless(usize);
+    impl std::io::Read for Endless {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            buf.fill(b'#');
+            self.0 += buf.len();
+            Ok(buf.len())
+        }
+    }
+    let mut endless = Endless(0);
+    let e = read_parameters(&mut endless).unwrap_err();
+    assert_eq!(e.kind(), std::io::ErrorKind::FileTooLarge);
+    assert!(
+        e.to_string()
+            .contains("more than 1048576 bytes; a parameters file may hold at most 1048576"),
+        "{e}"
+    );
+    assert!(
+        endless.0 <= MAX_PARAMETERS_FILE_BYTES + 1,
+        "read {} bytes",
+        endless.0
+    );
+    // Text that is not UTF-8 says where.
+    let e = read_parameters(&b"/**: \xff"[..]).unwrap_err();
+    assert_eq!(e.kind(), std::io::ErrorKind::InvalidData);
+    assert!(e.to_string().contains("byte 5"), "{e}");
+    assert_eq!(
+        read_parameters(paper_yaml().as_bytes()).unwrap(),
+        paper_yaml()
+    );
+}
+
+/// Issue 19: a NUL byte was accepted (inside a quoted scalar, as here, and elsewhere). YAML
+/// allows no control character but tab and line breaks; the first is named with its place.
+#[test]
+fn a_nul_or_other_control_character_is_refused_with_its_place() {
+    let e = load_error(&file("blade:\n  mass: \"0.\u{0}5\""));
+    assert_mentions(
+        &e,
+        &[
+            SOURCE,
+            "line 4, column 16",
+            "U+0000 (NUL) is not allowed in YAML",
+        ],
+    );
+    let e = load_error(&file("blade:\n  mass: 0.5 # \u{1b}[2J"));
+    assert_mentions(&e, &["line 4, column 19", "U+001B"]);
+    // Tabs in a comment, CRLF line ends and non-ASCII text are fine.
+    let text = file("blade:\n  mass: 0.5 #\tm₁ in kg").replace('\n', "\r\n");
+    assert_eq!(load(&text).unwrap().blade.mass, 0.5);
+}
+
+/// Issue 19: a second YAML document was accepted (and ignored). A parameters file is one.
+#[test]
+fn a_second_document_is_refused() {
+    for (second, line) in [
+        (
+            "---\n/**:\n  ros__parameters:\n    blade:\n      mass: 0.6\n",
+            "line 5",
+        ),
+        ("--- x\n", "line 5"),
+        ("...\n---\nx: 1\n", "line 6"),
+    ] {
+        let text = format!("{}{second}", file("blade:\n  mass: 0.5"));
+        let e = load_error(&text);
+        assert_mentions(&e, &[SOURCE, line, "a second YAML document"]);
+    }
+    // One document, with its explicit start and end, is fine.
+    let text = format!("---\n{}...\n", file("blade:\n  mass: 0.4"));
+    assert_eq!(load(&text).unwrap().blade.mass, 0.4);
+}
+
+/// Past the listed errors nothing more is built: a thousand unknown names give twenty
+/// suggestions' worth of messages, whatever the file holds, and the count of the rest.
+#[test]
+fn errors_past_the_listed_ones_are_counted_not_kept() {
+    let values: Vec<(String, Value)> = (0..5000)
+        .map(|i| (format!("blade.mas{i}"), Value::Double(1.0)))
+        .chain([("blade.mass".to_string(), Value::Double(-1.0))])
+        .collect();
+    let errors = Parameters::default()
+        .with_values(values.iter().map(|(n, v)| (n.as_str(), v)))
+        .unwrap_err();
+    assert_eq!((errors.len(), errors.listed().len()), (5001, 20));
+    assert!(
+        errors
+            .to_string()
+            .ends_with("… and 4981 more errors (the first 20 are listed)"),
+        "{errors}"
     );
 }

@@ -66,27 +66,107 @@ fn did_you_mean(s: &Option<String>) -> String {
     }
 }
 
-/// All errors found in one configuration, reported together.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub struct ConfigErrors(pub Vec<ConfigError>);
+/// The errors found in one configuration, reported together: the first
+/// [`MAX_LISTED_ERRORS`] in full, the rest only counted (a file of a million unknown keys is
+/// neither echoed a million times nor given a million suggestions).
+#[derive(Debug, Clone, PartialEq, Default, Error)]
+pub struct ConfigErrors {
+    listed: Vec<ConfigError>,
+    unlisted: usize,
+}
 
-/// Most errors a message lists; the rest are counted (a file of a million unknown keys is not
-/// echoed a million times).
+/// Most errors a configuration's errors keep and a message lists; the rest are counted.
 pub const MAX_LISTED_ERRORS: usize = 20;
+
+impl ConfigErrors {
+    /// No errors yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds `e`: kept while fewer than [`MAX_LISTED_ERRORS`] are, else counted.
+    pub fn push(&mut self, e: ConfigError) {
+        self.push_with(|| e);
+    }
+
+    /// Adds the error `make` builds, building it only if it is to be kept (a suggestion for
+    /// an unknown name costs a comparison with every parameter).
+    pub fn push_with(&mut self, make: impl FnOnce() -> ConfigError) {
+        if self.is_full() {
+            self.unlisted += 1;
+        } else {
+            self.listed.push(make());
+        }
+    }
+
+    /// Counts an error found once the list is full ([`ConfigErrors::is_full`]), without
+    /// building it.
+    pub fn count(&mut self) {
+        debug_assert!(self.is_full(), "errors are pushed until the list is full");
+        self.unlisted += 1;
+    }
+
+    /// Whether [`MAX_LISTED_ERRORS`] are kept: later ones are only counted, and a caller may
+    /// check them the cheap way.
+    pub fn is_full(&self) -> bool {
+        self.listed.len() >= MAX_LISTED_ERRORS
+    }
+
+    /// Whether there is no error.
+    pub fn is_empty(&self) -> bool {
+        self.listed.is_empty()
+    }
+
+    /// Errors found, kept or counted.
+    pub fn len(&self) -> usize {
+        self.listed.len() + self.unlisted
+    }
+
+    /// The errors kept, in the order found.
+    pub fn listed(&self) -> &[ConfigError] {
+        &self.listed
+    }
+
+    /// Errors found beyond those kept.
+    pub fn unlisted(&self) -> usize {
+        self.unlisted
+    }
+
+    /// The first error.
+    pub fn first(&self) -> Option<&ConfigError> {
+        self.listed.first()
+    }
+
+    /// The errors kept, in the order found.
+    pub fn into_vec(self) -> Vec<ConfigError> {
+        self.listed
+    }
+
+    /// `Ok` if there is no error.
+    pub fn into_result(self) -> Result<(), ConfigErrors> {
+        if self.is_empty() { Ok(()) } else { Err(self) }
+    }
+
+    /// The message with every line after the first indented by `indent` (the CLI lists the
+    /// errors under a heading).
+    pub fn indented(&self, indent: &str) -> String {
+        self.to_string().replace('\n', &format!("\n{indent}"))
+    }
+}
 
 impl std::fmt::Display for ConfigErrors {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        for (i, e) in self.0.iter().take(MAX_LISTED_ERRORS).enumerate() {
+        for (i, e) in self.listed.iter().enumerate() {
             if i > 0 {
                 writeln!(f)?;
             }
             write!(f, "{e}")?;
         }
-        if self.0.len() > MAX_LISTED_ERRORS {
+        if self.unlisted > 0 {
             write!(
                 f,
                 "\n… and {} more errors (the first {MAX_LISTED_ERRORS} are listed)",
-                self.0.len() - MAX_LISTED_ERRORS
+                self.unlisted
             )?;
         }
         Ok(())
@@ -95,6 +175,16 @@ impl std::fmt::Display for ConfigErrors {
 
 impl From<ConfigError> for ConfigErrors {
     fn from(e: ConfigError) -> Self {
-        ConfigErrors(vec![e])
+        let mut errors = ConfigErrors::new();
+        errors.push(e);
+        errors
+    }
+}
+
+impl<'a> IntoIterator for &'a ConfigErrors {
+    type Item = &'a ConfigError;
+    type IntoIter = std::slice::Iter<'a, ConfigError>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.listed.iter()
     }
 }

@@ -10,9 +10,10 @@ mod spec;
 mod value;
 pub mod yaml;
 
-pub use error::{ConfigError, ConfigErrors};
+pub use error::{ConfigError, ConfigErrors, MAX_LISTED_ERRORS};
 pub use spec::{MAX_BAG_COMPONENT, MAX_BAG_PATH, ParamSpec, Rule, bag_path_problem};
-pub use value::{DiscProfile, ParamType, SHOWN_CHARS, Value, cut, shown, shown_name};
+pub use value::{DiscProfile, ParamType, SHOWN_CHARS, Value, cut, shown, shown_name, shown_number};
+pub use yaml::{MAX_PARAMETERS_FILE_BYTES, read_parameters};
 
 use crate::integrator::IntegrationSettings;
 use crate::model::{BladeDamper, DiscMotion, Drive, Excitation, Jenkins, Oscillator, PhaseForm};
@@ -280,29 +281,41 @@ impl Parameters {
         values: impl IntoIterator<Item = (&'a str, &'a Value)>,
     ) -> Result<Parameters, ConfigErrors> {
         let mut next = self.clone();
-        let mut errors = Vec::new();
+        let mut errors = ConfigErrors::new();
         for (name, value) in values {
-            if let Err(e) = next.set(name, value) {
+            if errors.is_full() {
+                // Past the listed errors only the count is kept: no message or suggestion is
+                // built.
+                if !next.set_quietly(name, value) {
+                    errors.count();
+                }
+            } else if let Err(e) = next.set(name, value) {
                 errors.push(e);
             }
         }
-        if errors.is_empty() {
-            next.validate()?;
-            Ok(next)
-        } else {
-            Err(ConfigErrors(errors))
-        }
+        errors.into_result()?;
+        next.validate()?;
+        Ok(next)
+    }
+
+    /// [`Parameters::set`] saying only whether it worked (no suggestion for an unknown name).
+    fn set_quietly(&mut self, name: &str, value: &Value) -> bool {
+        Self::spec(name)
+            .is_some_and(|spec| spec.check(value).is_ok() && (spec.set)(self, value).is_ok())
     }
 
     /// Checks every parameter's rule and the rules between parameters of a run (the rules of
     /// publishing are [`Parameters::validate_publishing`]'s).
     pub fn validate(&self) -> Result<(), ConfigErrors> {
-        let mut errors: Vec<ConfigError> = PARAMETERS
+        let mut errors = ConfigErrors::new();
+        for e in PARAMETERS
             .iter()
             .filter_map(|s| s.check(&(s.get)(self)).err())
-            .collect();
+        {
+            errors.push(e);
+        }
         if !errors.is_empty() {
-            return Err(ConfigErrors(errors));
+            return Err(errors);
         }
         let d = &self.damper;
         if d.mass >= d.equivalent_mass {
@@ -400,11 +413,7 @@ impl Parameters {
                 format!("at least integration.step = {} s", self.integration.step),
             ));
         }
-        if errors.is_empty() {
-            Ok(())
-        } else {
-            Err(ConfigErrors(errors))
-        }
+        errors.into_result()
     }
 
     /// The rules of what a node publishes and records, on top of [`Parameters::validate`]:
@@ -412,7 +421,7 @@ impl Parameters {
     /// and to every parameter set, and so does a recording (`blade_sim run --bag`); an offline
     /// run that publishes nothing is not held to them.
     pub fn validate_publishing(&self) -> Result<(), ConfigErrors> {
-        let mut errors: Vec<ConfigError> = Vec::new();
+        let mut errors = ConfigErrors::new();
         let h = self.integration.step;
         let batch = self.batch.enabled;
         let rates = [
@@ -456,11 +465,7 @@ impl Parameters {
                 ),
             ));
         }
-        if errors.is_empty() {
-            Ok(())
-        } else {
-            Err(ConfigErrors(errors))
-        }
+        errors.into_result()
     }
 
     /// [`Parameters::validate`] and [`Parameters::validate_publishing`]: every rule of a node.

@@ -96,6 +96,19 @@ pub fn shown_name(s: &str) -> String {
     }
 }
 
+/// A number as messages show it: plain for magnitudes from 1e-4 to 1e7 (`0.05`, `600`),
+/// else with an exponent (`1e300`, `2.5e-9`); the shortest form that reads back the same, so
+/// at most about 24 characters whatever the number (Rust's `{}` writes 1e300 with 301 digits).
+pub fn shown_number(x: f64) -> String {
+    if !x.is_finite() {
+        format!("{x:?}")
+    } else if x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 /// `text` cut after `max` characters, saying how long it was (for `Debug` output of values
 /// from outside).
 pub fn cut(text: String, max: usize) -> String {

@@ -7,7 +7,10 @@
 //!       mass: 0.5           # nested groups or dotted keys (blade.mass: 0.5) alike
 //! ```
 //!
-//! The text is parsed here; reading the file is the caller's business.
+//! The text is parsed here, and read from any reader by [`read_parameters`]; opening the file
+//! is the caller's business. A parameters file is at most [`MAX_PARAMETERS_FILE_BYTES`] long,
+//! one YAML document of printable characters, without aliases: each is checked before the
+//! YAML is loaded, since a loaded document takes about a hundred times its text.
 
 use super::error::{ConfigError, ConfigErrors};
 use super::value::{Value, parse_yaml_float};
@@ -16,22 +19,101 @@ use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
 use yaml_rust2::scanner::Marker;
 use yaml_rust2::{Yaml, YamlLoader};
 
-/// The line of the first alias (`*name`) in `text`, if it has one. A parameters file has no
-/// use for aliases, and expanding them is how a few hundred bytes of YAML become gigabytes
-/// ("billion laughs"): they are refused before anything is expanded. The scan is one pass
-/// over the events, in the parser's bounded nesting.
-fn first_alias(text: &str) -> Result<Option<usize>, yaml_rust2::ScanError> {
-    struct Aliases(Option<usize>);
-    impl MarkedEventReceiver for Aliases {
-        fn on_event(&mut self, ev: Event, mark: Marker) {
-            if matches!(ev, Event::Alias(_)) && self.0.is_none() {
-                self.0 = Some(mark.line());
+/// Largest parameters file accepted (bytes): 1 MiB. A complete file of every parameter with
+/// its comments (`blade_sim params --yaml`) is about 6 kB.
+pub const MAX_PARAMETERS_FILE_BYTES: usize = 1 << 20;
+
+/// What a parameters file of `size` bytes (or more, when `at_least`) is told.
+pub fn too_large(size: u64, at_least: bool) -> String {
+    format!(
+        "{}{size} bytes; a parameters file may hold at most {MAX_PARAMETERS_FILE_BYTES} bytes \
+         (1 MiB)",
+        if at_least { "more than " } else { "" }
+    )
+}
+
+/// Reads a parameters file's text from `reader`: at most [`MAX_PARAMETERS_FILE_BYTES`] + 1
+/// bytes are read, so that an endless input (`/dev/zero`) or a huge file is refused after
+/// 1 MiB instead of read whole. Errors: `FileTooLarge` past the limit, `InvalidData` for text
+/// that is not UTF-8; the caller adds the file's name.
+pub fn read_parameters(reader: impl std::io::Read) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    reader
+        .take(MAX_PARAMETERS_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() > MAX_PARAMETERS_FILE_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::FileTooLarge,
+            too_large(MAX_PARAMETERS_FILE_BYTES as u64, true),
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "not UTF-8 text (byte {} is not part of a UTF-8 character)",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })
+}
+
+/// What one pass over a file's YAML events found: the line of its first alias (`*name`) and
+/// of its second document, if any. A parameters file has no use for aliases, and expanding
+/// them is how a few hundred bytes of YAML become gigabytes ("billion laughs"): they are
+/// refused before anything is expanded. The scan is one pass over the events, in the parser's
+/// bounded nesting.
+#[derive(Default)]
+struct Scan {
+    first_alias: Option<usize>,
+    documents: usize,
+    second_document: Option<usize>,
+}
+
+impl MarkedEventReceiver for Scan {
+    fn on_event(&mut self, ev: Event, mark: Marker) {
+        match ev {
+            Event::Alias(_) if self.first_alias.is_none() => self.first_alias = Some(mark.line()),
+            Event::DocumentStart => {
+                self.documents += 1;
+                if self.documents == 2 {
+                    self.second_document = Some(mark.line());
+                }
             }
+            _ => {}
         }
     }
-    let mut found = Aliases(None);
+}
+
+fn scan(text: &str) -> Result<Scan, yaml_rust2::ScanError> {
+    let mut found = Scan::default();
     Parser::new_from_str(text).load(&mut found, true)?;
-    Ok(found.0)
+    Ok(found)
+}
+
+/// Whether YAML allows `c` in a stream (YAML 1.2's c-printable: tab, line breaks and the
+/// printable characters; no NUL or other control character).
+fn printable(c: char) -> bool {
+    matches!(c, '\t' | '\n' | '\r' | ' '..='~' | '\u{85}' | '\u{a0}'..='\u{d7ff}' | '\u{e000}'..='\u{fffd}')
+        || c >= '\u{10000}'
+}
+
+/// The line and column (1-based) and the character of the first one YAML does not allow.
+fn first_unprintable(text: &str) -> Option<(usize, usize, char)> {
+    let (mut line, mut column) = (1, 1);
+    for c in text.chars() {
+        if !printable(c) {
+            return Some((line, column, c));
+        }
+        if c == '\n' {
+            line += 1;
+            column = 1;
+        } else {
+            column += 1;
+        }
+    }
+    None
 }
 
 /// Does the top-level key `key` of a parameters file address the node `fqn`
@@ -55,11 +137,36 @@ pub fn parse(
         source_name: source_name.to_string(),
         message,
     };
+    if text.len() > MAX_PARAMETERS_FILE_BYTES {
+        return Err(file_error(too_large(text.len() as u64, false)).into());
+    }
+    if let Some((line, column, c)) = first_unprintable(text) {
+        return Err(file_error(format!(
+            "line {line}, column {column}: the character U+{:04X} ({}) is not allowed in YAML; \
+             a parameters file is text (tabs and line breaks, no NUL or other control \
+             characters)",
+            c as u32,
+            if c == '\0' {
+                "NUL".to_string()
+            } else {
+                format!("{c:?}")
+            }
+        ))
+        .into());
+    }
     let not_yaml = |e: yaml_rust2::ScanError| file_error(format!("not valid YAML: {e}"));
-    if let Some(line) = first_alias(text).map_err(not_yaml)? {
+    let found = scan(text).map_err(not_yaml)?;
+    if let Some(line) = found.first_alias {
         return Err(file_error(format!(
             "line {line}: YAML aliases (`*name`) are not accepted in a parameters file; write \
              the value out"
+        ))
+        .into());
+    }
+    if let Some(line) = found.second_document {
+        return Err(file_error(format!(
+            "line {line}: a second YAML document (after `---` or `...`); a parameters file is \
+             one document: merge them, or give several files with --params"
         ))
         .into());
     }
@@ -72,7 +179,7 @@ pub fn parse(
         .into());
     };
     let mut out = Vec::new();
-    let mut errors = Vec::new();
+    let mut errors = ConfigErrors::new();
     let mut sections = Vec::new();
     let mut matched = false;
     for (key, body) in top {
@@ -123,11 +230,8 @@ pub fn parse(
             }
         )));
     }
-    if errors.is_empty() {
-        Ok(out)
-    } else {
-        Err(ConfigErrors(errors))
-    }
+    errors.into_result()?;
+    Ok(out)
 }
 
 fn yaml_key(k: &Yaml) -> String {
@@ -139,12 +243,7 @@ fn yaml_key(k: &Yaml) -> String {
     }
 }
 
-fn flatten(
-    prefix: &str,
-    node: &Yaml,
-    out: &mut Vec<(String, Value)>,
-    errors: &mut Vec<ConfigError>,
-) {
+fn flatten(prefix: &str, node: &Yaml, out: &mut Vec<(String, Value)>, errors: &mut ConfigErrors) {
     let Yaml::Hash(h) = node else { return };
     for (k, v) in h {
         let name = if prefix.is_empty() {
@@ -160,7 +259,7 @@ fn flatten(
             Yaml::Integer(i) => out.push((name, Value::Integer(*i))),
             Yaml::Boolean(b) => out.push((name, Value::Bool(*b))),
             Yaml::String(s) => out.push((name, Value::String(s.clone()))),
-            other => errors.push(ConfigError::WrongType {
+            other => errors.push_with(|| ConfigError::WrongType {
                 name,
                 found: match other {
                     Yaml::Array(_) => "array",

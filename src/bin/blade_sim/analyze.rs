@@ -9,7 +9,7 @@
 //! ```
 
 use crate::CliError;
-use crate::params::NODE_NAME;
+use crate::params::{NODE_NAME, read_parameters_file};
 use blade_dynamics::analysis::run::AnalysisOptions;
 use blade_dynamics::analysis::steady_state::MethodComparison;
 use blade_dynamics::config::Parameters;
@@ -48,11 +48,10 @@ pub struct AnalyzeArgs {
 /// The parameters of a run directory (DIR/parameters.yaml or `--params`).
 pub fn run_parameters(dir: &Path, given: Option<&Path>) -> Result<Parameters, CliError> {
     let path = given.map_or_else(|| dir.join("parameters.yaml"), Path::to_path_buf);
-    let text = std::fs::read_to_string(&path).map_err(|e| {
+    let text = read_parameters_file(&path).map_err(|e| {
         CliError::Input(format!(
-            "{}: {e}; a directory from `blade_sim run --out DIR` has parameters.yaml, or give \
-             the run's parameters with --params FILE",
-            path.display()
+            "{e}; a directory from `blade_sim run --out DIR` has parameters.yaml, or give the \
+             run's parameters with --params FILE"
         ))
     })?;
     Parameters::default()

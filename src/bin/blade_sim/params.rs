@@ -2,8 +2,11 @@
 //! overrides and `--duration`, applied over the defaults and validated as a whole.
 
 use crate::CliError;
-use blade_dynamics::config::{ConfigError, ConfigErrors, Parameters, Value};
-use std::path::PathBuf;
+use blade_dynamics::config::yaml::too_large;
+use blade_dynamics::config::{
+    ConfigError, ConfigErrors, MAX_PARAMETERS_FILE_BYTES, Parameters, Value, read_parameters,
+};
+use std::path::{Path, PathBuf};
 
 /// Fully qualified node name whose section of a parameters file applies (besides `/**`).
 pub const NODE_NAME: &str = "/blade_node";
@@ -30,14 +33,11 @@ pub fn load_parameters(
 ) -> Result<Parameters, ConfigErrors> {
     let mut params = Parameters::default();
     for path in &args.params {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::File {
-            source_name: path.display().to_string(),
-            message: format!("cannot read: {e}"),
-        })?;
+        let text = read_parameters_file(path)?;
         params = params.with_yaml(&text, &path.display().to_string(), NODE_NAME)?;
     }
     let mut pairs = Vec::new();
-    let mut errors = Vec::new();
+    let mut errors = ConfigErrors::new();
     if let Some(d) = default_duration {
         pairs.push(("simulation.duration".to_string(), Value::Double(d)));
     }
@@ -52,10 +52,29 @@ pub fn load_parameters(
     if let Some(d) = args.duration {
         pairs.push(("simulation.duration".into(), Value::Double(d)));
     }
-    if !errors.is_empty() {
-        return Err(ConfigErrors(errors));
-    }
+    errors.into_result()?;
     params.with_values(pairs.iter().map(|(n, v)| (n.as_str(), v)))
+}
+
+/// The text of parameters file `path`, read as the limit of a parameters file allows
+/// ([`MAX_PARAMETERS_FILE_BYTES`]): a larger regular file is refused by its size before it
+/// is read, and anything else (a pipe, `/dev/zero`) after the limit.
+pub fn read_parameters_file(path: &Path) -> Result<String, ConfigError> {
+    let error = |message: String| ConfigError::File {
+        source_name: path.display().to_string(),
+        message,
+    };
+    let file = std::fs::File::open(path).map_err(|e| error(format!("cannot read: {e}")))?;
+    if let Ok(m) = file.metadata()
+        && m.is_file()
+        && m.len() > MAX_PARAMETERS_FILE_BYTES as u64
+    {
+        return Err(error(too_large(m.len(), false)));
+    }
+    read_parameters(file).map_err(|e| match e.kind() {
+        std::io::ErrorKind::FileTooLarge | std::io::ErrorKind::InvalidData => error(e.to_string()),
+        _ => error(format!("cannot read: {e}")),
+    })
 }
 
 /// The same, with errors as the CLI reports them (exit status 2).
@@ -64,10 +83,9 @@ pub fn parameters_or_exit(
     default_duration: Option<f64>,
 ) -> Result<Parameters, CliError> {
     load_parameters(args, default_duration).map_err(|errors| {
-        let mut m = String::from("bad configuration, nothing was run:");
-        for e in &errors.0 {
-            m.push_str(&format!("\n  {e}"));
-        }
-        CliError::Input(m)
+        CliError::Input(format!(
+            "bad configuration, nothing was run:\n  {}",
+            errors.indented("  ")
+        ))
     })
 }
