@@ -25,6 +25,8 @@
 //! without descriptors; the node serves those itself (`parameter_services`).
 
 pub(crate) mod commands;
+#[cfg(test)]
+mod decode_fuzz;
 pub(crate) mod log;
 pub mod msg;
 pub(crate) mod owner;
