@@ -672,16 +672,16 @@ fn frf_writes_both_methods_with_units_and_refuses_bad_settings() {
     for (bad, says) in [
         (
             &["--harmonics", "0"][..],
-            "harmonics = 0: expected 1 to 256",
+            "invalid value '0' for '--harmonics <HARMONICS>': expected an integer from 1 to 256",
         ),
         (&["--samples", "10"][..], "samples = 10"),
         (
             &["--tolerance", "0"][..],
-            "--tolerance 0: expected a positive number",
+            "invalid value '0' for '--tolerance <TOLERANCE>': expected a fraction > 0",
         ),
         (
             &["--max-time", "nan"][..],
-            "--max-time NaN: expected a positive number",
+            "invalid value 'nan' for '--max-time <S>': expected a time in seconds > 0",
         ),
     ] {
         let dir = tmp.path().join("bad");
@@ -705,7 +705,244 @@ fn frf_writes_both_methods_with_units_and_refuses_bad_settings() {
     assert!(text(&r.stderr).contains("expected two different positive frequencies"));
     let r = blade_sim(&["frf", "--points", "1", "-q"], tmp.path());
     assert_eq!(r.status.code(), Some(2));
-    assert!(text(&r.stderr).contains("--points 1: expected 2 to 100000"));
+    assert!(
+        text(&r.stderr).contains(
+            "invalid value '1' for '--points <POINTS>': expected an integer from 2 to 100000"
+        ),
+        "{}",
+        text(&r.stderr)
+    );
+}
+
+/// Runs `args` with `--out` at a directory that does not exist yet (where the command has one)
+/// and asserts exit status 2, a message that says every part of `says`, that it is no
+/// "unexpected argument" and has no run of more than 20 digits, and that nothing was written.
+fn assert_refused(args: &[&str], says: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("not_yet");
+    let mut all = args.to_vec();
+    if !matches!(args[0], "params") {
+        all.extend(["--out", dir.to_str().unwrap()]);
+    }
+    let out = blade_sim(&all, tmp.path());
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: stderr:\n{stderr}");
+    for part in says {
+        assert!(stderr.contains(part), "{args:?}: no `{part}` in:\n{stderr}");
+    }
+    assert!(
+        !stderr.contains("unexpected argument"),
+        "{args:?}: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    let longest_digits = stderr
+        .split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
+    assert!(
+        longest_digits <= 20,
+        "{args:?}: a number of {longest_digits} digits in {stderr}"
+    );
+    assert!(
+        files_in(tmp.path()).is_empty(),
+        "{args:?} wrote {:?}",
+        files_in(tmp.path())
+    );
+}
+
+/// Issue 19: `sweep --points 1000000000` and `paper --points 1000000000` aborted allocating
+/// 24 GB, `sweep --points 18446744073709551615` panicked, and negative values were
+/// "unexpected argument". Every count option is refused outside its range with the option,
+/// the value and the range.
+#[test]
+fn count_options_outside_their_range_are_refused_with_the_range() {
+    let sweep = [
+        "sweep",
+        "--param",
+        "damper.mass",
+        "--from",
+        "0.04",
+        "--to",
+        "0.05",
+    ];
+    for points in ["1000000000", "18446744073709551615", "-3", "0", "1e3"] {
+        assert_refused(
+            &[&sweep[..], &["--points", points]].concat(),
+            &[
+                &format!("invalid value '{points}' for '--points <K>'"),
+                "expected an integer from 1 to 10000",
+            ],
+        );
+    }
+    let many = vec!["0.05"; 10_001].join(",");
+    assert_refused(
+        &["sweep", "--param", "damper.mass", "--values", &many],
+        &["--values: 10001 values; a sweep has at most 10000 points"],
+    );
+    for (args, says) in [
+        (
+            &["paper", "--points", "1000000000"][..],
+            "'--points <POINTS>': expected an integer from 2 to 10000",
+        ),
+        (
+            &["frf", "--points", "-1"],
+            "'--points <POINTS>': expected an integer from 2 to 100000",
+        ),
+        (
+            &["frf", "--curve-points", "18446744073709551616"],
+            "'--curve-points <CURVE_POINTS>': expected an integer from 2 to 100000",
+        ),
+        (
+            &["frf", "--samples", "65537"],
+            "'--samples <SAMPLES>': expected an integer from 0 to 65536",
+        ),
+        (
+            &["frf", "--harmonics", "-8"],
+            "'--harmonics <HARMONICS>': expected an integer from 1 to 256",
+        ),
+        (
+            &[
+                "design",
+                "--param",
+                "damper.mass",
+                "--from",
+                "0.01",
+                "--to",
+                "0.1",
+                "--points",
+                "100000",
+            ],
+            "'--points <POINTS>': expected an integer from 2 to 10000",
+        ),
+    ] {
+        assert_refused(args, &[says]);
+    }
+}
+
+/// Issue 19: `frf --max-time 1e9` ran unbounded, negative numbers were "unexpected argument",
+/// and a frequency of 1e300 was echoed with 301 digits. Times, thresholds and ranges are
+/// refused with their range, negative values included, and numbers are echoed short.
+#[test]
+fn time_threshold_and_range_options_are_bounded_and_take_negative_values() {
+    for (args, says) in [
+        (
+            &["frf", "--max-time", "1e9"][..],
+            &["invalid value '1e9' for '--max-time <S>'", "at most 3600"][..],
+        ),
+        (
+            &["frf", "--max-time", "-60"],
+            &["invalid value '-60' for '--max-time <S>'"],
+        ),
+        (
+            &["frf", "--tolerance", "-1e-6"],
+            &[
+                "invalid value '-1e-6' for '--tolerance <TOLERANCE>'",
+                "at most 1",
+            ],
+        ),
+        (
+            &[
+                "sweep",
+                "--param",
+                "damper.mass",
+                "--values",
+                "0.05",
+                "--flag",
+                "-0.5",
+            ],
+            &[
+                "invalid value '-0.5' for '--flag <FLAG>'",
+                "strictly between 0 and 1",
+            ],
+        ),
+        (
+            &["analyze", "nowhere", "--flag", "1.5"],
+            &["'--flag <FLAG>'"],
+        ),
+        (
+            &["run", "--duration", "-1e-3"],
+            &["`simulation.duration` = -0.001", "a finite number > 0"],
+        ),
+        (
+            &[
+                "sweep",
+                "--param",
+                "blade.mass",
+                "--values",
+                "-1,0.5",
+                "--flag",
+                "2",
+            ],
+            &["'--flag <FLAG>'"],
+        ),
+        (
+            &["frf", "--from", "1e300", "--to", "2e300"],
+            &[
+                "--from 1e300 --to 2e300: expected two different positive frequencies (rad/s) \
+                  from 0.314",
+                "to 157079.6",
+            ],
+        ),
+        (
+            &["frf", "--from", "-1e300", "--to", "900"],
+            &["--from -1e300 --to 900: expected two different positive frequencies"],
+        ),
+        (
+            &["frf", "--sweep", "speed", "--from", "100", "--to", "4000"],
+            &["disc speeds (rad/s)", "to 3000", "at most disc.max_speed"],
+        ),
+        (
+            &[
+                "design",
+                "--param",
+                "damper.mass",
+                "--from",
+                "0.01",
+                "--to",
+                "0.1",
+                "--range-from",
+                "1e-300",
+                "--range-to",
+                "900",
+            ],
+            &["--range-from 1e-300 --range-to 900: expected two different positive frequencies"],
+        ),
+    ] {
+        assert_refused(args, says);
+    }
+}
+
+/// Issue 19: 60 000 nested parentheses in `--link` overflowed the stack.
+#[test]
+fn a_link_nested_too_deep_or_too_long_is_refused_with_the_limit() {
+    let deep = format!(
+        "damper.equivalent_mass={}damper.mass{}",
+        "(".repeat(65),
+        ")".repeat(65)
+    );
+    let long = format!("damper.equivalent_mass={}1", "-".repeat(100_000));
+    let power = format!("damper.equivalent_mass={}", vec!["2"; 40_000].join("^"));
+    let sweep = [
+        "sweep",
+        "--param",
+        "damper.mass",
+        "--values",
+        "0.05",
+        "--link",
+    ];
+    assert_refused(
+        &[&sweep[..], &[&deep]].concat(),
+        &["nested more than 64 deep"],
+    );
+    assert_refused(
+        &[&sweep[..], &[&long]].concat(),
+        &["100001 characters long; at most 1024 are accepted"],
+    );
+    assert_refused(
+        &[&sweep[..], &[&power]].concat(),
+        &["79999 characters long; at most 1024 are accepted"],
+    );
 }
 
 /// `blade_sim design` writes one row per parameter value with the peak, states the optimum,

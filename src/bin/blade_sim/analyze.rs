@@ -34,8 +34,9 @@ pub struct AnalyzeArgs {
     /// The run's parameters, if DIR has no parameters.yaml (older runs).
     #[arg(long = "params", value_name = "FILE")]
     pub params: Option<PathBuf>,
-    /// Threshold on C for t0 (-).
-    #[arg(long, default_value_t = 0.999)]
+    /// Threshold on C for t0 (-), strictly between 0 and 1.
+    #[arg(long, default_value_t = 0.999, allow_hyphen_values = true,
+          value_parser = crate::ranges::flag())]
     pub flag: f64,
     /// Where to write the results (default DIR/analysis).
     #[arg(long, value_name = "DIR")]
@@ -61,12 +62,6 @@ pub fn run_parameters(dir: &Path, given: Option<&Path>) -> Result<Parameters, Cl
 
 /// Runs the command.
 pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
-    if !(args.flag > 0.0 && args.flag < 1.0) {
-        return Err(CliError::Input(format!(
-            "--flag {}: expected 0 < flag < 1",
-            args.flag
-        )));
-    }
     let is_bag = args.dir.is_file()
         || args.dir.join("metadata.yaml").is_file()
         || (!args.dir.join("timeseries.csv").exists()

@@ -11,14 +11,20 @@
 use crate::CliError;
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::job_bar;
+use crate::ranges::{
+    MAX_AFT_SAMPLES, MAX_FRF_POINTS, MAX_HARMONICS, MAX_POINT_TIME, MAX_SWEEP_POINTS, count, number,
+};
 use blade_dynamics::analysis::expression::Link;
+use blade_dynamics::analysis::forced::MAX_STEPS_PER_PERIOD;
 use blade_dynamics::analysis::forced::{
     DesignRequest, ForcedError, FrfRequest, KindOf, SteadySettings, check_design, default_range,
     design, frf,
 };
-use blade_dynamics::analysis::harmonic_balance::{DEFAULT_HARMONICS, HbError, HbSettings};
+use blade_dynamics::analysis::harmonic_balance::{
+    DEFAULT_HARMONICS, HbError, HbSettings, SweepKind,
+};
 use blade_dynamics::analysis::sweep::Sweep;
-use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::config::{Parameters, Value, shown_number};
 use blade_dynamics::report::frf::{frf_report, frf_rows, write_design, write_frf};
 use std::path::PathBuf;
 
@@ -37,21 +43,28 @@ pub struct CurveArgs {
     #[arg(long, default_value = "frequency", value_parser = ["frequency", "speed"])]
     pub sweep: String,
     /// Harmonics H of the balance (even and odd; 1 to 256).
-    #[arg(long, default_value_t = DEFAULT_HARMONICS)]
+    #[arg(long, default_value_t = DEFAULT_HARMONICS, allow_hyphen_values = true,
+          value_parser = count(1, MAX_HARMONICS))]
     pub harmonics: usize,
-    /// AFT samples per period (more than 2H; 0 chooses max(256, 16H) rounded to a power of 2).
-    #[arg(long, default_value_t = 0)]
+    /// AFT samples per period (more than 2H, at most 65536; 0 chooses max(256, 16H) rounded
+    /// to a power of 2).
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true,
+          value_parser = count(0, MAX_AFT_SAMPLES))]
     pub samples: usize,
-    /// Least points of each continued curve (its steps are bounded by the range over this);
-    /// default 200 for frf, 40 for design (whose peaks are refined by a parabola).
-    #[arg(long)]
+    /// Least points of each continued curve (its steps are bounded by the range over this;
+    /// 2 to 100000); default 200 for frf, 40 for design (whose peaks are refined by a
+    /// parabola).
+    #[arg(long, allow_hyphen_values = true, value_parser = count(2, MAX_FRF_POINTS))]
     pub curve_points: Option<usize>,
     /// Time domain: a point is steady when its estimated distance to the periodic orbit is
-    /// below this fraction of the blade's amplitude.
-    #[arg(long, default_value_t = 1e-6)]
+    /// below this fraction of the blade's amplitude (> 0, at most 1).
+    #[arg(long, default_value_t = 1e-6, allow_hyphen_values = true,
+          value_parser = number(|x| x > 0.0 && x <= 1.0, "a fraction > 0 and at most 1"))]
     pub tolerance: f64,
-    /// Time domain: simulated seconds allowed per point.
-    #[arg(long, default_value_t = 60.0, value_name = "S")]
+    /// Time domain: simulated seconds allowed per point (> 0, at most 3600).
+    #[arg(long, default_value_t = 60.0, value_name = "S", allow_hyphen_values = true,
+          value_parser = number(|x| x > 0.0 && x <= MAX_POINT_TIME,
+                                "a time in seconds > 0 and at most 3600 (an hour per point)"))]
     pub max_time: f64,
     /// Write the CSV, figures and report here (default: frf.csv on stdout).
     #[arg(long, value_name = "DIR")]
@@ -78,22 +91,13 @@ impl CurveArgs {
         }
     }
 
-    fn steady(&self, p: &Parameters) -> Result<SteadySettings, CliError> {
-        for (name, v) in [
-            ("--tolerance", self.tolerance),
-            ("--max-time", self.max_time),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(CliError::Input(format!(
-                    "{name} {v}: expected a positive number"
-                )));
-            }
-        }
-        Ok(SteadySettings {
+    /// The time domain's settings (the options' ranges are checked as they are parsed).
+    fn steady(&self, p: &Parameters) -> SteadySettings {
+        SteadySettings {
             tolerance: self.tolerance,
             max_time: self.max_time,
             max_step: p.integration.step,
-        })
+        }
     }
 }
 
@@ -109,8 +113,9 @@ pub struct FrfArgs {
     /// Last swept value (rad/s); default 1.3 times the stuck system's first resonance.
     #[arg(long, requires = "from", allow_hyphen_values = true)]
     pub to: Option<f64>,
-    /// Grid points of the time domain and the cross-check, both ends included.
-    #[arg(long, default_value_t = 41)]
+    /// Grid points of the time domain and the cross-check, both ends included (2 to 100000).
+    #[arg(long, default_value_t = 41, allow_hyphen_values = true,
+          value_parser = count(2, MAX_FRF_POINTS))]
     pub points: usize,
     /// Step the time domain down as well as up (in parallel), each point from the previous
     /// steady state.
@@ -131,11 +136,46 @@ fn forced_error(e: ForcedError) -> CliError {
     }
 }
 
-fn check_range(names: (&str, &str), from: f64, to: f64) -> Result<(), CliError> {
-    if !(from.is_finite() && to.is_finite() && from > 0.0 && to > 0.0 && from != to) {
+/// The swept range `(from, to)`: two different values whose excitation frequencies the time
+/// domain resolves at `p`'s step h: at most π / h (the step samples the excitation at least
+/// twice per period) and at least 2π / (MAX_STEPS_PER_PERIOD h) (a period of at most a
+/// million steps); a swept disc speed also at most `disc.max_speed`.
+fn check_range(
+    names: (&str, &str),
+    (from, to): (f64, f64),
+    kind: &SweepKind,
+    p: &Parameters,
+) -> Result<(), CliError> {
+    let h = p.integration.step;
+    let (lo, mut hi) = (
+        kind.swept(std::f64::consts::TAU / (MAX_STEPS_PER_PERIOD * h)),
+        kind.swept(std::f64::consts::PI / h),
+    );
+    let what = match kind {
+        SweepKind::Frequency { .. } => "frequencies",
+        SweepKind::Speed { .. } => {
+            hi = hi.min(p.disc.max_speed);
+            "disc speeds"
+        }
+    };
+    let within = |x: f64| x.is_finite() && (lo..=hi).contains(&x);
+    if !(within(from) && within(to) && from != to) {
         return Err(CliError::Input(format!(
-            "{} {from} {} {to}: expected two different positive frequencies (rad/s)",
-            names.0, names.1
+            "{} {} {} {}: expected two different positive {what} (rad/s) from {} to {}: \
+             an excitation period of at most {MAX_STEPS_PER_PERIOD:e} and at least 2 steps of \
+             integration.step = {} s{}",
+            names.0,
+            shown_number(from),
+            names.1,
+            shown_number(to),
+            shown_number(lo),
+            shown_number(hi),
+            shown_number(h),
+            if what == "disc speeds" {
+                ", and at most disc.max_speed"
+            } else {
+                ""
+            }
         )));
     }
     Ok(())
@@ -164,13 +204,7 @@ pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
         (Some(a), Some(b)) => (a, b),
         _ => default_range(&model, &kind),
     };
-    check_range(("--from", "--to"), from, to)?;
-    if !(2..=100_000).contains(&args.points) {
-        return Err(CliError::Input(format!(
-            "--points {}: expected 2 to 100000",
-            args.points
-        )));
-    }
+    check_range(("--from", "--to"), (from, to), &kind, &p)?;
     let request = FrfRequest {
         kind,
         from,
@@ -178,7 +212,7 @@ pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
         points: args.points,
         curve_points: c.curve_points.unwrap_or(200),
         hb: c.hb(),
-        steady: c.steady(&p)?,
+        steady: c.steady(&p),
         up_down: args.up_down,
         time_domain: !args.no_time_domain,
     };
@@ -227,8 +261,9 @@ pub struct DesignArgs {
     /// Last value of the parameter.
     #[arg(long, allow_hyphen_values = true)]
     pub to: f64,
-    /// Points of the parameter range, both ends included.
-    #[arg(long, default_value_t = 41)]
+    /// Points of the parameter range, both ends included (2 to 10000).
+    #[arg(long, default_value_t = 41, allow_hyphen_values = true,
+          value_parser = count(2, MAX_SWEEP_POINTS))]
     pub points: usize,
     /// Linked parameter, NAME=EXPR, set at each point after the swept one (repeatable).
     #[arg(long, value_name = "NAME=EXPR")]
@@ -248,12 +283,6 @@ pub struct DesignArgs {
 pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
     let c = &args.curve;
     let base = parameters_or_exit(&c.params, None)?;
-    if !(2..=10_000).contains(&args.points) {
-        return Err(CliError::Input(format!(
-            "--points {}: expected 2 to 10000",
-            args.points
-        )));
-    }
     let input = |e: String| CliError::Input(e);
     let mut sweep = Sweep::range(&args.param, args.from, args.to, args.points)
         .map_err(|e| input(e.to_string()))?;
@@ -269,7 +298,12 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
     }
     let range = match (args.range_from, args.range_to) {
         (Some(a), Some(b)) => {
-            check_range(("--range-from", "--range-to"), a, b)?;
+            check_range(
+                ("--range-from", "--range-to"),
+                (a, b),
+                &c.kind().kind(&base),
+                &base,
+            )?;
             Some((a, b))
         }
         _ => None,
@@ -279,7 +313,7 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
         range,
         curve_points: c.curve_points.unwrap_or(DESIGN_CURVE_POINTS),
         hb: c.hb(),
-        steady: c.steady(&base)?,
+        steady: c.steady(&base),
         checks: !args.no_checks,
     };
     check_design(&base, &request).map_err(forced_error)?;

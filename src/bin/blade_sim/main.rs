@@ -19,6 +19,7 @@ mod frf_cmd;
 mod paper;
 mod params;
 mod progress;
+mod ranges;
 mod run_cmd;
 mod sweep_cmd;
 

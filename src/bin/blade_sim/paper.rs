@@ -28,8 +28,9 @@ pub struct PaperArgs {
     /// Output directory.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
-    /// Points per sweep (Fig. 11-16).
-    #[arg(long, default_value_t = 41)]
+    /// Points per sweep (Fig. 11-16), 2 to 10000.
+    #[arg(long, default_value_t = 41, allow_hyphen_values = true,
+          value_parser = crate::ranges::count(2, crate::ranges::MAX_SWEEP_POINTS))]
     pub points: usize,
     /// No progress bars.
     #[arg(long, short)]

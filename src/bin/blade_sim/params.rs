@@ -21,7 +21,7 @@ pub struct ParamArgs {
     #[arg(short = 'p', value_name = "NAME:=VALUE")]
     pub overrides: Vec<String>,
     /// Simulated duration (s) (same as -p simulation.duration:=S).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub duration: Option<f64>,
 }
 

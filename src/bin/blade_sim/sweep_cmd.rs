@@ -10,6 +10,7 @@
 use crate::CliError;
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::job_bar;
+use crate::ranges::{MAX_SWEEP_POINTS, count, flag};
 use blade_dynamics::analysis::expression::Link;
 use blade_dynamics::analysis::run::{AnalysisOptions, DEFAULT_ANALYSIS_DURATION};
 use blade_dynamics::analysis::steady_state::SearchMethod;
@@ -33,18 +34,25 @@ pub struct SweepArgs {
     /// Last value of a range.
     #[arg(long, allow_hyphen_values = true)]
     pub to: Option<f64>,
-    /// Points of a range, both ends included.
-    #[arg(long)]
+    /// Points of a range, both ends included (1 to 10000).
+    #[arg(long, value_name = "K", allow_hyphen_values = true,
+          value_parser = count(1, MAX_SWEEP_POINTS))]
     pub points: Option<usize>,
-    /// Explicit values instead of a range, comma-separated (typed as YAML types them).
-    #[arg(long, value_delimiter = ',', value_name = "V,V,...")]
+    /// Explicit values instead of a range, comma-separated (typed as YAML types them; at most
+    /// 10000).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "V,V,...",
+        allow_hyphen_values = true
+    )]
     pub values: Vec<String>,
     /// Linked parameter, NAME=EXPR, set at each point after the swept one (repeatable), e.g.
     /// damper.equivalent_mass=damper.mass+0.009.
     #[arg(long, value_name = "NAME=EXPR")]
     pub link: Vec<String>,
-    /// Threshold on C for t0 (-).
-    #[arg(long, default_value_t = 0.999)]
+    /// Threshold on C for t0 (-), strictly between 0 and 1.
+    #[arg(long, default_value_t = 0.999, allow_hyphen_values = true, value_parser = flag())]
     pub flag: f64,
     /// Steady-state search: bisection (the paper's) or linear.
     #[arg(long, default_value = "bisection", value_parser = ["bisection", "linear"])]
@@ -68,6 +76,12 @@ fn sweep_from_args(args: &SweepArgs, base: &Parameters) -> Result<Sweep, CliErro
         (Some(a), Some(b), Some(k), true) => {
             Sweep::range(&args.param, a, b, k).map_err(|e| input(e.to_string()))?
         }
+        (None, None, None, false) if args.values.len() > MAX_SWEEP_POINTS => {
+            return Err(input(format!(
+                "--values: {} values; a sweep has at most {MAX_SWEEP_POINTS} points",
+                args.values.len()
+            )));
+        }
         (None, None, None, false) => Sweep::list(
             &args.param,
             args.values.iter().map(|v| Value::parse_scalar(v)).collect(),
@@ -89,12 +103,6 @@ fn sweep_from_args(args: &SweepArgs, base: &Parameters) -> Result<Sweep, CliErro
 pub fn sweep_command(args: &SweepArgs) -> Result<(), CliError> {
     let base = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?;
     let sweep = sweep_from_args(args, &base)?;
-    if !(args.flag > 0.0 && args.flag < 1.0) {
-        return Err(CliError::Input(format!(
-            "--flag {}: expected 0 < flag < 1",
-            args.flag
-        )));
-    }
     let method = if args.method == "linear" {
         SearchMethod::LinearScan
     } else {
