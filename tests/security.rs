@@ -644,3 +644,84 @@ fn a_node_without_a_usable_enclave_refuses_to_start_or_warns_that_it_is_unsecure
     let node_log = std::fs::read_to_string(&log).unwrap();
     assert!(node_log.contains(warning), "{node_log}");
 }
+
+/// One DATA_FRAG declaring a 4 GiB sample, sent to the SPDP reader of a node under DDS
+/// Security in Enforce mode, from a GUID prefix that never authenticated: the SPDP reader takes
+/// datagrams before any handshake, so this killed the secured node as it killed an open one
+/// (issue 19.1). The node, under a 4 GiB address-space limit, lives on, its RSS within a few MB,
+/// and a peer of its keystore that joins afterwards receives its `state`.
+#[test]
+fn a_secured_node_survives_a_4_gib_fragment_before_any_handshake() {
+    if !inside_netns("a_secured_node_survives_a_4_gib_fragment_before_any_handshake") {
+        return;
+    }
+    let _dds = exclusive();
+    const DOMAIN: u16 = 83;
+    let dir = tempfile::tempdir().unwrap();
+    let (ks, log) = node_keystore(dir.path());
+    let child = Command::new("bash")
+        .args([
+            "-c",
+            "ulimit -v 4194304; exec \"$0\" \"$@\"",
+            env!("CARGO_BIN_EXE_blade_node"),
+            "--ros-args",
+            "--enclave",
+            "/blade_dynamics/blade_node",
+        ])
+        .env("ROS_DOMAIN_ID", DOMAIN.to_string())
+        .env("ROS_SECURITY_ENABLE", "true")
+        .env("ROS_SECURITY_STRATEGY", "Enforce")
+        .env("ROS_SECURITY_KEYSTORE", &ks)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .expect("blade_node starts");
+    let pid = child.id();
+    let node = NodeProcess(Some(child));
+    common::require_python("cyclonedds");
+    let attack = Command::new("python3")
+        .arg(Path::new(ROOT).join("tests/wire/rtps_attack.py"))
+        .args(["datafrag_spdp", "2"])
+        .env("ROS_DOMAIN_ID", DOMAIN.to_string())
+        .env("RTPS_ATTACK_OBSERVE", "process")
+        .env("NODE_PID", pid.to_string())
+        .output()
+        .expect("python3 runs");
+    let out: serde_json::Value = serde_json::from_slice(&attack.stdout).unwrap_or_else(|e| {
+        panic!(
+            "the attacker's JSON: {e}\n{}\n{}",
+            text(&attack.stdout),
+            text(&attack.stderr)
+        )
+    });
+    let sample = tokio::runtime::Runtime::new().unwrap().block_on(async {
+        let mut node = peer_node(DOMAIN, Some(&ks.join("enclaves/lab/peer")), "peer");
+        let state = state_subscription(&mut node);
+        tokio::spawn(node.spinner().unwrap().spin());
+        let mut stream = Box::pin(state.async_stream());
+        tokio::time::timeout(Duration::from_secs(30), stream.next())
+            .await
+            .ok()
+            .flatten()
+            .and_then(Result::ok)
+    });
+    stop(node, &log);
+    let node_log = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(out["sent"].as_u64(), Some(2), "{out}");
+    assert_eq!(
+        out["alive"],
+        serde_json::Value::Bool(true),
+        "{out}\n{node_log}"
+    );
+    let growth =
+        out["rss_max_kb"].as_i64().unwrap_or(i64::MAX) - out["rss_before_kb"].as_i64().unwrap_or(0);
+    assert!(growth <= 8 * 1024, "RSS grew by {growth} kB: {out}");
+    assert!(
+        sample.is_some(),
+        "no state sample for the keystore's peer after the attack\n{node_log}"
+    );
+    assert!(
+        node_log.contains("oversized_sample"),
+        "the refusal is not in the node's log:\n{node_log}"
+    );
+}

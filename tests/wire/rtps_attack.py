@@ -36,8 +36,10 @@ own_prefix, node_spdp (its GUID and locators), our_endpoint / node_endpoint (mat
 sent, sent_to, states_before, states_after, states_late (in the window's second half), calls,
 answered, answered_late, rss_before_kb, rss_max_kb, rss_end_kb (null once dead), alive,
 alive_before, died_after_s, rss_series ([s, kB] every 0.5 s). Exits 2 (the reason on stderr)
-when the node's SPDP or a match never shows up. Run it in the same private network namespace
-and ROS_DOMAIN_ID as the node (launch_scripts/netns.sh).
+when the node's SPDP or a match never shows up. With env RTPS_ATTACK_OBSERVE=process
+(the DATA_FRAG modes only) no Cyclone peer is started and only the node's process is watched:
+for a node under DDS Security, which talks to no unsecured peer. Run it in the same private
+network namespace and ROS_DOMAIN_ID as the node (launch_scripts/netns.sh).
 """
 import json
 import os
@@ -235,6 +237,17 @@ def of_node(endpoints, prefix):
     return [e.key.bytes for e in endpoints if e is not None and e.key.bytes[:12] == prefix]
 
 
+class Observer:
+    """Stands in for the Cyclone peer with RTPS_ATTACK_OBSERVE=process: no states, no calls."""
+    states = []
+
+    def pump(self, seconds=0.0):
+        time.sleep(seconds)
+
+    def call(self, *_args, timeout=0.0, **_fields):
+        time.sleep(timeout)
+
+
 # ---------------------------------------------------------------------------------------------
 
 def main():
@@ -248,14 +261,21 @@ def main():
     domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
     spdp_port = 7400 + 250 * domain
     listen = spdp_socket(spdp_port)  # before Cyclone starts: the node answers its SPDP at once
-    p = Peer(False)
-    p.service("get_simulation_state", bt.GetSimulationStateRequest, bt.GetSimulationStateResponse)
-    own_prefix = p.dp.get_guid().bytes[:12]
-    node_prefix, info = find_node(listen, own_prefix, p.pump, 30.0)
+    # RTPS_ATTACK_OBSERVE=process: no Cyclone peer, only the node's process is watched (a node
+    # under DDS Security talks to no unsecured peer; its test watches it with a trusted one).
+    process_only = os.environ.get("RTPS_ATTACK_OBSERVE") == "process"
+    if process_only and mode not in ("datafrag_spdp", "datafrag_sedp", "datafrag_flood", "none"):
+        fail(f"mode {mode} needs a matched Cyclone endpoint: not with RTPS_ATTACK_OBSERVE=process")
+    p = None if process_only else Peer(False)
+    if p:
+        p.service("get_simulation_state", bt.GetSimulationStateRequest,
+                  bt.GetSimulationStateResponse)
+    own_prefix = p.dp.get_guid().bytes[:12] if p else bytes(12)
+    node_prefix, info = find_node(listen, own_prefix, p.pump if p else time.sleep, 30.0)
     listen.close()
     out = {"mode": mode, "domain": domain, "node_prefix": node_prefix.hex(),
            "own_prefix": own_prefix.hex(), "node_spdp": info}
-    if not p.wait_for_node(20.0):
+    if p and not p.wait_for_node(20.0):
         fail("the node's rt/state or get_simulation_state never matched")
 
     matched = {}
@@ -280,6 +300,8 @@ def main():
         matched = {"ours": writer.get_guid().bytes, "node": readers[0]}
     if matched:
         out["our_endpoint"], out["node_endpoint"] = matched["ours"].hex(), matched["node"].hex()
+    if p is None:
+        p = Observer()
     p.pump(0.5)
 
     pid = int(os.environ["NODE_PID"]) if os.environ.get("NODE_PID") else None
@@ -355,7 +377,7 @@ def main():
             next_call += 0.5
             late = time.time() >= half
             r = p.call("get_simulation_state", timeout=0.45, structure_needs_at_least_one_member=0)
-            calls += 1
+            calls += not process_only
             answered += r is not None
             answered_late += r is not None and late
         else:
