@@ -416,6 +416,24 @@ fn values_that_would_make_the_state_non_finite_or_the_bisection_endless_are_refu
             &["-p", "disc.max_speed:=1e200", "-p", "disc.speed:=1e200"],
             &["`disc.max_speed` = 1e200", "<= 1e5"],
         ),
+        // Issue 19: this ran to N = 1.8e304 N and exited 0.
+        (
+            &["-p", "damper.radius:=1e300"],
+            &["`damper.radius` = 1e300", "a finite number in [0, 10]"],
+        ),
+        (
+            &[
+                "-p",
+                "damper.mass:=1e300",
+                "-p",
+                "damper.equivalent_mass:=1e301",
+            ],
+            &[
+                "`damper.mass` = 1e300",
+                "`damper.equivalent_mass` = 1e301",
+                "<= 1e5",
+            ],
+        ),
         (
             &["-p", "integration.step:=1e-300"],
             &["`integration.step` = 1e-300", ">= 1e-9"],

@@ -437,7 +437,7 @@ fn nan_and_infinities_are_rejected_by_name() {
         let e = load_error(&file(&format!("blade:\n  mass: {text}")));
         assert_invalid(&e, "blade.mass", shown, "a finite number > 0");
         let e = load_error(&file(&format!("blade.damping: {text}")));
-        assert_invalid(&e, "blade.damping", shown, "a finite number >= 0");
+        assert_invalid(&e, "blade.damping", shown, "a finite number in [0, 1e10]");
     }
     let e = values_error(&[("contact.stiffness", Value::Double(f64::NAN))]);
     assert_invalid(&e, "contact.stiffness", "NaN", "a finite number > 0");
@@ -475,7 +475,7 @@ fn damping_and_friction_must_not_be_negative() {
         "contact.friction_coefficient",
     ] {
         let e = values_error(&[(name, Value::Double(-0.5))]);
-        assert_invalid(&e, name, "-0.5", "a finite number >= 0");
+        assert_invalid(&e, name, "-0.5", "a finite number in [0, 1e");
         // Zero is allowed: no damping, or a frictionless contact.
         let p = Parameters::default()
             .with_values([(name, &Value::Double(0.0))])
@@ -483,7 +483,7 @@ fn damping_and_friction_must_not_be_negative() {
         assert_eq!(p.get(name).unwrap(), Value::Double(0.0));
     }
     let e = load_error(&file("contact:\n  friction_coefficient: -0.1"));
-    assert_invalid(&e, "contact.friction_coefficient", "-0.1", ">= 0");
+    assert_invalid(&e, "contact.friction_coefficient", "-0.1", "[0, 1e6]");
 }
 
 #[test]
@@ -1161,4 +1161,80 @@ fn errors_past_the_listed_ones_are_counted_not_kept() {
             .ends_with("… and 4981 more errors (the first 20 are listed)"),
         "{errors}"
     );
+}
+
+/// Issue 19: radii and masses had no upper bound (`damper.radius:=1e300` ran to N = 1.8e304 N
+/// and exited 0). Every physical quantity has one, stated with the value; the paper's values
+/// and the extremes the tests use (a 10 t grounded damper, mu = 1e6 for the stuck limit,
+/// c1 = 1e9 N s/m for a divergence) stay allowed.
+#[test]
+fn every_physical_quantity_has_an_upper_bound() {
+    for (name, too_large, shown, allowed) in [
+        (
+            "blade.mass",
+            1e300,
+            "1e300",
+            "a finite number > 0 and <= 1e5",
+        ),
+        ("damper.equivalent_mass", 2e5, "200000.0", "<= 1e5"),
+        ("damper.mass", 1e6, "1000000.0", "<= 1e5"),
+        ("blade.stiffness", 1e13, "10000000000000.0", "<= 1e12"),
+        ("damper.stiffness", 1e300, "1e300", "<= 1e12"),
+        ("contact.stiffness", 1e300, "1e300", "<= 1e12"),
+        ("blade.damping", 1e11, "100000000000.0", "in [0, 1e10]"),
+        ("damper.damping", 1e300, "1e300", "in [0, 1e10]"),
+        ("blade.radius", 11.0, "11.0", "a finite number in [0, 10]"),
+        (
+            "damper.radius",
+            1e300,
+            "1e300",
+            "a finite number in [0, 10]",
+        ),
+        (
+            "contact.friction_coefficient",
+            1e7,
+            "10000000.0",
+            "in [0, 1e6]",
+        ),
+        ("disc.spin_up_time", 1e300, "1e300", "<= 1e5"),
+        ("disc.ramp_time", 2e5, "200000.0", "<= 1e5"),
+        ("publish_rate", 1e300, "1e300", "<= 1e9"),
+        ("batch.sample_rate", 2e9, "2000000000.0", "<= 1e9"),
+        ("stats_rate", 1e4, "10000.0", "<= 1000"),
+    ] {
+        let e = values_error(&[(name, Value::Double(too_large))]);
+        assert_invalid(&e, name, shown, allowed);
+    }
+    let limits = [
+        ("damper.equivalent_mass", 1e4),
+        ("contact.friction_coefficient", 1e6),
+        ("blade.damping", 1e9),
+        ("damper.radius", 10.0),
+        ("blade.radius", 10.0),
+    ];
+    for (name, value) in limits {
+        Parameters::default()
+            .with_values([(name, &Value::Double(value))])
+            .unwrap_or_else(|e| panic!("{name} = {value}: {e}"));
+    }
+    // Every double has a finite upper bound: its own, or one between parameters (the pacing
+    // factor is no physical quantity: more is only faster).
+    let between = [
+        "disc.speed",
+        "excitation.engine_order",
+        "integration.step",
+        "integration.event_tolerance",
+        "simulation.duration",
+        "batch.period",
+        "mistuning.scatter",
+        "real_time_factor",
+    ];
+    for s in PARAMETERS.iter().filter(|s| s.type_name == "double") {
+        let bounded = matches!(s.rule, blade_dynamics::config::Rule::Within(_, max) | blade_dynamics::config::Rule::PositiveAtMost(max) if max.is_finite());
+        assert!(
+            bounded || between.contains(&s.name),
+            "{} has no upper bound",
+            s.name
+        );
+    }
 }

@@ -86,51 +86,51 @@ define_parameters! {
         /// Pacing: simulated seconds per wall second (1 real time, 0.1 slow motion, 10 faster, 0 as fast as possible).
         real_time_factor: f64 = 1.0, unit "-", Rule::NonNegative, live true;
         /// Rate of `state`, `joint_states` and `contact_wrench`, in simulated time.
-        publish_rate: f64 = 100.0, unit "Hz", Rule::Positive, live true;
+        publish_rate: f64 = 100.0, unit "Hz", Rule::PositiveAtMost(MAX_RATE), live true;
         /// Publish `/clock` (rosgraph_msgs/Clock) with the simulated time.
         publish_clock: bool = true, unit "-", Rule::Any, live true;
         /// Rate of the `stats` topic, in wall time.
-        stats_rate: f64 = 1.0, unit "Hz", Rule::Positive, live true;
+        stats_rate: f64 = 1.0, unit "Hz", Rule::PositiveAtMost(MAX_STATS_RATE), live true;
     }
     /// Lossless streaming: every sample at `batch.sample_rate`, grouped per batch period (`state_batch`).
     batch("batch."): BatchParams {
         /// Publish `state_batch`.
         enabled: bool = true, unit "-", Rule::Any, live false;
         /// Sample rate of `state_batch`, in simulated time; the sample interval is rounded to a whole number of steps (each message states its exact sample_period).
-        sample_rate: f64 = 10000.0, unit "Hz", Rule::Positive, live false;
+        sample_rate: f64 = 10000.0, unit "Hz", Rule::PositiveAtMost(MAX_RATE), live false;
         /// Simulated time covered by one `state_batch` message.
         period: f64 = 0.01, unit "s", Rule::Positive, live false;
     }
     /// The blade's first bending mode in y (paper Section 2, Table 1).
     blade("blade."): BladeParams {
         /// Equivalent blade mass m1 (Table 1).
-        mass: f64 = 0.5, unit "kg", Rule::Positive, live true;
+        mass: f64 = 0.5, unit "kg", Rule::PositiveAtMost(MAX_MASS), live true;
         /// Blade vibrational stiffness k1 (Table 1).
-        stiffness: f64 = 4.0e5, unit "N/m", Rule::Positive, live true;
+        stiffness: f64 = 4.0e5, unit "N/m", Rule::PositiveAtMost(MAX_STIFFNESS), live true;
         /// Blade linear damping coefficient c1 (Table 1).
-        damping: f64 = 1.0, unit "N s/m", Rule::NonNegative, live true;
+        damping: f64 = 1.0, unit "N s/m", Rule::Within(0.0, MAX_DAMPING), live true;
         /// Rotation radius of the platform l1 (Table 1, eq. 4).
-        radius: f64 = 0.01, unit "m", Rule::NonNegative, live true;
+        radius: f64 = 0.01, unit "m", Rule::Within(0.0, MAX_RADIUS), live true;
     }
     /// The damper on its elastic beam (paper Section 2, Tables 1 and 5).
     damper("damper."): DamperParams {
         /// Total equivalent mass of damper and elastic beam m2 (Table 5).
-        equivalent_mass: f64 = 0.059, unit "kg", Rule::Positive, live true;
+        equivalent_mass: f64 = 0.059, unit "kg", Rule::PositiveAtMost(MAX_MASS), live true;
         /// Damper mass m3 that presses on the platform (eq. 5, Table 5); must be < m2.
-        mass: f64 = 0.05, unit "kg", Rule::Positive, live true;
+        mass: f64 = 0.05, unit "kg", Rule::PositiveAtMost(MAX_MASS), live true;
         /// Damper vibrational stiffness k2 (Table 5).
-        stiffness: f64 = 8.0e5, unit "N/m", Rule::Positive, live true;
+        stiffness: f64 = 8.0e5, unit "N/m", Rule::PositiveAtMost(MAX_STIFFNESS), live true;
         /// Damper linear damping coefficient c2 (Table 1).
-        damping: f64 = 1.0, unit "N s/m", Rule::NonNegative, live true;
+        damping: f64 = 1.0, unit "N s/m", Rule::Within(0.0, MAX_DAMPING), live true;
         /// Rotation radius of the damper l2 (Table 1, eq. 4 and 6).
-        radius: f64 = 0.01, unit "m", Rule::NonNegative, live true;
+        radius: f64 = 0.01, unit "m", Rule::Within(0.0, MAX_RADIUS), live true;
     }
     /// The friction contact between damper and platform (eq. 5-7, Fig. 4).
     contact("contact."): ContactParams {
         /// Contact stiffness kd of the Jenkins element (Table 1, eq. 7).
-        stiffness: f64 = 1.0e6, unit "N/m", Rule::Positive, live true;
+        stiffness: f64 = 1.0e6, unit "N/m", Rule::PositiveAtMost(MAX_STIFFNESS), live true;
         /// Coefficient of kinetic friction mu (Table 1).
-        friction_coefficient: f64 = 0.2, unit "-", Rule::NonNegative, live true;
+        friction_coefficient: f64 = 0.2, unit "-", Rule::Within(0.0, MAX_FRICTION_COEFFICIENT), live true;
         /// Include the Coriolis force in the normal load, N = m3 (l2 w^2 - 2 w v2) (eq. 5-6); false gives N = m3 l2 w^2.
         coriolis: bool = true, unit "-", Rule::Any, live true;
     }
@@ -141,9 +141,9 @@ define_parameters! {
         /// Working angular speed w0 (Table 1).
         speed: f64 = 600.0, unit "rad/s", Rule::NonNegative, live false;
         /// Duration of the spin-up from rest to w0 (the paper's 3 s, Section 3).
-        spin_up_time: f64 = 3.0, unit "s", Rule::Positive, live false;
+        spin_up_time: f64 = 3.0, unit "s", Rule::PositiveAtMost(MAX_RAMP_TIME), live false;
         /// Duration of a commanded speed change (same cosine-shaped acceleration).
-        ramp_time: f64 = 1.0, unit "s", Rule::Positive, live true;
+        ramp_time: f64 = 1.0, unit "s", Rule::PositiveAtMost(MAX_RAMP_TIME), live true;
         /// Highest speed accepted, for w0 and for speed commands.
         max_speed: f64 = 3000.0, unit "rad/s", Rule::PositiveAtMost(MAX_DISC_SPEED), live false;
     }
@@ -212,6 +212,45 @@ pub const MAX_DISC_SPEED: f64 = 1e5;
 
 /// Largest `excitation.amplitude` (N).
 pub const MAX_AMPLITUDE: f64 = 1e6;
+
+/// Largest mass (`blade.mass`, `damper.equivalent_mass`, `damper.mass`; kg): 100 t, beyond any
+/// blade or damper (the paper's are 0.5 kg and 59 g); a heavy damper is how a model grounds it
+/// (the Coulomb oscillator of tests/physics.rs takes 10 t).
+pub const MAX_MASS: f64 = 1e5;
+
+/// Largest stiffness (`blade.stiffness`, `damper.stiffness`, `contact.stiffness`; N/m): a
+/// thousand times the stiffest steel contact of a blade root (about 1e9 N/m); the paper's are
+/// 4e5 to 1e6 N/m.
+pub const MAX_STIFFNESS: f64 = 1e12;
+
+/// Largest linear damping (`blade.damping`, `damper.damping`; N s/m): 16 times the critical
+/// damping 2 sqrt(k m) = 6.3e8 N s/m of the stiffest and heaviest oscillator the bounds allow;
+/// the paper's is 1 N s/m.
+pub const MAX_DAMPING: f64 = 1e10;
+
+/// Largest rotation radius (`blade.radius`, `damper.radius`; m): the largest turbine discs are
+/// under 2 m in radius; the paper's is 0.01 m. With `disc.max_speed` it bounds the centrifugal
+/// acceleration l w^2, and with the mass the normal load (`damper.radius:=1e300` ran to N =
+/// 1.8e304 N).
+pub const MAX_RADIUS: f64 = 10.0;
+
+/// Largest `contact.friction_coefficient`: material pairs stay below a few; values up to this
+/// keep the contact stuck whatever the load, which is how a model takes the stuck limit (the
+/// linear limits of tests/analysis.rs take 1e6).
+pub const MAX_FRICTION_COEFFICIENT: f64 = 1e6;
+
+/// Longest spin-up or commanded speed change (`disc.spin_up_time`, `disc.ramp_time`; s): a
+/// little over a day; the paper's spin-up takes 3 s.
+pub const MAX_RAMP_TIME: f64 = 1e5;
+
+/// Highest rate of the sampled topics (`publish_rate`, `batch.sample_rate`; Hz): one sample a
+/// step at the smallest step, 1 / [`MIN_STEP`]; the node also holds them to 1 /
+/// `integration.step`.
+pub const MAX_RATE: f64 = 1e9;
+
+/// Highest `stats_rate` (Hz, wall time): a thousand reports a second is more than any monitor
+/// reads.
+pub const MAX_STATS_RATE: f64 = 1e3;
 
 /// Smallest `integration.step` (s): 20 000 times finer than the default, which converged.
 pub const MIN_STEP: f64 = 1e-9;
@@ -324,7 +363,7 @@ impl Parameters {
                 d.mass,
                 format!(
                     "a damper mass m3 below damper.equivalent_mass m2 = {} kg (m3 is part of m2, eq. 5)",
-                    d.equivalent_mass
+                    shown_number(d.equivalent_mass)
                 ),
             ));
         }
@@ -332,7 +371,10 @@ impl Parameters {
             errors.push(invalid(
                 "disc.speed",
                 self.disc.speed,
-                format!("at most disc.max_speed = {} rad/s", self.disc.max_speed),
+                format!(
+                    "at most disc.max_speed = {} rad/s",
+                    shown_number(self.disc.max_speed)
+                ),
             ));
         }
         let w_max = self.model().stuck_mode_frequencies()[1];
@@ -356,8 +398,9 @@ impl Parameters {
                 format!(
                     "at least {MIN_EVENT_TOLERANCE_PER_STEP:e} integration.step = {:e} s (a \
                      narrower bracket is not resolved in floating point) and less than \
-                     integration.step = {h} s",
-                    MIN_EVENT_TOLERANCE_PER_STEP * h
+                     integration.step = {} s",
+                    MIN_EVENT_TOLERANCE_PER_STEP * h,
+                    shown_number(h)
                 ),
             ));
         }
@@ -393,8 +436,9 @@ impl Parameters {
                 "simulation.duration",
                 self.simulation.duration,
                 format!(
-                    "at most {MAX_STEPS:e} integration steps, {:.4e} s at integration.step = {h} s",
-                    MAX_STEPS * h
+                    "at most {MAX_STEPS:e} integration steps, {:.4e} s at integration.step = {} s",
+                    MAX_STEPS * h,
+                    shown_number(h)
                 ),
             ));
         }
@@ -410,7 +454,10 @@ impl Parameters {
             errors.push(invalid(
                 "simulation.duration",
                 self.simulation.duration,
-                format!("at least integration.step = {} s", self.integration.step),
+                format!(
+                    "at least integration.step = {} s",
+                    shown_number(self.integration.step)
+                ),
             ));
         }
         errors.into_result()
@@ -433,7 +480,10 @@ impl Parameters {
                 errors.push(invalid(
                     name,
                     rate,
-                    format!("at most 1 / integration.step = {} Hz", 1.0 / h),
+                    format!(
+                        "at most 1 / integration.step = {} Hz",
+                        shown_number(1.0 / h)
+                    ),
                 ));
             }
         }
@@ -443,7 +493,7 @@ impl Parameters {
                 self.batch.period,
                 format!(
                     "at least one sample period, 1 / batch.sample_rate = {} s",
-                    1.0 / self.batch.sample_rate
+                    shown_number(1.0 / self.batch.sample_rate)
                 ),
             ));
         }
@@ -461,7 +511,7 @@ impl Parameters {
                 self.batch.period,
                 format!(
                     "at most {MAX_SAMPLES_PER_BATCH:.0} integration steps of {} s (a batch, and a recording of every step, holds one period)",
-                    self.integration.step
+                    shown_number(self.integration.step)
                 ),
             ));
         }

@@ -33,8 +33,10 @@ impl Rule {
             Rule::NonNegative => "a finite number >= 0".into(),
             Rule::IntegerAtLeast(n) => format!("an integer >= {n}"),
             Rule::Within(min, max) if max.is_infinite() => format!("a finite number >= {min:e}"),
-            Rule::Within(min, max) => format!("a finite number in [{min}, {max:e}]"),
-            Rule::PositiveAtMost(max) => format!("a finite number > 0 and <= {max:e}"),
+            Rule::Within(min, max) => {
+                format!("a finite number in [{}, {}]", bound(*min), bound(*max))
+            }
+            Rule::PositiveAtMost(max) => format!("a finite number > 0 and <= {}", bound(*max)),
             Rule::BagPath => format!(
                 "empty, or a relative path inside the node's recording directory (--record-dir): \
                  components of 1 to {MAX_BAG_COMPONENT} bytes separated by `/`, none `.` or `..`, \
@@ -67,6 +69,16 @@ impl Rule {
             Rule::PositiveAtMost(max) => x.is_finite() && x > 0.0 && x <= *max,
             Rule::BagPath => true,
         }
+    }
+}
+
+/// A bound as a rule states it: plain from 1e-3 to 1e4 (`0`, `10`, `1000`), else with an
+/// exponent (`1e6`, `1e-9`).
+fn bound(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e4).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
     }
 }
 

@@ -134,15 +134,22 @@ fn print_params(yaml: bool, markdown: bool) {
         return;
     }
     if markdown {
-        println!("| name | type | unit | default | live | description |");
-        println!("|---|---|---|---|---|---|");
+        println!("| name | type | unit | default | allowed | live | description |");
+        println!("|---|---|---|---|---|---|---|");
         for s in PARAMETERS {
+            let constraints = Parameters::constraints(s.name);
             println!(
-                "| `{}` | {} | {} | `{}` | {} | {} |",
+                "| `{}` | {} | {} | `{}` | {}{} | {} | {} |",
                 s.name,
                 s.type_name,
                 s.unit,
                 s.default_value(),
+                s.rule.allowed(),
+                if constraints.is_empty() {
+                    String::new()
+                } else {
+                    format!("; {constraints}")
+                },
                 if s.live { "yes" } else { "no" },
                 s.description.trim()
             );
