@@ -1029,3 +1029,38 @@ fn design_states_the_optimum_and_refuses_a_non_numeric_parameter() {
         );
     }
 }
+
+/// Issue 19: `analyze` of a bag whose 4th MCAP record has the length 0xFFFF_FFFF_FFFF_FFFF
+/// panicked inside the `mcap` crate. It is bad input: exit 2, a message naming the file, no
+/// panic output.
+#[test]
+fn a_bag_with_a_record_length_past_its_end_is_refused_naming_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let made = blade_sim(
+        &["run", "--duration", "0.05", "--bag", "bag", "--quiet"],
+        tmp.path(),
+    );
+    assert_success(&made);
+    let file = tmp.path().join("bag").join("bag_0.mcap");
+    let mut bytes = std::fs::read(&file).unwrap();
+    // Records after the 8-byte magic: opcode (1 byte), length (u64 LE), body.
+    let mut at = 8;
+    for _ in 0..3 {
+        let len = u64::from_le_bytes(bytes[at + 1..at + 9].try_into().unwrap());
+        at += 9 + len as usize;
+    }
+    bytes[at + 1..at + 9].copy_from_slice(&u64::MAX.to_le_bytes());
+    std::fs::write(&file, &bytes).unwrap();
+    for target in ["bag", "bag/bag_0.mcap"] {
+        let out = blade_sim(&["analyze", target], tmp.path());
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{target}: {stderr}");
+        assert!(
+            stderr.contains("bag_0.mcap: MCAP: the MCAP reader failed on this file")
+                && stderr.contains("the file is damaged"),
+            "{target}: {stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{target}: {stderr}");
+    }
+    assert!(!tmp.path().join("bag").join("analysis").exists());
+}

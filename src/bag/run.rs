@@ -60,6 +60,46 @@ fn format_err(path: &Path, message: String) -> BagError {
     }
 }
 
+/// [`BagReader::read`], file by file, with a panic of the MCAP reader turned into an error
+/// naming the file: mcap 0.26 indexes past its buffer on a record whose length is near 2^64
+/// (`9 + len` wraps), and a damaged file must be refused, not crash the reader.
+fn read_guarded(
+    reader: &BagReader,
+    mut f: impl FnMut(super::BagMessage<'_>),
+) -> Result<ReadReport, BagError> {
+    let mut report = ReadReport::default();
+    for file in &reader.files {
+        let one = BagReader {
+            path: file.clone(),
+            files: vec![file.clone()],
+            metadata: None,
+        };
+        let read = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| one.read(&mut f)))
+            .map_err(|panic| BagError::Mcap {
+            path: file.clone(),
+            message: format!(
+                "the MCAP reader failed on this file ({}): a record's length or offset runs \
+                     past what the file holds; the file is damaged",
+                panic_message(panic.as_ref())
+            ),
+        })??;
+        report.messages += read.messages;
+        report.files.extend(read.files);
+        report.truncated.extend(read.truncated);
+    }
+    Ok(report)
+}
+
+/// The message a panic carried, cut (it is echoed).
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
+    let text = panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic".into());
+    crate::config::cut(text, 200)
+}
+
 struct Sampled {
     time: f64,
     y1: f64,
@@ -83,7 +123,7 @@ pub fn read_run(
     let state_type = BladeState::ros_type();
     let event_type = SimulationEvent::ros_type();
     let mut raw: Vec<(u64, usize, String, String, Vec<u8>)> = Vec::new();
-    let read = reader.read(|m| {
+    let read = read_guarded(&reader, |m| {
         if m.type_name == batch_type || m.type_name == state_type || m.type_name == event_type {
             raw.push((
                 m.log_time,

@@ -75,8 +75,10 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
             Some(p) => Some(run_parameters(&args.dir, Some(p))?),
             None => None,
         };
-        let run = blade_dynamics::bag::run::read_run(&args.dir, args.topic.as_deref(), given)
-            .map_err(|e| CliError::Input(e.to_string()))?;
+        let run = without_panic_output(|| {
+            blade_dynamics::bag::run::read_run(&args.dir, args.topic.as_deref(), given)
+        })
+        .map_err(|e| CliError::Input(e.to_string()))?;
         print_bag_report(&run.report);
         bag_report = Some(bag_json(&run.report));
         (run.parameters, run.record)
@@ -161,6 +163,33 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
     }
     print_summary(&full, &out);
     Ok(())
+}
+
+/// Runs `f` without the panic hook's output: the bag reader turns a panic of the MCAP crate
+/// on a damaged file into an error naming the file, which is what the user is to see, not a
+/// "panicked at" line before it. A panic that escapes `f` is still reported, with its message,
+/// and ends the process as before. (Nothing else runs while a bag is read.)
+fn without_panic_output<T>(f: impl FnOnce() -> T) -> T {
+    use std::sync::{Arc, Mutex};
+    let seen: Arc<Mutex<Option<String>>> = Arc::default();
+    let hook = std::panic::take_hook();
+    let keep = Arc::clone(&seen);
+    std::panic::set_hook(Box::new(move |info| {
+        if let Ok(mut s) = keep.lock() {
+            *s = Some(info.to_string());
+        }
+    }));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    std::panic::set_hook(hook);
+    match result {
+        Ok(v) => v,
+        Err(panic) => {
+            if let Some(message) = seen.lock().ok().and_then(|mut s| s.take()) {
+                eprintln!("{message}");
+            }
+            std::panic::resume_unwind(panic)
+        }
+    }
 }
 
 fn bag_json(r: &blade_dynamics::bag::run::BagRunReport) -> serde_json::Value {
