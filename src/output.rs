@@ -81,6 +81,11 @@ impl CsvWriter {
         Ok(())
     }
 
+    /// The `.part` file being written.
+    pub fn part(&self) -> &Path {
+        &self.part
+    }
+
     /// Drops what was written: the partial file is removed, and nothing is left at the path.
     pub fn abandon(self) {
         let part = self.part.clone();
@@ -88,13 +93,24 @@ impl CsvWriter {
         let _ = std::fs::remove_file(part);
     }
 
-    /// Flushes and renames the file into place.
+    /// Flushes and renames the file into place; on failure (a full disk) the partial file is
+    /// removed.
     pub fn finish(self) -> io::Result<()> {
-        let mut w = self.writer.into_inner().map_err(|e| e.into_error())?;
-        use std::io::Write;
-        w.flush()?;
-        drop(w);
-        std::fs::rename(&self.part, &self.path)
+        let part = self.part.clone();
+        let path = self.path.clone();
+        let flushed = self
+            .writer
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .and_then(|mut w| {
+                use std::io::Write;
+                w.flush()
+            })
+            .and_then(|()| std::fs::rename(&part, &path));
+        if flushed.is_err() {
+            let _ = std::fs::remove_file(&part);
+        }
+        flushed
     }
 }
 
@@ -291,13 +307,17 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
     })
 }
 
-/// Writes `text` to `path` through a `.part` file renamed into place.
+/// Writes `text` to `path` through a `.part` file renamed into place; on failure (a full
+/// disk) the partial file is removed and nothing is left at `path`'s `.part`.
 pub fn write_text(path: &Path, text: &str) -> io::Result<()> {
     let mut part = path.as_os_str().to_owned();
     part.push(".part");
     let part = PathBuf::from(part);
-    std::fs::write(&part, text)?;
-    std::fs::rename(&part, path)
+    let written = std::fs::write(&part, text).and_then(|()| std::fs::rename(&part, path));
+    if written.is_err() {
+        let _ = std::fs::remove_file(&part);
+    }
+    written
 }
 
 /// Most bytes `timeseries.csv` takes for `rows` rows: the header and [`MAX_CSV_ROW_BYTES`] a row.

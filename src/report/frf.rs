@@ -11,7 +11,7 @@ use crate::analysis::harmonic_balance::{PeriodSummary, SweepKind};
 use crate::analysis::linear::{LinearContact, linear_response, undamped_response};
 use crate::analysis::sweep::Sweep;
 use crate::model::BladeDamper;
-use crate::output::{field, write_table};
+use crate::output::{field, write_table, write_text};
 use crate::report::figures::{parameter_axis, save_with_data};
 use crate::report::plot::{Figure, Panel, PlotError, Series, Stroke, colour};
 use std::fmt::Write as _;
@@ -574,7 +574,7 @@ pub fn write_frf(
                 .collect(),
         ),
     )?;
-    std::fs::write(dir.join("report.md"), frf_report(frf, model, force))
+    write_text(&dir.join("report.md"), &frf_report(frf, model, force))
         .map_err(io(dir.join("report.md")))?;
     save_with_data(&frf_figure(frf, model, force), &dir.join("frf_figure"))
 }
@@ -761,7 +761,7 @@ pub fn write_design(
     let (h, r) = design_rows(sweep, design);
     let h: Vec<&str> = h.iter().map(String::as_str).collect();
     write_table(&dir.join("design.csv"), &h, &r).map_err(err(dir.join("design.csv")))?;
-    std::fs::write(dir.join("report.md"), design_report(sweep, design, what))
+    write_text(&dir.join("report.md"), &design_report(sweep, design, what))
         .map_err(err(dir.join("report.md")))?;
     save_with_data(&design_figure(sweep, design), &dir.join("design_figure"))
 }

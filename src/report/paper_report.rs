@@ -24,8 +24,21 @@ pub enum PaperError {
     #[error(transparent)]
     Plot(#[from] PlotError),
     /// A file.
-    #[error(transparent)]
-    Io(#[from] std::io::Error),
+    #[error("{path}: {source}")]
+    Io {
+        /// Which file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// An I/O error on `path`, naming it.
+fn at(path: &Path) -> impl Fn(std::io::Error) -> PaperError + '_ {
+    move |source| PaperError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
 }
 
 /// The steady cases and what is derived from them, for the paper's figures and report.
@@ -113,7 +126,8 @@ pub fn write_figures_and_tables(
         &out.join("fig10_steady_state_time"),
     )?;
     for ((name, title, figs, sweep), points) in sweeps.iter().zip(sweep_results) {
-        write_sweep_csv(&out.join(format!("sweep_{name}.csv")), sweep, points)?;
+        let csv = out.join(format!("sweep_{name}.csv"));
+        write_sweep_csv(&csv, sweep, points).map_err(at(&csv))?;
         let pngs = write_sweep_plots(out, &format!("sweep_{name}"), title, sweep, points)?;
         // The paper's numbering for the two rate figures.
         for (png, fig) in pngs.iter().take(2).zip(figs) {
@@ -121,19 +135,23 @@ pub fn write_figures_and_tables(
             let kind = if *fig % 2 == 1 { "power" } else { "amplitude" };
             let target = out.join(format!("fig{fig}_{kind}_vs_{name}"));
             for ext in ["png", "svg", "csv"] {
-                std::fs::rename(stem.with_extension(ext), target.with_extension(ext))?;
+                let to = target.with_extension(ext);
+                std::fs::rename(stem.with_extension(ext), &to).map_err(at(&to))?;
             }
         }
     }
     for (k, table) in ["table2", "table3"].into_iter().enumerate() {
         let (header, rows) = harmonics_table(&cases[2 * k], &cases[2 * k + 1]);
-        write_table(&out.join(format!("harmonics_{table}.csv")), &header, &rows)?;
+        let path = out.join(format!("harmonics_{table}.csv"));
+        write_table(&path, &header, &rows).map_err(at(&path))?;
     }
-    write_text(&out.join("parameters.yaml"), &parameters_file(base))?;
-    write_text(
-        &out.join("parameters_table3.yaml"),
-        &parameters_file(table3),
-    )?;
+    for (name, p) in [
+        ("parameters.yaml", base),
+        ("parameters_table3.yaml", table3),
+    ] {
+        let path = out.join(name);
+        write_text(&path, &parameters_file(p)).map_err(at(&path))?;
+    }
     Ok(())
 }
 
