@@ -1064,3 +1064,388 @@ fn a_bag_with_a_record_length_past_its_end_is_refused_naming_the_file() {
     }
     assert!(!tmp.path().join("bag").join("analysis").exists());
 }
+
+/// Issue 19: SIGINT, SIGTERM or SIGHUP during `run --out DIR --bag BAG` left
+/// `timeseries.csv.part` and an unfinished bag. The run stops, removes both (and the directory
+/// it made), says so, and exits with 128 + the signal's number.
+#[test]
+fn a_stop_signal_during_a_run_removes_its_partial_outputs() {
+    for (signal, name, status) in [
+        ("INT", "SIGINT", 130),
+        ("TERM", "SIGTERM", 143),
+        ("HUP", "SIGHUP", 129),
+    ] {
+        let tmp = tempfile::tempdir().unwrap();
+        let (out_dir, bag) = (tmp.path().join("out"), tmp.path().join("bag"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_blade_sim"))
+            .args([
+                "run",
+                "--duration",
+                "1e4",
+                "-p",
+                "integration.output_every:=100000",
+            ])
+            .args(["--out", "out", "--bag", "bag", "-q"])
+            .current_dir(tmp.path())
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Signalled once it is writing both (polled, at most 60 s).
+        let part = out_dir.join("timeseries.csv.part");
+        let mut waited = 0;
+        while !(part.exists() && bag.join("metadata.yaml").exists()) && waited < 6000 {
+            assert!(
+                child.try_wait().unwrap().is_none(),
+                "{name}: the run ended early"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(10));
+            waited += 1;
+        }
+        assert!(
+            part.exists(),
+            "{name}: the run never wrote {}",
+            part.display()
+        );
+        let killed = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(killed.success());
+        let out = child.wait_with_output().unwrap();
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(status), "{name}: {stderr}");
+        assert!(
+            stderr.contains(&format!("interrupted by {name} at t = "))
+                && stderr.contains("the partial outputs were removed, nothing was written"),
+            "{name}: {stderr}"
+        );
+        assert!(
+            files_in(tmp.path()).is_empty(),
+            "{name} left {:?}",
+            files_in(tmp.path())
+        );
+    }
+}
+
+/// Issue 19: a full disk mid-write left a partial output set. A write that fails, during the
+/// run or after it, removes every output of that run (the bag, the CSV and the small files)
+/// and names the file that failed. /dev/full stands for the full disk.
+#[test]
+fn a_failed_write_removes_the_outputs_of_the_run_and_names_the_file() {
+    for (part, named) in [
+        (
+            "timeseries.csv.part",
+            "timeseries.csv: No space left on device",
+        ),
+        ("summary.json.part", "summary.json: No space left on device"),
+        (
+            "parameters.yaml.part",
+            "parameters.yaml: No space left on device",
+        ),
+    ] {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("out");
+        std::fs::create_dir(&dir).unwrap();
+        std::os::unix::fs::symlink("/dev/full", dir.join(part)).unwrap();
+        // 0.2 s: 10 001 rows, past the CSV's 1 MiB buffer, so its write fails mid-run.
+        let out = blade_sim(
+            &[
+                "run",
+                "--duration",
+                "0.2",
+                "--out",
+                "out",
+                "--bag",
+                "bag",
+                "-q",
+            ],
+            tmp.path(),
+        );
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{part}: {stderr}");
+        assert!(stderr.contains(named), "{part}: {stderr}");
+        assert!(stderr.contains("nothing was written"), "{part}: {stderr}");
+        assert_eq!(files_in(tmp.path()), ["out"], "{part}");
+        assert!(
+            files_in(&dir).is_empty(),
+            "{part}: left {:?}",
+            files_in(&dir)
+        );
+    }
+}
+
+/// Issue 19: the I/O errors of `analyze`, `sweep`, `frf` and `paper` did not name the path.
+#[test]
+fn io_errors_of_every_command_name_the_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("file"), "").unwrap();
+    let quick = [
+        "-q",
+        "-p",
+        "disc.profile:=constant",
+        "-p",
+        "blade.damping:=40.0",
+    ];
+    let under_a_file = "file/out";
+    let sweep = [
+        &[
+            "sweep",
+            "--param",
+            "damper.mass",
+            "--values",
+            "0.05",
+            "--duration",
+            "1.2",
+        ][..],
+        &quick,
+    ]
+    .concat();
+    let frf = [
+        "frf",
+        "--points",
+        "2",
+        "--no-time-domain",
+        "--curve-points",
+        "20",
+        "--harmonics",
+        "4",
+        "-q",
+    ];
+    for args in [
+        &[&sweep[..], &["--out", under_a_file]].concat()[..],
+        &[&frf[..], &["--out", under_a_file]].concat(),
+        &["paper", "-q", "--out", under_a_file],
+    ] {
+        let out = blade_sim(args, tmp.path());
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("blade_sim: file/out: "),
+            "{args:?}: {stderr}"
+        );
+    }
+    // A write that fails names its file (the .part of frf.csv and sweep.csv on a full disk).
+    for (args, dir, file) in [
+        (&frf[..], "frf", "frf.csv"),
+        (&sweep[..], "sweep", "sweep.csv"),
+    ] {
+        std::fs::create_dir(tmp.path().join(dir)).unwrap();
+        std::os::unix::fs::symlink(
+            "/dev/full",
+            tmp.path().join(dir).join(format!("{file}.part")),
+        )
+        .unwrap();
+        let out = blade_sim(&[args, &["--out", dir]].concat(), tmp.path());
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(&format!("{dir}/{file}: No space left on device")),
+            "{args:?}: {stderr}"
+        );
+        assert!(!tmp.path().join(dir).join(format!("{file}.part")).exists());
+    }
+    // analyze: its output directory under a file, and a full disk for analysis.json.
+    let made = blade_sim(
+        &[&["run", "--duration", "1.5", "--out", "run"][..], &quick].concat(),
+        tmp.path(),
+    );
+    assert_success(&made);
+    let out = blade_sim(
+        &["analyze", "run", "--no-plots", "--out", under_a_file],
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("blade_sim: file/out: "),
+        "{}",
+        text(&out.stderr)
+    );
+    std::fs::create_dir(tmp.path().join("a")).unwrap();
+    std::os::unix::fs::symlink("/dev/full", tmp.path().join("a/analysis.json.part")).unwrap();
+    let out = blade_sim(&["analyze", "run", "--no-plots", "--out", "a"], tmp.path());
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("a/analysis.json: No space left on device"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+/// Issue 19: `sweep` exited 0 when every point failed. It lists each point's error, says that
+/// every point failed, writes nothing and exits 1; a sweep with one good point still succeeds.
+#[test]
+fn a_sweep_whose_every_point_fails_exits_1_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = blade_sim(
+        &[
+            "sweep",
+            "--param",
+            "damper.mass",
+            "--values",
+            "0.07,0.08",
+            "-q",
+            "--out",
+            "out",
+        ],
+        tmp.path(),
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("point 0 (0.07): parameters rejected"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("point 1 (0.08): parameters rejected"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(
+            "every point of the sweep failed (2 of 2; each is listed above), nothing was written"
+        ),
+        "{stderr}"
+    );
+    assert!(out.stdout.is_empty());
+    assert!(
+        files_in(tmp.path()).is_empty(),
+        "{:?}",
+        files_in(tmp.path())
+    );
+}
+
+/// Issue 19: `blade_sim params | head` panicked on the broken pipe. Every command that prints
+/// to stdout ends quietly, status 0, when its reader is gone.
+#[test]
+fn a_closed_stdout_ends_every_command_quietly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let quick = [
+        "-q",
+        "-p",
+        "disc.profile:=constant",
+        "-p",
+        "blade.damping:=40.0",
+    ];
+    let made = blade_sim(
+        &[&["run", "--duration", "1.5", "--out", "run"][..], &quick].concat(),
+        tmp.path(),
+    );
+    assert_success(&made);
+    let sweep = [
+        &[
+            "sweep",
+            "--param",
+            "damper.mass",
+            "--values",
+            "0.05",
+            "--duration",
+            "1.2",
+        ][..],
+        &quick,
+    ]
+    .concat();
+    for args in [
+        &["params"][..],
+        &["params", "--yaml"],
+        &["params", "--markdown"],
+        &["run", "--duration", "0.01", "-q"],
+        &[
+            "frf",
+            "--points",
+            "2",
+            "--no-time-domain",
+            "--curve-points",
+            "20",
+            "--harmonics",
+            "4",
+            "-q",
+        ],
+        &["analyze", "run", "--no-plots"],
+        &sweep,
+    ] {
+        // A pipe whose reader is closed before the command starts: its first write fails.
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
+        let out = Command::new(env!("CARGO_BIN_EXE_blade_sim"))
+            .args(args)
+            .current_dir(tmp.path())
+            .stdout(writer)
+            .stderr(std::process::Stdio::piped())
+            .output()
+            .unwrap();
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {stderr}");
+        assert!(
+            !stderr.contains("panicked") && !stderr.contains("Broken pipe"),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
+/// Issue 19: `--params /dev/zero` read 2 GiB before it was refused, and a 50 MB file was
+/// loaded (3.4 GB). Both are refused after at most 1 MiB, naming the file, its size and the
+/// limit; so are a NUL byte and a second document; and a file of many errors prints twenty.
+#[test]
+fn params_files_are_bounded_one_document_of_text() {
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(tmp.path().join("big.yaml"), "#".repeat(2 << 20)).unwrap();
+    let mut unknown = String::from("/**:\n  ros__parameters:\n");
+    for i in 0..5000 {
+        unknown.push_str(&format!("    no_such_{i}: 1\n"));
+    }
+    std::fs::write(tmp.path().join("unknown.yaml"), unknown).unwrap();
+    std::fs::write(
+        tmp.path().join("nul.yaml"),
+        "/**:\n  ros__parameters:\n    blade.mass: 0.5\0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        tmp.path().join("two.yaml"),
+        "/**:\n  ros__parameters: {}\n---\n/**:\n  ros__parameters: {}\n",
+    )
+    .unwrap();
+    let at = |f: &str| tmp.path().join(f).to_str().unwrap().to_string();
+    for (file, says) in [
+        (
+            "/dev/zero".to_string(),
+            "/dev/zero: more than 1048576 bytes; a parameters file may hold at most 1048576 bytes (1 MiB)",
+        ),
+        (
+            at("big.yaml"),
+            "big.yaml: 2097152 bytes; a parameters file may hold at most 1048576 bytes (1 MiB)",
+        ),
+        (
+            at("nul.yaml"),
+            "nul.yaml: line 3, column 20: the character U+0000 (NUL) is not allowed in YAML",
+        ),
+        (at("two.yaml"), "two.yaml: line 3: a second YAML document"),
+    ] {
+        assert_rejected(&["--params", &file], &[says]);
+    }
+    let tmp2 = tempfile::tempdir().unwrap();
+    let out = blade_sim(
+        &[
+            "run",
+            "--params",
+            tmp.path().join("unknown.yaml").to_str().unwrap(),
+            "--out",
+            "x",
+        ],
+        tmp2.path(),
+    );
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(
+        stderr
+            .lines()
+            .filter(|l| l.contains("unknown parameter"))
+            .count(),
+        20,
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("… and 4980 more errors (the first 20 are listed)"),
+        "{stderr}"
+    );
+    assert!(stderr.len() < 4000, "{} bytes", stderr.len());
+}

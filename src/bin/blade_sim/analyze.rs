@@ -8,8 +8,8 @@
 //! blade_sim run --duration 20 --out out/run && blade_sim analyze out/run
 //! ```
 
-use crate::CliError;
 use crate::params::{NODE_NAME, read_parameters_file};
+use crate::{CliError, at};
 use blade_dynamics::analysis::run::AnalysisOptions;
 use blade_dynamics::analysis::steady_state::MethodComparison;
 use blade_dynamics::config::Parameters;
@@ -79,7 +79,7 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
             blade_dynamics::bag::run::read_run(&args.dir, args.topic.as_deref(), given)
         })
         .map_err(|e| CliError::Input(e.to_string()))?;
-        print_bag_report(&run.report);
+        print_bag_report(&run.report)?;
         bag_report = Some(bag_json(&run.report));
         (run.parameters, run.record)
     } else {
@@ -98,7 +98,7 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
             args.dir.join("analysis")
         }
     });
-    std::fs::create_dir_all(&out)?;
+    std::fs::create_dir_all(&out).map_err(at(&out))?;
     // The run's own summary (refined N and f1 ranges, transitions) goes along, if present.
     let summary: Option<serde_json::Value> = std::fs::read_to_string(args.dir.join("summary.json"))
         .ok()
@@ -106,13 +106,16 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
     let mut json = full.to_json();
     json["run_summary"] = summary.clone().unwrap_or(serde_json::Value::Null);
     json["bag"] = bag_report.unwrap_or(serde_json::Value::Null);
-    let text = serde_json::to_string_pretty(&json).map_err(std::io::Error::other)?;
-    write_text(&out.join("analysis.json"), &(text + "\n"))?;
+    let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Failure(e.to_string()))?;
+    let json_path = out.join("analysis.json");
+    write_text(&json_path, &(text + "\n")).map_err(at(&json_path))?;
+    let harmonics_path = out.join("harmonics.csv");
     write_table(
-        &out.join("harmonics.csv"),
+        &harmonics_path,
         &HARMONICS_HEADER,
         &harmonics_rows(&full.steady),
-    )?;
+    )
+    .map_err(at(&harmonics_path))?;
     if !args.no_plots {
         let case = Case {
             label: "this run",
@@ -152,7 +155,7 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
         )?;
     }
     if let Some(s) = &summary {
-        println!(
+        outln!(
             "run: N {} … {} N, f1 {} … {} N, {} stick→slip transitions (summary.json)",
             s["normal_load_n"]["min"],
             s["normal_load_n"]["max"],
@@ -161,8 +164,7 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
             s["transitions"]["stick_to_slip"]
         );
     }
-    print_summary(&full, &out);
-    Ok(())
+    print_summary(&full, &out)
 }
 
 /// Runs `f` without the panic hook's output: the bag reader turns a panic of the MCAP crate
@@ -185,7 +187,7 @@ fn without_panic_output<T>(f: impl FnOnce() -> T) -> T {
         Ok(v) => v,
         Err(panic) => {
             if let Some(message) = seen.lock().ok().and_then(|mut s| s.take()) {
-                eprintln!("{message}");
+                errln!("{message}");
             }
             std::panic::resume_unwind(panic)
         }
@@ -208,13 +210,17 @@ fn bag_json(r: &blade_dynamics::bag::run::BagRunReport) -> serde_json::Value {
     })
 }
 
-fn print_bag_report(r: &blade_dynamics::bag::run::BagRunReport) {
-    println!(
+fn print_bag_report(r: &blade_dynamics::bag::run::BagRunReport) -> Result<(), CliError> {
+    outln!(
         "bag: {} samples from {} messages on {} ({}), {} events",
-        r.samples, r.messages, r.topic, r.type_name, r.events
+        r.samples,
+        r.messages,
+        r.topic,
+        r.type_name,
+        r.events
     );
     if r.replayed {
-        println!(
+        outln!(
             "replay of the events: |y1 recorded - replayed| <= {:.3e} m{}; the undamped baseline and damper velocity are the replay's",
             r.replay_y1_deviation.unwrap_or(f64::NAN),
             r.replay_baseline_deviation
@@ -223,14 +229,15 @@ fn print_bag_report(r: &blade_dynamics::bag::run::BagRunReport) {
         );
     }
     for w in &r.warnings {
-        println!("warning: {w}");
+        outln!("warning: {w}");
     }
+    Ok(())
 }
 
-fn print_summary(full: &FullAnalysis, out: &Path) {
+fn print_summary(full: &FullAnalysis, out: &Path) -> Result<(), CliError> {
     let a = &full.run;
-    let line = |name: &str, m: &MethodComparison| {
-        println!(
+    let line = |name: &str, m: &MethodComparison| -> Result<(), CliError> {
+        outln!(
             "{name:<4} t0 = {:.5} s by bisection ({} correlations), {:.5} s by linear scan ({} windows, {} evaluated){}",
             m.bisection.time,
             m.bisection.correlations,
@@ -245,31 +252,32 @@ fn print_summary(full: &FullAnalysis, out: &Path) {
             } else {
                 String::new()
             }
-        )
+        );
+        Ok(())
     };
-    println!(
+    outln!(
         "period T = {:.6} s (f_e = {:.4} Hz), flag {}",
         a.options.period,
         1.0 / a.options.period,
         a.options.search.flag
     );
-    line("y1", &full.damped_methods);
+    line("y1", &full.damped_methods)?;
     if let Some(u) = &full.undamped_methods {
-        line("y1'", u);
+        line("y1'", u)?;
     }
     if let Some(e) = &full.baseline_error {
-        println!("undamped baseline not analysed: {e}");
+        outln!("undamped baseline not analysed: {e}");
     }
     let pct = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{:.2} %", 100.0 * v));
     if let (Some(r), Some(c)) = (a.rates, a.companions) {
-        println!(
+        outln!(
             "E_ds = {}  E_dt = {}  A_ds = {}  A_dt = {}",
             pct(Some(r.steady_power)),
             pct(r.transient_power),
             pct(Some(r.steady_amplitude)),
             pct(r.transient_amplitude)
         );
-        println!(
+        outln!(
             "companions: E_ds(last {} periods) = {}  E_dt(0..{} s) = {}  A_ds(last period) = {}  A_dt(whole run) = {}",
             a.options.companions.periods,
             pct(Some(c.steady_power)),
@@ -280,7 +288,7 @@ fn print_summary(full: &FullAnalysis, out: &Path) {
         );
     }
     let s = &full.steady;
-    println!(
+    outln!(
         "loop: {:.4e} J per cycle, stick {:.1} %, slip {:.1} %, separated {:.1} %, asymmetry of f1 {:.4}",
         s.hysteresis.dissipated_energy,
         100.0 * s.hysteresis.stick_fraction,
@@ -288,7 +296,7 @@ fn print_summary(full: &FullAnalysis, out: &Path) {
         100.0 * s.hysteresis.separated_fraction,
         s.hysteresis.force_asymmetry
     );
-    println!(
+    outln!(
         "harmonics (relative to the fundamental): y1 largest even {:.3e} (order {}), odd {:.3e} (order {}); f1 even {:.3e} (order {}), odd {:.3e} (order {})",
         s.harmonics_y1.largest_even,
         s.harmonics_y1.largest_even_order,
@@ -299,12 +307,14 @@ fn print_summary(full: &FullAnalysis, out: &Path) {
         s.harmonics_f1.largest_odd,
         s.harmonics_f1.largest_odd_order
     );
-    println!(
+    outln!(
         "periodicity of y1: residual {:.2e} at T, {:.3} at T/2",
-        s.portrait.periodicity.at_period, s.portrait.periodicity.at_half_period
+        s.portrait.periodicity.at_period,
+        s.portrait.periodicity.at_half_period
     );
     for w in &a.warnings {
-        println!("warning: {w}");
+        outln!("warning: {w}");
     }
-    println!("wrote {}", out.display());
+    outln!("wrote {}", out.display());
+    Ok(())
 }

@@ -8,12 +8,12 @@
 //!     --link damper.equivalent_mass=damper.mass+0.009 -p excitation.amplitude:=40 --out out/design
 //! ```
 
-use crate::CliError;
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::job_bar;
 use crate::ranges::{
     MAX_AFT_SAMPLES, MAX_FRF_POINTS, MAX_HARMONICS, MAX_POINT_TIME, MAX_SWEEP_POINTS, count, number,
 };
+use crate::{CliError, at};
 use blade_dynamics::analysis::expression::Link;
 use blade_dynamics::analysis::forced::MAX_STEPS_PER_PERIOD;
 use blade_dynamics::analysis::forced::{
@@ -25,8 +25,9 @@ use blade_dynamics::analysis::harmonic_balance::{
 };
 use blade_dynamics::analysis::sweep::Sweep;
 use blade_dynamics::config::{Parameters, Value, shown_number};
+use blade_dynamics::output::write_text;
 use blade_dynamics::report::frf::{frf_report, frf_rows, write_design, write_frf};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The design command's least points per curve: its peaks are refined by a parabola, and on
 /// the README's design curve 40 and 200 give optima 1e-5 apart.
@@ -184,13 +185,21 @@ fn check_range(
 /// A table as CSV on stdout.
 fn print_csv((header, rows): (Vec<String>, Vec<Vec<String>>)) -> Result<(), CliError> {
     let mut w = csv::Writer::from_writer(std::io::stdout());
-    let fail = |e: csv::Error| CliError::Failure(format!("cannot write to stdout: {e}"));
+    let fail = |e: csv::Error| match e.into_kind() {
+        csv::ErrorKind::Io(e) => crate::console::stdout_error(e),
+        other => CliError::Failure(format!("cannot write to stdout: {other:?}")),
+    };
     w.write_record(&header).map_err(fail)?;
     for r in rows {
         w.write_record(&r).map_err(fail)?;
     }
-    w.flush()?;
-    Ok(())
+    w.flush().map_err(crate::console::stdout_error)
+}
+
+/// `parameters.yaml` of an output directory.
+fn write_parameters(dir: &Path, p: &Parameters) -> Result<(), CliError> {
+    let path = dir.join("parameters.yaml");
+    write_text(&path, &blade_dynamics::output::parameters_file(p)).map_err(at(&path))
 }
 
 /// Runs `blade_sim frf`.
@@ -226,21 +235,18 @@ pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
     bar.finish_and_clear();
     match &c.out {
         Some(dir) => {
-            std::fs::create_dir_all(dir)?;
+            std::fs::create_dir_all(dir).map_err(at(dir))?;
             let png = write_frf(dir, &result, &model, force)?;
-            std::fs::write(
-                dir.join("parameters.yaml"),
-                blade_dynamics::output::parameters_file(&p),
-            )?;
+            write_parameters(dir, &p)?;
             if !c.quiet {
-                eprint!("{}", frf_report(&result, &model, force));
-                eprintln!("wrote {} and the CSV beside it", png.display());
+                err!("{}", frf_report(&result, &model, force));
+                errln!("wrote {} and the CSV beside it", png.display());
             }
         }
         None => {
             print_csv(frf_rows(&result))?;
             if !c.quiet {
-                eprint!("{}", frf_report(&result, &model, force));
+                err!("{}", frf_report(&result, &model, force));
             }
         }
     }
@@ -345,21 +351,18 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
     let text = blade_dynamics::report::frf::design_report(&sweep, &result, &what);
     match &c.out {
         Some(dir) => {
-            std::fs::create_dir_all(dir)?;
+            std::fs::create_dir_all(dir).map_err(at(dir))?;
             let png = write_design(dir, &sweep, &result, &what)?;
-            std::fs::write(
-                dir.join("parameters.yaml"),
-                blade_dynamics::output::parameters_file(&base),
-            )?;
+            write_parameters(dir, &base)?;
             if !c.quiet {
-                eprint!("{text}");
-                eprintln!("wrote {} and the CSV beside it", png.display());
+                err!("{text}");
+                errln!("wrote {} and the CSV beside it", png.display());
             }
         }
         None => {
             print_csv(blade_dynamics::report::frf::design_rows(&sweep, &result))?;
             if !c.quiet {
-                eprint!("{text}");
+                err!("{text}");
             }
         }
     }

@@ -12,8 +12,12 @@
 //! ```
 //!
 //! Exit status: 0 on success, 2 on bad input (nothing is written then), 1 on a failure while
-//! working (I/O, or an analysis that the data do not allow).
+//! working (I/O, or an analysis that the data do not allow); `run` stopped by SIGINT, SIGTERM
+//! or SIGHUP removes its partial outputs and exits with 128 + the signal's number (130, 143,
+//! 129). A closed stdout (`blade_sim params | head`) ends a command quietly with status 0.
 
+#[macro_use]
+mod console;
 mod analyze;
 mod frf_cmd;
 mod paper;
@@ -68,19 +72,27 @@ enum Command {
 }
 
 /// A failure of a command: bad input (exit 2, nothing written) or a failure while working
-/// (exit 1).
+/// (exit 1). There is no conversion from `std::io::Error`: each names its file ([`at`]).
 #[derive(Debug)]
 pub enum CliError {
     /// Bad arguments, parameters or input files.
     Input(String),
     /// I/O or analysis failure.
     Failure(String),
+    /// Stopped by a signal (exit 128 + its number).
+    Interrupted {
+        /// The signal's number.
+        signal: i32,
+        /// What was stopped and what was left.
+        message: String,
+    },
+    /// Stdout was closed (the reader of a pipe went away): exit 0, nothing more to say.
+    Closed,
 }
 
-impl From<std::io::Error> for CliError {
-    fn from(e: std::io::Error) -> Self {
-        CliError::Failure(e.to_string())
-    }
+/// An I/O error on `path`, naming it.
+pub fn at(path: &std::path::Path) -> impl Fn(std::io::Error) -> CliError + '_ {
+    move |e| CliError::Failure(format!("{}: {e}", path.display()))
 }
 
 /// An analysis that cannot be done on its input (too short, ending in the spin-up) is bad
@@ -104,10 +116,7 @@ impl From<blade_dynamics::report::plot::PlotError> for CliError {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Params { yaml, markdown } => {
-            print_params(yaml, markdown);
-            Ok(())
-        }
+        Command::Params { yaml, markdown } => print_params(yaml, markdown),
         Command::Run(args) => run_cmd::run_command(&args),
         Command::Analyze(args) => analyze::analyze_command(&args),
         Command::Sweep(args) => sweep_cmd::sweep_command(&args),
@@ -116,29 +125,33 @@ fn main() -> ExitCode {
         Command::Design(args) => frf_cmd::design_command(&args),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) | Err(CliError::Closed) => ExitCode::SUCCESS,
         Err(CliError::Input(message)) => {
-            eprintln!("blade_sim: {message}");
+            errln!("blade_sim: {message}");
             ExitCode::from(2)
         }
         Err(CliError::Failure(message)) => {
-            eprintln!("blade_sim: {message}");
+            errln!("blade_sim: {message}");
             ExitCode::from(1)
+        }
+        Err(CliError::Interrupted { signal, message }) => {
+            errln!("blade_sim: {message}");
+            ExitCode::from(u8::try_from(128 + signal).unwrap_or(1))
         }
     }
 }
 
-fn print_params(yaml: bool, markdown: bool) {
+fn print_params(yaml: bool, markdown: bool) -> Result<(), CliError> {
     if yaml {
-        print!("{}", Parameters::default().to_yaml("/**"));
-        return;
+        out!("{}", Parameters::default().to_yaml("/**"));
+        return Ok(());
     }
     if markdown {
-        println!("| name | type | unit | default | allowed | live | description |");
-        println!("|---|---|---|---|---|---|---|");
+        outln!("| name | type | unit | default | allowed | live | description |");
+        outln!("|---|---|---|---|---|---|---|");
         for s in PARAMETERS {
             let constraints = Parameters::constraints(s.name);
-            println!(
+            outln!(
                 "| `{}` | {} | {} | `{}` | {}{} | {} | {} |",
                 s.name,
                 s.type_name,
@@ -154,14 +167,17 @@ fn print_params(yaml: bool, markdown: bool) {
                 s.description.trim()
             );
         }
-        return;
+        return Ok(());
     }
-    println!(
+    outln!(
         "{:<34} {:<8} {:<8} {:<12} description",
-        "name", "type", "unit", "default"
+        "name",
+        "type",
+        "unit",
+        "default"
     );
     for s in PARAMETERS {
-        println!(
+        outln!(
             "{:<34} {:<8} {:<8} {:<12} {}{}",
             s.name,
             s.type_name,
@@ -171,4 +187,5 @@ fn print_params(yaml: bool, markdown: bool) {
             if s.live { "" } else { " (fixed while running)" }
         );
     }
+    Ok(())
 }

@@ -8,9 +8,9 @@
 //! The cases, sweeps, checks, figures and report are `blade_dynamics::report::paper` and
 //! `report::paper_report`; this command runs them with progress and timing.
 
-use crate::CliError;
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::sweep_cmd::run_sweep_with_bar;
+use crate::{CliError, at};
 use blade_dynamics::analysis::run::DEFAULT_ANALYSIS_DURATION;
 use blade_dynamics::output::write_text;
 use blade_dynamics::report::full::FullAnalysis;
@@ -45,13 +45,13 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     let base = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?;
     let case_params = paper::case_parameters(&base)
         .map_err(|e| CliError::Input(format!("paper case parameters rejected: {e}")))?;
-    std::fs::create_dir_all(&args.out)?;
+    std::fs::create_dir_all(&args.out).map_err(at(&args.out))?;
     blade_dynamics::report::plot::ensure_font()?;
 
     // 1. The four steady cases, in parallel.
     let t = Instant::now();
     if !args.quiet {
-        eprintln!("steady cases (Table 2 and 3, with and without Coriolis) ...");
+        errln!("steady cases (Table 2 and 3, with and without Coriolis) ...");
     }
     let steady: Vec<SteadyCase> = case_params
         .par_iter()
@@ -100,12 +100,13 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
         points: args.points,
     };
     let headline = headline_json(&steady, &fig10, &sweeps, &sweep_results, &checks, &timing);
+    let headline_path = out.join("headline.json");
+    let headline =
+        serde_json::to_string_pretty(&headline).map_err(|e| CliError::Failure(e.to_string()))?;
+    write_text(&headline_path, &(headline + "\n")).map_err(at(&headline_path))?;
+    let report_path = out.join("report.html");
     write_text(
-        &out.join("headline.json"),
-        &(serde_json::to_string_pretty(&headline).map_err(std::io::Error::other)? + "\n"),
-    )?;
-    write_text(
-        &out.join("report.html"),
+        &report_path,
         &report_html(
             &base,
             &case_params[2],
@@ -116,15 +117,16 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
             &checks,
             &timing,
         ),
-    )?;
+    )
+    .map_err(at(&report_path))?;
     if !args.quiet {
         for p in sweep_results.iter().flatten() {
             if let Err(e) = &p.outcome {
-                eprintln!("sweep point {} ({}): {e}", p.index, p.value);
+                errln!("sweep point {} ({}): {e}", p.index, p.value);
             }
         }
     }
-    println!(
+    outln!(
         "paper: {} sweep points in {:.1} s, steady cases {:.1} s, figures {:.1} s, total {:.1} s; wrote {}",
         3 * args.points,
         sweep_time,

@@ -1,15 +1,20 @@
 //! `blade_sim run`: one simulation, written as `timeseries.csv`, `summary.json` and the
 //! parameters used (`parameters.yaml`, which `blade_sim analyze` reads back), or printed.
 
-use crate::CliError;
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::StepProgress;
+use crate::{CliError, at};
 use blade_dynamics::bag::Recording;
 use blade_dynamics::config::Parameters;
+use blade_dynamics::integrator::Sample;
 use blade_dynamics::output::{CsvWriter, parameters_file, write_text};
-use blade_dynamics::session::{Every, Session, SessionError};
+use blade_dynamics::session::{Every, Session, SessionError, Sink, SinkError};
 use blade_dynamics::summary::{RunSummary, SummaryAccumulator};
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+use signal_hook::flag;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Arguments of `blade_sim run`.
@@ -32,15 +37,84 @@ pub struct RunArgs {
 /// Runs the command.
 pub fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let params = parameters_or_exit(&args.params, None)?;
-    run(&params, args)
+    let stop = Stop::install()?;
+    run(&params, args, &stop)
 }
 
-/// An I/O error that names the path it happened on.
-fn at(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
-    move |e| CliError::Failure(format!("{}: {e}", path.display()))
+/// The signals that stop a run: SIGINT (Ctrl-C), SIGTERM (`kill`, a supervisor) and SIGHUP
+/// (the terminal went away). The run stops at its next step, its partial outputs are removed,
+/// and it exits with 128 + the signal's number, as a shell reports a process the signal
+/// ended; a second signal ends it at once.
+const STOP_SIGNALS: [(i32, &str); 3] =
+    [(SIGINT, "SIGINT"), (SIGTERM, "SIGTERM"), (SIGHUP, "SIGHUP")];
+
+/// Which stop signal arrived (0: none yet), set by the handlers; a [`Sink`] that ends the run
+/// once one has.
+struct Stop(Arc<AtomicUsize>);
+
+impl Stop {
+    fn install() -> Result<Self, CliError> {
+        let which = Arc::new(AtomicUsize::new(0));
+        let stopping = Arc::new(AtomicBool::new(false));
+        for (signal, name) in STOP_SIGNALS {
+            let installed =
+                flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&stopping))
+                    .and_then(|_| flag::register(signal, Arc::clone(&stopping)))
+                    .and_then(|_| {
+                        flag::register_usize(signal, Arc::clone(&which), signal as usize)
+                    });
+            installed.map_err(|e| CliError::Failure(format!("cannot handle {name}: {e}")))?;
+        }
+        Ok(Self(which))
+    }
+
+    /// The signal that arrived, with its name.
+    fn signal(&self) -> Option<(i32, &'static str)> {
+        let which = self.0.load(Ordering::Relaxed) as i32;
+        STOP_SIGNALS.into_iter().find(|(s, _)| *s == which)
+    }
 }
 
-fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
+impl Sink for &Stop {
+    #[inline(always)]
+    fn sample(&mut self, _step: u64, _sample: &Sample) -> Result<(), SinkError> {
+        match self.signal() {
+            None => Ok(()),
+            Some((_, name)) => Err(SinkError(format!("interrupted by {name}"))),
+        }
+    }
+}
+
+/// What this run has put on disk, so that a run that fails or is stopped leaves none of it:
+/// the partial CSV and bag, the files renamed into place, and the output directory if this run
+/// made it (and it is empty then).
+#[derive(Default)]
+struct Written {
+    files: Vec<PathBuf>,
+    bag: Option<PathBuf>,
+    dir: Option<PathBuf>,
+}
+
+impl Written {
+    fn remove(self, csv: Option<CsvWriter>, bag: Option<Recording>) {
+        if let Some(w) = csv {
+            w.abandon();
+        }
+        if let Some(b) = bag {
+            b.abandon();
+        } else if let Some(dir) = &self.bag {
+            let _ = std::fs::remove_dir_all(dir);
+        }
+        for f in &self.files {
+            let _ = std::fs::remove_file(f);
+        }
+        if let Some(dir) = &self.dir {
+            let _ = std::fs::remove_dir(dir);
+        }
+    }
+}
+
+fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError> {
     if let Some(bag) = &args.bag {
         // A bag holds what the node would publish: the node's rules apply.
         params.validate_publishing().map_err(|e| {
@@ -57,14 +131,22 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.out {
         check_room(params, dir, args.quiet)?;
     }
-    let created = args.out.as_ref().filter(|dir| !dir.exists());
+    let mut written = Written {
+        dir: args.out.clone().filter(|dir| !dir.exists()),
+        ..Written::default()
+    };
     if let Some(dir) = &args.out {
         std::fs::create_dir_all(dir).map_err(at(dir))?;
     }
     let csv_path = args.out.as_ref().map(|dir| dir.join("timeseries.csv"));
-    let csv_name = csv_path.as_deref().unwrap_or(Path::new("-"));
     let csv = match &csv_path {
-        Some(path) => Some(CsvWriter::create(path).map_err(at(path))?),
+        Some(path) => match CsvWriter::create(path) {
+            Ok(w) => Some(w),
+            Err(e) => {
+                written.remove(None, None);
+                return Err(at(&path.with_extension("csv.part"))(e));
+            }
+        },
         None => None,
     };
     let mut session = Session::new(params);
@@ -76,24 +158,45 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     {
         Ok(bag) => bag,
         Err(e) => {
-            leave_nothing(csv, None, created);
+            written.remove(csv, None);
             return Err(CliError::Failure(format!("--bag: {e}")));
         }
     };
+    written.bag = args.bag.clone();
     let steps = params.steps();
     let every = params.integration.output_every.max(1) as u64;
-    // One run into the summary, the CSV (every output_every-th step) and the bag.
-    let mut sinks = (SummaryAccumulator::new(), (Every::new(every, csv), bag));
+    // One run into the summary, the CSV (every output_every-th step) and the bag, stopped by
+    // a stop signal before the step's sample reaches them.
+    let mut sinks = (
+        stop,
+        (SummaryAccumulator::new(), (Every::new(every, csv), bag)),
+    );
     let mut progress = StepProgress::new(steps, args.quiet);
     let start = Instant::now();
     let run = session.run(steps, &mut sinks, |i| progress.update(i));
     progress.finish();
-    let (acc, (csv, bag)) = (sinks.0, (sinks.1.0.inner, sinks.1.1));
+    let (acc, (csv, bag)) = (sinks.1.0, (sinks.1.1.0.inner, sinks.1.1.1));
     if let Err(e) = run {
-        leave_nothing(csv, bag, created);
-        return Err(match e {
-            SessionError::Diverged(d) => CliError::Input(format!("{d}; nothing was written")),
-            SessionError::Sink(e) => CliError::Failure(format!("{e}; nothing was written")),
+        written.remove(csv, bag);
+        let sim = session.simulation();
+        return Err(match (e, stop.signal()) {
+            (_, Some((signal, name))) => CliError::Interrupted {
+                signal,
+                message: format!(
+                    "interrupted by {name} at t = {:.6} s (step {} of {steps}); the partial \
+                     outputs were removed, nothing was written",
+                    sim.time(),
+                    sim.steps()
+                ),
+            },
+            (SessionError::Diverged(d), None) => {
+                CliError::Input(format!("{d}; nothing was written"))
+            }
+            (SessionError::Sink(e), None) => CliError::Failure(format!(
+                "{e}; the run stopped at t = {:.6} s and its outputs were removed, nothing \
+                 was written",
+                sim.time()
+            )),
         });
     }
     let sim = session.simulation();
@@ -105,18 +208,54 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
         sim.stored_energy(),
         wall,
     );
+    let finished = finish_outputs(args, params, &summary, csv, bag, &mut written);
+    let interrupted = stop.signal();
+    match (finished, interrupted) {
+        (Ok(()), None) => Ok(()),
+        (Ok(()), Some((signal, name))) => {
+            written.remove(None, None);
+            Err(CliError::Interrupted {
+                signal,
+                message: format!(
+                    "interrupted by {name} while the outputs were written; they were removed, \
+                     nothing was written"
+                ),
+            })
+        }
+        (Err(e), _) => {
+            written.remove(None, None);
+            Err(match e {
+                CliError::Failure(m) => CliError::Failure(format!(
+                    "{m}; this run's outputs were removed, nothing was written"
+                )),
+                other => other,
+            })
+        }
+    }
+}
+
+/// Finishes the bag, the CSV, `summary.json` and `parameters.yaml` (or prints the summary),
+/// noting in `written` each that is in place.
+fn finish_outputs(
+    args: &RunArgs,
+    params: &Parameters,
+    summary: &RunSummary,
+    csv: Option<CsvWriter>,
+    bag: Option<Recording>,
+    written: &mut Written,
+) -> Result<(), CliError> {
     if let (Some(dir), Some(b)) = (&args.bag, bag) {
         let r = b
             .finish()
             .map_err(|e| CliError::Failure(format!("--bag: {e}")))?;
         if let Some(why) = &r.ended {
-            eprintln!(
+            errln!(
                 "warning: --bag {}: {why}; the bag holds the run up to there",
                 dir.display()
             );
         }
         if !args.quiet {
-            eprintln!(
+            errln!(
                 "wrote bag {}: {} messages on {} topics",
                 dir.display(),
                 r.metadata.message_count,
@@ -126,38 +265,29 @@ fn run(params: &Parameters, args: &RunArgs) -> Result<(), CliError> {
     }
     match (&args.out, csv) {
         (Some(dir), Some(w)) => {
-            w.finish().map_err(at(csv_name))?;
+            let csv_path = dir.join("timeseries.csv");
+            let part = w.part().to_path_buf();
+            w.finish().map_err(at(&part))?;
+            written.files.push(csv_path.clone());
             let summary_path = dir.join("summary.json");
-            write_summary(&summary_path, &summary).map_err(at(&summary_path))?;
+            written.files.push(summary_path.clone());
+            write_summary(&summary_path, summary).map_err(at(&summary_path))?;
             let params_path = dir.join("parameters.yaml");
+            written.files.push(params_path.clone());
             write_text(&params_path, &parameters_file(params)).map_err(at(&params_path))?;
             if !args.quiet {
-                eprintln!(
+                errln!(
                     "wrote {}, summary.json and parameters.yaml",
-                    dir.join("timeseries.csv").display()
+                    csv_path.display()
                 );
             }
         }
-        _ => println!(
+        _ => outln!(
             "{}",
-            serde_json::to_string_pretty(&summary).map_err(|e| CliError::Failure(e.to_string()))?
+            serde_json::to_string_pretty(summary).map_err(|e| CliError::Failure(e.to_string()))?
         ),
     }
     Ok(())
-}
-
-/// A run that failed leaves nothing behind: the partial CSV and bag go, and the directory if
-/// this run made it (and it is still empty).
-fn leave_nothing(csv: Option<CsvWriter>, bag: Option<Recording>, created: Option<&PathBuf>) {
-    if let Some(w) = csv {
-        w.abandon();
-    }
-    if let Some(b) = bag {
-        b.abandon();
-    }
-    if let Some(dir) = created {
-        let _ = std::fs::remove_dir(dir);
-    }
 }
 
 /// Runs whose `timeseries.csv` may exceed this are announced with their size (bytes).
@@ -184,7 +314,7 @@ fn check_room(params: &Parameters, dir: &Path, quiet: bool) -> Result<(), CliErr
         ))),
         _ => {
             if bound > ANNOUNCED_CSV_BYTES && !quiet {
-                eprintln!("this run: {} steps; timeseries.csv: {size}", params.steps());
+                errln!("this run: {} steps; timeseries.csv: {size}", params.steps());
             }
             Ok(())
         }
@@ -193,7 +323,5 @@ fn check_room(params: &Parameters, dir: &Path, quiet: bool) -> Result<(), CliErr
 
 fn write_summary(path: &Path, summary: &RunSummary) -> std::io::Result<()> {
     let text = serde_json::to_string_pretty(summary).map_err(std::io::Error::other)?;
-    let part = path.with_extension("json.part");
-    std::fs::write(&part, text + "\n")?;
-    std::fs::rename(part, path)
+    write_text(path, &(text + "\n"))
 }

@@ -7,15 +7,16 @@
 //! blade_sim sweep --param contact.coriolis --values true,false
 //! ```
 
-use crate::CliError;
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::progress::job_bar;
 use crate::ranges::{MAX_SWEEP_POINTS, count, flag};
+use crate::{CliError, at};
 use blade_dynamics::analysis::expression::Link;
 use blade_dynamics::analysis::run::{AnalysisOptions, DEFAULT_ANALYSIS_DURATION};
 use blade_dynamics::analysis::steady_state::SearchMethod;
 use blade_dynamics::analysis::sweep::{Sweep, SweepPoint, run_sweep};
 use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::output::write_text;
 use blade_dynamics::report::sweep::{sweep_csv_text, write_sweep_csv, write_sweep_plots};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -120,26 +121,38 @@ pub fn sweep_command(args: &SweepArgs) -> Result<(), CliError> {
     let start = Instant::now();
     let points = run_sweep_with_bar(&base, &sweep, &options, &args.param, args.quiet)?;
     let wall = start.elapsed().as_secs_f64();
+    if points.iter().all(|p| p.outcome.is_err()) {
+        report_point_errors(&points);
+        return Err(CliError::Failure(format!(
+            "every point of the sweep failed ({} of {}; each is listed above), nothing was \
+             written",
+            points.len(),
+            points.len()
+        )));
+    }
     match &args.out {
         Some(dir) => {
-            std::fs::create_dir_all(dir)?;
-            write_sweep_csv(&dir.join("sweep.csv"), &sweep, &points)?;
+            std::fs::create_dir_all(dir).map_err(at(dir))?;
+            let csv = dir.join("sweep.csv");
+            write_sweep_csv(&csv, &sweep, &points).map_err(at(&csv))?;
             let title = blade_dynamics::report::figures::parameter_axis(&sweep.parameter, &[]).0;
             let title = title.split(" (").next().unwrap_or(&title).to_string();
             write_sweep_plots(dir, "sweep", &title, &sweep, &points)?;
-            std::fs::write(
-                dir.join("parameters.yaml"),
-                blade_dynamics::output::parameters_file(&base),
-            )?;
+            let params_path = dir.join("parameters.yaml");
+            write_text(
+                &params_path,
+                &blade_dynamics::output::parameters_file(&base),
+            )
+            .map_err(at(&params_path))?;
             if !args.quiet {
-                eprintln!(
+                errln!(
                     "{} points in {wall:.1} s; wrote {}",
                     points.len(),
                     dir.join("sweep.csv").display()
                 );
             }
         }
-        None => print!("{}", sweep_csv_text(&sweep, &points)),
+        None => out!("{}", sweep_csv_text(&sweep, &points)),
     }
     report_point_errors(&points);
     Ok(())
@@ -164,10 +177,10 @@ pub fn run_sweep_with_bar(
 pub fn report_point_errors(points: &[SweepPoint]) {
     for p in points {
         match &p.outcome {
-            Err(e) => eprintln!("point {} ({}): {e}", p.index, p.value),
+            Err(e) => errln!("point {} ({}): {e}", p.index, p.value),
             Ok(a) => {
                 for w in &a.analysis.warnings {
-                    eprintln!("point {} ({}): warning: {w}", p.index, p.value);
+                    errln!("point {} ({}): warning: {w}", p.index, p.value);
                 }
             }
         }
