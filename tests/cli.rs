@@ -1380,6 +1380,17 @@ fn a_closed_stdout_ends_every_command_quietly() {
             "{args:?}: {stderr}"
         );
     }
+    // A bag written beside the printed summary is whole and stays.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_blade_sim"))
+        .args(["run", "--duration", "0.01", "--bag", "bag", "-q"])
+        .current_dir(tmp.path())
+        .stdout(writer)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(tmp.path().join("bag/metadata.yaml").exists());
 }
 
 /// Issue 19: `--params /dev/zero` read 2 GiB before it was refused, and a 50 MB file was

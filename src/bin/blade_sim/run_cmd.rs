@@ -212,6 +212,8 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
     let interrupted = stop.signal();
     match (finished, interrupted) {
         (Ok(()), None) => Ok(()),
+        // The outputs are whole; only the printed summary's reader went away.
+        (Err(CliError::Closed), None) => Err(CliError::Closed),
         (Ok(()), Some((signal, name))) => {
             written.remove(None, None);
             Err(CliError::Interrupted {
