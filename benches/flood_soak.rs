@@ -2,7 +2,12 @@
 //! while a Cyclone DDS peer (`tests/wire/hostile_peer.py`) writes, for the whole run, either
 //! invalid commands (`command_flood`: NaN disc speeds as fast as it can, and twenty 1 MB phase
 //! forms) or, with `BLADE_FLOOD_KIND=setpoints`, accepted ones (`setpoint_stream`: a disc
-//! speed set-point every millisecond, each an event in the node's history and on `events`). The node's VmRSS and VmHWM are sampled every 5 s; at the end the table, the
+//! speed set-point every millisecond, each an event in the node's history and on `events`), or,
+//! with `BLADE_FLOOD_KIND=rtps`, hostile RTPS datagrams from a plain UDP socket
+//! (`tests/wire/rtps_attack.py soak`: 2000 a second of DATA_FRAGs of any declared size from any
+//! prefix, NACK_FRAG, GAP and HEARTBEAT of random numbers from matched endpoints, and captured
+//! datagrams with bytes flipped). The node's VmRSS and VmHWM are sampled every 5 s; at the end
+//! the table, the
 //! commands sent, the `/rosout` lines the peer received and the bytes of the node's stderr are
 //! printed, with the verdict "RSS flat within 10 %" (every sample after the first 10 s within
 //! 10 % of the sample at 10 s).
@@ -11,6 +16,7 @@
 //! cargo bench --bench flood_soak                             # 60 s of invalid commands
 //! BLADE_FLOOD_SECONDS=600 cargo bench --bench flood_soak     # longer
 //! BLADE_FLOOD_KIND=setpoints cargo bench --bench flood_soak  # 60 s of accepted set-points
+//! BLADE_FLOOD_KIND=rtps cargo bench --bench flood_soak       # 60 s of hostile datagrams
 //! ```
 //!
 //! Runs itself inside a private loopback network namespace (launch_scripts/netns.sh) and finds
@@ -33,9 +39,19 @@ fn main() {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(60.0);
-    let (mode, what) = match std::env::var("BLADE_FLOOD_KIND").as_deref() {
-        Ok("setpoints") => ("setpoint_stream", "accepted disc speed set-points at 1 kHz"),
-        _ => ("command_flood", "invalid commands"),
+    let (script, mode, what) = match std::env::var("BLADE_FLOOD_KIND").as_deref() {
+        Ok("setpoints") => (
+            "hostile_peer.py",
+            "setpoint_stream",
+            "accepted disc speed set-points at 1 kHz",
+        ),
+        Ok("rtps") => (
+            "rtps_attack.py",
+            "soak",
+            "hostile RTPS datagrams at 2 kHz (DATA_FRAG of any size from any prefix, NACK_FRAG, \
+             GAP and HEARTBEAT of random numbers, captured datagrams with bytes flipped)",
+        ),
+        _ => ("hostile_peer.py", "command_flood", "invalid commands"),
     };
     let dir = tempfile::tempdir().expect("a temporary directory");
     let (log, result) = (dir.path().join("node.log"), dir.path().join("peer.json"));
@@ -50,7 +66,7 @@ fn main() {
             "-c",
             &format!(
                 ". {ROOT}/launch_scripts/ros_env.sh && cd {ROOT}/tests/wire && \
-                 exec python3 hostile_peer.py {mode} {seconds}"
+                 exec python3 {script} {mode} {seconds}"
             ),
         ])
         .env("ROS_DOMAIN_ID", DOMAIN.to_string())

@@ -21,6 +21,9 @@ each datagram INFO_DST(node's prefix) + the submessage):
     gap_loop        only the gapStart 5 one;   gap_skip: only the gapStart 1 one
     heartbeat_huge  HEARTBEAT from our matched writer: firstSN 1, lastSN 2^62, count 0x7fff0000,
                     final flag clear
+    soak            for the whole of SECONDS, 2000 datagrams a second of all of the above with
+                    random sizes and numbers, and captured datagrams with bytes flipped
+                    (benches/flood_soak.rs, BLADE_FLOOD_KIND=rtps)
     none            nothing (a control run)
 The matched modes spoof this process's Cyclone participant (its GUID prefix in the RTPS header)
 and go to the node's default (user) unicast locator. GUIDs come from Cyclone: ours from
@@ -237,6 +240,75 @@ def of_node(endpoints, prefix):
     return [e.key.bytes for e in endpoints if e is not None and e.key.bytes[:12] == prefix]
 
 
+CORPUS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "vendor",
+                      "rustdds", "fuzz", "corpus")
+SOAK_RATE = 2000  # datagrams a second
+
+
+def soak_sender(state, tx, node_prefix, own_prefix, matched, meta, user, seconds):
+    """For `seconds` (bounded), SOAK_RATE datagrams a second, each one of: a DATA_FRAG of a
+    random declared size (up to 2^32 - 1) from a random prefix to the SPDP, SEDP or a user
+    reader; a NACK_FRAG, GAP or HEARTBEAT of random numbers from our matched endpoints; a
+    captured datagram (vendor/rustdds/fuzz/corpus) from a random prefix with bytes flipped."""
+    import random
+    rng = random.Random(0x5eed)
+    corpus = []
+    if os.path.isdir(CORPUS):
+        for name in sorted(os.listdir(CORPUS)):
+            if name.endswith(".bin"):
+                with open(os.path.join(CORPUS, name), "rb") as f:
+                    corpus.append(f.read())
+    end = time.time() + seconds
+    period = 1.0 / SOAK_RATE
+    nxt = time.time()
+    # RTPS_SOAK_KINDS=0,1,...: only these kinds (0 DATA_FRAG, 1 NACK_FRAG, 2 GAP, 3 HEARTBEAT,
+    # 4 and 5 captured datagrams), to find which one costs what.
+    kinds = [int(k) for k in os.environ.get("RTPS_SOAK_KINDS", "0,1,2,3,4,5").split(",")]
+    while not state["stop"] and time.time() < end:
+        k = rng.choice(kinds)
+        sn_ = rng.choice([1, 2, 1 << 31, 1 << 62, rng.randrange(1, 1 << 40)])
+        if k == 0:
+            r, w = rng.choice([(SPDP_R, SPDP_W), (SEDP_PUB_R, SEDP_PUB_W),
+                               (matched["node_reader"][12:], matched["writer"][12:])])
+            size = rng.choice([0xFFFFFFFF, 256 << 20, rng.randrange(1025, 1 << 32)])
+            d, dest = message(os.urandom(12), node_prefix, data_frag(r, w, size)), meta
+            if r not in (SPDP_R, SEDP_PUB_R):
+                d, dest = message(own_prefix, node_prefix, data_frag(r, w, size)), user
+        elif k == 1:
+            base = rng.choice([0, 1, 0xFFFFFF00, rng.randrange(1 << 32)])
+            d = message(own_prefix, node_prefix,
+                        nack_frag(matched["ours"][12:], matched["node"][12:], sn_, base, 32,
+                                  range(rng.randrange(33)), rng.randrange(1 << 31)))
+            dest = user
+        elif k == 2:
+            d = message(own_prefix, node_prefix,
+                        gap(matched["node_reader"][12:], matched["writer"][12:],
+                            rng.randrange(1, 1 << 20), sn_))
+            dest = user
+        elif k == 3:
+            d = message(own_prefix, node_prefix,
+                        heartbeat(matched["node_reader"][12:], matched["writer"][12:],
+                                  rng.randrange(1, 1 << 20), sn_, rng.randrange(1 << 31)))
+            dest = user
+        elif corpus:
+            b = bytearray(rng.choice(corpus))
+            b[8:20] = os.urandom(12)
+            for _ in range(rng.randrange(1, 8)):
+                b[rng.randrange(len(b))] = rng.randrange(256)
+            d, dest = bytes(b), rng.choice([meta, user])
+        else:
+            continue
+        try:
+            tx.sendto(d, dest)
+            state["sent"] += 1
+        except OSError:
+            pass
+        nxt += period
+        delay = nxt - time.time()
+        if delay > 0:
+            time.sleep(delay)
+
+
 class Observer:
     """Stands in for the Cyclone peer with RTPS_ATTACK_OBSERVE=process: no states, no calls."""
     states = []
@@ -255,7 +327,7 @@ def main():
         fail("usage: rtps_attack.py MODE SECONDS")
     mode, seconds = sys.argv[1], float(sys.argv[2])
     modes = ("datafrag_spdp", "datafrag_sedp", "datafrag_flood", "nackfrag_zero", "nackfrag_huge",
-             "gap_huge", "gap_loop", "gap_skip", "heartbeat_huge", "none")
+             "gap_huge", "gap_loop", "gap_skip", "heartbeat_huge", "soak", "none")
     if mode not in modes:
         fail(f"unknown mode {mode!r}: one of {', '.join(modes)}")
     domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
@@ -279,7 +351,7 @@ def main():
         fail("the node's rt/state or get_simulation_state never matched")
 
     matched = {}
-    if mode.startswith("nackfrag"):
+    if mode.startswith("nackfrag") or mode == "soak":
         # Our Peer's reliable reader of rt/clock; the node's writer is reliable too.
         reader = p.clock
         writers = wait_until(lambda: of_node([reader.get_matched_publication_data(h)
@@ -288,7 +360,7 @@ def main():
                              10.0, "no node writer of rt/clock matched", p.pump)
         wait_until(lambda: p.clocks, 10.0, "no rt/clock sample from the node", p.pump)
         matched = {"ours": reader.get_guid().bytes, "node": writers[0]}
-    elif mode.startswith(("gap", "heartbeat")):
+    if mode.startswith(("gap", "heartbeat")) or mode == "soak":
         from cyclonedds.pub import DataWriter
         writer = DataWriter(p.dp, p.Topic(p.dp, "rt/disc_speed_cmd", bt.Float64, qos=p.qos),
                             qos=p.qos)
@@ -297,7 +369,9 @@ def main():
                                              node_prefix),
                              10.0, "no node reader of rt/disc_speed_cmd matched", p.pump)
         p.pump(1.5)  # the node's side of the match (our SEDP publication) settles
-        matched = {"ours": writer.get_guid().bytes, "node": readers[0]}
+        matched.update(writer=writer.get_guid().bytes, node_reader=readers[0])
+        matched.setdefault("ours", writer.get_guid().bytes)
+        matched.setdefault("node", readers[0])
     if matched:
         out["our_endpoint"], out["node_endpoint"] = matched["ours"].hex(), matched["node"].hex()
     if p is None:
@@ -344,6 +418,12 @@ def main():
         time.sleep(0.05)
     out["sent"] = len(dgrams)
     out["sent_to"] = sorted({f"{a}:{port}" for _, (a, port) in dgrams})
+    soak = {"sent": 0, "stop": False}
+    if mode == "soak":
+        sender = threading.Thread(target=soak_sender, daemon=True,
+                                  args=(soak, tx, node_prefix, own_prefix, matched, meta[0],
+                                        user[0], seconds))
+        sender.start()
 
     # The node's process, every 50 ms: RSS peak, the RSS each 0.5 s, the moment it died.
     watch = {"max": out["rss_max_kb"], "end": None, "died": None, "series": [], "stop": False}
@@ -384,6 +464,11 @@ def main():
             p.pump(0.02)
     watch["stop"] = True
     thread.join()
+    soak["stop"] = True
+    if mode == "soak":
+        sender.join()
+        out["sent"] = out["flood_sent"] = soak["sent"]
+        out["rosout"] = []
     alive = proc(pid)[0] if pid else None
     out.update(states_before=states_before, states_after=len(p.states) - states_before,
                states_late=len(p.states) - (states_half or len(p.states)),
