@@ -60,6 +60,7 @@
       path: ""                      # [-] bag directory of the next recording, relative to blade_node --record-dir (default: the working directory), which must not exist; empty: blade_node_YYYY_MM_DD-HH_MM_SS; not in the paper
       every_step: false             # [-] record every integration step on state_batch, not every batch.sample_rate sample; not in the paper
       max_size: 4294967296          # [B] the recording ends cleanly before its messages pass this size (4 GiB; 0: no limit); not in the paper
+      max_total_size: 17179869184   # [B] all recordings of this node since it started, together (16 GiB; 0: no limit); not in the paper
     control:
       read_only: false              # [-] publish only: no command topics, no control services, parameter sets refused; not in the paper
     mistuning:

@@ -276,6 +276,73 @@ fn a_long_step_holds_no_service_and_a_pause_or_reset_stops_it() {
     assert!(run.alive_at_end && run.node_rc == 0, "{ctx}");
 }
 
+/// Recordings one after the other are bounded together by `record.max_total_size` (issue
+/// 19.8: an anonymous peer recorded 10 bags of 827 MB in 8.5 s; `record.max_size` bounds one):
+/// each is given what is left, and once too little is left a start is refused with the reason,
+/// while the node goes on.
+#[test]
+fn recordings_together_stay_within_max_total_size() {
+    let _dds = exclusive();
+    if !inside_netns("recordings_together_stay_within_max_total_size") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let total = 700_000u64;
+    let run = node_and_peer(
+        &format!(
+            "--record-dir {} --ros-args -p real_time_factor:=4.0 -p record.every_step:=true \
+             -p record.max_size:=250000 -p record.max_total_size:={total}",
+            dir.path().display()
+        ),
+        "record_total",
+        28,
+        dir.path(),
+        &[],
+    );
+    let (out, log) = (&run.out, &run.log);
+    let ctx = format!("{out}\nnode log:\n{log}");
+    assert_eq!(out["discovered"], Json::Bool(true), "{ctx}");
+    let starts: Vec<(bool, String)> = list(&out["starts"])
+        .iter()
+        .map(|r| {
+            (
+                r["success"] == Json::Bool(true),
+                s(&r["message"]).to_string(),
+            )
+        })
+        .collect();
+    // Every step recorded, so that a bag fills within the peer's 1.5 s on a slow machine too.
+    // Each bag's messages 250 000 bytes at most (about 274 000 on disk), 700 000 together: the
+    // third gets what is left, and with less than 64 kB left the fourth is refused, and so is
+    // the fifth.
+    assert!(
+        starts[..3].iter().all(|(ok, _)| *ok),
+        "the first three start; {ctx}"
+    );
+    for (ok, message) in &starts[3..] {
+        assert!(!ok, "a start past the total; {ctx}");
+        assert!(
+            message.starts_with("recording refused: this node's 3 recordings since it started")
+                && message.contains(&format!("record.max_total_size is {total} bytes")),
+            "{message}"
+        );
+    }
+    let on_disk: u64 = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(Result::ok)
+        .filter(|e| e.path().is_dir())
+        .flat_map(|bag| std::fs::read_dir(bag.path()).unwrap())
+        .filter_map(Result::ok)
+        .map(|f| f.metadata().unwrap().len())
+        .sum();
+    // The limits bound the messages' records; a bag's files add its metadata and index.
+    assert!(
+        on_disk <= total + 3 * 16_384,
+        "{on_disk} bytes on disk; {ctx}"
+    );
+    assert!(run.alive_at_end && run.node_rc == 0, "{ctx}");
+}
+
 fn control_in_mapping(mapping: &str, env: &[(&str, &str)], domain: u16) {
     let cwd = tempfile::tempdir().unwrap();
     let run = node_and_peer("", &format!("control {mapping}"), domain, cwd.path(), env);

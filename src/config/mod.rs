@@ -184,6 +184,8 @@ define_parameters! {
         every_step: bool = false, unit "-", Rule::Any, live true;
         /// Largest size of a recording's messages (bytes; 0: no limit); when the next message would pass it the recording ends cleanly with a reason, as rosbag2 ends a bag at --max-bag-size. Fixed at start.
         max_size: i64 = 4_294_967_296, unit "B", Rule::IntegerAtLeast(0), live false;
+        /// Largest size of all the recordings of this node together, since it started (bytes of their files on disk; 0: no limit): a recording is given at most what is left (it ends cleanly there, as at `record.max_size`), and one asked for when nothing is left is refused with the reason. A bound on what anyone who may start recordings can make the node write. Fixed at start.
+        max_total_size: i64 = 17_179_869_184, unit "B", Rule::IntegerAtLeast(0), live false;
     }
     /// Who may steer the node.
     control("control."): ControlParams {

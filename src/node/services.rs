@@ -83,6 +83,9 @@ pub struct Controller {
     fqn: String,
     /// Where recordings go (`--record-dir`); `record.path` is relative to it.
     record_dir: PathBuf,
+    /// Bytes on disk of the recordings finished since the node started, and how many
+    /// (`record.max_total_size` bounds the first).
+    recorded: (u64, u64),
     log: Box<dyn Fn(bool, String) + Send>,
 }
 
@@ -117,6 +120,7 @@ impl Controller {
             params,
             topics,
             recorder: None,
+            recorded: (0, 0),
             stopped: false,
             log,
         }
@@ -172,7 +176,7 @@ impl Controller {
         }
         let p = self.params();
         let dir = Self::next_bag_dir(&self.record_dir, &p, &self.fqn);
-        let limit = u64::try_from(p.record.max_size).ok().filter(|n| *n > 0);
+        let limit = Self::recording_limit(&p, self.recorded)?;
         let (recorder, sink) = crate::bag::confined(&self.record_dir, &dir)
             .and_then(|()| Recorder::start(&dir, self.topics.clone(), limit))
             .map_err(|e| format!("cannot record to {}: {e}", dir.display()))?;
@@ -188,6 +192,46 @@ impl Controller {
             return Err("the simulation thread has ended".into());
         }
         Ok((dir, rx))
+    }
+
+    /// The size limit of the next recording (bytes of its messages; `None`: no limit):
+    /// `record.max_size`, and no more than what `record.max_total_size` leaves of `recorded`
+    /// (bytes, bags) since the node started; refused when nothing is left.
+    fn recording_limit(p: &Parameters, (bytes, bags): (u64, u64)) -> Result<Option<u64>, String> {
+        let one = u64::try_from(p.record.max_size).ok().filter(|n| *n > 0);
+        let Some(total) = u64::try_from(p.record.max_total_size)
+            .ok()
+            .filter(|n| *n > 0)
+        else {
+            return Ok(one);
+        };
+        let left = total.saturating_sub(bytes);
+        // Less than this is not worth a bag (its metadata and index alone take a few kB).
+        const SMALLEST: u64 = 64 * 1024;
+        if left < SMALLEST {
+            return Err(format!(
+                "recording refused: this node's {bags} recordings since it started take {bytes} \
+                 bytes, and record.max_total_size is {total} bytes (less than {SMALLEST} left); \
+                 move or remove them and restart the node, or start it with a larger \
+                 record.max_total_size (0: no limit)"
+            ));
+        }
+        Ok(Some(one.map_or(left, |one| one.min(left))))
+    }
+
+    /// Counts a finished recording in `record.max_total_size`: the bytes of its files.
+    fn count_recording(&mut self, dir: &Path) {
+        let bytes: u64 = std::fs::read_dir(dir)
+            .map(|entries| {
+                entries
+                    .filter_map(Result::ok)
+                    .filter_map(|e| e.metadata().ok())
+                    .filter(std::fs::Metadata::is_file)
+                    .map(|m| m.len())
+                    .sum()
+            })
+            .unwrap_or(0);
+        self.recorded = (self.recorded.0.saturating_add(bytes), self.recorded.1 + 1);
     }
 
     /// Waits for [`Controller::open_recording`]'s answer and reports it.
@@ -224,6 +268,7 @@ impl Controller {
         let finished = tokio::task::spawn_blocking(move || recorder.join())
             .await
             .map_err(|e| format!("recorder: {e}"))?;
+        self.count_recording(&finished.dir);
         self.set_record_enabled(false);
         let r = match finished.result {
             Ok(m) => Ok(format!(
@@ -254,6 +299,7 @@ impl Controller {
             && let Some(r) = self.recorder.take()
         {
             let f = r.join();
+            self.count_recording(&f.dir);
             match f.result {
                 Ok(m) => match f.ended {
                     Some(why) => (self.log)(

@@ -4,6 +4,7 @@ written without any code of this project's Rust side (tests/node_control.rs runs
     python3 tests/wire/control_peer.py control plain|cyclone   # the simulation-control services
     python3 tests/wire/control_peer.py long_step                # a 10 000 000-step request, stopped
     python3 tests/wire/control_peer.py record                   # recording by service and parameter
+    python3 tests/wire/control_peer.py record_total             # five recordings in a row
     python3 tests/wire/control_peer.py bag DIR                  # a finished bag: rosbags, mcap_ros2
     python3 tests/wire/control_peer.py killed DIR               # a bag of a node killed with -9
 
@@ -276,6 +277,21 @@ def record():
     return out
 
 
+def record_total():
+    """Five recordings in a row (start, 1.5 s, stop), as an anonymous peer that fills the disk
+    would make them; the node bounds them together (record.max_total_size)."""
+    p = Peer(False)
+    for name in ("start_recording", "stop_recording"):
+        p.service(name, bt.TriggerRequest, bt.TriggerResponse)
+    out = {"discovered": p.wait_for_node(), "starts": [], "stops": []}
+    empty = {"structure_needs_at_least_one_member": 0}
+    for _ in range(5):
+        out["starts"].append(trigger(p.call("start_recording", **empty)))
+        p.pump(1.5)
+        out["stops"].append(trigger(p.call("stop_recording", **empty)))
+    return out
+
+
 # ---------------------------------------------------------------------------------------------
 # Bag modes.
 
@@ -373,6 +389,8 @@ def main():
         out = control(sys.argv[2])
     elif mode == "long_step":
         out = long_step()
+    elif mode == "record_total":
+        out = record_total()
     elif mode == "record":
         out = record()
     elif mode == "bag":
