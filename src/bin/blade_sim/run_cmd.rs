@@ -272,11 +272,11 @@ fn finish_outputs(
             w.finish().map_err(at(&part))?;
             written.files.push(csv_path.clone());
             let summary_path = dir.join("summary.json");
-            written.files.push(summary_path.clone());
             write_summary(&summary_path, summary).map_err(at(&summary_path))?;
+            written.files.push(summary_path);
             let params_path = dir.join("parameters.yaml");
-            written.files.push(params_path.clone());
             write_text(&params_path, &parameters_file(params)).map_err(at(&params_path))?;
+            written.files.push(params_path);
             if !args.quiet {
                 errln!(
                     "wrote {}, summary.json and parameters.yaml",
