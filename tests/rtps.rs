@@ -142,14 +142,16 @@ fn a_nack_frag_for_fragment_zero_is_refused() {
     survives("nackfrag_zero", 83, Some("invalid_nack_frag"));
 }
 
-/// A NACK_FRAG for 32 fragments near 2^32: 512 MiB of bit vector per datagram.
+/// A NACK_FRAG for 32 fragments near 2^32: 512 MiB of bit vector per datagram. (Its sample,
+/// the node's first `/clock`, is long evicted: the node answers with a GAP for the sample and
+/// marks nothing else, so there is no refusal to log.)
 #[test]
-fn a_nack_frag_for_fragments_near_2_pow_32_is_refused() {
-    if !inside_netns("a_nack_frag_for_fragments_near_2_pow_32_is_refused") {
+fn a_nack_frag_for_fragments_near_2_pow_32_costs_nothing() {
+    if !inside_netns("a_nack_frag_for_fragments_near_2_pow_32_costs_nothing") {
         return;
     }
     let _dds = exclusive();
-    survives("nackfrag_huge", 84, Some("invalid_nack_frag"));
+    survives("nackfrag_huge", 84, None);
 }
 
 /// A GAP from a matched writer up to 2^62: every sequence number went into a map (130 MB/s)
