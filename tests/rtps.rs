@@ -19,8 +19,8 @@ use common::{ROOT, exclusive, inside_netns};
 /// How long the peer watches the node after the attack, in seconds.
 const WATCH: f64 = 3.0;
 
-/// RSS growth allowed over the attack and the watch after it, in kB: the node's own noise
-/// (allocator arenas, DDS buffers) is about 1 MB here.
+/// RSS growth allowed over the attack and the watch after it, in kB ("a few MB"; seen: 0 to
+/// 100 kB with the bounds, 30 MB to 3.7 GB without them).
 const RSS_SLACK_KB: i64 = 8 * 1024;
 
 /// Runs the node (4 GiB address-space limit) and `rtps_attack.py MODE` beside it; returns the

@@ -185,6 +185,19 @@ fn body<T: Serialize>(value: &T) -> Vec<u8> {
     cdr_encoding::to_vec::<T, byteorder::LittleEndian>(value).expect("CDR")
 }
 
+/// Hands `body`, if it decodes as the request `Q`, to the parameter services as the node's
+/// main loop does (`make` is the request's [`ParameterRequest`] variant).
+fn serve<Q: DeserializeOwned, A>(
+    body: &[u8],
+    host: &Host,
+    make: impl FnOnce(Q, tokio::sync::oneshot::Sender<A>) -> ParameterRequest,
+) {
+    if let Some(request) = decode::<Q>(body) {
+        let (tx, _) = tokio::sync::oneshot::channel();
+        parameter_services::handle(host, make(request, tx));
+    }
+}
+
 /// A parameter host with the node's checks (type, rules between parameters).
 struct Host(RefCell<Parameters>);
 
@@ -314,28 +327,12 @@ fn targets() -> Vec<Target> {
                 body(&json::<rcl::SetParametersRequest>(set)),
             ],
             handle: |b, h| {
-                let (tx, _) = tokio::sync::oneshot::channel();
-                if let Some(r) = decode::<rcl::GetParametersRequest>(b) {
-                    parameter_services::handle(h, ParameterRequest::Get(r, tx));
-                }
-                let (tx, _) = tokio::sync::oneshot::channel();
-                if let Some(r) = decode::<rcl::GetParameterTypesRequest>(b) {
-                    parameter_services::handle(h, ParameterRequest::Types(r, tx));
-                }
-                let (tx, _) = tokio::sync::oneshot::channel();
-                if let Some(r) = decode::<rcl::DescribeParametersRequest>(b) {
-                    parameter_services::handle(h, ParameterRequest::Describe(r, tx));
-                }
-                let (tx, _) = tokio::sync::oneshot::channel();
-                if let Some(r) = decode::<rcl::ListParametersRequest>(b) {
-                    parameter_services::handle(h, ParameterRequest::List(r, tx));
-                }
-                let (tx, _) = tokio::sync::oneshot::channel();
-                if let Some(r) = decode::<rcl::SetParametersRequest>(b) {
-                    parameter_services::handle(h, ParameterRequest::Set(r.clone(), tx));
-                    let (tx, _) = tokio::sync::oneshot::channel();
-                    parameter_services::handle(h, ParameterRequest::SetAtomically(r, tx));
-                }
+                serve(b, h, ParameterRequest::Get);
+                serve(b, h, ParameterRequest::Types);
+                serve(b, h, ParameterRequest::Describe);
+                serve(b, h, ParameterRequest::List);
+                serve(b, h, ParameterRequest::Set);
+                serve(b, h, ParameterRequest::SetAtomically);
             },
         },
         Target {
