@@ -160,7 +160,27 @@ impl Drop for NodeProcess {
 
 /// `blade_node` with `env`, its stderr into `log`.
 fn start_node(args: &[&str], env: &[(&str, &Path)], domain: u16, log: &Path) -> NodeProcess {
-    let child = Command::new(env!("CARGO_BIN_EXE_blade_node"))
+    start_node_limited(None, args, env, domain, log)
+}
+
+/// [`start_node`] under an address-space limit of `limit_kb` (`ulimit -v`), if given.
+fn start_node_limited(
+    limit_kb: Option<u64>,
+    args: &[&str],
+    env: &[(&str, &Path)],
+    domain: u16,
+    log: &Path,
+) -> NodeProcess {
+    let node = env!("CARGO_BIN_EXE_blade_node");
+    let mut command = match limit_kb {
+        None => Command::new(node),
+        Some(kb) => {
+            let mut c = Command::new("bash");
+            c.args(["-c", &format!("ulimit -v {kb}; exec \"$0\" \"$@\""), node]);
+            c
+        }
+    };
+    let child = command
         .args(args)
         .env("ROS_DOMAIN_ID", domain.to_string())
         .envs(env.iter().map(|(k, v)| (*k, v.as_os_str())))
@@ -174,9 +194,21 @@ fn start_node(args: &[&str], env: &[(&str, &Path)], domain: u16, log: &Path) -> 
 /// The node on enclave `/blade_dynamics/blade_node` of keystore `ks`, under Enforce, with the
 /// ROS arguments `args`.
 fn secured_node(ks: &Path, args: &[&str], domain: u16, log: &Path) -> NodeProcess {
+    secured_node_limited(None, ks, args, domain, log)
+}
+
+/// [`secured_node`] under an address-space limit of `limit_kb`, if given.
+fn secured_node_limited(
+    limit_kb: Option<u64>,
+    ks: &Path,
+    args: &[&str],
+    domain: u16,
+    log: &Path,
+) -> NodeProcess {
     let mut all = vec!["--ros-args", "--enclave", "/blade_dynamics/blade_node"];
     all.extend_from_slice(args);
-    start_node(
+    start_node_limited(
+        limit_kb,
         &all,
         &[
             ("ROS_SECURITY_ENABLE", Path::new("true")),
@@ -659,25 +691,8 @@ fn a_secured_node_survives_a_4_gib_fragment_before_any_handshake() {
     const DOMAIN: u16 = 83;
     let dir = tempfile::tempdir().unwrap();
     let (ks, log) = node_keystore(dir.path());
-    let child = Command::new("bash")
-        .args([
-            "-c",
-            "ulimit -v 4194304; exec \"$0\" \"$@\"",
-            env!("CARGO_BIN_EXE_blade_node"),
-            "--ros-args",
-            "--enclave",
-            "/blade_dynamics/blade_node",
-        ])
-        .env("ROS_DOMAIN_ID", DOMAIN.to_string())
-        .env("ROS_SECURITY_ENABLE", "true")
-        .env("ROS_SECURITY_STRATEGY", "Enforce")
-        .env("ROS_SECURITY_KEYSTORE", &ks)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::fs::File::create(&log).unwrap())
-        .spawn()
-        .expect("blade_node starts");
-    let pid = child.id();
-    let node = NodeProcess(Some(child));
+    let node = secured_node_limited(Some(4 << 20), &ks, &[], DOMAIN, &log);
+    let pid = node.0.as_ref().expect("running").id();
     common::require_python("cyclonedds");
     let attack = Command::new("python3")
         .arg(Path::new(ROOT).join("tests/wire/rtps_attack.py"))
