@@ -157,9 +157,28 @@ def big_reply():
     return {"calls": calls}
 
 
+def stalled_readers(domain, seconds):
+    """Reliable readers of state and state_batch that never take. Keep all with room for 10
+    samples: once full, Cyclone acknowledges nothing more, so the readers are stalled however
+    fast the machine is (a keep-last reader goes on acknowledging every sample, overwriting its
+    own oldest, and is behind by the round trip only, which depends on the load). A full keep-all
+    reader also holds up the receive thread of its process's domain, hence a process of its own."""
+    from blade_types import BladeStateBatch
+    stalled = DomainParticipant(domain)
+    qos = Qos(Policy.Reliability.Reliable(duration(seconds=1)), Policy.History.KeepAll,
+              Policy.ResourceLimits(max_samples=10), Policy.Durability.Volatile)
+    keep = [DataReader(stalled, Topic(stalled, "rt/" + n, t, qos=QOS), qos=qos)
+            for n, t in (("state", BladeState), ("state_batch", BladeStateBatch))]
+    time.sleep(seconds)
+    return keep
+
+
 def main():
     mode, seconds = sys.argv[1], float(sys.argv[2])
     domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    if mode == "stalled_readers":
+        stalled_readers(domain, seconds)
+        return
     dp = DomainParticipant(domain)
     states = DataReader(dp, Topic(dp, "rt/state", BladeState, qos=STREAM_QOS), qos=STREAM_QOS)
     rosout = DataReader(dp, Topic(dp, "rt/rosout", Log, qos=ROSOUT_QOS), qos=ROSOUT_QOS)
@@ -261,11 +280,10 @@ def main():
         out["flood_sent"] = sent
     elif mode == "slow_reader":
         from blade_types import BladeStateBatch, SimulationStats
-        # Reliable readers of state and state_batch that never take (their participant goes
-        # on acknowledging what it has room for), and a reader of stats.
-        stalled = DomainParticipant(domain)
-        keep = [DataReader(stalled, Topic(stalled, "rt/" + n, t, qos=QOS), qos=QOS)
-                for n, t in (("state", BladeState), ("state_batch", BladeStateBatch))]
+        # Reliable readers of state and state_batch that never take, in a process of their own
+        # (stalled_readers), and a reader of stats here.
+        import subprocess
+        stalled = subprocess.Popen([sys.executable, __file__, "stalled_readers", str(seconds + 5)])
         stats = DataReader(dp, Topic(dp, "rt/stats", SimulationStats, qos=STREAM_QOS),
                            qos=STREAM_QOS)
         out["stats"] = []
@@ -275,7 +293,9 @@ def main():
                 out["stats"].append([s.simulated_time, s.steps, s.dropped_samples, s.keeping_up])
             rosout_rows(rosout, out["rosout"])
             time.sleep(0.01)
-        out["stalled_readers"] = len(keep)
+        stalled.terminate()
+        stalled.wait()
+        out["stalled_readers"] = 2
     elif mode == "read_only":
         import blade_types as bt
         from control_peer import Peer
