@@ -56,6 +56,7 @@ pub mod report;
 pub mod session;
 pub mod summary;
 pub mod topics;
+pub mod type_hash;
 
 pub use analysis::run::{AnalysisOptions, RunAnalysis, simulate};
 pub use analysis::sweep::{Sweep, run_sweep};

@@ -1,5 +1,5 @@
 //! ROS 2 type hashes (RIHS01, REP 2011) and type descriptions of the node's message and
-//! service types, computed from their `.msg` and `.srv` text in [`super::msg`] the way
+//! service types, computed from their `.msg` and `.srv` text in [`crate::msg`] the way
 //! `rosidl_generator_type_description` computes them at build time.
 //!
 //! A ROS 2 endpoint announces the hash of its type in its DDS USER_DATA
@@ -30,7 +30,10 @@
 //! (`rcl_service_init`), so it is the hash `GetTypeDescription` is asked with for a service, and
 //! rmw_zenoh_cpp (no DDS) puts it in a service's liveliness token.
 
-use super::msg::{DEFINITIONS, RCL_INTERFACES_MSGS, RosService, SIMULATION_INTERFACES_MSGS};
+use crate::msg::{
+    DEFINITIONS, RCL_INTERFACES_MSGS, RMW_DDS_COMMON_MSGS, SIMULATION_INTERFACES_MSGS,
+    ServiceDefinition, TYPE_DESCRIPTION_INTERFACES_MSGS,
+};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::{BTreeMap, BTreeSet};
@@ -64,7 +67,7 @@ pub enum TypeHashError {
     },
     /// A type used or asked for that has no definition here.
     #[error(
-        "no definition of {name}: known are the types in msg::DEFINITIONS, msg::SIMULATION_INTERFACES_MSGS, msg::RCL_INTERFACES_MSGS and service_msgs/msg/ServiceEventInfo"
+        "no definition of {name}: known are the types in msg::DEFINITIONS, msg::SIMULATION_INTERFACES_MSGS, msg::RCL_INTERFACES_MSGS, msg::RMW_DDS_COMMON_MSGS, msg::TYPE_DESCRIPTION_INTERFACES_MSGS and service_msgs/msg/ServiceEventInfo"
     )]
     UnknownType {
         /// `pkg/msg/Name`.
@@ -180,7 +183,7 @@ pub fn type_description(name: &str) -> Result<TypeDescription, TypeHashError> {
 }
 
 /// The type hashes of service `S` and of its request, response and event messages.
-pub fn service_type_hashes<S: RosService>() -> Result<ServiceTypeHashes, TypeHashError> {
+pub fn service_type_hashes<S: ServiceDefinition>() -> Result<ServiceTypeHashes, TypeHashError> {
     let types = Interfaces::for_service(S::PACKAGE, S::NAME, S::DEFINITION, &project_definition)?;
     let name = format!("{}/srv/{}", S::PACKAGE, S::NAME);
     Ok(ServiceTypeHashes {
@@ -193,7 +196,7 @@ pub fn service_type_hashes<S: RosService>() -> Result<ServiceTypeHashes, TypeHas
 
 /// The full type description of service `S` (`pkg/srv/Name`; its request, response and event
 /// messages are among the referenced types).
-pub fn service_type_description<S: RosService>() -> Result<TypeDescription, TypeHashError> {
+pub fn service_type_description<S: ServiceDefinition>() -> Result<TypeDescription, TypeHashError> {
     let types = Interfaces::for_service(S::PACKAGE, S::NAME, S::DEFINITION, &project_definition)?;
     types.description(&format!("{}/srv/{}", S::PACKAGE, S::NAME))
 }
@@ -202,7 +205,8 @@ pub fn service_type_description<S: RosService>() -> Result<TypeDescription, Type
 type Lookup<'a> = &'a dyn Fn(&str) -> Option<String>;
 
 /// The `.msg` text of `pkg/Name` (or `pkg/msg/Name`) among the node's definitions:
-/// [`DEFINITIONS`], [`SIMULATION_INTERFACES_MSGS`], [`RCL_INTERFACES_MSGS`] and
+/// [`DEFINITIONS`], [`SIMULATION_INTERFACES_MSGS`], [`RCL_INTERFACES_MSGS`],
+/// [`RMW_DDS_COMMON_MSGS`], [`TYPE_DESCRIPTION_INTERFACES_MSGS`] and
 /// `service_msgs/ServiceEventInfo`.
 pub fn node_definition(name: &str) -> Option<&'static str> {
     let name = name.replace("/msg/", "/");
@@ -210,6 +214,8 @@ pub fn node_definition(name: &str) -> Option<&'static str> {
         .iter()
         .chain(SIMULATION_INTERFACES_MSGS)
         .chain(RCL_INTERFACES_MSGS)
+        .chain(RMW_DDS_COMMON_MSGS)
+        .chain(TYPE_DESCRIPTION_INTERFACES_MSGS)
         .chain(std::iter::once(&SERVICE_EVENT_INFO))
         .find(|(n, _)| *n == name)
         .map(|(_, text)| *text)

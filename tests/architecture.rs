@@ -16,7 +16,7 @@ fn layer(module: &str) -> Option<u8> {
     Some(match module {
         "model" | "integrator" | "config" => 0,
         "session" => 1,
-        "analysis" | "summary" | "output" | "bag" | "msg" | "report" | "topics" => 2,
+        "analysis" | "summary" | "output" | "bag" | "msg" | "report" | "topics" | "type_hash" => 2,
         "node" => 3,
         _ => return None,
     })

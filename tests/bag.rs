@@ -66,6 +66,15 @@ fn an_offline_bag_is_the_run_for_third_party_readers() {
         ("/clock", "rosgraph_msgs/msg/Clock"),
     ] {
         assert_eq!(types.get(topic).and_then(Json::as_str), Some(ty), "{topic}");
+        // The type's RIHS01 hash where rosbag2 keeps it: metadata.yaml and the MCAP channel.
+        let hash = blade_dynamics::type_hash::message_type_hash(ty).unwrap();
+        for place in ["metadata", "mcap"] {
+            assert_eq!(
+                d["type_hashes"][place][topic].as_str(),
+                Some(hash.as_str()),
+                "{place}: type hash of {topic}"
+            );
+        }
     }
     // Both readers decode every message that metadata.yaml counts.
     let meta = std::fs::read_to_string(bag.join("metadata.yaml")).unwrap();

@@ -23,9 +23,9 @@ use blade_dynamics::node::msg::{
     self, BladeState, BladeStateBatch, Clock, DEFINITION_SEPARATOR, DEFINITIONS, DdsTypeName,
     DiscSpeedCommand, EmptyRequest, ExcitationCommand, Float64, GetSimulationState,
     GetSimulatorFeatures, Header, JointState, ResetSimulation, ResetSimulationRequest, RosMessage,
-    RosService, SIMULATION_INTERFACES_MSGS, SetSimulationState, SimResult, SimulationEvent,
-    SimulationState, SimulationStats, SimulatorFeatures, StepSimulation, Trigger, WrenchStamped,
-    concatenated_definition,
+    RosService, SIMULATION_INTERFACES_MSGS, ServiceDefinition, SetSimulationState, SimResult,
+    SimulationEvent, SimulationState, SimulationStats, SimulatorFeatures, StepSimulation, Trigger,
+    WrenchStamped, concatenated_definition,
 };
 use blade_dynamics::session::EventKind;
 use blade_dynamics::topics::PUBLISHED;

@@ -557,12 +557,12 @@ fn every_once_writer_and_fresh_client_of_a_cyclone_peer_is_heard() {
         out["refused"], 100,
         "refusals on /rosout of 100 bad once-commands"
     );
-    // One call in about 1500 (seen: 1 of 100 in 2 of 30 runs) goes unanswered for this peer
-    // alone: a fresh Cyclone participant per call. Not yet understood; the rclpy test of the
-    // same (tests/rclpy.rs) gets every answer.
+    // Every call: a fresh Cyclone participant's reply reader drops a reply that the first
+    // HEARTBEAT it sees already announces (issue 20.3: 1 call in 2000 before the node waited
+    // for the reader's first ACKNACK, `client_reader_ready`).
     let answered = out["service_answers"].as_u64().unwrap_or(0);
     assert!(
-        answered >= 99,
+        answered == 100,
         "{answered} answers to 100 fresh Trigger clients\n{log}"
     );
 }

@@ -190,21 +190,34 @@ fn rclpy_sees_the_node_its_topics_with_one_type_each_and_its_services() {
             .contains("allowed"),
         "{unknown}"
     );
-    // (Not /rosout and /parameter_events: ros2-client makes those endpoints itself, without.)
-    for (name, ty) in &expected_topics[..expected_topics.len() - 2] {
-        let endpoints = g["endpoints"][name]
+    // Every endpoint of the node announces the RIHS01 hash of its type, the one rosidl
+    // generated (the peer reads it from `share/<pkg>/<msg|srv>/<Name>.json`): its topics,
+    // /rosout and /parameter_events, both DDS topics of every service (the request type's
+    // hash on rq/, the response type's on rr/) and ros_discovery_info.
+    let endpoints = g["endpoints"].as_object().unwrap();
+    let mut wanted: Vec<String> = expected_topics.iter().map(|(n, _)| n.to_string()).collect();
+    for (name, _) in expected_services {
+        wanted.push(format!("rq{name}Request"));
+        wanted.push(format!("rr{name}Reply"));
+    }
+    wanted.push("ros_discovery_info".into());
+    let mut checked = 0;
+    for name in &wanted {
+        let found = endpoints[name.as_str()]
             .as_array()
-            .unwrap_or_else(|| panic!("no endpoints of ours on {name}"));
-        for e in endpoints {
-            let expected = blade_dynamics::node::type_hash::message_type_hash(ty)
-                .unwrap_or_else(|e| panic!("hash of {ty}: {e}"));
-            assert_eq!(
-                e["hash"].as_str(),
-                Some(expected.as_str()),
-                "type hash on {name}: {e}"
-            );
+            .unwrap_or_else(|| panic!("no endpoints of ours on {name}: {endpoints:?}"));
+        for e in found {
+            let rosidl = e["rosidl"]
+                .as_str()
+                .unwrap_or_else(|| panic!("no rosidl hash for {name}: {e}"));
+            assert!(rosidl.starts_with("RIHS01_") && rosidl.len() == 71, "{e}");
+            assert_eq!(e["hash"].as_str(), Some(rosidl), "type hash on {name}: {e}");
+            checked += 1;
         }
     }
+    // 13 topics (the command topics have a reader, the rest a writer), 17 services of two
+    // endpoints each, and ros_discovery_info's writer and reader (of this node and the peer).
+    assert!(checked >= 13 + 2 * 17 + 2, "{checked} endpoints checked");
 }
 
 /// `joint_states`, `contact_wrench`, `/clock`, `state` and `state_batch` at 100 Hz: complete,
@@ -536,6 +549,70 @@ fn a_frozen_subscriber_costs_a_healthy_one_nothing() {
         !warnings.iter().any(|w| w.contains(healthy)),
         "the healthy subscriber {healthy} was named:\n{log}"
     );
+}
+
+/// The message_lost event of `ros2 topic echo`, from rclpy on Fast DDS
+/// (`tests/wire/message_lost_peer.py`: `SubscriptionEventCallbacks(message_lost=...)` with
+/// echo's QoS) at 1 kHz: a fresh participant per join, 5 joins in turn on each of
+/// `joint_states`, `/clock` and `state` (each a new reader of a writer that has written for a
+/// while, and repeated joins after readers left), every one received and none told of a lost
+/// sample. Before rustdds patch 15, 3 to 6 per join at 1 kHz and 1 in most joins at 100 Hz.
+#[test]
+fn late_and_repeated_joiners_are_told_of_no_lost_message() {
+    if !inside_netns("late_and_repeated_joiners_are_told_of_no_lost_message") {
+        return;
+    }
+    let _dds = exclusive();
+    common::require_python("rclpy, rmw_fastrtps_cpp, blade_dynamics.msg");
+    let (out, log) = node_and_python(
+        &["-p publish_rate:=1000.0"],
+        "tests/wire/message_lost_peer.py",
+        "fresh",
+        10.0,
+        50,
+        &[
+            ("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
+            ("LOST_RUNS", "5"),
+        ],
+    );
+    for topic in ["joint_states", "clock", "state"] {
+        let t = &out["topics"][topic];
+        assert_eq!(
+            t["received"], 5,
+            "joins of {topic} that got a message: {t}\n{log}"
+        );
+        assert_eq!(
+            t["lost_total"], 0,
+            "messages lost for joiners of {topic}: {t}\n{log}"
+        );
+    }
+}
+
+/// The same for one subscription per topic over 5 s of a steady 1 kHz stream: no message_lost
+/// event from the join on.
+#[test]
+fn a_steady_1_khz_stream_loses_no_message() {
+    if !inside_netns("a_steady_1_khz_stream_loses_no_message") {
+        return;
+    }
+    let _dds = exclusive();
+    common::require_python("rclpy, rmw_fastrtps_cpp, blade_dynamics.msg");
+    let (out, log) = node_and_python(
+        &["-p publish_rate:=1000.0"],
+        "tests/wire/message_lost_peer.py",
+        "stream",
+        5.0,
+        51,
+        &[("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")],
+    );
+    for topic in ["joint_states", "clock", "state"] {
+        let t = &out["topics"][topic];
+        assert!(
+            t["received"].as_u64().unwrap_or(0) > 1000,
+            "{topic} at 1 kHz for 5 s: {t}\n{log}"
+        );
+        assert_eq!(t["lost_total"], 0, "messages lost on {topic}: {t}\n{log}");
+    }
 }
 
 /// `ros2 topic pub --once` as rclpy does it, 100 times: a fresh publisher waits until it sees

@@ -58,7 +58,8 @@ fn node_keystore(dir: &Path) -> (PathBuf, PathBuf) {
 /// a keystore), or not secured at all.
 fn peer_node(domain: u16, enclave: Option<&Path>, name: &str) -> Node {
     let context = match enclave {
-        Some(dir) => security::secured_context(domain, dir).expect("a secured participant"),
+        Some(dir) => security::secured_context(domain, dir, std::sync::Arc::new(|_: &str| None))
+            .expect("a secured participant"),
         None => Context::with_options(ContextOptions::new().domain_id(domain)).unwrap(),
     };
     // No rosout and no parameter services: a subscribe-only enclave may not write rt/rosout or

@@ -1,4 +1,4 @@
-//! The type hashes and type descriptions of `node::type_hash` against the ones rosidl
+//! The type hashes and type descriptions of `blade_dynamics::type_hash` against the ones rosidl
 //! generated, for every message type the node knows and every service it serves: the JSON
 //! that rosidl_generator_type_description writes to `<prefix>/share/<pkg>/<msg|srv>/<Name>.json`,
 //! found through `AMENT_PREFIX_PATH` (the venv for the standard packages, the colcon workspace
@@ -14,7 +14,7 @@ use blade_dynamics::node::msg::{
     GetSimulatorFeatures, ListParameters, ResetSimulation, RosService, SetParameters,
     SetParametersAtomically, SetSimulationState, StepSimulation, Trigger,
 };
-use blade_dynamics::node::type_hash::{
+use blade_dynamics::type_hash::{
     self, ServiceTypeHashes, service_type_description, service_type_hashes,
 };
 use serde_json::Value;
@@ -71,6 +71,8 @@ fn every_message_hash_and_description_is_rosidls() {
         .iter()
         .chain(msg::SIMULATION_INTERFACES_MSGS)
         .chain(msg::RCL_INTERFACES_MSGS)
+        .chain(msg::RMW_DDS_COMMON_MSGS)
+        .chain(msg::TYPE_DESCRIPTION_INTERFACES_MSGS)
         .map(|(name, _)| *name)
         .collect();
     let mut wrong = Vec::new();

@@ -17,6 +17,9 @@ pub struct TopicInfo {
     /// Offered QoS profiles: a YAML list (version 9) as text; read back only when the file
     /// holds them as a string (versions up to 8).
     pub qos: String,
+    /// `type_description_hash`: the type's RIHS01 hash, empty if unknown (and in bags of
+    /// versions before 8).
+    pub type_hash: String,
     /// Messages.
     pub message_count: u64,
 }
@@ -68,7 +71,7 @@ impl BagMetadata {
         s += "  topics_with_message_count:\n";
         for t in &self.topics {
             s += &format!(
-                "    - topic_metadata:\n        name: {}\n        type: {}\n        serialization_format: {}\n        offered_qos_profiles:\n{}\n        type_description_hash: \"\"\n      message_count: {}\n",
+                "    - topic_metadata:\n        name: {}\n        type: {}\n        serialization_format: {}\n        offered_qos_profiles:\n{}\n        type_description_hash: {}\n      message_count: {}\n",
                 quoted(&t.name),
                 t.type_name,
                 t.serialization_format,
@@ -77,6 +80,7 @@ impl BagMetadata {
                     .map(|l| format!("          {l}"))
                     .collect::<Vec<_>>()
                     .join("\n"),
+                quoted(&t.type_hash),
                 t.message_count
             );
         }
@@ -130,6 +134,7 @@ impl BagMetadata {
                             type_name: string(&m["type"]),
                             serialization_format: string(&m["serialization_format"]),
                             qos: string(&m["offered_qos_profiles"]),
+                            type_hash: string(&m["type_description_hash"]),
                             message_count: int(&t["message_count"]),
                         }
                     })
@@ -198,6 +203,8 @@ mod tests {
                 type_name: "blade_dynamics/msg/BladeState".into(),
                 serialization_format: "cdr".into(),
                 qos: crate::bag::qos_profile(10, false),
+                type_hash:
+                    "RIHS01_a5d4c3b2a1f0e9d8c7b6a5f4e3d2c1b0a9f8e7d6c5b4a3f2e1d0c9b8a7f6e5d4".into(),
                 message_count: 3,
             }],
             files: vec![FileInfo {

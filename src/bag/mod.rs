@@ -101,6 +101,10 @@ pub struct Topic {
     pub definition: String,
     /// Offered QoS, as rosbag2 writes it (a YAML list of profiles).
     pub qos: String,
+    /// The type's RIHS01 hash (`RIHS01_<64 hex>`, [`crate::type_hash`]), or empty if unknown:
+    /// `type_description_hash` in `metadata.yaml` and the channel's `topic_type_hash`, as
+    /// rosbag2 (Jazzy and later) writes them.
+    pub type_hash: String,
 }
 
 /// The offered QoS profiles rosbag2 stores for a reliable, keep-last publisher
@@ -222,7 +226,7 @@ impl BagWriter {
             };
             let metadata = BTreeMap::from([
                 ("offered_qos_profiles".to_string(), t.qos.clone()),
-                ("topic_type_hash".to_string(), String::new()),
+                ("topic_type_hash".to_string(), t.type_hash.clone()),
             ]);
             channels.push(
                 mcap.add_channel(schema, &t.name, "cdr", &metadata)
@@ -346,6 +350,7 @@ impl BagWriter {
                     type_name: t.type_name.clone(),
                     serialization_format: "cdr".into(),
                     qos: t.qos.clone(),
+                    type_hash: t.type_hash.clone(),
                     message_count: *n,
                 })
                 .collect(),
@@ -543,6 +548,7 @@ mod tests {
             type_name: "std_msgs/msg/Float64".into(),
             definition: "float64 data\n".into(),
             qos: qos_profile(10, false),
+            type_hash: crate::type_hash::message_type_hash("std_msgs/msg/Float64").unwrap(),
         }
     }
 

@@ -40,12 +40,12 @@ pub mod runner;
 pub mod security;
 pub(crate) mod services;
 pub(crate) mod type_description_service;
-pub mod type_hash;
 
 use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
 use crate::model::Excitation;
 use crate::topics::{self, Message};
 pub use crate::topics::{LATCHED_DEPTH, blade_state, blade_state_batch};
+use crate::type_hash;
 use futures::StreamExt;
 use msg::{
     BladeState, BladeStateBatch, Clock, DdsTypeName, DiscSpeedCommand, ExcitationCommand, Float64,
@@ -452,6 +452,49 @@ fn topic<M: RosMessage>(
     .map_err(dds)
 }
 
+/// The RIHS01 type hash of every DDS type the node's endpoints carry, for ros2-client to put in
+/// their USER_DATA (`typehash=RIHS01_...;`, as rmw does): messages (`pkg::msg::dds_::Name_`)
+/// from [`type_hash::message_type_hash`], and the request and reply types of services
+/// (`pkg::srv::dds_::Name_Request_`, `_Response_`) as [`Services::serve`] registers them before
+/// it creates their endpoints. A type not known has no hash (rclpy shows `INVALID`):
+/// `tests/rclpy.rs` checks every endpoint of the node.
+#[derive(Clone, Default)]
+struct EndpointTypeHashes(Arc<std::sync::Mutex<std::collections::BTreeMap<String, String>>>);
+
+impl EndpointTypeHashes {
+    /// Registers the request and reply types of service `S`.
+    fn register<S: RosService>(&self) -> Result<(), StartError> {
+        let hashes = type_hash::service_type_hashes::<S>().map_err(|e| {
+            StartError::Dds(format!("type hash of {}/srv/{}: {e}", S::PACKAGE, S::NAME))
+        })?;
+        let dds = format!("{}::srv::dds_::{}", S::PACKAGE, S::NAME);
+        let mut map = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        map.insert(format!("{dds}_Request_"), hashes.request);
+        map.insert(format!("{dds}_Response_"), hashes.response);
+        Ok(())
+    }
+
+    /// The hash of DDS type `dds_type`, if known.
+    fn get(&self, dds_type: &str) -> Option<String> {
+        if let Some(hash) = self
+            .0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .get(dds_type)
+        {
+            return Some(hash.clone());
+        }
+        let (package, name) = dds_type.strip_suffix('_')?.split_once("::msg::dds_::")?;
+        type_hash::message_type_hash(&format!("{package}/msg/{name}")).ok()
+    }
+
+    /// The lookup ros2-client calls for every topic it creates.
+    fn for_ros2_client(&self) -> ros2_client::TypeHashes {
+        let hashes = self.clone();
+        Arc::new(move |dds_type: &str| hashes.get(dds_type))
+    }
+}
+
 /// Runs the node until SIGINT or SIGTERM.
 pub fn run(cfg: NodeConfig) -> Result<(), StartError> {
     let rt = tokio::runtime::Builder::new_multi_thread()
@@ -479,17 +522,24 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         options = options.declare_parameter(spec.name, to_ros(&(spec.get)(&cfg.parameters)));
     }
 
+    let type_hashes = EndpointTypeHashes::default();
     let context = match &cfg.security {
         security::Decision::Secure(enclave) => {
-            security::secured_context(cfg.domain_id, &enclave.dir).map_err(|e| {
-                StartError::Security(format!(
-                    "enclave {} in {}: {e}",
-                    enclave.name,
-                    enclave.dir.display()
-                ))
-            })?
+            security::secured_context(cfg.domain_id, &enclave.dir, type_hashes.for_ros2_client())
+                .map_err(|e| {
+                    StartError::Security(format!(
+                        "enclave {} in {}: {e}",
+                        enclave.name,
+                        enclave.dir.display()
+                    ))
+                })?
         }
-        _ => Context::with_options(ContextOptions::new().domain_id(cfg.domain_id)).map_err(dds)?,
+        _ => Context::with_options(
+            ContextOptions::new()
+                .domain_id(cfg.domain_id)
+                .type_hashes(type_hashes.for_ros2_client()),
+        )
+        .map_err(dds)?,
     };
     let mut node = context
         .new_node(
@@ -540,6 +590,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             cfg: &cfg,
             mapping,
             log: &log_tx,
+            type_hashes: &type_hashes,
         };
         // A read-only node offers the services that only read.
         if !read_only {
@@ -1105,13 +1156,14 @@ impl parameter_services::ParameterHost for NodeParameters<'_> {
 pub const CONTROL_QUEUE_DEPTH: usize = 256;
 
 /// What serving a service needs: the node, its participant and configuration, the service
-/// mapping and the log.
+/// mapping, the log and the endpoints' type hashes.
 struct Services<'a> {
     node: &'a mut Node,
     dp: &'a rustdds::DomainParticipant,
     cfg: &'a NodeConfig,
     mapping: ros2_client::ServiceMapping,
     log: &'a log::Log,
+    type_hashes: &'a EndpointTypeHashes,
 }
 
 impl Services<'_> {
@@ -1184,6 +1236,8 @@ impl Services<'_> {
                 depth: requests::REQUEST_DEPTH,
             })
             .durability(Durability::Volatile);
+        // Before the endpoints: ros2-client takes their type hashes from there.
+        self.type_hashes.register::<S>()?;
         let server = node
             .create_server::<S::Request, S::Response>(
                 mapping,
@@ -1231,7 +1285,7 @@ impl Services<'_> {
                         );
                         tokio::spawn(async move {
                             let Ok(resp) = rx.await else { return };
-                            if !client_reader_matched(
+                            match client_reader_ready(
                                 &dp,
                                 &reply_topic,
                                 id.writer_gid.into(),
@@ -1239,14 +1293,26 @@ impl Services<'_> {
                             )
                             .await
                             {
-                                log.throttled(
-                                true,
-                                ("unmatched reply reader", "service"),
-                                format!(
-                                    "{resolved}: the client's reply reader is not matched after \
-                                     {REPLY_MATCH_WAIT:?}: replying anyway (it may not arrive)"
+                                ReplyReader::Ready => {}
+                                ReplyReader::Unmatched => log.throttled(
+                                    true,
+                                    ("unmatched reply reader", "service"),
+                                    format!(
+                                        "{resolved}: the client's reply reader is not matched \
+                                         after {REPLY_MATCH_WAIT:?}: replying anyway (it may not \
+                                         arrive)"
+                                    ),
                                 ),
-                            );
+                                ReplyReader::Unacknowledged => log.throttled(
+                                    true,
+                                    ("unacknowledged reply reader", "service"),
+                                    format!(
+                                        "{resolved}: the client's reply reader is matched but has \
+                                         not answered a HEARTBEAT after {REPLY_MATCH_WAIT:?}: \
+                                         replying anyway (a volatile Cyclone DDS reader drops a \
+                                         reply that its first HEARTBEAT announces)"
+                                    ),
+                                ),
                             }
                             if let Err(e) = server.async_send_response(id, resp).await {
                                 log.throttled(
@@ -1274,41 +1340,75 @@ impl Services<'_> {
 }
 
 /// Longest wait for a client's reply reader before a reply is sent (see
-/// [`client_reader_matched`]).
+/// [`client_reader_ready`]).
 const REPLY_MATCH_WAIT: std::time::Duration = std::time::Duration::from_secs(1);
 
-/// Whether the node's writer on `reply_topic` has matched the reader the reply is for, waiting
-/// for it up to [`REPLY_MATCH_WAIT`]. Replies are volatile: one written before the node has
-/// matched a fresh client's reader (discovery runs behind the request, which the patched
-/// rustdds keeps) never reaches it. rmw_fastrtps_cpp's servers wait the same way.
+/// What [`client_reader_ready`] found of the reader a reply is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ReplyReader {
+    /// Matched and, if reliable, it has acknowledged at least once: a reply written now is
+    /// taken.
+    Ready,
+    /// Matched and reliable, but no ACKNACK from it yet.
+    Unacknowledged,
+    /// Not matched.
+    Unmatched,
+}
+
+/// Whether the node's writer on `reply_topic` has matched the reader the reply is for, and that
+/// reader has answered the writer, waiting for both up to [`REPLY_MATCH_WAIT`].
+///
+/// Matched: replies are volatile, and one written before the node has matched a fresh client's
+/// reader (discovery runs behind the request, which the patched rustdds keeps) never reaches it.
+/// rmw_fastrtps_cpp's servers wait the same way.
+///
+/// Answered (one ACKNACK, `acked_before > 0`): a volatile Cyclone DDS reader whose proxy writer
+/// is new (a fresh client, or the first after the process's previous reader of the topic was
+/// deleted: Cyclone then resets `have_seen_heartbeat`) takes the first HEARTBEAT it gets from a
+/// non-Cyclone writer as a GAP up to and including that HEARTBEAT's lastSN, and acknowledges
+/// them. rustdds announces a sample in a HEARTBEAT from the moment it is written, before its
+/// DATA is sent; a reply written just as the writer matched the reader was thus announced by
+/// the match's HEARTBEAT, silently dropped and acknowledged (issue 20.3: 2 calls of 4000, each
+/// one whose first HEARTBEAT carried lastSN = the reply's number ahead of its DATA). The
+/// writer's HEARTBEAT to a new reader goes out as it matches it, before any ACKNACK of the reader
+/// is handled, so once the reader has acknowledged, the first HEARTBEAT it sees was built before
+/// this reply was written. Costs a fresh client one round trip (Fast DDS answers after 5 ms).
 ///
 /// `client` is the request id's GUID. A Fast DDS client (rmw_fastrtps_cpp) puts its reply
 /// reader's GUID there: that reader, exactly, must be matched. Other clients give their request
 /// writer's GUID (Cyclone's mapping only its first 8 bytes): then a reader of the same
 /// participant will do (the first 12 bytes, or 8 for `cyclone`), which is exact for a client
 /// alone in its participant, as `ros2 service call` is.
-async fn client_reader_matched(
+async fn client_reader_ready(
     dp: &rustdds::DomainParticipant,
     reply_topic: &str,
     client: rustdds::GUID,
     cyclone: bool,
-) -> bool {
+) -> ReplyReader {
     let id = client.to_bytes();
     let participant = if cyclone { 8 } else { 12 };
     let is_reader = client.entity_id.kind().is_reader();
     let deadline = tokio::time::Instant::now() + REPLY_MATCH_WAIT;
     loop {
-        let matched = dp
+        let mut found = ReplyReader::Unmatched;
+        for l in dp
             .writers_on_topic(reply_topic)
             .into_iter()
             .filter_map(|w| dp.reader_lag(w))
             .flatten()
-            .any(|l| {
+            .filter(|l| {
                 l.reader == client
                     || (!is_reader && l.reader.to_bytes()[..participant] == id[..participant])
-            });
-        if matched || tokio::time::Instant::now() >= deadline {
-            return matched;
+            })
+        {
+            if !l.reliable || i64::from(l.acked_before) > 0 {
+                found = ReplyReader::Ready;
+                break;
+            }
+            found = ReplyReader::Unacknowledged;
+        }
+        if found == ReplyReader::Ready || tokio::time::Instant::now() >= deadline {
+            return found;
         }
         tokio::time::sleep(std::time::Duration::from_millis(2)).await;
     }

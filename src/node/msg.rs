@@ -22,13 +22,7 @@ impl<M: RosMessage> DdsTypeName for M {
 // Services: std_srvs/Trigger and the simulation_interfaces services (release 1.x).
 
 /// A ROS 2 service type: `pkg/srv/Name` with its request and response messages.
-pub trait RosService {
-    /// Package.
-    const PACKAGE: &'static str;
-    /// Service name.
-    const NAME: &'static str;
-    /// The `.srv` text.
-    const DEFINITION: &'static str;
+pub trait RosService: ServiceDefinition {
     /// Request message.
     type Request: ros2_client::Message + Clone + Send + Sync + 'static;
     /// Response message.
@@ -44,10 +38,12 @@ macro_rules! ros_service {
         #[doc = concat!("`", $pkg, "/srv/", $name, "`.")]
         #[derive(Debug, Clone, Copy)]
         pub struct $svc;
-        impl RosService for $svc {
+        impl ServiceDefinition for $svc {
             const PACKAGE: &'static str = $pkg;
             const NAME: &'static str = $name;
             const DEFINITION: &'static str = $def;
+        }
+        impl RosService for $svc {
             type Request = $req;
             type Response = $resp;
         }
@@ -290,24 +286,6 @@ ros_service!(
     include_str!("../../msg/simulation_interfaces/srv/GetSimulatorFeatures.srv")
 );
 
-/// The `.msg` files of `simulation_interfaces` the services use (release 1.x; comments left
-/// out), kept in `msg/simulation_interfaces/` so that a workspace without that package can
-/// build them (`launch_scripts/setup_ros.sh`).
-pub static SIMULATION_INTERFACES_MSGS: &[(&str, &str)] = &[
-    (
-        "simulation_interfaces/Result",
-        include_str!("../../msg/simulation_interfaces/msg/Result.msg"),
-    ),
-    (
-        "simulation_interfaces/SimulationState",
-        include_str!("../../msg/simulation_interfaces/msg/SimulationState.msg"),
-    ),
-    (
-        "simulation_interfaces/SimulatorFeatures",
-        include_str!("../../msg/simulation_interfaces/msg/SimulatorFeatures.msg"),
-    ),
-];
-
 // The parameter services (rcl_interfaces), which the node serves itself
 // (`node::parameter_services`); the wire types are ros2-client's.
 
@@ -361,35 +339,3 @@ ros_service!(
     rcl::DescribeParametersResponse,
     "string[] names\n---\nParameterDescriptor[] descriptors\n"
 );
-
-/// The `.msg` files of `rcl_interfaces` the parameter services use (Kilted; comments left out).
-pub static RCL_INTERFACES_MSGS: &[(&str, &str)] = &[
-    (
-        "rcl_interfaces/ListParametersResult",
-        "string[] names\nstring[] prefixes\n",
-    ),
-    (
-        "rcl_interfaces/Parameter",
-        "string name\nParameterValue value\n",
-    ),
-    (
-        "rcl_interfaces/ParameterValue",
-        "uint8 type\nbool bool_value\nint64 integer_value\nfloat64 double_value\nstring string_value\nbyte[] byte_array_value\nbool[] bool_array_value\nint64[] integer_array_value\nfloat64[] double_array_value\nstring[] string_array_value\n",
-    ),
-    (
-        "rcl_interfaces/ParameterDescriptor",
-        "string name\nuint8 type\nstring description\nstring additional_constraints\nbool read_only false\nbool dynamic_typing false\nFloatingPointRange[<=1] floating_point_range\nIntegerRange[<=1] integer_range\n",
-    ),
-    (
-        "rcl_interfaces/FloatingPointRange",
-        "float64 from_value\nfloat64 to_value\nfloat64 step\n",
-    ),
-    (
-        "rcl_interfaces/IntegerRange",
-        "int64 from_value\nint64 to_value\nuint64 step\n",
-    ),
-    (
-        "rcl_interfaces/SetParametersResult",
-        "bool successful\nstring reason\n",
-    ),
-];

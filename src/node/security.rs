@@ -167,14 +167,19 @@ pub fn decide(
 /// A ros2-client context on `domain` whose participant has rustdds's builtin security
 /// plugins, with the enclave in `dir` (rcl's file names, unencrypted key); the error is
 /// rustdds's reason.
-pub fn secured_context(domain: u16, dir: &Path) -> Result<ros2_client::Context, String> {
+pub fn secured_context(
+    domain: u16,
+    dir: &Path,
+    type_hashes: ros2_client::TypeHashes,
+) -> Result<ros2_client::Context, String> {
     let files =
         rustdds::DomainParticipantSecurityConfigFiles::with_ros_default_names(dir, String::new());
     let dp = rustdds::DomainParticipantBuilder::new(domain)
         .builtin_security(files)
         .build()
         .map_err(|e| e.to_string())?;
-    ros2_client::Context::from_domain_participant(dp).map_err(|e| format!("{e:?}"))
+    ros2_client::Context::from_domain_participant_with_type_hashes(dp, Some(type_hashes))
+        .map_err(|e| format!("{e:?}"))
 }
 
 #[cfg(test)]

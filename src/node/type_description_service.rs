@@ -1,14 +1,14 @@
 //! `~/get_type_description` (`type_description_interfaces/srv/GetTypeDescription`), which every
 //! Jazzy/Kilted node serves: the description (and, if asked, the `.msg`/`.srv` texts) of any
 //! type the node uses, so that a tool that has a topic's type hash but not its package can
-//! decode it. Answers come from [`super::type_hash`]; this module only maps the request.
+//! decode it. Answers come from [`crate::type_hash`]; this module only maps the request.
 
 use super::msg::{self, RosService};
-use super::type_hash::{
+use crate::config::{shown, shown_name};
+use crate::type_hash::{
     self, TypeDescription, TypeHashError, node_definition, service_type_description,
     service_type_hashes,
 };
-use crate::config::{shown, shown_name};
 use serde::{Deserialize, Serialize};
 
 /// `type_description_interfaces/srv/GetTypeDescription` request.
@@ -64,10 +64,13 @@ impl ros2_client::Message for GetTypeDescriptionResponse {}
 #[derive(Debug, Clone, Copy)]
 pub struct GetTypeDescription;
 
-impl RosService for GetTypeDescription {
+impl msg::ServiceDefinition for GetTypeDescription {
     const PACKAGE: &'static str = "type_description_interfaces";
     const NAME: &'static str = "GetTypeDescription";
     const DEFINITION: &'static str = "string type_name\nstring type_hash\nbool include_type_sources true\n---\nbool successful\nstring failure_reason\nTypeDescription type_description\nTypeSource[] type_sources\nKeyValue[] extra_information\n";
+}
+
+impl RosService for GetTypeDescription {
     type Request = GetTypeDescriptionRequest;
     type Response = GetTypeDescriptionResponse;
 }

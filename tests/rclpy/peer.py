@@ -103,6 +103,31 @@ class Rosout:
         return [l for l in self.lines if text in l["msg"]]
 
 
+def rosidl_hash(type_name):
+    """The RIHS01 hash rosidl generated for `pkg/msg/Name` or `pkg/srv/Name_Request` (and
+    `_Response`): `type_hashes` of `<prefix>/share/<pkg>/<msg|srv>/<Name>.json` under
+    AMENT_PREFIX_PATH, or None if there is none. A DDS type name (`pkg::srv::dds_::Name_`, as
+    rmw gives the types of topics asked for by their DDS names) is read as its ROS name."""
+    if "::dds_::" in type_name:
+        type_name = type_name.replace("::dds_::", "/").replace("::", "/").removesuffix("_")
+    if type_name.count("/") != 2:
+        return None
+    package, kind, name = type_name.split("/")
+    base = name
+    if kind == "srv":
+        for suffix in ("_Request", "_Response", "_Event"):
+            if name.endswith(suffix):
+                base = name[: -len(suffix)]
+    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(":"):
+        path = os.path.join(prefix, "share", package, kind, base + ".json")
+        if prefix and os.path.isfile(path):
+            with open(path) as f:
+                for h in json.load(f)["type_hashes"]:
+                    if h["type_name"] == type_name:
+                        return h["hash_string"]
+    return None
+
+
 def graph(node, seconds):
     wait_for_node(node)
     spin_for(node, 2.0)  # let every endpoint be discovered
@@ -119,6 +144,22 @@ def graph(node, seconds):
                     hashes.setdefault(name, []).append({
                         "kind": kind, "type": i.topic_type, "hash": str(i.topic_type_hash),
                         "node": i.node_name, "namespace": i.node_namespace})
+    # The DDS topics of the services (rq/<service>Request, rr/<service>Reply) and the graph's
+    # own (ros_discovery_info), by their DDS names: what `ros2 topic info -v` does not list.
+    for name in list(services) + ["ros_discovery_info"]:
+        dds = ([f"rq{name}Request", f"rr{name}Reply"] if name.startswith("/")
+               else [name])
+        for d in dds:
+            for kind, infos in (("pub", node.get_publishers_info_by_topic(d, no_mangle=True)),
+                                ("sub", node.get_subscriptions_info_by_topic(d, no_mangle=True))):
+                for i in infos:
+                    if i.node_name in (NODE, "_CREATED_BY_BARE_DDS_APP_") or d == "ros_discovery_info":
+                        hashes.setdefault(d, []).append({
+                            "kind": kind, "type": i.topic_type, "hash": str(i.topic_type_hash),
+                            "node": i.node_name, "namespace": i.node_namespace})
+    for entries in hashes.values():
+        for e in entries:
+            e["rosidl"] = rosidl_hash(e["type"])
     clock = [{"node": i.node_name, "namespace": i.node_namespace, "type": i.topic_type}
              for i in node.get_publishers_info_by_topic("/clock")]
     # What a tool does with a hash it does not know: ask the node for the type.

@@ -3,7 +3,8 @@
     python3 tests/wire/bag_tool.py dump BAG OUT.json
         Decodes every message with rosbags (AnyReader, types from the definitions embedded in
         the bag) and, for each .mcap file, with mcap-ros2-support; writes counts per topic and
-        reader, the types, and the samples of state_batch, state, /clock and events.
+        reader, the types, their hashes (metadata.yaml and the MCAP channels), and the samples
+        of state_batch, state, /clock and events.
     python3 tests/wire/bag_tool.py rewrite-rosbags BAG OUT_BAG
         Writes the same messages as another recorder would: rosbags' Writer (metadata version 8),
         channels registered in reverse order, log times jittered by up to 5 ms (as receive times
@@ -46,7 +47,20 @@ def dump(bag, out):
             elif ty == "blade_dynamics/msg/SimulationEvent":
                 res["events"].append([int(m.kind), int(m.step)])
     from mcap_ros2.reader import read_ros2_messages
+    from mcap.reader import make_reader
+    # The type hashes, as rosbag2 reads them: `type_description_hash` of metadata.yaml, and the
+    # channels' `topic_type_hash` metadata in each .mcap file.
+    res["type_hashes"] = {"metadata": {}, "mcap": {}}
+    if (bag / "metadata.yaml").is_file():
+        import yaml
+        info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        for t in info["topics_with_message_count"]:
+            m = t["topic_metadata"]
+            res["type_hashes"]["metadata"][m["name"]] = m.get("type_description_hash")
     for f in sorted(bag.glob("*.mcap")) if bag.is_dir() else [bag]:
+        with open(f, "rb") as stream:
+            for ch in make_reader(stream).get_summary().channels.values():
+                res["type_hashes"]["mcap"][ch.topic] = ch.metadata.get("topic_type_hash")
         for m in read_ros2_messages(str(f)):
             res["mcap_ros2"][m.channel.topic] = res["mcap_ros2"].get(m.channel.topic, 0) + 1
     Path(out).write_text(json.dumps(res))
