@@ -658,6 +658,9 @@ fn frf_writes_both_methods_with_units_and_refuses_bad_settings() {
     }
     let (header, rows) = read_csv(&out.join("frf.csv"));
     assert_eq!(rows.len(), 3);
+    let unique =
+        |h: &[String]| h.iter().collect::<std::collections::BTreeSet<_>>().len() == h.len();
+    assert!(unique(&header), "one name per column: {header:?}");
     for c in &header {
         assert!(has_unit(c), "frf.csv column {c} has no unit");
     }
@@ -675,6 +678,10 @@ fn frf_writes_both_methods_with_units_and_refuses_bad_settings() {
     let (curve_header, curve) = read_csv(&out.join("curve.csv"));
     assert!(curve.len() >= 20, "{} curve points", curve.len());
     assert!(curve_header.iter().all(|c| has_unit(c)), "{curve_header:?}");
+    assert!(
+        unique(&curve_header),
+        "one name per column: {curve_header:?}"
+    );
     let (_, convergence) = read_csv(&out.join("convergence.csv"));
     assert_eq!(
         convergence.len(),

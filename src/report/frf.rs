@@ -78,16 +78,13 @@ pub fn swept_label(kind: &SweepKind) -> String {
 
 /// curve.csv: the continued curve, one row per point in order along it.
 pub fn curve_rows(frf: &Frf) -> (Vec<String>, Vec<Vec<String>>) {
-    let (kind, curve) = (&frf.request.kind, &frf.curve);
-    let mut header: Vec<String> = [
-        "index",
-        kind.swept_name(),
-        "excitation_frequency_rad_s",
-        "disc_speed_rad_s",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    // The swept quantity is one of the two columns (its name is `SweepKind::swept_name`):
+    // one name per column.
+    let curve = &frf.curve;
+    let mut header: Vec<String> = ["index", "excitation_frequency_rad_s", "disc_speed_rad_s"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
     header.extend(PERIOD_COLUMNS.iter().map(|s| s.to_string()));
     header.extend(
         [
@@ -103,12 +100,7 @@ pub fn curve_rows(frf: &Frf) -> (Vec<String>, Vec<Vec<String>>) {
         .iter()
         .enumerate()
         .map(|(i, s)| {
-            let mut r = vec![
-                i.to_string(),
-                field(s.swept(kind)),
-                field(s.omega),
-                field(s.disc_speed),
-            ];
+            let mut r = vec![i.to_string(), field(s.omega), field(s.disc_speed)];
             r.extend(period_fields(&s.contact));
             r.push(stable_field(frf.stable(i)));
             r.push(
@@ -190,9 +182,8 @@ fn checked_header(prefix: &str) -> Vec<String> {
 
 /// frf.csv: the grid, one row per point.
 pub fn frf_rows(frf: &Frf) -> (Vec<String>, Vec<Vec<String>>) {
-    let kind = frf.request.kind;
+    // The swept quantity is one of the two speed columns (`SweepKind::swept_name`).
     let mut header: Vec<String> = [
-        kind.swept_name(),
         "excitation_frequency_rad_s",
         "disc_speed_rad_s",
         "undamped_y1_m",
@@ -208,7 +199,6 @@ pub fn frf_rows(frf: &Frf) -> (Vec<String>, Vec<Vec<String>>) {
         .iter()
         .map(|p: &FrfPoint| {
             let mut r = vec![
-                field(p.swept),
                 field(p.omega),
                 field(p.disc_speed),
                 field(p.undamped),
