@@ -6,5 +6,4 @@
 #   launch_scripts/blade_sim_run.sh -p excitation.amplitude:=600 --out out/f600
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --quiet --bin blade_sim
-exec target/release/blade_sim run --params config/paper.yaml --out out/paper "$@"
+exec launch_scripts/blade_sim.sh run --params config/paper.yaml --out out/paper "$@"

@@ -38,3 +38,139 @@ fn every_document_the_readme_links_to_exists() {
     }
     assert!(links >= 8, "{links} links");
 }
+
+/// The commands of the README's `sh` blocks, one per line (`\` continuations joined, comments
+/// cut).
+fn readme_commands() -> Vec<String> {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let readme = std::fs::read_to_string(format!("{root}/README.md")).expect("README.md");
+    let mut commands = Vec::new();
+    let mut in_sh = false;
+    let mut pending = String::new();
+    for line in readme.lines() {
+        if line.starts_with("```") {
+            in_sh = line == "```sh";
+            continue;
+        }
+        if !in_sh {
+            continue;
+        }
+        // A `#` after a blank starts a comment (none of the commands quotes one).
+        let code = line.split(" # ").next().unwrap_or("").trim_end();
+        if let Some(head) = code.strip_suffix('\\') {
+            pending.push_str(head);
+            continue;
+        }
+        pending.push_str(code);
+        let command = pending.split_whitespace().collect::<Vec<_>>().join(" ");
+        pending.clear();
+        if !command.is_empty() {
+            commands.push(command);
+        }
+    }
+    commands
+}
+
+/// Every command the README shows runs as written on a fresh clone (issue 20): it names no
+/// build output (a fresh clone has no `target/`), every file of the repository it names exists
+/// (scripts executable), a Python peer comes after `setup_ros.sh` and `ros_env.sh` on its line
+/// (the venv it needs), and the offline tool's commands are run here, with this build's
+/// `blade_sim` (`BLADE_SIM`, so that no cargo runs under cargo). The `ros2` lines need ros2cli,
+/// which is not installable here (docs/node.md says what rclpy proved of them instead); the
+/// node's commands run until Ctrl-C, and the node tests run the node the way they do.
+#[test]
+fn every_readme_command_runs_as_written_on_a_fresh_clone() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let commands = readme_commands();
+    let (mut ros2, mut ran) = (0, 0);
+    for c in &commands {
+        if c.starts_with("ros2 ") {
+            ros2 += 1;
+            continue;
+        }
+        assert!(!c.contains("target/"), "a fresh clone has no target/: {c}");
+        for word in c.split(|ch: char| " ';&|()".contains(ch)) {
+            let prefixes = ["launch_scripts/", "tests/", "examples/", "config/", "docs/"];
+            if !prefixes.iter().any(|p| word.starts_with(p)) {
+                continue;
+            }
+            let path = root.join(word);
+            assert!(path.exists(), "{word} (in `{c}`) does not exist");
+            // A script that is run, not sourced (`. launch_scripts/ros_env.sh`).
+            if word.ends_with(".sh") && !c.contains(&format!(". {word}")) {
+                use std::os::unix::fs::PermissionsExt;
+                let mode = path.metadata().unwrap().permissions().mode();
+                assert!(mode & 0o111 != 0, "{word} is not executable");
+            }
+        }
+        if let Some(python) = c.find("python3 ") {
+            for needed in ["launch_scripts/setup_ros.sh", ". launch_scripts/ros_env.sh"] {
+                assert!(
+                    c.find(needed).is_some_and(|at| at < python),
+                    "`{c}`: a Python peer needs `{needed}` first on a fresh clone"
+                );
+            }
+        }
+        if c.starts_with("launch_scripts/blade_sim.sh ")
+            || c.starts_with("launch_scripts/blade_sim_run.sh")
+        {
+            let out = Command::new("bash")
+                .args(["-c", c])
+                .current_dir(root)
+                .env("BLADE_SIM", env!("CARGO_BIN_EXE_blade_sim"))
+                .output()
+                .expect("bash runs");
+            assert!(
+                out.status.success(),
+                "`{c}` failed:\n{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            ran += 1;
+        }
+    }
+    assert!(ros2 >= 8, "{ros2} ros2 lines in {commands:?}");
+    assert!(ran >= 7, "{ran} offline commands run of {commands:?}");
+}
+
+/// `launch_scripts/blade_node.sh` after `launch_scripts/run_tests.sh` (the README's two
+/// commands) builds nothing new: a dependency built with other features for the tests than for
+/// `cargo build` (a dev-dependency enabling one) would be built twice, and with it everything
+/// above it (issue 20: serde's `alloc`, minutes of silent building). Every package of the
+/// normal build has the same features in the build with the dev-dependencies.
+#[test]
+fn the_build_after_the_tests_reuses_theirs() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let tree = |edges: &[&str]| -> std::collections::BTreeSet<String> {
+        let out = Command::new(&cargo)
+            .args([
+                "tree",
+                "--frozen",
+                "-p",
+                "blade_dynamics",
+                "--prefix",
+                "none",
+            ])
+            .args(["-f", "{p} {f}"])
+            .args(edges)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .expect("cargo runs");
+        assert!(
+            out.status.success(),
+            "cargo tree: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .map(|l| l.trim_end_matches(" (*)").to_string())
+            .collect()
+    };
+    let normal = tree(&["-e", "no-dev"]);
+    let with_dev = tree(&[]);
+    let differing: Vec<&String> = normal.difference(&with_dev).collect();
+    assert!(normal.len() > 100, "{} packages", normal.len());
+    assert!(
+        differing.is_empty(),
+        "features that differ with the dev-dependencies (enable them in [dependencies]): {differing:?}"
+    );
+}
