@@ -19,9 +19,14 @@ if [[ -n "$given" ]]; then
   echo "$given"
 elif [[ -f "$root/Cargo.toml" ]]; then
   target="${CARGO_TARGET_DIR:-$root/target}"
-  echo "binary.sh: cargo build --release --bin $name (up to date: a second; from scratch: about 10 minutes on 2 cores)" >&2
+  echo "binary.sh: cargo build --release --bin $name (a second when up to date; a first build takes about 10 minutes on 2 cores)" >&2
   cargo build --release --bin "$name" --manifest-path "$root/Cargo.toml" >&2
   echo "$target/release/$name"
 else
-  echo "$root/../../lib/blade_dynamics/$name"
+  installed="$root/../../lib/blade_dynamics/$name"
+  if [[ ! -x "$installed" ]]; then
+    echo "binary.sh: $name is not installed ($installed): colcon installs blade_node only; build blade_sim from the source tree (cargo build --release --bin blade_sim)" >&2
+    exit 2
+  fi
+  echo "$installed"
 fi

@@ -17,6 +17,13 @@ fi
 for tool in unshare ip; do
   command -v "$tool" >/dev/null || { echo "netns.sh: '$tool' not found (apt-get install util-linux iproute2)" >&2; exit 2; }
 done
+# Inside there is no network: in the source tree, the crates a build inside may need
+# (blade_node.sh builds the node if needed) are fetched first (a second when they are here).
+root="$(cd "$(dirname "$0")/.." && pwd)"
+if [[ -f "$root/Cargo.toml" ]] && command -v cargo >/dev/null && command -v rustc >/dev/null; then
+  cargo fetch --quiet --manifest-path "$root/Cargo.toml" --target "$(rustc -vV | sed -n 's/^host: //p')" \
+    || echo "netns.sh: cargo fetch failed: a cargo build inside the namespace (no network) may not find its crates" >&2
+fi
 flags=(--net)
 [[ $(id -u) -eq 0 ]] || flags+=(--map-root-user)
 exec unshare "${flags[@]}" bash -c '

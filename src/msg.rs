@@ -25,6 +25,19 @@ pub trait RosMessage: Serialize + for<'de> Deserialize<'de> + 'static {
     }
 }
 
+/// Every `.msg` definition this crate knows, ours and the standard ones, as `("pkg/Name",
+/// text)`: [`DEFINITIONS`], [`SIMULATION_INTERFACES_MSGS`], [`RCL_INTERFACES_MSGS`],
+/// [`RMW_DDS_COMMON_MSGS`] and [`TYPE_DESCRIPTION_INTERFACES_MSGS`] (what type hashes and
+/// descriptions are computed from, `crate::type_hash`).
+pub fn all_definitions() -> impl Iterator<Item = &'static (&'static str, &'static str)> {
+    DEFINITIONS
+        .iter()
+        .chain(SIMULATION_INTERFACES_MSGS)
+        .chain(RCL_INTERFACES_MSGS)
+        .chain(RMW_DDS_COMMON_MSGS)
+        .chain(TYPE_DESCRIPTION_INTERFACES_MSGS)
+}
+
 /// A ROS 2 service type's name and `.srv` text (`pkg/srv/Name`): what its type hashes are
 /// computed from (`crate::type_hash`); the node's services add their wire types to it
 /// (`node::msg::RosService`).

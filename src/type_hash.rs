@@ -30,10 +30,7 @@
 //! (`rcl_service_init`), so it is the hash `GetTypeDescription` is asked with for a service, and
 //! rmw_zenoh_cpp (no DDS) puts it in a service's liveliness token.
 
-use crate::msg::{
-    DEFINITIONS, RCL_INTERFACES_MSGS, RMW_DDS_COMMON_MSGS, SIMULATION_INTERFACES_MSGS,
-    ServiceDefinition, TYPE_DESCRIPTION_INTERFACES_MSGS,
-};
+use crate::msg::{ServiceDefinition, all_definitions};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::{BTreeMap, BTreeSet};
@@ -67,7 +64,7 @@ pub enum TypeHashError {
     },
     /// A type used or asked for that has no definition here.
     #[error(
-        "no definition of {name}: known are the types in msg::DEFINITIONS, msg::SIMULATION_INTERFACES_MSGS, msg::RCL_INTERFACES_MSGS, msg::RMW_DDS_COMMON_MSGS, msg::TYPE_DESCRIPTION_INTERFACES_MSGS and service_msgs/msg/ServiceEventInfo"
+        "no definition of {name}: known are the types of msg::all_definitions() and service_msgs/msg/ServiceEventInfo"
     )]
     UnknownType {
         /// `pkg/msg/Name`.
@@ -169,7 +166,7 @@ pub struct ServiceTypeHashes {
 }
 
 /// The type hash of message `pkg/Name` or `pkg/msg/Name` from the node's definitions
-/// ([`DEFINITIONS`], [`SIMULATION_INTERFACES_MSGS`], [`RCL_INTERFACES_MSGS`]).
+/// ([`all_definitions`]).
 pub fn message_type_hash(name: &str) -> Result<String, TypeHashError> {
     let (types, type_name) = Interfaces::for_message(name, &project_definition)?;
     Ok(types.hash(&type_name))
@@ -205,17 +202,10 @@ pub fn service_type_description<S: ServiceDefinition>() -> Result<TypeDescriptio
 type Lookup<'a> = &'a dyn Fn(&str) -> Option<String>;
 
 /// The `.msg` text of `pkg/Name` (or `pkg/msg/Name`) among the node's definitions:
-/// [`DEFINITIONS`], [`SIMULATION_INTERFACES_MSGS`], [`RCL_INTERFACES_MSGS`],
-/// [`RMW_DDS_COMMON_MSGS`], [`TYPE_DESCRIPTION_INTERFACES_MSGS`] and
-/// `service_msgs/ServiceEventInfo`.
+/// [`all_definitions`] and `service_msgs/ServiceEventInfo`.
 pub fn node_definition(name: &str) -> Option<&'static str> {
     let name = name.replace("/msg/", "/");
-    DEFINITIONS
-        .iter()
-        .chain(SIMULATION_INTERFACES_MSGS)
-        .chain(RCL_INTERFACES_MSGS)
-        .chain(RMW_DDS_COMMON_MSGS)
-        .chain(TYPE_DESCRIPTION_INTERFACES_MSGS)
+    all_definitions()
         .chain(std::iter::once(&SERVICE_EVENT_INFO))
         .find(|(n, _)| *n == name)
         .map(|(_, text)| *text)

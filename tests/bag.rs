@@ -67,6 +67,7 @@ fn an_offline_bag_is_the_run_for_third_party_readers() {
     ] {
         assert_eq!(types.get(topic).and_then(Json::as_str), Some(ty), "{topic}");
         // The type's RIHS01 hash where rosbag2 keeps it: metadata.yaml and the MCAP channel.
+        // (That it is rosidl's hash is tests/type_hash.rs's; here, that it reaches the bag.)
         let hash = blade_dynamics::type_hash::message_type_hash(ty).unwrap();
         for place in ["metadata", "mcap"] {
             assert_eq!(

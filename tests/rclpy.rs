@@ -216,8 +216,8 @@ fn rclpy_sees_the_node_its_topics_with_one_type_each_and_its_services() {
         }
     }
     // 13 topics (the command topics have a reader, the rest a writer), 17 services of two
-    // endpoints each, and ros_discovery_info's writer and reader (of this node and the peer).
-    assert!(checked >= 13 + 2 * 17 + 2, "{checked} endpoints checked");
+    // endpoints each, and the node's participant's ros_discovery_info writer.
+    assert_eq!(checked, 13 + 2 * 17 + 1, "endpoints checked");
 }
 
 /// `joint_states`, `contact_wrench`, `/clock`, `state` and `state_batch` at 100 Hz: complete,

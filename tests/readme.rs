@@ -82,6 +82,12 @@ fn readme_commands() -> Vec<String> {
 fn every_readme_command_runs_as_written_on_a_fresh_clone() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let commands = readme_commands();
+    // The offline commands write under out/: here in a directory of their own, which has the
+    // project's launch_scripts/ and config/, so that a user's out/ is left alone.
+    let work = tempfile::tempdir().unwrap();
+    for dir in ["launch_scripts", "config"] {
+        std::os::unix::fs::symlink(root.join(dir), work.path().join(dir)).unwrap();
+    }
     let (mut ros2, mut ran) = (0, 0);
     for c in &commands {
         if c.starts_with("ros2 ") {
@@ -116,7 +122,7 @@ fn every_readme_command_runs_as_written_on_a_fresh_clone() {
         {
             let out = Command::new("bash")
                 .args(["-c", c])
-                .current_dir(root)
+                .current_dir(work.path())
                 .env("BLADE_SIM", env!("CARGO_BIN_EXE_blade_sim"))
                 .output()
                 .expect("bash runs");

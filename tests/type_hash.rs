@@ -1,5 +1,7 @@
 //! The type hashes and type descriptions of `blade_dynamics::type_hash` against the ones rosidl
-//! generated, for every message type the node knows and every service it serves: the JSON
+//! generated, for every message type the node knows and every service it serves (but
+//! `GetTypeDescription`, crate-private, whose endpoints' hashes `tests/rclpy.rs` compares with
+//! rosidl's over the wire): the JSON
 //! that rosidl_generator_type_description writes to `<prefix>/share/<pkg>/<msg|srv>/<Name>.json`,
 //! found through `AMENT_PREFIX_PATH` (the venv for the standard packages, the colcon workspace
 //! for `blade_dynamics` and `simulation_interfaces`):
@@ -67,14 +69,7 @@ fn generated_hash<'a>(json: &'a Value, type_name: &str) -> &'a str {
 
 #[test]
 fn every_message_hash_and_description_is_rosidls() {
-    let names: Vec<&str> = msg::DEFINITIONS
-        .iter()
-        .chain(msg::SIMULATION_INTERFACES_MSGS)
-        .chain(msg::RCL_INTERFACES_MSGS)
-        .chain(msg::RMW_DDS_COMMON_MSGS)
-        .chain(msg::TYPE_DESCRIPTION_INTERFACES_MSGS)
-        .map(|(name, _)| *name)
-        .collect();
+    let names: Vec<&str> = msg::all_definitions().map(|(name, _)| *name).collect();
     let mut wrong = Vec::new();
     for name in &names {
         let (package, short) = name.split_once('/').expect("pkg/Name");

@@ -1373,6 +1373,10 @@ enum ReplyReader {
 /// writer's HEARTBEAT to a new reader goes out as it matches it, before any ACKNACK of the reader
 /// is handled, so once the reader has acknowledged, the first HEARTBEAT it sees was built before
 /// this reply was written. Costs a fresh client one round trip (Fast DDS answers after 5 ms).
+/// Left: Cyclone also sends an ACKNACK before it has seen any HEARTBEAT; to a reply writer that
+/// has never written (`last_seq` 0) rustdds sends no HEARTBEAT in answer, so a periodic one sent
+/// between this reply's write and its DATA could still be that reader's first (not seen in
+/// 8000 calls of the Cyclone test).
 ///
 /// `client` is the request id's GUID. A Fast DDS client (rmw_fastrtps_cpp) puts its reply
 /// reader's GUID there: that reader, exactly, must be matched. Other clients give their request

@@ -145,7 +145,13 @@ def graph(node, seconds):
                         "kind": kind, "type": i.topic_type, "hash": str(i.topic_type_hash),
                         "node": i.node_name, "namespace": i.node_namespace})
     # The DDS topics of the services (rq/<service>Request, rr/<service>Reply) and the graph's
-    # own (ros_discovery_info), by their DDS names: what `ros2 topic info -v` does not list.
+    # own (ros_discovery_info: no node's, so the node's participant is told by the GID prefix
+    # of its other endpoints), by their DDS names: what `ros2 topic info -v` does not list.
+    node_prefixes = set()
+    for name in topics:
+        for i in node.get_publishers_info_by_topic(name):
+            if i.node_name == NODE:
+                node_prefixes.add(bytes(i.endpoint_gid[:12]))
     for name in list(services) + ["ros_discovery_info"]:
         dds = ([f"rq{name}Request", f"rr{name}Reply"] if name.startswith("/")
                else [name])
@@ -153,7 +159,7 @@ def graph(node, seconds):
             for kind, infos in (("pub", node.get_publishers_info_by_topic(d, no_mangle=True)),
                                 ("sub", node.get_subscriptions_info_by_topic(d, no_mangle=True))):
                 for i in infos:
-                    if i.node_name in (NODE, "_CREATED_BY_BARE_DDS_APP_") or d == "ros_discovery_info":
+                    if i.node_name == NODE or bytes(i.endpoint_gid[:12]) in node_prefixes:
                         hashes.setdefault(d, []).append({
                             "kind": kind, "type": i.topic_type, "hash": str(i.topic_type_hash),
                             "node": i.node_name, "namespace": i.node_namespace})
