@@ -4,17 +4,23 @@
 #   launch_scripts/run_tests.sh
 #
 # First installs or finds what the tests need (setup_ros.sh: Debian packages, Rust components,
-# the project's venv with ROS 2 Kilted rclpy, the Cyclone DDS peer and the bag readers, and a
-# colcon workspace with our messages), then formatting, lints (warnings are errors),
+# and, while cargo works, the project's venv with ROS 2 Kilted rclpy, the Cyclone DDS peer and
+# the bag readers, and a colcon workspace with our messages), then formatting, lints (warnings are errors),
 # documentation (warnings are errors), and the whole test suite in release mode, inside a
 # private loopback-only network namespace (netns.sh), so that no test can send a packet off
 # this machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-echo "== setup (launch_scripts/setup_ros.sh)"
-launch_scripts/setup_ros.sh
-# shellcheck disable=SC1091
-. launch_scripts/ros_env.sh
+echo "== setup (launch_scripts/setup_ros.sh): Debian packages and Rust components now; the venv and the colcon workspace beside the build below"
+launch_scripts/setup_ros.sh --system
+# The Python side (pip and colcon: about a minute and a half on a fresh machine, much of it
+# downloading) runs while cargo builds; the tests wait for it (ros_env.sh needs it).
+setup_log=$(mktemp)
+launch_scripts/setup_ros.sh --python >"$setup_log" 2>&1 &
+setup_pid=$!
+log=
+# A check that fails below ends the script: the setup is not left running.
+trap 'kill "$setup_pid" 2>/dev/null || true; rm -f "$setup_log" ${log:+"$log"}' EXIT
 echo "== cargo fetch (every crate the workspace needs, the vendored crates' dev-dependencies too: the tests build inside a network namespace that reaches no registry)"
 cargo fetch --quiet --target "$(rustc -vV | sed -n 's/^host: //p')"
 echo "== cargo fmt --check"
@@ -28,9 +34,19 @@ echo "== cargo clippy --all-targets -D warnings"
 cargo clippy --release --all-targets -- -D warnings
 echo "== cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet
+echo "== cargo test --release: the build"
+cargo test --release --lib --bins --tests --examples --no-run
+echo "== setup (launch_scripts/setup_ros.sh --python), waited for"
+if ! wait "$setup_pid"; then
+  cat "$setup_log" >&2
+  echo "run_tests: launch_scripts/setup_ros.sh --python failed (its output above)" >&2
+  exit 1
+fi
+cat "$setup_log" >&2
+# shellcheck disable=SC1091
+. launch_scripts/ros_env.sh
 echo "== cargo test --release (private network namespace)"
 log=$(mktemp)
-trap 'rm -f "$log"' EXIT
 status=0
 # Benches are type-checked by clippy above and run with `cargo bench`; not linking seven
 # release bench binaries here saves CI a minute or more.

@@ -4,6 +4,8 @@
 # run that finds everything in place takes about a second.
 #
 #   launch_scripts/setup_ros.sh            # then: . launch_scripts/ros_env.sh
+#   launch_scripts/setup_ros.sh --system   # steps 1 and 2 only (what a cargo build needs)
+#   launch_scripts/setup_ros.sh --python   # steps 3 to 5 only (what the tests' peers need)
 #
 # What it does:
 #   1. Debian packages, if missing: iproute2 + util-linux (the private network namespace),
@@ -25,7 +27,14 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 venv=${BLADE_VENV:-$root/target/ros-venv}
 ws=${BLADE_ROS_WS:-$root/target/ros_ws}
 say() { echo "setup_ros: $*" >&2; }
+case "${1:-}" in
+  "") system=1 python=1 ;;
+  --system) system=1 python= ;;
+  --python) system= python=1 ;;
+  *) say "unknown option '$1': allowed are --system, --python, or none (both)"; exit 2 ;;
+esac
 
+if [[ -n $system ]]; then
 # 1. Debian packages.
 need=()
 command -v ip >/dev/null || need+=(iproute2)
@@ -56,6 +65,8 @@ for c in rustfmt clippy; do
 done
 cargo fmt --version >/dev/null 2>&1 || { say "rustfmt is missing and could not be added"; exit 2; }
 cargo clippy --version >/dev/null 2>&1 || { say "clippy is missing and could not be added"; exit 2; }
+fi
+[[ -n $python ]] || { say "ready: Debian packages and Rust components"; exit 0; }
 
 # 3. The venv, re-made when the requirements change.
 req=$root/launch_scripts/requirements-ros.txt

@@ -551,6 +551,27 @@ fn a_frozen_subscriber_costs_a_healthy_one_nothing() {
     );
 }
 
+/// Runs `tests/wire/message_lost_peer.py MODE SECONDS` (rclpy on Fast DDS) against the node
+/// publishing at 1 kHz.
+fn message_lost_peer(
+    mode: &str,
+    seconds: f64,
+    domain: u16,
+    env: &[(&str, &str)],
+) -> (Json, String) {
+    common::require_python("rclpy, rmw_fastrtps_cpp, blade_dynamics.msg");
+    let mut env = env.to_vec();
+    env.push(("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"));
+    node_and_python(
+        &["-p publish_rate:=1000.0"],
+        "tests/wire/message_lost_peer.py",
+        mode,
+        seconds,
+        domain,
+        &env,
+    )
+}
+
 /// The message_lost event of `ros2 topic echo`, from rclpy on Fast DDS
 /// (`tests/wire/message_lost_peer.py`: `SubscriptionEventCallbacks(message_lost=...)` with
 /// echo's QoS) at 1 kHz: a fresh participant per join, 5 joins in turn on each of
@@ -563,18 +584,7 @@ fn late_and_repeated_joiners_are_told_of_no_lost_message() {
         return;
     }
     let _dds = exclusive();
-    common::require_python("rclpy, rmw_fastrtps_cpp, blade_dynamics.msg");
-    let (out, log) = node_and_python(
-        &["-p publish_rate:=1000.0"],
-        "tests/wire/message_lost_peer.py",
-        "fresh",
-        10.0,
-        50,
-        &[
-            ("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp"),
-            ("LOST_RUNS", "5"),
-        ],
-    );
+    let (out, log) = message_lost_peer("fresh", 10.0, 50, &[("LOST_RUNS", "5")]);
     for topic in ["joint_states", "clock", "state"] {
         let t = &out["topics"][topic];
         assert_eq!(
@@ -596,15 +606,7 @@ fn a_steady_1_khz_stream_loses_no_message() {
         return;
     }
     let _dds = exclusive();
-    common::require_python("rclpy, rmw_fastrtps_cpp, blade_dynamics.msg");
-    let (out, log) = node_and_python(
-        &["-p publish_rate:=1000.0"],
-        "tests/wire/message_lost_peer.py",
-        "stream",
-        5.0,
-        51,
-        &[("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")],
-    );
+    let (out, log) = message_lost_peer("stream", 5.0, 51, &[]);
     for topic in ["joint_states", "clock", "state"] {
         let t = &out["topics"][topic];
         assert!(
