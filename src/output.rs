@@ -1,6 +1,7 @@
 //! Files of `blade_sim`: the time-series CSV of `run` (written, and read back into an
 //! [`analysis::Record`](crate::analysis::Record) for `analyze`), and the small CSV tables and
-//! text files of the analyses. A shell, not physics: it owns the files and writes each to a
+//! text files of the analyses, and the bounded read of a parameters file (`read_parameters`,
+//! for both binaries). A shell, not physics: it owns the files and writes each to a
 //! `.part` file that is renamed on success, so an interrupted or failed run leaves no truncated
 //! file behind.
 
@@ -392,4 +393,32 @@ pub fn parameters_file(params: &crate::config::Parameters) -> String {
         env!("CARGO_PKG_VERSION"),
         params.to_yaml("/**")
     )
+}
+
+/// Reads a parameters file's text from `reader` (the core only parses it, `config`): at most
+/// [`crate::config::MAX_PARAMETERS_FILE_BYTES`] + 1
+/// bytes are read, so that an endless input (`/dev/zero`) or a huge file is refused after
+/// 1 MiB instead of read whole. Errors: `FileTooLarge` past the limit, `InvalidData` for text
+/// that is not UTF-8; the caller adds the file's name.
+pub fn read_parameters(reader: impl std::io::Read) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    reader
+        .take(crate::config::MAX_PARAMETERS_FILE_BYTES as u64 + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() > crate::config::MAX_PARAMETERS_FILE_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::FileTooLarge,
+            crate::config::yaml::too_large(crate::config::MAX_PARAMETERS_FILE_BYTES as u64, true),
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "not UTF-8 text (byte {} is not part of a UTF-8 character)",
+                e.utf8_error().valid_up_to()
+            ),
+        )
+    })
 }

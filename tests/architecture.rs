@@ -5,8 +5,11 @@
 //! | --- | --- |
 //! | core | `model`, `integrator`, `config` |
 //! | session | `session` |
-//! | analysis and storage | `analysis`, `summary`, `output`, `bag`, `msg`, `report` |
+//! | analysis and storage | `msg`, `type_hash`, `topics`, `summary`, `analysis`, `output`, `bag`, `report` (in this order) |
 //! | shells | `node`, the binaries |
+//!
+//! Inside the storage layer a module imports only those before it in [`STORAGE_ORDER`]; core
+//! and session do no I/O (no files, clocks, threads, processes, sockets or tokio).
 
 use std::path::{Path, PathBuf};
 
@@ -23,6 +26,34 @@ fn layer(module: &str) -> Option<u8> {
 }
 
 const LAYER_NAMES: [&str; 4] = ["core", "session", "analysis and storage", "shells"];
+
+/// The analysis and storage modules, each using only those before it (`docs/ARCHITECTURE.md`):
+/// the message layouts, their hashes, what a run publishes, the summary, the analysis, CSV,
+/// bags, and the reports on top.
+const STORAGE_ORDER: [&str; 8] = [
+    "msg",
+    "type_hash",
+    "topics",
+    "summary",
+    "analysis",
+    "output",
+    "bag",
+    "report",
+];
+
+/// What core and session sources may not name (in code): I/O, clocks, threads, processes and
+/// the async runtime.
+const NO_IO: [&str; 9] = [
+    "std::fs",
+    "std::io",
+    "std::net",
+    "std::process",
+    "std::thread",
+    "std::env",
+    "Instant",
+    "SystemTime",
+    "tokio",
+];
 
 fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -80,6 +111,15 @@ fn no_module_imports_from_a_layer_above_its_own() {
         checked += 1;
         let text = std::fs::read_to_string(file).unwrap();
         for (line, used) in imports(&text) {
+            let rank = |m: &str| STORAGE_ORDER.iter().position(|s| *s == m);
+            if let (2, Some(mine), Some(theirs)) = (own, rank(module), rank(&used))
+                && theirs > mine
+            {
+                violations.push(format!(
+                    "src/{}:{line}: `{module}` uses `crate::{used}`, which comes after it in the storage layer's order ({STORAGE_ORDER:?})",
+                    rel.display()
+                ));
+            }
             match layer(&used) {
                 Some(l) if l > own => violations.push(format!(
                     "src/{}:{line}: `{module}` ({}) uses `crate::{used}` ({})",
@@ -97,6 +137,62 @@ fn no_module_imports_from_a_layer_above_its_own() {
     }
     assert!(checked > 40, "only {checked} sources checked");
     assert!(violations.is_empty(), "{}", violations.join("\n"));
+}
+
+/// Core and session do no I/O, read no clock, start no thread (`docs/ARCHITECTURE.md`).
+#[test]
+fn core_and_session_do_no_io() {
+    let mut files = Vec::new();
+    for m in ["model", "integrator", "config", "session"] {
+        let dir = Path::new(ROOT).join("src").join(m);
+        if dir.is_dir() {
+            sources(&dir, &mut files);
+        } else {
+            files.push(Path::new(ROOT).join(format!("src/{m}.rs")));
+        }
+    }
+    assert!(files.len() > 10, "{} sources", files.len());
+    let mut found = Vec::new();
+    for file in &files {
+        let text = std::fs::read_to_string(file).unwrap();
+        for (n, hit) in io_uses(&text) {
+            found.push(format!("{}:{n}: {hit}", file.display()));
+        }
+    }
+    assert!(
+        found.is_empty(),
+        "I/O in core or session:\n{}",
+        found.join("\n")
+    );
+}
+
+/// The names of [`NO_IO`] a source uses in code (not in comments), with their line numbers.
+fn io_uses(text: &str) -> Vec<(usize, &'static str)> {
+    let mut found = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let code = line.split("//").next().unwrap_or("");
+        for name in NO_IO {
+            let whole_word = code.match_indices(name).any(|(i, _)| {
+                let before = code[..i].chars().next_back();
+                let after = code[i + name.len()..].chars().next();
+                !before.is_some_and(|c| c.is_alphanumeric() || c == '_')
+                    && !after.is_some_and(|c| c.is_alphanumeric() || c == '_')
+            });
+            if whole_word {
+                found.push((n + 1, name));
+            }
+        }
+    }
+    found
+}
+
+/// The I/O scan finds what it looks for, in code only.
+#[test]
+fn the_io_scan_sees_code_but_not_comments_or_longer_names() {
+    let found = io_uses(
+        "use std::fs;\n// Instant in a comment\nlet t = Instant::now();\nlet InstantRate = 1;",
+    );
+    assert_eq!(found, [(1, "std::fs"), (3, "Instant")]);
 }
 
 #[test]

@@ -1071,7 +1071,8 @@ fn a_file_larger_than_the_limit_is_refused_before_it_is_parsed() {
 /// the limit and one byte from an endless input.
 #[test]
 fn reading_stops_one_byte_past_the_limit() {
-    use blade_dynamics::config::{MAX_PARAMETERS_FILE_BYTES, read_parameters};
+    use blade_dynamics::config::MAX_PARAMETERS_FILE_BYTES;
+    use blade_dynamics::output::read_parameters;
     struct Endless(usize);
     impl std::io::Read for Endless {
         fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {

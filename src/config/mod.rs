@@ -13,7 +13,7 @@ pub mod yaml;
 pub use error::{ConfigError, ConfigErrors, MAX_LISTED_ERRORS};
 pub use spec::{MAX_BAG_COMPONENT, MAX_BAG_PATH, ParamSpec, Rule, bag_path_problem};
 pub use value::{DiscProfile, ParamType, SHOWN_CHARS, Value, cut, shown, shown_name, shown_number};
-pub use yaml::{MAX_PARAMETERS_FILE_BYTES, read_parameters};
+pub use yaml::MAX_PARAMETERS_FILE_BYTES;
 
 use crate::integrator::IntegrationSettings;
 use crate::model::{BladeDamper, DiscMotion, Drive, Excitation, Jenkins, Oscillator, PhaseForm};

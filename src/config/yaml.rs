@@ -32,33 +32,6 @@ pub fn too_large(size: u64, at_least: bool) -> String {
     )
 }
 
-/// Reads a parameters file's text from `reader`: at most [`MAX_PARAMETERS_FILE_BYTES`] + 1
-/// bytes are read, so that an endless input (`/dev/zero`) or a huge file is refused after
-/// 1 MiB instead of read whole. Errors: `FileTooLarge` past the limit, `InvalidData` for text
-/// that is not UTF-8; the caller adds the file's name.
-pub fn read_parameters(reader: impl std::io::Read) -> std::io::Result<String> {
-    use std::io::Read;
-    let mut bytes = Vec::new();
-    reader
-        .take(MAX_PARAMETERS_FILE_BYTES as u64 + 1)
-        .read_to_end(&mut bytes)?;
-    if bytes.len() > MAX_PARAMETERS_FILE_BYTES {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::FileTooLarge,
-            too_large(MAX_PARAMETERS_FILE_BYTES as u64, true),
-        ));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            format!(
-                "not UTF-8 text (byte {} is not part of a UTF-8 character)",
-                e.utf8_error().valid_up_to()
-            ),
-        )
-    })
-}
-
 /// What one pass over a file's YAML events found: the line of its first alias (`*name`) and
 /// of its second document, if any. A parameters file has no use for aliases, and expanding
 /// them is how a few hundred bytes of YAML become gigabytes ("billion laughs"): they are

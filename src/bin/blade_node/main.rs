@@ -122,7 +122,7 @@ fn main() -> ExitCode {
     let mut cfg = match NodeConfig::from_args(
         args,
         |v| std::env::var(v).ok(),
-        |f| std::fs::File::open(f).and_then(blade_dynamics::config::read_parameters),
+        |f| std::fs::File::open(f).and_then(blade_dynamics::output::read_parameters),
     ) {
         Ok(c) => c,
         Err(e) => {

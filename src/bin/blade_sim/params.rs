@@ -4,7 +4,7 @@
 use crate::CliError;
 use blade_dynamics::config::yaml::too_large;
 use blade_dynamics::config::{
-    ConfigError, ConfigErrors, MAX_PARAMETERS_FILE_BYTES, Parameters, Value, read_parameters,
+    ConfigError, ConfigErrors, MAX_PARAMETERS_FILE_BYTES, Parameters, Value,
 };
 use std::path::{Path, PathBuf};
 
@@ -71,7 +71,7 @@ pub fn read_parameters_file(path: &Path) -> Result<String, ConfigError> {
     {
         return Err(error(too_large(m.len(), false)));
     }
-    read_parameters(file).map_err(|e| match e.kind() {
+    blade_dynamics::output::read_parameters(file).map_err(|e| match e.kind() {
         std::io::ErrorKind::FileTooLarge | std::io::ErrorKind::InvalidData => error(e.to_string()),
         _ => error(format!("cannot read: {e}")),
     })
