@@ -82,14 +82,17 @@ impl Rec {
     fn start(
         self,
         cmd: &runner::CommandSender,
-    ) -> Option<(tempfile::TempDir, blade_dynamics::node::recorder::Recorder)> {
+    ) -> Option<(
+        tempfile::TempDir,
+        blade_dynamics::node::recorder::BagRecorder,
+    )> {
         if self == Rec::Off {
             return None;
         }
         let dir = tempfile::tempdir().expect("temp dir");
         let topics = blade_dynamics::bag::node_topics(blade_dynamics::bag::root_namespace);
         let (rec, sink) =
-            recorder::Recorder::start(&dir.path().join("bag"), topics, None).expect("bag");
+            recorder::BagRecorder::start(&dir.path().join("bag"), topics, None).expect("bag");
         let (reply, _) = tokio::sync::oneshot::channel();
         cmd.send_waiting(Command::StartRecording {
             sink,

@@ -195,6 +195,50 @@ fn the_io_scan_sees_code_but_not_comments_or_longer_names() {
     assert_eq!(found, [(1, "std::fs"), (3, "Instant")]);
 }
 
+/// No two public types (structs, enums, traits, type aliases) of the crate share a name, so
+/// that a user reading `Peak` or `Recorder` knows which one is meant (issue 21: there were
+/// three `Peak`s).
+#[test]
+fn no_two_public_types_share_a_name() {
+    let mut files = Vec::new();
+    sources(&Path::new(ROOT).join("src"), &mut files);
+    let mut seen: std::collections::BTreeMap<String, Vec<String>> = Default::default();
+    for file in &files {
+        let text = std::fs::read_to_string(file).unwrap();
+        for (n, line) in text.lines().enumerate() {
+            let mut words = line.split_whitespace();
+            if words.next() != Some("pub") {
+                continue;
+            }
+            let (Some(kind), Some(name)) = (words.next(), words.next()) else {
+                continue;
+            };
+            if ["struct", "enum", "trait", "type"].contains(&kind) {
+                let name: String = name
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect();
+                if name.is_empty() {
+                    continue; // a macro's `$name`
+                }
+                let at = format!("{}:{}", file.strip_prefix(ROOT).unwrap().display(), n + 1);
+                seen.entry(name).or_default().push(at);
+            }
+        }
+    }
+    assert!(seen.len() > 100, "{} public types", seen.len());
+    let shared: Vec<String> = seen
+        .iter()
+        .filter(|(_, at)| at.len() > 1)
+        .map(|(name, at)| format!("{name}: {}", at.join(", ")))
+        .collect();
+    assert!(
+        shared.is_empty(),
+        "public types sharing a name:\n{}",
+        shared.join("\n")
+    );
+}
+
 #[test]
 fn every_top_level_module_has_a_layer() {
     let lib = std::fs::read_to_string(Path::new(ROOT).join("src/lib.rs")).unwrap();

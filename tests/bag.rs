@@ -283,7 +283,7 @@ fn record_runner(
         ])
         .unwrap();
     let topics = blade_dynamics::bag::node_topics(blade_dynamics::bag::root_namespace);
-    let (rec, sink) = recorder::Recorder::start(bag, topics, None).unwrap();
+    let (rec, sink) = recorder::BagRecorder::start(bag, topics, None).unwrap();
     let (cmd, queue) = runner::command_queue();
     let (reply, _) = tokio::sync::oneshot::channel();
     cmd.send_waiting(runner::Command::StartRecording {
@@ -465,7 +465,7 @@ fn the_node_and_the_offline_recording_write_the_same_messages() {
         );
         // The node: the recording is queued before the thread starts, as `--record` does.
         let topics = blade_dynamics::bag::node_topics(blade_dynamics::bag::root_namespace);
-        let (rec, sink) = recorder::Recorder::start(&node_bag, topics, None).unwrap();
+        let (rec, sink) = recorder::BagRecorder::start(&node_bag, topics, None).unwrap();
         let (cmd, queue) = runner::command_queue();
         let (reply, _) = tokio::sync::oneshot::channel();
         cmd.send_waiting(runner::Command::StartRecording {

@@ -910,7 +910,7 @@ pub struct DesignRequest {
 
 /// The resonant peak at one design point.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Peak {
+pub struct ResonantPeak {
     /// Largest blade fundamental on the curve (m), refined ([`resonant_peak`]).
     pub amplitude: f64,
     /// Its excitation frequency (rad/s).
@@ -942,7 +942,7 @@ pub struct DesignPoint {
     /// Linked parameters' values.
     pub linked: Vec<(String, f64)>,
     /// The peak, or why there is none.
-    pub peak: Result<Peak, String>,
+    pub peak: Result<ResonantPeak, String>,
     /// The time-domain spot check at the peak's frequency, if made.
     pub check: Option<Checked>,
 }
@@ -984,7 +984,7 @@ pub fn check_design(
 fn peak_of(
     p: &crate::config::Parameters,
     request: &DesignRequest,
-) -> Result<(Peak, SweepKind), ForcedError> {
+) -> Result<(ResonantPeak, SweepKind), ForcedError> {
     let clock = Instant::now();
     let model = p.model();
     let force = p.excitation.amplitude;
@@ -1007,7 +1007,7 @@ fn peak_of(
         .ok()
         .flatten();
     Ok((
-        Peak {
+        ResonantPeak {
             amplitude,
             omega,
             swept: kind.swept(omega),

@@ -39,14 +39,8 @@ pub fn reduction_rate(undamped: f64, damped: f64) -> f64 {
     }
 }
 
-/// A peak value and when it occurred.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Peak {
-    /// max |y| (m).
-    pub value: f64,
-    /// Time (s).
-    pub time: f64,
-}
+/// A peak: the largest |y| (m) and when it occurred (s), as the run summary has it.
+pub use crate::summary::Peak;
 
 /// Settings of the companion metrics.
 #[derive(Debug, Clone, Copy, PartialEq)]

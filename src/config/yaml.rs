@@ -7,8 +7,8 @@
 //!       mass: 0.5           # nested groups or dotted keys (blade.mass: 0.5) alike
 //! ```
 //!
-//! The text is parsed here, and read from any reader by [`read_parameters`]; opening the file
-//! is the caller's business. A parameters file is at most [`MAX_PARAMETERS_FILE_BYTES`] long,
+//! The text is parsed here; reading it (bounded, `output::read_parameters`) and opening the
+//! file are the shells' business: the core does no I/O. A parameters file is at most [`MAX_PARAMETERS_FILE_BYTES`] long,
 //! one YAML document of printable characters, without aliases: each is checked before the
 //! YAML is loaded, since a loaded document takes about a hundred times its text.
 

@@ -32,12 +32,12 @@ pub struct Finished {
 }
 
 /// A recording thread.
-pub struct Recorder {
+pub struct BagRecorder {
     dir: PathBuf,
     thread: std::thread::JoinHandle<Finished>,
 }
 
-impl Recorder {
+impl BagRecorder {
     /// Creates the bag (errors here mean nothing was started) and its thread; the sink goes to
     /// the simulation thread.
     /// `size_limit`: see [`BagWriter::with_size_limit`]; reaching it ends the recording

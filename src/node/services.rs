@@ -21,7 +21,7 @@ use super::msg::{
     SimulatorFeatures, TriggerResponse,
 };
 use super::owner::ParameterOwner;
-use super::recorder::Recorder;
+use super::recorder::BagRecorder;
 use super::runner::{Command, CommandSender, Reply};
 use crate::bag::Topic;
 use crate::config::Parameters;
@@ -76,7 +76,7 @@ pub struct Controller {
     commands: CommandSender,
     params: Arc<ParameterOwner>,
     topics: Vec<Topic>,
-    recorder: Option<Recorder>,
+    recorder: Option<BagRecorder>,
     /// Reset and paused, with no step since (SetSimulationState STOPPED).
     stopped: bool,
     /// The node's fully qualified name.
@@ -178,7 +178,7 @@ impl Controller {
         let dir = Self::next_bag_dir(&self.record_dir, &p, &self.fqn);
         let limit = Self::recording_limit(&p, self.recorded)?;
         let (recorder, sink) = crate::bag::confined(&self.record_dir, &dir)
-            .and_then(|()| Recorder::start(&dir, self.topics.clone(), limit))
+            .and_then(|()| BagRecorder::start(&dir, self.topics.clone(), limit))
             .map_err(|e| format!("cannot record to {}: {e}", dir.display()))?;
         self.recorder = Some(recorder);
         let (reply, rx) = oneshot::channel();
@@ -295,7 +295,7 @@ impl Controller {
 
     /// Notices a recorder that ended by itself (a write error) and reports it.
     pub fn poll_recorder(&mut self) {
-        if self.recorder.as_ref().is_some_and(Recorder::is_finished)
+        if self.recorder.as_ref().is_some_and(BagRecorder::is_finished)
             && let Some(r) = self.recorder.take()
         {
             let f = r.join();

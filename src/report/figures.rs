@@ -2,7 +2,9 @@
 //! the CSV behind each: every plotted point, in long form (`panel, series, x, y`, with the
 //! axis quantities and units in the header).
 
-use super::plot::{Figure, Legend, Panel, PlotError, Rule, Series, Stroke, colour, decimate};
+use super::plot::{
+    Figure, Legend, Panel, PlotError, ReferenceLine, Series, Stroke, colour, decimate,
+};
 use crate::analysis::hysteresis::HysteresisLoop;
 use crate::analysis::phase_portrait::PhasePortrait;
 use crate::analysis::record::Record;
@@ -283,7 +285,7 @@ pub fn steady_state_figure(cases: &[SteadyStateCase<'_>]) -> Figure {
         )
         .with(Series::line("", decimate(&pts, ENVELOPE_BUCKETS), colour::GREY).weight(0.6));
         for ((flag, col), t0) in FLAGS.iter().zip(c.t0) {
-            p.vertical.push(Rule::line(t0, *col, false));
+            p.vertical.push(ReferenceLine::line(t0, *col, false));
             // Legend entries for the rules.
             p.series.push(Series::line(
                 &format!("t₀ = {t0:.3} s (flag {flag})"),
@@ -300,8 +302,8 @@ pub fn steady_state_figure(cases: &[SteadyStateCase<'_>]) -> Figure {
             0.45,
         );
         for ((flag, col), t0) in FLAGS.iter().zip(c.t0) {
-            q.horizontal.push(Rule::line(*flag, *col, true));
-            q.vertical.push(Rule::line(t0, *col, false));
+            q.horizontal.push(ReferenceLine::line(*flag, *col, true));
+            q.vertical.push(ReferenceLine::line(t0, *col, false));
         }
         q.y_range = Some((0.990, 1.0008));
         q.legend = Legend::LowerRight;
@@ -335,10 +337,12 @@ pub fn steady_state_figure(cases: &[SteadyStateCase<'_>]) -> Figure {
             )
             .stroke(Stroke::Dashed),
         );
-        q.horizontal.push(Rule::line(FLAGS[0].0, FLAGS[0].1, true));
-        q.vertical.push(Rule::line(t_bis, colour::BLUE, false));
+        q.horizontal
+            .push(ReferenceLine::line(FLAGS[0].0, FLAGS[0].1, true));
         q.vertical
-            .push(Rule::line(c.linear_t0, colour::BLACK, true));
+            .push(ReferenceLine::line(t_bis, colour::BLUE, false));
+        q.vertical
+            .push(ReferenceLine::line(c.linear_t0, colour::BLACK, true));
         q.x_range = Some((lo, hi));
         q.y_range = Some((0.9975, 1.0003));
         q.legend = Legend::LowerRight;

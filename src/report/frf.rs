@@ -634,7 +634,7 @@ pub fn design_rows(sweep: &Sweep, design: &Design) -> (Vec<String>, Vec<Vec<Stri
 pub fn design_figure(sweep: &Sweep, design: &Design) -> Figure {
     let xs: Vec<f64> = design.points.iter().map(|d| d.value).collect();
     let (label, scale) = parameter_axis(&sweep.parameter, &xs);
-    let pick = |f: &dyn Fn(&crate::analysis::forced::Peak) -> f64| -> Vec<(f64, f64)> {
+    let pick = |f: &dyn Fn(&crate::analysis::forced::ResonantPeak) -> f64| -> Vec<(f64, f64)> {
         design
             .points
             .iter()

@@ -138,7 +138,7 @@ impl Series {
 
 /// A vertical or horizontal reference line with an optional label.
 #[derive(Debug, Clone)]
-pub struct Rule {
+pub struct ReferenceLine {
     /// Position in axis units.
     pub at: f64,
     /// Label drawn beside the line (empty: none).
@@ -149,7 +149,7 @@ pub struct Rule {
     pub dashed: bool,
 }
 
-impl Rule {
+impl ReferenceLine {
     /// An unlabelled line at `at`.
     pub fn line(at: f64, colour: RGBColor, dashed: bool) -> Self {
         Self {
@@ -190,9 +190,9 @@ pub struct Panel {
     /// Logarithmic y axis.
     pub log_y: bool,
     /// Vertical rules.
-    pub vertical: Vec<Rule>,
+    pub vertical: Vec<ReferenceLine>,
     /// Horizontal rules.
-    pub horizontal: Vec<Rule>,
+    pub horizontal: Vec<ReferenceLine>,
     /// Legend position.
     pub legend: Legend,
 }
