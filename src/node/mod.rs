@@ -356,22 +356,20 @@ async fn patiently<M: serde::Serialize>(
 
 fn publisher<M: RosMessage>(
     node: &mut Node,
-    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     name: &str,
 ) -> Result<Publisher<M>, StartError> {
-    let topic = topic::<M>(dp, cfg, name)?;
+    let topic = topic::<M>(node, cfg, name)?;
     node.create_publisher(&topic, None).map_err(dds)
 }
 
 /// A publisher whose last [`LATCHED_DEPTH`] messages late joiners get (transient local).
 fn latched_publisher<M: RosMessage>(
     node: &mut Node,
-    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     name: &str,
 ) -> Result<Publisher<M>, StartError> {
-    let topic = topic::<M>(dp, cfg, name)?;
+    let topic = topic::<M>(node, cfg, name)?;
     node.create_publisher(&topic, Some(latched_qos()))
         .map_err(dds)
 }
@@ -386,11 +384,10 @@ fn latched_qos() -> QosProfile {
 
 fn subscription<M: RosMessage>(
     node: &mut Node,
-    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     name: &str,
 ) -> Result<Subscription<M>, StartError> {
-    let topic = topic::<M>(dp, cfg, name)?;
+    let topic = topic::<M>(node, cfg, name)?;
     node.create_subscription(&topic, None).map_err(dds)
 }
 
@@ -425,8 +422,11 @@ impl NodeConfig {
     }
 }
 
+/// The node's topic `name` (remapped and made absolute, [`NodeConfig::resolve`]) of type `M`.
+/// ros2-client creates it with the type's RIHS01 hash in its USER_DATA, from the node's
+/// [`EndpointTypeHashes`] (vendor/ros2-client/PATCHES.md 1), which its readers and writers inherit.
 fn topic<M: RosMessage>(
-    dp: &rustdds::DomainParticipant,
+    node: &Node,
     cfg: &NodeConfig,
     name: &str,
 ) -> Result<rustdds::Topic, StartError> {
@@ -435,21 +435,8 @@ fn topic<M: RosMessage>(
         name: remapped.clone(),
         reason: format!("{e:?}"),
     })?;
-    // The topic is created here rather than by ros2-client so that its QoS carries the type's
-    // RIHS01 hash in USER_DATA (`typehash=RIHS01_...;`, as rmw announces it for every
-    // endpoint), which the node's readers and writers on it inherit.
-    let hash = type_hash::message_type_hash(&M::ros_type())
-        .map_err(|e| StartError::Dds(format!("type hash of {}: {e}", M::ros_type())))?;
-    let dds_qos = rustdds::QosPolicies::from(&qos())
-        .with_user_data(rustdds::policy::UserData::new(format!("typehash={hash};")));
-    let node_name = NodeName::new(&cfg.namespace, &cfg.name).map_err(dds)?;
-    dp.create_topic(
-        parsed.to_dds_name("rt", &node_name, ""),
-        M::type_name().dds_msg_type(),
-        &dds_qos,
-        rustdds::TopicKind::NoKey,
-    )
-    .map_err(dds)
+    node.create_topic(&parsed, M::type_name(), &qos())
+        .map_err(dds)
 }
 
 /// The RIHS01 type hash of every DDS type the node's endpoints carry, for ros2-client to put in
@@ -550,13 +537,13 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
 
     let dp = context.domain_participant();
     let publishers = Publishers {
-        state: publisher(&mut node, &dp, &cfg, "state")?,
-        joints: publisher(&mut node, &dp, &cfg, "joint_states")?,
-        wrench: publisher(&mut node, &dp, &cfg, "contact_wrench")?,
-        batch: publisher(&mut node, &dp, &cfg, "state_batch")?,
-        stats: publisher(&mut node, &dp, &cfg, "stats")?,
-        events: latched_publisher(&mut node, &dp, &cfg, "events")?,
-        clock: publisher(&mut node, &dp, &cfg, "/clock")?,
+        state: publisher(&mut node, &cfg, "state")?,
+        joints: publisher(&mut node, &cfg, "joint_states")?,
+        wrench: publisher(&mut node, &cfg, "contact_wrench")?,
+        batch: publisher(&mut node, &cfg, "state_batch")?,
+        stats: publisher(&mut node, &cfg, "stats")?,
+        events: latched_publisher(&mut node, &cfg, "events")?,
+        clock: publisher(&mut node, &cfg, "/clock")?,
     };
     // The node's writers whose readers' lag is watched (`reader_lag`).
     let watched: Vec<(String, rustdds::GUID)> = [
@@ -632,7 +619,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             "read-only (control.read_only): no command topics, no control services, parameter sets refused".into(),
         );
     } else {
-        subscribe_commands(&mut node, &dp, &cfg, &shared, &cmd_tx, &log_tx)?;
+        subscribe_commands(&mut node, &cfg, &shared, &cmd_tx, &log_tx)?;
     }
 
     let control_log = log_tx.clone();
@@ -890,19 +877,17 @@ const SIMULATION_STOP_PATIENCE: std::time::Duration = std::time::Duration::from_
 /// the owner's parameters.
 fn subscribe_commands(
     node: &mut Node,
-    dp: &rustdds::DomainParticipant,
     cfg: &NodeConfig,
     shared: &Arc<ParameterOwner>,
     cmd_tx: &runner::CommandSender,
     log_tx: &log::Log,
 ) -> Result<(), StartError> {
-    let speed_sub: Subscription<Float64> = subscription(node, dp, cfg, "disc_speed_cmd")?;
+    let speed_sub: Subscription<Float64> = subscription(node, cfg, "disc_speed_cmd")?;
     let speed_cmd_sub: Subscription<DiscSpeedCommand> =
-        subscription(node, dp, cfg, "disc_speed_command")?;
+        subscription(node, cfg, "disc_speed_command")?;
     let excitation_sub: Subscription<ExcitationCommand> =
-        subscription(node, dp, cfg, "excitation_cmd")?;
-    let amplitude_sub: Subscription<Float64> =
-        subscription(node, dp, cfg, "excitation_amplitude_cmd")?;
+        subscription(node, cfg, "excitation_cmd")?;
+    let amplitude_sub: Subscription<Float64> = subscription(node, cfg, "excitation_amplitude_cmd")?;
 
     // A flood of commands is throttled per topic and kind (`log`): 50 lines, then 20 a second.
     let report = |log_tx: log::Log, topic: &'static str| {
