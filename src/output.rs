@@ -39,11 +39,16 @@ pub struct CsvWriter {
 
 impl CsvWriter {
     /// Creates the file and writes the header row.
+    /// A header that cannot be written (a full disk) leaves no `.part` file.
     pub fn create(path: &Path) -> io::Result<Self> {
-        let part = path.with_extension("csv.part");
+        let part = part_path(path);
         let file = File::create(&part)?;
         let mut writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 20, file));
-        writer.write_record(CSV_COLUMNS)?;
+        if let Err(e) = writer.write_record(CSV_COLUMNS) {
+            drop(writer);
+            let _ = std::fs::remove_file(&part);
+            return Err(e.into());
+        }
         Ok(Self {
             writer,
             part,
@@ -308,12 +313,18 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
     })
 }
 
+/// The file an output is written to before it is renamed into place: `path` with `.part`
+/// added (`timeseries.csv.part`).
+pub fn part_path(path: &Path) -> PathBuf {
+    let mut part = path.as_os_str().to_owned();
+    part.push(".part");
+    PathBuf::from(part)
+}
+
 /// Writes `text` to `path` through a `.part` file renamed into place; on failure (a full
 /// disk) the partial file is removed and nothing is left at `path`'s `.part`.
 pub fn write_text(path: &Path, text: &str) -> io::Result<()> {
-    let mut part = path.as_os_str().to_owned();
-    part.push(".part");
-    let part = PathBuf::from(part);
+    let part = part_path(path);
     let written = std::fs::write(&part, text).and_then(|()| std::fs::rename(&part, path));
     if written.is_err() {
         let _ = std::fs::remove_file(&part);

@@ -144,7 +144,7 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
             Ok(w) => Some(w),
             Err(e) => {
                 written.remove(None, None);
-                return Err(at(&path.with_extension("csv.part"))(e));
+                return Err(at(&blade_dynamics::output::part_path(path))(e));
             }
         },
         None => None,
