@@ -8,7 +8,7 @@
 //!     --link damper.equivalent_mass=damper.mass+0.009 -p excitation.amplitude:=40 --out out/design
 //! ```
 
-use crate::params::{ParamArgs, parameters_or_exit};
+use crate::params::{ParamArgs, parameters_or_exit, write_parameters};
 use crate::progress::job_bar;
 use crate::ranges::{
     MAX_AFT_SAMPLES, MAX_FRF_POINTS, MAX_HARMONICS, MAX_POINT_TIME, MAX_SWEEP_POINTS, count, number,
@@ -25,9 +25,8 @@ use blade_dynamics::analysis::harmonic_balance::{
 };
 use blade_dynamics::analysis::sweep::Sweep;
 use blade_dynamics::config::{Parameters, Value, shown_number};
-use blade_dynamics::output::write_text;
 use blade_dynamics::report::frf::{frf_report, frf_rows, write_design, write_frf};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The design command's least points per curve: its peaks are refined by a parabola, and on
 /// the README's design curve 40 and 200 give optima 1e-5 apart.
@@ -194,12 +193,6 @@ fn print_csv((header, rows): (Vec<String>, Vec<Vec<String>>)) -> Result<(), CliE
         w.write_record(&r).map_err(fail)?;
     }
     w.flush().map_err(crate::console::stdout_error)
-}
-
-/// `parameters.yaml` of an output directory.
-fn write_parameters(dir: &Path, p: &Parameters) -> Result<(), CliError> {
-    let path = dir.join("parameters.yaml");
-    write_text(&path, &blade_dynamics::output::parameters_file(p)).map_err(at(&path))
 }
 
 /// Runs `blade_sim frf`.

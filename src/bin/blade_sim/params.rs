@@ -89,3 +89,11 @@ pub fn parameters_or_exit(
         ))
     })
 }
+
+/// Writes `parameters.yaml` (what the command ran with, as a parameters file) into an output
+/// directory.
+pub fn write_parameters(dir: &Path, p: &Parameters) -> Result<(), CliError> {
+    let path = dir.join("parameters.yaml");
+    blade_dynamics::output::write_text(&path, &blade_dynamics::output::parameters_file(p))
+        .map_err(crate::at(&path))
+}

@@ -7,7 +7,7 @@
 //! blade_sim sweep --param contact.coriolis --values true,false
 //! ```
 
-use crate::params::{ParamArgs, parameters_or_exit};
+use crate::params::{ParamArgs, parameters_or_exit, write_parameters};
 use crate::progress::job_bar;
 use crate::ranges::{MAX_SWEEP_POINTS, count, flag};
 use crate::{CliError, at};
@@ -16,7 +16,6 @@ use blade_dynamics::analysis::run::{AnalysisOptions, DEFAULT_ANALYSIS_DURATION};
 use blade_dynamics::analysis::steady_state::SearchMethod;
 use blade_dynamics::analysis::sweep::{Sweep, SweepPoint, run_sweep};
 use blade_dynamics::config::{Parameters, Value};
-use blade_dynamics::output::write_text;
 use blade_dynamics::report::sweep::{sweep_csv_text, write_sweep_csv, write_sweep_plots};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -138,12 +137,7 @@ pub fn sweep_command(args: &SweepArgs) -> Result<(), CliError> {
             let title = blade_dynamics::report::figures::parameter_axis(&sweep.parameter, &[]).0;
             let title = title.split(" (").next().unwrap_or(&title).to_string();
             write_sweep_plots(dir, "sweep", &title, &sweep, &points)?;
-            let params_path = dir.join("parameters.yaml");
-            write_text(
-                &params_path,
-                &blade_dynamics::output::parameters_file(&base),
-            )
-            .map_err(at(&params_path))?;
+            write_parameters(dir, &base)?;
             if !args.quiet {
                 errln!(
                     "{} points in {wall:.1} s; wrote {}",
