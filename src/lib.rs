@@ -36,8 +36,10 @@
 //! - Parameters: [`Parameters`] (defaults, YAML files, `-p` values, validation), [`Value`],
 //!   [`ConfigError`], [`ConfigErrors`].
 //! - The core: [`Simulation`] (one step at a time), [`Sample`], [`Divergence`].
-//! - A run: [`Session`] pushing into any [`Sink`] ([`Every`], tuples, `Option`), [`SinkError`],
-//!   [`SessionError`].
+//! - A run: [`Session`] stepping a [`System`] (the blade's [`Simulation`]) into any [`Sink`]
+//!   ([`Every`], tuples, `Option`), whose lifecycle (`finish`, `abandon`)
+//!   [`Session::run_to_end`] drives; [`SinkError`], [`SessionError`]; a system's outputs as
+//!   [`session::Column`]s ([`session::BLADE_COLUMNS`]).
 //! - Sinks and readers: [`SummaryAccumulator`] / [`RunSummary`], [`CsvWriter`] /
 //!   [`read_timeseries`], [`Recorder`] / [`Record`], [`bag::Recording`] / [`read_run`].
 //! - Analysis: [`simulate`], [`RunAnalysis`] with [`AnalysisOptions`], [`run_sweep`] of a
@@ -65,5 +67,5 @@ pub use bag::run::read_run;
 pub use config::{ConfigError, ConfigErrors, Parameters, Value};
 pub use integrator::{Divergence, Sample, Simulation};
 pub use output::{CsvWriter, read_timeseries};
-pub use session::{Every, Session, SessionError, Sink, SinkError};
+pub use session::{Every, Session, SessionError, Sink, SinkError, System};
 pub use summary::{RunSummary, SummaryAccumulator};

@@ -8,49 +8,49 @@
 use crate::analysis::Record;
 use crate::integrator::Sample;
 use crate::model::ContactKind;
+use crate::session::{BLADE_COLUMNS, Column, ColumnValue, Sink, SinkError, System};
 use std::fs::File;
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 
-/// CSV columns, with units, in order (documented in docs/analysis.md).
-pub const CSV_COLUMNS: [&str; 13] = [
-    "time_s",
-    "y1_m",
-    "v1_m_per_s",
-    "y2_m",
-    "v2_m_per_s",
-    "relative_displacement_m",
-    "normal_load_n",
-    "friction_force_n",
-    "contact_state",
-    "disc_speed_rad_per_s",
-    "disc_acceleration_rad_per_s2",
-    "excitation_force_n",
-    "undamped_y1_m",
-];
+/// The CSV header of a system's columns (`time_s`, `y1_m`, ...; docs/analysis.md).
+pub fn csv_header<S>(columns: &[Column<S>]) -> Vec<String> {
+    columns.iter().map(Column::header).collect()
+}
 
-/// Writes samples as CSV rows to `<path>.part`, renamed to `path` by [`CsvWriter::finish`].
-pub struct CsvWriter {
-    writer: csv::Writer<BufWriter<File>>,
+/// Writes a system's samples as CSV rows (its [`Column`]s) to `<path>.part`, renamed to `path`
+/// when the sink is finished ([`Sink::finish`]); abandoned, or dropped unfinished, it removes
+/// the `.part` file.
+pub struct CsvWriter<S: 'static = Sample> {
+    columns: &'static [Column<S>],
+    writer: Option<csv::Writer<BufWriter<File>>>,
     part: PathBuf,
     path: PathBuf,
     scratch: String,
 }
 
 impl CsvWriter {
-    /// Creates the file and writes the header row.
-    /// A header that cannot be written (a full disk) leaves no `.part` file.
+    /// `timeseries.csv` of the paper's blade: creates the file and writes the header row.
     pub fn create(path: &Path) -> io::Result<Self> {
+        Self::with_columns(path, BLADE_COLUMNS)
+    }
+}
+
+impl<S> CsvWriter<S> {
+    /// Creates the file and writes the header row of `columns`.
+    /// A header that cannot be written (a full disk) leaves no `.part` file.
+    pub fn with_columns(path: &Path, columns: &'static [Column<S>]) -> io::Result<Self> {
         let part = part_path(path);
         let file = File::create(&part)?;
         let mut writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 20, file));
-        if let Err(e) = writer.write_record(CSV_COLUMNS) {
+        if let Err(e) = writer.write_record(csv_header(columns)) {
             drop(writer);
             let _ = std::fs::remove_file(&part);
             return Err(e.into());
         }
         Ok(Self {
-            writer,
+            columns,
+            writer: Some(writer),
             part,
             path: path.to_path_buf(),
             scratch: String::with_capacity(32),
@@ -58,32 +58,23 @@ impl CsvWriter {
     }
 
     /// Appends one sample.
-    pub fn write(&mut self, s: &Sample) -> io::Result<()> {
+    pub fn write(&mut self, s: &S) -> io::Result<()> {
         use std::fmt::Write;
-        let values = [
-            s.time,
-            s.y1,
-            s.v1,
-            s.y2,
-            s.v2,
-            s.relative_displacement(),
-            s.normal_load,
-            s.friction_force,
-            s.disc_speed,
-            s.disc_acceleration,
-            s.excitation_force,
-            s.undamped_y1,
-        ];
-        for (i, x) in values.iter().enumerate() {
-            if i == 8 {
-                self.writer.write_field(s.contact.name())?;
+        let Some(writer) = self.writer.as_mut() else {
+            return Err(io::Error::other("written to after it was finished"));
+        };
+        for c in self.columns {
+            match &c.value {
+                ColumnValue::Number(of) => {
+                    self.scratch.clear();
+                    // Shortest representation that reads back to the same f64.
+                    let _ = write!(self.scratch, "{:e}", of(s));
+                    writer.write_field(&self.scratch)?;
+                }
+                ColumnValue::Label { of, .. } => writer.write_field(of(s))?,
             }
-            self.scratch.clear();
-            // Shortest representation that reads back to the same f64.
-            let _ = write!(self.scratch, "{x:e}");
-            self.writer.write_field(&self.scratch)?;
         }
-        self.writer.write_record(None::<&[u8]>)?;
+        writer.write_record(None::<&[u8]>)?;
         Ok(())
     }
 
@@ -92,31 +83,57 @@ impl CsvWriter {
         &self.part
     }
 
-    /// Drops what was written: the partial file is removed, and nothing is left at the path.
-    pub fn abandon(self) {
-        let part = self.part.clone();
-        drop(self);
-        let _ = std::fs::remove_file(part);
+    /// The file it becomes.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     /// Flushes and renames the file into place; on failure (a full disk) the partial file is
     /// removed.
-    pub fn finish(self) -> io::Result<()> {
-        let part = self.part.clone();
-        let path = self.path.clone();
-        let flushed = self
-            .writer
+    fn commit(&mut self) -> io::Result<()> {
+        let Some(writer) = self.writer.take() else {
+            return Ok(());
+        };
+        let flushed = writer
             .into_inner()
             .map_err(|e| e.into_error())
             .and_then(|mut w| {
                 use std::io::Write;
                 w.flush()
             })
-            .and_then(|()| std::fs::rename(&part, &path));
+            .and_then(|()| std::fs::rename(&self.part, &self.path));
         if flushed.is_err() {
-            let _ = std::fs::remove_file(&part);
+            let _ = std::fs::remove_file(&self.part);
         }
         flushed
+    }
+
+    /// Drops what was written: the partial file is removed, and nothing is left at the path.
+    fn remove(&mut self) {
+        if self.writer.take().is_some() {
+            let _ = std::fs::remove_file(&self.part);
+        }
+    }
+}
+
+/// Unfinished: nothing is left behind.
+impl<S> Drop for CsvWriter<S> {
+    fn drop(&mut self) {
+        self.remove();
+    }
+}
+
+/// A time-series CSV: every sample it is given (thin it with `session::Every`); an error names
+/// the file it becomes.
+impl<Y: System> Sink<Y> for CsvWriter<Y::Sample> {
+    fn sample(&mut self, _step: u64, s: &Y::Sample) -> Result<(), SinkError> {
+        self.write(s).map_err(|e| SinkError::file(&self.path, e))
+    }
+    fn finish(&mut self) -> Result<(), SinkError> {
+        self.commit().map_err(|e| SinkError::file(&self.path, e))
+    }
+    fn abandon(&mut self) {
+        self.remove()
     }
 }
 
@@ -139,7 +156,7 @@ pub enum ReadError {
         /// File.
         path: PathBuf,
         /// Column name.
-        column: &'static str,
+        column: String,
     },
     /// A row that does not parse.
     #[error("{path}, line {line}: {message}")]
@@ -190,7 +207,7 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
         .headers()
         .map_err(|e| io_err(io::Error::other(e)))?
         .clone();
-    let column = |name: &'static str| {
+    let column = |name: String| {
         header
             .iter()
             .position(|h| h == name)
@@ -199,20 +216,25 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
                 column: name,
             })
     };
-    let c_time = column("time_s")?;
-    let numeric = [
-        column("y1_m")?,
-        column("v1_m_per_s")?,
-        column("y2_m")?,
-        column("v2_m_per_s")?,
-        column("friction_force_n")?,
-        column("normal_load_n")?,
-        column("undamped_y1_m")?,
-    ];
-    let c_state = column("contact_state")?;
+    // The time column sets the grid; every other column of the table that the record keeps
+    // is read into it, the contact state as its label.
+    let time_column = &BLADE_COLUMNS[0];
+    let c_time = column(time_column.header())?;
+    let mut record = Record::default();
+    let mut numeric = Vec::new();
+    let mut c_state = None;
+    for c in &BLADE_COLUMNS[1..] {
+        match c.value {
+            ColumnValue::Number(_) if record.signal_mut(c.name).is_some() => {
+                numeric.push((c.name, column(c.header())?));
+            }
+            ColumnValue::Label { .. } if c.name == "contact_state" => {
+                c_state = Some(column(c.header())?);
+            }
+            _ => {}
+        }
+    }
     let mut times = Vec::new();
-    let mut cols: [Vec<f64>; 7] = Default::default();
-    let mut contact = Vec::new();
     let mut row = csv::StringRecord::new();
     let mut line = 1;
     loop {
@@ -252,19 +274,22 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
             }
         };
         times.push(finite(c_time, false)?);
-        for (k, (values, &i)) in cols.iter_mut().zip(&numeric).enumerate() {
-            values.push(finite(i, k == numeric.len() - 1)?);
-        }
-        contact.push(match row.get(c_state).unwrap_or("") {
-            "stick" => ContactKind::Stick,
-            "slip" => ContactKind::Slip,
-            "separated" => ContactKind::Separated,
-            other => {
-                return Err(bad(format!(
-                    "contact state `{other}`: expected stick, slip or separated"
-                )));
+        for &(name, i) in &numeric {
+            if let Some((values, nan_allowed)) = record.signal_mut(name) {
+                values.push(finite(i, nan_allowed)?);
             }
-        });
+        }
+        if let Some(i) = c_state {
+            let label = row.get(i).unwrap_or("");
+            record
+                .contact
+                .push(ContactKind::from_name(label).ok_or_else(|| {
+                    bad(format!(
+                        "contact state `{label}`: expected one of {}",
+                        ContactKind::NAMES.join(", ")
+                    ))
+                })?);
+        }
     }
     if times.len() < 2 {
         return Err(ReadError::TooShort {
@@ -297,20 +322,9 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
             });
         }
     }
-    let [y1, v1, y2, v2, friction_force, normal_load, undamped_y1] = cols;
-    Ok(Record {
-        start_time: start,
-        interval,
-        y1,
-        v1,
-        y2,
-        v2,
-        friction_force,
-        normal_load,
-        contact,
-        undamped_y1,
-        undamped_v1: Vec::new(),
-    })
+    record.start_time = start;
+    record.interval = interval;
+    Ok(record)
 }
 
 /// The file an output is written to before it is renamed into place: `path` with `.part`
@@ -334,15 +348,42 @@ pub fn write_text(path: &Path, text: &str) -> io::Result<()> {
 
 /// Most bytes `timeseries.csv` takes for `rows` rows: the header and [`MAX_CSV_ROW_BYTES`] a row.
 pub fn csv_size_bound(rows: u64) -> u64 {
-    let header = CSV_COLUMNS.iter().map(|c| c.len() as u64 + 1).sum::<u64>();
+    let header = csv_header(BLADE_COLUMNS)
+        .iter()
+        .map(|c| c.len() as u64 + 1)
+        .sum::<u64>();
     rows.saturating_mul(MAX_CSV_ROW_BYTES)
         .saturating_add(header)
 }
 
-/// Most bytes one row of `timeseries.csv` takes: twelve numbers of at most 24 characters
-/// each (`-2.2250738585072014e-308`), the contact state (`separated` the longest), commas and
-/// the newline. Rows of a typical run take about 250.
-pub const MAX_CSV_ROW_BYTES: u64 = 12 * 24 + 9 + 12 + 1;
+/// Most bytes one row of `timeseries.csv` takes ([`max_row_bytes`] of the blade's columns).
+/// Rows of a typical run take about 250.
+pub const MAX_CSV_ROW_BYTES: u64 = max_row_bytes(BLADE_COLUMNS);
+
+/// Most bytes one CSV row of `columns` takes: a number at most 24 characters
+/// (`-2.2250738585072014e-308`), a label its longest name, each with its comma (the last with
+/// the newline).
+pub const fn max_row_bytes<S>(columns: &[Column<S>]) -> u64 {
+    let mut bytes = 0;
+    let mut i = 0;
+    while i < columns.len() {
+        bytes += 1 + match &columns[i].value {
+            ColumnValue::Number(_) => 24,
+            ColumnValue::Label { names, .. } => {
+                let (mut longest, mut k) = (0, 0);
+                while k < names.len() {
+                    if names[k].len() > longest {
+                        longest = names[k].len();
+                    }
+                    k += 1;
+                }
+                longest as u64
+            }
+        };
+        i += 1;
+    }
+    bytes
+}
 
 /// Bytes free for an unprivileged writer on the file system that holds `path` (or its nearest
 /// existing ancestor), if it can be asked.
@@ -384,15 +425,6 @@ pub fn field(x: f64) -> String {
         format!("{x}")
     } else {
         format!("{x:e}")
-    }
-}
-
-/// `timeseries.csv`: every sample it is given (thin it with `session::Every`); an error names
-/// the file.
-impl crate::session::Sink for CsvWriter {
-    fn sample(&mut self, _step: u64, s: &Sample) -> Result<(), crate::session::SinkError> {
-        self.write(s)
-            .map_err(|e| crate::session::SinkError(format!("{}: {e}", self.path.display())))
     }
 }
 

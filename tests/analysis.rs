@@ -720,7 +720,8 @@ fn sweep_writes_its_csv_and_rejects_bad_links() {
 fn a_timeseries_that_is_not_a_run_is_rejected_with_the_reason() {
     use blade_dynamics::output::{ReadError, read_timeseries};
     let dir = tempfile::tempdir().unwrap();
-    let header = blade_dynamics::output::CSV_COLUMNS.join(",");
+    let header =
+        blade_dynamics::output::csv_header(blade_dynamics::session::BLADE_COLUMNS).join(",");
     let row = |t: f64| format!("{t},0,0,0,0,0,180,0,stick,600,0,0,0");
     let write = |name: &str, text: String| {
         let p = dir.path().join(name);
@@ -743,10 +744,7 @@ fn a_timeseries_that_is_not_a_run_is_rejected_with_the_reason() {
     let missing = write("missing.csv", "time_s,y1_m\n0,0\n".to_string());
     assert!(matches!(
         read_timeseries(&missing),
-        Err(ReadError::MissingColumn {
-            column: "v1_m_per_s",
-            ..
-        })
+        Err(ReadError::MissingColumn { column, .. }) if column == "v1_m_per_s"
     ));
     let bad = write(
         "bad.csv",
@@ -1171,4 +1169,38 @@ fn time_sweeps_up_and_down_continue_from_the_previous_state() {
             d.period.y1_fundamental
         );
     }
+}
+
+/// docs/analysis.md's table of `timeseries.csv` is the blade's column table (header, unit,
+/// meaning), row for row.
+#[test]
+fn the_docs_table_of_the_csv_is_the_column_table() {
+    use blade_dynamics::session::BLADE_COLUMNS;
+    let docs =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/analysis.md")).unwrap();
+    let table: Vec<Vec<String>> = docs
+        .split("| column | unit | meaning |")
+        .nth(1)
+        .expect("the CSV's table in docs/analysis.md")
+        .lines()
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .map(|l| {
+            l.trim_matches('|')
+                .split(" | ")
+                .map(|c| c.trim().to_string())
+                .collect()
+        })
+        .collect();
+    let expected: Vec<Vec<String>> = BLADE_COLUMNS
+        .iter()
+        .map(|c| {
+            vec![
+                format!("`{}`", c.header()),
+                if c.unit.is_empty() { "–" } else { c.unit }.to_string(),
+                c.description.to_string(),
+            ]
+        })
+        .collect();
+    assert_eq!(table, expected);
 }

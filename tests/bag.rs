@@ -485,10 +485,9 @@ fn the_node_and_the_offline_recording_write_the_same_messages() {
         // Offline: one session into the recording.
         let mut session = Session::new(&p);
         let mut bag =
-            blade_dynamics::bag::Recording::create(&offline_bag, &p, session.simulation()).unwrap();
-        session.run(steps, &mut bag, |_| {}).unwrap();
-        let r = bag.finish().unwrap();
-        assert!(r.ended.is_none());
+            blade_dynamics::bag::Recording::create(&offline_bag, &p, session.system()).unwrap();
+        session.run_to_end(steps, &mut bag, |_| {}).unwrap();
+        assert!(bag.recorded().unwrap().ended.is_none());
 
         let (a, b) = (
             messages_but_stats(&node_bag),

@@ -2,7 +2,8 @@
 //! (and that nothing is written then), and `params`.
 
 use blade_dynamics::config::Parameters;
-use blade_dynamics::output::CSV_COLUMNS;
+use blade_dynamics::output::csv_header;
+use blade_dynamics::session::BLADE_COLUMNS;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -110,10 +111,10 @@ fn run_writes_the_time_series_and_the_summary() {
     assert!(out.stderr.is_empty(), "--quiet: {}", text(&out.stderr));
 
     let (header, rows) = read_csv(&dir.join("timeseries.csv"));
-    assert_eq!(header, CSV_COLUMNS);
+    assert_eq!(header, csv_header(BLADE_COLUMNS));
     // 0.05 s / 2e-5 s (the default step) = 2500 steps, and the initial state.
     assert_eq!(rows.len(), 2501);
-    assert!(rows.iter().all(|r| r.len() == CSV_COLUMNS.len()));
+    assert!(rows.iter().all(|r| r.len() == BLADE_COLUMNS.len()));
     let time = |r: &Vec<String>| r[0].parse::<f64>().unwrap();
     assert_eq!(time(&rows[0]), 0.0);
     assert!(
@@ -153,7 +154,7 @@ fn output_every_thins_the_time_series() {
     );
     assert_success(&out);
     let (header, rows) = read_csv(&dir.join("timeseries.csv"));
-    assert_eq!(header, CSV_COLUMNS);
+    assert_eq!(header, csv_header(BLADE_COLUMNS));
     assert_eq!(rows.len(), 251);
     let t1: f64 = rows[1][0].parse().unwrap();
     assert!((t1 - 2e-4).abs() < 1e-15, "{t1}");

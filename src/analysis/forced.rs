@@ -225,7 +225,7 @@ pub fn steady_point(
         step,
         ..IntegrationSettings::default()
     };
-    let mut session = Session::from_simulation(
+    let mut session = Session::from_system(
         Simulation::new(*model, drive(kind, omega, force), integration)
             .with_baseline(false)
             .with_initial_state(start.state, start.contact),
@@ -237,11 +237,11 @@ pub fn steady_point(
     let mut periods = 0;
     let diverged = |e: SessionError| match e {
         SessionError::Diverged(divergence) => ForcedError::Diverged { omega, divergence },
-        SessionError::Sink(e) => ForcedError::Sink(e.0),
+        SessionError::Sink(e) => ForcedError::Sink(e.to_string()),
     };
     loop {
         buffer.0.clear();
-        buffer.0.push(session.simulation().sample());
+        buffer.0.push(session.system().sample());
         for _ in 0..steps {
             session.step(&mut buffer).map_err(diverged)?;
         }
@@ -279,13 +279,13 @@ pub fn steady_point(
             break;
         }
     }
-    let end = session.simulation().sample();
-    let end_contact = session.simulation().contact();
+    let end = session.system().sample();
+    let end_contact = session.system().contact();
     // The energy per cycle from the integrator's own account (the friction power integrated
     // with the steps' stages, and the spring energy released at separations) over one more
     // period from the end state: a trapezoid over the samples resolves a short slip phase
     // poorly.
-    let mut account = Session::from_simulation(
+    let mut account = Session::from_system(
         Simulation::new(
             *model,
             drive(kind, omega, force),
@@ -303,7 +303,7 @@ pub fn steady_point(
             .map_err(|divergence| ForcedError::Diverged { omega, divergence })?;
     }
     let energy = account
-        .simulation()
+        .system()
         .energy()
         .map_or(f64::NAN, |e| e.friction + e.separation);
     let summary = period_summary(&buffer.0, omega, step, energy);
@@ -451,7 +451,7 @@ pub fn floquet(
             Contact::Stick { .. } if stick => Contact::Stick { offset: v[4] },
             other => other,
         };
-        let mut session = Session::from_simulation(
+        let mut session = Session::from_system(
             Simulation::new(model, drive(&kind, sol.omega, hb.force()), integration)
                 .with_baseline(false)
                 .with_initial_state([v[0], v[1], v[2], v[3]], c),
@@ -464,11 +464,8 @@ pub fn floquet(
                     divergence,
                 })?;
         }
-        let s = session.simulation().sample();
-        Ok(pack(
-            [s.y1, s.v1, s.y2, s.v2],
-            session.simulation().contact(),
-        ))
+        let s = session.system().sample();
+        Ok(pack([s.y1, s.v1, s.y2, s.v2], session.system().contact()))
     };
     let base = pack(x0, contact).unwrap_or_default();
     let a = sol.contact.y1_peak.max(f64::MIN_POSITIVE);

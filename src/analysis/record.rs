@@ -87,6 +87,23 @@ impl Record {
         }
     }
 
+    /// The signal a sample column of that name goes into, and whether it may be NaN (the
+    /// undamped baseline's, off with `simulation.baseline: false`); `None` for a column the
+    /// record does not keep (a reader of `timeseries.csv` skips it).
+    pub fn signal_mut(&mut self, name: &str) -> Option<(&mut Vec<f64>, bool)> {
+        Some(match name {
+            "y1" => (&mut self.y1, false),
+            "v1" => (&mut self.v1, false),
+            "y2" => (&mut self.y2, false),
+            "v2" => (&mut self.v2, false),
+            "friction_force" => (&mut self.friction_force, false),
+            "normal_load" => (&mut self.normal_load, false),
+            "undamped_y1" => (&mut self.undamped_y1, true),
+            "undamped_v1" => (&mut self.undamped_v1, true),
+            _ => return None,
+        })
+    }
+
     /// Whether the undamped baseline was recorded (and is not all NaN, as with
     /// `simulation.baseline: false`).
     pub fn has_baseline(&self) -> bool {

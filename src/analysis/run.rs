@@ -141,7 +141,7 @@ pub fn simulate(
         Err(SessionError::Sink(e)) => return Err(AnalysisError::Sink(e)),
     }
     let (acc, recorder) = (sinks.0, sinks.1.inner);
-    let sim = session.simulation();
+    let sim = session.system();
     let summary = acc.finish(
         sim.steps(),
         sim.transition_counts(),

@@ -21,6 +21,7 @@ pub mod run;
 pub use metadata::{BagMetadata, FileInfo, TopicInfo};
 pub use record::{OutputWriter, Recorded, Recording, node_topics, root_namespace};
 
+use crate::session::SinkError;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -65,6 +66,20 @@ pub enum BagError {
         /// What is wrong and what is expected.
         message: String,
     },
+}
+
+impl From<BagError> for SinkError {
+    /// A bag's write as a sink's: the file and the reason for a file that failed.
+    fn from(e: BagError) -> Self {
+        match e {
+            BagError::Io { path, source } => SinkError::file(path, source),
+            BagError::Mcap { path, message } => SinkError::file(path, format!("MCAP: {message}")),
+            BagError::Format { path, message } => SinkError::file(path, message),
+            e @ (BagError::Exists(_) | BagError::SizeLimit { .. }) => {
+                SinkError::Refused(e.to_string())
+            }
+        }
+    }
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> BagError + '_ {

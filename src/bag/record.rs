@@ -167,12 +167,14 @@ pub struct Recorded {
 /// with `record.every_step`). There are no `stats`: pacing against a wall clock is the node's.
 /// A [`Sink`]: the first sample it takes is the run's first.
 pub struct Recording {
-    out: OutputWriter,
+    /// `None` once finished or abandoned.
+    out: Option<OutputWriter>,
     publish_every: u64,
     batcher: Batcher,
     /// The START event, written with the first sample.
     start: Option<Box<Event>>,
     ended: Option<BagError>,
+    recorded: Option<Recorded>,
     dir: PathBuf,
 }
 
@@ -187,7 +189,7 @@ impl Recording {
         // Nothing is published offline: the recording's batches are its own.
         let batcher = rates.recording_batcher(p.record.every_step, h, sim);
         Ok(Self {
-            out: OutputWriter::new(writer),
+            out: Some(OutputWriter::new(writer)),
             publish_every: rates.publish_every,
             batcher,
             start: Some(Box::new(Event {
@@ -199,24 +201,28 @@ impl Recording {
                 disc_speed: None,
             })),
             ended: None,
+            recorded: None,
             dir: dir.to_path_buf(),
         })
     }
 
     fn write(&mut self, step: u64, s: &Sample) -> Result<(), BagError> {
+        let Some(out) = self.out.as_mut() else {
+            return Ok(());
+        };
         if let Some(e) = self.start.take() {
             // The batcher holds the first sample already.
-            self.out.write(&Output::Event(e))?;
-            return self.out.write(&Output::State {
+            out.write(&Output::Event(e))?;
+            return out.write(&Output::State {
                 sample: *s,
                 clock: true,
             });
         }
         if let Some(b) = self.batcher.push(s) {
-            self.out.write(&Output::Batch(b))?;
+            out.write(&Output::Batch(b))?;
         }
         if step.is_multiple_of(self.publish_every) {
-            self.out.write(&Output::State {
+            out.write(&Output::State {
                 sample: *s,
                 clock: true,
             })?;
@@ -224,27 +230,64 @@ impl Recording {
         Ok(())
     }
 
-    /// The partial batch, the summary and `metadata.yaml`.
-    pub fn finish(mut self) -> Result<Recorded, BagError> {
+    /// The partial batch, the summary and `metadata.yaml` (what [`Sink::finish`] does).
+    fn commit(&mut self) -> Result<(), BagError> {
+        let Some(mut out) = self.out.take() else {
+            return Ok(());
+        };
         let partial = self.batcher.take();
         if self.ended.is_none() && !partial.samples.is_empty() {
-            match self.out.write(&Output::Batch(partial)) {
+            match out.write(&Output::Batch(partial)) {
                 Ok(()) => {}
                 Err(e @ BagError::SizeLimit { .. }) => self.ended = Some(e),
-                Err(e) => return Err(e),
+                Err(e) => {
+                    drop(out);
+                    self.remove();
+                    return Err(e);
+                }
             }
         }
-        Ok(Recorded {
-            metadata: self.out.finish()?,
-            ended: self.ended,
-        })
+        match out.finish() {
+            Ok(metadata) => {
+                self.recorded = Some(Recorded {
+                    metadata,
+                    ended: self.ended.take(),
+                });
+                Ok(())
+            }
+            Err(e) => {
+                self.remove();
+                Err(e)
+            }
+        }
     }
 
-    /// Removes the bag (a run that failed leaves nothing behind).
-    pub fn abandon(self) {
-        let dir = self.dir.clone();
-        drop(self.out);
-        let _ = std::fs::remove_dir_all(dir);
+    /// The finished bag: its metadata and why it stopped early, if it did; `None` before
+    /// [`Sink::finish`] succeeded.
+    pub fn recorded(&self) -> Option<&Recorded> {
+        self.recorded.as_ref()
+    }
+
+    /// The bag's directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Removes the bag unless it was finished (a run that failed leaves nothing behind).
+    fn remove(&mut self) {
+        if self.recorded.is_none() {
+            drop(self.out.take());
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+    }
+}
+
+/// Unfinished: the bag is removed.
+impl Drop for Recording {
+    fn drop(&mut self) {
+        if self.out.is_some() {
+            self.remove();
+        }
     }
 }
 
@@ -260,7 +303,15 @@ impl Sink for Recording {
                 self.ended = Some(e);
                 Ok(())
             }
-            Err(e) => Err(SinkError(e.to_string())),
+            Err(e) => Err(e.into()),
         }
+    }
+
+    fn finish(&mut self) -> Result<(), SinkError> {
+        self.commit().map_err(SinkError::from)
+    }
+
+    fn abandon(&mut self) {
+        self.remove()
     }
 }

@@ -413,21 +413,21 @@ pub fn read_run(
             let target = (s.time / h).round() as u64;
             // The events due at the current step, as the node applied them before stepping.
             let mut apply_due = |session: &mut Session| -> Result<(), BagError> {
-                let done = session.simulation().steps();
+                let done = session.system().steps();
                 while let Some(e) = pending.next_if(|e| e.step <= done) {
-                    apply_event(session.simulation_mut(), &mut current, e)
+                    apply_event(session.system_mut(), &mut current, e)
                         .map_err(|m| format_err(path, m))?;
                 }
                 Ok(())
             };
-            while session.simulation().steps() < target {
+            while session.system().steps() < target {
                 apply_due(&mut session)?;
                 if let Err(d) = session.advance() {
                     return Err(format_err(path, format!("the replay of the events: {d}")));
                 }
             }
             apply_due(&mut session)?;
-            let r = session.simulation().sample();
+            let r = session.system().sample();
             v2[i] = r.v2;
             undamped_v1[i] = r.undamped_v1;
             dev_y1 = dev_y1.max((r.y1 - s.y1).abs());

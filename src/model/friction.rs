@@ -71,13 +71,27 @@ pub enum ContactKind {
 }
 
 impl ContactKind {
+    /// Every kind, in the order of its `u8` (the messages' `contact_state`).
+    pub const ALL: [ContactKind; 3] = [
+        ContactKind::Stick,
+        ContactKind::Slip,
+        ContactKind::Separated,
+    ];
+
+    /// The kinds' names, in the same order.
+    pub const NAMES: &'static [&'static str] = &["stick", "slip", "separated"];
+
     /// Lower-case name used in CSV and JSON output.
     pub fn name(self) -> &'static str {
-        match self {
-            ContactKind::Stick => "stick",
-            ContactKind::Slip => "slip",
-            ContactKind::Separated => "separated",
-        }
+        Self::NAMES[self as usize]
+    }
+
+    /// The kind of that name, if it is one of [`Self::NAMES`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == name)
+            .map(|i| Self::ALL[i])
     }
 }
 

@@ -465,7 +465,7 @@ impl Fanout {
 impl Sink for Fanout {
     #[inline(always)]
     fn sample(&mut self, step: u64, s: &Sample) -> Result<(), SinkError> {
-        let gone = |_: Ended| SinkError(PUBLISHER_GONE.into());
+        let gone = |_: Ended| SinkError::Refused(PUBLISHER_GONE.into());
         if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(s)) {
             self.send(Output::Batch(b)).map_err(gone)?;
         }
@@ -518,7 +518,7 @@ struct Ended;
 impl Runner {
     fn new(params: Parameters, out: Sender<Output>, queue: &CommandQueue) -> Self {
         let session = Session::new(&params);
-        let fan = Fanout::new(&params, session.simulation(), out, queue);
+        let fan = Fanout::new(&params, session.system(), out, queue);
         Self {
             h: params.integration.step,
             params,
@@ -606,7 +606,7 @@ impl Runner {
 
     /// The simulation being run.
     fn sim(&self) -> &Simulation {
-        self.session.simulation()
+        self.session.system()
     }
 
     /// The refusal of a resume or step after a divergence.
@@ -659,12 +659,12 @@ impl Runner {
             }
             Command::DiscSpeed { target, ramp_time } => {
                 self.session
-                    .simulation_mut()
+                    .system_mut()
                     .command_disc_speed(target, ramp_time);
                 self.event(EventKind::DiscSpeed, Some((target, ramp_time)))?;
             }
             Command::Excitation(e) => {
-                self.session.simulation_mut().set_excitation(e);
+                self.session.system_mut().set_excitation(e);
                 let p = &mut self.params.excitation;
                 p.amplitude = e.amplitude;
                 p.engine_order = e.engine_order;
@@ -673,8 +673,7 @@ impl Runner {
             }
             Command::Parameters(p) => {
                 let p = *p;
-                let physics_changed =
-                    apply_physics(self.session.simulation_mut(), &self.params, &p);
+                let physics_changed = apply_physics(self.session.system_mut(), &self.params, &p);
                 let (steps, t) = (self.sim().steps(), self.sim().time());
                 self.fan.set_parameters(&p, steps, t);
                 self.params = p;
@@ -770,7 +769,7 @@ impl Runner {
                     .lock()
                     .unwrap_or_else(|p| p.into_inner()) = None;
                 self.fan
-                    .reset(self.params.batch.enabled, self.session.simulation());
+                    .reset(self.params.batch.enabled, self.session.system());
                 self.event(EventKind::Reset, None)?;
                 let sample = self.sim().sample();
                 self.send(Output::State {
@@ -803,7 +802,7 @@ impl Runner {
                 });
                 let batcher = self
                     .fan
-                    .recording_batcher(every_step, self.session.simulation());
+                    .recording_batcher(every_step, self.session.system());
                 self.fan.recording = Some(Recording {
                     sink,
                     every_step,
@@ -878,7 +877,7 @@ pub fn run_until(
     let result = (|| -> Result<(), Ended> {
         r.event(EventKind::Start, None)?;
         // The initial state goes out first.
-        let sample = r.session.simulation().sample();
+        let sample = r.session.system().sample();
         r.send(Output::State {
             sample,
             clock: r.fan.node.publish_clock,
@@ -913,7 +912,7 @@ pub fn run_until(
                     // Offline, nobody resets it.
                     return Err(Ended);
                 }
-                if r.session.simulation().steps() >= n {
+                if r.session.system().steps() >= n {
                     return Ok(());
                 }
             }

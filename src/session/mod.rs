@@ -10,67 +10,183 @@
 //! Pure: no ROS, files, threads or clocks; a sink does its own I/O.
 
 mod batch;
+mod columns;
 mod event;
 
 pub use batch::{Batch, Batcher};
+pub use columns::{BLADE_COLUMNS, Column, ColumnValue};
 pub use event::{Event, EventKind, History, MAX_HISTORY, apply_physics};
 
 use crate::config::Parameters;
 use crate::integrator::{Divergence, Sample, Simulation, TransitionEvent};
+use std::path::PathBuf;
 use thiserror::Error;
 
-/// Where a run's outputs go.
-pub trait Sink {
-    /// The sample after `step` steps (0: the initial state).
-    fn sample(&mut self, step: u64, sample: &Sample) -> Result<(), SinkError>;
-    /// A transition located inside the step whose sample comes next.
-    fn transition(&mut self, _event: &TransitionEvent) {}
+/// What a session steps: a system of the core advanced one fixed step at a time, whose steps
+/// produce samples and whose located transitions are events. The paper's blade
+/// ([`Simulation`]) is one; a second system plugs into the same session, sinks and shells by
+/// implementing this.
+pub trait System {
+    /// The state at one instant, as a step returns it.
+    type Sample: 'static;
+    /// A transition located inside a step.
+    type Event;
+    /// Advances one step and returns the sample at its end.
+    fn step(&mut self) -> Self::Sample;
+    /// The sample at the current time.
+    fn sample(&self) -> Self::Sample;
+    /// Steps taken.
+    fn steps(&self) -> u64;
+    /// Current time (s).
+    fn time(&self) -> f64;
+    /// The first quantity of the state that is no longer finite, if any.
+    fn divergence(&self) -> Option<Divergence>;
+    /// The transitions located inside the last step, in time order.
+    fn step_events(&self) -> impl Iterator<Item = &Self::Event>;
+    /// The sample's columns, in the order of a time-series file.
+    const COLUMNS: &'static [Column<Self::Sample>];
 }
 
-/// A sink that cannot take more (a write failed); the run ends with it.
-#[derive(Debug, Clone, PartialEq, Error)]
-#[error("{0}")]
-pub struct SinkError(pub String);
-
-impl<S: Sink + ?Sized> Sink for &mut S {
+/// The paper's blade and damper, with the undamped baseline.
+impl System for Simulation {
+    type Sample = Sample;
+    type Event = TransitionEvent;
+    const COLUMNS: &'static [Column<Sample>] = BLADE_COLUMNS;
     #[inline(always)]
-    fn sample(&mut self, step: u64, sample: &Sample) -> Result<(), SinkError> {
+    fn step(&mut self) -> Sample {
+        Simulation::step(self)
+    }
+    #[inline(always)]
+    fn sample(&self) -> Sample {
+        Simulation::sample(self)
+    }
+    #[inline(always)]
+    fn steps(&self) -> u64 {
+        Simulation::steps(self)
+    }
+    #[inline(always)]
+    fn time(&self) -> f64 {
+        Simulation::time(self)
+    }
+    #[inline(always)]
+    fn divergence(&self) -> Option<Divergence> {
+        Simulation::divergence(self)
+    }
+    #[inline(always)]
+    fn step_events(&self) -> impl Iterator<Item = &TransitionEvent> {
+        Simulation::step_events(self)
+    }
+}
+
+/// Where a run's outputs go, with a lifecycle: samples and transitions while the run goes,
+/// then [`finish`](Sink::finish) when it went well (commit: flush, rename into place) or
+/// [`abandon`](Sink::abandon) when it did not (roll back: leave nothing behind).
+/// [`Session::run_to_end`] calls the one that applies, so a shell writes neither by hand.
+pub trait Sink<Y: System = Simulation> {
+    /// The sample after `step` steps (0: the initial state).
+    fn sample(&mut self, step: u64, sample: &Y::Sample) -> Result<(), SinkError>;
+    /// A transition located inside the step whose sample comes next.
+    fn transition(&mut self, _event: &Y::Event) {}
+    /// The run is over and whole: commit what was written. A sink that holds nothing to
+    /// commit has nothing to do; after it, the sink takes no more.
+    fn finish(&mut self) -> Result<(), SinkError> {
+        Ok(())
+    }
+    /// The run failed or was stopped: drop what was written (a partial file is removed).
+    fn abandon(&mut self) {}
+}
+
+/// Why a sink could not take more or could not commit what it holds; the run ends with it.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SinkError {
+    /// Writing, flushing or renaming a file failed (a full disk, a removed directory).
+    #[error("{}: {reason}", file.display())]
+    File {
+        /// The file (its `.part` while it is written).
+        file: PathBuf,
+        /// What the system said.
+        reason: String,
+    },
+    /// The sink refused for a reason of its own (a stop signal, a limit).
+    #[error("{0}")]
+    Refused(String),
+}
+
+impl SinkError {
+    /// A file's write failed: `file` and the system's reason.
+    pub fn file(file: impl Into<PathBuf>, reason: impl std::fmt::Display) -> Self {
+        Self::File {
+            file: file.into(),
+            reason: reason.to_string(),
+        }
+    }
+}
+
+impl<Y: System, S: Sink<Y> + ?Sized> Sink<Y> for &mut S {
+    #[inline(always)]
+    fn sample(&mut self, step: u64, sample: &Y::Sample) -> Result<(), SinkError> {
         (**self).sample(step, sample)
     }
     #[inline(always)]
-    fn transition(&mut self, event: &TransitionEvent) {
+    fn transition(&mut self, event: &Y::Event) {
         (**self).transition(event)
+    }
+    fn finish(&mut self) -> Result<(), SinkError> {
+        (**self).finish()
+    }
+    fn abandon(&mut self) {
+        (**self).abandon()
     }
 }
 
 /// No sink, or one: `--out` not given is `None`.
-impl<S: Sink> Sink for Option<S> {
+impl<Y: System, S: Sink<Y>> Sink<Y> for Option<S> {
     #[inline(always)]
-    fn sample(&mut self, step: u64, sample: &Sample) -> Result<(), SinkError> {
+    fn sample(&mut self, step: u64, sample: &Y::Sample) -> Result<(), SinkError> {
         match self {
             Some(s) => s.sample(step, sample),
             None => Ok(()),
         }
     }
     #[inline(always)]
-    fn transition(&mut self, event: &TransitionEvent) {
+    fn transition(&mut self, event: &Y::Event) {
         if let Some(s) = self {
             s.transition(event)
         }
     }
+    fn finish(&mut self) -> Result<(), SinkError> {
+        self.as_mut().map_or(Ok(()), |s| s.finish())
+    }
+    fn abandon(&mut self) {
+        if let Some(s) = self {
+            s.abandon()
+        }
+    }
 }
 
-/// Two sinks fed by one run (the first first).
-impl<A: Sink, B: Sink> Sink for (A, B) {
+/// Two sinks fed by one run (the first first). Finishing finishes the first, then the second;
+/// when the first fails, the second is abandoned.
+impl<Y: System, A: Sink<Y>, B: Sink<Y>> Sink<Y> for (A, B) {
     #[inline(always)]
-    fn sample(&mut self, step: u64, sample: &Sample) -> Result<(), SinkError> {
+    fn sample(&mut self, step: u64, sample: &Y::Sample) -> Result<(), SinkError> {
         self.0.sample(step, sample)?;
         self.1.sample(step, sample)
     }
     #[inline(always)]
-    fn transition(&mut self, event: &TransitionEvent) {
+    fn transition(&mut self, event: &Y::Event) {
         self.0.transition(event);
         self.1.transition(event);
+    }
+    fn finish(&mut self) -> Result<(), SinkError> {
+        if let Err(e) = self.0.finish() {
+            self.1.abandon();
+            return Err(e);
+        }
+        self.1.finish()
+    }
+    fn abandon(&mut self) {
+        self.0.abandon();
+        self.1.abandon();
     }
 }
 
@@ -90,9 +206,9 @@ impl<S> Every<S> {
     }
 }
 
-impl<S: Sink> Sink for Every<S> {
+impl<Y: System, S: Sink<Y>> Sink<Y> for Every<S> {
     #[inline(always)]
-    fn sample(&mut self, step: u64, sample: &Sample) -> Result<(), SinkError> {
+    fn sample(&mut self, step: u64, sample: &Y::Sample) -> Result<(), SinkError> {
         if step.is_multiple_of(self.n) {
             self.inner.sample(step, sample)
         } else {
@@ -100,8 +216,14 @@ impl<S: Sink> Sink for Every<S> {
         }
     }
     #[inline(always)]
-    fn transition(&mut self, event: &TransitionEvent) {
+    fn transition(&mut self, event: &Y::Event) {
         self.inner.transition(event)
+    }
+    fn finish(&mut self) -> Result<(), SinkError> {
+        self.inner.finish()
+    }
+    fn abandon(&mut self) {
+        self.inner.abandon()
     }
 }
 
@@ -119,50 +241,52 @@ pub enum SessionError {
 /// Steps between two calls of a run's progress callback.
 pub const PROGRESS_EVERY: u64 = 16_384;
 
-/// A simulation and the one loop that advances it.
+/// A system and the one loop that advances it.
 #[derive(Debug, Clone)]
-pub struct Session {
-    sim: Simulation,
+pub struct Session<Y = Simulation> {
+    system: Y,
 }
 
 impl Session {
     /// At t = 0, at rest, with `p`'s model, drive, integrator and baseline.
     pub fn new(p: &Parameters) -> Self {
         Self {
-            sim: Simulation::new(p.model(), p.drive(), p.integration())
+            system: Simulation::new(p.model(), p.drive(), p.integration())
                 .with_baseline(p.simulation.baseline),
         }
     }
 
-    /// Around a simulation built otherwise (a state to continue from, a step that divides an
-    /// excitation period: the forced response's steady points).
-    pub fn from_simulation(sim: Simulation) -> Self {
-        Self { sim }
-    }
-
     /// With the undamped baseline on or off whatever the parameters say (a replay needs it).
     pub fn with_baseline(mut self, on: bool) -> Self {
-        self.sim = self.sim.with_baseline(on);
+        self.system = self.system.with_baseline(on);
         self
     }
+}
 
-    /// The simulation.
-    pub fn simulation(&self) -> &Simulation {
-        &self.sim
+impl<Y: System> Session<Y> {
+    /// Around a system built otherwise (a state to continue from, a step that divides an
+    /// excitation period: the forced response's steady points).
+    pub fn from_system(system: Y) -> Self {
+        Self { system }
     }
 
-    /// The simulation, to command (speed, excitation, model).
-    pub fn simulation_mut(&mut self) -> &mut Simulation {
-        &mut self.sim
+    /// The system.
+    pub fn system(&self) -> &Y {
+        &self.system
+    }
+
+    /// The system, to command (speed, excitation, model).
+    pub fn system_mut(&mut self) -> &mut Y {
+        &mut self.system
     }
 
     /// One step alone, for a shell that fans its outputs out itself (the node, a replay): its
     /// sample, or the divergence that ends the run (the transitions of the step are in
-    /// `simulation().step_events()`).
+    /// `system().step_events()`).
     #[inline(always)]
-    pub fn advance(&mut self) -> Result<Sample, Divergence> {
-        let s = self.sim.step();
-        match self.sim.divergence() {
+    pub fn advance(&mut self) -> Result<Y::Sample, Divergence> {
+        let s = self.system.step();
+        match self.system.divergence() {
             None => Ok(s),
             Some(d) => Err(d),
         }
@@ -171,24 +295,25 @@ impl Session {
     /// One step: its transitions, then its sample, into `sink`; a state that became
     /// non-finite goes nowhere and ends the run.
     #[inline(always)]
-    pub fn step(&mut self, sink: &mut impl Sink) -> Result<Sample, SessionError> {
+    pub fn step(&mut self, sink: &mut impl Sink<Y>) -> Result<Y::Sample, SessionError> {
         let s = self.advance().map_err(SessionError::Diverged)?;
-        for e in self.sim.step_events() {
+        for e in self.system.step_events() {
             sink.transition(e);
         }
-        sink.sample(self.sim.steps(), &s)?;
+        sink.sample(self.system.steps(), &s)?;
         Ok(s)
     }
 
     /// The current sample (the initial state of a new session), then `steps` steps, into
-    /// `sink`; `progress(done)` every [`PROGRESS_EVERY`] steps.
+    /// `sink`; `progress(done)` every [`PROGRESS_EVERY`] steps. The sink is neither finished
+    /// nor abandoned: [`run_to_end`](Self::run_to_end) does that.
     pub fn run(
         &mut self,
         steps: u64,
-        sink: &mut impl Sink,
+        sink: &mut impl Sink<Y>,
         mut progress: impl FnMut(u64),
     ) -> Result<(), SessionError> {
-        sink.sample(self.sim.steps(), &self.sim.sample())?;
+        sink.sample(self.system.steps(), &self.system.sample())?;
         for i in 1..=steps {
             self.step(sink)?;
             if i % PROGRESS_EVERY == 0 {
@@ -196,6 +321,24 @@ impl Session {
             }
         }
         Ok(())
+    }
+
+    /// [`run`](Self::run), then the sink's lifecycle: finished when the run went well
+    /// (what it wrote committed), abandoned when it did not or the commit failed (nothing
+    /// left behind).
+    pub fn run_to_end(
+        &mut self,
+        steps: u64,
+        sink: &mut impl Sink<Y>,
+        progress: impl FnMut(u64),
+    ) -> Result<(), SessionError> {
+        let run = self
+            .run(steps, sink, progress)
+            .and_then(|()| sink.finish().map_err(SessionError::Sink));
+        if run.is_err() {
+            sink.abandon();
+        }
+        run
     }
 }
 
@@ -231,7 +374,7 @@ mod tests {
             thinned.inner.samples,
             (0..=200).map(|i| i * 10).collect::<Vec<_>>()
         );
-        let located = session.simulation().transition_counts().total() as usize;
+        let located = session.system().transition_counts().total() as usize;
         assert_eq!(all.transitions, located);
         assert_eq!(thinned.inner.transitions, located);
     }
@@ -263,7 +406,7 @@ mod tests {
             fn sample(&mut self, step: u64, _: &Sample) -> Result<(), SinkError> {
                 self.0 = step;
                 if step == 7 {
-                    return Err(SinkError("disk full".into()));
+                    return Err(SinkError::Refused("disk full".into()));
                 }
                 Ok(())
             }
@@ -272,16 +415,16 @@ mod tests {
         let mut sink = Full(0);
         let e = session.run(100, &mut sink, |_| {}).unwrap_err();
         assert!(matches!(e, SessionError::Sink(_)) && e.to_string() == "disk full");
-        assert_eq!((sink.0, session.simulation().steps()), (7, 7));
+        assert_eq!((sink.0, session.system().steps()), (7, 7));
         // A failure on the initial sample: no step is taken.
         let mut session = Session::new(&Parameters::default());
         struct Refuses;
         impl Sink for Refuses {
             fn sample(&mut self, _: u64, _: &Sample) -> Result<(), SinkError> {
-                Err(SinkError("read-only".into()))
+                Err(SinkError::Refused("read-only".into()))
             }
         }
         assert!(session.run(100, &mut Refuses, |_| {}).is_err());
-        assert_eq!(session.simulation().steps(), 0);
+        assert_eq!(session.system().steps(), 0);
     }
 }

@@ -78,16 +78,21 @@ impl Stop {
 impl Sink for &Stop {
     #[inline(always)]
     fn sample(&mut self, _step: u64, _sample: &Sample) -> Result<(), SinkError> {
+        // One load a step; the signal's name is looked up once one has arrived.
+        if self.0.load(Ordering::Relaxed) == 0 {
+            return Ok(());
+        }
         match self.signal() {
             None => Ok(()),
-            Some((_, name)) => Err(SinkError(format!("interrupted by {name}"))),
+            Some((_, name)) => Err(SinkError::Refused(format!("interrupted by {name}"))),
         }
     }
 }
 
-/// What this run has put on disk, so that a run that fails or is stopped leaves none of it:
-/// the partial CSV and bag, the files renamed into place, and the output directory if this run
-/// made it (and it is empty then).
+/// What this run has put in place, so that a run whose later outputs fail or that is stopped
+/// while they are written leaves none of it: the files renamed into place, the finished bag,
+/// and the output directory if this run made it (and it is empty then). The sinks' own
+/// partial files are theirs to remove (`Sink::abandon`, `Session::run_to_end`).
 #[derive(Default)]
 struct Written {
     files: Vec<PathBuf>,
@@ -96,13 +101,8 @@ struct Written {
 }
 
 impl Written {
-    fn remove(self, csv: Option<CsvWriter>, bag: Option<Recording>) {
-        if let Some(w) = csv {
-            w.abandon();
-        }
-        if let Some(b) = bag {
-            b.abandon();
-        } else if let Some(dir) = &self.bag {
+    fn remove(self) {
+        if let Some(dir) = &self.bag {
             let _ = std::fs::remove_dir_all(dir);
         }
         for f in &self.files {
@@ -143,7 +143,7 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
         Some(path) => match CsvWriter::create(path) {
             Ok(w) => Some(w),
             Err(e) => {
-                written.remove(None, None);
+                written.remove();
                 return Err(at(&blade_dynamics::output::part_path(path))(e));
             }
         },
@@ -153,32 +153,34 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
     let bag = match args
         .bag
         .as_ref()
-        .map(|dir| Recording::create(dir, params, session.simulation()))
+        .map(|dir| Recording::create(dir, params, session.system()))
         .transpose()
     {
         Ok(bag) => bag,
         Err(e) => {
-            written.remove(csv, None);
+            drop(csv);
+            written.remove();
             return Err(CliError::Failure(format!("--bag: {e}")));
         }
     };
-    written.bag = args.bag.clone();
     let steps = params.steps();
     let every = params.integration.output_every.max(1) as u64;
     // One run into the summary, the CSV (every output_every-th step) and the bag, stopped by
-    // a stop signal before the step's sample reaches them.
+    // a stop signal before the step's sample reaches them; at its end the CSV and the bag
+    // are committed, or, when it failed, removed.
     let mut sinks = (
         stop,
         (SummaryAccumulator::new(), (Every::new(every, csv), bag)),
     );
     let mut progress = StepProgress::new(steps, args.quiet);
     let start = Instant::now();
-    let run = session.run(steps, &mut sinks, |i| progress.update(i));
+    let run = session.run_to_end(steps, &mut sinks, |i| progress.update(i));
     progress.finish();
-    let (acc, (csv, bag)) = (sinks.1.0, (sinks.1.1.0.inner, sinks.1.1.1));
+    let wall = start.elapsed().as_secs_f64();
+    let (acc, bag) = (sinks.1.0, sinks.1.1.1);
     if let Err(e) = run {
-        written.remove(csv, bag);
-        let sim = session.simulation();
+        written.remove();
+        let sim = session.system();
         return Err(match (e, stop.signal()) {
             (_, Some((signal, name))) => CliError::Interrupted {
                 signal,
@@ -199,8 +201,13 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
             )),
         });
     }
-    let sim = session.simulation();
-    let wall = start.elapsed().as_secs_f64();
+    if let Some(path) = csv_path {
+        written.files.push(path);
+    }
+    if let Some(b) = &bag {
+        written.bag = Some(b.dir().to_path_buf());
+    }
+    let sim = session.system();
     let summary = acc.finish(
         sim.steps(),
         sim.transition_counts(),
@@ -208,14 +215,14 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
         sim.stored_energy(),
         wall,
     );
-    let finished = finish_outputs(args, params, &summary, csv, bag, &mut written);
+    let finished = finish_outputs(args, params, &summary, bag.as_ref(), &mut written);
     let interrupted = stop.signal();
     match (finished, interrupted) {
         (Ok(()), None) => Ok(()),
         // The outputs are whole; only the printed summary's reader went away.
         (Err(CliError::Closed), None) => Err(CliError::Closed),
         (Ok(()), Some((signal, name))) => {
-            written.remove(None, None);
+            written.remove();
             Err(CliError::Interrupted {
                 signal,
                 message: format!(
@@ -225,7 +232,7 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
             })
         }
         (Err(e), _) => {
-            written.remove(None, None);
+            written.remove();
             Err(match e {
                 CliError::Failure(m) => CliError::Failure(format!(
                     "{m}; this run's outputs were removed, nothing was written"
@@ -236,20 +243,16 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
     }
 }
 
-/// Finishes the bag, the CSV, `summary.json` and `parameters.yaml` (or prints the summary),
-/// noting in `written` each that is in place.
+/// Reports the finished bag and writes `summary.json` and `parameters.yaml` beside the
+/// committed CSV (or prints the summary), noting in `written` each that is in place.
 fn finish_outputs(
     args: &RunArgs,
     params: &Parameters,
     summary: &RunSummary,
-    csv: Option<CsvWriter>,
-    bag: Option<Recording>,
+    bag: Option<&Recording>,
     written: &mut Written,
 ) -> Result<(), CliError> {
-    if let (Some(dir), Some(b)) = (&args.bag, bag) {
-        let r = b
-            .finish()
-            .map_err(|e| CliError::Failure(format!("--bag: {e}")))?;
+    if let (Some(dir), Some(r)) = (&args.bag, bag.and_then(Recording::recorded)) {
         if let Some(why) = &r.ended {
             errln!(
                 "warning: --bag {}: {why}; the bag holds the run up to there",
@@ -265,12 +268,9 @@ fn finish_outputs(
             );
         }
     }
-    match (&args.out, csv) {
-        (Some(dir), Some(w)) => {
+    match &args.out {
+        Some(dir) => {
             let csv_path = dir.join("timeseries.csv");
-            let part = w.part().to_path_buf();
-            w.finish().map_err(at(&part))?;
-            written.files.push(csv_path.clone());
             let summary_path = dir.join("summary.json");
             write_summary(&summary_path, summary).map_err(at(&summary_path))?;
             written.files.push(summary_path);
@@ -284,7 +284,7 @@ fn finish_outputs(
                 );
             }
         }
-        _ => outln!(
+        None => outln!(
             "{}",
             serde_json::to_string_pretty(summary).map_err(|e| CliError::Failure(e.to_string()))?
         ),

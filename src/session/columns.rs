@@ -1,0 +1,188 @@
+//! A system's outputs as named columns with units: one table per system, from which a shell's
+//! files follow (the CSV header, its rows and its size bound, the reader of the CSV, the docs'
+//! column table) without a second list.
+
+use crate::integrator::Sample;
+use crate::model::ContactKind;
+
+/// One output quantity of a system's sample.
+pub struct Column<S> {
+    /// The quantity's name (`y1`, `normal_load`, `contact_state`).
+    pub name: &'static str,
+    /// Its SI unit as written in the docs (`m`, `m/s`, `N`, `rad/s²`); empty for a label.
+    pub unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+    /// How a sample gives it.
+    pub value: ColumnValue<S>,
+}
+
+/// A column's value in a sample.
+pub enum ColumnValue<S> {
+    /// A number in the column's unit.
+    Number(fn(&S) -> f64),
+    /// A state, one of `names`.
+    Label {
+        /// The sample's state.
+        of: fn(&S) -> &'static str,
+        /// Every state it can be.
+        names: &'static [&'static str],
+    },
+}
+
+impl<S> Column<S> {
+    /// The column's header in a CSV file: the name, then the unit spelt for an identifier
+    /// (`y1_m`, `v1_m_per_s`, `disc_acceleration_rad_per_s2`, `normal_load_n`); a label's is
+    /// its name (`contact_state`).
+    pub fn header(&self) -> String {
+        if self.unit.is_empty() {
+            return self.name.to_string();
+        }
+        let mut h = format!("{}_", self.name);
+        for c in self.unit.chars() {
+            match c {
+                '/' => h.push_str("_per_"),
+                '²' => h.push('2'),
+                '³' => h.push('3'),
+                '·' | ' ' => h.push('_'),
+                c => h.extend(c.to_lowercase()),
+            }
+        }
+        h
+    }
+
+    /// Whether it is a number (else a label).
+    pub fn is_number(&self) -> bool {
+        matches!(self.value, ColumnValue::Number(_))
+    }
+}
+
+/// The columns of the paper's blade and damper ([`Sample`]), in the order of `timeseries.csv`.
+pub const BLADE_COLUMNS: &[Column<Sample>] = &[
+    Column {
+        name: "time",
+        unit: "s",
+        description: "simulated time t",
+        value: ColumnValue::Number(|s| s.time),
+    },
+    Column {
+        name: "y1",
+        unit: "m",
+        description: "blade displacement relative to the disc",
+        value: ColumnValue::Number(|s| s.y1),
+    },
+    Column {
+        name: "v1",
+        unit: "m/s",
+        description: "blade velocity ẏ1",
+        value: ColumnValue::Number(|s| s.v1),
+    },
+    Column {
+        name: "y2",
+        unit: "m",
+        description: "damper displacement relative to the disc",
+        value: ColumnValue::Number(|s| s.y2),
+    },
+    Column {
+        name: "v2",
+        unit: "m/s",
+        description: "damper velocity ẏ2",
+        value: ColumnValue::Number(|s| s.v2),
+    },
+    Column {
+        name: "relative_displacement",
+        unit: "m",
+        description: "y1 − y2 (the abscissa of the hysteresis loop)",
+        value: ColumnValue::Number(|s| s.relative_displacement()),
+    },
+    Column {
+        name: "normal_load",
+        unit: "N",
+        description: "N, eq. (5)",
+        value: ColumnValue::Number(|s| s.normal_load),
+    },
+    Column {
+        name: "friction_force",
+        unit: "N",
+        description: "f1, eq. (7)",
+        value: ColumnValue::Number(|s| s.friction_force),
+    },
+    Column {
+        name: "contact_state",
+        unit: "",
+        description: "`stick`, `slip` or `separated`",
+        value: ColumnValue::Label {
+            of: |s| s.contact.name(),
+            names: ContactKind::NAMES,
+        },
+    },
+    Column {
+        name: "disc_speed",
+        unit: "rad/s",
+        description: "ω",
+        value: ColumnValue::Number(|s| s.disc_speed),
+    },
+    Column {
+        name: "disc_acceleration",
+        unit: "rad/s²",
+        description: "α",
+        value: ColumnValue::Number(|s| s.disc_acceleration),
+    },
+    Column {
+        name: "excitation_force",
+        unit: "N",
+        description: "Q1",
+        value: ColumnValue::Number(|s| s.excitation_force),
+    },
+    Column {
+        name: "undamped_y1",
+        unit: "m",
+        description: "y1 of the undamped blade (NaN with `simulation.baseline: false`)",
+        value: ColumnValue::Number(|s| s.undamped_y1),
+    },
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn headers_spell_the_unit_for_an_identifier() {
+        let headers: Vec<String> = BLADE_COLUMNS.iter().map(Column::header).collect();
+        assert_eq!(
+            headers,
+            [
+                "time_s",
+                "y1_m",
+                "v1_m_per_s",
+                "y2_m",
+                "v2_m_per_s",
+                "relative_displacement_m",
+                "normal_load_n",
+                "friction_force_n",
+                "contact_state",
+                "disc_speed_rad_per_s",
+                "disc_acceleration_rad_per_s2",
+                "excitation_force_n",
+                "undamped_y1_m",
+            ]
+        );
+    }
+
+    #[test]
+    fn every_contact_state_is_a_label_of_the_table() {
+        let Some(ColumnValue::Label { names, .. }) = BLADE_COLUMNS
+            .iter()
+            .find(|c| c.name == "contact_state")
+            .map(|c| &c.value)
+        else {
+            panic!("no contact_state label")
+        };
+        for (i, k) in ContactKind::ALL.into_iter().enumerate() {
+            assert_eq!(k as usize, i);
+            assert_eq!(ContactKind::from_name(names[i]), Some(k));
+        }
+        assert_eq!(names.len(), ContactKind::ALL.len());
+        assert_eq!(ContactKind::from_name("stuck"), None);
+    }
+}
