@@ -198,6 +198,174 @@ pub fn service_type_description<S: ServiceDefinition>() -> Result<TypeDescriptio
     types.description(&format!("{}/srv/{}", S::PACKAGE, S::NAME))
 }
 
+/// A message as code is generated from it: `build.rs` writes the structs of `crate::msg` from
+/// these, with the same parse as their type hashes. (The crate itself uses them in tests only.)
+#[cfg_attr(not(test), allow(dead_code))]
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct MessageCode {
+    /// Package.
+    pub(crate) package: String,
+    /// Message name.
+    pub(crate) name: String,
+    /// The comment block its `.msg` text starts with.
+    pub(crate) comment: String,
+    /// Fields in order.
+    pub(crate) fields: Vec<FieldCode>,
+    /// Constants in order.
+    pub(crate) constants: Vec<ConstantCode>,
+    /// RIHS01 type hash.
+    pub(crate) hash: String,
+}
+
+/// A field of a [`MessageCode`].
+#[cfg_attr(not(test), allow(dead_code))]
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct FieldCode {
+    /// Field name.
+    pub(crate) name: String,
+    /// Its Rust type (`f64`, `Vec<u8>`, `[u8; 16]`, `Header`).
+    pub(crate) rust_type: String,
+    /// The message it holds (`pkg/Name`), if it holds one.
+    pub(crate) nested: Option<String>,
+    /// Whether the Rust type is `Copy` but for what nested messages it holds.
+    pub(crate) copy: bool,
+    /// Its comment in the `.msg` text.
+    pub(crate) comment: String,
+}
+
+/// A constant of a [`MessageCode`].
+#[cfg_attr(not(test), allow(dead_code))]
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ConstantCode {
+    /// Name.
+    pub(crate) name: String,
+    /// Rust type (`u8`, `&'static str`).
+    pub(crate) rust_type: String,
+    /// Rust literal.
+    pub(crate) value: String,
+    /// Its comment in the `.msg` text.
+    pub(crate) comment: String,
+}
+
+/// Message `pkg/Name` (or `pkg/msg/Name`) of the node's definitions as code is generated from
+/// it.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn message_code(name: &str) -> Result<MessageCode, TypeHashError> {
+    let (types, type_name) = Interfaces::for_message(name, &project_definition)?;
+    let interface = &types.types[&type_name];
+    let (package, short) = type_name
+        .split_once("/msg/")
+        .map(|(p, n)| (p.to_string(), n.to_string()))
+        .unwrap_or_default();
+    let rust_element = |e: &Element| -> String {
+        match e {
+            Element::Primitive(p, _) => match *p {
+                "bool" => "bool",
+                "byte" | "char" | "uint8" => "u8",
+                "float32" => "f32",
+                "float64" => "f64",
+                "int8" => "i8",
+                "int16" => "i16",
+                "uint16" => "u16",
+                "int32" => "i32",
+                "uint32" => "u32",
+                "int64" => "i64",
+                "uint64" => "u64",
+                _ => "String",
+            }
+            .to_string(),
+            Element::BoundedString { .. } => "String".into(),
+            Element::Nested(n) => n.rsplit('/').next().unwrap_or(n).to_string(),
+        }
+    };
+    let fields = interface
+        .members
+        .iter()
+        .map(|m| {
+            let element = rust_element(&m.element);
+            let element_copy = match &m.element {
+                Element::Primitive(p, _) => !matches!(*p, "string" | "wstring"),
+                Element::BoundedString { .. } => false,
+                Element::Nested(_) => true,
+            };
+            let (rust_type, copy) = match m.collection {
+                Collection::Single => (element, element_copy),
+                Collection::Array(n) => (format!("[{element}; {n}]"), element_copy),
+                Collection::BoundedSequence(_) | Collection::UnboundedSequence => {
+                    (format!("Vec<{element}>"), false)
+                }
+            };
+            FieldCode {
+                name: m.name.clone(),
+                rust_type,
+                nested: m.nested_type_name().map(|n| n.replace("/msg/", "/")),
+                copy,
+                comment: m.comment.clone(),
+            }
+        })
+        .collect();
+    let constants = interface
+        .constants
+        .iter()
+        .map(|c| {
+            let error = |reason: &str| TypeHashError::DefaultValue {
+                type_name: type_name.clone(),
+                field: c.name.clone(),
+                value: c.value.clone(),
+                reason: reason.into(),
+            };
+            let (element, collection) =
+                parse_type(&c.type_string, &package).map_err(|r| error(&r))?;
+            if collection != Collection::Single {
+                return Err(error("a constant is of a primitive type, not a collection"));
+            }
+            let (rust_type, value) = match &element {
+                Element::Primitive("string" | "wstring", _) | Element::BoundedString { .. } => {
+                    let text = c.value.trim_matches(|q| q == '"' || q == '\'');
+                    ("&'static str".to_string(), format!("{text:?}"))
+                }
+                Element::Primitive("bool", _) => (
+                    "bool".into(),
+                    match c.value.to_ascii_lowercase().as_str() {
+                        "true" | "1" => "true".into(),
+                        "false" | "0" => "false".into(),
+                        _ => return Err(error("a bool constant is true or false")),
+                    },
+                ),
+                Element::Primitive("float32" | "float64", _) => {
+                    let x: f64 = c.value.parse().map_err(|_| error("not a number"))?;
+                    (rust_element(&element), format!("{x:?}"))
+                }
+                Element::Primitive(p, _) => {
+                    let x = python_int(&c.value).ok_or_else(|| error("not an integer"))?;
+                    let (lo, hi) = integer_range(p);
+                    if x < lo || x > hi {
+                        return Err(error(&format!("out of the range of {p}, {lo} to {hi}")));
+                    }
+                    (rust_element(&element), x.to_string())
+                }
+                Element::Nested(_) => {
+                    return Err(error("a constant is of a primitive type"));
+                }
+            };
+            Ok(ConstantCode {
+                name: c.name.clone(),
+                rust_type,
+                value,
+                comment: c.comment.clone(),
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(MessageCode {
+        package,
+        name: short,
+        comment: interface.comment.clone(),
+        fields,
+        constants,
+        hash: types.hash(&type_name),
+    })
+}
+
 /// The `.msg` text of `pkg/Name`, as far as this module is concerned.
 type Lookup<'a> = &'a dyn Fn(&str) -> Option<String>;
 
@@ -267,6 +435,9 @@ struct Member {
     collection: Collection,
     /// The default as written in the `.msg` text.
     default: Option<String>,
+    /// Its comment in the `.msg` text (after it on its line, and on indented comment lines
+    /// right below); not part of a description.
+    comment: String,
 }
 
 impl Member {
@@ -276,6 +447,7 @@ impl Member {
             element: Element::Nested(type_name.into()),
             collection,
             default: None,
+            comment: String::new(),
         }
     }
 
@@ -311,11 +483,24 @@ impl Member {
     }
 }
 
+/// A constant of a `.msg` text (`uint8 STICK=0`): not part of a type description, but of the
+/// generated code.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Constant {
+    type_string: String,
+    name: String,
+    value: String,
+    comment: String,
+}
+
 /// One type's fields: an individual type description before default values are rendered.
 #[derive(Debug, Clone, PartialEq, Eq)]
 struct Interface {
     type_name: String,
     members: Vec<Member>,
+    /// The comment block the text starts with.
+    comment: String,
+    constants: Vec<Constant>,
 }
 
 impl Interface {
@@ -373,6 +558,8 @@ impl Interfaces {
                     Member::nested("request", &request, Collection::BoundedSequence(1)),
                     Member::nested("response", &response, Collection::BoundedSequence(1)),
                 ],
+                comment: String::new(),
+                constants: Vec::new(),
             },
             Interface {
                 type_name: service.clone(),
@@ -381,6 +568,8 @@ impl Interfaces {
                     Member::nested("response_message", &response, Collection::Single),
                     Member::nested("event_message", &event, Collection::Single),
                 ],
+                comment: String::new(),
+                constants: Vec::new(),
             },
         ] {
             types.types.insert(interface.type_name.clone(), interface);
@@ -492,15 +681,21 @@ fn is_valid_message_name(name: &str) -> bool {
 }
 
 /// Reads the fields of `.msg` text `lines` (line `first_line` of its file first) as type
-/// `type_name` of package `package`, as rosidl_adapter's `parse_message_string` does;
-/// constants are left out, as they are of a type description.
+/// `type_name` of package `package`, as rosidl_adapter's `parse_message_string` does, with
+/// the constants and comments aside (a type description has neither; generated code has both).
 fn parse_message(
     type_name: &str,
     package: &str,
     lines: &[&str],
     first_line: usize,
 ) -> Result<Interface, TypeHashError> {
-    let mut members = Vec::new();
+    let mut members: Vec<Member> = Vec::new();
+    let mut constants: Vec<Constant> = Vec::new();
+    // The file's leading comment block; a comment block above constants (their group's);
+    // whether the line before was a member (1) or a constant (2), for continued comments.
+    let (mut leading, mut leading_open) = (Vec::new(), true);
+    let mut group = String::new();
+    let mut previous = 0;
     for (i, raw) in lines.iter().enumerate() {
         let error = |reason: &str| TypeHashError::Definition {
             type_name: type_name.into(),
@@ -509,17 +704,54 @@ fn parse_message(
             reason: reason.into(),
         };
         let line = raw.replace('\t', " ");
-        let line = line.split('#').next().unwrap_or_default().trim();
-        if line.is_empty() {
+        let (code, comment) = match line.split_once('#') {
+            Some((code, comment)) => (code.trim(), comment.trim()),
+            None => (line.trim(), ""),
+        };
+        if code.is_empty() {
+            if comment.is_empty() {
+                leading_open = false;
+                group.clear();
+                previous = 0;
+            } else if previous != 0 && line.starts_with(' ') {
+                let last = match previous {
+                    1 => members.last_mut().map(|m| &mut m.comment),
+                    _ => constants.last_mut().map(|c| &mut c.comment),
+                };
+                if let Some(last) = last {
+                    last.push(' ');
+                    last.push_str(comment);
+                }
+            } else if leading_open {
+                leading.push(comment.to_string());
+            } else {
+                if !group.is_empty() {
+                    group.push(' ');
+                }
+                group.push_str(comment);
+                previous = 0;
+            }
             continue;
         }
-        let Some((type_string, rest)) = line.split_once(' ') else {
+        leading_open = false;
+        let Some((type_string, rest)) = code.split_once(' ') else {
             return Err(error(
                 "a field is `type name [default]`, a constant `type NAME=value`",
             ));
         };
         let rest = rest.trim_start();
-        if rest.contains('=') {
+        if let Some((name, value)) = rest.split_once('=') {
+            constants.push(Constant {
+                type_string: type_string.into(),
+                name: name.trim().into(),
+                value: value.trim().into(),
+                comment: if comment.is_empty() {
+                    group.clone()
+                } else {
+                    comment.into()
+                },
+            });
+            previous = 2;
             continue;
         }
         let (name, default) = match rest.split_once(' ') {
@@ -542,7 +774,10 @@ fn parse_message(
             element,
             collection,
             default,
+            comment: comment.into(),
         });
+        group.clear();
+        previous = 1;
     }
     if members.is_empty() {
         members.push(Member {
@@ -550,11 +785,14 @@ fn parse_message(
             element: Element::Primitive("uint8", 3),
             collection: Collection::Single,
             default: None,
+            comment: "Always 0: rosidl gives an empty structure this one member.".into(),
         });
     }
     Ok(Interface {
         type_name: type_name.into(),
         members,
+        comment: leading.join("\n"),
+        constants,
     })
 }
 
@@ -879,6 +1117,55 @@ fn python_string(text: &str, bound: Option<u64>) -> Result<String, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn code_of_a_message_has_its_fields_constants_and_comments() {
+        let m = message_code("blade_dynamics/BladeState").unwrap();
+        assert_eq!(
+            (m.package.as_str(), m.name.as_str()),
+            ("blade_dynamics", "BladeState")
+        );
+        assert!(
+            m.comment
+                .starts_with("One sample of the blade-damper simulation")
+        );
+        assert_eq!(m.fields[0].name, "header");
+        assert_eq!(m.fields[0].nested.as_deref(), Some("std_msgs/Header"));
+        let contact = m.fields.iter().find(|f| f.name == "contact_state").unwrap();
+        assert_eq!((contact.rust_type.as_str(), contact.copy), ("u8", true));
+        assert_eq!(contact.comment, "STICK, SLIP or SEPARATED");
+        let names: Vec<(&str, &str)> = m
+            .constants
+            .iter()
+            .map(|c| (c.name.as_str(), c.value.as_str()))
+            .collect();
+        assert_eq!(names, [("STICK", "0"), ("SLIP", "1"), ("SEPARATED", "2")]);
+        assert!(m.constants.iter().all(|c| {
+            c.rust_type == "u8"
+                && c.comment
+                    .starts_with("Contact states of the Jenkins friction element")
+        }));
+        assert_eq!(
+            Some(m.hash.as_str()),
+            crate::msg::type_hash("blade_dynamics/BladeState")
+        );
+        // A comment continued on indented lines below its field is the field's.
+        let e = message_code("blade_dynamics/SimulationEvent").unwrap();
+        let parameters = e.fields.iter().find(|f| f.name == "parameters").unwrap();
+        assert!(
+            parameters.comment.ends_with("PAUSE and RESUME (unchanged)"),
+            "{}",
+            parameters.comment
+        );
+        // Collections and nested types.
+        let g = message_code("rmw_dds_common/Gid").unwrap();
+        assert_eq!(
+            (g.fields[0].rust_type.as_str(), g.fields[0].copy),
+            ("[u8; 16]", true)
+        );
+        let b = message_code("blade_dynamics/BladeStateBatch").unwrap();
+        assert!(b.fields.iter().any(|f| f.rust_type == "Vec<u8>" && !f.copy));
+    }
 
     /// `type_hashes[0].hash_string` of `std_msgs/msg/Float64.json` as rosidl_generator_type_description
     /// 4.9.5 writes it (`target/ros-venv/share/std_msgs/msg/Float64.json`).

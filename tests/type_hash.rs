@@ -80,12 +80,24 @@ fn every_message_hash_and_description_is_rosidls() {
         if hash != expected {
             wrong.push(format!("{type_name}: {hash}, rosidl {expected}"));
         }
+        // The hash build.rs wrote into the crate (what endpoints and bags announce).
+        match msg::type_hash(name) {
+            Some(built) if built == expected => {}
+            built => wrong.push(format!(
+                "{type_name}: built-in hash {built:?}, rosidl {expected}"
+            )),
+        }
         let description = type_hash::type_description(name).unwrap_or_else(|e| panic!("{e}"));
         if serde_json::to_value(&description).ok().as_ref() != Some(&json["type_description_msg"]) {
             wrong.push(format!("{type_name}: description differs from rosidl's"));
         }
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    assert_eq!(
+        msg::TYPE_HASHES.len(),
+        names.len(),
+        "one built-in hash a definition"
+    );
     eprintln!(
         "{} message types: hashes and descriptions as rosidl's",
         names.len()

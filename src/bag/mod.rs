@@ -563,7 +563,9 @@ mod tests {
             type_name: "std_msgs/msg/Float64".into(),
             definition: "float64 data\n".into(),
             qos: qos_profile(10, false),
-            type_hash: crate::type_hash::message_type_hash("std_msgs/msg/Float64").unwrap(),
+            type_hash: crate::msg::type_hash("std_msgs/msg/Float64")
+                .unwrap()
+                .into(),
         }
     }
 

@@ -25,8 +25,9 @@ pub fn node_topics(resolve: impl Fn(&str) -> String) -> Vec<Topic> {
             type_name: t.type_name.replacen('/', "/msg/", 1),
             definition: concatenated_definition(t.type_name)
                 .unwrap_or_else(|| unreachable!("no definition of {}", t.type_name)),
-            type_hash: crate::type_hash::message_type_hash(t.type_name)
-                .unwrap_or_else(|e| unreachable!("no type hash of {}: {e}", t.type_name)),
+            type_hash: crate::msg::type_hash(t.type_name)
+                .unwrap_or_else(|| unreachable!("no type hash of {}", t.type_name))
+                .to_string(),
             qos: qos_profile(
                 if t.latched {
                     LATCHED_DEPTH

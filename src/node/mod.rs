@@ -441,7 +441,7 @@ fn topic<M: RosMessage>(
 
 /// The RIHS01 type hash of every DDS type the node's endpoints carry, for ros2-client to put in
 /// their USER_DATA (`typehash=RIHS01_...;`, as rmw does): messages (`pkg::msg::dds_::Name_`)
-/// from [`type_hash::message_type_hash`], and the request and reply types of services
+/// from the hashes computed at build time ([`crate::msg::type_hash`]), and the request and reply types of services
 /// (`pkg::srv::dds_::Name_Request_`, `_Response_`) as [`Services::serve`] registers them before
 /// it creates their endpoints. A type not known has no hash (rclpy shows `INVALID`):
 /// `tests/rclpy.rs` checks every endpoint of the node.
@@ -472,7 +472,7 @@ impl EndpointTypeHashes {
             return Some(hash.clone());
         }
         let (package, name) = dds_type.strip_suffix('_')?.split_once("::msg::dds_::")?;
-        type_hash::message_type_hash(&format!("{package}/msg/{name}")).ok()
+        crate::msg::type_hash(&format!("{package}/{name}")).map(str::to_string)
     }
 
     /// The lookup ros2-client calls for every topic it creates.
