@@ -32,10 +32,17 @@ echo "== cargo clippy --all-targets -D warnings"
 # build scripts and proc macros (openssl-sys, zstd's C library, the derives), and clippy and doc
 # one check of the dependencies.
 cargo clippy --release --all-targets -- -D warnings
+echo "== cargo clippy --no-default-features: the core (physics, session, analyses, storage) without DDS, OpenSSL or plotters"
+cargo clippy --release --no-default-features --lib --tests --examples --benches -- -D warnings
 echo "== cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet
+# The vendored crates' unit tests (rustdds with DDS Security, cdr-encoding; the receive-path
+# fuzzer among them) are built and run in the same cargo invocations as ours: one feature
+# resolution, so that no dependency is built a second time with other features (a separate
+# `cargo test -p rustdds` rebuilt about 70 of them).
+TEST_PACKAGES=(-p blade_dynamics -p rustdds -p cdr-encoding)
 echo "== cargo test --release: the build"
-cargo test --release --lib --bins --tests --examples --no-run
+cargo test --release "${TEST_PACKAGES[@]}" --lib --bins --tests --examples --no-run
 echo "== setup (launch_scripts/setup_ros.sh --python), waited for"
 if ! wait "$setup_pid"; then
   cat "$setup_log" >&2
@@ -45,15 +52,13 @@ fi
 cat "$setup_log" >&2
 # shellcheck disable=SC1091
 . launch_scripts/ros_env.sh
-echo "== cargo test --release (private network namespace)"
+echo "== cargo test --release (private network namespace): ours, then the vendored crates' unit tests"
 log=$(mktemp)
 status=0
 # Benches are type-checked by clippy above and run with `cargo bench`; not linking seven
 # release bench binaries here saves CI a minute or more.
-launch_scripts/netns.sh cargo test --release --lib --bins --tests --examples --no-fail-fast 2>&1 | tee "$log" || status=$?
-echo "== the vendored crates' unit tests (rustdds with DDS Security, cdr-encoding), the receive-path fuzzer among them"
 # RUSTDDS_FUZZ_SECONDS sets the fuzzer's budget (vendor/rustdds/src/rtps/receive_fuzz.rs).
-RUSTDDS_FUZZ_SECONDS=${RUSTDDS_FUZZ_SECONDS:-5} launch_scripts/netns.sh cargo test --release -p rustdds -p cdr-encoding --features rustdds/security --lib --no-fail-fast 2>&1 | tee -a "$log" || status=$?
+RUSTDDS_FUZZ_SECONDS=${RUSTDDS_FUZZ_SECONDS:-5} launch_scripts/netns.sh cargo test --release "${TEST_PACKAGES[@]}" --lib --bins --tests --examples --no-fail-fast 2>&1 | tee "$log" || status=$?
 # One closing line over all test binaries (cargo prints one "test result" line per binary).
 awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
      END { printf "tests: %d passed, %d failed\n", p, f }' "$log"

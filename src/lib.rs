@@ -52,8 +52,10 @@ pub mod config;
 pub mod integrator;
 pub mod model;
 pub mod msg;
+#[cfg(feature = "node")]
 pub mod node;
 pub mod output;
+#[cfg(feature = "reports")]
 pub mod report;
 pub mod session;
 pub mod summary;

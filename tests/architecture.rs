@@ -261,3 +261,55 @@ fn the_import_scan_sees_paths_but_not_comments() {
     );
     assert_eq!(found, [(1, "node".to_string()), (3, "session".to_string())]);
 }
+
+/// Without the default features (`node`, `reports`) the crate builds nothing of DDS, OpenSSL,
+/// tokio or plotters: the physics, session, analyses and storage need none of them. (That it
+/// compiles so is `run_tests.sh`'s `cargo clippy --no-default-features`.)
+#[test]
+fn the_core_builds_without_dds_openssl_or_plotters() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let tree = |args: &[&str]| -> Vec<String> {
+        let out = std::process::Command::new(&cargo)
+            .args(["tree", "--frozen", "-p", "blade_dynamics", "-e", "normal"])
+            .args(["--prefix", "none", "-f", "{p}"])
+            .args(args)
+            .current_dir(ROOT)
+            .output()
+            .expect("cargo runs");
+        assert!(
+            out.status.success(),
+            "cargo tree: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .filter_map(|l| l.split_whitespace().next().map(String::from))
+            .collect()
+    };
+    const HEAVY: [&str; 6] = [
+        "rustdds",
+        "ros2-client",
+        "openssl",
+        "openssl-sys",
+        "tokio",
+        "plotters",
+    ];
+    let core = tree(&["--no-default-features"]);
+    let all = tree(&[]);
+    assert!(core.iter().any(|p| p == "nalgebra"), "{core:?}");
+    let heavy_in_core: Vec<&String> = core
+        .iter()
+        .filter(|p| HEAVY.contains(&p.as_str()))
+        .collect();
+    assert!(heavy_in_core.is_empty(), "{heavy_in_core:?}");
+    // The check sees them where they are.
+    for p in HEAVY {
+        assert!(all.iter().any(|q| q == p), "{p} not in the default build");
+    }
+    assert!(
+        core.len() * 2 < all.len(),
+        "{} of {} packages",
+        core.len(),
+        all.len()
+    );
+}

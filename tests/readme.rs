@@ -142,20 +142,29 @@ fn every_readme_command_runs_as_written_on_a_fresh_clone() {
 /// commands) builds nothing new: a dependency built with other features for the tests than for
 /// `cargo build` (a dev-dependency enabling one) would be built twice, and with it everything
 /// above it (issue 20: serde's `alloc`, minutes of silent building). Every package of the
-/// normal build has the same features in the build with the dev-dependencies.
+/// normal build has the same features in the build of the tests, which builds the vendored
+/// crates' unit tests with ours (`run_tests.sh`'s `TEST_PACKAGES`, with their dev-dependencies).
 #[test]
 fn the_build_after_the_tests_reuses_theirs() {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let tree = |edges: &[&str]| -> std::collections::BTreeSet<String> {
+    let script = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/launch_scripts/run_tests.sh"
+    ))
+    .unwrap();
+    let packages: Vec<&str> = script
+        .lines()
+        .find_map(|l| l.strip_prefix("TEST_PACKAGES=("))
+        .and_then(|l| l.strip_suffix(')'))
+        .expect("TEST_PACKAGES=(...) in run_tests.sh")
+        .split_whitespace()
+        .collect();
+    assert!(packages.contains(&"blade_dynamics"), "{packages:?}");
+    let tree = |packages: &[&str], edges: &[&str]| -> std::collections::BTreeSet<String> {
         let out = Command::new(&cargo)
-            .args([
-                "tree",
-                "--frozen",
-                "-p",
-                "blade_dynamics",
-                "--prefix",
-                "none",
-            ])
+            .args(["tree", "--frozen"])
+            .args(packages)
+            .args(["--prefix", "none"])
             .args(["-f", "{p} {f}"])
             .args(edges)
             .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -171,8 +180,8 @@ fn the_build_after_the_tests_reuses_theirs() {
             .map(|l| l.trim_end_matches(" (*)").to_string())
             .collect()
     };
-    let normal = tree(&["-e", "no-dev"]);
-    let with_dev = tree(&[]);
+    let normal = tree(&["-p", "blade_dynamics"], &["-e", "no-dev"]);
+    let with_dev = tree(&packages, &[]);
     let differing: Vec<&String> = normal.difference(&with_dev).collect();
     assert!(normal.len() > 100, "{} packages", normal.len());
     assert!(

@@ -88,17 +88,6 @@ pub fn type_hash(name: &str) -> Option<&'static str> {
     Some(TYPE_HASHES[i].1)
 }
 
-/// `RosMessage` for a layout: `ros_message!(Type, "pkg", "Name")`.
-macro_rules! ros_message {
-    ($ty:ident, $pkg:literal, $name:literal) => {
-        impl RosMessage for $ty {
-            const PACKAGE: &'static str = $pkg;
-            const NAME: &'static str = $name;
-        }
-    };
-}
-pub(crate) use ros_message;
-
 impl Time {
     /// From seconds (s) of simulated time.
     pub fn from_seconds(t: f64) -> Self {

@@ -1,7 +1,6 @@
 //! The node's side of the messages: the message layouts (`crate::msg`, re-exported here) with
 //! their DDS type names for ros2-client, and the services the node serves.
 
-use crate::msg::ros_message;
 pub use crate::msg::*;
 use ros2_client::MessageTypeName;
 use serde::{Deserialize, Serialize};
@@ -16,6 +15,16 @@ impl<M: RosMessage> DdsTypeName for M {
     fn type_name() -> MessageTypeName {
         MessageTypeName::new(M::PACKAGE, M::NAME)
     }
+}
+
+/// `RosMessage` for a layout: `ros_message!(Type, "pkg", "Name")`.
+macro_rules! ros_message {
+    ($ty:ident, $pkg:literal, $name:literal) => {
+        impl RosMessage for $ty {
+            const PACKAGE: &'static str = $pkg;
+            const NAME: &'static str = $name;
+        }
+    };
 }
 
 // ---------------------------------------------------------------------------------------------
