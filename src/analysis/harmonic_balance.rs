@@ -32,7 +32,7 @@
 //! the predictor orthogonal to the previous tangent, the step adapted to the corrector's
 //! iterations and bounded so that the curve stays resolved (λ by at most `1/(points − 1)`, and
 //! `x / x_ref` by at most 10 % of `max(|x / x_ref|, 1)` per step). Turning points are passed
-//! and marked, as long as the curve runs back less than [`RETRACE`] of the range: further
+//! and marked, as long as the curve runs back less than [`RETRACE`](crate::analysis::continuation::RETRACE) of the range: further
 //! back it is taken for running over itself (seen at kinks of the non-smooth curve), and a
 //! natural-parameter step from the farthest point goes on, which would also cut off a fold
 //! that long (none was met on the paper's blade). After such a step the turning-point rule
@@ -47,6 +47,7 @@
 //! [`crate::analysis::forced::floquet`], from the time integration, are what the `frf` command
 //! reports; the rule stands in only where they cannot be had.
 
+use crate::analysis::continuation::{Problem, continuation};
 use crate::model::BladeDamper;
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
@@ -779,190 +780,96 @@ impl HarmonicBalance {
                 allowed: "a frequency other than from",
             });
         }
-        let span = to - from;
-        let omega_of = |l: f64| from + l * span;
-        let m2 = 2 * self.m;
-        let scale = self.x_ref;
-        let dl_max = 1.0 / (points - 1) as f64;
-        // z = (x / x_ref, λ); residual relative to F0.
-        let eval = |z: &DVector<f64>, jac: bool| {
-            let x = z.rows(0, m2) * scale;
-            let l = z[m2];
-            let (r, j, _) = self.residual(&x, omega_of(l), jac);
-            let r = r / self.force;
-            let j = j.map(|j| {
-                let mut full = DMatrix::zeros(m2, m2 + 1);
-                full.view_mut((0, 0), (m2, m2))
-                    .copy_from(&(j * (scale / self.force)));
-                // ∂R/∂λ by a difference (the AFT's dependence on Ω is through ẏ2 and ω).
-                let dl = 1e-7;
-                let (r2, _, _) = self.residual(&x, omega_of(l + dl), false);
-                let col = (r2 / self.force - &r) / dl;
-                full.column_mut(m2).copy_from(&col);
-                full
-            });
-            (r, j)
+        let sweep = Sweep {
+            hb: self,
+            from,
+            span: to - from,
+            to,
         };
-        let first = self.solve(from, None)?;
-        let mut z = DVector::zeros(m2 + 1);
-        z.rows_mut(0, m2).copy_from(&(&first.coefficients / scale));
-        let mut tangent = DVector::zeros(m2 + 1);
-        tangent[m2] = 1.0;
-        let mut out = vec![first];
-        let mut ds = dl_max;
-        let ds_min = dl_max * 1e-6;
-        let max_points = points * 20;
-        // Where the corrector fails however small the step (a kink of the non-smooth curve),
-        // or the curve runs back over itself, a natural-parameter step (Newton at a slightly
-        // larger Ω from the farthest point) takes it past; `jumps` counts them.
-        let mut jumps = 0usize;
-        let mut jump_next = false;
-        let mut farthest = (0.0f64, 0usize);
-        let tol = self.settings.tolerance;
-        let stalled = |z: &DVector<f64>, points| HbError::Stalled {
-            omega: omega_of(z[m2]),
+        continuation(&sweep, points, self.settings.tolerance)
+    }
+}
+
+/// A frequency sweep of a [`HarmonicBalance`] as a continuation problem: unknowns
+/// `x / x_ref`, residuals relative to F0, `Ω = from + λ (to − from)` (`to` exactly at the end).
+struct Sweep<'a> {
+    hb: &'a HarmonicBalance,
+    from: f64,
+    span: f64,
+    to: f64,
+}
+
+impl Sweep<'_> {
+    fn omega(&self, lambda: f64) -> f64 {
+        self.from + lambda * self.span
+    }
+}
+
+impl Problem for Sweep<'_> {
+    type Point = HbSolution;
+    type Error = HbError;
+
+    fn unknowns(&self) -> usize {
+        2 * self.hb.m
+    }
+
+    fn residual(
+        &self,
+        z: &DVector<f64>,
+        lambda: f64,
+        jacobian: bool,
+    ) -> (DVector<f64>, Option<DMatrix<f64>>) {
+        let (hb, m2, scale) = (self.hb, 2 * self.hb.m, self.hb.x_ref);
+        let x = z * scale;
+        let (r, j, _) = hb.residual(&x, self.omega(lambda), jacobian);
+        let r = r / hb.force;
+        let j = j.map(|j| {
+            let mut full = DMatrix::zeros(m2, m2 + 1);
+            full.view_mut((0, 0), (m2, m2))
+                .copy_from(&(j * (scale / hb.force)));
+            // ∂R/∂λ by a difference (the AFT's dependence on Ω is through ẏ2 and ω).
+            let dl = 1e-7;
+            let (r2, _, _) = hb.residual(&x, self.omega(lambda + dl), false);
+            let col = (r2 / hb.force - &r) / dl;
+            full.column_mut(m2).copy_from(&col);
+            full
+        });
+        (r, j)
+    }
+
+    fn solve(&self, lambda: f64, guess: Option<&DVector<f64>>) -> Result<HbSolution, HbError> {
+        let guess = guess.map(|g| g * self.hb.x_ref);
+        self.hb.solve(self.omega(lambda), guess.as_ref())
+    }
+
+    fn solve_end(&self, guess: &DVector<f64>) -> Result<HbSolution, HbError> {
+        self.hb.solve(self.to, Some(&(guess * self.hb.x_ref)))
+    }
+
+    fn point(&self, z: &DVector<f64>, lambda: f64, iterations: usize) -> HbSolution {
+        self.hb
+            .solution(z * self.hb.x_ref, self.omega(lambda), iterations)
+    }
+
+    fn unknowns_of(&self, point: &HbSolution) -> DVector<f64> {
+        &point.coefficients / self.hb.x_ref
+    }
+
+    fn iterations_of(&self, point: &HbSolution) -> usize {
+        point.iterations
+    }
+
+    fn mark(&self, point: &mut HbSolution, forwards: bool) {
+        point.stable = Some(forwards);
+    }
+
+    fn stalled(&self, lambda: f64, points: usize) -> HbError {
+        HbError::Stalled {
+            omega: self.omega(lambda),
             points,
-        };
-        loop {
-            // One factorisation per step: A = [J(z); t_prev] gives the tangent
-            // (A t = [0; 1]) and is the chord of the corrector, which solves R = 0 on the
-            // hyperplane through the predictor orthogonal to t_prev.
-            let (_, j) = eval(&z, true);
-            let Some(j) = j else {
-                return Err(stalled(&z, out.len()));
-            };
-            let lu = bordered(&j, &tangent).lu();
-            let mut rhs = DVector::zeros(m2 + 1);
-            rhs[m2] = 1.0;
-            let Some(t) = lu.solve(&rhs) else {
-                return Err(stalled(&z, out.len()));
-            };
-            let t = t.normalize();
-            if let Some(last) = out.last_mut() {
-                last.stable = Some(t[m2] > 0.0);
-            }
-            let plane = std::mem::replace(&mut tangent, t);
-            let amplitude = z.rows(0, m2).norm().max(1.0);
-            let within = |y: &DVector<f64>| {
-                (y[m2] - z[m2]).abs() <= dl_max * 1.0001
-                    && (y.rows(0, m2) - z.rows(0, m2)).norm() <= 0.1 * amplitude
-            };
-            // Predictor and chord corrector; the step halves until the corrector converges
-            // within the step's bounds.
-            let step = loop {
-                if ds < ds_min || jump_next {
-                    break None;
-                }
-                let pred = &z + &tangent * ds;
-                match correct(&eval, &pred, &plane, &lu, tol) {
-                    Some((y, it)) if within(&y) => break Some((y, it)),
-                    _ => ds *= 0.5,
-                }
-            };
-            let (y, iterations) = match step {
-                Some(s) => s,
-                None => {
-                    jump_next = false;
-                    jumps += 1;
-                    if jumps > 50 {
-                        return Err(stalled(&z, out.len()));
-                    }
-                    let l = (z[m2] + 0.25 * dl_max).min(1.0);
-                    let guess = z.rows(0, m2) * scale;
-                    let s = self
-                        .solve(omega_of(l), Some(&guess))
-                        .map_err(|_| stalled(&z, out.len()))?;
-                    let mut y = DVector::zeros(m2 + 1);
-                    y.rows_mut(0, m2).copy_from(&(&s.coefficients / scale));
-                    y[m2] = l;
-                    tangent = DVector::zeros(m2 + 1);
-                    tangent[m2] = 1.0;
-                    ds = 0.1 * dl_max;
-                    (y, s.iterations)
-                }
-            };
-            if y[m2] < farthest.0 - RETRACE {
-                // Running back over the curve: return to the farthest point and step past it.
-                out.truncate(farthest.1 + 1);
-                z.rows_mut(0, m2)
-                    .copy_from(&(&out[farthest.1].coefficients / scale));
-                z[m2] = farthest.0;
-                jump_next = true;
-                continue;
-            }
-            ds = (ds * if iterations <= 5 { 1.4 } else { 0.7 }).min(4.0 * dl_max * amplitude);
-            if y[m2] >= 1.0 {
-                // The end of the range: solve there exactly, from the point interpolated
-                // between the last two.
-                let w = (1.0 - z[m2]) / (y[m2] - z[m2]);
-                let guess = (z.rows(0, m2) + (y.rows(0, m2) - z.rows(0, m2)) * w) * scale;
-                let mut last = self.solve(to, Some(&guess))?;
-                last.stable = Some(tangent[m2] > 0.0);
-                out.push(last);
-                return Ok(out);
-            }
-            out.push(self.solution(y.rows(0, m2) * scale, omega_of(y[m2]), iterations));
-            if y[m2] > farthest.0 {
-                farthest = (y[m2], out.len() - 1);
-            }
-            z = y;
-            if out.len() >= max_points {
-                return Err(stalled(&z, out.len()));
-            }
         }
     }
 }
-
-/// The residual and, if asked for, its Jacobian at a point `(x / x_ref, λ)` of the continuation.
-type Eval<'a> = dyn Fn(&DVector<f64>, bool) -> (DVector<f64>, Option<DMatrix<f64>>) + 'a;
-
-/// `[J; rowᵀ]`: a Jacobian bordered by the arclength condition's row.
-fn bordered(j: &DMatrix<f64>, row: &DVector<f64>) -> DMatrix<f64> {
-    let n = j.nrows();
-    let mut a = DMatrix::zeros(n + 1, j.ncols());
-    a.view_mut((0, 0), (n, j.ncols())).copy_from(j);
-    a.row_mut(n).copy_from(&row.transpose());
-    a
-}
-
-/// The corrector: R = 0 on the hyperplane through `pred` orthogonal to `plane`. The chord
-/// (`chord`, the bordered Jacobian factorised at the previous point) first; where the contact's
-/// state sequence changes within the step the chord can stall, and Newton with a fresh
-/// Jacobian each iteration takes over (16 iterations each). The point and its iterations.
-fn correct(
-    eval: &Eval,
-    pred: &DVector<f64>,
-    plane: &DVector<f64>,
-    chord: &nalgebra::linalg::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
-    tol: f64,
-) -> Option<(DVector<f64>, usize)> {
-    for full in [false, true] {
-        let mut y = pred.clone();
-        for it in 0..16 {
-            let (r, j) = eval(&y, full);
-            if r.amax() < tol {
-                return Some((y, it));
-            }
-            let g = r.push(plane.dot(&(&y - pred)));
-            let step = match j {
-                Some(j) => bordered(&j, plane).lu().solve(&g),
-                None => chord.solve(&g),
-            };
-            match step {
-                Some(d) => y -= d,
-                None => break,
-            }
-            if !y.iter().all(|v| v.is_finite()) {
-                break;
-            }
-        }
-    }
-    None
-}
-
-/// How far back in λ (a fraction of the range) the continuation may run before it is taken
-/// for running back over the curve rather than round a fold: a quarter of the range.
-pub const RETRACE: f64 = 0.25;
 
 /// The blade's fundamental amplitude at one Ω for each number of harmonics in `harmonics`,
 /// each solved from `guess` (its harmonics carried over) or from the stuck guess: `(H, amplitude (m), relative change from the previous H)`.

@@ -20,6 +20,7 @@
 //!   closed-form linear limits, harmonic balance with continuation, and the time-domain steady
 //!   points that check it (speed and frequency sweeps, step up and down).
 
+pub mod continuation;
 pub mod correlation;
 mod error;
 pub mod expression;
