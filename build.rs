@@ -131,8 +131,8 @@ fn generate() -> Result<String, String> {
         }
         let _ = writeln!(
             code,
-            "impl RosMessage for {} {{\n    const PACKAGE: &'static str = {:?};\n    const NAME: &'static str = {:?};\n}}\n",
-            m.name, m.package, m.name
+            "impl RosMessage for {} {{\n    const PACKAGE: &'static str = {:?};\n    const NAME: &'static str = {:?};\n    const FULL_NAME: &'static str = {:?};\n}}\n",
+            m.name, m.package, m.name, full
         );
     }
     // The hash of every definition and the types each uses, sorted by name.

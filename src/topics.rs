@@ -8,8 +8,8 @@
 use crate::config::Parameters;
 use crate::integrator::{Sample, Simulation};
 use crate::msg::{
-    BladeState, BladeStateBatch, Clock, Header, JointState, SimulationEvent, SimulationStats, Time,
-    Vector3, Wrench, WrenchStamped,
+    BladeState, BladeStateBatch, Clock, Header, JointState, RosMessage, SimulationEvent,
+    SimulationStats, Time, Vector3, Wrench, WrenchStamped,
 };
 use crate::session::{Batch, Batcher, Event};
 
@@ -32,44 +32,66 @@ pub struct TopicSpec {
     pub latched: bool,
 }
 
-/// Every topic the node publishes (but `/rosout`), in [`Message::topic`] order.
-pub const PUBLISHED: [TopicSpec; 7] = [
-    TopicSpec {
-        name: "state",
-        type_name: "blade_dynamics/BladeState",
-        latched: false,
-    },
-    TopicSpec {
-        name: "joint_states",
-        type_name: "sensor_msgs/JointState",
-        latched: false,
-    },
-    TopicSpec {
-        name: "contact_wrench",
-        type_name: "geometry_msgs/WrenchStamped",
-        latched: false,
-    },
-    TopicSpec {
-        name: "state_batch",
-        type_name: "blade_dynamics/BladeStateBatch",
-        latched: false,
-    },
-    TopicSpec {
-        name: "stats",
-        type_name: "blade_dynamics/SimulationStats",
-        latched: false,
-    },
-    TopicSpec {
-        name: "events",
-        type_name: "blade_dynamics/SimulationEvent",
-        latched: true,
-    },
-    TopicSpec {
-        name: "/clock",
-        type_name: "rosgraph_msgs/Clock",
-        latched: false,
-    },
-];
+/// A topic the node publishes (but `/rosout`): one for each kind of [`Message`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Published {
+    /// `state`: [`BladeState`] at `publish_rate`.
+    State,
+    /// `joint_states`: the blade and damper as joints.
+    Joints,
+    /// `contact_wrench`: the contact force.
+    Wrench,
+    /// `state_batch`: every sample at `batch.sample_rate`.
+    Batch,
+    /// `stats`: the pacing statistics.
+    Stats,
+    /// `events`: the run's history, latched.
+    Events,
+    /// `/clock`: simulated time.
+    Clock,
+}
+
+impl Published {
+    /// Every topic, in [`PUBLISHED`] order (a topic's index there is `topic as usize`).
+    pub const ALL: [Published; 7] = [
+        Published::State,
+        Published::Joints,
+        Published::Wrench,
+        Published::Batch,
+        Published::Stats,
+        Published::Events,
+        Published::Clock,
+    ];
+
+    /// Its name, type and durability.
+    pub const fn spec(self) -> TopicSpec {
+        let (name, type_name, latched) = match self {
+            Published::State => ("state", BladeState::FULL_NAME, false),
+            Published::Joints => ("joint_states", JointState::FULL_NAME, false),
+            Published::Wrench => ("contact_wrench", WrenchStamped::FULL_NAME, false),
+            Published::Batch => ("state_batch", BladeStateBatch::FULL_NAME, false),
+            Published::Stats => ("stats", SimulationStats::FULL_NAME, false),
+            Published::Events => ("events", SimulationEvent::FULL_NAME, true),
+            Published::Clock => ("/clock", Clock::FULL_NAME, false),
+        };
+        TopicSpec {
+            name,
+            type_name,
+            latched,
+        }
+    }
+}
+
+/// Every topic the node publishes (but `/rosout`), in [`Published::ALL`] order.
+pub const PUBLISHED: [TopicSpec; 7] = {
+    let mut out = [Published::State.spec(); 7];
+    let mut i = 0;
+    while i < Published::ALL.len() {
+        out[i] = Published::ALL[i].spec();
+        i += 1;
+    }
+    out
+};
 
 /// One message for one of the [`PUBLISHED`] topics.
 #[derive(Debug, Clone, PartialEq)]
@@ -91,16 +113,16 @@ pub enum Message {
 }
 
 impl Message {
-    /// Index of its topic in [`PUBLISHED`].
-    pub fn topic(&self) -> usize {
+    /// Its topic.
+    pub fn topic(&self) -> Published {
         match self {
-            Message::State(_) => 0,
-            Message::Joints(_) => 1,
-            Message::Wrench(_) => 2,
-            Message::Batch(_) => 3,
-            Message::Stats(_) => 4,
-            Message::Event(_) => 5,
-            Message::Clock(_) => 6,
+            Message::State(_) => Published::State,
+            Message::Joints(_) => Published::Joints,
+            Message::Wrench(_) => Published::Wrench,
+            Message::Batch(_) => Published::Batch,
+            Message::Stats(_) => Published::Stats,
+            Message::Event(_) => Published::Events,
+            Message::Clock(_) => Published::Clock,
         }
     }
 
@@ -320,5 +342,22 @@ pub fn messages(o: &Output, clock: bool, mut f: impl FnMut(Message)) {
         Output::Stats(s) => f(Message::Stats(s.clone())),
         Output::Event(e) => f(Message::Event(simulation_event(e))),
         Output::Log(..) => {}
+    }
+}
+
+#[cfg(test)]
+mod topic_tests {
+    use super::*;
+
+    #[test]
+    fn every_topic_is_at_its_index_once() {
+        for (i, t) in Published::ALL.into_iter().enumerate() {
+            assert_eq!(t as usize, i);
+            assert_eq!(PUBLISHED[i], t.spec());
+        }
+        let mut names: Vec<&str> = PUBLISHED.iter().map(|t| t.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), Published::ALL.len());
     }
 }

@@ -13,6 +13,8 @@
 
 use std::path::{Path, PathBuf};
 
+mod cargo_tree;
+
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 fn layer(module: &str) -> Option<u8> {
@@ -267,22 +269,13 @@ fn the_import_scan_sees_paths_but_not_comments() {
 /// compiles so is `run_tests.sh`'s `cargo clippy --no-default-features`.)
 #[test]
 fn the_core_builds_without_dds_openssl_or_plotters() {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let tree = |args: &[&str]| -> Vec<String> {
-        let out = std::process::Command::new(&cargo)
-            .args(["tree", "--frozen", "-p", "blade_dynamics", "-e", "normal"])
-            .args(["--prefix", "none", "-f", "{p}"])
-            .args(args)
-            .current_dir(ROOT)
-            .output()
-            .expect("cargo runs");
-        assert!(
-            out.status.success(),
-            "cargo tree: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout)
-            .lines()
+    let tree = |extra: &[&str]| -> Vec<String> {
+        let args: Vec<&str> = ["-p", "blade_dynamics", "-e", "normal", "-f", "{p}"]
+            .into_iter()
+            .chain(extra.iter().copied())
+            .collect();
+        cargo_tree::cargo_tree(&args)
+            .iter()
             .filter_map(|l| l.split_whitespace().next().map(String::from))
             .collect()
     };

@@ -3,6 +3,8 @@
 
 use std::process::Command;
 
+mod cargo_tree;
+
 #[test]
 fn readme_parameter_table_matches_the_parameters() {
     let out = Command::new(env!("CARGO_BIN_EXE_blade_sim"))
@@ -146,7 +148,6 @@ fn every_readme_command_runs_as_written_on_a_fresh_clone() {
 /// crates' unit tests with ours (`run_tests.sh`'s `TEST_PACKAGES`, with their dev-dependencies).
 #[test]
 fn the_build_after_the_tests_reuses_theirs() {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let script = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/launch_scripts/run_tests.sh"
@@ -161,24 +162,13 @@ fn the_build_after_the_tests_reuses_theirs() {
         .collect();
     assert!(packages.contains(&"blade_dynamics"), "{packages:?}");
     let tree = |packages: &[&str], edges: &[&str]| -> std::collections::BTreeSet<String> {
-        let out = Command::new(&cargo)
-            .args(["tree", "--frozen"])
-            .args(packages)
-            .args(["--prefix", "none"])
-            .args(["-f", "{p} {f}"])
-            .args(edges)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .expect("cargo runs");
-        assert!(
-            out.status.success(),
-            "cargo tree: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .map(|l| l.trim_end_matches(" (*)").to_string())
-            .collect()
+        let args: Vec<&str> = packages
+            .iter()
+            .copied()
+            .chain(["-f", "{p} {f}"])
+            .chain(edges.iter().copied())
+            .collect();
+        cargo_tree::cargo_tree(&args).into_iter().collect()
     };
     let normal = tree(&["-p", "blade_dynamics"], &["-e", "no-dev"]);
     let with_dev = tree(&packages, &[]);

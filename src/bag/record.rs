@@ -135,7 +135,7 @@ impl OutputWriter {
         topics::messages(o, true, |m| {
             if result.is_ok() {
                 let t = self.clock.log_time(m.time(), sample);
-                result = self.writer.write(m.topic(), t, &m.to_cdr());
+                result = self.writer.write(m.topic() as usize, t, &m.to_cdr());
             }
         });
         result

@@ -24,8 +24,10 @@ pub trait RosMessage: Serialize + for<'de> Deserialize<'de> + 'static {
     /// Message name.
     const NAME: &'static str;
     /// `pkg/Name`, as bags and `ros2 topic` write it (`pkg/msg/Name` is [`RosMessage::ros_type`]).
+    const FULL_NAME: &'static str;
+    /// [`RosMessage::FULL_NAME`] as a `String`.
     fn full_name() -> String {
-        format!("{}/{}", Self::PACKAGE, Self::NAME)
+        Self::FULL_NAME.to_string()
     }
     /// `pkg/msg/Name`.
     fn ros_type() -> String {

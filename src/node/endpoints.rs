@@ -22,6 +22,33 @@ pub(super) struct Publishers {
 }
 
 impl Publishers {
+    /// A publisher for every topic of [`Published::ALL`], each with its name and durability
+    /// ([`Published::spec`]).
+    pub(super) fn create(node: &mut Node, cfg: &NodeConfig) -> Result<Self, StartError> {
+        Ok(Self {
+            state: publisher(node, cfg, Published::State)?,
+            joints: publisher(node, cfg, Published::Joints)?,
+            wrench: publisher(node, cfg, Published::Wrench)?,
+            batch: publisher(node, cfg, Published::Batch)?,
+            stats: publisher(node, cfg, Published::Stats)?,
+            events: publisher(node, cfg, Published::Events)?,
+            clock: publisher(node, cfg, Published::Clock)?,
+        })
+    }
+
+    /// The writer of `topic`.
+    pub(super) fn guid(&self, topic: Published) -> rustdds::GUID {
+        match topic {
+            Published::State => self.state.guid(),
+            Published::Joints => self.joints.guid(),
+            Published::Wrench => self.wrench.guid(),
+            Published::Batch => self.batch.guid(),
+            Published::Stats => self.stats.guid(),
+            Published::Events => self.events.guid(),
+            Published::Clock => self.clock.guid(),
+        }
+    }
+
     /// Publishes the messages of one output. A write that would block (the writer's unsent
     /// backlog is full: the node produces faster than its sockets take) is retried for
     /// `patience`; the first error that remains is returned, with the messages published.
@@ -72,24 +99,25 @@ pub(super) async fn patiently<M: serde::Serialize>(
     }
 }
 
+/// The publisher of `topic`: volatile with [`topics::VOLATILE_DEPTH`], or, latched, with the
+/// last [`LATCHED_DEPTH`] messages for late joiners (transient local).
 pub(super) fn publisher<M: RosMessage>(
     node: &mut Node,
     cfg: &NodeConfig,
-    name: &str,
+    topic: Published,
 ) -> Result<Publisher<M>, StartError> {
-    let topic = topic::<M>(node, cfg, name)?;
-    node.create_publisher(&topic, None).map_err(dds)
-}
-
-/// A publisher whose last [`LATCHED_DEPTH`] messages late joiners get (transient local).
-pub(super) fn latched_publisher<M: RosMessage>(
-    node: &mut Node,
-    cfg: &NodeConfig,
-    name: &str,
-) -> Result<Publisher<M>, StartError> {
-    let topic = topic::<M>(node, cfg, name)?;
-    node.create_publisher(&topic, Some(latched_qos()))
-        .map_err(dds)
+    let spec = topic.spec();
+    if spec.type_name != M::FULL_NAME {
+        return Err(StartError::Dds(format!(
+            "topic {} carries {}, not {}",
+            spec.name,
+            spec.type_name,
+            M::FULL_NAME
+        )));
+    }
+    let dds_topic = self::topic::<M>(node, cfg, spec.name)?;
+    let qos = spec.latched.then(latched_qos);
+    node.create_publisher(&dds_topic, qos).map_err(dds)
 }
 
 pub(super) fn latched_qos() -> QosProfile {

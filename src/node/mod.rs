@@ -48,7 +48,7 @@ pub(crate) mod type_description_service;
 
 use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
 use crate::model::Excitation;
-use crate::topics::{self, Message};
+use crate::topics::{self, Message, Published};
 pub use crate::topics::{LATCHED_DEPTH, blade_state, blade_state_batch};
 use crate::type_hash;
 use futures::StreamExt;
@@ -178,28 +178,12 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         .map_err(dds)?;
 
     let dp = context.domain_participant();
-    let publishers = Publishers {
-        state: publisher(&mut node, &cfg, "state")?,
-        joints: publisher(&mut node, &cfg, "joint_states")?,
-        wrench: publisher(&mut node, &cfg, "contact_wrench")?,
-        batch: publisher(&mut node, &cfg, "state_batch")?,
-        stats: publisher(&mut node, &cfg, "stats")?,
-        events: latched_publisher(&mut node, &cfg, "events")?,
-        clock: publisher(&mut node, &cfg, "/clock")?,
-    };
-    // The node's writers whose readers' lag is watched (`reader_lag`).
-    let watched: Vec<(String, rustdds::GUID)> = [
-        ("state", publishers.state.guid()),
-        ("joint_states", publishers.joints.guid()),
-        ("contact_wrench", publishers.wrench.guid()),
-        ("state_batch", publishers.batch.guid()),
-        ("stats", publishers.stats.guid()),
-        ("events", publishers.events.guid()),
-        ("/clock", publishers.clock.guid()),
-    ]
-    .into_iter()
-    .map(|(name, guid)| (cfg.resolve(name), guid))
-    .collect();
+    let publishers = Publishers::create(&mut node, &cfg)?;
+    // The node's writers whose readers' lag is watched (`reader_lag`): every topic's.
+    let watched: Vec<(String, rustdds::GUID)> = Published::ALL
+        .into_iter()
+        .map(|t| (cfg.resolve(t.spec().name), publishers.guid(t)))
+        .collect();
     let mapping = services::service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref());
     type MakeTrigger =
         fn(msg::EmptyRequest, tokio::sync::oneshot::Sender<msg::TriggerResponse>) -> Control;

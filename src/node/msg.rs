@@ -23,6 +23,7 @@ macro_rules! ros_message {
         impl RosMessage for $ty {
             const PACKAGE: &'static str = $pkg;
             const NAME: &'static str = $name;
+            const FULL_NAME: &'static str = concat!($pkg, "/", $name);
         }
     };
 }
