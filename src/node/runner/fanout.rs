@@ -1,0 +1,242 @@
+//! The node's sink: a session's samples become the batches, the recording's batches and the
+//! states at `publish_rate` with the pacing statistics, handed to the publisher and the recorder.
+
+use super::*;
+
+/// A recording in progress.
+pub(super) struct Recording {
+    pub(super) sink: RecordSink,
+    /// Recording every step.
+    pub(super) every_step: bool,
+    /// Its own batches when it records every step (or nothing is published); else it takes
+    /// the published ones.
+    pub(super) batcher: Option<Batcher>,
+}
+
+/// The node's sink: what one step of the session becomes (batches, the recording's batches,
+/// the published states with pacing and stats), handed to the publisher and the recording.
+pub(super) struct Fanout {
+    pub(super) h: f64,
+    pub(super) node: NodeParams,
+    pub(super) rates: StreamRates,
+    pub(super) to_publish: u64,
+    pub(super) batcher: Option<Batcher>,
+    pub(super) recording: Option<Recording>,
+    pub(super) pacing: Pacing,
+    /// Wait for the wall clock at publication instants (not while stepping on request).
+    pub(super) paced: bool,
+    pub(super) dropped: u64,
+    /// Transitions the session reported since the last start or reset.
+    pub(super) transitions: u64,
+    pub(super) start: Instant,
+    pub(super) last_stats: (Instant, f64, u64, u64),
+    pub(super) out: Sender<Output>,
+    /// Outputs the publisher could not deliver ([`CommandSender::count_undelivered`]).
+    pub(super) undelivered: Arc<AtomicU64>,
+}
+
+/// The publisher has gone: the thread ends.
+pub(super) const PUBLISHER_GONE: &str = "the publisher has ended";
+
+impl Fanout {
+    pub(super) fn new(
+        p: &Parameters,
+        sim: &Simulation,
+        out: Sender<Output>,
+        queue: &CommandQueue,
+    ) -> Self {
+        let rates = StreamRates::of(p);
+        let h = p.integration.step;
+        Self {
+            h,
+            node: p.node.clone(),
+            rates,
+            to_publish: rates.publish_every,
+            batcher: p.batch.enabled.then(|| rates.batcher(h, sim)),
+            recording: None,
+            pacing: Pacing::new(p.node.real_time_factor, 0.0),
+            paced: true,
+            dropped: 0,
+            transitions: 0,
+            start: Instant::now(),
+            last_stats: (Instant::now(), 0.0, 0, 0),
+            out,
+            undelivered: Arc::clone(&queue.undelivered),
+        }
+    }
+
+    /// Back to t = 0 (a reset, `sim` being the new simulation): new batches, the publication
+    /// grid from 0, the pacing anchored at 0.
+    pub(super) fn reset(&mut self, batch_enabled: bool, sim: &Simulation) {
+        self.batcher = batch_enabled.then(|| self.rates.batcher(self.h, sim));
+        if let Some(every_step) = self.recording.as_ref().map(|r| r.every_step) {
+            let batcher = self.recording_batcher(every_step, sim);
+            if let Some(r) = self.recording.as_mut() {
+                r.batcher = batcher;
+            }
+        }
+        self.to_publish = self.rates.publish_every;
+        self.transitions = 0;
+        self.re_anchor(0.0);
+    }
+
+    /// The pacing starts again from simulated time `t` (its overruns kept).
+    pub(super) fn re_anchor(&mut self, t: f64) {
+        self.pacing = Pacing {
+            overruns: self.pacing.overruns,
+            ..Pacing::new(self.node.real_time_factor, t)
+        };
+    }
+
+    /// New live parameters (those of the node and `publish_rate`) after `steps` steps.
+    pub(super) fn set_parameters(&mut self, p: &Parameters, steps: u64, t: f64) {
+        let rtf_changed = p.node.real_time_factor != self.node.real_time_factor;
+        self.node = p.node.clone();
+        if rtf_changed {
+            self.re_anchor(t);
+        }
+        let every = StreamRates::of(p).publish_every;
+        if every != self.rates.publish_every {
+            self.rates.publish_every = every;
+            self.to_publish = every - steps % every;
+        }
+    }
+
+    /// Hands `o` to the publisher (and the recording); `Err` once the publisher is gone.
+    pub(super) fn send(&mut self, o: Output) -> Result<(), Ended> {
+        if let Some(r) = &self.recording {
+            let to_record = match &o {
+                Output::Batch(_) => r.batcher.is_none(),
+                Output::Log(..) => false,
+                _ => true,
+            };
+            if to_record && r.sink.send(o.clone()).is_err() {
+                // The recorder ended (it reports why itself); the simulation goes on.
+                self.recording = None;
+            }
+        }
+        match self.out.try_send(o) {
+            Ok(()) => Ok(()),
+            // As fast as possible: wait for the publisher (the slow path, taken only when full).
+            Err(TrySendError::Full(o)) if self.node.real_time_factor <= 0.0 => {
+                self.out.blocking_send(o).map_err(|_| Ended)
+            }
+            Err(TrySendError::Full(_)) => {
+                self.dropped += 1;
+                Ok(())
+            }
+            Err(TrySendError::Closed(_)) => Err(Ended),
+        }
+    }
+
+    /// The batcher of a recording that needs its own (every step, or nothing published),
+    /// starting at the current step and with the current sample when it is on its grid, so
+    /// that a recording from t = 0 holds the initial state as `blade_sim run` writes it.
+    pub(super) fn recording_batcher(&self, every_step: bool, sim: &Simulation) -> Option<Batcher> {
+        (every_step || self.batcher.is_none())
+            .then(|| self.rates.recording_batcher(every_step, self.h, sim))
+    }
+
+    /// The partial batch so far, to the recording: its own, or a copy of the published one.
+    pub(super) fn flush_recording_batch(&mut self) {
+        let Some(r) = self.recording.as_mut() else {
+            return;
+        };
+        let partial = match r.batcher.as_mut() {
+            Some(b) => b.take(),
+            None => self
+                .batcher
+                .as_ref()
+                .map(|b| b.current().clone())
+                .unwrap_or_default(),
+        };
+        if !partial.samples.is_empty() && r.sink.send(Output::Batch(partial)).is_err() {
+            self.recording = None;
+        }
+    }
+
+    pub(super) fn stop_recording(&mut self) {
+        self.flush_recording_batch();
+        self.recording = None;
+    }
+
+    /// A publication instant: waits for the wall clock when paced, then the state and, at
+    /// `stats_rate` of wall time, the stats.
+    #[inline(never)]
+    pub(super) fn publish(&mut self, step: u64, s: Sample) -> Result<(), Ended> {
+        let factor = self.node.real_time_factor;
+        if self.paced {
+            self.pacing.wait_for(
+                s.time,
+                Duration::from_secs_f64(
+                    self.rates.publish_every as f64 * self.h / factor.max(1e-9),
+                ),
+            );
+        }
+        self.send(Output::State {
+            sample: s,
+            clock: self.node.publish_clock,
+        })?;
+        let since = self.last_stats.0.elapsed();
+        if since.as_secs_f64() * self.node.stats_rate >= 1.0 {
+            let (overruns, dropped) = (
+                self.pacing.overruns,
+                self.dropped + self.undelivered.load(Ordering::Relaxed),
+            );
+            let stats = SimulationStats {
+                header: Header {
+                    stamp: Time::from_seconds(s.time),
+                    frame_id: "disc".into(),
+                },
+                simulated_time: s.time,
+                wall_time: self.start.elapsed().as_secs_f64(),
+                real_time_factor: (s.time - self.last_stats.1) / since.as_secs_f64(),
+                target_real_time_factor: factor,
+                steps: step,
+                transitions: self.transitions,
+                overruns,
+                dropped_samples: dropped,
+                keeping_up: overruns == self.last_stats.2 && dropped == self.last_stats.3,
+            };
+            if !stats.keeping_up && self.paced {
+                let text = format!(
+                    "not keeping up: {} late publication instants and {} dropped samples in the last {:.1} s (real_time_factor {factor})",
+                    overruns - self.last_stats.2,
+                    dropped - self.last_stats.3,
+                    since.as_secs_f64()
+                );
+                self.send(Output::Log(Level::Warn, text))?;
+            }
+            self.last_stats = (Instant::now(), s.time, overruns, dropped);
+            self.send(Output::Stats(stats))?;
+        }
+        Ok(())
+    }
+}
+
+impl Sink for Fanout {
+    #[inline(always)]
+    fn sample(&mut self, step: u64, s: &Sample) -> Result<(), SinkError> {
+        let gone = |_: Ended| SinkError::Refused(PUBLISHER_GONE.into());
+        if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(s)) {
+            self.send(Output::Batch(b)).map_err(gone)?;
+        }
+        if let Some(r) = self.recording.as_mut()
+            && let Some(b) = r.batcher.as_mut().and_then(|b| b.push(s))
+            && r.sink.send(Output::Batch(b)).is_err()
+        {
+            self.recording = None;
+        }
+        self.to_publish -= 1;
+        if self.to_publish == 0 {
+            self.to_publish = self.rates.publish_every;
+            self.publish(step, *s).map_err(gone)?;
+        }
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn transition(&mut self, _event: &TransitionEvent) {
+        self.transitions += 1;
+    }
+}
