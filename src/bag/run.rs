@@ -100,6 +100,9 @@ fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
     crate::config::cut(text, 200)
 }
 
+/// A message of the three types the reader takes: log time, order read, topic, type, CDR.
+type Raw = (u64, usize, String, String, Vec<u8>);
+
 struct Sampled {
     time: f64,
     y1: f64,
@@ -122,7 +125,7 @@ pub fn read_run(
     let batch_type = BladeStateBatch::ros_type();
     let state_type = BladeState::ros_type();
     let event_type = SimulationEvent::ros_type();
-    let mut raw: Vec<(u64, usize, String, String, Vec<u8>)> = Vec::new();
+    let mut raw: Vec<Raw> = Vec::new();
     let read = read_guarded(&reader, |m| {
         if m.type_name == batch_type || m.type_name == state_type || m.type_name == event_type {
             raw.push((
@@ -147,69 +150,8 @@ pub fn read_run(
         ));
     }
 
-    // The sample topic: state_batch, else state; by type, so remapped names work.
-    let topics_of = |ty: &str| {
-        let mut t: Vec<String> = raw
-            .iter()
-            .filter(|r| r.3 == ty)
-            .map(|r| r.2.clone())
-            .collect();
-        t.sort();
-        t.dedup();
-        t
-    };
-    let batches = topics_of(&batch_type);
-    let states = topics_of(&state_type);
-    let (sample_topic, sample_type) = match topic {
-        Some(t) => {
-            let ty = raw
-                .iter()
-                .find(|r| r.2 == t)
-                .map(|r| r.3.clone())
-                .ok_or_else(|| {
-                    format_err(
-                        path,
-                        format!(
-                            "no topic {t} of type {batch_type} or {state_type}; the bag has {}",
-                            batches
-                                .iter()
-                                .chain(&states)
-                                .cloned()
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    )
-                })?;
-            (t.to_string(), ty)
-        }
-        None => match (batches.as_slice(), states.as_slice()) {
-            ([one], _) => (one.clone(), batch_type.clone()),
-            ([], [one]) => (one.clone(), state_type.clone()),
-            ([], []) => {
-                return Err(format_err(
-                    path,
-                    format!("no {batch_type} or {state_type} topic: nothing to analyse"),
-                ));
-            }
-            (b, s) => {
-                let all = if b.is_empty() { s } else { b };
-                return Err(format_err(
-                    path,
-                    format!(
-                        "several blades in this bag ({}): pick one with --topic",
-                        all.join(", ")
-                    ),
-                ));
-            }
-        },
-    };
-    // The events topic of the same node: the sample topic's namespace + /events.
-    let ns = sample_topic.rsplit_once('/').map(|(a, _)| a).unwrap_or("");
-    let event_topics = topics_of(&event_type);
-    let event_topic = event_topics
-        .iter()
-        .find(|t| t.rsplit_once('/').map(|(a, _)| a).unwrap_or("") == ns)
-        .cloned();
+    let (sample_topic, sample_type) = find_sample_topic(path, &raw, topic)?;
+    let event_topic = find_event_topic(&raw, &sample_topic);
 
     // Walk in log order; a START or RESET event, or time running back, starts a new run.
     let mut samples: Vec<Sampled> = Vec::new();
@@ -243,66 +185,8 @@ pub fn read_run(
         if *t != sample_topic {
             continue;
         }
-        let mut batch: Vec<Sampled> = Vec::new();
-        let (start, period) = if *ty == batch_type {
-            let b: BladeStateBatch = from_cdr(data).map_err(|m| format_err(path, m))?;
-            let n = b.blade_displacement.len();
-            let cols = [
-                b.blade_velocity.len(),
-                b.damper_displacement.len(),
-                b.normal_load.len(),
-                b.friction_force.len(),
-                b.contact_state.len(),
-                b.undamped_blade_displacement.len(),
-            ];
-            if cols.iter().any(|&c| c != n) {
-                return Err(format_err(
-                    path,
-                    format!(
-                        "{sample_topic} at t = {} s: columns of different lengths",
-                        b.header.stamp.seconds()
-                    ),
-                ));
-            }
-            let t0 = b.header.stamp.seconds();
-            if !(b.sample_period.is_finite() && b.sample_period > 0.0 && t0.is_finite()) {
-                return Err(format_err(
-                    path,
-                    format!(
-                        "{sample_topic}: a batch at t = {t0} s with sample_period {}: a finite period > 0 is expected",
-                        b.sample_period
-                    ),
-                ));
-            }
-            for i in 0..n {
-                batch.push(Sampled {
-                    time: t0 + i as f64 * b.sample_period,
-                    y1: b.blade_displacement[i],
-                    v1: b.blade_velocity[i],
-                    y2: b.damper_displacement[i],
-                    normal_load: b.normal_load[i],
-                    friction_force: b.friction_force[i],
-                    contact: b.contact_state[i],
-                    undamped_y1: b.undamped_blade_displacement[i],
-                });
-            }
-            (t0, b.sample_period)
-        } else {
-            let s: BladeState = from_cdr(data).map_err(|m| format_err(path, m))?;
-            let t0 = s.header.stamp.seconds();
-            batch.push(Sampled {
-                time: t0,
-                y1: s.blade_displacement,
-                v1: s.blade_velocity,
-                y2: s.damper_displacement,
-                normal_load: s.normal_load,
-                friction_force: s.friction_force,
-                contact: s.contact_state,
-                undamped_y1: s.undamped_blade_displacement,
-            });
-            let period = samples.last().map(|l| t0 - l.time).unwrap_or(f64::NAN);
-            (t0, period)
-        };
+        let last_time = samples.last().map(|l| l.time);
+        let (batch, start, period) = decode_samples(path, ty, data, &sample_topic, last_time)?;
         if batch.is_empty() {
             continue;
         }
@@ -384,6 +268,74 @@ pub fn read_run(
     };
 
     // Replay the run from its events.
+    let run = LastRun {
+        topic: &sample_topic,
+        samples: &samples,
+        events: &events,
+        interval,
+    };
+    let Replayed {
+        v2,
+        undamped_y1,
+        undamped_v1,
+    } = replay(path, &parameters, first_event.is_some(), &run, &mut report)?;
+    let contact = samples
+        .iter()
+        .map(|s| {
+            ContactKind::ALL
+                .get(s.contact as usize)
+                .copied()
+                .ok_or_else(|| {
+                    format_err(
+                        path,
+                        format!(
+                            "contact_state {} at t = {} s: allowed are 0 to {} ({})",
+                            s.contact,
+                            s.time,
+                            ContactKind::ALL.len() - 1,
+                            ContactKind::NAMES.join(", ")
+                        ),
+                    )
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let record = Record {
+        start_time: samples[0].time,
+        interval,
+        y1: samples.iter().map(|s| s.y1).collect(),
+        v1: samples.iter().map(|s| s.v1).collect(),
+        y2: samples.iter().map(|s| s.y2).collect(),
+        v2,
+        friction_force: samples.iter().map(|s| s.friction_force).collect(),
+        normal_load: samples.iter().map(|s| s.normal_load).collect(),
+        contact,
+        undamped_y1,
+        undamped_v1,
+    };
+    Ok(BagRun {
+        record,
+        parameters,
+        report,
+    })
+}
+
+/// The damper velocity and the undamped baseline (y1', ẏ1') at each sample, from a replay of
+/// the run's events from its parameters, with the replay's deviation from the recording in
+/// `report`. Without a START event, or with a sample interval that is not a whole number of
+/// steps, there is no replay: the recorded baseline, NaN for the rest, and a warning.
+fn replay(
+    path: &Path,
+    parameters: &Parameters,
+    has_start: bool,
+    run: &LastRun<'_>,
+    report: &mut BagRunReport,
+) -> Result<Replayed, BagError> {
+    let LastRun {
+        topic: sample_topic,
+        samples,
+        events,
+        interval,
+    } = *run;
     let h = parameters.integration.step;
     let every = (interval / h).round() as u64;
     // The replay steps to the last sample: bounded by what the samples span.
@@ -397,14 +349,14 @@ pub fn read_run(
             ),
         ));
     }
-    let replay_ok = first_event.is_some()
+    let replay_ok = has_start
         && every >= 1
         && ((every as f64 * h) - interval).abs() < 1e-9 * interval.max(1.0) + 1e-12;
     let mut v2 = vec![f64::NAN; samples.len()];
     let mut undamped_y1: Vec<f64> = samples.iter().map(|s| s.undamped_y1).collect();
     let mut undamped_v1 = vec![f64::NAN; samples.len()];
     if replay_ok {
-        let mut session = Session::new(&parameters).with_baseline(true);
+        let mut session = Session::new(parameters).with_baseline(true);
         let mut current = parameters.clone();
         let mut pending = events.iter().skip(1).peekable();
         let (mut dev_y1, mut dev_base) = (0.0f64, 0.0f64);
@@ -452,36 +404,176 @@ pub fn read_run(
                 .into(),
         );
     }
-    let contact = samples
-        .iter()
-        .map(|s| match s.contact {
-            BladeState::STICK => Ok(ContactKind::Stick),
-            BladeState::SLIP => Ok(ContactKind::Slip),
-            BladeState::SEPARATED => Ok(ContactKind::Separated),
-            k => Err(format_err(
-                path,
-                format!("contact_state {k} at t = {} s: allowed are 0, 1, 2", s.time),
-            )),
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let record = Record {
-        start_time: samples[0].time,
-        interval,
-        y1: samples.iter().map(|s| s.y1).collect(),
-        v1: samples.iter().map(|s| s.v1).collect(),
-        y2: samples.iter().map(|s| s.y2).collect(),
+    Ok(Replayed {
         v2,
-        friction_force: samples.iter().map(|s| s.friction_force).collect(),
-        normal_load: samples.iter().map(|s| s.normal_load).collect(),
-        contact,
         undamped_y1,
         undamped_v1,
-    };
-    Ok(BagRun {
-        record,
-        parameters,
-        report,
     })
+}
+
+/// The bag's last run as read: its sample topic, samples, events and sample interval (s).
+#[derive(Clone, Copy)]
+struct LastRun<'a> {
+    topic: &'a str,
+    samples: &'a [Sampled],
+    events: &'a [SimulationEvent],
+    interval: f64,
+}
+
+/// What a replay gives each sample: the damper velocity (m/s) and the undamped baseline
+/// y1' (m), ẏ1' (m/s); NaN where there was no replay.
+struct Replayed {
+    v2: Vec<f64>,
+    undamped_y1: Vec<f64>,
+    undamped_v1: Vec<f64>,
+}
+
+/// The topics of type `ty` in `raw`, sorted, each once.
+fn topics_of(raw: &[Raw], ty: &str) -> Vec<String> {
+    let mut t: Vec<String> = raw
+        .iter()
+        .filter(|r| r.3 == ty)
+        .map(|r| r.2.clone())
+        .collect();
+    t.sort();
+    t.dedup();
+    t
+}
+
+/// The sample topic and its type: `topic` if given, else the one `state_batch`, else the one
+/// `state` (by type, so remapped names work); several blades need `topic`.
+fn find_sample_topic(
+    path: &Path,
+    raw: &[Raw],
+    topic: Option<&str>,
+) -> Result<(String, String), BagError> {
+    let (batch_type, state_type) = (BladeStateBatch::ros_type(), BladeState::ros_type());
+    let batches = topics_of(raw, &batch_type);
+    let states = topics_of(raw, &state_type);
+    Ok(match topic {
+        Some(t) => {
+            let ty = raw
+                .iter()
+                .find(|r| r.2 == t)
+                .map(|r| r.3.clone())
+                .ok_or_else(|| {
+                    format_err(
+                        path,
+                        format!(
+                            "no topic {t} of type {batch_type} or {state_type}; the bag has {}",
+                            batches
+                                .iter()
+                                .chain(&states)
+                                .cloned()
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    )
+                })?;
+            (t.to_string(), ty)
+        }
+        None => match (batches.as_slice(), states.as_slice()) {
+            ([one], _) => (one.clone(), batch_type.clone()),
+            ([], [one]) => (one.clone(), state_type.clone()),
+            ([], []) => {
+                return Err(format_err(
+                    path,
+                    format!("no {batch_type} or {state_type} topic: nothing to analyse"),
+                ));
+            }
+            (b, s) => {
+                let all = if b.is_empty() { s } else { b };
+                return Err(format_err(
+                    path,
+                    format!(
+                        "several blades in this bag ({}): pick one with --topic",
+                        all.join(", ")
+                    ),
+                ));
+            }
+        },
+    })
+}
+
+/// The events topic of the sample topic's node: its namespace + `/events`.
+fn find_event_topic(raw: &[Raw], sample_topic: &str) -> Option<String> {
+    let ns = sample_topic.rsplit_once('/').map(|(a, _)| a).unwrap_or("");
+    topics_of(raw, &SimulationEvent::ros_type())
+        .iter()
+        .find(|t| t.rsplit_once('/').map(|(a, _)| a).unwrap_or("") == ns)
+        .cloned()
+}
+
+/// The samples of one `state_batch` or `state` message, its first time and its sample period
+/// (a `state`'s from the previous sample at `last_time`, NaN for the first).
+fn decode_samples(
+    path: &Path,
+    ty: &str,
+    data: &[u8],
+    sample_topic: &str,
+    last_time: Option<f64>,
+) -> Result<(Vec<Sampled>, f64, f64), BagError> {
+    let mut batch: Vec<Sampled> = Vec::new();
+    let (start, period) = if *ty == BladeStateBatch::ros_type() {
+        let b: BladeStateBatch = from_cdr(data).map_err(|m| format_err(path, m))?;
+        let n = b.blade_displacement.len();
+        let cols = [
+            b.blade_velocity.len(),
+            b.damper_displacement.len(),
+            b.normal_load.len(),
+            b.friction_force.len(),
+            b.contact_state.len(),
+            b.undamped_blade_displacement.len(),
+        ];
+        if cols.iter().any(|&c| c != n) {
+            return Err(format_err(
+                path,
+                format!(
+                    "{sample_topic} at t = {} s: columns of different lengths",
+                    b.header.stamp.seconds()
+                ),
+            ));
+        }
+        let t0 = b.header.stamp.seconds();
+        if !(b.sample_period.is_finite() && b.sample_period > 0.0 && t0.is_finite()) {
+            return Err(format_err(
+                path,
+                format!(
+                    "{sample_topic}: a batch at t = {t0} s with sample_period {}: a finite period > 0 is expected",
+                    b.sample_period
+                ),
+            ));
+        }
+        for i in 0..n {
+            batch.push(Sampled {
+                time: t0 + i as f64 * b.sample_period,
+                y1: b.blade_displacement[i],
+                v1: b.blade_velocity[i],
+                y2: b.damper_displacement[i],
+                normal_load: b.normal_load[i],
+                friction_force: b.friction_force[i],
+                contact: b.contact_state[i],
+                undamped_y1: b.undamped_blade_displacement[i],
+            });
+        }
+        (t0, b.sample_period)
+    } else {
+        let s: BladeState = from_cdr(data).map_err(|m| format_err(path, m))?;
+        let t0 = s.header.stamp.seconds();
+        batch.push(Sampled {
+            time: t0,
+            y1: s.blade_displacement,
+            v1: s.blade_velocity,
+            y2: s.damper_displacement,
+            normal_load: s.normal_load,
+            friction_force: s.friction_force,
+            contact: s.contact_state,
+            undamped_y1: s.undamped_blade_displacement,
+        });
+        let period = last_time.map(|l| t0 - l).unwrap_or(f64::NAN);
+        (t0, period)
+    };
+    Ok((batch, start, period))
 }
 
 /// Applies one recorded event to a replay, as the node's simulation thread applied it.
