@@ -100,11 +100,7 @@ fn generate() -> Result<String, String> {
         };
         let _ = writeln!(code, "#[derive({derives})]\npub struct {} {{", m.name);
         for f in &m.fields {
-            let doc = if f.comment.is_empty() {
-                format!("`{}`.", f.name)
-            } else {
-                doc(&f.comment)
-            };
+            let doc = doc_or_name(&f.comment, &f.name);
             let _ = writeln!(
                 code,
                 "    /// {doc}\n    pub {}: {},",
@@ -116,11 +112,7 @@ fn generate() -> Result<String, String> {
         if !m.constants.is_empty() {
             let _ = writeln!(code, "impl {} {{", m.name);
             for c in &m.constants {
-                let doc = if c.comment.is_empty() {
-                    format!("`{}`.", c.name)
-                } else {
-                    doc(&c.comment)
-                };
+                let doc = doc_or_name(&c.comment, &c.name);
                 let _ = writeln!(
                     code,
                     "    /// {doc}\n    pub const {}: {} = {};",
@@ -186,6 +178,15 @@ fn doc(text: &str) -> String {
         }
     }
     out
+}
+
+/// A field's or constant's rustdoc: its `.msg` comment, or its name where it has none.
+fn doc_or_name(comment: &str, name: &str) -> String {
+    if comment.is_empty() {
+        format!("`{name}`.")
+    } else {
+        doc(comment)
+    }
 }
 
 /// A field name as a Rust identifier (`type` is `r#type`).
