@@ -52,11 +52,12 @@ pub enum BagError {
         /// Why.
         message: String,
     },
-    /// The recording's messages reached its size limit (`record.max_size`).
-    #[error("the recording reached its size limit of {limit} bytes (record.max_size)")]
+    /// The recording's messages reached its size limit (`record.max_size`, or what
+    /// `record.max_total_size` left for it).
+    #[error("the recording reached its size limit of {} bytes ({})", limit.bytes, limit.parameter)]
     SizeLimit {
-        /// The limit (bytes).
-        limit: u64,
+        /// The limit and where it comes from.
+        limit: ByteLimit,
     },
     /// Not a bag this reader understands.
     #[error("{path}: {message}")]
@@ -79,6 +80,29 @@ impl From<BagError> for SinkError {
                 SinkError::Refused(e.to_string())
             }
         }
+    }
+}
+
+/// A bag's size limit: the bytes its message records may take, and the parameter that set it,
+/// as the error that reaches it names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ByteLimit {
+    /// Bytes of message records (headers and data).
+    pub bytes: u64,
+    /// Where it comes from (`record.max_size`, ...).
+    pub parameter: &'static str,
+}
+
+impl ByteLimit {
+    /// `record.max_size` of a recording, if it sets one (0: none).
+    pub fn max_size(max_size: i64) -> Option<Self> {
+        u64::try_from(max_size)
+            .ok()
+            .filter(|n| *n > 0)
+            .map(|bytes| Self {
+                bytes,
+                parameter: "record.max_size",
+            })
     }
 }
 
@@ -194,7 +218,7 @@ pub struct BagWriter {
     /// Bytes of the message records written (header and data).
     bytes: u64,
     /// Largest `bytes` allowed ([`BagWriter::with_size_limit`]).
-    size_limit: Option<u64>,
+    size_limit: Option<ByteLimit>,
 }
 
 /// Size of an MCAP message record besides its data: opcode, record length, channel id,
@@ -266,7 +290,7 @@ impl BagWriter {
 
     /// Refuses, with [`BagError::SizeLimit`], any message that would take the message records
     /// past `limit` bytes; the bag stays whole and can be finished.
-    pub fn with_size_limit(mut self, limit: Option<u64>) -> Self {
+    pub fn with_size_limit(mut self, limit: Option<ByteLimit>) -> Self {
         self.size_limit = limit;
         self
     }
@@ -298,7 +322,7 @@ impl BagWriter {
         })?;
         let record = MESSAGE_RECORD_OVERHEAD + data.len() as u64;
         if let Some(limit) = self.size_limit
-            && self.bytes + record > limit
+            && self.bytes + record > limit.bytes
         {
             return Err(BagError::SizeLimit { limit });
         }

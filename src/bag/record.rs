@@ -183,7 +183,7 @@ impl Recording {
     /// Creates bag `dir` (which must not exist) for a run of `p` starting at `sim`'s state,
     /// with the topic names of a node in the root namespace; `record.max_size` bounds it.
     pub fn create(dir: &Path, p: &Parameters, sim: &Simulation) -> Result<Self, BagError> {
-        let limit = u64::try_from(p.record.max_size).ok().filter(|n| *n > 0);
+        let limit = super::ByteLimit::max_size(p.record.max_size);
         let writer = BagWriter::create(dir, node_topics(root_namespace))?.with_size_limit(limit);
         let rates = StreamRates::of(p);
         let h = p.integration.step;

@@ -45,7 +45,7 @@ impl BagRecorder {
     pub fn start(
         dir: &Path,
         topics: Vec<Topic>,
-        size_limit: Option<u64>,
+        size_limit: Option<crate::bag::ByteLimit>,
     ) -> Result<(Self, RecordSink), BagError> {
         let writer = BagWriter::create(dir, topics)?.with_size_limit(size_limit);
         let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE_DEPTH);

@@ -197,8 +197,11 @@ impl Controller {
     /// The size limit of the next recording (bytes of its messages; `None`: no limit):
     /// `record.max_size`, and no more than what `record.max_total_size` leaves of `recorded`
     /// (bytes, bags) since the node started; refused when nothing is left.
-    fn recording_limit(p: &Parameters, (bytes, bags): (u64, u64)) -> Result<Option<u64>, String> {
-        let one = u64::try_from(p.record.max_size).ok().filter(|n| *n > 0);
+    fn recording_limit(
+        p: &Parameters,
+        (bytes, bags): (u64, u64),
+    ) -> Result<Option<crate::bag::ByteLimit>, String> {
+        let one = crate::bag::ByteLimit::max_size(p.record.max_size);
         let Some(total) = u64::try_from(p.record.max_total_size)
             .ok()
             .filter(|n| *n > 0)
@@ -216,7 +219,14 @@ impl Controller {
                  record.max_total_size (0: no limit)"
             ));
         }
-        Ok(Some(one.map_or(left, |one| one.min(left))))
+        let total_left = crate::bag::ByteLimit {
+            bytes: left,
+            parameter: "what record.max_total_size leaves of this node's recordings",
+        };
+        Ok(Some(match one {
+            Some(one) if one.bytes <= left => one,
+            _ => total_left,
+        }))
     }
 
     /// Counts a finished recording in `record.max_total_size`: the bytes of its files.
@@ -530,5 +540,59 @@ impl Controller {
                 ),
             },
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Value;
+
+    fn params(max_size: i64, max_total_size: i64) -> Parameters {
+        Parameters::default()
+            .with_values([
+                ("record.max_size", &Value::Integer(max_size)),
+                ("record.max_total_size", &Value::Integer(max_total_size)),
+            ])
+            .unwrap()
+    }
+
+    /// The limit of the next recording names the parameter that sets it, so that a recording
+    /// that reaches it says which to raise.
+    #[test]
+    fn the_recording_limit_names_the_parameter_that_sets_it() {
+        let limit =
+            |max, total, recorded| Controller::recording_limit(&params(max, total), recorded);
+        let mb = 1 << 20;
+        // record.max_size alone, or the smaller of the two.
+        let l = limit(8 * mb, 0, (0, 0)).unwrap().unwrap();
+        assert_eq!((l.bytes, l.parameter), (8 * mb as u64, "record.max_size"));
+        let l = limit(8 * mb, 100 * mb, (10 * mb as u64, 1))
+            .unwrap()
+            .unwrap();
+        assert_eq!(l.parameter, "record.max_size");
+        // What record.max_total_size leaves, when it is less than record.max_size, or alone.
+        let l = limit(8 * mb, 12 * mb, (10 * mb as u64, 2))
+            .unwrap()
+            .unwrap();
+        assert_eq!(l.bytes, 2 * mb as u64);
+        assert!(
+            l.parameter.contains("record.max_total_size"),
+            "{}",
+            l.parameter
+        );
+        let l = limit(0, 12 * mb, (10 * mb as u64, 2)).unwrap().unwrap();
+        assert!(
+            l.parameter.contains("record.max_total_size"),
+            "{}",
+            l.parameter
+        );
+        // No limit at all, and nothing left.
+        assert_eq!(limit(0, 0, (10 * mb as u64, 2)).unwrap(), None);
+        let e = limit(8 * mb, 12 * mb, (12 * mb as u64, 3)).unwrap_err();
+        assert!(e.contains("record.max_total_size"), "{e}");
+        // The bag's error says it.
+        let e = crate::bag::BagError::SizeLimit { limit: l };
+        assert!(e.to_string().contains("record.max_total_size"), "{e}");
     }
 }
