@@ -19,11 +19,13 @@ pub fn csv_header<S>(columns: &[Column<S>]) -> Vec<String> {
 }
 
 /// Writes a system's samples as CSV rows (its [`Column`]s) to `<path>.part`, renamed to `path`
-/// when the sink is finished ([`Sink::finish`]); abandoned, or dropped unfinished, it removes
-/// the `.part` file.
+/// when the sink is finished ([`Sink::finish`]); dropped unfinished, it removes the `.part`
+/// file; abandoned, also the file it committed.
 pub struct CsvWriter<S: 'static = Sample> {
     columns: &'static [Column<S>],
     writer: Option<csv::Writer<BufWriter<File>>>,
+    /// Whether `commit` renamed the file into place (an abandon then removes it).
+    committed: bool,
     part: PathBuf,
     path: PathBuf,
     scratch: String,
@@ -51,6 +53,7 @@ impl<S> CsvWriter<S> {
         Ok(Self {
             columns,
             writer: Some(writer),
+            committed: false,
             part,
             path: path.to_path_buf(),
             scratch: String::with_capacity(32),
@@ -78,16 +81,6 @@ impl<S> CsvWriter<S> {
         Ok(())
     }
 
-    /// The `.part` file being written.
-    pub fn part(&self) -> &Path {
-        &self.part
-    }
-
-    /// The file it becomes.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
-
     /// Flushes and renames the file into place; on failure (a full disk) the partial file is
     /// removed.
     fn commit(&mut self) -> io::Result<()> {
@@ -102,24 +95,27 @@ impl<S> CsvWriter<S> {
                 w.flush()
             })
             .and_then(|()| std::fs::rename(&self.part, &self.path));
-        if flushed.is_err() {
-            let _ = std::fs::remove_file(&self.part);
+        match &flushed {
+            Ok(()) => self.committed = true,
+            Err(_) => {
+                let _ = std::fs::remove_file(&self.part);
+            }
         }
         flushed
     }
 
-    /// Drops what was written: the partial file is removed, and nothing is left at the path.
-    fn remove(&mut self) {
+    /// Drops the partial file, if it is still being written.
+    fn remove_part(&mut self) {
         if self.writer.take().is_some() {
             let _ = std::fs::remove_file(&self.part);
         }
     }
 }
 
-/// Unfinished: nothing is left behind.
+/// Unfinished: the partial file is removed (a committed file stays).
 impl<S> Drop for CsvWriter<S> {
     fn drop(&mut self) {
-        self.remove();
+        self.remove_part();
     }
 }
 
@@ -132,8 +128,13 @@ impl<Y: System> Sink<Y> for CsvWriter<Y::Sample> {
     fn finish(&mut self) -> Result<(), SinkError> {
         self.commit().map_err(|e| SinkError::file(&self.path, e))
     }
+    /// The partial file, or the file this run committed (a later sink of the run failed to
+    /// commit): nothing of the run is left.
     fn abandon(&mut self) {
-        self.remove()
+        self.remove_part();
+        if std::mem::take(&mut self.committed) {
+            let _ = std::fs::remove_file(&self.path);
+        }
     }
 }
 
@@ -464,4 +465,41 @@ pub fn read_parameters(reader: impl std::io::Read) -> std::io::Result<String> {
             ),
         )
     })
+}
+
+#[cfg(test)]
+mod lifecycle_tests {
+    use super::*;
+    use crate::integrator::Simulation;
+
+    #[test]
+    fn a_csv_is_committed_on_finish_and_gone_once_abandoned() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("timeseries.csv");
+        let sample = Simulation::new(
+            crate::config::Parameters::default().model(),
+            crate::config::Parameters::default().drive(),
+            crate::config::Parameters::default().integration(),
+        )
+        .sample();
+        // Dropped unfinished: nothing is left.
+        let mut w = CsvWriter::create(&path).unwrap();
+        Sink::<Simulation>::sample(&mut w, 0, &sample).unwrap();
+        assert!(part_path(&path).exists());
+        drop(w);
+        assert!(!part_path(&path).exists() && !path.exists());
+        // Finished: the file is in place, and stays when the writer is dropped.
+        let mut w = CsvWriter::create(&path).unwrap();
+        Sink::<Simulation>::sample(&mut w, 0, &sample).unwrap();
+        Sink::<Simulation>::finish(&mut w).unwrap();
+        assert!(path.exists() && !part_path(&path).exists());
+        // Abandoned after it committed (a later sink failed): the run leaves nothing.
+        Sink::<Simulation>::abandon(&mut w);
+        assert!(!path.exists());
+        drop(w);
+        let mut w = CsvWriter::create(&path).unwrap();
+        Sink::<Simulation>::finish(&mut w).unwrap();
+        drop(w);
+        assert!(path.exists(), "a committed file outlives its writer");
+    }
 }

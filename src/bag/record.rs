@@ -274,16 +274,15 @@ impl Recording {
         &self.dir
     }
 
-    /// Removes the bag unless it was finished (a run that failed leaves nothing behind).
+    /// Removes the bag, finished or not (the directory is this recording's: it did not exist).
     fn remove(&mut self) {
-        if self.recorded.is_none() {
-            drop(self.out.take());
-            let _ = std::fs::remove_dir_all(&self.dir);
-        }
+        drop(self.out.take());
+        self.recorded = None;
+        let _ = std::fs::remove_dir_all(&self.dir);
     }
 }
 
-/// Unfinished: the bag is removed.
+/// Unfinished: the bag is removed (a finished one stays).
 impl Drop for Recording {
     fn drop(&mut self) {
         if self.out.is_some() {

@@ -25,10 +25,6 @@ pub trait RosMessage: Serialize + for<'de> Deserialize<'de> + 'static {
     const NAME: &'static str;
     /// `pkg/Name`, as bags and `ros2 topic` write it (`pkg/msg/Name` is [`RosMessage::ros_type`]).
     const FULL_NAME: &'static str;
-    /// [`RosMessage::FULL_NAME`] as a `String`.
-    fn full_name() -> String {
-        Self::FULL_NAME.to_string()
-    }
     /// `pkg/msg/Name`.
     fn ros_type() -> String {
         format!("{}/msg/{}", Self::PACKAGE, Self::NAME)
@@ -137,5 +133,5 @@ pub fn from_cdr<M: RosMessage>(data: &[u8]) -> Result<M, String> {
         k => return Err(format!("encapsulation kind {k:#04x}: not plain CDR")),
     };
     r.map(|(m, _)| m)
-        .map_err(|e| format!("{}: {e}", M::full_name()))
+        .map_err(|e| format!("{}: {e}", M::FULL_NAME))
 }

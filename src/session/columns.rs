@@ -50,11 +50,6 @@ impl<S> Column<S> {
         }
         h
     }
-
-    /// Whether it is a number (else a label).
-    pub fn is_number(&self) -> bool {
-        matches!(self.value, ColumnValue::Number(_))
-    }
 }
 
 /// The columns of the paper's blade and damper ([`Sample`]), in the order of `timeseries.csv`.

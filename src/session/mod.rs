@@ -92,7 +92,8 @@ pub trait Sink<Y: System = Simulation> {
     fn finish(&mut self) -> Result<(), SinkError> {
         Ok(())
     }
-    /// The run failed or was stopped: drop what was written (a partial file is removed).
+    /// The run failed or was stopped, or a later sink of it could not commit: drop what was
+    /// written (a partial file is removed, and a file this sink committed too).
     fn abandon(&mut self) {}
 }
 
@@ -397,6 +398,54 @@ mod tests {
         };
         assert!(d.time > 0.0 && d.time < 1000.0 * p.integration.step, "{d}");
         assert!(!d.value.is_finite());
+    }
+
+    /// A sink that commits or refuses to, and records its lifecycle.
+    struct Lifecycle {
+        fails: bool,
+        calls: Vec<&'static str>,
+    }
+
+    impl Sink for Lifecycle {
+        fn sample(&mut self, _: u64, _: &Sample) -> Result<(), SinkError> {
+            Ok(())
+        }
+        fn finish(&mut self) -> Result<(), SinkError> {
+            self.calls.push("finish");
+            if self.fails {
+                Err(SinkError::Refused("full".into()))
+            } else {
+                Ok(())
+            }
+        }
+        fn abandon(&mut self) {
+            self.calls.push("abandon");
+        }
+    }
+
+    #[test]
+    fn run_to_end_commits_every_sink_or_rolls_every_one_back() {
+        let p = Parameters::default();
+        let sink = |fails| Lifecycle {
+            fails,
+            calls: Vec::new(),
+        };
+        let mut ok = (sink(false), sink(false));
+        Session::new(&p).run_to_end(10, &mut ok, |_| {}).unwrap();
+        assert_eq!((ok.0.calls, ok.1.calls), (vec!["finish"], vec!["finish"]));
+        // The second cannot commit: the first, committed already, is rolled back too.
+        let mut late = (sink(false), sink(true));
+        let e = Session::new(&p)
+            .run_to_end(10, &mut late, |_| {})
+            .unwrap_err();
+        assert_eq!(e.to_string(), "full");
+        assert_eq!(late.0.calls, ["finish", "abandon"]);
+        assert_eq!(late.1.calls, ["finish", "abandon"]);
+        // The first cannot: the second is never committed.
+        let mut early = (sink(true), sink(false));
+        assert!(Session::new(&p).run_to_end(10, &mut early, |_| {}).is_err());
+        assert_eq!(early.0.calls, ["finish", "abandon"]);
+        assert_eq!(early.1.calls, ["abandon", "abandon"]);
     }
 
     #[test]
