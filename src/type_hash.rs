@@ -24,13 +24,15 @@
 //! `rr/<service>Reply` topic's writer and reader with `response_typesupport`'s, and
 //! rmw_cyclonedds_cpp does the same: the request topic carries the hash of
 //! `pkg/srv/Name_Request`, the reply topic that of `pkg/srv/Name_Response`
-//! ([`ServiceTypeHashes::request`] and [`ServiceTypeHashes::response`]). The hash of the
-//! service type itself ([`ServiceTypeHashes::service`], the service type support's own
+//! ([`ServiceHashes::request`](crate::msg::ServiceHashes::request) and
+//! [`ServiceHashes::response`](crate::msg::ServiceHashes::response)), which `build.rs` computes
+//! with this module for every service. The hash of the service type itself
+//! ([`ServiceHashes::service`](crate::msg::ServiceHashes::service), the service type support's own
 //! `get_type_hash_func`) is in no DDS USER_DATA: rcl registers it in the node's type cache
 //! (`rcl_service_init`), so it is the hash `GetTypeDescription` is asked with for a service, and
 //! rmw_zenoh_cpp (no DDS) puts it in a service's liveliness token.
 
-use crate::msg::{ServiceDefinition, all_definitions};
+use crate::msg::all_definitions;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::{BTreeMap, BTreeSet};
@@ -152,17 +154,19 @@ pub struct TypeDescription {
     pub referenced_type_descriptions: Vec<IndividualTypeDescription>,
 }
 
-/// The hashes of a service type and of its messages, each `RIHS01_<64 hex digits>`.
+/// The hashes of a service type and of its messages, each `RIHS01_<64 hex digits>`, as
+/// `build.rs` computes them for [`ServiceHashes`](crate::msg::ServiceHashes).
+#[cfg_attr(not(test), allow(dead_code))]
 #[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ServiceTypeHashes {
+pub(crate) struct ServiceTypeHashes {
     /// `pkg/srv/Name`.
-    pub service: String,
-    /// `pkg/srv/Name_Request`: what `rq/<service>Request` endpoints announce.
-    pub request: String,
-    /// `pkg/srv/Name_Response`: what `rr/<service>Reply` endpoints announce.
-    pub response: String,
-    /// `pkg/srv/Name_Event`: what service introspection's `<service>/_service_event` announces.
-    pub event: String,
+    pub(crate) service: String,
+    /// `pkg/srv/Name_Request`.
+    pub(crate) request: String,
+    /// `pkg/srv/Name_Response`.
+    pub(crate) response: String,
+    /// `pkg/srv/Name_Event`.
+    pub(crate) event: String,
 }
 
 /// The type hash of message `pkg/Name` or `pkg/msg/Name` from the node's definitions
@@ -179,23 +183,15 @@ pub fn type_description(name: &str) -> Result<TypeDescription, TypeHashError> {
     types.description(&type_name)
 }
 
-/// The type hashes of service `S` and of its request, response and event messages.
-pub fn service_type_hashes<S: ServiceDefinition>() -> Result<ServiceTypeHashes, TypeHashError> {
-    let types = Interfaces::for_service(S::PACKAGE, S::NAME, S::DEFINITION, &project_definition)?;
-    let name = format!("{}/srv/{}", S::PACKAGE, S::NAME);
-    Ok(ServiceTypeHashes {
-        service: types.hash(&name),
-        request: types.hash(&format!("{name}_Request")),
-        response: types.hash(&format!("{name}_Response")),
-        event: types.hash(&format!("{name}_Event")),
-    })
-}
-
-/// The full type description of service `S` (`pkg/srv/Name`; its request, response and event
-/// messages are among the referenced types).
-pub fn service_type_description<S: ServiceDefinition>() -> Result<TypeDescription, TypeHashError> {
-    let types = Interfaces::for_service(S::PACKAGE, S::NAME, S::DEFINITION, &project_definition)?;
-    types.description(&format!("{}/srv/{}", S::PACKAGE, S::NAME))
+/// The full type description of service `package/srv/name` of `.srv` text `text` (its
+/// request, response and event messages are among the referenced types).
+pub fn service_type_description(
+    package: &str,
+    name: &str,
+    text: &str,
+) -> Result<TypeDescription, TypeHashError> {
+    let types = Interfaces::for_service(package, name, text, &project_definition)?;
+    types.description(&format!("{package}/srv/{name}"))
 }
 
 /// A message as code is generated from it: `build.rs` writes the structs of `crate::msg` from
@@ -252,118 +248,186 @@ pub(crate) struct ConstantCode {
 #[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn message_code(name: &str) -> Result<MessageCode, TypeHashError> {
     let (types, type_name) = Interfaces::for_message(name, &project_definition)?;
-    let interface = &types.types[&type_name];
     let (package, short) = type_name
         .split_once("/msg/")
         .map(|(p, n)| (p.to_string(), n.to_string()))
         .unwrap_or_default();
-    let rust_element = |e: &Element| -> String {
-        match e {
-            Element::Primitive(p, _) => match *p {
-                "bool" => "bool",
-                "byte" | "char" | "uint8" => "u8",
-                "float32" => "f32",
-                "float64" => "f64",
-                "int8" => "i8",
-                "int16" => "i16",
-                "uint16" => "u16",
-                "int32" => "i32",
-                "uint32" => "u32",
-                "int64" => "i64",
-                "uint64" => "u64",
-                _ => "String",
-            }
-            .to_string(),
-            Element::BoundedString { .. } => "String".into(),
-            Element::Nested(n) => n.rsplit('/').next().unwrap_or(n).to_string(),
-        }
-    };
-    let fields = interface
-        .members
-        .iter()
-        .map(|m| {
-            let element = rust_element(&m.element);
-            let element_copy = match &m.element {
-                Element::Primitive(p, _) => !matches!(*p, "string" | "wstring"),
-                Element::BoundedString { .. } => false,
-                Element::Nested(_) => true,
-            };
-            let (rust_type, copy) = match m.collection {
-                Collection::Single => (element, element_copy),
-                Collection::Array(n) => (format!("[{element}; {n}]"), element_copy),
-                Collection::BoundedSequence(_) | Collection::UnboundedSequence => {
-                    (format!("Vec<{element}>"), false)
-                }
-            };
-            FieldCode {
-                name: m.name.clone(),
-                rust_type,
-                nested: m.nested_type_name().map(|n| n.replace("/msg/", "/")),
-                copy,
-                comment: m.comment.clone(),
-            }
-        })
-        .collect();
-    let constants = interface
-        .constants
-        .iter()
-        .map(|c| {
-            let error = |reason: &str| TypeHashError::DefaultValue {
-                type_name: type_name.clone(),
-                field: c.name.clone(),
-                value: c.value.clone(),
-                reason: reason.into(),
-            };
-            let (element, collection) =
-                parse_type(&c.type_string, &package).map_err(|r| error(&r))?;
-            if collection != Collection::Single {
-                return Err(error("a constant is of a primitive type, not a collection"));
-            }
-            let (rust_type, value) = match &element {
-                Element::Primitive("string" | "wstring", _) | Element::BoundedString { .. } => {
-                    let text = c.value.trim_matches(|q| q == '"' || q == '\'');
-                    ("&'static str".to_string(), format!("{text:?}"))
-                }
-                Element::Primitive("bool", _) => (
-                    "bool".into(),
-                    match c.value.to_ascii_lowercase().as_str() {
-                        "true" | "1" => "true".into(),
-                        "false" | "0" => "false".into(),
-                        _ => return Err(error("a bool constant is true or false")),
-                    },
-                ),
-                Element::Primitive("float32" | "float64", _) => {
-                    let x: f64 = c.value.parse().map_err(|_| error("not a number"))?;
-                    (rust_element(&element), format!("{x:?}"))
-                }
-                Element::Primitive(p, _) => {
-                    let x = python_int(&c.value).ok_or_else(|| error("not an integer"))?;
-                    let (lo, hi) = integer_range(p);
-                    if x < lo || x > hi {
-                        return Err(error(&format!("out of the range of {p}, {lo} to {hi}")));
-                    }
-                    (rust_element(&element), x.to_string())
-                }
-                Element::Nested(_) => {
-                    return Err(error("a constant is of a primitive type"));
-                }
-            };
-            Ok(ConstantCode {
-                name: c.name.clone(),
-                rust_type,
-                value,
-                comment: c.comment.clone(),
-            })
-        })
-        .collect::<Result<_, _>>()?;
-    Ok(MessageCode {
-        package,
-        name: short,
-        comment: interface.comment.clone(),
-        fields,
-        constants,
-        hash: types.hash(&type_name),
+    types.code(&type_name, package, short)
+}
+
+/// A service as code is generated from it: its request and response messages (named
+/// `NameRequest` and `NameResponse`, as rosidl's `Name_Request` and `Name_Response`) and the
+/// hashes of its four types.
+#[cfg_attr(not(test), allow(dead_code))]
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ServiceCode {
+    /// The request's fields and constants.
+    pub(crate) request: MessageCode,
+    /// The response's.
+    pub(crate) response: MessageCode,
+    /// The hashes of the service and of its request, response and event messages.
+    pub(crate) hashes: ServiceTypeHashes,
+}
+
+/// Service `package/srv/name` of `.srv` text `text` as code is generated from it.
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn service_code(
+    package: &str,
+    name: &str,
+    text: &str,
+) -> Result<ServiceCode, TypeHashError> {
+    let types = Interfaces::for_service(package, name, text, &project_definition)?;
+    let service = format!("{package}/srv/{name}");
+    Ok(ServiceCode {
+        request: types.code(
+            &format!("{service}_Request"),
+            package.to_string(),
+            format!("{name}Request"),
+        )?,
+        response: types.code(
+            &format!("{service}_Response"),
+            package.to_string(),
+            format!("{name}Response"),
+        )?,
+        hashes: types.service_hashes(package, name),
     })
+}
+
+impl Interfaces {
+    /// The hashes of service `package/srv/name`, which these interfaces hold.
+    fn service_hashes(&self, package: &str, name: &str) -> ServiceTypeHashes {
+        let name = format!("{package}/srv/{name}");
+        ServiceTypeHashes {
+            service: self.hash(&name),
+            request: self.hash(&format!("{name}_Request")),
+            response: self.hash(&format!("{name}_Response")),
+            event: self.hash(&format!("{name}_Event")),
+        }
+    }
+
+    /// Type `type_name` (`pkg/msg/Name`, `pkg/srv/Name_Request`), which these interfaces hold,
+    /// as code is generated from it, its struct named `name` of `package`.
+    fn code(
+        &self,
+        type_name: &str,
+        package: String,
+        name: String,
+    ) -> Result<MessageCode, TypeHashError> {
+        let type_name = type_name.to_string();
+        let interface = self
+            .types
+            .get(&type_name)
+            .ok_or_else(|| TypeHashError::UnknownType {
+                name: type_name.clone(),
+            })?;
+        let rust_element = |e: &Element| -> String {
+            match e {
+                Element::Primitive(p, _) => match *p {
+                    "bool" => "bool",
+                    "byte" | "char" | "uint8" => "u8",
+                    "float32" => "f32",
+                    "float64" => "f64",
+                    "int8" => "i8",
+                    "int16" => "i16",
+                    "uint16" => "u16",
+                    "int32" => "i32",
+                    "uint32" => "u32",
+                    "int64" => "i64",
+                    "uint64" => "u64",
+                    _ => "String",
+                }
+                .to_string(),
+                Element::BoundedString { .. } => "String".into(),
+                Element::Nested(n) => crate::msg::rust_name(&n.replace("/msg/", "/")),
+            }
+        };
+        let fields = interface
+            .members
+            .iter()
+            .map(|m| {
+                let element = rust_element(&m.element);
+                let element_copy = match &m.element {
+                    Element::Primitive(p, _) => !matches!(*p, "string" | "wstring"),
+                    Element::BoundedString { .. } => false,
+                    Element::Nested(_) => true,
+                };
+                let (rust_type, copy) = match m.collection {
+                    Collection::Single => (element, element_copy),
+                    Collection::Array(n) => (format!("[{element}; {n}]"), element_copy),
+                    Collection::BoundedSequence(_) | Collection::UnboundedSequence => {
+                        (format!("Vec<{element}>"), false)
+                    }
+                };
+                FieldCode {
+                    name: m.name.clone(),
+                    rust_type,
+                    nested: m.nested_type_name().map(|n| n.replace("/msg/", "/")),
+                    copy,
+                    comment: m.comment.clone(),
+                }
+            })
+            .collect();
+        let constants = interface
+            .constants
+            .iter()
+            .map(|c| {
+                let error = |reason: &str| TypeHashError::DefaultValue {
+                    type_name: type_name.clone(),
+                    field: c.name.clone(),
+                    value: c.value.clone(),
+                    reason: reason.into(),
+                };
+                let (element, collection) =
+                    parse_type(&c.type_string, &package).map_err(|r| error(&r))?;
+                if collection != Collection::Single {
+                    return Err(error("a constant is of a primitive type, not a collection"));
+                }
+                let (rust_type, value) = match &element {
+                    Element::Primitive("string" | "wstring", _) | Element::BoundedString { .. } => {
+                        let text = c.value.trim_matches(|q| q == '"' || q == '\'');
+                        ("&'static str".to_string(), format!("{text:?}"))
+                    }
+                    Element::Primitive("bool", _) => (
+                        "bool".into(),
+                        match c.value.to_ascii_lowercase().as_str() {
+                            "true" | "1" => "true".into(),
+                            "false" | "0" => "false".into(),
+                            _ => return Err(error("a bool constant is true or false")),
+                        },
+                    ),
+                    Element::Primitive("float32" | "float64", _) => {
+                        let x: f64 = c.value.parse().map_err(|_| error("not a number"))?;
+                        (rust_element(&element), format!("{x:?}"))
+                    }
+                    Element::Primitive(p, _) => {
+                        let x = python_int(&c.value).ok_or_else(|| error("not an integer"))?;
+                        let (lo, hi) = integer_range(p);
+                        if x < lo || x > hi {
+                            return Err(error(&format!("out of the range of {p}, {lo} to {hi}")));
+                        }
+                        (rust_element(&element), x.to_string())
+                    }
+                    Element::Nested(_) => {
+                        return Err(error("a constant is of a primitive type"));
+                    }
+                };
+                Ok(ConstantCode {
+                    name: c.name.clone(),
+                    rust_type,
+                    value,
+                    comment: c.comment.clone(),
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(MessageCode {
+            package,
+            name,
+            comment: interface.comment.clone(),
+            fields,
+            constants,
+            hash: self.hash(&type_name),
+        })
+    }
 }
 
 /// The `.msg` text of `pkg/Name`, as far as this module is concerned.
@@ -1165,6 +1229,81 @@ mod tests {
         );
         let b = message_code("blade_dynamics/BladeStateBatch").unwrap();
         assert!(b.fields.iter().any(|f| f.rust_type == "Vec<u8>" && !f.copy));
+    }
+
+    /// The hashes of `std_srvs/srv/Trigger.json` as rosidl_generator_type_description 4.9.5
+    /// writes them (`target/ros-venv/share/std_srvs/srv/Trigger.json`): service, request,
+    /// response, event.
+    const TRIGGER_HASHES: [&str; 4] = [
+        "RIHS01_eeff2cd6fa5ad9d27cdf4dec64818317839b62f212a91e6b5304b634b2062c5f",
+        "RIHS01_d010825374ce8918e72bfd826c82603e60f45419e932ea976f807b74a863a199",
+        "RIHS01_2d946c21e2fc3f1e9ca6986a8191d85fcc70097a8bb7771a053564bc47009cdf",
+        "RIHS01_ec4a1d26b0575e61906890342aba9523a2360e9845857c5590fa6e23bc39e1c2",
+    ];
+
+    #[test]
+    fn code_of_a_service_has_its_halves_their_constants_and_its_hashes() {
+        let (_, text, _) = crate::msg::SERVICES
+            .iter()
+            .find(|(n, ..)| *n == "std_srvs/Trigger")
+            .unwrap();
+        let t = service_code("std_srvs", "Trigger", text).unwrap();
+        assert_eq!(
+            (t.request.name.as_str(), t.response.name.as_str()),
+            ("TriggerRequest", "TriggerResponse")
+        );
+        // rosidl's one member of an empty structure.
+        let request: Vec<(&str, &str)> = t
+            .request
+            .fields
+            .iter()
+            .map(|f| (f.name.as_str(), f.rust_type.as_str()))
+            .collect();
+        assert_eq!(request, [(EMPTY_STRUCTURE_MEMBER, "u8")]);
+        let response: Vec<(&str, &str)> = t
+            .response
+            .fields
+            .iter()
+            .map(|f| (f.name.as_str(), f.rust_type.as_str()))
+            .collect();
+        assert_eq!(response, [("success", "bool"), ("message", "String")]);
+        let h = &t.hashes;
+        assert_eq!(
+            [&h.service, &h.request, &h.response, &h.event].map(String::as_str),
+            TRIGGER_HASHES
+        );
+        // The built-in hashes are these.
+        let built_in = <crate::msg::Trigger as crate::msg::ServiceDefinition>::HASHES;
+        assert_eq!(
+            [
+                built_in.service,
+                built_in.request,
+                built_in.response,
+                built_in.event
+            ],
+            TRIGGER_HASHES
+        );
+        // Constants after the separator belong to the response; a nested message has its Rust
+        // name (simulation_interfaces/Result is SimResult).
+        let s = service_code(
+            "simulation_interfaces",
+            "SetSimulationState",
+            "SimulationState state\n---\nuint8 ALREADY_IN_TARGET_STATE = 101\nResult result\n",
+        )
+        .unwrap();
+        assert!(s.request.constants.is_empty());
+        assert_eq!(
+            (
+                s.response.constants[0].name.as_str(),
+                s.response.constants[0].value.as_str()
+            ),
+            ("ALREADY_IN_TARGET_STATE", "101")
+        );
+        assert_eq!(s.response.fields[0].rust_type, "SimResult");
+        assert_eq!(s.request.fields[0].rust_type, "SimulationState");
+        // A text without one separator is refused, naming the service.
+        let e = service_code("std_srvs", "Broken", "bool a\n").unwrap_err();
+        assert!(e.to_string().contains("std_srvs/srv/Broken"), "{e}");
     }
 
     /// `type_hashes[0].hash_string` of `std_msgs/msg/Float64.json` as rosidl_generator_type_description

@@ -21,11 +21,12 @@ use blade_dynamics::config::PARAMETERS;
 use blade_dynamics::model::{ContactKind, PhaseForm};
 use blade_dynamics::node::msg::{
     self, BladeState, BladeStateBatch, Clock, DEFINITION_SEPARATOR, DEFINITIONS, DdsTypeName,
-    DiscSpeedCommand, EmptyRequest, ExcitationCommand, Float64, GetSimulationState,
-    GetSimulatorFeatures, Header, JointState, ResetSimulation, ResetSimulationRequest, RosMessage,
-    RosService, SIMULATION_INTERFACES_MSGS, ServiceDefinition, SetSimulationState, SimResult,
-    SimulationEvent, SimulationState, SimulationStats, SimulatorFeatures, StepSimulation, Trigger,
-    WrenchStamped, concatenated_definition,
+    DiscSpeedCommand, ExcitationCommand, Float64, GetSimulationState, GetSimulationStateRequest,
+    GetSimulatorFeatures, GetSimulatorFeaturesRequest, Header, JointState, ResetSimulation,
+    ResetSimulationRequest, RosMessage, RosService, SERVICES, SIMULATION_INTERFACES_MSGS,
+    ServiceDefinition, SetSimulationState, SetSimulationStateResponse, SimResult, SimulationEvent,
+    SimulationState, SimulationStats, SimulatorFeatures, StepSimulation, Trigger, TriggerRequest,
+    WireTypes, WrenchStamped, concatenated_definition,
 };
 use blade_dynamics::session::EventKind;
 use blade_dynamics::topics::PUBLISHED;
@@ -410,21 +411,17 @@ fn our_def(name: &str) -> MsgDef {
         .unwrap_or_else(|| panic!("no msg/{name}.msg"))
 }
 
-/// A service type as `(package, name, .srv text)`.
-fn srv<S: RosService>() -> (&'static str, &'static str, &'static str) {
-    (S::PACKAGE, S::NAME, S::DEFINITION)
-}
-
-/// Every service the node serves.
-fn services() -> [(&'static str, &'static str, &'static str); 6] {
-    [
-        srv::<Trigger>(),
-        srv::<ResetSimulation>(),
-        srv::<StepSimulation>(),
-        srv::<GetSimulationState>(),
-        srv::<SetSimulationState>(),
-        srv::<GetSimulatorFeatures>(),
-    ]
+/// Every service whose request and response structs are generated (`msg::SERVICES`), as
+/// `(package, name, .srv text)`.
+fn services() -> Vec<(&'static str, &'static str, &'static str)> {
+    SERVICES
+        .iter()
+        .filter(|(_, _, wire)| *wire == WireTypes::Generated)
+        .map(|(full, text, _)| {
+            let (pkg, name) = full.split_once('/').unwrap();
+            (pkg, name, *text)
+        })
+        .collect()
 }
 
 /// The `.srv` texts of [`services`], parsed once.
@@ -435,7 +432,7 @@ fn service_defs() -> &'static [SrvDef] {
             .iter()
             .map(|(pkg, name, text)| {
                 json!({"kind": "srv", "package": pkg, "name": name, "text": text,
-                       "path": format!("{pkg}/srv/{name} (RosService::DEFINITION)")})
+                       "path": format!("{pkg}/srv/{name} (msg::SERVICES)")})
             })
             .collect();
         parse_interfaces(&items)
@@ -1191,10 +1188,19 @@ fn every_srv_definition_parses_with_the_ros2_idl_parser() {
         .into(),
         "the services with an empty request"
     );
-    for ros in &empty {
-        let errors = struct_layout_errors::<EmptyRequest>(ros, &defs);
-        assert!(errors.is_empty(), "EmptyRequest: {}", errors.join("\n"));
-    }
+    let errors = [
+        struct_layout_errors::<TriggerRequest>("std_srvs/Trigger_Request", &defs),
+        struct_layout_errors::<GetSimulationStateRequest>(
+            "simulation_interfaces/GetSimulationState_Request",
+            &defs,
+        ),
+        struct_layout_errors::<GetSimulatorFeaturesRequest>(
+            "simulation_interfaces/GetSimulatorFeatures_Request",
+            &defs,
+        ),
+    ]
+    .concat();
+    assert!(errors.is_empty(), "{}", errors.join("\n"));
 }
 
 #[test]
@@ -1331,9 +1337,18 @@ fn service_constants_equal_the_rust_constants() {
         (
             "simulation_interfaces/SetSimulationState_Response",
             vec![
-                ("ALREADY_IN_TARGET_STATE", msg::ALREADY_IN_TARGET_STATE),
-                ("STATE_TRANSITION_ERROR", msg::STATE_TRANSITION_ERROR),
-                ("INCORRECT_TRANSITION", msg::INCORRECT_TRANSITION),
+                (
+                    "ALREADY_IN_TARGET_STATE",
+                    SetSimulationStateResponse::ALREADY_IN_TARGET_STATE,
+                ),
+                (
+                    "STATE_TRANSITION_ERROR",
+                    SetSimulationStateResponse::STATE_TRANSITION_ERROR,
+                ),
+                (
+                    "INCORRECT_TRANSITION",
+                    SetSimulationStateResponse::INCORRECT_TRANSITION,
+                ),
             ],
             true,
         ),

@@ -7,7 +7,7 @@
 //! Runs in a private network namespace (see node_wire.rs).
 
 use blade_dynamics::node::msg::{
-    BladeState, DdsTypeName, EmptyRequest, Float64, RosService, Trigger, TriggerResponse,
+    BladeState, DdsTypeName, Float64, RosService, Trigger, TriggerRequest, TriggerResponse,
 };
 use blade_dynamics::node::security;
 use futures::StreamExt;
@@ -92,7 +92,7 @@ fn rosout_writer(node: &mut Node) -> Result<(), String> {
 /// A writer of the replies of the node's `/pause` (which would let it answer as the node), or
 /// why the peer's own DDS refused it one: a server of `/pause` writes `rr/pauseReply`.
 fn pause_server(node: &mut Node) -> Result<(), String> {
-    node.create_server::<EmptyRequest, TriggerResponse>(
+    node.create_server::<TriggerRequest, TriggerResponse>(
         ros2_client::ServiceMapping::Enhanced,
         &Name::new("/", "pause").unwrap(),
         &Trigger::type_name(),
@@ -136,8 +136,8 @@ fn speed_writer(node: &mut Node) -> Result<ros2_client::Publisher<Float64>, Stri
 /// A client of the node's `/pause`, or why the peer's own DDS refused it one.
 fn pause_client(
     node: &mut Node,
-) -> Result<ros2_client::Client<EmptyRequest, TriggerResponse>, String> {
-    node.create_client::<EmptyRequest, TriggerResponse>(
+) -> Result<ros2_client::Client<TriggerRequest, TriggerResponse>, String> {
+    node.create_client::<TriggerRequest, TriggerResponse>(
         ros2_client::ServiceMapping::Enhanced,
         &Name::new("/", "pause").unwrap(),
         &Trigger::type_name(),
@@ -289,7 +289,7 @@ async fn outsider(
                     let _ = c.publish(Float64 { data: speed });
                 }
                 if let Ok(p) = &pause {
-                    let _ = p.send_request(EmptyRequest::default());
+                    let _ = p.send_request(TriggerRequest::default());
                 }
             }
         }
@@ -434,7 +434,7 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
             .expect("the trusted peer finds /pause within 20 s");
         let paused = tokio::time::timeout(
             Duration::from_secs(20),
-            pause.async_call_service(EmptyRequest::default()),
+            pause.async_call_service(TriggerRequest::default()),
         )
         .await
         .expect("the trusted peer's pause answered within 20 s")

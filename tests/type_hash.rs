@@ -1,7 +1,6 @@
 //! The type hashes and type descriptions of `blade_dynamics::type_hash` against the ones rosidl
-//! generated, for every message type the node knows and every service it serves (but
-//! `GetTypeDescription`, crate-private, whose endpoints' hashes `tests/rclpy.rs` compares with
-//! rosidl's over the wire): the JSON
+//! generated, for every message type the node knows and every service it serves
+//! (`msg::SERVICE_TYPES`, their hashes built in at build time): the JSON
 //! that rosidl_generator_type_description writes to `<prefix>/share/<pkg>/<msg|srv>/<Name>.json`,
 //! found through `AMENT_PREFIX_PATH` (the venv for the standard packages, the colcon workspace
 //! for `blade_dynamics` and `simulation_interfaces`):
@@ -11,14 +10,8 @@
 //! . launch_scripts/ros_env.sh && cargo test --release --test type_hash
 //! ```
 
-use blade_dynamics::node::msg::{
-    self, DescribeParameters, GetParameterTypes, GetParameters, GetSimulationState,
-    GetSimulatorFeatures, ListParameters, ResetSimulation, RosService, SetParameters,
-    SetParametersAtomically, SetSimulationState, StepSimulation, Trigger,
-};
-use blade_dynamics::type_hash::{
-    self, ServiceTypeHashes, service_type_description, service_type_hashes,
-};
+use blade_dynamics::msg::{self, ServiceHashes, ServiceType};
+use blade_dynamics::type_hash::{self, service_type_description};
 use serde_json::Value;
 use std::path::PathBuf;
 
@@ -104,17 +97,16 @@ fn every_message_hash_and_description_is_rosidls() {
     );
 }
 
-/// What differs between our hashes and description of `S` and rosidl's.
-fn service_differences<S: RosService>() -> Vec<String> {
-    let json = generated(S::PACKAGE, "srv", S::NAME);
-    let name = format!("{}/srv/{}", S::PACKAGE, S::NAME);
-    let hashes = service_type_hashes::<S>().unwrap_or_else(|e| panic!("{e}"));
-    let ServiceTypeHashes {
+/// What differs between our hashes and description of service `s` and rosidl's.
+fn service_differences(s: &ServiceType) -> Vec<String> {
+    let json = generated(s.package, "srv", s.name);
+    let name = format!("{}/srv/{}", s.package, s.name);
+    let ServiceHashes {
         service,
         request,
         response,
         event,
-    } = &hashes;
+    } = s.hashes;
     let mut wrong = Vec::new();
     for (type_name, hash) in [
         (name.clone(), service),
@@ -127,7 +119,8 @@ fn service_differences<S: RosService>() -> Vec<String> {
             wrong.push(format!("{type_name}: {hash}, rosidl {expected}"));
         }
     }
-    let description = service_type_description::<S>().unwrap_or_else(|e| panic!("{e}"));
+    let description =
+        service_type_description(s.package, s.name, s.definition).unwrap_or_else(|e| panic!("{e}"));
     if serde_json::to_value(&description).ok().as_ref() != Some(&json["type_description_msg"]) {
         wrong.push(format!("{name}: description differs from rosidl's"));
     }
@@ -136,21 +129,19 @@ fn service_differences<S: RosService>() -> Vec<String> {
 
 #[test]
 fn every_service_hash_and_description_is_rosidls() {
-    let checks: [fn() -> Vec<String>; 12] = [
-        service_differences::<Trigger>,
-        service_differences::<ResetSimulation>,
-        service_differences::<StepSimulation>,
-        service_differences::<GetSimulationState>,
-        service_differences::<SetSimulationState>,
-        service_differences::<GetSimulatorFeatures>,
-        service_differences::<ListParameters>,
-        service_differences::<GetParameters>,
-        service_differences::<GetParameterTypes>,
-        service_differences::<SetParameters>,
-        service_differences::<SetParametersAtomically>,
-        service_differences::<DescribeParameters>,
-    ];
-    let wrong: Vec<String> = checks.iter().flat_map(|check| check()).collect();
+    let checks = msg::SERVICE_TYPES;
+    assert_eq!(
+        checks.len(),
+        msg::SERVICES.len(),
+        "one service type a definition"
+    );
+    assert!(
+        checks
+            .iter()
+            .any(|s| s.package == "type_description_interfaces" && s.name == "GetTypeDescription"),
+        "GetTypeDescription among the services"
+    );
+    let wrong: Vec<String> = checks.iter().flat_map(service_differences).collect();
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
     eprintln!(
         "{} service types: hashes of service, request, response and event, and descriptions, as rosidl's",

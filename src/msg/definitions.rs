@@ -15,9 +15,9 @@ pub fn all_definitions() -> impl Iterator<Item = &'static (&'static str, &'stati
         .chain(TYPE_DESCRIPTION_INTERFACES_MSGS)
 }
 
-/// A ROS 2 service type's name and `.srv` text (`pkg/srv/Name`): what its type hashes are
-/// computed from (`crate::type_hash`); the node's services add their wire types to it
-/// (`node::msg::RosService`).
+/// A ROS 2 service type (`pkg/srv/Name`): its name, its `.srv` text and the hashes of its
+/// types. `build.rs` implements it for every service of [`SERVICES`]; the node adds their wire
+/// types (`node::msg::RosService`).
 pub trait ServiceDefinition {
     /// Package.
     const PACKAGE: &'static str;
@@ -25,6 +25,130 @@ pub trait ServiceDefinition {
     const NAME: &'static str;
     /// The `.srv` text.
     const DEFINITION: &'static str;
+    /// The RIHS01 hashes of the service and of its messages, computed at build time from
+    /// [`DEFINITION`](Self::DEFINITION) (`crate::type_hash`).
+    const HASHES: ServiceHashes;
+}
+
+/// The hashes of a service type and of its messages, each `RIHS01_<64 hex digits>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ServiceHashes {
+    /// `pkg/srv/Name`: what `GetTypeDescription` is asked with for the service.
+    pub service: &'static str,
+    /// `pkg/srv/Name_Request`: what `rq/<service>Request` endpoints announce.
+    pub request: &'static str,
+    /// `pkg/srv/Name_Response`: what `rr/<service>Reply` endpoints announce.
+    pub response: &'static str,
+    /// `pkg/srv/Name_Event`: what service introspection's `<service>/_service_event` announces.
+    pub event: &'static str,
+}
+
+/// A service type of [`SERVICE_TYPES`](super::SERVICE_TYPES): what [`ServiceDefinition`] says of
+/// it, as data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ServiceType {
+    /// Package.
+    pub package: &'static str,
+    /// Service name.
+    pub name: &'static str,
+    /// The `.srv` text.
+    pub definition: &'static str,
+    /// The hashes of the service and of its messages.
+    pub hashes: ServiceHashes,
+}
+
+/// Where a service's request and response structs come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WireTypes {
+    /// Generated from its `.srv` text by `build.rs`, beside the messages (`NameRequest`,
+    /// `NameResponse`).
+    Generated,
+    /// A crate's own: ros2-client's `rcl_interfaces` types, or the node's
+    /// `GetTypeDescription` (whose response holds the type description's own structs).
+    External,
+}
+
+/// Every service the node serves, as `("pkg/Name", .srv text, where its wire types come
+/// from)`: `std_srvs/Trigger`, the `simulation_interfaces` services (release 1.x, the files in
+/// `msg/simulation_interfaces/srv/`), the parameter services of `rcl_interfaces` and
+/// `type_description_interfaces/GetTypeDescription` (Kilted; comments left out). `build.rs`
+/// generates a type of each name (`crate::msg::ResetSimulation`) implementing
+/// [`ServiceDefinition`].
+pub static SERVICES: &[(&str, &str, WireTypes)] = &[
+    (
+        "std_srvs/Trigger",
+        "---\nbool success   # indicate successful run of triggered service\nstring message # informational, e.g. for error messages\n",
+        WireTypes::Generated,
+    ),
+    (
+        "simulation_interfaces/ResetSimulation",
+        include_str!("../../msg/simulation_interfaces/srv/ResetSimulation.srv"),
+        WireTypes::Generated,
+    ),
+    (
+        "simulation_interfaces/StepSimulation",
+        include_str!("../../msg/simulation_interfaces/srv/StepSimulation.srv"),
+        WireTypes::Generated,
+    ),
+    (
+        "simulation_interfaces/GetSimulationState",
+        include_str!("../../msg/simulation_interfaces/srv/GetSimulationState.srv"),
+        WireTypes::Generated,
+    ),
+    (
+        "simulation_interfaces/SetSimulationState",
+        include_str!("../../msg/simulation_interfaces/srv/SetSimulationState.srv"),
+        WireTypes::Generated,
+    ),
+    (
+        "simulation_interfaces/GetSimulatorFeatures",
+        include_str!("../../msg/simulation_interfaces/srv/GetSimulatorFeatures.srv"),
+        WireTypes::Generated,
+    ),
+    (
+        "rcl_interfaces/ListParameters",
+        "uint64 DEPTH_RECURSIVE=0\nstring[] prefixes\nuint64 depth\n---\nListParametersResult result\n",
+        WireTypes::External,
+    ),
+    (
+        "rcl_interfaces/GetParameters",
+        "string[] names\n---\nParameterValue[] values\n",
+        WireTypes::External,
+    ),
+    (
+        "rcl_interfaces/GetParameterTypes",
+        "string[] names\n---\nuint8[] types\n",
+        WireTypes::External,
+    ),
+    (
+        "rcl_interfaces/SetParameters",
+        "Parameter[] parameters\n---\nSetParametersResult[] results\n",
+        WireTypes::External,
+    ),
+    (
+        "rcl_interfaces/SetParametersAtomically",
+        "Parameter[] parameters\n---\nSetParametersResult result\n",
+        WireTypes::External,
+    ),
+    (
+        "rcl_interfaces/DescribeParameters",
+        "string[] names\n---\nParameterDescriptor[] descriptors\n",
+        WireTypes::External,
+    ),
+    (
+        "type_description_interfaces/GetTypeDescription",
+        "string type_name\nstring type_hash\nbool include_type_sources true\n---\nbool successful\nstring failure_reason\nTypeDescription type_description\nTypeSource[] type_sources\nKeyValue[] extra_information\n",
+        WireTypes::External,
+    ),
+];
+
+/// The Rust name of message `pkg/Name`'s struct: its name, but where that would shadow a name
+/// of Rust's prelude (`simulation_interfaces/Result` is `SimResult`).
+pub fn rust_name(name: &str) -> String {
+    match name {
+        "simulation_interfaces/Result" => "SimResult".to_string(),
+        _ => name.rsplit('/').next().unwrap_or(name).to_string(),
+    }
 }
 
 /// The `.msg` definitions of every message type the node sends or receives and of the types

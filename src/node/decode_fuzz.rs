@@ -17,8 +17,8 @@
 
 use super::commands;
 use super::msg::{
-    EmptyRequest, ResetSimulationRequest, SetSimulationStateRequest, SimulationState,
-    StepSimulationRequest,
+    GetSimulationStateRequest, GetSimulatorFeaturesRequest, ResetSimulationRequest,
+    SetSimulationStateRequest, SimulationState, StepSimulationRequest, TriggerRequest,
 };
 use super::parameter_services::{self, ParameterHost, ParameterRequest};
 use super::type_description_service::{self, GetTypeDescriptionRequest};
@@ -303,7 +303,7 @@ fn targets() -> Vec<Target> {
         Target {
             name: "simulation_interfaces and std_srvs requests",
             seeds: vec![
-                body(&EmptyRequest::default()),
+                body(&TriggerRequest::default()),
                 body(&StepSimulationRequest { steps: 5000 }),
                 body(&ResetSimulationRequest::default()),
                 body(&SetSimulationStateRequest {
@@ -311,7 +311,9 @@ fn targets() -> Vec<Target> {
                 }),
             ],
             handle: |b, _| {
-                let _ = decode::<EmptyRequest>(b);
+                let _ = decode::<TriggerRequest>(b);
+                let _ = decode::<GetSimulationStateRequest>(b);
+                let _ = decode::<GetSimulatorFeaturesRequest>(b);
                 let _ = decode::<StepSimulationRequest>(b);
                 let _ = decode::<ResetSimulationRequest>(b);
                 let _ = decode::<SetSimulationStateRequest>(b);

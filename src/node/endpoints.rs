@@ -168,13 +168,11 @@ pub(super) struct EndpointTypeHashes(
 impl EndpointTypeHashes {
     /// Registers the request and reply types of service `S`.
     pub(super) fn register<S: RosService>(&self) -> Result<(), StartError> {
-        let hashes = type_hash::service_type_hashes::<S>().map_err(|e| {
-            StartError::Dds(format!("type hash of {}/srv/{}: {e}", S::PACKAGE, S::NAME))
-        })?;
+        let hashes = S::HASHES;
         let dds = format!("{}::srv::dds_::{}", S::PACKAGE, S::NAME);
         let mut map = self.0.lock().unwrap_or_else(|e| e.into_inner());
-        map.insert(format!("{dds}_Request_"), hashes.request);
-        map.insert(format!("{dds}_Response_"), hashes.response);
+        map.insert(format!("{dds}_Request_"), hashes.request.to_string());
+        map.insert(format!("{dds}_Response_"), hashes.response.to_string());
         Ok(())
     }
 

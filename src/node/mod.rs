@@ -50,7 +50,6 @@ use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
 use crate::model::Excitation;
 use crate::topics::{self, Message, Published};
 pub use crate::topics::{LATCHED_DEPTH, blade_state, blade_state_batch};
-use crate::type_hash;
 use futures::StreamExt;
 use msg::{
     BladeState, BladeStateBatch, Clock, DdsTypeName, DiscSpeedCommand, ExcitationCommand, Float64,
@@ -186,7 +185,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         .collect();
     let mapping = services::service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref());
     type MakeTrigger =
-        fn(msg::EmptyRequest, tokio::sync::oneshot::Sender<msg::TriggerResponse>) -> Control;
+        fn(msg::TriggerRequest, tokio::sync::oneshot::Sender<msg::TriggerResponse>) -> Control;
     let triggers: [(&str, MakeTrigger); 5] = [
         ("pause", |_, tx| Control::Pause(tx)),
         ("unpause", |_, tx| Control::Unpause(tx)),
@@ -229,7 +228,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             Control::GetSimulatorFeatures(tx)
         })?;
         sv.parameters(&param_tx)?;
-        sv.serve::<type_description_service::GetTypeDescription, _>(
+        sv.serve::<msg::GetTypeDescription, _>(
             &format!("{}/get_type_description", cfg.fqn()),
             &type_tx,
             |request, answer| (request, answer),

@@ -16,9 +16,9 @@
 //! else the DDS-RPC "enhanced" mapping of `rmw_fastrtps_cpp` (the default RMW).
 
 use super::msg::{
-    ALREADY_IN_TARGET_STATE, GetSimulationStateResponse, GetSimulatorFeaturesResponse,
-    INCORRECT_TRANSITION, ResetSimulationRequest, ResultResponse, SimResult, SimulationState,
-    SimulatorFeatures, TriggerResponse,
+    GetSimulationStateResponse, GetSimulatorFeaturesResponse, ResetSimulationRequest,
+    ResetSimulationResponse, SetSimulationStateResponse, SimResult, SimulationState,
+    SimulatorFeatures, StepSimulationResponse, TriggerResponse,
 };
 use super::owner::ParameterOwner;
 use super::recorder::BagRecorder;
@@ -53,13 +53,16 @@ pub enum Control {
     /// `stop_recording`, or `record.enabled` set false (no answer).
     StopRecording(Option<oneshot::Sender<TriggerResponse>>),
     /// `reset_simulation`.
-    ResetSimulation(ResetSimulationRequest, oneshot::Sender<ResultResponse>),
+    ResetSimulation(
+        ResetSimulationRequest,
+        oneshot::Sender<ResetSimulationResponse>,
+    ),
     /// `step_simulation`.
-    StepSimulation(u64, oneshot::Sender<ResultResponse>),
+    StepSimulation(u64, oneshot::Sender<StepSimulationResponse>),
     /// `get_simulation_state`.
     GetSimulationState(oneshot::Sender<GetSimulationStateResponse>),
     /// `set_simulation_state`.
-    SetSimulationState(u8, oneshot::Sender<ResultResponse>),
+    SetSimulationState(u8, oneshot::Sender<SetSimulationStateResponse>),
     /// `get_simulator_features`.
     GetSimulatorFeatures(oneshot::Sender<GetSimulatorFeaturesResponse>),
 }
@@ -360,12 +363,10 @@ impl Controller {
 
     /// A refusal is RESULT_OPERATION_FAILED, as StepSimulation.srv asks of a step while
     /// running ("Calling with simulation not paused will return RESULT_OPERATION_FAILED").
-    fn result(r: Result<String, String>) -> ResultResponse {
-        ResultResponse {
-            result: match r {
-                Ok(m) => SimResult::ok(m),
-                Err(m) => SimResult::failed(SimResult::RESULT_OPERATION_FAILED, m),
-            },
+    fn result(r: Result<String, String>) -> SimResult {
+        match r {
+            Ok(m) => SimResult::ok(m),
+            Err(m) => SimResult::failed(SimResult::RESULT_OPERATION_FAILED, m),
         }
     }
 
@@ -406,19 +407,17 @@ impl Controller {
                 let whole = scope == R::SCOPE_DEFAULT
                     || scope == R::SCOPE_ALL
                     || scope & (R::SCOPE_TIME | R::SCOPE_STATE) == (R::SCOPE_TIME | R::SCOPE_STATE);
-                let resp = if whole {
+                let result = if whole {
                     Self::result(self.ask(Command::Reset).await)
                 } else {
-                    ResultResponse {
-                        result: SimResult::failed(
-                            SimResult::RESULT_FEATURE_UNSUPPORTED,
-                            format!(
-                                "scope {scope}: blade_node resets time and state together; allowed are SCOPE_DEFAULT (0), SCOPE_ALL (255) or SCOPE_TIME | SCOPE_STATE (3), with or without SCOPE_SPAWNED (nothing is spawned)"
-                            ),
+                    SimResult::failed(
+                        SimResult::RESULT_FEATURE_UNSUPPORTED,
+                        format!(
+                            "scope {scope}: blade_node resets time and state together; allowed are SCOPE_DEFAULT (0), SCOPE_ALL (255) or SCOPE_TIME | SCOPE_STATE (3), with or without SCOPE_SPAWNED (nothing is spawned)"
                         ),
-                    }
+                    )
                 };
-                let _ = tx.send(resp);
+                let _ = tx.send(ResetSimulationResponse { result });
             }
             Control::StepSimulation(steps, tx) => {
                 // Answered by a task of its own when the steps are done: a long step must not
@@ -430,7 +429,9 @@ impl Controller {
                     reply,
                 }) {
                     Err(e) => {
-                        let _ = tx.send(Self::result(Err(e.to_string())));
+                        let _ = tx.send(StepSimulationResponse {
+                            result: Self::result(Err(e.to_string())),
+                        });
                     }
                     Ok(()) => {
                         if (1..=super::runner::MAX_STEPS_PER_REQUEST).contains(&steps) {
@@ -440,7 +441,9 @@ impl Controller {
                             let r = answer
                                 .await
                                 .unwrap_or_else(|_| Err("the simulation thread has ended".into()));
-                            let _ = tx.send(Self::result(r));
+                            let _ = tx.send(StepSimulationResponse {
+                                result: Self::result(r),
+                            });
                         });
                     }
                 }
@@ -459,8 +462,8 @@ impl Controller {
                 });
             }
             Control::SetSimulationState(target, tx) => {
-                let resp = self.set_state(target, &mut effects).await;
-                let _ = tx.send(resp);
+                let result = self.set_state(target, &mut effects).await;
+                let _ = tx.send(SetSimulationStateResponse { result });
             }
             Control::GetSimulatorFeatures(tx) => {
                 use SimulatorFeatures as F;
@@ -488,16 +491,15 @@ impl Controller {
         effects
     }
 
-    async fn set_state(&mut self, target: u8, effects: &mut Effects) -> ResultResponse {
+    async fn set_state(&mut self, target: u8, effects: &mut Effects) -> SimResult {
+        use SetSimulationStateResponse as R;
         use SimulationState as S;
         let current = self.state();
         if target == current {
-            return ResultResponse {
-                result: SimResult::failed(
-                    ALREADY_IN_TARGET_STATE,
-                    format!("already in state {target}"),
-                ),
-            };
+            return SimResult::failed(
+                R::ALREADY_IN_TARGET_STATE,
+                format!("already in state {target}"),
+            );
         }
         match target {
             S::STATE_PLAYING => {
@@ -527,18 +529,14 @@ impl Controller {
             }
             S::STATE_QUITTING => {
                 effects.quit = true;
-                ResultResponse {
-                    result: SimResult::ok("quitting: the recording (if any) is finished first"),
-                }
+                SimResult::ok("quitting: the recording (if any) is finished first")
             }
-            _ => ResultResponse {
-                result: SimResult::failed(
-                    INCORRECT_TRANSITION,
-                    format!(
-                        "state {target}: allowed are STATE_STOPPED (0), STATE_PLAYING (1), STATE_PAUSED (2) and STATE_QUITTING (3)"
-                    ),
+            _ => SimResult::failed(
+                R::INCORRECT_TRANSITION,
+                format!(
+                    "state {target}: allowed are STATE_STOPPED (0), STATE_PLAYING (1), STATE_PAUSED (2) and STATE_QUITTING (3)"
                 ),
-            },
+            ),
         }
     }
 }

@@ -7,7 +7,6 @@ use super::msg::{self, RosService};
 use crate::config::{shown, shown_name};
 use crate::type_hash::{
     self, TypeDescription, TypeHashError, node_definition, service_type_description,
-    service_type_hashes,
 };
 use serde::{Deserialize, Serialize};
 
@@ -60,53 +59,16 @@ pub struct GetTypeDescriptionResponse {
 impl ros2_client::Message for GetTypeDescriptionRequest {}
 impl ros2_client::Message for GetTypeDescriptionResponse {}
 
-/// The service type.
-#[derive(Debug, Clone, Copy)]
-pub struct GetTypeDescription;
-
-impl msg::ServiceDefinition for GetTypeDescription {
-    const PACKAGE: &'static str = "type_description_interfaces";
-    const NAME: &'static str = "GetTypeDescription";
-    const DEFINITION: &'static str = "string type_name\nstring type_hash\nbool include_type_sources true\n---\nbool successful\nstring failure_reason\nTypeDescription type_description\nTypeSource[] type_sources\nKeyValue[] extra_information\n";
-}
-
-impl RosService for GetTypeDescription {
+impl RosService for msg::GetTypeDescription {
     type Request = GetTypeDescriptionRequest;
     type Response = GetTypeDescriptionResponse;
 }
 
-/// A service type of the node: its name, description, hash and text.
-struct Service {
-    name: String,
-    description: fn() -> Result<TypeDescription, TypeHashError>,
-    hash: fn() -> Result<String, TypeHashError>,
-    text: &'static str,
-}
-
-fn service<S: RosService>() -> Service {
-    Service {
-        name: format!("{}/srv/{}", S::PACKAGE, S::NAME),
-        description: service_type_description::<S>,
-        hash: || service_type_hashes::<S>().map(|h| h.service),
-        text: S::DEFINITION,
-    }
-}
-
-fn services() -> Vec<Service> {
-    vec![
-        service::<msg::Trigger>(),
-        service::<msg::ResetSimulation>(),
-        service::<msg::StepSimulation>(),
-        service::<msg::GetSimulationState>(),
-        service::<msg::SetSimulationState>(),
-        service::<msg::GetSimulatorFeatures>(),
-        service::<msg::ListParameters>(),
-        service::<msg::GetParameters>(),
-        service::<msg::GetParameterTypes>(),
-        service::<msg::SetParameters>(),
-        service::<msg::SetParametersAtomically>(),
-        service::<msg::DescribeParameters>(),
-    ]
+/// Service type `pkg/srv/Name` of the node's.
+fn service_type(name: &str) -> Option<&'static msg::ServiceType> {
+    msg::SERVICE_TYPES
+        .iter()
+        .find(|s| format!("{}/srv/{}", s.package, s.name) == name)
 }
 
 fn refusal(reason: String) -> GetTypeDescriptionResponse {
@@ -126,14 +88,20 @@ pub fn answer(request: &GetTypeDescriptionRequest) -> GetTypeDescriptionResponse
         Result<TypeDescription, TypeHashError>,
         Result<String, TypeHashError>,
     )> = if name.contains("/srv/") {
-        services()
-            .into_iter()
-            .find(|s| s.name == name)
-            .map(|s| ((s.description)(), (s.hash)()))
+        service_type(name).map(|s| {
+            (
+                service_type_description(s.package, s.name, s.definition),
+                Ok(s.hashes.service.to_string()),
+            )
+        })
     } else if name.contains("/msg/") && node_definition(name).is_some() {
         Some((
             type_hash::type_description(name),
-            type_hash::message_type_hash(name),
+            msg::type_hash(name)
+                .map(str::to_string)
+                .ok_or_else(|| TypeHashError::UnknownType {
+                    name: name.to_string(),
+                }),
         ))
     } else {
         None
@@ -173,11 +141,11 @@ pub fn answer(request: &GetTypeDescriptionRequest) -> GetTypeDescriptionResponse
 fn sources(name: &str, description: &TypeDescription) -> Vec<TypeSource> {
     let mut out = Vec::new();
     if name.contains("/srv/") {
-        if let Some(s) = services().into_iter().find(|s| s.name == name) {
+        if let Some(s) = service_type(name) {
             out.push(TypeSource {
                 type_name: name.to_string(),
                 encoding: "srv".into(),
-                raw_file_contents: s.text.to_string(),
+                raw_file_contents: s.definition.to_string(),
             });
         }
     } else if let Some(text) = node_definition(name) {
