@@ -715,3 +715,25 @@ fn a_diverging_simulation_pauses_says_why_and_runs_again_after_a_reset() {
     );
     assert_eq!(out["state_after_reset"][1], "", "{out}");
 }
+
+/// A subscriber that joins /rosout late (`ros2 topic echo /rosout`, rqt_console started after
+/// the node) gets every line the node logged before, as from an rcl node (`/rosout` keeps the
+/// last 1000 for 10 s: rcl's `rcl_qos_profile_rosout_default`), not only the last one: the
+/// start-up line and the divergence's ERROR both, logged before it joined, in either order.
+#[test]
+fn a_late_rosout_subscriber_gets_the_lines_logged_before_it_joined() {
+    if !inside_netns("a_late_rosout_subscriber_gets_the_lines_logged_before_it_joined") {
+        return;
+    }
+    let _dds = exclusive();
+    let (out, log) = rclpy(&["-p blade.damping:=1e9"], "late_rosout", 2.0, 52, &[]);
+    let lines = out["rosout"].as_array().unwrap();
+    for expected in ["started /blade_node", "the simulation diverged at t = "] {
+        assert!(
+            lines
+                .iter()
+                .any(|l| l["msg"].as_str().unwrap_or("").contains(expected)),
+            "no /rosout line with {expected:?} for a late subscriber: {out}\n{log}"
+        );
+    }
+}

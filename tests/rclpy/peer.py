@@ -20,6 +20,7 @@ Modes (each prints one JSON object on stdout):
             "publishing" on stderr when it starts
   diverged  against a node whose step does not resolve its damping: the state, unpause and step
             answers while it is paused by itself, then a parameter set, a reset and what follows
+  late_rosout  /rosout joined SECONDS after the node is seen: the lines it logged before
 
 Run it in the same private network namespace and ROS_DOMAIN_ID as the node.
 """
@@ -484,6 +485,17 @@ def diverged(node, seconds):
     out["state_after_reset"] = [r.state.state, r.result.error_message]
     out["rosout"] = log.lines
     return out
+
+
+def late_rosout(node, seconds):
+    """Joins /rosout SECONDS after the node started (as `ros2 topic echo /rosout` or rqt_console
+    started later would), transient local with depth 1000 as rcl's rosout: every line the node
+    logged before, within /rosout's lifespan of 10 s."""
+    wait_for_node(node)
+    time.sleep(seconds)
+    log = Rosout(node)
+    spin_for(node, 5.0, until=lambda: log.matching("started") and log.matching("diverged"))
+    return {"rosout": log.lines}
 
 
 def main():
