@@ -52,14 +52,29 @@ fi
 cat "$setup_log" >&2
 # shellcheck disable=SC1091
 . launch_scripts/ros_env.sh
-echo "== cargo test --release (private network namespace): ours, then the vendored crates' unit tests"
-log=$(mktemp)
-status=0
 # Benches are type-checked by clippy above and run with `cargo bench`; not linking seven
 # release bench binaries here saves CI a minute or more.
 # RUSTDDS_FUZZ_SECONDS sets the fuzzer's budget (vendor/rustdds/src/rtps/receive_fuzz.rs).
-RUSTDDS_FUZZ_SECONDS=${RUSTDDS_FUZZ_SECONDS:-5} launch_scripts/netns.sh cargo test --release "${TEST_PACKAGES[@]}" --lib --bins --tests --examples --no-fail-fast 2>&1 | tee "$log" || status=$?
-# One closing line over all test binaries (cargo prints one "test result" line per binary).
-awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
-     END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
+export RUSTDDS_FUZZ_SECONDS=${RUSTDDS_FUZZ_SECONDS:-5}
+# rustdds's own tests on domains 140-192 (RUSTDDS_TEST_DOMAIN_ID is their base; its lock-order
+# test takes 200-229), away from ours (0-100), which run beside them under nextest.
+export RUSTDDS_TEST_DOMAIN_ID=${RUSTDDS_TEST_DOMAIN_ID:-140}
+log=$(mktemp)
+status=0
+if cargo nextest --version >/dev/null 2>&1; then
+  # cargo-nextest (on the project's machines; .config/nextest.toml): the test binaries side by
+  # side, each DDS binary's tests one at a time, the real-time stream tests alone. About half
+  # the time of `cargo test`, which runs the binaries one after another.
+  echo "== cargo nextest run --release (private network namespace): ours and the vendored crates' unit tests"
+  launch_scripts/netns.sh cargo nextest run --release "${TEST_PACKAGES[@]}" --lib --bins --tests --examples 2>&1 | tee "$log" || status=$?
+  # Its closing line: "Summary [ 170.1s] 1064 tests run: 1063 passed, 1 failed, 0 skipped".
+  awk '/^ *Summary \[/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p = $i + 0; if ($(i+1) ~ /^(failed|timed)/) f += $i } }
+       END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
+else
+  echo "== cargo test --release (private network namespace; cargo-nextest not found): ours, then the vendored crates' unit tests"
+  launch_scripts/netns.sh cargo test --release "${TEST_PACKAGES[@]}" --lib --bins --tests --examples --no-fail-fast 2>&1 | tee "$log" || status=$?
+  # One closing line over all test binaries (cargo prints one "test result" line per binary).
+  awk '/^test result:/ { for (i = 1; i <= NF; i++) { if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i } }
+       END { printf "tests: %d passed, %d failed\n", p, f }' "$log"
+fi
 exit "$status"

@@ -313,7 +313,7 @@ fn a_secured_node_serves_its_keystores_peers_and_nobody_else() {
         return;
     }
     let _dds = exclusive();
-    const DOMAIN: u16 = 80;
+    const DOMAIN: u16 = 90;
     let dir = tempfile::tempdir().unwrap();
     let (ks, log) = node_keystore(dir.path());
     keystore(&[
@@ -541,7 +541,7 @@ fn a_peer_of_another_ca_neither_reads_nor_commands() {
         return;
     }
     let _dds = exclusive();
-    const DOMAIN: u16 = 82;
+    const DOMAIN: u16 = 92;
     let dir = tempfile::tempdir().unwrap();
     let (ks, log) = node_keystore(dir.path());
     let other = keystore_with(&dir.path().join("other"), &["/lab/peer"]);
@@ -605,7 +605,7 @@ fn a_node_without_a_usable_enclave_refuses_to_start_or_warns_that_it_is_unsecure
         return;
     }
     let _dds = exclusive();
-    const DOMAIN: u16 = 81;
+    const DOMAIN: u16 = 91;
     let dir = tempfile::tempdir().unwrap();
     let ks = keystore_with(&dir.path().join("keystore"), &["/broken", "/half"]);
     std::fs::write(ks.join("enclaves/broken/cert.pem"), "not a certificate\n").unwrap();
@@ -689,7 +689,7 @@ fn a_secured_node_survives_a_4_gib_fragment_before_any_handshake() {
         return;
     }
     let _dds = exclusive();
-    const DOMAIN: u16 = 83;
+    const DOMAIN: u16 = 93;
     let dir = tempfile::tempdir().unwrap();
     let (ks, log) = node_keystore(dir.path());
     let node = secured_node_limited(Some(4 << 20), &ks, &[], DOMAIN, &log);
