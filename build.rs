@@ -114,6 +114,9 @@ fn generate() -> Result<Generated, String> {
         let full = format!("{}/{}", m.package, m.name);
         let rust = definitions::rust_name(&full);
         write_struct(&mut code, m, &rust, &format!("`{full}`."), &structs)?;
+        if m.package == OUR_PACKAGE {
+            write_number_access(&mut code, m, &rust);
+        }
         let _ = writeln!(
             code,
             "impl RosMessage for {rust} {{\n    const PACKAGE: &'static str = {:?};\n    const NAME: &'static str = {:?};\n    const FULL_NAME: &'static str = {full:?};\n}}\n",
@@ -257,6 +260,128 @@ fn write_struct(
         code.push_str("}\n\n");
     }
     Ok(())
+}
+
+/// The package whose messages get by-name access to their number fields (the system's columns
+/// map onto them: `session::Column::field`).
+const OUR_PACKAGE: &str = "blade_dynamics";
+
+/// The numeric primitive Rust types.
+const NUMBERS: &[&str] = &[
+    "f64", "f32", "i8", "u8", "i16", "u16", "i32", "u32", "i64", "u64",
+];
+
+/// Writes by-name access to the number fields of message struct `rust`: `number` and
+/// `set_number` for single numbers, `numbers_len`, `number_at` and `push_number` for sequences
+/// of numbers (an integer field is read as `f64` and set with `as`: truncated and saturated).
+fn write_number_access(code: &mut String, m: &type_hash::MessageCode, rust: &str) {
+    let single: Vec<&type_hash::FieldCode> = m
+        .fields
+        .iter()
+        .filter(|f| NUMBERS.contains(&f.rust_type.as_str()))
+        .collect();
+    let sequences: Vec<(&type_hash::FieldCode, &str)> = m
+        .fields
+        .iter()
+        .filter_map(|f| {
+            let element = f.rust_type.strip_prefix("Vec<")?.strip_suffix('>')?;
+            NUMBERS.contains(&element).then_some((f, element))
+        })
+        .collect();
+    if single.is_empty() && sequences.is_empty() {
+        return;
+    }
+    let read = |ty: &str, place: &str| {
+        if ty == "f64" {
+            place.to_string()
+        } else {
+            format!("{place} as f64")
+        }
+    };
+    let write = |ty: &str| {
+        if ty == "f64" {
+            "value".to_string()
+        } else {
+            format!("value as {ty}")
+        }
+    };
+    let _ = writeln!(code, "impl {rust} {{");
+    if !single.is_empty() {
+        code.push_str(
+            "    /// Number field `field` (an integer as `f64`), if the message has one of that name.\n\
+             \x20   pub fn number(&self, field: &str) -> Option<f64> {\n        match field {\n",
+        );
+        for f in &single {
+            let place = format!("self.{}", ident(&f.name));
+            let _ = writeln!(
+                code,
+                "            {:?} => Some({}),",
+                f.name,
+                read(&f.rust_type, &place)
+            );
+        }
+        code.push_str("            _ => None,\n        }\n    }\n\n");
+        code.push_str(
+            "    /// Sets number field `field` to `value` (an integer field with `as`); false if the\n\
+             \x20   /// message has no number field of that name.\n\
+             \x20   pub fn set_number(&mut self, field: &str, value: f64) -> bool {\n        match field {\n",
+        );
+        for f in &single {
+            let _ = writeln!(
+                code,
+                "            {:?} => self.{} = {},",
+                f.name,
+                ident(&f.name),
+                write(&f.rust_type)
+            );
+        }
+        code.push_str("            _ => return false,\n        }\n        true\n    }\n");
+    }
+    if !sequences.is_empty() {
+        code.push_str(
+            "\n    /// The length of number sequence `field`, if the message has one of that name.\n\
+             \x20   pub fn numbers_len(&self, field: &str) -> Option<usize> {\n        match field {\n",
+        );
+        for (f, _) in &sequences {
+            let _ = writeln!(
+                code,
+                "            {:?} => Some(self.{}.len()),",
+                f.name,
+                ident(&f.name)
+            );
+        }
+        code.push_str("            _ => None,\n        }\n    }\n\n");
+        code.push_str(
+            "    /// Element `i` of number sequence `field` (an integer as `f64`), if there is one.\n\
+             \x20   pub fn number_at(&self, field: &str, i: usize) -> Option<f64> {\n        match field {\n",
+        );
+        for (f, element) in &sequences {
+            let get = format!("self.{}.get(i)", ident(&f.name));
+            let value = if *element == "f64" {
+                format!("{get}.copied()")
+            } else {
+                format!("{get}.map(|&v| {})", read(element, "v"))
+            };
+            let _ = writeln!(code, "            {:?} => {value},", f.name);
+        }
+        code.push_str("            _ => None,\n        }\n    }\n\n");
+        code.push_str(
+            "    /// Appends `value` to number sequence `field` (an integer with `as`); false if the\n\
+             \x20   /// message has no number sequence of that name.\n\
+             \x20   pub fn push_number(&mut self, field: &str, value: f64) -> bool {\n        match field {\n",
+        );
+        for (f, element) in &sequences {
+            let _ = writeln!(
+                code,
+                "            {:?} => self.{}.push({}),",
+                f.name,
+                ident(&f.name),
+                write(element)
+            );
+        }
+        code.push_str("            _ => return false,\n        }\n        true\n    }\n");
+    }
+    code.push_str("}\n\n");
 }
 
 /// Whether message code `m` is `Copy`: its fields are, and the messages they hold.

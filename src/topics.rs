@@ -11,7 +11,7 @@ use crate::msg::{
     BladeState, BladeStateBatch, Clock, Header, JointState, RosMessage, SimulationEvent,
     SimulationStats, Time, Vector3, Wrench, WrenchStamped,
 };
-use crate::session::{Batch, Batcher, Event};
+use crate::session::{BLADE_COLUMNS, Batch, Batcher, Event};
 
 /// Messages on a latched topic (`events`) that a late joiner gets (transient local depth).
 pub const LATCHED_DEPTH: usize = 1000;
@@ -251,41 +251,39 @@ fn frame(t: f64) -> Header {
     }
 }
 
-/// `BladeState` from a sample.
+/// `BladeState` from a sample: every column of [`BLADE_COLUMNS`] in its field, the time in the
+/// header.
 pub fn blade_state(s: &Sample) -> BladeState {
-    BladeState {
+    let mut m = BladeState {
         header: frame(s.time),
-        blade_displacement: s.y1,
-        blade_velocity: s.v1,
-        damper_displacement: s.y2,
-        damper_velocity: s.v2,
-        relative_displacement: s.relative_displacement(),
-        normal_load: s.normal_load,
-        friction_force: s.friction_force,
-        contact_state: s.contact as u8,
-        disc_speed: s.disc_speed,
-        disc_acceleration: s.disc_acceleration,
-        excitation_force: s.excitation_force,
-        undamped_blade_displacement: s.undamped_y1,
+        ..BladeState::default()
+    };
+    for c in BLADE_COLUMNS {
+        if let Some(field) = c.field {
+            m.set_number(field, c.number(s));
+        }
     }
+    m
 }
 
-/// `BladeStateBatch` from a batch.
+/// `BladeStateBatch` from a batch: each column of [`BLADE_COLUMNS`] that the batch message
+/// carries (it leaves out `v2`, `relative_displacement` and `disc_acceleration`).
 pub fn blade_state_batch(b: &Batch) -> BladeStateBatch {
-    let col = |f: fn(&Sample) -> f64| b.samples.iter().map(f).collect::<Vec<f64>>();
-    BladeStateBatch {
+    let mut m = BladeStateBatch {
         header: frame(b.start_time),
         sample_period: b.sample_period,
-        blade_displacement: col(|s| s.y1),
-        blade_velocity: col(|s| s.v1),
-        damper_displacement: col(|s| s.y2),
-        normal_load: col(|s| s.normal_load),
-        friction_force: col(|s| s.friction_force),
-        contact_state: b.samples.iter().map(|s| s.contact as u8).collect(),
-        disc_speed: col(|s| s.disc_speed),
-        excitation_force: col(|s| s.excitation_force),
-        undamped_blade_displacement: col(|s| s.undamped_y1),
+        ..BladeStateBatch::default()
+    };
+    for c in BLADE_COLUMNS {
+        let Some(field) = c.field else { continue };
+        if m.numbers_len(field).is_none() {
+            continue;
+        }
+        for s in &b.samples {
+            m.push_number(field, c.number(s));
+        }
     }
+    m
 }
 
 /// `SimulationEvent` from an event.
@@ -348,6 +346,68 @@ pub fn messages(o: &Output, clock: bool, mut f: impl FnMut(Message)) {
 #[cfg(test)]
 mod topic_tests {
     use super::*;
+
+    /// Every column but the time has a field in `BladeState`, each its own; the batch carries
+    /// all but three; the messages hold the sample's values, the contact state as its index.
+    #[test]
+    fn the_messages_carry_the_column_table() {
+        let mut seen = std::collections::BTreeSet::new();
+        let mut m = BladeState::default();
+        let mut b = BladeStateBatch::default();
+        let mut in_batch = Vec::new();
+        for c in BLADE_COLUMNS {
+            let Some(field) = c.field else {
+                assert_eq!(c.name, "time");
+                continue;
+            };
+            assert!(seen.insert(field), "{field} twice");
+            assert!(m.set_number(field, 1.0), "BladeState has no {field}");
+            if b.push_number(field, 1.0) {
+                in_batch.push(c.name);
+            }
+        }
+        assert_eq!(seen.len(), BLADE_COLUMNS.len() - 1);
+        assert_eq!(
+            in_batch,
+            [
+                "y1",
+                "v1",
+                "y2",
+                "normal_load",
+                "friction_force",
+                "contact_state",
+                "disc_speed",
+                "excitation_force",
+                "undamped_y1"
+            ]
+        );
+        let p = Parameters::default();
+        let mut sim = Simulation::new(p.model(), p.drive(), p.integration()).with_baseline(true);
+        for _ in 0..20_000 {
+            sim.step();
+        }
+        let s = sim.sample();
+        let m = blade_state(&s);
+        assert_eq!(m.header.stamp.seconds(), s.time);
+        assert_eq!(
+            (
+                m.blade_displacement,
+                m.damper_velocity,
+                m.undamped_blade_displacement
+            ),
+            (s.y1, s.v2, s.undamped_y1)
+        );
+        assert_eq!(m.relative_displacement, s.relative_displacement());
+        assert_eq!(m.contact_state, s.contact as u8);
+        let batch = blade_state_batch(&Batch {
+            start_time: s.time,
+            sample_period: 1e-4,
+            samples: vec![s, s],
+        });
+        assert_eq!(batch.blade_displacement, [s.y1, s.y1]);
+        assert_eq!(batch.contact_state, [s.contact as u8; 2]);
+        assert_eq!(batch.undamped_blade_displacement.len(), 2);
+    }
 
     #[test]
     fn every_topic_is_at_its_index_once() {

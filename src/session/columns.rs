@@ -13,6 +13,9 @@ pub struct Column<S> {
     pub unit: &'static str,
     /// What it is.
     pub description: &'static str,
+    /// The field of the system's messages that carries it (`blade_displacement` of
+    /// `BladeState` and `BladeStateBatch`); `None` for the time, which is their header's stamp.
+    pub field: Option<&'static str>,
     /// How a sample gives it.
     pub value: ColumnValue<S>,
 }
@@ -31,6 +34,21 @@ pub enum ColumnValue<S> {
 }
 
 impl<S> Column<S> {
+    /// The column's value in `sample` as a number: a number as it is, a label as its index in
+    /// `names` (what the messages carry: `contact_state` 0 stick, 1 slip, 2 separated).
+    pub fn number(&self, sample: &S) -> f64 {
+        match &self.value {
+            ColumnValue::Number(f) => f(sample),
+            ColumnValue::Label { of, names } => {
+                let name = of(sample);
+                names
+                    .iter()
+                    .position(|n| *n == name)
+                    .map_or(f64::NAN, |i| i as f64)
+            }
+        }
+    }
+
     /// The column's header in a CSV file: the name, then the unit spelt for an identifier
     /// (`y1_m`, `v1_m_per_s`, `disc_acceleration_rad_per_s2`, `normal_load_n`); a label's is
     /// its name (`contact_state`).
@@ -58,54 +76,63 @@ pub const BLADE_COLUMNS: &[Column<Sample>] = &[
         name: "time",
         unit: "s",
         description: "simulated time t",
+        field: None,
         value: ColumnValue::Number(|s| s.time),
     },
     Column {
         name: "y1",
         unit: "m",
         description: "blade displacement relative to the disc",
+        field: Some("blade_displacement"),
         value: ColumnValue::Number(|s| s.y1),
     },
     Column {
         name: "v1",
         unit: "m/s",
         description: "blade velocity ẏ1",
+        field: Some("blade_velocity"),
         value: ColumnValue::Number(|s| s.v1),
     },
     Column {
         name: "y2",
         unit: "m",
         description: "damper displacement relative to the disc",
+        field: Some("damper_displacement"),
         value: ColumnValue::Number(|s| s.y2),
     },
     Column {
         name: "v2",
         unit: "m/s",
         description: "damper velocity ẏ2",
+        field: Some("damper_velocity"),
         value: ColumnValue::Number(|s| s.v2),
     },
     Column {
         name: "relative_displacement",
         unit: "m",
         description: "y1 − y2 (the abscissa of the hysteresis loop)",
+        field: Some("relative_displacement"),
         value: ColumnValue::Number(|s| s.relative_displacement()),
     },
     Column {
         name: "normal_load",
         unit: "N",
         description: "N, eq. (5)",
+        field: Some("normal_load"),
         value: ColumnValue::Number(|s| s.normal_load),
     },
     Column {
         name: "friction_force",
         unit: "N",
         description: "f1, eq. (7)",
+        field: Some("friction_force"),
         value: ColumnValue::Number(|s| s.friction_force),
     },
     Column {
         name: "contact_state",
         unit: "",
         description: "`stick`, `slip` or `separated`",
+        field: Some("contact_state"),
         value: ColumnValue::Label {
             of: |s| s.contact.name(),
             names: ContactKind::NAMES,
@@ -115,24 +142,28 @@ pub const BLADE_COLUMNS: &[Column<Sample>] = &[
         name: "disc_speed",
         unit: "rad/s",
         description: "ω",
+        field: Some("disc_speed"),
         value: ColumnValue::Number(|s| s.disc_speed),
     },
     Column {
         name: "disc_acceleration",
         unit: "rad/s²",
         description: "α",
+        field: Some("disc_acceleration"),
         value: ColumnValue::Number(|s| s.disc_acceleration),
     },
     Column {
         name: "excitation_force",
         unit: "N",
         description: "Q1",
+        field: Some("excitation_force"),
         value: ColumnValue::Number(|s| s.excitation_force),
     },
     Column {
         name: "undamped_y1",
         unit: "m",
         description: "y1 of the undamped blade (NaN with `simulation.baseline: false`)",
+        field: Some("undamped_blade_displacement"),
         value: ColumnValue::Number(|s| s.undamped_y1),
     },
 ];
