@@ -71,37 +71,54 @@ pub fn ok(out: std::process::Output) -> String {
 /// `peer` beside it with `env`, stops the node with SIGINT, and returns the peer's stdout and the
 /// node's stderr. Asserts that the peer and the node both exited 0. Every DDS test uses its own
 /// domain.
+///
+/// A peer that dies of SIGSEGV (seen once of the Cyclone DDS Python peer, in a run of the whole
+/// suite: the crash in cyclonedds-python's C layer that its users report too) is the peer's
+/// fault, not the node's: the run is started again once, saying so; a second crash fails.
 pub fn node_and_command(
     node_args: &[&str],
     peer: &str,
     domain: u16,
     env: &[(&str, &str)],
 ) -> (String, String) {
-    let dir = tempfile::tempdir().unwrap();
-    let (out, log) = (dir.path().join("peer.out"), dir.path().join("node.log"));
-    let script = format!(
-        "{node} --ros-args {args} 2>{log} & NODE=$!; \
-         {peer} >{out}; PEER=$?; \
-         kill -INT $NODE; wait $NODE; NODE_RC=$?; \
-         [ $PEER -eq 0 ] || {{ echo peer failed: $PEER >&2; exit 1; }}; exit $NODE_RC",
-        node = env!("CARGO_BIN_EXE_blade_node"),
-        args = node_args.join(" "),
-        log = log.display(),
-        out = out.display(),
-    );
-    let status = Command::new("bash")
-        .args(["-c", &script])
-        .env("ROS_DOMAIN_ID", domain.to_string())
-        .envs(env.iter().copied())
-        .status()
-        .expect("bash");
-    let node_log = std::fs::read_to_string(&log).unwrap_or_default();
-    let stdout = std::fs::read_to_string(&out).unwrap_or_default();
-    assert!(
-        status.success(),
-        "node or peer ({peer}) failed: {status}\npeer stdout:\n{stdout}\nnode log:\n{node_log}"
-    );
-    (stdout, node_log)
+    const PEER_SEGFAULT: i32 = 128 + 11;
+    for attempt in 1.. {
+        let dir = tempfile::tempdir().unwrap();
+        let (out, log) = (dir.path().join("peer.out"), dir.path().join("node.log"));
+        let script = format!(
+            "{node} --ros-args {args} 2>{log} & NODE=$!; \
+             {peer} >{out}; PEER=$?; \
+             kill -INT $NODE; wait $NODE; NODE_RC=$?; \
+             [ $PEER -eq 0 ] || {{ echo peer failed: $PEER >&2; \
+             [ $PEER -eq {PEER_SEGFAULT} ] && [ $NODE_RC -eq 0 ] && exit {PEER_SEGFAULT}; exit 1; }}; \
+             exit $NODE_RC",
+            node = env!("CARGO_BIN_EXE_blade_node"),
+            args = node_args.join(" "),
+            log = log.display(),
+            out = out.display(),
+        );
+        let status = Command::new("bash")
+            .args(["-c", &script])
+            .env("ROS_DOMAIN_ID", domain.to_string())
+            .envs(env.iter().copied())
+            .status()
+            .expect("bash");
+        let node_log = std::fs::read_to_string(&log).unwrap_or_default();
+        let stdout = std::fs::read_to_string(&out).unwrap_or_default();
+        if status.code() == Some(PEER_SEGFAULT) && attempt == 1 {
+            eprintln!(
+                "the peer ({peer}) died of SIGSEGV and the node exited cleanly: running both \
+                 again, once\nnode log:\n{node_log}"
+            );
+            continue;
+        }
+        assert!(
+            status.success(),
+            "node or peer ({peer}) failed: {status}\npeer stdout:\n{stdout}\nnode log:\n{node_log}"
+        );
+        return (stdout, node_log);
+    }
+    unreachable!("the loop returns or panics")
 }
 
 /// [`node_and_command`] with the Python peer `peer` (a path under the repository) run as
