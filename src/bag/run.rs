@@ -14,7 +14,7 @@ use crate::config::Parameters;
 use crate::integrator::Simulation;
 use crate::model::ContactKind;
 use crate::msg::{BladeState, BladeStateBatch, RosMessage, SimulationEvent, from_cdr};
-use crate::session::{EventKind, Session, apply_physics};
+use crate::session::{BLADE_COLUMNS, ColumnValue, EventKind, Session, apply_physics};
 use std::path::Path;
 
 /// A run read from a bag.
@@ -103,15 +103,78 @@ fn panic_message(panic: &(dyn std::any::Any + Send)) -> String {
 /// A message of the three types the reader takes: log time, order read, topic, type, CDR.
 type Raw = (u64, usize, String, String, Vec<u8>);
 
-struct Sampled {
-    time: f64,
-    y1: f64,
-    v1: f64,
-    y2: f64,
-    normal_load: f64,
-    friction_force: f64,
-    contact: u8,
-    undamped_y1: f64,
+/// Samples as the bag holds them: their times, and in `record` every column of
+/// [`BLADE_COLUMNS`] that an analysis [`Record`] keeps, taken from the message field the table
+/// names (NaN where the messages do not carry one: `BladeStateBatch` has no damper velocity),
+/// and the contact state.
+#[derive(Debug, Default)]
+struct Samples {
+    time: Vec<f64>,
+    record: Record,
+}
+
+impl Samples {
+    fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    fn first_time(&self) -> Option<f64> {
+        self.time.first().copied()
+    }
+
+    fn last_time(&self) -> Option<f64> {
+        self.time.last().copied()
+    }
+
+    fn clear(&mut self) {
+        *self = Self::default();
+    }
+
+    /// Appends `more`.
+    fn append(&mut self, more: Samples) {
+        let Samples { time, mut record } = more;
+        self.time.extend(time);
+        for c in BLADE_COLUMNS {
+            if let (Some((to, _)), Some((from, _))) =
+                (self.record.signal_mut(c.name), record.signal_mut(c.name))
+            {
+                to.append(from);
+            }
+        }
+        self.record.contact.extend(record.contact);
+    }
+
+    /// Appends the sample at `time` whose column values `number` gives by message field
+    /// (`None` where the message has no such field); a contact state that is not one is an
+    /// error naming it.
+    fn push(&mut self, time: f64, number: impl Fn(&str) -> Option<f64>) -> Result<(), String> {
+        for c in BLADE_COLUMNS {
+            let value = c.field.and_then(&number).unwrap_or(f64::NAN);
+            if let Some((values, _)) = self.record.signal_mut(c.name) {
+                values.push(value);
+            } else if let ColumnValue::Label { names, .. } = c.value {
+                // The one label column, the contact state, by its index in the table's names.
+                let kind = (value >= 0.0 && value.fract() == 0.0)
+                    .then(|| ContactKind::ALL.get(value as usize))
+                    .flatten()
+                    .ok_or_else(|| {
+                        format!(
+                            "{} {value} at t = {time} s: allowed are 0 to {} ({})",
+                            c.field.unwrap_or(c.name),
+                            names.len() - 1,
+                            names.join(", ")
+                        )
+                    })?;
+                self.record.contact.push(*kind);
+            }
+        }
+        self.time.push(time);
+        Ok(())
+    }
 }
 
 /// Reads the last run of bag `path`. `topic` picks the sample topic when the bag holds
@@ -154,7 +217,7 @@ pub fn read_run(
     let event_topic = find_event_topic(&raw, &sample_topic);
 
     // Walk in log order; a START or RESET event, or time running back, starts a new run.
-    let mut samples: Vec<Sampled> = Vec::new();
+    let mut samples = Samples::default();
     let mut events: Vec<SimulationEvent> = Vec::new();
     let mut interval: Option<f64> = None;
     let mut messages = 0usize;
@@ -185,14 +248,14 @@ pub fn read_run(
         if *t != sample_topic {
             continue;
         }
-        let last_time = samples.last().map(|l| l.time);
+        let last_time = samples.last_time();
         let (batch, start, period) = decode_samples(path, ty, data, &sample_topic, last_time)?;
         if batch.is_empty() {
             continue;
         }
         let tol = 1e-7;
         if start < next_time - tol {
-            if start < samples.first().map(|s| s.time).unwrap_or(f64::INFINITY) - tol {
+            if start < samples.first_time().unwrap_or(f64::INFINITY) - tol {
                 // Time ran back with no reset event seen: a new run.
                 samples.clear();
                 events.clear();
@@ -203,23 +266,22 @@ pub fn read_run(
                 continue;
             }
         }
-        if let (Some(dt), Some(last)) = (interval, samples.last())
+        if let (Some(dt), Some(last)) = (interval, samples.last_time())
             && period.is_finite()
-            && (start - last.time - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9
+            && (start - last - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9
         {
             return Err(format_err(
                 path,
                 format!(
-                    "{sample_topic}: samples missing between t = {} s and {} s (every {dt} s expected); the recording is not complete",
-                    last.time, start
+                    "{sample_topic}: samples missing between t = {last} s and {start} s (every {dt} s expected); the recording is not complete"
                 ),
             ));
         }
         if interval.is_none() && period.is_finite() && period > 0.0 {
             interval = Some(period);
         }
-        next_time = batch.last().map(|s| s.time).unwrap_or(start) + period.max(0.0);
-        samples.extend(batch);
+        next_time = batch.last_time().unwrap_or(start) + period.max(0.0);
+        samples.append(batch);
         messages += 1;
     }
     let interval = interval.filter(|_| samples.len() >= 2).ok_or_else(|| {
@@ -279,39 +341,19 @@ pub fn read_run(
         undamped_y1,
         undamped_v1,
     } = replay(path, &parameters, first_event.is_some(), &run, &mut report)?;
-    let contact = samples
-        .iter()
-        .map(|s| {
-            ContactKind::ALL
-                .get(s.contact as usize)
-                .copied()
-                .ok_or_else(|| {
-                    format_err(
-                        path,
-                        format!(
-                            "contact_state {} at t = {} s: allowed are 0 to {} ({})",
-                            s.contact,
-                            s.time,
-                            ContactKind::ALL.len() - 1,
-                            ContactKind::NAMES.join(", ")
-                        ),
-                    )
-                })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let record = Record {
-        start_time: samples[0].time,
-        interval,
-        y1: samples.iter().map(|s| s.y1).collect(),
-        v1: samples.iter().map(|s| s.v1).collect(),
-        y2: samples.iter().map(|s| s.y2).collect(),
-        v2,
-        friction_force: samples.iter().map(|s| s.friction_force).collect(),
-        normal_load: samples.iter().map(|s| s.normal_load).collect(),
-        contact,
-        undamped_y1,
-        undamped_v1,
-    };
+    let start_time = samples.time[0];
+    let mut record = samples.record;
+    record.start_time = start_time;
+    record.interval = interval;
+    // The replay's damper velocity where there was one, else the recorded one (BladeState
+    // carries it, BladeStateBatch does not).
+    for (recorded, replayed) in record.v2.iter_mut().zip(v2) {
+        if replayed.is_finite() {
+            *recorded = replayed;
+        }
+    }
+    record.undamped_y1 = undamped_y1;
+    record.undamped_v1 = undamped_v1;
     Ok(BagRun {
         record,
         parameters,
@@ -339,13 +381,13 @@ fn replay(
     let h = parameters.integration.step;
     let every = (interval / h).round() as u64;
     // The replay steps to the last sample: bounded by what the samples span.
-    let last_step = samples.last().map(|s| s.time / h).unwrap_or(0.0);
+    let last_step = samples.last_time().map(|t| t / h).unwrap_or(0.0);
     if !(last_step.is_finite() && (0.0..1e12).contains(&last_step)) {
         return Err(format_err(
             path,
             format!(
                 "{sample_topic}: a sample at t = {} s: not a time a run reaches",
-                samples.last().map(|s| s.time).unwrap_or(f64::NAN)
+                samples.last_time().unwrap_or(f64::NAN)
             ),
         ));
     }
@@ -353,7 +395,8 @@ fn replay(
         && every >= 1
         && ((every as f64 * h) - interval).abs() < 1e-9 * interval.max(1.0) + 1e-12;
     let mut v2 = vec![f64::NAN; samples.len()];
-    let mut undamped_y1: Vec<f64> = samples.iter().map(|s| s.undamped_y1).collect();
+    let recorded = &samples.record;
+    let mut undamped_y1: Vec<f64> = recorded.undamped_y1.clone();
     let mut undamped_v1 = vec![f64::NAN; samples.len()];
     if replay_ok {
         let mut session = Session::new(parameters).with_baseline(true);
@@ -361,8 +404,8 @@ fn replay(
         let mut pending = events.iter().skip(1).peekable();
         let (mut dev_y1, mut dev_base) = (0.0f64, 0.0f64);
         let mut has_recorded_baseline = false;
-        for (i, s) in samples.iter().enumerate() {
-            let target = (s.time / h).round() as u64;
+        for (i, &time) in samples.time.iter().enumerate() {
+            let target = (time / h).round() as u64;
             // The events due at the current step, as the node applied them before stepping.
             let mut apply_due = |session: &mut Session| -> Result<(), BagError> {
                 let done = session.system().steps();
@@ -382,17 +425,17 @@ fn replay(
             let r = session.system().sample();
             v2[i] = r.v2;
             undamped_v1[i] = r.undamped_v1;
-            dev_y1 = dev_y1.max((r.y1 - s.y1).abs());
-            if s.undamped_y1.is_finite() {
+            dev_y1 = dev_y1.max((r.y1 - recorded.y1[i]).abs());
+            if recorded.undamped_y1[i].is_finite() {
                 has_recorded_baseline = true;
-                dev_base = dev_base.max((r.undamped_y1 - s.undamped_y1).abs());
+                dev_base = dev_base.max((r.undamped_y1 - recorded.undamped_y1[i]).abs());
             }
             undamped_y1[i] = r.undamped_y1;
         }
         report.replayed = true;
         report.replay_y1_deviation = Some(dev_y1);
         report.replay_baseline_deviation = has_recorded_baseline.then_some(dev_base);
-        let scale = samples.iter().map(|s| s.y1.abs()).fold(0.0, f64::max);
+        let scale = recorded.y1.iter().map(|y| y.abs()).fold(0.0, f64::max);
         if dev_y1 > 1e-9 * scale.max(1e-12) {
             report.warnings.push(format!(
                 "the replay of the events differs from the recording by up to {dev_y1:.3e} m in y1: the events may be incomplete (record them from the start)"
@@ -400,7 +443,7 @@ fn replay(
         }
     } else {
         report.warnings.push(
-            "no replay (no START event, or the sample interval is not a whole number of integration steps): the baseline is the recorded one and the damper velocity is unknown"
+            "no replay (no START event, or the sample interval is not a whole number of integration steps): the baseline and the damper velocity are the recorded ones (BladeStateBatch has no damper velocity: unknown)"
                 .into(),
         );
     }
@@ -415,7 +458,7 @@ fn replay(
 #[derive(Clone, Copy)]
 struct LastRun<'a> {
     topic: &'a str,
-    samples: &'a [Sampled],
+    samples: &'a Samples,
     events: &'a [SimulationEvent],
     interval: f64,
 }
@@ -512,20 +555,17 @@ fn decode_samples(
     data: &[u8],
     sample_topic: &str,
     last_time: Option<f64>,
-) -> Result<(Vec<Sampled>, f64, f64), BagError> {
-    let mut batch: Vec<Sampled> = Vec::new();
+) -> Result<(Samples, f64, f64), BagError> {
+    let mut batch = Samples::default();
     let (start, period) = if *ty == BladeStateBatch::ros_type() {
         let b: BladeStateBatch = from_cdr(data).map_err(|m| format_err(path, m))?;
-        let n = b.blade_displacement.len();
-        let cols = [
-            b.blade_velocity.len(),
-            b.damper_displacement.len(),
-            b.normal_load.len(),
-            b.friction_force.len(),
-            b.contact_state.len(),
-            b.undamped_blade_displacement.len(),
-        ];
-        if cols.iter().any(|&c| c != n) {
+        // Every column the batch carries has one value a sample.
+        let lengths: Vec<usize> = BLADE_COLUMNS
+            .iter()
+            .filter_map(|c| c.field.and_then(|f| b.numbers_len(f)))
+            .collect();
+        let n = lengths.first().copied().unwrap_or(0);
+        if lengths.iter().any(|&c| c != n) {
             return Err(format_err(
                 path,
                 format!(
@@ -545,31 +585,17 @@ fn decode_samples(
             ));
         }
         for i in 0..n {
-            batch.push(Sampled {
-                time: t0 + i as f64 * b.sample_period,
-                y1: b.blade_displacement[i],
-                v1: b.blade_velocity[i],
-                y2: b.damper_displacement[i],
-                normal_load: b.normal_load[i],
-                friction_force: b.friction_force[i],
-                contact: b.contact_state[i],
-                undamped_y1: b.undamped_blade_displacement[i],
-            });
+            batch
+                .push(t0 + i as f64 * b.sample_period, |f| b.number_at(f, i))
+                .map_err(|m| format_err(path, m))?;
         }
         (t0, b.sample_period)
     } else {
         let s: BladeState = from_cdr(data).map_err(|m| format_err(path, m))?;
         let t0 = s.header.stamp.seconds();
-        batch.push(Sampled {
-            time: t0,
-            y1: s.blade_displacement,
-            v1: s.blade_velocity,
-            y2: s.damper_displacement,
-            normal_load: s.normal_load,
-            friction_force: s.friction_force,
-            contact: s.contact_state,
-            undamped_y1: s.undamped_blade_displacement,
-        });
+        batch
+            .push(t0, |f| s.number(f))
+            .map_err(|m| format_err(path, m))?;
         let period = last_time.map(|l| t0 - l).unwrap_or(f64::NAN);
         (t0, period)
     };
@@ -596,4 +622,92 @@ fn apply_event(
         EventKind::Start | EventKind::Reset | EventKind::Pause | EventKind::Resume => {}
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msg::{Time, cdr};
+
+    fn batch(n: usize) -> BladeStateBatch {
+        let mut b = BladeStateBatch {
+            sample_period: 1e-4,
+            ..BladeStateBatch::default()
+        };
+        b.header.stamp = Time::from_seconds(1.0);
+        for c in BLADE_COLUMNS {
+            for i in 0..n {
+                if let Some(f) = c.field {
+                    b.push_number(f, if f == "contact_state" { 1.0 } else { i as f64 });
+                }
+            }
+        }
+        b
+    }
+
+    fn decode(m: &BladeStateBatch) -> Result<Samples, String> {
+        decode_samples(
+            Path::new("bag"),
+            &BladeStateBatch::ros_type(),
+            &cdr(m),
+            "/state_batch",
+            None,
+        )
+        .map(|(s, _, _)| s)
+        .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn a_batch_gives_its_columns_and_nan_for_what_it_does_not_carry() {
+        let s = decode(&batch(3)).unwrap();
+        assert_eq!(s.time, [1.0, 1.0001, 1.0002]);
+        assert_eq!(s.record.y1, [0.0, 1.0, 2.0]);
+        assert_eq!(s.record.undamped_y1, [0.0, 1.0, 2.0]);
+        assert_eq!(s.record.contact, [ContactKind::Slip; 3]);
+        // No damper velocity on state_batch.
+        assert!(s.record.v2.iter().all(|v| v.is_nan()) && s.record.v2.len() == 3);
+        let m = blade_state_one();
+        let (one, _, _) = decode_samples(
+            Path::new("bag"),
+            &BladeState::ros_type(),
+            &cdr(&m),
+            "/state",
+            Some(0.5),
+        )
+        .unwrap();
+        assert_eq!(one.record.v2, [m.damper_velocity]);
+        assert_eq!(one.time, [2.0]);
+    }
+
+    fn blade_state_one() -> BladeState {
+        let mut m = BladeState {
+            blade_displacement: 1e-3,
+            damper_velocity: -0.25,
+            contact_state: 2,
+            ..BladeState::default()
+        };
+        m.header.stamp = Time::from_seconds(2.0);
+        m
+    }
+
+    #[test]
+    fn bad_batches_are_errors_naming_what_is_wrong() {
+        let mut b = batch(3);
+        b.normal_load.pop();
+        let e = decode(&b).unwrap_err();
+        assert!(e.contains("columns of different lengths"), "{e}");
+        let mut b = batch(3);
+        b.contact_state[1] = 7;
+        let e = decode(&b).unwrap_err();
+        assert!(
+            e.contains(
+                "contact_state 7 at t = 1.0001 s: allowed are 0 to 2 (stick, slip, separated)"
+            ),
+            "{e}"
+        );
+        let mut b = batch(2);
+        b.sample_period = 0.0;
+        let e = decode(&b).unwrap_err();
+        assert!(e.contains("a finite period > 0 is expected"), "{e}");
+    }
 }
