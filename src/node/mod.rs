@@ -138,41 +138,15 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let shared = Arc::new(ParameterOwner::new(cfg.parameters.clone()));
     let read_only = cfg.parameters.control.read_only;
     let (cmd_tx, cmd_rx) = runner::command_queue();
-    let (log_tx, mut log_rx) = log::Log::new();
+    let (log_tx, log_rx) = log::Log::new();
     let (control_tx, mut control_rx) = tokio::sync::mpsc::channel::<Control>(CONTROL_QUEUE_DEPTH);
 
-    // ros2-client's store mirrors the owner's parameters (`sync_parameters`): no validator or
-    // set action of its own, since every set goes through the owner first (`NodeParameters`).
-    let mut options = NodeOptions::new()
-        .enable_rosout(true)
-        .start_parameter_services(false);
-    for spec in PARAMETERS {
-        options = options.declare_parameter(spec.name, to_ros(&(spec.get)(&cfg.parameters)));
-    }
-
     let type_hashes = EndpointTypeHashes::default();
-    let context = match &cfg.security {
-        security::Decision::Secure(enclave) => {
-            security::secured_context(cfg.domain_id, &enclave.dir, type_hashes.for_ros2_client())
-                .map_err(|e| {
-                    StartError::Security(format!(
-                        "enclave {} in {}: {e}",
-                        enclave.name,
-                        enclave.dir.display()
-                    ))
-                })?
-        }
-        _ => Context::with_options(
-            ContextOptions::new()
-                .domain_id(cfg.domain_id)
-                .type_hashes(type_hashes.for_ros2_client()),
-        )
-        .map_err(dds)?,
-    };
+    let context = open_context(&cfg, &type_hashes)?;
     let mut node = context
         .new_node(
             NodeName::new(&cfg.namespace, &cfg.name).map_err(dds)?,
-            options,
+            node_options(&cfg.parameters),
         )
         .map_err(dds)?;
 
@@ -184,56 +158,17 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         .map(|t| (cfg.resolve(t.spec().name), publishers.guid(t)))
         .collect();
     let mapping = services::service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref());
-    type MakeTrigger =
-        fn(msg::TriggerRequest, tokio::sync::oneshot::Sender<msg::TriggerResponse>) -> Control;
-    let triggers: [(&str, MakeTrigger); 5] = [
-        ("pause", |_, tx| Control::Pause(tx)),
-        ("unpause", |_, tx| Control::Unpause(tx)),
-        ("reset", |_, tx| Control::Reset(tx)),
-        ("start_recording", |_, tx| Control::StartRecording(Some(tx))),
-        ("stop_recording", |_, tx| Control::StopRecording(Some(tx))),
-    ];
     let (param_tx, mut param_rx) = tokio::sync::mpsc::channel::<ParameterRequest>(64);
     let (type_tx, mut type_rx) = tokio::sync::mpsc::channel(16);
-    {
-        let mut sv = Services {
-            node: &mut node,
-            dp: &dp,
-            cfg: &cfg,
-            mapping,
-            log: &log_tx,
-            type_hashes: &type_hashes,
-        };
-        // A read-only node offers the services that only read.
-        if !read_only {
-            for (name, make) in triggers {
-                sv.control::<Trigger>(name, &control_tx, make)?;
-            }
-            sv.control::<ResetSimulation>(
-                "reset_simulation",
-                &control_tx,
-                Control::ResetSimulation,
-            )?;
-            sv.control::<StepSimulation>("step_simulation", &control_tx, |r, tx| {
-                Control::StepSimulation(r.steps, tx)
-            })?;
-            sv.control::<SetSimulationState>("set_simulation_state", &control_tx, |r, tx| {
-                Control::SetSimulationState(r.state.state, tx)
-            })?;
-        }
-        sv.control::<GetSimulationState>("get_simulation_state", &control_tx, |_, tx| {
-            Control::GetSimulationState(tx)
-        })?;
-        sv.control::<GetSimulatorFeatures>("get_simulator_features", &control_tx, |_, tx| {
-            Control::GetSimulatorFeatures(tx)
-        })?;
-        sv.parameters(&param_tx)?;
-        sv.serve::<msg::GetTypeDescription, _>(
-            &format!("{}/get_type_description", cfg.fqn()),
-            &type_tx,
-            |request, answer| (request, answer),
-        )?;
+    Services {
+        node: &mut node,
+        dp: &dp,
+        cfg: &cfg,
+        mapping,
+        log: &log_tx,
+        type_hashes: &type_hashes,
     }
+    .serve_all(read_only, &control_tx, &param_tx, &type_tx)?;
     let logger = node.logging_handle();
 
     // Commands: validate against the current configuration, forward or refuse with a reason.
@@ -266,132 +201,21 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         .enabled
         .then(|| controller.open_recording());
     // The simulation thread and the publisher.
-    let (out_tx, mut out_rx) = tokio::sync::mpsc::channel::<Output>(1024);
+    let (out_tx, out_rx) = tokio::sync::mpsc::channel::<Output>(1024);
     let params = cfg.parameters.clone();
     let sim_thread = std::thread::Builder::new()
         .name("blade_sim".into())
         .spawn(move || runner::run(params, cmd_rx, out_tx))
         .map_err(|e| StartError::Dds(e.to_string()))?;
-    let publish_log = log_tx.clone();
-    // As fast as possible, the publisher sets the pace: a write that would block is retried
-    // (for up to a second) while the simulation waits on the full queue; paced, it is not
-    // retried. An output not delivered either way counts in `stats.dropped_samples`.
-    let pace_params = Arc::clone(&shared);
-    let undelivered = cmd_tx.clone();
-    let publish_task = tokio::spawn(async move {
-        let mut failures = 0u64;
-        while let Some(o) = out_rx.recv().await {
-            if let Output::Log(level, text) = o {
-                publish_log.at(level, text);
-                continue;
-            }
-            let as_fast_as_possible = pace_params.lock().node.real_time_factor <= 0.0;
-            let patience = if as_fast_as_possible {
-                std::time::Duration::from_secs(1)
-            } else {
-                std::time::Duration::ZERO
-            };
-            if let Err(e) = publishers.publish(&o, patience).await {
-                failures += 1;
-                undelivered.count_undelivered(1);
-                publish_log.throttled(
-                    true,
-                    ("publish failed", "node"),
-                    format!(
-                        "an output not delivered ({failures} so far, counted in stats.dropped_samples): {e}"
-                    ),
-                );
-            }
-        }
-    });
-    let log_counts = log_tx.clone();
-    let log_task = tokio::spawn(async move {
-        let mut throttle = log::Throttle::default();
-        let mut tick = tokio::time::interval(log::THROTTLE_PERIOD);
-        let mut dropped = 0;
-        let mut refused = refusals::RefusalReport::default();
-        loop {
-            let lines: Vec<(log::Level, String)> = tokio::select! {
-                line = log_rx.recv() => match line {
-                    Some(line) => throttle
-                        .admit(&line, std::time::Instant::now())
-                        .map(|text| (line.level, text))
-                        .into_iter()
-                        .collect(),
-                    None => break,
-                },
-                _ = tick.tick() => {
-                    let mut lines: Vec<(log::Level, String)> = throttle
-                        .overdue(std::time::Instant::now())
-                        .into_iter()
-                        .map(|text| (log::Level::Warn, text))
-                        .collect();
-                    let now = log_counts.dropped();
-                    if now > dropped {
-                        lines.push((log::Level::Warn, format!(
-                            "{} log lines dropped: more than {} were waiting ({now} so far)",
-                            now - dropped,
-                            log::LOG_QUEUE_DEPTH
-                        )));
-                        dropped = now;
-                    }
-                    lines.extend(refused.since_last().map(|text| (log::Level::Warn, text)));
-                    lines
-                }
-            };
-            for (level, text) in lines {
-                let (rosout, tag) = match level {
-                    log::Level::Info => (ros2_client::log::LogLevel::Info, "INFO"),
-                    log::Level::Warn => (ros2_client::log::LogLevel::Warn, "WARN"),
-                    log::Level::Error => (ros2_client::log::LogLevel::Error, "ERROR"),
-                };
-                ros2_client::rosout!(logger, rosout, "{}", text);
-                eprintln!("[{tag}] {text}");
-            }
-        }
-    });
-    let p = &cfg.parameters;
-    log_tx.send(
-        false,
-        format!(
-            "started {}: disc {} to {} rad/s, F0 = {} N, real_time_factor {}, publish_rate {} Hz, domain {}",
-            if cfg.namespace == "/" { format!("/{}", cfg.name) } else { format!("{}/{}", cfg.namespace, cfg.name) },
-            p.disc.profile.name(),
-            p.disc.speed,
-            p.excitation.amplitude,
-            p.node.real_time_factor,
-            p.node.publish_rate,
-            cfg.domain_id
-        ),
+    let publish_task = spawn_publisher(
+        out_rx,
+        publishers,
+        log_tx.clone(),
+        Arc::clone(&shared),
+        cmd_tx.clone(),
     );
-
-    match &cfg.security {
-        security::Decision::Off => {}
-        security::Decision::Unsecured(why) => log_tx.send(
-            true,
-            format!("DDS Security is NOT on (ROS_SECURITY_STRATEGY is Permissive): {why}"),
-        ),
-        security::Decision::Secure(e) => {
-            log_tx.send(
-                false,
-                format!(
-                    "DDS Security on: enclave {} ({}), strategy {}",
-                    e.name,
-                    e.dir.display(),
-                    if e.enforce { "Enforce" } else { "Permissive" }
-                ),
-            );
-            if e.has_crl {
-                log_tx.send(
-                    true,
-                    format!(
-                        "{}/crl.pem is not used: rustdds reads no certificate revocation list",
-                        e.dir.display()
-                    ),
-                );
-            }
-        }
-    }
+    let log_task = spawn_log_task(log_rx, log_tx.clone(), logger);
+    log_start(&cfg, &log_tx);
     if let Some(opened) = initial_recording {
         let _ = controller.complete_recording(opened).await;
     }
@@ -461,26 +285,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             log_tx.send(true, "the recording did not finish within 60 s: exiting".into());
         }
     }
-    // The stop is queued without waiting (a simulation thread that takes no commands must not
-    // hold the node), and the thread is given a few seconds: one stuck inside a step, or ended
-    // by a panic, cannot keep the node from exiting.
-    let deadline = tokio::time::Instant::now() + SIMULATION_STOP_PATIENCE;
-    while cmd_tx.send(Command::Stop) == Err(runner::QueueError::Full)
-        && tokio::time::Instant::now() < deadline
-    {
-        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
-    }
-    while !sim_thread.is_finished() && tokio::time::Instant::now() < deadline {
-        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
-    }
-    if !sim_thread.is_finished() {
-        log_tx.send(
-            true,
-            format!(
-                "the simulation thread did not stop within {} s: exiting without it",
-                SIMULATION_STOP_PATIENCE.as_secs()
-            ),
-        );
+    if !stop_simulation(&cmd_tx, &sim_thread, &log_tx).await {
         tokio::time::sleep(std::time::Duration::from_millis(50)).await;
         return Ok(());
     }
@@ -492,6 +297,215 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     tokio::time::sleep(std::time::Duration::from_millis(50)).await;
     log_task.abort();
     Ok(())
+}
+
+/// The DDS context: with DDS Security from the enclave's keystore when it is on
+/// (`security::Decision::Secure`), plain otherwise; either way its endpoints announce the type
+/// hashes of `type_hashes`.
+fn open_context(cfg: &NodeConfig, type_hashes: &EndpointTypeHashes) -> Result<Context, StartError> {
+    match &cfg.security {
+        security::Decision::Secure(enclave) => {
+            security::secured_context(cfg.domain_id, &enclave.dir, type_hashes.for_ros2_client())
+                .map_err(|e| {
+                    StartError::Security(format!(
+                        "enclave {} in {}: {e}",
+                        enclave.name,
+                        enclave.dir.display()
+                    ))
+                })
+        }
+        _ => Context::with_options(
+            ContextOptions::new()
+                .domain_id(cfg.domain_id)
+                .type_hashes(type_hashes.for_ros2_client()),
+        )
+        .map_err(dds),
+    }
+}
+
+/// ros2-client's node options: `/rosout` on, its own parameter services off (the node serves
+/// them, `parameter_services`), and every parameter declared with its value in `p`. Its store
+/// mirrors the owner's parameters (`sync_parameters`): no validator or set action of its own,
+/// since every set goes through the owner first (`NodeParameters`).
+fn node_options(p: &Parameters) -> NodeOptions {
+    let mut options = NodeOptions::new()
+        .enable_rosout(true)
+        .start_parameter_services(false);
+    for spec in PARAMETERS {
+        options = options.declare_parameter(spec.name, to_ros(&(spec.get)(p)));
+    }
+    options
+}
+
+/// The task that publishes the simulation thread's outputs (its log lines go to `publish_log`).
+/// As fast as possible, the publisher sets the pace: a write that would block is retried (for
+/// up to a second) while the simulation waits on the full queue; paced, it is not retried. An
+/// output not delivered either way counts in `stats.dropped_samples` (through `undelivered`).
+fn spawn_publisher(
+    mut out_rx: tokio::sync::mpsc::Receiver<Output>,
+    publishers: Publishers,
+    publish_log: log::Log,
+    pace_params: Arc<ParameterOwner>,
+    undelivered: runner::CommandSender,
+) -> tokio::task::JoinHandle<()> {
+    tokio::spawn(async move {
+        let mut failures = 0u64;
+        while let Some(o) = out_rx.recv().await {
+            if let Output::Log(level, text) = o {
+                publish_log.at(level, text);
+                continue;
+            }
+            let as_fast_as_possible = pace_params.lock().node.real_time_factor <= 0.0;
+            let patience = if as_fast_as_possible {
+                std::time::Duration::from_secs(1)
+            } else {
+                std::time::Duration::ZERO
+            };
+            if let Err(e) = publishers.publish(&o, patience).await {
+                failures += 1;
+                undelivered.count_undelivered(1);
+                publish_log.throttled(
+                    true,
+                    ("publish failed", "node"),
+                    format!(
+                        "an output not delivered ({failures} so far, counted in stats.dropped_samples): {e}"
+                    ),
+                );
+            }
+        }
+    })
+}
+
+/// The task that writes the node's log lines to `/rosout` (through `logger`) and stderr,
+/// throttled (`log::Throttle`), with what was held back, the lines dropped (counted by
+/// `log_counts`) and the datagrams refused (`refusals`) every `log::THROTTLE_PERIOD`.
+fn spawn_log_task(
+    mut log_rx: tokio::sync::mpsc::Receiver<log::LogLine>,
+    log_counts: log::Log,
+    logger: ros2_client::NodeLoggingHandle,
+) -> tokio::task::JoinHandle<()> {
+    tokio::spawn(async move {
+        let mut throttle = log::Throttle::default();
+        let mut tick = tokio::time::interval(log::THROTTLE_PERIOD);
+        let mut dropped = 0;
+        let mut refused = refusals::RefusalReport::default();
+        loop {
+            let lines: Vec<(log::Level, String)> = tokio::select! {
+                line = log_rx.recv() => match line {
+                    Some(line) => throttle
+                        .admit(&line, std::time::Instant::now())
+                        .map(|text| (line.level, text))
+                        .into_iter()
+                        .collect(),
+                    None => break,
+                },
+                _ = tick.tick() => {
+                    let mut lines: Vec<(log::Level, String)> = throttle
+                        .overdue(std::time::Instant::now())
+                        .into_iter()
+                        .map(|text| (log::Level::Warn, text))
+                        .collect();
+                    let now = log_counts.dropped();
+                    if now > dropped {
+                        lines.push((log::Level::Warn, format!(
+                            "{} log lines dropped: more than {} were waiting ({now} so far)",
+                            now - dropped,
+                            log::LOG_QUEUE_DEPTH
+                        )));
+                        dropped = now;
+                    }
+                    lines.extend(refused.since_last().map(|text| (log::Level::Warn, text)));
+                    lines
+                }
+            };
+            for (level, text) in lines {
+                let (rosout, tag) = match level {
+                    log::Level::Info => (ros2_client::log::LogLevel::Info, "INFO"),
+                    log::Level::Warn => (ros2_client::log::LogLevel::Warn, "WARN"),
+                    log::Level::Error => (ros2_client::log::LogLevel::Error, "ERROR"),
+                };
+                ros2_client::rosout!(logger, rosout, "{}", text);
+                eprintln!("[{tag}] {text}");
+            }
+        }
+    })
+}
+
+/// The start-up lines: who, what and where, and whether DDS Security is on.
+fn log_start(cfg: &NodeConfig, log: &log::Log) {
+    let p = &cfg.parameters;
+    log.send(
+        false,
+        format!(
+            "started {}: disc {} to {} rad/s, F0 = {} N, real_time_factor {}, publish_rate {} Hz, domain {}",
+            if cfg.namespace == "/" { format!("/{}", cfg.name) } else { format!("{}/{}", cfg.namespace, cfg.name) },
+            p.disc.profile.name(),
+            p.disc.speed,
+            p.excitation.amplitude,
+            p.node.real_time_factor,
+            p.node.publish_rate,
+            cfg.domain_id
+        ),
+    );
+
+    match &cfg.security {
+        security::Decision::Off => {}
+        security::Decision::Unsecured(why) => log.send(
+            true,
+            format!("DDS Security is NOT on (ROS_SECURITY_STRATEGY is Permissive): {why}"),
+        ),
+        security::Decision::Secure(e) => {
+            log.send(
+                false,
+                format!(
+                    "DDS Security on: enclave {} ({}), strategy {}",
+                    e.name,
+                    e.dir.display(),
+                    if e.enforce { "Enforce" } else { "Permissive" }
+                ),
+            );
+            if e.has_crl {
+                log.send(
+                    true,
+                    format!(
+                        "{}/crl.pem is not used: rustdds reads no certificate revocation list",
+                        e.dir.display()
+                    ),
+                );
+            }
+        }
+    }
+}
+
+/// Stops the simulation thread: the stop is queued without waiting (a simulation thread that
+/// takes no commands must not hold the node), and the thread is given
+/// [`SIMULATION_STOP_PATIENCE`]: one stuck inside a step, or ended by a panic, cannot keep the
+/// node from exiting. False if it did not finish, said on `log`.
+async fn stop_simulation(
+    cmd_tx: &runner::CommandSender,
+    sim_thread: &std::thread::JoinHandle<()>,
+    log: &log::Log,
+) -> bool {
+    let deadline = tokio::time::Instant::now() + SIMULATION_STOP_PATIENCE;
+    while cmd_tx.send(Command::Stop) == Err(runner::QueueError::Full)
+        && tokio::time::Instant::now() < deadline
+    {
+        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+    }
+    while !sim_thread.is_finished() && tokio::time::Instant::now() < deadline {
+        tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+    }
+    if !sim_thread.is_finished() {
+        log.send(
+            true,
+            format!(
+                "the simulation thread did not stop within {} s: exiting without it",
+                SIMULATION_STOP_PATIENCE.as_secs()
+            ),
+        );
+        return false;
+    }
+    true
 }
 
 /// How long the node waits at shutdown for the simulation thread to take its stop.

@@ -3,6 +3,12 @@
 
 use super::*;
 
+/// A `get_type_description` request with where its answer goes.
+pub(super) type TypeDescriptionRequest = (
+    type_description_service::GetTypeDescriptionRequest,
+    tokio::sync::oneshot::Sender<type_description_service::GetTypeDescriptionResponse>,
+);
+
 /// Requests waiting for the main loop (the controller's), beyond which requests are refused
 /// and counted (`requests`).
 pub const CONTROL_QUEUE_DEPTH: usize = 256;
@@ -19,6 +25,52 @@ pub(super) struct Services<'a> {
 }
 
 impl Services<'_> {
+    /// Every service of the node: the control services (Trigger and simulation_interfaces; a
+    /// read-only node only those that read) into the controller's queue `control`, the
+    /// parameter services into `params`, `get_type_description` into `types`.
+    pub(super) fn serve_all(
+        &mut self,
+        read_only: bool,
+        control: &tokio::sync::mpsc::Sender<Control>,
+        params: &tokio::sync::mpsc::Sender<ParameterRequest>,
+        types: &tokio::sync::mpsc::Sender<TypeDescriptionRequest>,
+    ) -> Result<(), StartError> {
+        type MakeTrigger =
+            fn(msg::TriggerRequest, tokio::sync::oneshot::Sender<msg::TriggerResponse>) -> Control;
+        let triggers: [(&str, MakeTrigger); 5] = [
+            ("pause", |_, tx| Control::Pause(tx)),
+            ("unpause", |_, tx| Control::Unpause(tx)),
+            ("reset", |_, tx| Control::Reset(tx)),
+            ("start_recording", |_, tx| Control::StartRecording(Some(tx))),
+            ("stop_recording", |_, tx| Control::StopRecording(Some(tx))),
+        ];
+        if !read_only {
+            for (name, make) in triggers {
+                self.control::<Trigger>(name, control, make)?;
+            }
+            self.control::<ResetSimulation>("reset_simulation", control, Control::ResetSimulation)?;
+            self.control::<StepSimulation>("step_simulation", control, |r, tx| {
+                Control::StepSimulation(r.steps, tx)
+            })?;
+            self.control::<SetSimulationState>("set_simulation_state", control, |r, tx| {
+                Control::SetSimulationState(r.state.state, tx)
+            })?;
+        }
+        self.control::<GetSimulationState>("get_simulation_state", control, |_, tx| {
+            Control::GetSimulationState(tx)
+        })?;
+        self.control::<GetSimulatorFeatures>("get_simulator_features", control, |_, tx| {
+            Control::GetSimulatorFeatures(tx)
+        })?;
+        self.parameters(params)?;
+        let fqn = self.cfg.fqn();
+        self.serve::<msg::GetTypeDescription, _>(
+            &format!("{fqn}/get_type_description"),
+            types,
+            |request, answer| (request, answer),
+        )
+    }
+
     /// The six parameter services (`parameter_services`), under the node's name.
     pub(super) fn parameters(
         &mut self,
