@@ -220,58 +220,21 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         let _ = controller.complete_recording(opened).await;
     }
     let fqn = cfg.fqn();
-    let mut shutdown = Box::pin(shutdown_signal());
-    let mut poll = tokio::time::interval(std::time::Duration::from_millis(200));
-    let mut lag_poll = tokio::time::interval(std::time::Duration::from_secs(1));
-    let mut lag_monitor = reader_lag::LagMonitor::default();
-    loop {
-        tokio::select! {
-            _ = &mut shutdown => break,
-            Some(c) = control_rx.recv() => {
-                if controller.handle(c).await.quit {
-                    break;
-                }
-            }
-            Some((request, answer)) = type_rx.recv() => {
-                let _ = answer.send(type_description_service::answer(&request));
-            }
-            Some(r) = param_rx.recv() => {
-                let host = NodeParameters {
-                    node: &node,
-                    owner: &shared,
-                    commands: &cmd_tx,
-                    control: &control_tx,
-                    log: &log_tx,
-                    fqn: &fqn,
-                    record_dir: &cfg.record_dir,
-                };
-                parameter_services::handle(&host, r);
-            }
-            _ = shared.changed() => sync_parameters(&node, &shared),
-            _ = lag_poll.tick() => {
-                for (topic, writer) in &watched {
-                    let lags: Vec<reader_lag::Lag> = dp
-                        .reader_lag(*writer)
-                        .unwrap_or_default()
-                        .iter()
-                        .filter(|l| l.reliable)
-                        .map(|l| reader_lag::Lag {
-                            reader: l.reader.to_bytes(),
-                            overwritten: l.overwritten_unacked,
-                            acked_before: l.acked_before.into(),
-                        })
-                        .collect();
-                    for w in lag_monitor.update(topic, &lags, std::time::Instant::now()) {
-                        log_tx.send(true, w);
-                    }
-                }
-            }
-            _ = poll.tick() => {
-                // A recorder that ended by itself (a write error) is reported.
-                controller.poll_recorder();
-            }
-        }
-    }
+    let host = NodeParameters {
+        node: &node,
+        owner: &shared,
+        commands: &cmd_tx,
+        control: &control_tx,
+        log: &log_tx,
+        fqn: &fqn,
+        record_dir: &cfg.record_dir,
+    };
+    let queues = Queues {
+        control: &mut control_rx,
+        types: &mut type_rx,
+        params: &mut param_rx,
+    };
+    serve_until_shutdown(&host, &mut controller, queues, &watched, &dp).await;
     log_tx.send(false, "shutting down".into());
     // The recording is finished before anything else, so that a bag is complete on SIGINT
     // and SIGTERM; a second signal, or a minute with a disk that does not answer, ends the
@@ -297,6 +260,69 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     tokio::time::sleep(std::time::Duration::from_millis(50)).await;
     log_task.abort();
     Ok(())
+}
+
+/// The main loop's queues: the controller's requests, the type descriptions' and the parameter
+/// services'.
+struct Queues<'a> {
+    control: &'a mut tokio::sync::mpsc::Receiver<Control>,
+    types: &'a mut tokio::sync::mpsc::Receiver<serve::TypeDescriptionRequest>,
+    params: &'a mut tokio::sync::mpsc::Receiver<ParameterRequest>,
+}
+
+/// The main loop, until SIGINT, SIGTERM or SetSimulationState QUITTING: each request of
+/// `queues` as it comes (the controller's by `controller`, the parameters' through `host`), the
+/// owner's parameters mirrored into ros2-client's store, the lag of the readers of `watched`
+/// (topic, writer) every second, and every 200 ms a recorder that ended by itself (a write
+/// error).
+async fn serve_until_shutdown(
+    host: &NodeParameters<'_>,
+    controller: &mut services::Controller,
+    queues: Queues<'_>,
+    watched: &[(String, rustdds::GUID)],
+    dp: &rustdds::DomainParticipant,
+) {
+    let mut shutdown = Box::pin(shutdown_signal());
+    let mut poll = tokio::time::interval(std::time::Duration::from_millis(200));
+    let mut lag_poll = tokio::time::interval(std::time::Duration::from_secs(1));
+    let mut lag_monitor = reader_lag::LagMonitor::default();
+    loop {
+        tokio::select! {
+            _ = &mut shutdown => break,
+            Some(c) = queues.control.recv() => {
+                if controller.handle(c).await.quit {
+                    break;
+                }
+            }
+            Some((request, answer)) = queues.types.recv() => {
+                let _ = answer.send(type_description_service::answer(&request));
+            }
+            Some(r) = queues.params.recv() => parameter_services::handle(host, r),
+            _ = host.owner.changed() => sync_parameters(host.node, host.owner),
+            _ = lag_poll.tick() => {
+                for (topic, writer) in watched {
+                    let lags: Vec<reader_lag::Lag> = dp
+                        .reader_lag(*writer)
+                        .unwrap_or_default()
+                        .iter()
+                        .filter(|l| l.reliable)
+                        .map(|l| reader_lag::Lag {
+                            reader: l.reader.to_bytes(),
+                            overwritten: l.overwritten_unacked,
+                            acked_before: l.acked_before.into(),
+                        })
+                        .collect();
+                    for w in lag_monitor.update(topic, &lags, std::time::Instant::now()) {
+                        host.log.send(true, w);
+                    }
+                }
+            }
+            _ = poll.tick() => {
+                // A recorder that ended by itself (a write error) is reported.
+                controller.poll_recorder();
+            }
+        }
+    }
 }
 
 /// The DDS context: with DDS Security from the enclave's keystore when it is on
