@@ -74,7 +74,7 @@ impl<S> CsvWriter<S> {
                     let _ = write!(self.scratch, "{:e}", of(s));
                     writer.write_field(&self.scratch)?;
                 }
-                ColumnValue::Label { of, .. } => writer.write_field(of(s))?,
+                ColumnValue::Label { of, names } => writer.write_field(names[of(s)])?,
             }
         }
         writer.write_record(None::<&[u8]>)?;

@@ -24,10 +24,10 @@ pub struct Column<S> {
 pub enum ColumnValue<S> {
     /// A number in the column's unit.
     Number(fn(&S) -> f64),
-    /// A state, one of `names`.
+    /// A state, one of `names`: the CSV writes its name, the messages its index.
     Label {
-        /// The sample's state.
-        of: fn(&S) -> &'static str,
+        /// The sample's state, as its index in `names`.
+        of: fn(&S) -> usize,
         /// Every state it can be.
         names: &'static [&'static str],
     },
@@ -39,13 +39,7 @@ impl<S> Column<S> {
     pub fn number(&self, sample: &S) -> f64 {
         match &self.value {
             ColumnValue::Number(f) => f(sample),
-            ColumnValue::Label { of, names } => {
-                let name = of(sample);
-                names
-                    .iter()
-                    .position(|n| *n == name)
-                    .map_or(f64::NAN, |i| i as f64)
-            }
+            ColumnValue::Label { of, .. } => of(sample) as f64,
         }
     }
 
@@ -134,7 +128,7 @@ pub const BLADE_COLUMNS: &[Column<Sample>] = &[
         description: "`stick`, `slip` or `separated`",
         field: Some("contact_state"),
         value: ColumnValue::Label {
-            of: |s| s.contact.name(),
+            of: |s| s.contact as usize,
             names: ContactKind::NAMES,
         },
     },
