@@ -15,9 +15,9 @@ static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 /// test can see another's node and the pacing of one is not disturbed by the others. (Under
 /// `cargo test`, by this lock; under `cargo nextest run`, where each test is a process of its
 /// own, by `.config/nextest.toml`'s test group of one thread a binary. Binaries run side by
-/// side there, so each has domains of its own: node_wire 10-14, node_control 20-28, fleet 31,
-/// rclpy 40-52, examples 60-62, hostile 70-75, rtps 80-86, security 90-93; the README's
-/// node 0; rustdds's own tests 140-192 and 200-229, as `run_tests.sh` sets them.)
+/// side there, so each has domains of its own: node_wire 11-16, node_control 21-28, fleet 31,
+/// rclpy 41-52, examples 60-62, hostile 70-75, rtps 80-86, security 90-93; rustdds's own
+/// tests 140-192 and 200-229, as `run_tests.sh` sets them.)
 pub fn exclusive() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner())
 }
