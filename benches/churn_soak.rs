@@ -7,8 +7,8 @@
 //! are printed at the end.
 //!
 //! ```text
-//! cargo bench --bench churn_soak                          # 30 minutes
-//! BLADE_SOAK_MINUTES=5 cargo bench --bench churn_soak     # a shorter run
+//! cargo bench --features bench --bench churn_soak                          # 30 minutes
+//! BLADE_SOAK_MINUTES=5 cargo bench --features bench --bench churn_soak     # a shorter run
 //! ```
 //!
 //! | variable | default | |

@@ -11,7 +11,7 @@
 //!   damping c1 = 1 N s/m and a four times lighter one.
 //!
 //! ```text
-//! cargo bench --bench forced_response
+//! cargo bench --features bench --bench forced_response
 //! ```
 
 use blade_dynamics::analysis::expression::Link;

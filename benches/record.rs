@@ -4,7 +4,7 @@
 //! `state_batch`) and `record.every_step` (all 50 000 steps in `state_batch`).
 //!
 //! ```text
-//! cargo bench --bench record
+//! cargo bench --features bench --bench record
 //! ```
 //!
 //! The cost of recording to the node's real-time margin is in `node_pacing`.

@@ -2,7 +2,7 @@
 //! second.
 //!
 //! ```text
-//! cargo bench --bench step
+//! cargo bench --features bench --bench step
 //! ```
 //!
 //! `paper_default_10s/damped+baseline` is one whole default run (10 s simulated: 3 s spin-up

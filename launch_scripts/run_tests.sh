@@ -27,13 +27,14 @@ echo "== cargo fmt --check"
 # This package only: the vendored crates keep their upstream formatting, so that their patches
 # stay diffs against upstream.
 cargo fmt -p blade_dynamics -- --check
-echo "== cargo clippy --all-targets -D warnings"
+echo "== cargo clippy --all-targets --features bench -D warnings"
 # The release profile, as cargo doc and the tests below: the three share one build of the
 # build scripts and proc macros (openssl-sys, zstd's C library, the derives), and clippy and doc
 # one check of the dependencies.
-cargo clippy --release --all-targets -- -D warnings
+# The `bench` feature: the benches measured with criterion, which the tests do not build.
+cargo clippy --release --all-targets --features bench -- -D warnings
 echo "== cargo clippy --no-default-features: the core (physics, session, analyses, storage) without DDS, OpenSSL or plotters"
-cargo clippy --release --no-default-features --lib --tests --examples --benches -- -D warnings
+cargo clippy --release --no-default-features --features bench --lib --tests --examples --benches -- -D warnings
 echo "== cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet
 # The vendored crates' unit tests (rustdds with DDS Security, cdr-encoding; the receive-path
@@ -52,8 +53,8 @@ fi
 cat "$setup_log" >&2
 # shellcheck disable=SC1091
 . launch_scripts/ros_env.sh
-# Benches are type-checked by clippy above and run with `cargo bench`; not linking seven
-# release bench binaries here saves CI a minute or more.
+# Benches are type-checked by clippy above and run with `cargo bench` (criterion's with
+# `--features bench`); not linking seven release bench binaries here saves CI a minute or more.
 # RUSTDDS_FUZZ_SECONDS sets the fuzzer's budget (vendor/rustdds/src/rtps/receive_fuzz.rs).
 export RUSTDDS_FUZZ_SECONDS=${RUSTDDS_FUZZ_SECONDS:-5}
 # rustdds's own tests on domains 140-192 (RUSTDDS_TEST_DOMAIN_ID is their base; its lock-order
