@@ -13,14 +13,15 @@
 //!
 //! Prints a table; the README quotes it. This is a benchmark, not a test: nothing is asserted.
 
-use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::config::{ParameterSet, Value};
 use blade_dynamics::integrator::Simulation;
 use blade_dynamics::node::recorder;
 use blade_dynamics::node::runner::{self, Command, Output};
+use blade_dynamics::settings::Configuration;
 use std::time::{Duration, Instant};
 
-fn params(pairs: &[(&str, Value)]) -> Parameters {
-    Parameters::default()
+fn params(pairs: &[(&str, Value)]) -> Configuration {
+    Configuration::default()
         .with_values(pairs.iter().map(|(n, v)| (*n, v)))
         .expect("valid parameters")
 }
@@ -171,9 +172,13 @@ fn as_fast_as_possible(simulated: f64, rate: f64, rec: Rec) {
         ("simulation.duration", Value::Double(simulated)),
     ]);
     // The core alone.
-    let mut sim = Simulation::new(p.model(), p.drive(), p.integration());
+    let mut sim = Simulation::new(
+        p.physics.model(),
+        p.physics.drive(),
+        p.physics.integration(),
+    );
     let t0 = Instant::now();
-    for _ in 0..p.steps() {
+    for _ in 0..p.physics.steps() {
         std::hint::black_box(sim.step());
     }
     let core = simulated / t0.elapsed().as_secs_f64();

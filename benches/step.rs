@@ -9,7 +9,7 @@
 //! and 7 s steady state, with every stick/slip transition located); criterion reports the time
 //! per run, and the ns per step is that time divided by the 500 000 steps of 2e-5 s.
 
-use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::config::{ParameterSet, Parameters, Value};
 use blade_dynamics::integrator::Simulation;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;

@@ -9,7 +9,7 @@
 //! change against the next finer step. The default step is the largest whose figures change by
 //! less than 1e-5.
 
-use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::config::{ParameterSet, Parameters, Value};
 use blade_dynamics::integrator::Simulation;
 use blade_dynamics::summary::SummaryAccumulator;
 

@@ -14,7 +14,7 @@
 //! internals are crate-private).
 //!
 //! ```
-//! use blade_dynamics::{Every, Parameters, Session, Sink, SinkError, Sample};
+//! use blade_dynamics::{Every, ParameterSet, Parameters, Session, Sink, SinkError, Sample};
 //!
 //! /// The largest |y1| of a run.
 //! struct PeakY1(f64);
@@ -33,7 +33,9 @@
 //! assert!(peak.inner.0 > 0.0);
 //! ```
 //!
-//! - Parameters: [`Parameters`] (defaults, YAML files, `-p` values, validation), [`Value`],
+//! - Parameters: the simulation's [`Parameters`] and the shells' [`Settings`], together a
+//!   [`Configuration`] (one parameters file, one set of ROS 2 parameters); [`ParameterSet`]
+//!   (defaults, YAML files, `-p` values, validation), [`Value`],
 //!   [`ConfigError`], [`ConfigErrors`].
 //! - The core: [`Simulation`] (one step at a time), [`Sample`], [`Divergence`].
 //! - A run: [`Session`] stepping a [`System`] (the blade's [`Simulation`]) into any [`Sink`]
@@ -58,6 +60,7 @@ pub mod output;
 #[cfg(feature = "reports")]
 pub mod report;
 pub mod session;
+pub mod settings;
 pub mod summary;
 pub mod topics;
 pub mod type_hash;
@@ -66,8 +69,9 @@ pub use analysis::run::{AnalysisOptions, RunAnalysis, simulate};
 pub use analysis::sweep::{Sweep, run_sweep};
 pub use analysis::{AnalysisError, Record, Recorder};
 pub use bag::run::read_run;
-pub use config::{ConfigError, ConfigErrors, Parameters, Value};
+pub use config::{ConfigError, ConfigErrors, ParameterSet, Parameters, Value};
 pub use integrator::{Divergence, Sample, Simulation};
 pub use output::{CsvWriter, read_timeseries};
 pub use session::{Every, Session, SessionError, Sink, SinkError, System};
+pub use settings::{Configuration, Settings};
 pub use summary::{RunSummary, SummaryAccumulator};

@@ -431,7 +431,7 @@ pub fn field(x: f64) -> String {
 
 /// The parameters of a run as a ROS 2 parameters file, with a header saying what it is
 /// (`parameters.yaml` of `blade_sim run --out`, which `blade_sim analyze` reads back).
-pub fn parameters_file(params: &crate::config::Parameters) -> String {
+pub fn parameters_file(params: &impl crate::config::ParameterSet) -> String {
     format!(
         "# The parameters of this run (blade_sim {}); `blade_sim run --params` reads it back.\n{}",
         env!("CARGO_PKG_VERSION"),

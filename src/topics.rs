@@ -5,13 +5,14 @@
 //! offline recording of `blade_sim run --bag`, so that a recording holds exactly what a
 //! subscriber sees. No transport here: the DDS type names and the QoS are the node's.
 
-use crate::config::Parameters;
+use crate::config::ParameterSet;
 use crate::integrator::{Sample, Simulation};
 use crate::msg::{
     BladeState, BladeStateBatch, Clock, Header, JointState, RosMessage, SimulationEvent,
     SimulationStats, Time, Vector3, Wrench, WrenchStamped,
 };
 use crate::session::{BLADE_COLUMNS, Batch, Batcher, Event};
+use crate::settings::Configuration;
 
 /// Messages on a latched topic (`events`) that a late joiner gets (transient local depth).
 pub const LATCHED_DEPTH: usize = 1000;
@@ -189,7 +190,7 @@ pub enum Output {
     /// Pacing statistics (the node's, against the wall clock).
     Stats(SimulationStats),
     /// A change to the simulation.
-    Event(Box<Event>),
+    Event(Box<Event<Configuration>>),
     /// A line for `/rosout`: its level and text (not recorded).
     Log(Level, String),
 }
@@ -216,14 +217,15 @@ pub struct StreamRates {
 }
 
 impl StreamRates {
-    /// The rates of `p`.
-    pub fn of(p: &Parameters) -> Self {
-        let h = p.integration.step;
+    /// The rates of `c`.
+    pub fn of(c: &Configuration) -> Self {
+        let h = c.physics.integration.step;
+        let (node, batch) = (&c.settings.node, &c.settings.batch);
         Self {
-            publish_every: steps_per(p.node.publish_rate, h),
-            batch_every: steps_per(p.batch.sample_rate, h),
-            batch_len: ((p.batch.period * p.batch.sample_rate).round() as usize).max(1),
-            every_step_len: ((p.batch.period / h).round() as usize).max(1),
+            publish_every: steps_per(node.publish_rate, h),
+            batch_every: steps_per(batch.sample_rate, h),
+            batch_len: ((batch.period * batch.sample_rate).round() as usize).max(1),
+            every_step_len: ((batch.period / h).round() as usize).max(1),
         }
     }
 
@@ -240,6 +242,150 @@ impl StreamRates {
             Batcher::starting_at(1, self.every_step_len, h, sim)
         } else {
             self.batcher(h, sim)
+        }
+    }
+}
+
+/// The streams of a run, decided once for every consumer: what each step's sample becomes.
+/// A state every `publish_every` steps (on the grid from the start or a reset), the published
+/// `state_batch` batches (when batches are published), and a recording's own batches (when it
+/// records every step, or when none are published; else it takes the published ones). The
+/// node's sink (`node::runner::fanout::Fanout`) adds pacing and the publisher to it; the
+/// offline `bag::Recording`, which publishes nothing, writes what it yields into a bag. So a
+/// recording of the node from t = 0 and `blade_sim run --bag` hold the same messages.
+#[derive(Debug)]
+pub struct Streams {
+    rates: StreamRates,
+    h: f64,
+    to_state: u64,
+    published: Option<Batcher>,
+    /// A recording in progress: `Some(own batcher, if it batches for itself)`.
+    recording: Option<Option<Batcher>>,
+    every_step: bool,
+}
+
+/// What one sample became ([`Streams::push`]).
+#[derive(Debug, Default)]
+pub struct Step {
+    /// A published batch completed (also the recording's, unless it batches for itself).
+    pub published: Option<Batch>,
+    /// A recording's own batch completed.
+    pub recorded: Option<Batch>,
+    /// This sample is a state instant.
+    pub state: bool,
+}
+
+impl Streams {
+    /// The streams of `c` from `sim`'s current step, publishing batches when `publish_batches`
+    /// (the node with `batch.enabled`; never offline).
+    pub fn new(c: &Configuration, publish_batches: bool, sim: &Simulation) -> Self {
+        let rates = StreamRates::of(c);
+        let h = c.physics.integration.step;
+        Self {
+            rates,
+            h,
+            to_state: rates.publish_every,
+            published: publish_batches.then(|| rates.batcher(h, sim)),
+            recording: None,
+            every_step: false,
+        }
+    }
+
+    /// The rates in force.
+    pub fn rates(&self) -> &StreamRates {
+        &self.rates
+    }
+
+    /// Takes the next sample `s`.
+    #[inline(always)]
+    pub fn push(&mut self, s: &Sample) -> Step {
+        let published = self.published.as_mut().and_then(|b| b.push(s));
+        let recorded = match &mut self.recording {
+            Some(Some(b)) => b.push(s),
+            _ => None,
+        };
+        self.to_state -= 1;
+        let state = self.to_state == 0;
+        if state {
+            self.to_state = self.rates.publish_every;
+        }
+        Step {
+            published,
+            recorded,
+            state,
+        }
+    }
+
+    /// The published partial batch so far, taken (before a reset: the samples so far are
+    /// data).
+    pub fn take_published(&mut self) -> Option<Batch> {
+        let b = self.published.as_mut()?.take();
+        (!b.samples.is_empty()).then_some(b)
+    }
+
+    /// Whether a recording takes the published batches (it has no batcher of its own).
+    pub fn recording_takes_published(&self) -> bool {
+        matches!(self.recording, Some(None))
+    }
+
+    /// A recording starts at `sim`'s current step, of every step when `every_step`: it
+    /// batches for itself when it records every step or nothing is published, starting with
+    /// the current sample when it is on its grid (so that a recording from t = 0 holds the
+    /// initial state as `blade_sim run` writes it).
+    pub fn start_recording(&mut self, every_step: bool, sim: &Simulation) {
+        let own = (every_step || self.published.is_none())
+            .then(|| self.rates.recording_batcher(every_step, self.h, sim));
+        self.recording = Some(own);
+        self.every_step = every_step;
+    }
+
+    /// The recording's partial batch so far (its own, or a copy of the published one); the
+    /// recording goes on.
+    pub fn recording_partial(&mut self) -> Option<Batch> {
+        let partial = match self.recording.as_mut()? {
+            Some(b) => b.take(),
+            None => self
+                .published
+                .as_ref()
+                .map(|b| b.current().clone())
+                .unwrap_or_default(),
+        };
+        (!partial.samples.is_empty()).then_some(partial)
+    }
+
+    /// The recording ends: its partial batch, if any.
+    pub fn stop_recording(&mut self) -> Option<Batch> {
+        let partial = self.recording_partial();
+        self.recording = None;
+        partial
+    }
+
+    /// Whether a recording is in progress.
+    pub fn recording(&self) -> bool {
+        self.recording.is_some()
+    }
+
+    /// The recording ends without its partial batch (its recorder has gone).
+    pub fn drop_recording(&mut self) {
+        self.recording = None;
+    }
+
+    /// Back to t = 0 (`sim` being the new simulation): new batches and the state grid from 0;
+    /// a recording goes on with its own batches anew.
+    pub fn reset(&mut self, publish_batches: bool, sim: &Simulation) {
+        self.published = publish_batches.then(|| self.rates.batcher(self.h, sim));
+        if self.recording.is_some() {
+            self.start_recording(self.every_step, sim);
+        }
+        self.to_state = self.rates.publish_every;
+    }
+
+    /// A new `publish_rate` after `steps` steps (the live one of the stream rates): the next
+    /// state on the new grid.
+    pub fn set_publish_every(&mut self, every: u64, steps: u64) {
+        if every != self.rates.publish_every {
+            self.rates.publish_every = every;
+            self.to_state = every - steps % every;
         }
     }
 }
@@ -287,7 +433,7 @@ pub fn blade_state_batch(b: &Batch) -> BladeStateBatch {
 }
 
 /// `SimulationEvent` from an event.
-pub fn simulation_event(e: &Event) -> SimulationEvent {
+pub fn simulation_event<P: ParameterSet>(e: &Event<P>) -> SimulationEvent {
     let (target_speed, ramp_time) = e.disc_speed.unwrap_or((f64::NAN, f64::NAN));
     SimulationEvent {
         header: frame(e.time),
@@ -381,7 +527,7 @@ mod topic_tests {
                 "undamped_y1"
             ]
         );
-        let p = Parameters::default();
+        let p = crate::config::Parameters::default();
         let mut sim = Simulation::new(p.model(), p.drive(), p.integration()).with_baseline(true);
         for _ in 0..20_000 {
             sim.step();
@@ -407,6 +553,52 @@ mod topic_tests {
         assert_eq!(batch.blade_displacement, [s.y1, s.y1]);
         assert_eq!(batch.contact_state, [s.contact as u8; 2]);
         assert_eq!(batch.undamped_blade_displacement.len(), 2);
+    }
+
+    /// The streams of the default parameters: a state every `publish_every` steps, the
+    /// published batches, which a recording takes unless it records every step; one of every
+    /// step batches for itself, with the sample it started at.
+    #[test]
+    fn streams_make_states_and_batches_at_their_rates() {
+        use crate::config::ParameterSet;
+        let c = Configuration::default()
+            .with_values([("publish_rate", &crate::config::Value::Double(1000.0))])
+            .unwrap();
+        let p = &c.physics;
+        let mut sim = Simulation::new(p.model(), p.drive(), p.integration());
+        let mut streams = Streams::new(&c, true, &sim);
+        let rates = *streams.rates();
+        assert_eq!((rates.publish_every, rates.batch_every), (50, 5));
+        assert!(!streams.recording());
+        streams.start_recording(false, &sim);
+        assert!(streams.recording_takes_published());
+        let (mut states, mut published) = (0, 0);
+        for _ in 0..1000 {
+            sim.step();
+            let made = streams.push(&sim.sample());
+            states += usize::from(made.state);
+            published += usize::from(made.published.is_some());
+            assert!(made.recorded.is_none(), "it takes the published batches");
+        }
+        assert_eq!(states, 1000 / 50);
+        // 1000 steps of 2e-5 s at 10 kHz in batches of 0.01 s (100 samples): two.
+        assert_eq!(published, 2);
+        let partial = streams.stop_recording().unwrap();
+        // A copy of the published batch under way: the sample at step 1000.
+        assert_eq!(partial.samples.len(), 1);
+        streams.start_recording(true, &sim);
+        assert!(!streams.recording_takes_published());
+        let mut recorded = 0;
+        for _ in 0..1000 {
+            sim.step();
+            let made = streams.push(&sim.sample());
+            recorded += made.recorded.map_or(0, |b| b.samples.len());
+        }
+        // Batches of every step over one period (500 steps) each, the first from the sample
+        // the recording started at: two, and one sample left over.
+        assert_eq!(recorded, 1000);
+        assert_eq!(streams.stop_recording().map(|b| b.samples.len()), Some(1));
+        assert!(!streams.recording());
     }
 
     #[test]

@@ -22,7 +22,7 @@ use blade_dynamics::analysis::steady_state::{
     steady_state_time,
 };
 use blade_dynamics::analysis::sweep::{Sweep, SweepError, run_sweep};
-use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::config::{ParameterSet, Parameters, Value};
 use blade_dynamics::model::{ContactKind, Jenkins, JenkinsElement};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -587,10 +587,10 @@ fn analyze_reads_a_run_directory() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     // parameters.yaml reads back to the parameters of the run.
     let yaml = std::fs::read_to_string(run_dir.join("parameters.yaml")).unwrap();
-    let back = Parameters::default()
+    let back = blade_dynamics::settings::Configuration::default()
         .with_yaml(&yaml, "parameters.yaml", "/blade_node")
         .unwrap();
-    assert_eq!(back, quick(1.5));
+    assert_eq!(back.physics, quick(1.5));
     // The CSV reads back to the record the simulation makes in memory.
     let record = blade_dynamics::output::read_timeseries(&run_dir.join("timeseries.csv")).unwrap();
     let memory = simulate(&quick(1.5), Columns::Full, &mut |_, _| {})

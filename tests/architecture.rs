@@ -21,7 +21,8 @@ fn layer(module: &str) -> Option<u8> {
     Some(match module {
         "model" | "integrator" | "config" => 0,
         "session" => 1,
-        "analysis" | "summary" | "output" | "bag" | "msg" | "report" | "topics" | "type_hash" => 2,
+        "analysis" | "summary" | "output" | "bag" | "msg" | "report" | "settings" | "topics"
+        | "type_hash" => 2,
         "node" => 3,
         _ => return None,
     })
@@ -32,9 +33,10 @@ const LAYER_NAMES: [&str; 4] = ["core", "session", "analysis and storage", "shel
 /// The analysis and storage modules, each using only those before it (`docs/ARCHITECTURE.md`):
 /// the message layouts, their hashes, what a run publishes, the summary, the analysis, CSV,
 /// bags, and the reports on top.
-const STORAGE_ORDER: [&str; 8] = [
+const STORAGE_ORDER: [&str; 9] = [
     "msg",
     "type_hash",
+    "settings",
     "topics",
     "summary",
     "analysis",

@@ -274,9 +274,9 @@ fn record_runner(
     steps: u64,
     script: impl FnOnce(&blade_dynamics::node::runner::CommandSender),
 ) {
-    use blade_dynamics::config::{Parameters, Value};
+    use blade_dynamics::config::{ParameterSet, Value};
     use blade_dynamics::node::{recorder, runner};
-    let p = Parameters::default()
+    let p = blade_dynamics::settings::Configuration::default()
         .with_values([
             ("real_time_factor", &Value::Double(0.0)),
             ("disc.profile", &Value::String("constant".into())),
@@ -446,13 +446,14 @@ fn messages_but_stats(bag: &Path) -> Vec<(String, Vec<u8>)> {
 /// place (`topics::StreamRates`), with the default batches and with every step recorded.
 #[test]
 fn the_node_and_the_offline_recording_write_the_same_messages() {
-    use blade_dynamics::config::{Parameters, Value};
+    use blade_dynamics::config::{ParameterSet, Value};
     use blade_dynamics::node::{recorder, runner};
     use blade_dynamics::session::Session;
+    use blade_dynamics::settings::Configuration;
     let dir = tempfile::tempdir().unwrap();
     let mut batch_bytes = Vec::new();
     for every_step in [false, true] {
-        let p = Parameters::default()
+        let p = Configuration::default()
             .with_values([
                 ("real_time_factor", &Value::Double(0.0)),
                 ("record.every_step", &Value::Bool(every_step)),
@@ -483,7 +484,7 @@ fn the_node_and_the_offline_recording_write_the_same_messages() {
         drop(cmd);
         rec.join().result.unwrap();
         // Offline: one session into the recording.
-        let mut session = Session::new(&p);
+        let mut session = Session::new(&p.physics);
         let mut bag =
             blade_dynamics::bag::Recording::create(&offline_bag, &p, session.system()).unwrap();
         session.run_to_end(steps, &mut bag, |_| {}).unwrap();

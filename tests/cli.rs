@@ -1,9 +1,10 @@
 //! The `blade_sim` binary end to end: what `run` writes, exit statuses, messages on bad input
 //! (and that nothing is written then), and `params`.
 
-use blade_dynamics::config::Parameters;
+use blade_dynamics::config::ParameterSet;
 use blade_dynamics::output::csv_header;
 use blade_dynamics::session::BLADE_COLUMNS;
+use blade_dynamics::settings::Configuration;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -382,10 +383,10 @@ fn params_yaml_reads_back_as_the_defaults() {
     assert_success(&out);
     let yaml = text(&out.stdout);
     assert!(yaml.starts_with("/**:\n  ros__parameters:\n"), "{yaml}");
-    let p = Parameters::default()
+    let p = Configuration::default()
         .with_yaml(&yaml, "params --yaml", "/blade_node")
         .unwrap_or_else(|e| panic!("{e}\n{yaml}"));
-    assert_eq!(p, Parameters::default());
+    assert_eq!(p, Configuration::default());
     // And the binary itself accepts it.
     let file = tmp.path().join("defaults.yaml");
     std::fs::write(&file, &yaml).unwrap();

@@ -2,7 +2,8 @@
 //! file format, and every kind of bad input, each rejected with an error that names the
 //! parameter, the value and what is allowed.
 
-use blade_dynamics::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
+use blade_dynamics::config::{ConfigError, ConfigErrors, Param, ParameterSet, Value};
+use blade_dynamics::settings::Configuration;
 use std::collections::BTreeSet;
 
 const NODE: &str = "/blade_node";
@@ -24,8 +25,8 @@ fn file(body: &str) -> String {
     s
 }
 
-fn load(text: &str) -> Result<Parameters, ConfigErrors> {
-    Parameters::default().with_yaml(text, SOURCE, NODE)
+fn load(text: &str) -> Result<Configuration, ConfigErrors> {
+    Configuration::default().with_yaml(text, SOURCE, NODE)
 }
 
 /// The errors of a file that must be rejected.
@@ -53,7 +54,7 @@ fn load_error(text: &str) -> ConfigError {
 
 /// The single error of setting `values` on the defaults.
 fn values_error(values: &[(&str, Value)]) -> ConfigError {
-    match Parameters::default().with_values(values.iter().map(|(n, v)| (*n, v))) {
+    match Configuration::default().with_values(values.iter().map(|(n, v)| (*n, v))) {
         Ok(p) => panic!("accepted {values:?} as {p:?}"),
         Err(errors) => {
             let errors = errors.into_vec();
@@ -70,7 +71,7 @@ fn values_error(values: &[(&str, Value)]) -> ConfigError {
 /// The single error of the node's publishing rules after setting `values` on the defaults
 /// (which the rules of a run accept).
 fn publishing_error(values: &[(&str, Value)]) -> ConfigError {
-    let p = Parameters::default()
+    let p = Configuration::default()
         .with_values(values.iter().map(|(n, v)| (*n, v)))
         .unwrap_or_else(|e| panic!("{values:?} refused as a run: {e}"));
     match p.validate_publishing() {
@@ -108,7 +109,7 @@ fn the_node_rules_apply_to_the_node_only() {
         assert_mentions(&e, &[name, allowed]);
     }
     // Batches off: their rules do not apply.
-    let p = Parameters::default()
+    let p = Configuration::default()
         .with_values([
             ("batch.enabled", &Value::Bool(false)),
             ("batch.sample_rate", &Value::Double(1e6)),
@@ -177,13 +178,13 @@ fn assert_file_error(e: &ConfigError, parts: &[&str]) {
 #[test]
 fn paper_yaml_is_the_default_configuration() {
     let text = paper_yaml();
-    let p = Parameters::default()
+    let p = Configuration::default()
         .with_yaml(&text, "config/paper.yaml", "/blade_node")
         .unwrap_or_else(|e| panic!("config/paper.yaml rejected:\n{e}"));
-    assert_eq!(p, Parameters::default());
+    assert_eq!(p, Configuration::default());
 
     // Read onto a different base, the file must still give the defaults: it sets everything.
-    let other = Parameters::default()
+    let other = Configuration::default()
         .with_values([
             ("blade.mass", &Value::Double(0.7)),
             ("contact.coriolis", &Value::Bool(false)),
@@ -195,7 +196,7 @@ fn paper_yaml_is_the_default_configuration() {
         other
             .with_yaml(&text, "config/paper.yaml", "/blade_node")
             .unwrap(),
-        Parameters::default()
+        Configuration::default()
     );
 }
 
@@ -204,13 +205,13 @@ fn paper_yaml_lists_every_parameter_once_with_its_type_unit_and_source() {
     let text = paper_yaml();
     let pairs = blade_dynamics::config::yaml::parse(&text, "config/paper.yaml", NODE).unwrap();
     let given: Vec<&str> = pairs.iter().map(|(n, _)| n.as_str()).collect();
-    let table: Vec<&str> = PARAMETERS.iter().map(|s| s.name).collect();
+    let table: Vec<&str> = Configuration::params().map(|s| s.name).collect();
     assert_eq!(
         given, table,
         "paper.yaml must list the parameters in table order"
     );
     for (name, value) in &pairs {
-        let spec = Parameters::spec(name).unwrap();
+        let spec = Configuration::spec(name).unwrap();
         // ROS 2 does not convert integer to double for a declared parameter: 1.0, not 1.
         assert_eq!(
             value.type_name(),
@@ -243,7 +244,7 @@ fn paper_yaml_lists_every_parameter_once_with_its_type_unit_and_source() {
         } else {
             continue;
         };
-        let spec = Parameters::spec(&name)
+        let spec = Configuration::spec(&name)
             .unwrap_or_else(|| panic!("line `{line}` is not a parameter ({name})"));
         let comment = comment.trim();
         assert!(
@@ -261,13 +262,13 @@ fn paper_yaml_lists_every_parameter_once_with_its_type_unit_and_source() {
         );
         seen += 1;
     }
-    assert_eq!(seen, PARAMETERS.len());
+    assert_eq!(seen, Configuration::params().count());
     assert!(text.contains("blade_sim run --params config/paper.yaml"));
 }
 
 #[test]
 fn to_yaml_reads_back_to_the_same_parameters() {
-    let defaults = Parameters::default();
+    let defaults = Configuration::default();
     let text = defaults.to_yaml("/**");
     assert_eq!(load(&text).unwrap(), defaults, "{text}");
 
@@ -313,8 +314,8 @@ fn sections_for_every_node_and_for_this_node_apply() {
     for key in ["/**", "blade_node", "/blade_node", "/**/blade_node"] {
         let text = format!("{key}:\n  ros__parameters:\n    blade:\n      mass: 0.6\n");
         let p = load(&text).unwrap_or_else(|e| panic!("section `{key}` rejected: {e}"));
-        let mut expected = Parameters::default();
-        expected.blade.mass = 0.6;
+        let mut expected = Configuration::default();
+        expected.physics.blade.mass = 0.6;
         assert_eq!(p, expected, "section `{key}`");
     }
 }
@@ -337,8 +338,8 @@ blade_node:
       mass: 0.7
 ";
     let p = load(text).unwrap();
-    assert_eq!(p.blade.mass, 0.7);
-    assert_eq!(p.blade.damping, 2.0);
+    assert_eq!(p.physics.blade.mass, 0.7);
+    assert_eq!(p.physics.blade.damping, 2.0);
 }
 
 #[test]
@@ -370,22 +371,22 @@ fn dotted_keys_work_like_nested_ones() {
         "blade:\n  mass: 0.6\ncontact:\n  coriolis: false\nexcitation:\n  phase: integrated",
     ))
     .unwrap();
-    let mut expected = Parameters::default();
-    expected.blade.mass = 0.6;
-    expected.contact.coriolis = false;
-    expected.excitation.phase = blade_dynamics::model::PhaseForm::Integrated;
+    let mut expected = Configuration::default();
+    expected.physics.blade.mass = 0.6;
+    expected.physics.contact.coriolis = false;
+    expected.physics.excitation.phase = blade_dynamics::model::PhaseForm::Integrated;
     assert_eq!(dotted, expected);
     assert_eq!(nested, expected);
     // Mixed: a dotted key inside a group.
     let mixed = load(&file("blade:\n  mass: 0.6\ncontact.coriolis: false")).unwrap();
-    assert_eq!(mixed.blade.mass, 0.6);
-    assert!(!mixed.contact.coriolis);
+    assert_eq!(mixed.physics.blade.mass, 0.6);
+    assert!(!mixed.physics.contact.coriolis);
 }
 
 #[test]
 fn an_integer_is_accepted_for_a_double() {
     let p = load(&file("blade:\n  stiffness: 500000")).unwrap();
-    assert_eq!(p.blade.stiffness, 5.0e5);
+    assert_eq!(p.physics.blade.stiffness, 5.0e5);
 }
 
 #[test]
@@ -477,7 +478,7 @@ fn damping_and_friction_must_not_be_negative() {
         let e = values_error(&[(name, Value::Double(-0.5))]);
         assert_invalid(&e, name, "-0.5", "a finite number in [0, 1e");
         // Zero is allowed: no damping, or a frictionless contact.
-        let p = Parameters::default()
+        let p = Configuration::default()
             .with_values([(name, &Value::Double(0.0))])
             .unwrap();
         assert_eq!(p.get(name).unwrap(), Value::Double(0.0));
@@ -505,10 +506,13 @@ fn damper_mass_must_be_below_the_equivalent_mass() {
     ] {
         let values: Vec<(&str, Value)> =
             order.iter().map(|(n, v)| (*n, Value::Double(*v))).collect();
-        let p = Parameters::default()
+        let p = Configuration::default()
             .with_values(values.iter().map(|(n, v)| (*n, v)))
             .unwrap();
-        assert_eq!((p.damper.mass, p.damper.equivalent_mass), (0.07, 0.079));
+        assert_eq!(
+            (p.physics.damper.mass, p.physics.damper.equivalent_mass),
+            (0.07, 0.079)
+        );
     }
 }
 
@@ -537,7 +541,7 @@ fn a_step_too_large_for_the_stiffest_mode_is_rejected_with_the_limit() {
     assert_mentions(&e, &["stiffest mode", "w_max", "rad/s"]);
     let limit = stated_step_limit(&e);
     assert!(
-        limit > Parameters::default().integration.step && limit < 1e-3,
+        limit > Configuration::default().physics.integration.step && limit < 1e-3,
         "{limit}"
     );
     // The stated limit is the real one (to its three printed decimals).
@@ -549,13 +553,13 @@ fn a_step_too_large_for_the_stiffest_mode_is_rejected_with_the_limit() {
         "at most",
     );
     // (With such an odd step the 10 kHz batch rate is no whole number of steps: switch it off.)
-    let p = Parameters::default()
+    let p = Configuration::default()
         .with_values([
             ("integration.step", &Value::Double(limit * 0.99)),
             ("batch.enabled", &Value::Bool(false)),
         ])
         .unwrap();
-    assert_eq!(p.integration.step, limit * 0.99);
+    assert_eq!(p.physics.integration.step, limit * 0.99);
     // A stiffer contact lowers the limit.
     let stiff = values_error(&[
         ("contact.stiffness", Value::Double(1e8)),
@@ -569,13 +573,13 @@ fn disc_speed_must_not_exceed_the_maximum() {
     let e = values_error(&[("disc.speed", Value::Double(4000.0))]);
     assert_invalid(&e, "disc.speed", "4000.0", "at most disc.max_speed = 3000");
     // Raising the maximum in the same update makes it acceptable.
-    let p = Parameters::default()
+    let p = Configuration::default()
         .with_values([
             ("disc.speed", &Value::Double(4000.0)),
             ("disc.max_speed", &Value::Double(5000.0)),
         ])
         .unwrap();
-    assert_eq!(p.disc.speed, 4000.0);
+    assert_eq!(p.physics.disc.speed, 4000.0);
     let e = values_error(&[("disc.max_speed", Value::Double(500.0))]);
     assert_invalid(&e, "disc.speed", "600.0", "disc.max_speed = 500");
 }
@@ -639,9 +643,9 @@ fn an_unknown_name_far_from_every_parameter_has_no_suggestion() {
     }
     assert_mentions(&e, &["xyzzy.plugh", "blade_sim params"]);
     assert!(!e.to_string().contains("did you mean"), "{e}");
-    assert_eq!(Parameters::suggest("qqqqqqqq"), None);
+    assert_eq!(Configuration::suggest("qqqqqqqq"), None);
     assert!(matches!(
-        Parameters::default().get("blade.mas"),
+        Configuration::default().get("blade.mas"),
         Err(ConfigError::UnknownParameter { .. })
     ));
 }
@@ -752,7 +756,7 @@ fn every_error_between_parameters_is_reported() {
 
 #[test]
 fn on_error_nothing_is_applied() {
-    let base = Parameters::default()
+    let base = Configuration::default()
         .with_values([("blade.mass", &Value::Double(0.6))])
         .unwrap();
     let before = base.clone();
@@ -777,7 +781,7 @@ fn on_error_nothing_is_applied() {
     let next = base
         .with_values([("blade.stiffness", &Value::Double(5.0e5))])
         .unwrap();
-    assert_eq!(next.blade.stiffness, 5.0e5);
+    assert_eq!(next.physics.blade.stiffness, 5.0e5);
     assert_eq!(base, before);
 
     // `set` also leaves the parameters unchanged when it rejects a value.
@@ -798,11 +802,11 @@ fn a_value_means_the_same_in_a_file_and_in_dash_p() {
     for (text, expected) in [("0x10", 16), ("0o17", 15), ("12", 12)] {
         let from_file = load(&file(&format!("integration:\n  output_every: {text}")))
             .unwrap_or_else(|e| panic!("{text} in a file: {e}"));
-        let from_p = Parameters::default()
+        let from_p = Configuration::default()
             .with_values([("integration.output_every", &Value::parse_scalar(text))])
             .unwrap_or_else(|e| panic!("-p {text}: {e}"));
         assert_eq!(
-            from_file.integration.output_every, expected,
+            from_file.physics.integration.output_every, expected,
             "{text} in a file"
         );
         assert_eq!(from_p, from_file, "-p integration.output_every:={text}");
@@ -813,7 +817,7 @@ fn a_value_means_the_same_in_a_file_and_in_dash_p() {
             "{text} in a file"
         );
         assert!(
-            Parameters::default()
+            Configuration::default()
                 .with_values([("integration.output_every", &Value::parse_scalar(text))])
                 .is_err(),
             "-p {text}"
@@ -858,9 +862,9 @@ fn scalars_are_typed_as_ros_types_them() {
 
 #[test]
 fn the_parameter_table_is_complete_and_consistent() {
-    assert!(!PARAMETERS.is_empty());
+    assert!(Configuration::params().count() > 0);
     let mut names = BTreeSet::new();
-    for spec in PARAMETERS {
+    for spec in Configuration::params() {
         assert!(names.insert(spec.name), "duplicate parameter {}", spec.name);
         // `group.field`, or a bare top-level name (the node's runtime parameters).
         let (group, field) = spec.name.split_once('.').unwrap_or(("top", spec.name));
@@ -875,16 +879,19 @@ fn the_parameter_table_is_complete_and_consistent() {
         assert_eq!(default.type_name(), spec.type_name, "{}", spec.name);
         spec.check(&default)
             .unwrap_or_else(|e| panic!("default of {} fails its own check: {e}", spec.name));
-        assert_eq!(Parameters::default().get(spec.name).unwrap(), default);
-        assert!(std::ptr::eq(Parameters::spec(spec.name).unwrap(), spec));
+        assert_eq!(Configuration::default().get(spec.name).unwrap(), default);
+        assert!(std::ptr::eq(
+            Configuration::spec(spec.name).unwrap().info(),
+            spec.info()
+        ));
     }
-    Parameters::default()
+    Configuration::default()
         .validate()
         .expect("the defaults are valid");
 }
 
-fn mistuned(seed: i64, blade: i64, scatter: f64) -> Parameters {
-    Parameters::default()
+fn mistuned(seed: i64, blade: i64, scatter: f64) -> Configuration {
+    Configuration::default()
         .with_values([
             ("mistuning.seed", &Value::Integer(seed)),
             ("mistuning.blade", &Value::Integer(blade)),
@@ -898,27 +905,35 @@ fn mistuned(seed: i64, blade: i64, scatter: f64) -> Parameters {
 /// and of about the asked size over many blades.
 #[test]
 fn mistuning_is_fixed_by_seed_and_blade() {
-    let tuned = Parameters::default().model();
-    let m = mistuned(0, 3, 0.0).model();
+    let tuned = Configuration::default().physics.model();
+    let m = mistuned(0, 3, 0.0).physics.model();
     assert_eq!(m, tuned, "scatter 0 is the tuned blade");
     let a = mistuned(7, 3, 0.02);
-    assert_eq!(a.model(), mistuned(7, 3, 0.02).model());
-    assert_ne!(a.model(), mistuned(7, 4, 0.02).model());
-    assert_ne!(a.model(), mistuned(8, 3, 0.02).model());
-    let f = a.mistuning_factors();
-    assert_eq!(a.model().blade.stiffness, 4.0e5 * f.blade_stiffness);
-    assert_eq!(a.model().contact.stiffness, 1.0e6 * f.contact_stiffness);
+    assert_eq!(a.physics.model(), mistuned(7, 3, 0.02).physics.model());
+    assert_ne!(a.physics.model(), mistuned(7, 4, 0.02).physics.model());
+    assert_ne!(a.physics.model(), mistuned(8, 3, 0.02).physics.model());
+    let f = a.physics.mistuning_factors();
+    assert_eq!(a.physics.model().blade.stiffness, 4.0e5 * f.blade_stiffness);
     assert_eq!(
-        a.model().contact.friction_coefficient,
+        a.physics.model().contact.stiffness,
+        1.0e6 * f.contact_stiffness
+    );
+    assert_eq!(
+        a.physics.model().contact.friction_coefficient,
         0.2 * f.friction_coefficient
     );
     // Masses, damping and radii are not scattered.
-    assert_eq!(a.model().blade.mass, tuned.blade.mass);
-    assert_eq!(a.model().damper, tuned.damper);
+    assert_eq!(a.physics.model().blade.mass, tuned.blade.mass);
+    assert_eq!(a.physics.model().damper, tuned.damper);
     // Over 2000 blades: mean 1, standard deviation the scatter (within sampling error), and
     // no factor beyond the 3-sigma clip.
     let k: Vec<f64> = (0..2000)
-        .map(|i| mistuned(11, i, 0.05).mistuning_factors().blade_stiffness)
+        .map(|i| {
+            mistuned(11, i, 0.05)
+                .physics
+                .mistuning_factors()
+                .blade_stiffness
+        })
         .collect();
     let mean = k.iter().sum::<f64>() / k.len() as f64;
     let sd = (k.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (k.len() - 1) as f64).sqrt();
@@ -944,7 +959,7 @@ fn mistuning_out_of_range_is_refused_with_the_limit() {
 fn record_path_stays_inside_the_recording_directory() {
     for ok in ["", "bag", "runs/2026/bag_1", "a b/ü", "x..y/.hidden"] {
         assert!(
-            Parameters::default()
+            Configuration::default()
                 .with_values([("record.path", &Value::String(ok.into()))])
                 .is_ok(),
             "{ok:?}"
@@ -979,13 +994,13 @@ fn record_path_stays_inside_the_recording_directory() {
 #[test]
 fn odd_strings_survive_the_yaml_round_trip() {
     let odd = "bags/a \"b\" 'c' d é:#{x} [y]";
-    let p = Parameters::default()
+    let p = Configuration::default()
         .with_values([("record.path", &Value::String(odd.into()))])
         .unwrap();
-    let back = Parameters::default()
+    let back = Configuration::default()
         .with_yaml(&p.to_yaml("/**"), "round trip", "/blade_node")
         .unwrap();
-    assert_eq!(back.record.path, odd);
+    assert_eq!(back.settings.record.path, odd);
     let e = publishing_error(&[("real_time_factor", Value::Double(1e-20))]);
     assert_invalid(&e, "real_time_factor", "1e-20", "at least 0.001");
     let e = publishing_error(&[("batch.period", Value::Double(100.0))]);
@@ -1121,7 +1136,7 @@ fn a_nul_or_other_control_character_is_refused_with_its_place() {
     assert_mentions(&e, &["line 4, column 19", "U+001B"]);
     // Tabs in a comment, CRLF line ends and non-ASCII text are fine.
     let text = file("blade:\n  mass: 0.5 #\tm₁ in kg").replace('\n', "\r\n");
-    assert_eq!(load(&text).unwrap().blade.mass, 0.5);
+    assert_eq!(load(&text).unwrap().physics.blade.mass, 0.5);
 }
 
 /// Issue 19: a second YAML document was accepted (and ignored). A parameters file is one.
@@ -1141,7 +1156,7 @@ fn a_second_document_is_refused() {
     }
     // One document, with its explicit start and end, is fine.
     let text = format!("---\n{}...\n", file("blade:\n  mass: 0.4"));
-    assert_eq!(load(&text).unwrap().blade.mass, 0.4);
+    assert_eq!(load(&text).unwrap().physics.blade.mass, 0.4);
 }
 
 /// Past the listed errors nothing more is built: a thousand unknown names give twenty
@@ -1152,7 +1167,7 @@ fn errors_past_the_listed_ones_are_counted_not_kept() {
         .map(|i| (format!("blade.mas{i}"), Value::Double(1.0)))
         .chain([("blade.mass".to_string(), Value::Double(-1.0))])
         .collect();
-    let errors = Parameters::default()
+    let errors = Configuration::default()
         .with_values(values.iter().map(|(n, v)| (n.as_str(), v)))
         .unwrap_err();
     assert_eq!((errors.len(), errors.listed().len()), (5001, 20));
@@ -1214,7 +1229,7 @@ fn every_physical_quantity_has_an_upper_bound() {
         ("blade.radius", 10.0),
     ];
     for (name, value) in limits {
-        Parameters::default()
+        Configuration::default()
             .with_values([(name, &Value::Double(value))])
             .unwrap_or_else(|e| panic!("{name} = {value}: {e}"));
     }
@@ -1230,7 +1245,7 @@ fn every_physical_quantity_has_an_upper_bound() {
         "mistuning.scatter",
         "real_time_factor",
     ];
-    for s in PARAMETERS.iter().filter(|s| s.type_name == "double") {
+    for s in Configuration::params().filter(|s| s.type_name == "double") {
         let bounded = matches!(s.rule, blade_dynamics::config::Rule::Within(_, max) | blade_dynamics::config::Rule::PositiveAtMost(max) if max.is_finite());
         assert!(
             bounded || between.contains(&s.name),

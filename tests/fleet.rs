@@ -2,7 +2,7 @@
 //! blade in its own namespace, each mistuned from the seed, all on one disc speed command
 //! topic, against a Cyclone DDS peer. Runs in a private network namespace (see node_wire.rs).
 
-use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::config::{ParameterSet, Parameters, Value};
 use blade_dynamics::integrator::Simulation;
 use serde_json::Value as Json;
 use std::path::Path;
@@ -157,6 +157,9 @@ fn the_fleet_launch_file_describes_the_same_fleet() {
         "real_time_factor",
         "publish_clock",
     ] {
-        assert!(Parameters::spec(name).is_some(), "{name}");
+        assert!(
+            blade_dynamics::settings::Configuration::spec(name).is_some(),
+            "{name}"
+        );
     }
 }

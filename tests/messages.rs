@@ -17,7 +17,7 @@
 //! - `package.xml`, `CMakeLists.txt` and the launch file agree with the messages, the crate and
 //!   each other.
 
-use blade_dynamics::config::PARAMETERS;
+use blade_dynamics::config::ParameterSet;
 use blade_dynamics::model::{ContactKind, PhaseForm};
 use blade_dynamics::node::msg::{
     self, BladeState, BladeStateBatch, Clock, DEFINITION_SEPARATOR, DEFINITIONS, DdsTypeName,
@@ -29,6 +29,7 @@ use blade_dynamics::node::msg::{
     WireTypes, WrenchStamped, concatenated_definition,
 };
 use blade_dynamics::session::EventKind;
+use blade_dynamics::settings::Configuration;
 use blade_dynamics::topics::PUBLISHED;
 use serde::Deserialize;
 use serde_json::{Value as Json, json};
@@ -2222,9 +2223,7 @@ fn launch_file_compiles_and_starts_the_node_with_its_arguments() {
     assert_eq!(nodes[0]["executable"], "blade_node");
     for name in nodes[0]["parameter_names"].as_array().unwrap() {
         let name = name.as_str().expect("a parameter name as a constant");
-        let spec = PARAMETERS
-            .iter()
-            .find(|p| p.name == name)
+        let spec = Configuration::spec(name)
             .unwrap_or_else(|| panic!("launch file sets {name}, not a parameter of the node"));
         assert_eq!(
             (spec.name, spec.type_name),

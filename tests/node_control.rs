@@ -10,8 +10,9 @@
 //! A full disk while recording is not tested: it cannot be made without a size-limited file
 //! system (a loop device or tmpfs mount), which the tests cannot count on having.
 
-use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::config::{ParameterSet, Parameters, Value};
 use blade_dynamics::integrator::Simulation;
+use blade_dynamics::settings::Configuration;
 use serde_json::Value as Json;
 use std::path::Path;
 use std::process::Command;
@@ -534,9 +535,10 @@ fn recording_survives_sigint_sigterm_and_kill_9() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
-    let p = Parameters::default()
+    let p = Configuration::default()
         .with_values([("real_time_factor", &Value::Double(4.0))])
-        .unwrap();
+        .unwrap()
+        .physics;
     let h = p.integration.step;
     // 3 s of wall time at 4x is about 12 s of simulated time; the core goes a little further.
     let core = core_y1(&p, 16.0);

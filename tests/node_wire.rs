@@ -5,7 +5,8 @@
 //! namespace: under `launch_scripts/run_tests.sh` the whole suite already does; a test run any
 //! other way re-runs itself inside `launch_scripts/netns.sh` before touching DDS.
 
-use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::config::{ParameterSet, Value};
+use blade_dynamics::settings::Configuration;
 use serde_json::Value as Json;
 use std::process::Command;
 
@@ -64,9 +65,10 @@ fn received_stream_is_the_core_stream(factor: f64) {
         4.0,
         11,
     );
-    let p = Parameters::default()
+    let p = Configuration::default()
         .with_values([("real_time_factor", &Value::Double(factor))])
-        .unwrap();
+        .unwrap()
+        .physics;
     let states = out["state"].as_array().expect("state samples");
     assert!(
         states.len() as f64 > 50.0 * factor,

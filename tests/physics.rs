@@ -2,7 +2,7 @@
 //! Jenkins loop energy, Den Hartog's Coulomb oscillator, the energy balance of a spin-up, the
 //! order of convergence, and a golden checksum for determinism.
 
-use blade_dynamics::config::{Parameters, Value};
+use blade_dynamics::config::{ParameterSet, Parameters, Value};
 use blade_dynamics::integrator::{Sample, Simulation};
 use blade_dynamics::model::{Jenkins, JenkinsElement};
 use nalgebra::{Complex, Matrix2, Vector2};

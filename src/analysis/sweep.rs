@@ -12,7 +12,7 @@ use super::AnalysisError;
 use super::expression::{ExpressionError, Link};
 use super::record::Columns;
 use super::run::{AnalysisOptions, RunAnalysis, simulate};
-use crate::config::{ConfigError, ConfigErrors, Parameters, Value};
+use crate::config::{ConfigError, ConfigErrors, ParameterSet, Parameters, Value};
 use crate::summary::Range;
 use rayon::prelude::*;
 use thiserror::Error;

@@ -7,11 +7,11 @@
 //! time; the header stamps carry the simulated time itself.
 
 use super::{BagError, BagMetadata, BagWriter, Topic, qos_profile};
-use crate::config::Parameters;
 use crate::integrator::{Sample, Simulation};
 use crate::msg::concatenated_definition;
-use crate::session::{Batcher, Event, EventKind, Sink, SinkError};
-use crate::topics::{self, LATCHED_DEPTH, Output, PUBLISHED, StreamRates, VOLATILE_DEPTH};
+use crate::session::{Event, EventKind, Sink, SinkError};
+use crate::settings::Configuration;
+use crate::topics::{self, LATCHED_DEPTH, Output, PUBLISHED, Streams, VOLATILE_DEPTH};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
@@ -162,43 +162,42 @@ pub struct Recorded {
     pub ended: Option<BagError>,
 }
 
-/// A session recorded as the node records a run from t = 0, with the node's stream rates
-/// ([`StreamRates`]): the START event with the parameters, the initial state, then every
-/// state at `publish_rate` (with `/clock`) and the batches at `batch.sample_rate` (every step
-/// with `record.every_step`). There are no `stats`: pacing against a wall clock is the node's.
+/// A session recorded as the node records a run from t = 0, with the node's streams
+/// ([`Streams`], publishing nothing): the START event with the parameters, the initial state,
+/// then every state at `publish_rate` (with `/clock`) and the batches at `batch.sample_rate`
+/// (every step with `record.every_step`). There are no `stats`: pacing against a wall clock is the node's.
 /// A [`Sink`]: the first sample it takes is the run's first.
 pub struct Recording {
     /// `None` once finished or abandoned.
     out: Option<OutputWriter>,
-    publish_every: u64,
-    batcher: Batcher,
+    /// Publishing nothing, recording from the start.
+    streams: Streams,
     /// The START event, written with the first sample.
-    start: Option<Box<Event>>,
+    start: Option<Box<Event<Configuration>>>,
     ended: Option<BagError>,
     recorded: Option<Recorded>,
     dir: PathBuf,
 }
 
 impl Recording {
-    /// Creates bag `dir` (which must not exist) for a run of `p` starting at `sim`'s state,
+    /// Creates bag `dir` (which must not exist) for a run of `c` starting at `sim`'s state,
     /// with the topic names of a node in the root namespace; `record.max_size` bounds it.
-    pub fn create(dir: &Path, p: &Parameters, sim: &Simulation) -> Result<Self, BagError> {
-        let limit = super::ByteLimit::max_size(p.record.max_size);
+    pub fn create(dir: &Path, c: &Configuration, sim: &Simulation) -> Result<Self, BagError> {
+        let record = &c.settings.record;
+        let limit = super::ByteLimit::max_size(record.max_size);
         let writer = BagWriter::create(dir, node_topics(root_namespace))?.with_size_limit(limit);
-        let rates = StreamRates::of(p);
-        let h = p.integration.step;
         // Nothing is published offline: the recording's batches are its own.
-        let batcher = rates.recording_batcher(p.record.every_step, h, sim);
+        let mut streams = Streams::new(c, false, sim);
+        streams.start_recording(record.every_step, sim);
         Ok(Self {
             out: Some(OutputWriter::new(writer)),
-            publish_every: rates.publish_every,
-            batcher,
+            streams,
             start: Some(Box::new(Event {
                 sequence: 0,
                 kind: EventKind::Start,
                 step: sim.steps(),
                 time: sim.time(),
-                parameters: Some(Box::new(p.clone())),
+                parameters: Some(Box::new(c.clone())),
                 disc_speed: None,
             })),
             ended: None,
@@ -207,7 +206,7 @@ impl Recording {
         })
     }
 
-    fn write(&mut self, step: u64, s: &Sample) -> Result<(), BagError> {
+    fn write(&mut self, s: &Sample) -> Result<(), BagError> {
         let Some(out) = self.out.as_mut() else {
             return Ok(());
         };
@@ -219,10 +218,11 @@ impl Recording {
                 clock: true,
             });
         }
-        if let Some(b) = self.batcher.push(s) {
+        let made = self.streams.push(s);
+        if let Some(b) = made.recorded {
             out.write(&Output::Batch(b))?;
         }
-        if step.is_multiple_of(self.publish_every) {
+        if made.state {
             out.write(&Output::State {
                 sample: *s,
                 clock: true,
@@ -236,8 +236,8 @@ impl Recording {
         let Some(mut out) = self.out.take() else {
             return Ok(());
         };
-        let partial = self.batcher.take();
-        if self.ended.is_none() && !partial.samples.is_empty() {
+        let partial = self.streams.stop_recording();
+        if let Some(partial) = partial.filter(|_| self.ended.is_none()) {
             match out.write(&Output::Batch(partial)) {
                 Ok(()) => {}
                 Err(e @ BagError::SizeLimit { .. }) => self.ended = Some(e),
@@ -292,11 +292,11 @@ impl Drop for Recording {
 }
 
 impl Sink for Recording {
-    fn sample(&mut self, step: u64, sample: &Sample) -> Result<(), SinkError> {
+    fn sample(&mut self, _step: u64, sample: &Sample) -> Result<(), SinkError> {
         if self.ended.is_some() {
             return Ok(());
         }
-        match self.write(step, sample) {
+        match self.write(sample) {
             Ok(()) => Ok(()),
             // The bag is whole up to the last message that fitted; the run goes on.
             Err(e @ BagError::SizeLimit { .. }) => {

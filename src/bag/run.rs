@@ -10,11 +10,12 @@
 
 use super::{BagError, BagReader, ReadReport};
 use crate::analysis::Record;
-use crate::config::Parameters;
+use crate::config::{ConfigErrors, ParameterSet, Parameters};
 use crate::integrator::Simulation;
 use crate::model::ContactKind;
 use crate::msg::{BladeState, BladeStateBatch, RosMessage, SimulationEvent, from_cdr};
 use crate::session::{BLADE_COLUMNS, ColumnValue, EventKind, Session, apply_physics};
+use crate::settings::Configuration;
 use std::path::Path;
 
 /// A run read from a bag.
@@ -184,24 +185,7 @@ pub fn read_run(
     topic: Option<&str>,
     given: Option<Parameters>,
 ) -> Result<BagRun, BagError> {
-    let reader = BagReader::open(path)?;
-    let batch_type = BladeStateBatch::ros_type();
-    let state_type = BladeState::ros_type();
-    let event_type = SimulationEvent::ros_type();
-    let mut raw: Vec<Raw> = Vec::new();
-    let read = read_guarded(&reader, |m| {
-        if m.type_name == batch_type || m.type_name == state_type || m.type_name == event_type {
-            raw.push((
-                m.log_time,
-                raw.len(),
-                m.topic.to_string(),
-                m.type_name.to_string(),
-                m.data.to_vec(),
-            ));
-        }
-    })?;
-    // Log-time order (stable): a `ros2 bag record` bag may hold channels in any order.
-    raw.sort_by_key(|r| (r.0, r.1));
+    let (raw, read) = read_messages(path)?;
     let mut report = BagRunReport {
         read,
         ..Default::default()
@@ -215,87 +199,24 @@ pub fn read_run(
 
     let (sample_topic, sample_type) = find_sample_topic(path, &raw, topic)?;
     let event_topic = find_event_topic(&raw, &sample_topic);
-
-    // Walk in log order; a START or RESET event, or time running back, starts a new run.
-    let mut samples = Samples::default();
-    let mut events: Vec<SimulationEvent> = Vec::new();
-    let mut interval: Option<f64> = None;
-    let mut messages = 0usize;
-    let mut next_time = f64::NEG_INFINITY;
-    let mut run_start: Option<f64> = None;
-    let mut seen_events: std::collections::HashSet<u64> = std::collections::HashSet::new();
-    for (_, _, t, ty, data) in &raw {
-        if Some(t) == event_topic.as_ref() && *ty == event_type {
-            let e: SimulationEvent = from_cdr(data).map_err(|m| format_err(path, m))?;
-            // A latched topic is delivered again to late joiners: each event once.
-            if !seen_events.insert(e.sequence) {
-                continue;
-            }
-            if matches!(
-                EventKind::from_u8(e.kind),
-                Some(EventKind::Start | EventKind::Reset)
-            ) {
-                samples.clear();
-                events.clear();
-                messages = 0;
-                interval = None;
-                next_time = f64::NEG_INFINITY;
-                run_start = Some(e.header.stamp.seconds());
-            }
-            events.push(e);
-            continue;
-        }
-        if *t != sample_topic {
-            continue;
-        }
-        let last_time = samples.last_time();
-        let (batch, start, period) = decode_samples(path, ty, data, &sample_topic, last_time)?;
-        if batch.is_empty() {
-            continue;
-        }
-        let tol = 1e-7;
-        if start < next_time - tol {
-            if start < samples.first_time().unwrap_or(f64::INFINITY) - tol {
-                // Time ran back with no reset event seen: a new run.
-                samples.clear();
-                events.clear();
-                messages = 0;
-                interval = None;
-            } else {
-                // Already have it (delivered twice).
-                continue;
-            }
-        }
-        if let (Some(dt), Some(last)) = (interval, samples.last_time())
-            && period.is_finite()
-            && (start - last - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9
-        {
-            return Err(format_err(
+    let walked = last_run(path, &raw, &sample_topic, event_topic.as_deref())?;
+    let (samples, events) = (walked.samples, walked.events);
+    let interval = walked
+        .interval
+        .filter(|_| samples.len() >= 2)
+        .ok_or_else(|| {
+            format_err(
                 path,
                 format!(
-                    "{sample_topic}: samples missing between t = {last} s and {start} s (every {dt} s expected); the recording is not complete"
+                    "{sample_topic}: fewer than two samples in the bag's last run{}: nothing to analyse",
+                    walked
+                        .start
+                        .map(|t| format!(" (after the START or RESET event at t = {t} s)"))
+                        .unwrap_or_default()
                 ),
-            ));
-        }
-        if interval.is_none() && period.is_finite() && period > 0.0 {
-            interval = Some(period);
-        }
-        next_time = batch.last_time().unwrap_or(start) + period.max(0.0);
-        samples.append(batch);
-        messages += 1;
-    }
-    let interval = interval.filter(|_| samples.len() >= 2).ok_or_else(|| {
-        format_err(
-            path,
-            format!(
-                "{sample_topic}: fewer than two samples in the bag's last run{}: nothing to analyse",
-                run_start
-                    .map(|t| format!(" (after the START or RESET event at t = {t} s)"))
-                    .unwrap_or_default()
-            ),
-        )
-    })?;
-    if *sample_type == state_type {
+            )
+        })?;
+    if sample_type == BladeState::ros_type() {
         report.warnings.push(format!(
             "samples from {sample_topic} (BladeState at publish_rate, every {interval} s); record state_batch for every sample at batch.sample_rate"
         ));
@@ -303,31 +224,10 @@ pub fn read_run(
     report.topic = sample_topic.clone();
     report.type_name = sample_type.clone();
     report.samples = samples.len();
-    report.messages = messages;
+    report.messages = walked.messages;
     report.events = events.len();
 
-    // Parameters: given, else from the run's first event.
-    let first_event = events.first().filter(|e| {
-        matches!(
-            EventKind::from_u8(e.kind),
-            Some(EventKind::Start | EventKind::Reset)
-        ) && e.step == 0
-    });
-    let parameters = match (given, first_event) {
-        (Some(p), _) => p,
-        (None, Some(e)) => Parameters::default()
-            .with_yaml(&e.parameters, "the bag's START event", "/blade_node")
-            .map_err(|err| format_err(path, format!("parameters of the START event: {err}")))?,
-        (None, None) => {
-            return Err(format_err(
-                path,
-                format!(
-                    "no START or RESET event on {} before the samples: the run's parameters are unknown; record the node's `events` topic from the start, or give them with --params FILE",
-                    event_topic.as_deref().unwrap_or("events")
-                ),
-            ));
-        }
-    };
+    let (parameters, from_start) = run_parameters(path, given, &events, event_topic.as_deref())?;
 
     // Replay the run from its events.
     let run = LastRun {
@@ -340,7 +240,7 @@ pub fn read_run(
         v2,
         undamped_y1,
         undamped_v1,
-    } = replay(path, &parameters, first_event.is_some(), &run, &mut report)?;
+    } = replay(path, &parameters, from_start, &run, &mut report)?;
     let start_time = samples.time[0];
     let mut record = samples.record;
     record.start_time = start_time;
@@ -359,6 +259,155 @@ pub fn read_run(
         parameters,
         report,
     })
+}
+
+/// The bag's messages of our sample and event types, in log-time order (stable: a
+/// `ros2 bag record` bag may hold channels in any order), and what reading found.
+fn read_messages(path: &Path) -> Result<(Vec<Raw>, ReadReport), BagError> {
+    let reader = BagReader::open(path)?;
+    let types = [
+        BladeStateBatch::ros_type(),
+        BladeState::ros_type(),
+        SimulationEvent::ros_type(),
+    ];
+    let mut raw: Vec<Raw> = Vec::new();
+    let read = read_guarded(&reader, |m| {
+        if types.iter().any(|t| *t == m.type_name) {
+            raw.push((
+                m.log_time,
+                raw.len(),
+                m.topic.to_string(),
+                m.type_name.to_string(),
+                m.data.to_vec(),
+            ));
+        }
+    })?;
+    raw.sort_by_key(|r| (r.0, r.1));
+    Ok((raw, read))
+}
+
+/// The bag's last run: its samples on `sample_topic` and its events on `event_topic`.
+struct Walked {
+    samples: Samples,
+    events: Vec<SimulationEvent>,
+    /// The sample interval the messages state (s).
+    interval: Option<f64>,
+    /// Sample messages taken.
+    messages: usize,
+    /// Time of the START or RESET event that began it (s).
+    start: Option<f64>,
+}
+
+/// Walks `raw` in log order: a START or RESET event, or time running back, starts a new run;
+/// samples delivered twice are taken once, and a gap in them is an error.
+fn last_run(
+    path: &Path,
+    raw: &[Raw],
+    sample_topic: &str,
+    event_topic: Option<&str>,
+) -> Result<Walked, BagError> {
+    let event_type = SimulationEvent::ros_type();
+    let mut w = Walked {
+        samples: Samples::default(),
+        events: Vec::new(),
+        interval: None,
+        messages: 0,
+        start: None,
+    };
+    let mut next_time = f64::NEG_INFINITY;
+    let mut seen_events: std::collections::HashSet<u64> = std::collections::HashSet::new();
+    for (_, _, t, ty, data) in raw {
+        if Some(t.as_str()) == event_topic && *ty == event_type {
+            let e: SimulationEvent = from_cdr(data).map_err(|m| format_err(path, m))?;
+            // A latched topic is delivered again to late joiners: each event once.
+            if !seen_events.insert(e.sequence) {
+                continue;
+            }
+            if matches!(
+                EventKind::from_u8(e.kind),
+                Some(EventKind::Start | EventKind::Reset)
+            ) {
+                w.samples.clear();
+                w.events.clear();
+                w.messages = 0;
+                w.interval = None;
+                next_time = f64::NEG_INFINITY;
+                w.start = Some(e.header.stamp.seconds());
+            }
+            w.events.push(e);
+            continue;
+        }
+        if t != sample_topic {
+            continue;
+        }
+        let last_time = w.samples.last_time();
+        let (batch, start, period) = decode_samples(path, ty, data, sample_topic, last_time)?;
+        if batch.is_empty() {
+            continue;
+        }
+        let tol = 1e-7;
+        if start < next_time - tol {
+            if start < w.samples.first_time().unwrap_or(f64::INFINITY) - tol {
+                // Time ran back with no reset event seen: a new run.
+                w.samples.clear();
+                w.events.clear();
+                w.messages = 0;
+                w.interval = None;
+            } else {
+                // Already have it (delivered twice).
+                continue;
+            }
+        }
+        if let (Some(dt), Some(last)) = (w.interval, w.samples.last_time())
+            && period.is_finite()
+            && (start - last - dt).abs() > 1e-6 * dt.max(1e-9) + 1e-9
+        {
+            return Err(format_err(
+                path,
+                format!(
+                    "{sample_topic}: samples missing between t = {last} s and {start} s (every {dt} s expected); the recording is not complete"
+                ),
+            ));
+        }
+        if w.interval.is_none() && period.is_finite() && period > 0.0 {
+            w.interval = Some(period);
+        }
+        next_time = batch.last_time().unwrap_or(start) + period.max(0.0);
+        w.samples.append(batch);
+        w.messages += 1;
+    }
+    Ok(w)
+}
+
+/// The run's parameters: `given`, else those of its first event (a START or RESET at step 0);
+/// and whether it has that event (a replay needs it).
+fn run_parameters(
+    path: &Path,
+    given: Option<Parameters>,
+    events: &[SimulationEvent],
+    event_topic: Option<&str>,
+) -> Result<(Parameters, bool), BagError> {
+    let first_event = events.first().filter(|e| {
+        matches!(
+            EventKind::from_u8(e.kind),
+            Some(EventKind::Start | EventKind::Reset)
+        ) && e.step == 0
+    });
+    let parameters = match (given, first_event) {
+        (Some(p), _) => p,
+        (None, Some(e)) => event_parameters(&e.parameters, "the bag's START event")
+            .map_err(|err| format_err(path, format!("parameters of the START event: {err}")))?,
+        (None, None) => {
+            return Err(format_err(
+                path,
+                format!(
+                    "no START or RESET event on {} before the samples: the run's parameters are unknown; record the node's `events` topic from the start, or give them with --params FILE",
+                    event_topic.unwrap_or("events")
+                ),
+            ));
+        }
+    };
+    Ok((parameters, first_event.is_some()))
 }
 
 /// The damper velocity and the undamped baseline (y1', ẏ1') at each sample, from a replay of
@@ -602,6 +651,14 @@ fn decode_samples(
     Ok((batch, start, period))
 }
 
+/// The simulation's parameters from an event's parameters file, which holds every parameter
+/// of the node that recorded it (its settings too).
+fn event_parameters(yaml: &str, source: &str) -> Result<Parameters, ConfigErrors> {
+    Configuration::default()
+        .with_yaml(yaml, source, "/blade_node")
+        .map(|c| c.physics)
+}
+
 /// Applies one recorded event to a replay, as the node's simulation thread applied it.
 fn apply_event(
     sim: &mut Simulation,
@@ -613,8 +670,7 @@ fn apply_event(
     match kind {
         EventKind::DiscSpeed => sim.command_disc_speed(e.target_speed, e.ramp_time),
         EventKind::Excitation | EventKind::Parameters => {
-            let next = Parameters::default()
-                .with_yaml(&e.parameters, "a bag event", "/blade_node")
+            let next = event_parameters(&e.parameters, "a bag event")
                 .map_err(|err| format!("parameters of the event at step {}: {err}", e.step))?;
             apply_physics(sim, current, &next);
             *current = next;

@@ -1,8 +1,10 @@
-//! Parameters: one typed structure with nested groups whose dotted names (`blade.mass`, ...)
-//! are the ROS 2 parameter names and the YAML keys. Names, defaults, units, allowed ranges and
-//! descriptions all come from the single table in this file.
+//! Parameters: typed structures with nested groups whose dotted names (`blade.mass`, ...) are
+//! the ROS 2 parameter names and the YAML keys. Names, defaults, units, allowed ranges and
+//! descriptions come from one table per set (`define_parameters!`): the simulation's
+//! [`Parameters`] here, the shells' settings in `settings`. Lookup, setting, validation and
+//! the parameters file are written once, for any set ([`ParameterSet`]).
 //!
-//! Data flow: YAML file / `name:=value` overrides -> [`Parameters`] -> [`Parameters::validate`]
+//! Data flow: YAML file / `name:=value` overrides -> [`Parameters`] -> [`ParameterSet::validate`]
 //! -> [`Parameters::model`], [`Parameters::drive`], [`Parameters::integration`] for the core.
 
 mod error;
@@ -11,8 +13,10 @@ mod value;
 pub mod yaml;
 
 pub use error::{ConfigError, ConfigErrors, MAX_LISTED_ERRORS};
-pub use spec::{MAX_BAG_COMPONENT, MAX_BAG_PATH, ParamSpec, Rule, bag_path_problem};
-pub use value::{DiscProfile, ParamType, SHOWN_CHARS, Value, cut, shown, shown_name, shown_number};
+pub use spec::{Param, ParamInfo, ParamSpec, Rule, TextRule};
+pub use value::{
+    DiscProfile, Mismatch, ParamType, SHOWN_CHARS, Value, cut, shown, shown_name, shown_number,
+};
 pub use yaml::MAX_PARAMETERS_FILE_BYTES;
 
 use crate::integrator::IntegrationSettings;
@@ -22,16 +26,24 @@ use crate::model::{BladeDamper, DiscMotion, Drive, Excitation, Jenkins, Oscillat
 /// and amplitude errors grow as `(h ω)^4`, so the step must resolve the stiffest mode well.
 pub const MAX_STEP_TIMES_STIFFEST_FREQUENCY: f64 = 0.5;
 
+/// Defines a parameter set: a struct per group (fields with their docs, units and defaults),
+/// the set's struct `$root` holding the groups, and its table `$table` (name, description,
+/// unit, type, rule, whether live, accessors). Used here for the physics ([`Parameters`]) and
+/// by the shells for their settings (`settings::Settings`).
 macro_rules! define_parameters {
-    ($(
-        $(#[doc = $gdoc:literal])*
-        $group:ident ($prefix:literal) : $gty:ident {
-            $(
-                $(#[doc = $doc:literal])+
-                $field:ident : $fty:ty = $default:expr, unit $unit:literal, $rule:expr, live $live:expr;
-            )+
-        }
-    )+) => {
+    (
+        $(#[doc = $rdoc:literal])*
+        $root:ident, $table:ident;
+        $(
+            $(#[doc = $gdoc:literal])*
+            $group:ident ($prefix:literal) : $gty:ident {
+                $(
+                    $(#[doc = $doc:literal])+
+                    $field:ident : $fty:ty = $default:expr, unit $unit:literal, $rule:expr, live $live:expr;
+                )+
+            }
+        )+
+    ) => {
         $(
             $(#[doc = $gdoc])*
             #[derive(Debug, Clone, PartialEq)]
@@ -50,28 +62,30 @@ macro_rules! define_parameters {
             }
         )+
 
-        /// All parameters, grouped as in the YAML file and the ROS 2 parameter names.
+        $(#[doc = $rdoc])*
         #[derive(Debug, Clone, PartialEq, Default)]
-        pub struct Parameters {
+        pub struct $root {
             $(
                 $(#[doc = $gdoc])*
                 pub $group: $gty,
             )+
         }
 
-        /// The table of every parameter: name, unit, description, rule, accessors.
-        pub static PARAMETERS: &[ParamSpec] = &[
+        #[doc = concat!("The table of every parameter of [`", stringify!($root), "`]: name, unit, description, rule, accessors.")]
+        pub static $table: &[$crate::config::ParamSpec<$root>] = &[
             $($(
-                ParamSpec {
-                    name: concat!($prefix, stringify!($field)),
-                    description: concat!($($doc),+),
-                    unit: $unit,
-                    type_name: <$fty as ParamType>::TYPE_NAME,
-                    rule: $rule,
-                    live: $live,
-                    get: |p: &Parameters| ParamType::to_value(&p.$group.$field),
-                    set: |p: &mut Parameters, v: &Value| {
-                        p.$group.$field = <$fty as ParamType>::from_value(v)?;
+                $crate::config::ParamSpec {
+                    info: $crate::config::ParamInfo {
+                        name: concat!($prefix, stringify!($field)),
+                        description: concat!($($doc),+),
+                        unit: $unit,
+                        type_name: <$fty as $crate::config::ParamType>::TYPE_NAME,
+                        rule: $rule,
+                        live: $live,
+                    },
+                    get: |p: &$root| $crate::config::ParamType::to_value(&p.$group.$field),
+                    set: |p: &mut $root, v: &$crate::config::Value| {
+                        p.$group.$field = <$fty as $crate::config::ParamType>::from_value(v)?;
                         Ok(())
                     },
                 },
@@ -79,28 +93,15 @@ macro_rules! define_parameters {
         ];
     };
 }
+pub(crate) use define_parameters;
 
 define_parameters! {
-    /// How the ROS 2 node runs the simulation (top-level names, as ROS users expect them).
-    node(""): NodeParams {
-        /// Pacing: simulated seconds per wall second (1 real time, 0.1 slow motion, 10 faster, 0 as fast as possible).
-        real_time_factor: f64 = 1.0, unit "-", Rule::NonNegative, live true;
-        /// Rate of `state`, `joint_states` and `contact_wrench`, in simulated time.
-        publish_rate: f64 = 100.0, unit "Hz", Rule::PositiveAtMost(MAX_RATE), live true;
-        /// Publish `/clock` (rosgraph_msgs/Clock) with the simulated time.
-        publish_clock: bool = true, unit "-", Rule::Any, live true;
-        /// Rate of the `stats` topic, in wall time.
-        stats_rate: f64 = 1.0, unit "Hz", Rule::PositiveAtMost(MAX_STATS_RATE), live true;
-    }
-    /// Lossless streaming: every sample at `batch.sample_rate`, grouped per batch period (`state_batch`).
-    batch("batch."): BatchParams {
-        /// Publish `state_batch`.
-        enabled: bool = true, unit "-", Rule::Any, live false;
-        /// Sample rate of `state_batch`, in simulated time; the sample interval is rounded to a whole number of steps (each message states its exact sample_period).
-        sample_rate: f64 = 10000.0, unit "Hz", Rule::PositiveAtMost(MAX_RATE), live false;
-        /// Simulated time covered by one `state_batch` message.
-        period: f64 = 0.01, unit "s", Rule::Positive, live false;
-    }
+    /// The simulation's parameters: the physics (blade, damper, contact, disc, excitation), the
+    /// integrator, the run and the mistuning, grouped as in the YAML file and the ROS 2
+    /// parameter names. The shells' settings (the node's pacing and rates, batching, recording,
+    /// access control) are `settings::Settings`; a parameters file holds both
+    /// (`settings::Configuration`).
+    Parameters, PARAMETERS;
     /// The blade's first bending mode in y (paper Section 2, Table 1).
     blade("blade."): BladeParams {
         /// Equivalent blade mass m1 (Table 1).
@@ -174,24 +175,6 @@ define_parameters! {
         /// Also integrate the undamped blade (the baseline of the reduction rates).
         baseline: bool = true, unit "-", Rule::Any, live false;
     }
-    /// Recording to a rosbag2 directory in MCAP storage, in-process and lossless (the node's topics, `/clock` and `events`).
-    record("record."): RecordParams {
-        /// Record while true; each change to true starts a new bag at `record.path`.
-        enabled: bool = false, unit "-", Rule::Any, live true;
-        /// Bag directory of the next recording, relative to the node's recording directory (`--record-dir`, default the working directory); it must not exist yet. Empty: `<node>_YYYY_MM_DD-HH_MM_SS`, as rosbag2 names its bags.
-        path: String = String::new(), unit "-", Rule::BagPath, live true;
-        /// Record every integration step on `state_batch` instead of every sample at `batch.sample_rate` (taken at the start of a recording).
-        every_step: bool = false, unit "-", Rule::Any, live true;
-        /// Largest size of a recording's messages (bytes; 0: no limit); when the next message would pass it the recording ends cleanly with a reason, as rosbag2 ends a bag at --max-bag-size. Fixed at start.
-        max_size: i64 = 4_294_967_296, unit "B", Rule::IntegerAtLeast(0), live false;
-        /// Largest size of all the recordings of this node together, since it started (bytes of their files on disk; 0: no limit): a recording is given at most what is left (it ends cleanly there, as at `record.max_size`), and one asked for when nothing is left is refused with the reason. A bound on what anyone who may start recordings can make the node write. Fixed at start.
-        max_total_size: i64 = 17_179_869_184, unit "B", Rule::IntegerAtLeast(0), live false;
-    }
-    /// Who may steer the node.
-    control("control."): ControlParams {
-        /// Publish only: no command topics and no control services (pause, reset, step, recording, simulation state), and every parameter set refused; for a node that others on the domain must not steer. Fixed at start.
-        read_only: bool = false, unit "-", Rule::Any, live false;
-    }
     /// Mistuning of a blade on a bladed disc: its properties scattered from a seed, so that every blade of a fleet differs and every run of one blade is the same.
     mistuning("mistuning."): MistuningParams {
         /// Relative standard deviation of blade stiffness k1, contact stiffness kd and friction coefficient mu (0: the tuned blade); each factor is 1 + scatter z, z standard normal clipped to [-3, 3].
@@ -202,12 +185,6 @@ define_parameters! {
         blade: i64 = 0, unit "-", Rule::IntegerAtLeast(0), live false;
     }
 }
-
-/// Smallest `real_time_factor` but 0 (slower would wait hours per publication).
-pub const MIN_REAL_TIME_FACTOR: f64 = 1e-3;
-
-/// Most integration steps in one `batch.period` (a batch's samples are held in memory).
-pub const MAX_SAMPLES_PER_BATCH: f64 = 1e6;
 
 /// Largest `disc.max_speed` (rad/s): about 950 000 rpm, beyond any turbomachine.
 pub const MAX_DISC_SPEED: f64 = 1e5;
@@ -245,15 +222,6 @@ pub const MAX_FRICTION_COEFFICIENT: f64 = 1e6;
 /// little over a day; the paper's spin-up takes 3 s.
 pub const MAX_RAMP_TIME: f64 = 1e5;
 
-/// Highest rate of the sampled topics (`publish_rate`, `batch.sample_rate`; Hz): one sample a
-/// step at the smallest step, 1 / [`MIN_STEP`]; the node also holds them to 1 /
-/// `integration.step`.
-pub const MAX_RATE: f64 = 1e9;
-
-/// Highest `stats_rate` (Hz, wall time): a thousand reports a second is more than any monitor
-/// reads.
-pub const MAX_STATS_RATE: f64 = 1e3;
-
 /// Smallest `integration.step` (s): 20 000 times finer than the default, which converged.
 pub const MIN_STEP: f64 = 1e-9;
 
@@ -276,25 +244,43 @@ pub const MAX_STEPS: f64 = 1e11;
 /// above 0.7.
 pub const MAX_MISTUNING_SCATTER: f64 = 0.1;
 
-impl Parameters {
-    /// The table entry for dotted name `name`.
-    pub fn spec(name: &str) -> Option<&'static ParamSpec> {
-        PARAMETERS.iter().find(|s| s.name == name)
+/// A set of parameters with a table: the physics ([`Parameters`]), or the physics with the
+/// shells' settings (`settings::Configuration`). Lookup, typed setting, validation and the
+/// parameters file are written once here.
+pub trait ParameterSet: Clone + Default + PartialEq + 'static {
+    /// One parameter of the set.
+    type Param: Param<Self>;
+
+    /// Every parameter, in the order of the parameters files and the docs' table.
+    fn params() -> impl Iterator<Item = Self::Param>;
+
+    /// Pushes a reason for each rule between parameters that `self` breaks (called once every
+    /// parameter satisfies its own rule).
+    fn check_between(&self, errors: &mut ConfigErrors);
+
+    /// The rules between parameters that [`ParameterSet::check_between`] (and the node's
+    /// publishing rules) apply to `name`, in words (empty if none): what ROS 2 calls a
+    /// parameter's `additional_constraints`.
+    fn constraints(name: &str) -> String;
+
+    /// The parameter named `name`.
+    fn spec(name: &str) -> Option<Self::Param> {
+        Self::params().find(|s| s.info().name == name)
     }
 
     /// The closest parameter name to `name`, if it is close enough to be a likely typo.
-    pub fn suggest(name: &str) -> Option<String> {
+    fn suggest(name: &str) -> Option<String> {
         // No parameter name is half this long: a longer one is like none of them.
         if name.len() > 128 {
             return None;
         }
-        PARAMETERS
-            .iter()
+        Self::params()
             .map(|s| {
-                let last = s.name.rsplit('.').next().unwrap_or(s.name);
+                let n = s.info().name;
+                let last = n.rsplit('.').next().unwrap_or(n);
                 let score =
-                    strsim::jaro_winkler(name, s.name).max(strsim::jaro_winkler(name, last) - 0.05);
-                (score, s.name)
+                    strsim::jaro_winkler(name, n).max(strsim::jaro_winkler(name, last) - 0.05);
+                (score, n)
             })
             .max_by(|a, b| a.0.total_cmp(&b.0))
             .filter(|(score, _)| *score > 0.8)
@@ -302,32 +288,35 @@ impl Parameters {
     }
 
     /// Value of parameter `name`.
-    pub fn get(&self, name: &str) -> Result<Value, ConfigError> {
-        let spec = Self::spec(name).ok_or_else(|| unknown(name))?;
-        Ok((spec.get)(self))
+    fn get(&self, name: &str) -> Result<Value, ConfigError> {
+        let spec = Self::spec(name).ok_or_else(|| unknown::<Self>(name))?;
+        Ok(spec.value_in(self))
     }
 
     /// Sets parameter `name`, checking type and the parameter's own rule (but not the rules
-    /// between parameters: see [`Parameters::validate`]).
-    pub fn set(&mut self, name: &str, value: &Value) -> Result<(), ConfigError> {
-        let spec = Self::spec(name).ok_or_else(|| unknown(name))?;
+    /// between parameters: see [`ParameterSet::validate`]).
+    fn set(&mut self, name: &str, value: &Value) -> Result<(), ConfigError> {
+        let spec = Self::spec(name).ok_or_else(|| unknown::<Self>(name))?;
         spec.check(value)?;
-        (spec.set)(self, value).map_err(|m| m.into_error(name, value, spec.type_name))
+        spec.write(self, value)
+            .map_err(|m| m.into_error(name, value, spec.info().type_name))
     }
 
     /// Sets several parameters at once and validates the result as a whole; on any error
     /// `self` is left unchanged and every error is reported.
-    pub fn with_values<'a>(
+    fn with_values<'a>(
         &self,
         values: impl IntoIterator<Item = (&'a str, &'a Value)>,
-    ) -> Result<Parameters, ConfigErrors> {
+    ) -> Result<Self, ConfigErrors> {
         let mut next = self.clone();
         let mut errors = ConfigErrors::new();
         for (name, value) in values {
             if errors.is_full() {
                 // Past the listed errors only the count is kept: no message or suggestion is
                 // built.
-                if !next.set_quietly(name, value) {
+                let quiet = Self::spec(name)
+                    .is_some_and(|s| s.check(value).is_ok() && s.write(&mut next, value).is_ok());
+                if !quiet {
                     errors.count();
                 }
             } else if let Err(e) = next.set(name, value) {
@@ -339,25 +328,46 @@ impl Parameters {
         Ok(next)
     }
 
-    /// [`Parameters::set`] saying only whether it worked (no suggestion for an unknown name).
-    fn set_quietly(&mut self, name: &str, value: &Value) -> bool {
-        Self::spec(name)
-            .is_some_and(|spec| spec.check(value).is_ok() && (spec.set)(self, value).is_ok())
-    }
-
-    /// Checks every parameter's rule and the rules between parameters of a run (the rules of
-    /// publishing are [`Parameters::validate_publishing`]'s).
-    pub fn validate(&self) -> Result<(), ConfigErrors> {
+    /// Checks every parameter's rule, then the rules between parameters.
+    fn validate(&self) -> Result<(), ConfigErrors> {
         let mut errors = ConfigErrors::new();
-        for e in PARAMETERS
-            .iter()
-            .filter_map(|s| s.check(&(s.get)(self)).err())
-        {
+        for e in Self::params().filter_map(|s| s.check(&s.value_in(self)).err()) {
             errors.push(e);
         }
         if !errors.is_empty() {
             return Err(errors);
         }
+        self.check_between(&mut errors);
+        errors.into_result()
+    }
+
+    /// Applies a parameters file (text) for node `fqn` on top of `self`, validating the result.
+    /// Every error in the file is reported; on error nothing is applied.
+    fn with_yaml(&self, text: &str, source_name: &str, fqn: &str) -> Result<Self, ConfigErrors> {
+        let pairs = yaml::parse(text, source_name, fqn)?;
+        self.with_values(pairs.iter().map(|(n, v)| (n.as_str(), v)))
+    }
+
+    /// This set as a ROS 2 parameters file for section `key` (e.g. `/**`).
+    fn to_yaml(&self, key: &str) -> String {
+        yaml::write(
+            key,
+            Self::params().map(|s| {
+                let i = s.info();
+                (i.name, i.unit, i.description, s.value_in(self))
+            }),
+        )
+    }
+}
+
+impl ParameterSet for Parameters {
+    type Param = &'static ParamSpec<Parameters>;
+
+    fn params() -> impl Iterator<Item = Self::Param> {
+        PARAMETERS.iter()
+    }
+
+    fn check_between(&self, errors: &mut ConfigErrors) {
         let d = &self.damper;
         if d.mass >= d.equivalent_mass {
             errors.push(invalid(
@@ -462,73 +472,9 @@ impl Parameters {
                 ),
             ));
         }
-        errors.into_result()
     }
 
-    /// The rules of what a node publishes and records, on top of [`Parameters::validate`]:
-    /// rates against the step, the batch period, slow motion. The node applies them at start
-    /// and to every parameter set, and so does a recording (`blade_sim run --bag`); an offline
-    /// run that publishes nothing is not held to them.
-    pub fn validate_publishing(&self) -> Result<(), ConfigErrors> {
-        let mut errors = ConfigErrors::new();
-        let h = self.integration.step;
-        let batch = self.batch.enabled;
-        let rates = [
-            ("publish_rate", self.node.publish_rate, true),
-            ("batch.sample_rate", self.batch.sample_rate, batch),
-        ];
-        for (name, rate, _) in rates.into_iter().filter(|r| r.2) {
-            if rate * h > 1.0 + 1e-9 {
-                errors.push(invalid(
-                    name,
-                    rate,
-                    format!(
-                        "at most 1 / integration.step = {} Hz",
-                        shown_number(1.0 / h)
-                    ),
-                ));
-            }
-        }
-        if batch && self.batch.period < 1.0 / self.batch.sample_rate {
-            errors.push(invalid(
-                "batch.period",
-                self.batch.period,
-                format!(
-                    "at least one sample period, 1 / batch.sample_rate = {} s",
-                    shown_number(1.0 / self.batch.sample_rate)
-                ),
-            ));
-        }
-        let rtf = self.node.real_time_factor;
-        if rtf != 0.0 && rtf < MIN_REAL_TIME_FACTOR {
-            errors.push(invalid(
-                "real_time_factor",
-                rtf,
-                format!("0 (as fast as possible) or at least {MIN_REAL_TIME_FACTOR} (slow motion)"),
-            ));
-        }
-        if self.batch.period / self.integration.step > MAX_SAMPLES_PER_BATCH {
-            errors.push(invalid(
-                "batch.period",
-                self.batch.period,
-                format!(
-                    "at most {MAX_SAMPLES_PER_BATCH:.0} integration steps of {} s (a batch, and a recording of every step, holds one period)",
-                    shown_number(self.integration.step)
-                ),
-            ));
-        }
-        errors.into_result()
-    }
-
-    /// [`Parameters::validate`] and [`Parameters::validate_publishing`]: every rule of a node.
-    pub fn validate_for_node(&self) -> Result<(), ConfigErrors> {
-        self.validate()?;
-        self.validate_publishing()
-    }
-
-    /// The rules between parameters that [`Parameters::validate`] and
-    /// [`Parameters::validate_publishing`] apply to `name`, in words (empty if none): what ROS 2 calls a parameter's `additional_constraints`.
-    pub fn constraints(name: &str) -> String {
+    fn constraints(name: &str) -> String {
         match name {
             "damper.mass" => "must be < damper.equivalent_mass (m3 is part of m2, eq. 5)",
             "damper.equivalent_mass" => "must be > damper.mass (m3 is part of m2, eq. 5)",
@@ -550,16 +496,6 @@ impl Parameters {
             "excitation.engine_order" => {
                 "must be <= pi / (disc.max_speed integration.step)"
             }
-            "publish_rate" => "must be <= 1 / integration.step",
-            "batch.sample_rate" => "must be <= 1 / integration.step (when batch.enabled)",
-            "batch.period" => {
-                return format!(
-                    "must be >= 1 / batch.sample_rate and <= {MAX_SAMPLES_PER_BATCH:.0} integration steps (when batch.enabled)"
-                );
-            }
-            "real_time_factor" => {
-                return format!("0 (as fast as possible) or >= {MIN_REAL_TIME_FACTOR} (slow motion)");
-            }
             "mistuning.scatter" => {
                 return format!("must be <= {MAX_MISTUNING_SCATTER} (a relative standard deviation)");
             }
@@ -570,8 +506,10 @@ impl Parameters {
         }
         .to_string()
     }
+}
 
-    /// The physical model (call after [`Parameters::validate`]).
+impl Parameters {
+    /// The physical model (call after [`ParameterSet::validate`]).
     pub fn model(&self) -> BladeDamper {
         let (b, d, c) = (&self.blade, &self.damper, &self.contact);
         let m = self.mistuning_factors();
@@ -690,14 +628,15 @@ impl Default for MistuningFactors {
     }
 }
 
-fn unknown(name: &str) -> ConfigError {
+fn unknown<P: ParameterSet>(name: &str) -> ConfigError {
     ConfigError::UnknownParameter {
         name: name.to_string(),
-        suggestion: Parameters::suggest(name),
+        suggestion: P::suggest(name),
     }
 }
 
-fn invalid(name: &str, value: f64, allowed: String) -> ConfigError {
+/// Parameter `name` has `value`, where `allowed` is what it may be.
+pub fn invalid(name: &str, value: f64, allowed: String) -> ConfigError {
     ConfigError::InvalidParameter {
         name: name.to_string(),
         value: format!("{value:?}"),

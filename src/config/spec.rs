@@ -1,11 +1,10 @@
 //! One row of the parameter table, and the rules a single value must satisfy.
 
-use super::Parameters;
 use super::error::ConfigError;
 use super::value::{Mismatch, Value};
 
 /// What a single parameter value may be (rules between parameters are in `validate`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub enum Rule {
     /// Any value of the right type.
     Any,
@@ -19,9 +18,18 @@ pub enum Rule {
     Within(f64, f64),
     /// A finite number > 0 and ≤ the bound.
     PositiveAtMost(f64),
-    /// A bag directory name: empty, or a plain relative path inside the recording directory
-    /// ([`bag_path_problem`]).
-    BagPath,
+    /// A string that a rule of the table's owner checks (e.g. a bag directory name:
+    /// `settings::BAG_PATH`).
+    Text(&'static TextRule),
+}
+
+/// A rule on a string parameter, given by the table that owns it.
+#[derive(Debug)]
+pub struct TextRule {
+    /// What it allows, in words.
+    pub allowed: fn() -> String,
+    /// What is wrong with a string, if anything.
+    pub problem: fn(&str) -> Option<String>,
 }
 
 impl Rule {
@@ -37,25 +45,21 @@ impl Rule {
                 format!("a finite number in [{}, {}]", bound(*min), bound(*max))
             }
             Rule::PositiveAtMost(max) => format!("a finite number > 0 and <= {}", bound(*max)),
-            Rule::BagPath => format!(
-                "empty, or a relative path inside the node's recording directory (--record-dir): \
-                 components of 1 to {MAX_BAG_COMPONENT} bytes separated by `/`, none `.` or `..`, \
-                 no control characters, at most {MAX_BAG_PATH} bytes in all"
-            ),
+            Rule::Text(t) => (t.allowed)(),
         }
     }
 
     /// What is wrong with `v` beyond what [`Rule::allowed`] says, where the rule can tell.
     fn problem(&self, v: &Value) -> Option<String> {
         match (self, v) {
-            (Rule::BagPath, Value::String(s)) => bag_path_problem(s),
+            (Rule::Text(t), Value::String(s)) => (t.problem)(s),
             _ => None,
         }
     }
 
     fn admits(&self, v: &Value) -> bool {
         let x = match (self, v) {
-            (Rule::BagPath, Value::String(_)) => return self.problem(v).is_none(),
+            (Rule::Text(_), Value::String(_)) => return self.problem(v).is_none(),
             (_, Value::Double(x)) => *x,
             (_, Value::Integer(i)) => *i as f64,
             _ => return true,
@@ -67,7 +71,7 @@ impl Rule {
             Rule::IntegerAtLeast(n) => matches!(v, Value::Integer(i) if i >= n),
             Rule::Within(min, max) => x.is_finite() && (*min..=*max).contains(&x),
             Rule::PositiveAtMost(max) => x.is_finite() && x > 0.0 && x <= *max,
-            Rule::BagPath => true,
+            Rule::Text(_) => true,
         }
     }
 }
@@ -82,46 +86,9 @@ fn bound(x: f64) -> String {
     }
 }
 
-/// Longest `record.path` (bytes).
-pub const MAX_BAG_PATH: usize = 1024;
-/// Longest component of `record.path` (bytes; `NAME_MAX` of Linux file systems).
-pub const MAX_BAG_COMPONENT: usize = 255;
-
-/// What is wrong with `path` as a bag directory name inside the recording directory, if
-/// anything: absolute, `..` or `.`, an empty component, a control character (a newline would
-/// forge log lines), a backslash, or too long. Empty is allowed (a name from the time).
-pub fn bag_path_problem(path: &str) -> Option<String> {
-    if path.is_empty() {
-        return None;
-    }
-    if path.len() > MAX_BAG_PATH {
-        return Some(format!("{} bytes long", path.len()));
-    }
-    if let Some(c) = path.chars().find(|c| c.is_control()) {
-        return Some(format!("contains the control character {c:?}"));
-    }
-    if path.starts_with('/') {
-        return Some("is absolute".into());
-    }
-    if path.contains('\\') {
-        return Some("contains a backslash".into());
-    }
-    for c in path.split('/') {
-        match c {
-            "" => return Some("has an empty component (`//` or a trailing `/`)".into()),
-            "." | ".." => return Some(format!("has a `{c}` component")),
-            c if c.len() > MAX_BAG_COMPONENT => {
-                return Some(format!("has a component of {} bytes", c.len()));
-            }
-            _ => {}
-        }
-    }
-    None
-}
-
-/// One parameter: its dotted name, documentation and accessors.
+/// What a parameter is, whichever table holds it: its dotted name, documentation and rule.
 #[derive(Debug)]
-pub struct ParamSpec {
+pub struct ParamInfo {
     /// Dotted name, e.g. `blade.mass`: the ROS 2 parameter name and YAML path.
     pub name: &'static str,
     /// What it is and where it comes from in the paper.
@@ -134,32 +101,68 @@ pub struct ParamSpec {
     pub rule: Rule,
     /// Whether it may change while a simulation runs (taking effect at the next step).
     pub live: bool,
-    /// Reads it.
-    pub get: fn(&Parameters) -> Value,
-    /// Writes it (type-checked).
-    pub set: fn(&mut Parameters, &Value) -> Result<(), Mismatch>,
 }
 
-impl ParamSpec {
+/// One row of the table of parameter set `P`: what the parameter is, and its accessors.
+#[derive(Debug)]
+pub struct ParamSpec<P> {
+    /// What it is.
+    pub info: ParamInfo,
+    /// Reads it.
+    pub get: fn(&P) -> Value,
+    /// Writes it (type-checked).
+    pub set: fn(&mut P, &Value) -> Result<(), Mismatch>,
+}
+
+impl<P> std::ops::Deref for ParamSpec<P> {
+    type Target = ParamInfo;
+    fn deref(&self) -> &ParamInfo {
+        &self.info
+    }
+}
+
+/// A parameter of set `P`: a row of its table, or of one of the tables it joins
+/// ([`super::ParameterSet`]).
+pub trait Param<P: Default>: Copy {
+    /// What it is.
+    fn info(self) -> &'static ParamInfo;
+    /// Its value in `p`.
+    fn value_in(self, p: &P) -> Value;
+    /// Writes `value` into `p` (type-checked, not rule-checked).
+    fn write(self, p: &mut P, value: &Value) -> Result<(), Mismatch>;
+
     /// Checks `value` against this parameter's type and rule.
-    pub fn check(&self, value: &Value) -> Result<(), ConfigError> {
-        let mut probe = Parameters::default();
-        (self.set)(&mut probe, value)
-            .map_err(|m| m.into_error(self.name, value, self.type_name))?;
-        if self.rule.admits(value) {
+    fn check(self, value: &Value) -> Result<(), ConfigError> {
+        let mut probe = P::default();
+        self.write(&mut probe, value)
+            .map_err(|m| m.into_error(self.info().name, value, self.info().type_name))?;
+        let info = self.info();
+        if info.rule.admits(value) {
             Ok(())
         } else {
-            let problem = self.rule.problem(value).map(|p| format!(" (this one {p})"));
+            let problem = info.rule.problem(value).map(|p| format!(" (this one {p})"));
             Err(ConfigError::InvalidParameter {
-                name: self.name.to_string(),
+                name: info.name.to_string(),
                 value: value.to_string(),
-                allowed: format!("{}{}", self.rule.allowed(), problem.unwrap_or_default()),
+                allowed: format!("{}{}", info.rule.allowed(), problem.unwrap_or_default()),
             })
         }
     }
 
     /// The default value.
-    pub fn default_value(&self) -> Value {
-        (self.get)(&Parameters::default())
+    fn default_value(self) -> Value {
+        self.value_in(&P::default())
+    }
+}
+
+impl<P: Default + 'static> Param<P> for &'static ParamSpec<P> {
+    fn info(self) -> &'static ParamInfo {
+        &self.info
+    }
+    fn value_in(self, p: &P) -> Value {
+        (self.get)(p)
+    }
+    fn write(self, p: &mut P, value: &Value) -> Result<(), Mismatch> {
+        (self.set)(p, value)
     }
 }

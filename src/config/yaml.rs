@@ -14,7 +14,6 @@
 
 use super::error::{ConfigError, ConfigErrors};
 use super::value::{Value, parse_yaml_float};
-use super::{PARAMETERS, Parameters};
 use yaml_rust2::parser::{Event, MarkedEventReceiver, Parser};
 use yaml_rust2::scanner::Marker;
 use yaml_rust2::{Yaml, YamlLoader};
@@ -297,41 +296,32 @@ fn yaml_scalar(v: &Value) -> String {
     }
 }
 
-impl Parameters {
-    /// Applies a parameters file (text) for node `fqn` on top of `self`, validating the result.
-    /// Every error in the file is reported; on error nothing is applied.
-    pub fn with_yaml(
-        &self,
-        text: &str,
-        source_name: &str,
-        fqn: &str,
-    ) -> Result<Parameters, ConfigErrors> {
-        let pairs = parse(text, source_name, fqn)?;
-        self.with_values(pairs.iter().map(|(n, v)| (n.as_str(), v)))
-    }
-
-    /// This configuration as a ROS 2 parameters file for section `key` (e.g. `/**`).
-    pub fn to_yaml(&self, key: &str) -> String {
-        let mut s = format!("{key}:\n  ros__parameters:\n");
-        let mut group = "";
-        for spec in PARAMETERS {
-            let (g, field) = spec.name.split_once('.').unwrap_or(("", spec.name));
-            let indent = if g.is_empty() { "    " } else { "      " };
-            if g != group && !g.is_empty() {
-                s.push_str(&format!("    {g}:\n"));
-            }
-            group = g;
-            let value = yaml_scalar(&(spec.get)(self));
-            let unit = if spec.unit == "-" {
-                String::new()
-            } else {
-                format!(" [{}]", spec.unit)
-            };
-            s.push_str(&format!(
-                "{indent}{field}: {value}  #{unit} {}\n",
-                spec.description.trim()
-            ));
+/// A ROS 2 parameters file for section `key` (e.g. `/**`) holding `params` (name, unit,
+/// description, value) in order: grouped by the dotted names' first part, each line with its
+/// unit and description as a comment ([`super::ParameterSet::to_yaml`]).
+pub fn write(
+    key: &str,
+    params: impl Iterator<Item = (&'static str, &'static str, &'static str, Value)>,
+) -> String {
+    let mut s = format!("{key}:\n  ros__parameters:\n");
+    let mut group = "";
+    for (name, unit, description, value) in params {
+        let (g, field) = name.split_once('.').unwrap_or(("", name));
+        let indent = if g.is_empty() { "    " } else { "      " };
+        if g != group && !g.is_empty() {
+            s.push_str(&format!("    {g}:\n"));
         }
-        s
+        group = g;
+        let value = yaml_scalar(&value);
+        let unit = if unit == "-" {
+            String::new()
+        } else {
+            format!(" [{unit}]")
+        };
+        s.push_str(&format!(
+            "{indent}{field}: {value}  #{unit} {}\n",
+            description.trim()
+        ));
     }
+    s
 }

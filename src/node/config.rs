@@ -7,7 +7,7 @@ use super::*;
 #[derive(Debug, Clone)]
 pub struct NodeConfig {
     /// Validated parameters.
-    pub parameters: Parameters,
+    pub parameters: Configuration,
     /// Namespace, e.g. `/` or `/disc/blade_00`.
     pub namespace: String,
     /// Node name.
@@ -52,7 +52,7 @@ impl NodeConfig {
         } else {
             format!("{namespace}/{name}")
         };
-        let mut parameters = Parameters::default();
+        let mut parameters = Configuration::default();
         for file in &ros_args.params_files {
             let text = read(file).map_err(|e| {
                 ConfigErrors::from(ConfigError::File {

@@ -22,8 +22,9 @@ use super::msg::{
 };
 use super::parameter_services::{self, ParameterHost, ParameterRequest};
 use super::type_description_service::{self, GetTypeDescriptionRequest};
-use crate::config::Parameters;
+use crate::config::{Param, ParameterSet};
 use crate::msg::{DiscSpeedCommand, ExcitationCommand, Float64};
+use crate::settings::Configuration;
 use ros2_client::ParameterValue;
 use ros2_client::rcl_interfaces as rcl;
 use rustdds::RepresentationIdentifier;
@@ -199,19 +200,18 @@ fn serve<Q: DeserializeOwned, A>(
 }
 
 /// A parameter host with the node's checks (type, rules between parameters).
-struct Host(RefCell<Parameters>);
+struct Host(RefCell<Configuration>);
 
 impl ParameterHost for Host {
     fn value(&self, name: &str) -> Option<ParameterValue> {
-        Parameters::spec(name).map(|s| super::to_ros(&(s.get)(&self.0.borrow())))
+        Configuration::spec(name).map(|s| super::to_ros(&s.value_in(&self.0.borrow())))
     }
     fn names(&self) -> Vec<String> {
-        crate::config::PARAMETERS
-            .iter()
+        Configuration::params()
             .map(|s| s.name.to_string())
             .collect()
     }
-    fn parameters(&self) -> Parameters {
+    fn parameters(&self) -> Configuration {
         self.0.borrow().clone()
     }
     fn set(&self, name: &str, value: ParameterValue) -> Result<(), String> {
@@ -257,7 +257,7 @@ fn targets() -> Vec<Target> {
                 .collect(),
             handle: |b, h| {
                 if let Some(m) = decode::<Float64>(b) {
-                    let p = h.parameters();
+                    let p = h.parameters().physics;
                     let _ = commands::disc_speed(
                         &DiscSpeedCommand {
                             target_speed: m.data,
@@ -278,7 +278,7 @@ fn targets() -> Vec<Target> {
             })],
             handle: |b, h| {
                 if let Some(m) = decode::<DiscSpeedCommand>(b) {
-                    let _ = commands::disc_speed(&m, &h.parameters(), "disc_speed_command");
+                    let _ = commands::disc_speed(&m, &h.parameters().physics, "disc_speed_command");
                 }
             },
         },
@@ -296,7 +296,7 @@ fn targets() -> Vec<Target> {
                 .collect(),
             handle: |b, h| {
                 if let Some(m) = decode::<ExcitationCommand>(b) {
-                    let _ = commands::excitation(&m, &h.parameters());
+                    let _ = commands::excitation(&m, &h.parameters().physics);
                 }
             },
         },
@@ -369,7 +369,7 @@ fn every_decode_of_the_node_survives_mutated_input() {
     let seconds = env_u64("BLADE_FUZZ_SECONDS", 2);
     let seed = env_u64("BLADE_FUZZ_SEED", 0x5eed);
     let targets = targets();
-    let host = Host(RefCell::new(Parameters::default()));
+    let host = Host(RefCell::new(Configuration::default()));
     let start = Instant::now();
     let mut iterations = 0u64;
     let mut largest = 0;

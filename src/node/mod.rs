@@ -46,8 +46,9 @@ pub(crate) mod services;
 mod subscriptions;
 pub(crate) mod type_description_service;
 
-use crate::config::{ConfigError, ConfigErrors, PARAMETERS, Parameters, Value};
+use crate::config::{ConfigError, ConfigErrors, Param, ParameterSet, Parameters, Value};
 use crate::model::Excitation;
+use crate::settings::Configuration;
 use crate::topics::{self, Message, Published};
 pub use crate::topics::{LATCHED_DEPTH, blade_state, blade_state_batch};
 use futures::StreamExt;
@@ -136,7 +137,7 @@ pub fn run(cfg: NodeConfig) -> Result<(), StartError> {
 async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     rustdds::set_max_received_sample_size(refusals::MAX_RECEIVED_SAMPLE_SIZE);
     let shared = Arc::new(ParameterOwner::new(cfg.parameters.clone()));
-    let read_only = cfg.parameters.control.read_only;
+    let read_only = cfg.parameters.settings.control.read_only;
     let (cmd_tx, cmd_rx) = runner::command_queue();
     let (log_tx, log_rx) = log::Log::new();
     let (control_tx, mut control_rx) = tokio::sync::mpsc::channel::<Control>(CONTROL_QUEUE_DEPTH);
@@ -197,6 +198,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     // begins at t = 0.
     let initial_recording = cfg
         .parameters
+        .settings
         .record
         .enabled
         .then(|| controller.open_recording());
@@ -235,10 +237,30 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         params: &mut param_rx,
     };
     serve_until_shutdown(&host, &mut controller, queues, &watched, &dp).await;
+    shut_down(
+        controller,
+        &cmd_tx,
+        sim_thread,
+        publish_task,
+        log_tx,
+        log_task,
+    )
+    .await;
+    Ok(())
+}
+
+/// The node's shutdown, in order: the recording finished first (so that a bag is complete on
+/// SIGINT and SIGTERM; a second signal, or a minute with a disk that does not answer, ends the
+/// wait), the simulation thread stopped, the publisher drained, the last lines logged.
+async fn shut_down(
+    mut controller: services::Controller,
+    cmd_tx: &runner::CommandSender,
+    sim_thread: std::thread::JoinHandle<()>,
+    publish_task: tokio::task::JoinHandle<()>,
+    log_tx: log::Log,
+    log_task: tokio::task::JoinHandle<()>,
+) {
     log_tx.send(false, "shutting down".into());
-    // The recording is finished before anything else, so that a bag is complete on SIGINT
-    // and SIGTERM; a second signal, or a minute with a disk that does not answer, ends the
-    // wait.
     tokio::select! {
         _ = controller.shutdown() => {}
         _ = shutdown_signal() => {
@@ -248,9 +270,9 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
             log_tx.send(true, "the recording did not finish within 60 s: exiting".into());
         }
     }
-    if !stop_simulation(&cmd_tx, &sim_thread, &log_tx).await {
+    if !stop_simulation(cmd_tx, &sim_thread, &log_tx).await {
         tokio::time::sleep(std::time::Duration::from_millis(50)).await;
-        return Ok(());
+        return;
     }
     if sim_thread.join().is_err() {
         log_tx.send(true, "the simulation thread had panicked".into());
@@ -259,7 +281,6 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     drop(log_tx);
     tokio::time::sleep(std::time::Duration::from_millis(50)).await;
     log_task.abort();
-    Ok(())
 }
 
 /// The main loop's queues: the controller's requests, the type descriptions' and the parameter
@@ -353,12 +374,12 @@ fn open_context(cfg: &NodeConfig, type_hashes: &EndpointTypeHashes) -> Result<Co
 /// them, `parameter_services`), and every parameter declared with its value in `p`. Its store
 /// mirrors the owner's parameters (`sync_parameters`): no validator or set action of its own,
 /// since every set goes through the owner first (`NodeParameters`).
-fn node_options(p: &Parameters) -> NodeOptions {
+fn node_options(p: &Configuration) -> NodeOptions {
     let mut options = NodeOptions::new()
         .enable_rosout(true)
         .start_parameter_services(false);
-    for spec in PARAMETERS {
-        options = options.declare_parameter(spec.name, to_ros(&(spec.get)(p)));
+    for spec in Configuration::params() {
+        options = options.declare_parameter(spec.name, to_ros(&spec.value_in(p)));
     }
     options
 }
@@ -381,7 +402,7 @@ fn spawn_publisher(
                 publish_log.at(level, text);
                 continue;
             }
-            let as_fast_as_possible = pace_params.lock().node.real_time_factor <= 0.0;
+            let as_fast_as_possible = pace_params.lock().settings.node.real_time_factor <= 0.0;
             let patience = if as_fast_as_possible {
                 std::time::Duration::from_secs(1)
             } else {
@@ -465,11 +486,11 @@ fn log_start(cfg: &NodeConfig, log: &log::Log) {
         format!(
             "started {}: disc {} to {} rad/s, F0 = {} N, real_time_factor {}, publish_rate {} Hz, domain {}",
             if cfg.namespace == "/" { format!("/{}", cfg.name) } else { format!("{}/{}", cfg.namespace, cfg.name) },
-            p.disc.profile.name(),
-            p.disc.speed,
-            p.excitation.amplitude,
-            p.node.real_time_factor,
-            p.node.publish_rate,
+            p.physics.disc.profile.name(),
+            p.physics.disc.speed,
+            p.physics.excitation.amplitude,
+            p.settings.node.real_time_factor,
+            p.settings.node.publish_rate,
             cfg.domain_id
         ),
     );
@@ -558,27 +579,27 @@ mod tests {
 
     #[test]
     fn an_excitation_command_the_queue_refuses_changes_no_parameter() {
-        let owner = ParameterOwner::new(Parameters::default());
+        let owner = ParameterOwner::new(Configuration::default());
         let (tx, _queue) = runner::command_queue();
         for _ in 0..runner::COMMAND_QUEUE_DEPTH {
             tx.send(Command::Stop).unwrap();
         }
         let r = update_excitation(&owner, &tx, |p| commands::amplitude(123.0, p));
         assert!(matches!(r, Err(Refused::Dropped(runner::QueueError::Full))));
-        assert_eq!(owner.current(), Parameters::default());
+        assert_eq!(owner.current(), Configuration::default());
         // A command it takes changes the owner's excitation with it.
         let (tx, _queue) = runner::command_queue();
         assert!(update_excitation(&owner, &tx, |p| commands::amplitude(123.0, p)).is_ok());
-        assert_eq!(owner.current().excitation.amplitude, 123.0);
+        assert_eq!(owner.current().physics.excitation.amplitude, 123.0);
         // An invalid one changes nothing.
         let r = update_excitation(&owner, &tx, |p| commands::amplitude(f64::NAN, p));
         assert!(matches!(r, Err(Refused::Invalid(_))));
-        assert_eq!(owner.current().excitation.amplitude, 123.0);
+        assert_eq!(owner.current().physics.excitation.amplitude, 123.0);
     }
 
     #[test]
     fn a_set_keeps_a_parameters_ros_type() {
-        let p = Parameters::default();
+        let p = Configuration::default();
         let e = check_ros_type(&p, "publish_rate", &ParameterValue::Integer(50)).unwrap_err();
         assert!(
             e.contains("`publish_rate` is a double") && e.contains("decimal point: 50.0"),
@@ -594,10 +615,10 @@ mod tests {
 
     #[test]
     fn parameter_sets_are_validated_like_a_file() {
-        let p = Parameters::default();
+        let p = Configuration::default();
         let ok = check_parameter_set(&p, "excitation.amplitude", &ParameterValue::Double(500.0))
             .unwrap();
-        assert_eq!(ok.excitation.amplitude, 500.0);
+        assert_eq!(ok.physics.excitation.amplitude, 500.0);
         // An integer for a double is the number, as in a file.
         assert!(
             check_parameter_set(&p, "excitation.amplitude", &ParameterValue::Integer(500)).is_ok()

@@ -6,20 +6,20 @@
 //! `list_parameters` lists) is brought in line by the node's main loop whenever
 //! [`ParameterOwner::changed`] fires.
 
-use crate::config::Parameters;
+use crate::settings::Configuration;
 use std::sync::{Mutex, MutexGuard};
 use tokio::sync::Notify;
 
 /// The one owner of a node's parameters.
 #[derive(Debug, Default)]
 pub struct ParameterOwner {
-    params: Mutex<Parameters>,
+    params: Mutex<Configuration>,
     changed: Notify,
 }
 
 impl ParameterOwner {
     /// Owns `p` (validated).
-    pub fn new(p: Parameters) -> Self {
+    pub fn new(p: Configuration) -> Self {
         Self {
             params: Mutex::new(p),
             changed: Notify::new(),
@@ -29,21 +29,21 @@ impl ParameterOwner {
     /// The parameters, locked to read. A lock poisoned by a panic elsewhere is taken as it
     /// is, not replaced by the defaults: every write stores a whole validated set, so what it
     /// holds is always a valid configuration.
-    pub fn lock(&self) -> MutexGuard<'_, Parameters> {
+    pub fn lock(&self) -> MutexGuard<'_, Configuration> {
         self.params
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
     }
 
     /// A copy of the current parameters.
-    pub fn current(&self) -> Parameters {
+    pub fn current(&self) -> Configuration {
         self.lock().clone()
     }
 
     /// Changes the parameters with `f` under the lock: `f` gets the current set and either
     /// replaces it (returning `Ok`) or refuses (`Err`, the set left as it was). A change wakes
     /// [`Self::changed`].
-    pub fn update<R, E>(&self, f: impl FnOnce(&mut Parameters) -> Result<R, E>) -> Result<R, E> {
+    pub fn update<R, E>(&self, f: impl FnOnce(&mut Configuration) -> Result<R, E>) -> Result<R, E> {
         let mut p = self.lock();
         let before = p.clone();
         let mut next = before.clone();
@@ -71,13 +71,13 @@ mod tests {
     /// replaces them whole and wakes the mirror once.
     #[test]
     fn a_refused_change_changes_nothing() {
-        let owner = ParameterOwner::new(Parameters::default());
+        let owner = ParameterOwner::new(Configuration::default());
         let r: Result<(), &str> = owner.update(|p| {
-            p.blade.damping = 7.0;
+            p.physics.blade.damping = 7.0;
             Err("refused")
         });
         assert_eq!(r, Err("refused"));
-        assert_eq!(owner.current(), Parameters::default());
+        assert_eq!(owner.current(), Configuration::default());
         let rt = tokio::runtime::Builder::new_current_thread()
             .build()
             .unwrap();
@@ -94,11 +94,11 @@ mod tests {
         assert!(!woken(&owner), "a refusal wakes the mirror");
         owner
             .update(|p| {
-                p.blade.damping = 7.0;
+                p.physics.blade.damping = 7.0;
                 Ok::<(), ()>(())
             })
             .unwrap();
-        assert_eq!(owner.current().blade.damping, 7.0);
+        assert_eq!(owner.current().physics.blade.damping, 7.0);
         assert!(woken(&owner), "a change wakes the mirror");
     }
 }

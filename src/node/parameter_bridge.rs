@@ -28,14 +28,14 @@ pub fn from_ros(v: &ParameterValue) -> Option<Value> {
 /// Refuses a set that would change a declared parameter's ROS type, as rclcpp and rclpy do
 /// (an integer for a double: give 50.0, not 50); what the parameter services check first.
 pub(crate) fn check_ros_type(
-    current: &Parameters,
+    current: &Configuration,
     name: &str,
     value: &ParameterValue,
 ) -> Result<(), String> {
-    let Some(spec) = Parameters::spec(name) else {
+    let Some(spec) = Configuration::spec(name) else {
         return Ok(());
     };
-    let declared = to_ros(&(spec.get)(current));
+    let declared = to_ros(&spec.value_in(current));
     if std::mem::discriminant(value) == std::mem::discriminant(&declared) {
         return Ok(());
     }
@@ -55,14 +55,14 @@ pub(crate) fn check_ros_type(
 /// Checks a parameter set coming from a ROS 2 client against the current parameters:
 /// the new parameter set, or the reason for refusing it.
 pub fn check_parameter_set(
-    current: &Parameters,
+    current: &Configuration,
     name: &str,
     value: &ParameterValue,
-) -> Result<Parameters, String> {
-    let spec = Parameters::spec(name).ok_or_else(|| {
+) -> Result<Configuration, String> {
+    let spec = Configuration::spec(name).ok_or_else(|| {
         ConfigError::UnknownParameter {
             name: name.into(),
-            suggestion: Parameters::suggest(name),
+            suggestion: Configuration::suggest(name),
         }
         .to_string()
     })?;
@@ -74,7 +74,7 @@ pub fn check_parameter_set(
         )
     })?;
     // Setting a value to what it is changes nothing (and is how declaration looks).
-    if (spec.get)(current) == v {
+    if spec.value_in(current) == v {
         return Ok(current.clone());
     }
     if !spec.live {
@@ -99,8 +99,8 @@ pub fn check_parameter_set(
 /// owner's parameters: the one direction in which they flow.
 pub(super) fn sync_parameters(node: &Node, owner: &ParameterOwner) {
     let current = owner.current();
-    for spec in PARAMETERS {
-        let v = to_ros(&(spec.get)(&current));
+    for spec in Configuration::params() {
+        let v = to_ros(&spec.value_in(&current));
         if node.get_parameter(spec.name).as_ref() != Some(&v) {
             let _ = node.set_parameter(spec.name, v);
         }
@@ -131,8 +131,8 @@ impl NodeParameters<'_> {
             if next == *current {
                 return Ok(());
             }
-            if next.record.enabled != current.record.enabled {
-                if next.record.enabled {
+            if next.settings.record.enabled != current.settings.record.enabled {
+                if next.settings.record.enabled {
                     let dir = services::Controller::next_bag_dir(self.record_dir, &next, self.fqn);
                     if dir.exists() {
                         return Err(format!(
@@ -142,7 +142,7 @@ impl NodeParameters<'_> {
                     }
                 }
                 self.control
-                    .try_send(if next.record.enabled {
+                    .try_send(if next.settings.record.enabled {
                         Control::StartRecording(None)
                     } else {
                         Control::StopRecording(None)
@@ -163,25 +163,25 @@ impl NodeParameters<'_> {
 
 impl parameter_services::ParameterHost for NodeParameters<'_> {
     fn value(&self, name: &str) -> Option<ParameterValue> {
-        match Parameters::spec(name) {
-            Some(spec) => Some(to_ros(&(spec.get)(&self.owner.lock()))),
+        match Configuration::spec(name) {
+            Some(spec) => Some(to_ros(&spec.value_in(&self.owner.lock()))),
             None => self.node.get_parameter(name),
         }
     }
     fn names(&self) -> Vec<String> {
         self.node.list_parameters()
     }
-    fn parameters(&self) -> Parameters {
+    fn parameters(&self) -> Configuration {
         self.owner.current()
     }
     fn set(&self, name: &str, value: ParameterValue) -> Result<(), String> {
-        if self.owner.lock().control.read_only {
+        if self.owner.lock().settings.control.read_only {
             return Err(
                 "the node is read-only (control.read_only, fixed at start): no parameter can be set"
                     .into(),
             );
         }
-        if Parameters::spec(name).is_some() {
+        if Configuration::spec(name).is_some() {
             self.set_ours(name, &value)
         } else if self.node.has_parameter(name) {
             // ros2-client's own (`use_sim_time`), which it checks itself.

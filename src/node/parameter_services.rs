@@ -18,7 +18,8 @@
 //! `/parameter_events` is published, as for any ROS 2 node.
 
 use super::{check_parameter_set, check_ros_type};
-use crate::config::{ParamSpec, Parameters, Rule};
+use crate::config::{Param, ParamInfo, ParameterSet, Rule};
+use crate::settings::Configuration;
 use ros2_client::ParameterValue;
 use ros2_client::parameters::raw::{
     self, FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType, SetParametersResult,
@@ -72,7 +73,7 @@ pub trait ParameterHost {
     /// Every parameter name of the node.
     fn names(&self) -> Vec<String>;
     /// The node's parameters now.
-    fn parameters(&self) -> Parameters;
+    fn parameters(&self) -> Configuration;
     /// Sets `name`; the reason if refused.
     fn set(&self, name: &str, value: ParameterValue) -> Result<(), String>;
 }
@@ -226,8 +227,8 @@ pub fn describe(name: &str, value: Option<&ParameterValue>) -> ParameterDescript
     let ptype = value
         .map(|v| raw::ParameterValue::from(v.clone()).ptype)
         .unwrap_or(ParameterType::NOT_SET);
-    match Parameters::spec(name) {
-        Some(spec) => descriptor(spec),
+    match Configuration::spec(name) {
+        Some(spec) => descriptor(spec.info()),
         None => ParameterDescriptor {
             name: name.to_string(),
             r#type: ptype,
@@ -248,7 +249,7 @@ pub fn describe(name: &str, value: Option<&ParameterValue>) -> ParameterDescript
 }
 
 /// A parameter's full descriptor, from its row of the parameter table.
-pub fn descriptor(spec: &ParamSpec) -> ParameterDescriptor {
+pub fn descriptor(spec: &ParamInfo) -> ParameterDescriptor {
     let r#type = match spec.type_name {
         "double" => ParameterType::DOUBLE,
         "integer" => ParameterType::INTEGER,
@@ -313,10 +314,10 @@ pub fn descriptor(spec: &ParamSpec) -> ParameterDescriptor {
             to_value: i64::MAX,
             step: 0,
         }),
-        (Rule::BagPath, _) => constraints.push(format!("must be {}", Rule::BagPath.allowed())),
+        (Rule::Text(_), _) => constraints.push(format!("must be {}", spec.rule.allowed())),
         _ => {}
     }
-    let between = Parameters::constraints(spec.name);
+    let between = Configuration::constraints(spec.name);
     if !between.is_empty() {
         constraints.push(between);
     }
@@ -369,20 +370,20 @@ mod tests {
 
     #[test]
     fn descriptors_carry_unit_range_and_read_only() {
-        let d = descriptor(Parameters::spec("damper.mass").unwrap());
+        let d = descriptor(Configuration::spec("damper.mass").unwrap().info());
         assert!(d.description.ends_with("[kg]"), "{}", d.description);
         assert!(!d.read_only, "the damper mass may change while running");
         assert_eq!(d.floating_point_range.len(), 1);
         assert!(d.additional_constraints.contains("damper.equivalent_mass"));
-        let d = descriptor(Parameters::spec("excitation.amplitude").unwrap());
+        let d = descriptor(Configuration::spec("excitation.amplitude").unwrap().info());
         assert!(!d.read_only, "a live parameter");
-        let d = descriptor(Parameters::spec("integration.step").unwrap());
+        let d = descriptor(Configuration::spec("integration.step").unwrap().info());
         assert!(d.read_only && d.additional_constraints.contains("fixed while running"));
         assert_eq!(d.r#type, ParameterType::DOUBLE);
         let unknown = describe("no.such", None);
         assert_eq!(unknown.r#type, ParameterType::NOT_SET);
-        for spec in crate::config::PARAMETERS {
-            let d = descriptor(spec);
+        for spec in Configuration::params() {
+            let d = descriptor(spec.info());
             assert_eq!(d.name, spec.name);
             assert!(
                 !d.description.is_empty(),

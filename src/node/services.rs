@@ -24,7 +24,7 @@ use super::owner::ParameterOwner;
 use super::recorder::BagRecorder;
 use super::runner::{Command, CommandSender, Reply};
 use crate::bag::Topic;
-use crate::config::Parameters;
+use crate::settings::Configuration;
 use ros2_client::ServiceMapping;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -129,7 +129,7 @@ impl Controller {
         }
     }
 
-    fn params(&self) -> Parameters {
+    fn params(&self) -> Configuration {
         self.params.current()
     }
 
@@ -145,7 +145,7 @@ impl Controller {
     /// mirrors it into ros2-client's store).
     fn set_record_enabled(&self, on: bool) {
         let _ = self.params.update(|p| {
-            p.record.enabled = on;
+            p.settings.record.enabled = on;
             Ok::<(), std::convert::Infallible>(())
         });
     }
@@ -153,15 +153,15 @@ impl Controller {
     /// The directory of the next recording of node `fqn` (`/ns/name`) inside `record_dir`:
     /// `record.path`, or `<node>_YYYY_MM_DD-HH_MM_SS` (rosbag2's form, with the node's path in
     /// front, so that the blades of a fleet started in the same second differ).
-    pub fn next_bag_dir(record_dir: &Path, p: &Parameters, fqn: &str) -> PathBuf {
-        if p.record.path.is_empty() {
+    pub fn next_bag_dir(record_dir: &Path, p: &Configuration, fqn: &str) -> PathBuf {
+        if p.settings.record.path.is_empty() {
             let stem = fqn.trim_matches('/').replace('/', "_");
             record_dir.join(format!(
                 "{stem}_{}",
                 chrono::Local::now().format("%Y_%m_%d-%H_%M_%S")
             ))
         } else {
-            record_dir.join(&p.record.path)
+            record_dir.join(&p.settings.record.path)
         }
     }
 
@@ -189,7 +189,7 @@ impl Controller {
         // at its next step).
         if !self.commands.send_waiting(Command::StartRecording {
             sink,
-            every_step: p.record.every_step,
+            every_step: p.settings.record.every_step,
             reply,
         }) {
             return Err("the simulation thread has ended".into());
@@ -201,11 +201,11 @@ impl Controller {
     /// `record.max_size`, and no more than what `record.max_total_size` leaves of `recorded`
     /// (bytes, bags) since the node started; refused when nothing is left.
     fn recording_limit(
-        p: &Parameters,
+        p: &Configuration,
         (bytes, bags): (u64, u64),
     ) -> Result<Option<crate::bag::ByteLimit>, String> {
-        let one = crate::bag::ByteLimit::max_size(p.record.max_size);
-        let Some(total) = u64::try_from(p.record.max_total_size)
+        let one = crate::bag::ByteLimit::max_size(p.settings.record.max_size);
+        let Some(total) = u64::try_from(p.settings.record.max_total_size)
             .ok()
             .filter(|n| *n > 0)
         else {
@@ -544,10 +544,10 @@ impl Controller {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::Value;
+    use crate::config::{ParameterSet, Value};
 
-    fn params(max_size: i64, max_total_size: i64) -> Parameters {
-        Parameters::default()
+    fn params(max_size: i64, max_total_size: i64) -> Configuration {
+        Configuration::default()
             .with_values([
                 ("record.max_size", &Value::Integer(max_size)),
                 ("record.max_total_size", &Value::Integer(max_total_size)),

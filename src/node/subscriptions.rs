@@ -45,7 +45,7 @@ pub(super) fn subscribe_commands(
                 target_speed: m.data,
                 ramp_time: 0.0,
             };
-            let r = commands::disc_speed(&c, &params.lock(), "disc_speed_cmd")
+            let r = commands::disc_speed(&c, &params.lock().physics, "disc_speed_cmd")
                 .map_err(Refused::Invalid)
                 .and_then(|t| speed(&cmd, t));
             h(r, format!("disc_speed_cmd {}", m.data));
@@ -62,7 +62,7 @@ pub(super) fn subscribe_commands(
             "disc_speed_command",
             log_tx.clone(),
             move |m| {
-                let r = commands::disc_speed(&m, &params.lock(), "disc_speed_command")
+                let r = commands::disc_speed(&m, &params.lock().physics, "disc_speed_command")
                     .map_err(Refused::Invalid)
                     .and_then(|t| speed(&cmd, t));
                 h(r, format!("disc_speed_command {m:?}"));
@@ -159,10 +159,10 @@ pub(super) fn update_excitation(
 ) -> Result<(), Refused> {
     owner.update(|p| {
         // `p` is the owner's copy to change: a refusal below leaves the owner as it was.
-        let next = f(p).map_err(Refused::Invalid)?;
-        p.excitation.amplitude = next.amplitude;
-        p.excitation.engine_order = next.engine_order;
-        p.excitation.phase = next.phase_form;
+        let next = f(&p.physics).map_err(Refused::Invalid)?;
+        p.physics.excitation.amplitude = next.amplitude;
+        p.physics.excitation.engine_order = next.engine_order;
+        p.physics.excitation.phase = next.phase_form;
         commands
             .send(Command::Excitation(next))
             .map_err(Refused::Dropped)

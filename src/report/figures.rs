@@ -11,7 +11,7 @@ use crate::analysis::record::Record;
 use crate::analysis::spectrum::Spectrum;
 use crate::analysis::steady_state::CorrelationTrace;
 use crate::analysis::sweep::SweepPoint;
-use crate::config::Parameters;
+use crate::config::{ParameterSet, Parameters};
 use crate::output::{field, write_table};
 use plotters::style::RGBColor;
 use std::path::{Path, PathBuf};

@@ -14,7 +14,7 @@ use crate::analysis::record::{Columns, Record};
 use crate::analysis::run::{AnalysisOptions, RunAnalysis, simulate};
 use crate::analysis::steady_response::SteadyResponse;
 use crate::analysis::sweep::{Sweep, SweepPoint};
-use crate::config::{ConfigErrors, Parameters, Value};
+use crate::config::{ConfigErrors, ParameterSet, Parameters, Value};
 
 /// Our stand-in for the paper's missing Table 3 (Fig. 7 and 8), on top of Table 2.
 pub const TABLE3: [(&str, f64); 3] = [

@@ -7,7 +7,7 @@ use super::paper::{CASE_NAMES, Check, PaperSweep, SteadyCase};
 use super::sweep::{write_sweep_csv, write_sweep_plots};
 use super::{Html, run_json, steady_json};
 use crate::analysis::sweep::SweepPoint;
-use crate::config::Parameters;
+use crate::config::{ParameterSet, Parameters};
 use crate::output::{parameters_file, write_table, write_text};
 use crate::report::figures::{
     Case, parameter_axis, phase_and_loop, save_with_data, steady_dynamics,

@@ -45,9 +45,11 @@ impl EventKind {
     }
 }
 
-/// One change to the simulation, as it took effect.
+/// One change to the simulation, as it took effect, with the parameter set `P` in force after
+/// it: the simulation's [`Parameters`], or a shell's set that holds them beside its settings
+/// (the node's events carry every parameter of the node).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Event {
+pub struct Event<P = Parameters> {
     /// Number of this event since the thread started (0, 1, ...): a reader drops repeats
     /// (a latched topic delivered twice) by it.
     pub sequence: u64,
@@ -60,7 +62,7 @@ pub struct Event {
     /// The parameters in force after it, for the kinds that set them (`Start`, `Reset`,
     /// `Excitation`, `Parameters`); `None` for the others, whose parameters are those of the
     /// event before (a disc speed command carries its target in `disc_speed`).
-    pub parameters: Option<Box<Parameters>>,
+    pub parameters: Option<Box<P>>,
     /// For [`EventKind::DiscSpeed`]: target speed (rad/s) and ramp time (s).
     pub disc_speed: Option<(f64, f64)>,
 }
@@ -73,17 +75,26 @@ pub const MAX_HISTORY: usize = 10_000;
 /// a disc speed command costs its 64 bytes). Past that it lets go of them and says so: a
 /// recording started from then on cannot be replayed from t = 0, and a reset starts a complete
 /// history again. Memory is bounded by the cap whatever the stream of commands.
-#[derive(Debug, Default)]
-pub struct History {
-    events: Vec<Event>,
+#[derive(Debug)]
+pub struct History<P = Parameters> {
+    events: Vec<Event<P>>,
     /// Events let go of since the last start or reset.
     dropped: u64,
 }
 
-impl History {
+impl<P> Default for History<P> {
+    fn default() -> Self {
+        Self {
+            events: Vec::new(),
+            dropped: 0,
+        }
+    }
+}
+
+impl<P> History<P> {
     /// Takes `e`; a start or reset begins a new history. True when this event made the
     /// history let go of the earlier ones (once per start or reset).
-    pub fn push(&mut self, e: Event) -> bool {
+    pub fn push(&mut self, e: Event<P>) -> bool {
         if matches!(e.kind, EventKind::Start | EventKind::Reset) {
             self.events.clear();
             self.dropped = 0;
@@ -102,7 +113,7 @@ impl History {
     }
 
     /// The events to replay the run from t = 0, or `None` if they were let go of.
-    pub fn complete(&self) -> Option<&[Event]> {
+    pub fn complete(&self) -> Option<&[Event<P>]> {
         (self.dropped == 0).then_some(&self.events[..])
     }
 }

@@ -346,6 +346,7 @@ impl<Y: System> Session<Y> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::ParameterSet;
 
     #[derive(Default)]
     struct Count {

@@ -10,7 +10,7 @@
 //! Exit status: 0 after SIGINT/SIGTERM, 2 on bad arguments or configuration (a DDS Security
 //! setup that cannot be used among them), 1 if DDS fails, 101 if any thread panicked.
 
-use blade_dynamics::config::Value;
+use blade_dynamics::config::{ParameterSet, Value};
 use blade_dynamics::node::{self, NodeConfig, StartError};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -144,7 +144,7 @@ fn main() -> ExitCode {
             }
         }
     }
-    if cfg.parameters.record.enabled {
+    if cfg.parameters.settings.record.enabled {
         let dir = cfg.next_bag_dir();
         if dir.exists() {
             eprintln!(

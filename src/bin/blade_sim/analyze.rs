@@ -12,12 +12,13 @@ use crate::params::{NODE_NAME, read_parameters_file};
 use crate::{CliError, at};
 use blade_dynamics::analysis::run::AnalysisOptions;
 use blade_dynamics::analysis::steady_state::MethodComparison;
-use blade_dynamics::config::Parameters;
+use blade_dynamics::config::{ParameterSet, Parameters};
 use blade_dynamics::output::{read_timeseries, write_table, write_text};
 use blade_dynamics::report::figures::{Case, phase_and_loop, save_with_data, steady_dynamics};
 use blade_dynamics::report::full::FullAnalysis;
 use blade_dynamics::report::plot::{Stroke, colour};
 use blade_dynamics::report::{HARMONICS_HEADER, harmonics_rows};
+use blade_dynamics::settings::Configuration;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -55,8 +56,9 @@ pub fn run_parameters(dir: &Path, given: Option<&Path>) -> Result<Parameters, Cl
              run's parameters with --params FILE"
         ))
     })?;
-    Parameters::default()
+    Configuration::default()
         .with_yaml(&text, &path.display().to_string(), NODE_NAME)
+        .map(|c| c.physics)
         .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
 }
 

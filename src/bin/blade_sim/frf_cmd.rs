@@ -24,7 +24,7 @@ use blade_dynamics::analysis::harmonic_balance::{
     DEFAULT_HARMONICS, HbError, HbSettings, SweepKind,
 };
 use blade_dynamics::analysis::sweep::Sweep;
-use blade_dynamics::config::{Parameters, Value, shown_number};
+use blade_dynamics::config::{ParameterSet, Parameters, Value, shown_number};
 use blade_dynamics::report::frf::{frf_report, frf_rows, write_design, write_frf};
 use std::path::PathBuf;
 
@@ -198,15 +198,16 @@ fn print_csv((header, rows): (Vec<String>, Vec<Vec<String>>)) -> Result<(), CliE
 /// Runs `blade_sim frf`.
 pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
     let c = &args.curve;
-    let p = parameters_or_exit(&c.params, None)?;
+    let cfg = parameters_or_exit(&c.params, None)?;
+    let p = &cfg.physics;
     let model = p.model();
     let force = p.excitation.amplitude;
-    let kind = c.kind().kind(&p);
+    let kind = c.kind().kind(p);
     let (from, to) = match (args.from, args.to) {
         (Some(a), Some(b)) => (a, b),
         _ => default_range(&model, &kind),
     };
-    check_range(("--from", "--to"), (from, to), &kind, &p)?;
+    check_range(("--from", "--to"), (from, to), &kind, p)?;
     let request = FrfRequest {
         kind,
         from,
@@ -214,7 +215,7 @@ pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
         points: args.points,
         curve_points: c.curve_points.unwrap_or(200),
         hb: c.hb(),
-        steady: c.steady(&p),
+        steady: c.steady(p),
         up_down: args.up_down,
         time_domain: !args.no_time_domain,
     };
@@ -230,7 +231,7 @@ pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(at(dir))?;
             let png = write_frf(dir, &result, &model, force)?;
-            write_parameters(dir, &p)?;
+            write_parameters(dir, &cfg)?;
             if !c.quiet {
                 err!("{}", frf_report(&result, &model, force));
                 errln!("wrote {} and the CSV beside it", png.display());
@@ -281,14 +282,15 @@ pub struct DesignArgs {
 /// Runs `blade_sim design`.
 pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
     let c = &args.curve;
-    let base = parameters_or_exit(&c.params, None)?;
+    let cfg = parameters_or_exit(&c.params, None)?;
+    let base = &cfg.physics;
     let input = |e: String| CliError::Input(e);
     let mut sweep = Sweep::range(&args.param, args.from, args.to, args.points)
         .map_err(|e| input(e.to_string()))?;
     for l in &args.link {
         sweep = sweep.with_link(Link::parse(l).map_err(|e| input(e.to_string()))?);
     }
-    sweep.check(&base).map_err(|e| input(e.to_string()))?;
+    sweep.check(base).map_err(|e| input(e.to_string()))?;
     if !matches!(base.get(&args.param), Ok(Value::Double(_))) {
         return Err(input(format!(
             "--param {}: a design parameter must be a number (double)",
@@ -300,8 +302,8 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
             check_range(
                 ("--range-from", "--range-to"),
                 (a, b),
-                &c.kind().kind(&base),
-                &base,
+                &c.kind().kind(base),
+                base,
             )?;
             Some((a, b))
         }
@@ -312,12 +314,12 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
         range,
         curve_points: c.curve_points.unwrap_or(DESIGN_CURVE_POINTS),
         hb: c.hb(),
-        steady: c.steady(&base),
+        steady: c.steady(base),
         checks: !args.no_checks,
     };
-    check_design(&base, &request).map_err(forced_error)?;
+    check_design(base, &request).map_err(forced_error)?;
     let bar = job_bar(args.points, "design", c.quiet);
-    let result = design(&base, &sweep, &request, &|| bar.inc(1))
+    let result = design(base, &sweep, &request, &|| bar.inc(1))
         .map_err(|e| CliError::Input(e.to_string()))?;
     bar.finish_and_clear();
     if result.optimum.is_none() {
@@ -346,7 +348,7 @@ pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(at(dir))?;
             let png = write_design(dir, &sweep, &result, &what)?;
-            write_parameters(dir, &base)?;
+            write_parameters(dir, &cfg)?;
             if !c.quiet {
                 err!("{text}");
                 errln!("wrote {} and the CSV beside it", png.display());

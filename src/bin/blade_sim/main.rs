@@ -27,7 +27,8 @@ mod ranges;
 mod run_cmd;
 mod sweep_cmd;
 
-use blade_dynamics::config::{PARAMETERS, Parameters};
+use blade_dynamics::config::{Param, ParameterSet};
+use blade_dynamics::settings::Configuration;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -143,14 +144,14 @@ fn main() -> ExitCode {
 
 fn print_params(yaml: bool, markdown: bool) -> Result<(), CliError> {
     if yaml {
-        out!("{}", Parameters::default().to_yaml("/**"));
+        out!("{}", Configuration::default().to_yaml("/**"));
         return Ok(());
     }
     if markdown {
         outln!("| name | type | unit | default | allowed | live | description |");
         outln!("|---|---|---|---|---|---|---|");
-        for s in PARAMETERS {
-            let constraints = Parameters::constraints(s.name);
+        for s in Configuration::params() {
+            let constraints = Configuration::constraints(s.name);
             outln!(
                 "| `{}` | {} | {} | `{}` | {}{} | {} | {} |",
                 s.name,
@@ -176,7 +177,7 @@ fn print_params(yaml: bool, markdown: bool) -> Result<(), CliError> {
         "unit",
         "default"
     );
-    for s in PARAMETERS {
+    for s in Configuration::params() {
         outln!(
             "{:<34} {:<8} {:<8} {:<12} {}{}",
             s.name,

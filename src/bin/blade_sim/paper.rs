@@ -42,7 +42,7 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     let started = Instant::now();
     let sweeps =
         paper::sweeps(args.points).map_err(|e| CliError::Input(format!("--points: {e}")))?;
-    let base = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?;
+    let base = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?.physics;
     let case_params = paper::case_parameters(&base)
         .map_err(|e| CliError::Input(format!("paper case parameters rejected: {e}")))?;
     std::fs::create_dir_all(&args.out).map_err(at(&args.out))?;

@@ -4,8 +4,9 @@
 use crate::CliError;
 use blade_dynamics::config::yaml::too_large;
 use blade_dynamics::config::{
-    ConfigError, ConfigErrors, MAX_PARAMETERS_FILE_BYTES, Parameters, Value,
+    ConfigError, ConfigErrors, MAX_PARAMETERS_FILE_BYTES, ParameterSet, Value,
 };
+use blade_dynamics::settings::Configuration;
 use std::path::{Path, PathBuf};
 
 /// Fully qualified node name whose section of a parameters file applies (besides `/**`).
@@ -30,8 +31,8 @@ pub struct ParamArgs {
 pub fn load_parameters(
     args: &ParamArgs,
     default_duration: Option<f64>,
-) -> Result<Parameters, ConfigErrors> {
-    let mut params = Parameters::default();
+) -> Result<Configuration, ConfigErrors> {
+    let mut params = Configuration::default();
     for path in &args.params {
         let text = read_parameters_file(path)?;
         params = params.with_yaml(&text, &path.display().to_string(), NODE_NAME)?;
@@ -81,7 +82,7 @@ pub fn read_parameters_file(path: &Path) -> Result<String, ConfigError> {
 pub fn parameters_or_exit(
     args: &ParamArgs,
     default_duration: Option<f64>,
-) -> Result<Parameters, CliError> {
+) -> Result<Configuration, CliError> {
     load_parameters(args, default_duration).map_err(|errors| {
         CliError::Input(format!(
             "bad configuration, nothing was run:\n  {}",
@@ -90,9 +91,9 @@ pub fn parameters_or_exit(
     })
 }
 
-/// Writes `parameters.yaml` (what the command ran with, as a parameters file) into an output
-/// directory.
-pub fn write_parameters(dir: &Path, p: &Parameters) -> Result<(), CliError> {
+/// Writes `parameters.yaml` (what the command ran with, as a parameters file: every parameter,
+/// the node's settings too, so that `--params` of it runs the same) into an output directory.
+pub fn write_parameters(dir: &Path, p: &Configuration) -> Result<(), CliError> {
     let path = dir.join("parameters.yaml");
     blade_dynamics::output::write_text(&path, &blade_dynamics::output::parameters_file(p))
         .map_err(crate::at(&path))

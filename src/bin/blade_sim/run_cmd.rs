@@ -9,6 +9,7 @@ use blade_dynamics::config::Parameters;
 use blade_dynamics::integrator::Sample;
 use blade_dynamics::output::{CsvWriter, parameters_file, write_text};
 use blade_dynamics::session::{Every, Session, SessionError, Sink, SinkError};
+use blade_dynamics::settings::Configuration;
 use blade_dynamics::summary::{RunSummary, SummaryAccumulator};
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 use signal_hook::flag;
@@ -114,10 +115,11 @@ impl Written {
     }
 }
 
-fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError> {
+fn run(cfg: &Configuration, args: &RunArgs, stop: &Stop) -> Result<(), CliError> {
+    let params = &cfg.physics;
     if let Some(bag) = &args.bag {
         // A bag holds what the node would publish: the node's rules apply.
-        params.validate_publishing().map_err(|e| {
+        cfg.validate_publishing().map_err(|e| {
             CliError::Input(format!("--bag: bad configuration for a recording:\n{e}"))
         })?;
         // Checked before the run, so that a bad directory costs nothing.
@@ -153,7 +155,7 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
     let bag = match args
         .bag
         .as_ref()
-        .map(|dir| Recording::create(dir, params, session.system()))
+        .map(|dir| Recording::create(dir, cfg, session.system()))
         .transpose()
     {
         Ok(bag) => bag,
@@ -215,7 +217,7 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
         sim.stored_energy(),
         wall,
     );
-    let finished = finish_outputs(args, params, &summary, bag.as_ref(), &mut written);
+    let finished = finish_outputs(args, cfg, &summary, bag.as_ref(), &mut written);
     let interrupted = stop.signal();
     match (finished, interrupted) {
         (Ok(()), None) => Ok(()),
@@ -247,7 +249,7 @@ fn run(params: &Parameters, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
 /// committed CSV (or prints the summary), noting in `written` each that is in place.
 fn finish_outputs(
     args: &RunArgs,
-    params: &Parameters,
+    params: &Configuration,
     summary: &RunSummary,
     bag: Option<&Recording>,
     written: &mut Written,

@@ -101,8 +101,9 @@ fn sweep_from_args(args: &SweepArgs, base: &Parameters) -> Result<Sweep, CliErro
 
 /// Runs the command.
 pub fn sweep_command(args: &SweepArgs) -> Result<(), CliError> {
-    let base = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?;
-    let sweep = sweep_from_args(args, &base)?;
+    let cfg = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?;
+    let base = &cfg.physics;
+    let sweep = sweep_from_args(args, base)?;
     let method = if args.method == "linear" {
         SearchMethod::LinearScan
     } else {
@@ -118,7 +119,7 @@ pub fn sweep_command(args: &SweepArgs) -> Result<(), CliError> {
         o
     };
     let start = Instant::now();
-    let points = run_sweep_with_bar(&base, &sweep, &options, &args.param, args.quiet)?;
+    let points = run_sweep_with_bar(base, &sweep, &options, &args.param, args.quiet)?;
     let wall = start.elapsed().as_secs_f64();
     if points.iter().all(|p| p.outcome.is_err()) {
         report_point_errors(&points);
@@ -137,7 +138,7 @@ pub fn sweep_command(args: &SweepArgs) -> Result<(), CliError> {
             let title = blade_dynamics::report::figures::parameter_axis(&sweep.parameter, &[]).0;
             let title = title.split(" (").next().unwrap_or(&title).to_string();
             write_sweep_plots(dir, "sweep", &title, &sweep, &points)?;
-            write_parameters(dir, &base)?;
+            write_parameters(dir, &cfg)?;
             if !args.quiet {
                 errln!(
                     "{} points in {wall:.1} s; wrote {}",

@@ -3,25 +3,15 @@
 
 use super::*;
 
-/// A recording in progress.
-pub(super) struct Recording {
-    pub(super) sink: RecordSink,
-    /// Recording every step.
-    pub(super) every_step: bool,
-    /// Its own batches when it records every step (or nothing is published); else it takes
-    /// the published ones.
-    pub(super) batcher: Option<Batcher>,
-}
-
 /// The node's sink: what one step of the session becomes (batches, the recording's batches,
 /// the published states with pacing and stats), handed to the publisher and the recording.
 pub(super) struct Fanout {
     pub(super) h: f64,
     pub(super) node: NodeParams,
-    pub(super) rates: StreamRates,
-    pub(super) to_publish: u64,
-    pub(super) batcher: Option<Batcher>,
-    pub(super) recording: Option<Recording>,
+    /// What each sample becomes, for the publisher and the recording.
+    pub(super) streams: Streams,
+    /// The recording in progress.
+    pub(super) recording: Option<RecordSink>,
     pub(super) pacing: Pacing,
     /// Wait for the wall clock at publication instants (not while stepping on request).
     pub(super) paced: bool,
@@ -40,21 +30,17 @@ pub(super) const PUBLISHER_GONE: &str = "the publisher has ended";
 
 impl Fanout {
     pub(super) fn new(
-        p: &Parameters,
+        p: &Configuration,
         sim: &Simulation,
         out: Sender<Output>,
         queue: &CommandQueue,
     ) -> Self {
-        let rates = StreamRates::of(p);
-        let h = p.integration.step;
         Self {
-            h,
-            node: p.node.clone(),
-            rates,
-            to_publish: rates.publish_every,
-            batcher: p.batch.enabled.then(|| rates.batcher(h, sim)),
+            h: p.physics.integration.step,
+            node: p.settings.node.clone(),
+            streams: Streams::new(p, p.settings.batch.enabled, sim),
             recording: None,
-            pacing: Pacing::new(p.node.real_time_factor, 0.0),
+            pacing: Pacing::new(p.settings.node.real_time_factor, 0.0),
             paced: true,
             dropped: 0,
             transitions: 0,
@@ -68,14 +54,7 @@ impl Fanout {
     /// Back to t = 0 (a reset, `sim` being the new simulation): new batches, the publication
     /// grid from 0, the pacing anchored at 0.
     pub(super) fn reset(&mut self, batch_enabled: bool, sim: &Simulation) {
-        self.batcher = batch_enabled.then(|| self.rates.batcher(self.h, sim));
-        if let Some(every_step) = self.recording.as_ref().map(|r| r.every_step) {
-            let batcher = self.recording_batcher(every_step, sim);
-            if let Some(r) = self.recording.as_mut() {
-                r.batcher = batcher;
-            }
-        }
-        self.to_publish = self.rates.publish_every;
+        self.streams.reset(batch_enabled, sim);
         self.transitions = 0;
         self.re_anchor(0.0);
     }
@@ -89,30 +68,27 @@ impl Fanout {
     }
 
     /// New live parameters (those of the node and `publish_rate`) after `steps` steps.
-    pub(super) fn set_parameters(&mut self, p: &Parameters, steps: u64, t: f64) {
-        let rtf_changed = p.node.real_time_factor != self.node.real_time_factor;
-        self.node = p.node.clone();
+    pub(super) fn set_parameters(&mut self, p: &Configuration, steps: u64, t: f64) {
+        let rtf_changed = p.settings.node.real_time_factor != self.node.real_time_factor;
+        self.node = p.settings.node.clone();
         if rtf_changed {
             self.re_anchor(t);
         }
-        let every = StreamRates::of(p).publish_every;
-        if every != self.rates.publish_every {
-            self.rates.publish_every = every;
-            self.to_publish = every - steps % every;
-        }
+        self.streams
+            .set_publish_every(StreamRates::of(p).publish_every, steps);
     }
 
     /// Hands `o` to the publisher (and the recording); `Err` once the publisher is gone.
     pub(super) fn send(&mut self, o: Output) -> Result<(), Ended> {
-        if let Some(r) = &self.recording {
+        if let Some(sink) = &self.recording {
             let to_record = match &o {
-                Output::Batch(_) => r.batcher.is_none(),
+                Output::Batch(_) => self.streams.recording_takes_published(),
                 Output::Log(..) => false,
                 _ => true,
             };
-            if to_record && r.sink.send(o.clone()).is_err() {
+            if to_record && sink.send(o.clone()).is_err() {
                 // The recorder ended (it reports why itself); the simulation goes on.
-                self.recording = None;
+                self.end_recording();
             }
         }
         match self.out.try_send(o) {
@@ -129,35 +105,34 @@ impl Fanout {
         }
     }
 
-    /// The batcher of a recording that needs its own (every step, or nothing published),
-    /// starting at the current step and with the current sample when it is on its grid, so
-    /// that a recording from t = 0 holds the initial state as `blade_sim run` writes it.
-    pub(super) fn recording_batcher(&self, every_step: bool, sim: &Simulation) -> Option<Batcher> {
-        (every_step || self.batcher.is_none())
-            .then(|| self.rates.recording_batcher(every_step, self.h, sim))
+    /// A recording starts into `sink` at `sim`'s current step (of every step when
+    /// `every_step`); one in progress ends first.
+    pub(super) fn start_recording(&mut self, sink: RecordSink, every_step: bool, sim: &Simulation) {
+        self.stop_recording();
+        self.streams.start_recording(every_step, sim);
+        self.recording = Some(sink);
     }
 
     /// The partial batch so far, to the recording: its own, or a copy of the published one.
     pub(super) fn flush_recording_batch(&mut self) {
-        let Some(r) = self.recording.as_mut() else {
-            return;
-        };
-        let partial = match r.batcher.as_mut() {
-            Some(b) => b.take(),
-            None => self
-                .batcher
-                .as_ref()
-                .map(|b| b.current().clone())
-                .unwrap_or_default(),
-        };
-        if !partial.samples.is_empty() && r.sink.send(Output::Batch(partial)).is_err() {
-            self.recording = None;
+        if let Some(sink) = &self.recording
+            && let Some(partial) = self.streams.recording_partial()
+            && sink.send(Output::Batch(partial)).is_err()
+        {
+            self.end_recording();
         }
     }
 
+    /// The recording ends with its partial batch.
     pub(super) fn stop_recording(&mut self) {
         self.flush_recording_batch();
+        self.end_recording();
+    }
+
+    /// The recording ends as it is (its recorder has gone, or its partial batch went out).
+    fn end_recording(&mut self) {
         self.recording = None;
+        self.streams.drop_recording();
     }
 
     /// A publication instant: waits for the wall clock when paced, then the state and, at
@@ -169,7 +144,7 @@ impl Fanout {
             self.pacing.wait_for(
                 s.time,
                 Duration::from_secs_f64(
-                    self.rates.publish_every as f64 * self.h / factor.max(1e-9),
+                    self.streams.rates().publish_every as f64 * self.h / factor.max(1e-9),
                 ),
             );
         }
@@ -218,18 +193,17 @@ impl Sink for Fanout {
     #[inline(always)]
     fn sample(&mut self, step: u64, s: &Sample) -> Result<(), SinkError> {
         let gone = |_: Ended| SinkError::Refused(PUBLISHER_GONE.into());
-        if let Some(b) = self.batcher.as_mut().and_then(|b| b.push(s)) {
+        let made = self.streams.push(s);
+        if let Some(b) = made.published {
             self.send(Output::Batch(b)).map_err(gone)?;
         }
-        if let Some(r) = self.recording.as_mut()
-            && let Some(b) = r.batcher.as_mut().and_then(|b| b.push(s))
-            && r.sink.send(Output::Batch(b)).is_err()
+        if let Some(b) = made.recorded
+            && let Some(sink) = &self.recording
+            && sink.send(Output::Batch(b)).is_err()
         {
-            self.recording = None;
+            self.end_recording();
         }
-        self.to_publish -= 1;
-        if self.to_publish == 0 {
-            self.to_publish = self.rates.publish_every;
+        if made.state {
             self.publish(step, *s).map_err(gone)?;
         }
         Ok(())

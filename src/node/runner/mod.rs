@@ -11,13 +11,13 @@ mod pacing;
 mod queue;
 
 use super::msg::{Header, SimulationStats, Time};
-use crate::config::{NodeParams, Parameters};
 use crate::integrator::{Divergence, Sample, Simulation, TransitionEvent};
 use crate::model::Excitation;
 pub use crate::session::{Batch, Event, EventKind, apply_physics};
-use crate::session::{Batcher, History, MAX_HISTORY, Session, SessionError, Sink, SinkError};
+use crate::session::{History, MAX_HISTORY, Session, SessionError, Sink, SinkError};
+use crate::settings::{Configuration, NodeParams};
 pub use crate::topics::Output;
-use crate::topics::{Level, StreamRates};
+use crate::topics::{Level, StreamRates, Streams};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError as StdTrySendError};
 use std::sync::{Arc, Mutex};
@@ -36,13 +36,13 @@ pub use queue::*;
 struct Runner {
     /// The thread's parameters: each change arrives whole ([`Command::Parameters`]) from the
     /// node's one owner.
-    params: Parameters,
+    params: Configuration,
     session: Session,
     h: f64,
     fan: Fanout,
     /// Events since the last start or reset: a recording begins with them, so that it can be
     /// replayed from t = 0.
-    history: History,
+    history: History<Configuration>,
     events: u64,
     paused: bool,
     /// What [`CommandSender::paused`] reads, set before a pause or resume is answered.
@@ -58,11 +58,11 @@ struct Runner {
 struct Ended;
 
 impl Runner {
-    fn new(params: Parameters, out: Sender<Output>, queue: &CommandQueue) -> Self {
-        let session = Session::new(&params);
+    fn new(params: Configuration, out: Sender<Output>, queue: &CommandQueue) -> Self {
+        let session = Session::new(&params.physics);
         let fan = Fanout::new(&params, session.system(), out, queue);
         Self {
-            h: params.integration.step,
+            h: params.physics.integration.step,
             params,
             session,
             fan,
@@ -207,7 +207,7 @@ impl Runner {
             }
             Command::Excitation(e) => {
                 self.session.system_mut().set_excitation(e);
-                let p = &mut self.params.excitation;
+                let p = &mut self.params.physics.excitation;
                 p.amplitude = e.amplitude;
                 p.engine_order = e.engine_order;
                 p.phase = e.phase_form;
@@ -215,7 +215,8 @@ impl Runner {
             }
             Command::Parameters(p) => {
                 let p = *p;
-                let physics_changed = apply_physics(self.session.system_mut(), &self.params, &p);
+                let physics_changed =
+                    apply_physics(self.session.system_mut(), &self.params.physics, &p.physics);
                 let (steps, t) = (self.sim().steps(), self.sim().time());
                 self.fan.set_parameters(&p, steps, t);
                 self.params = p;
@@ -298,20 +299,18 @@ impl Runner {
             Command::Reset(reply) => {
                 self.interrupt_stepping("a reset");
                 // The samples so far are data: the partial batch goes out before the reset.
-                if let Some(b) = self.fan.batcher.as_mut().map(Batcher::take)
-                    && !b.samples.is_empty()
-                {
+                if let Some(b) = self.fan.streams.take_published() {
                     self.send(Output::Batch(b))?;
                 }
                 self.fan.flush_recording_batch();
-                self.session = Session::new(&self.params);
+                self.session = Session::new(&self.params.physics);
                 self.diverged = None;
                 *self
                     .diverged_shared
                     .lock()
                     .unwrap_or_else(|p| p.into_inner()) = None;
                 self.fan
-                    .reset(self.params.batch.enabled, self.session.system());
+                    .reset(self.params.settings.batch.enabled, self.session.system());
                 self.event(EventKind::Reset, None)?;
                 let sample = self.sim().sample();
                 self.send(Output::State {
@@ -342,14 +341,8 @@ impl Runner {
                     sample: self.sim().sample(),
                     clock: true,
                 });
-                let batcher = self
-                    .fan
-                    .recording_batcher(every_step, self.session.system());
-                self.fan.recording = Some(Recording {
-                    sink,
-                    every_step,
-                    batcher,
-                });
+                self.fan
+                    .start_recording(sink, every_step, self.session.system());
                 Self::reply(
                     reply,
                     Ok(format!(
@@ -403,14 +396,14 @@ impl Runner {
 }
 
 /// Runs the simulation until [`Command::Stop`] or until the publisher goes away.
-pub fn run(params: Parameters, commands: CommandQueue, out: Sender<Output>) {
+pub fn run(params: Configuration, commands: CommandQueue, out: Sender<Output>) {
     let _ = run_until(params, commands, out, None);
 }
 
 /// As [`run`], ending by itself after `steps` steps if given (for offline recording); true if
 /// it ran them all.
 pub fn run_until(
-    params: Parameters,
+    params: Configuration,
     commands: CommandQueue,
     out: Sender<Output>,
     steps: Option<u64>,
@@ -491,9 +484,9 @@ mod tests {
     /// `keeping_up` false, as at real_time_factor 0 nothing else would show them.
     #[test]
     fn undelivered_outputs_show_in_the_stats() {
-        let mut p = Parameters::default();
-        p.node.real_time_factor = 0.0;
-        p.node.stats_rate = 1000.0;
+        let mut p = Configuration::default();
+        p.settings.node.real_time_factor = 0.0;
+        p.settings.node.stats_rate = 1000.0;
         let (tx, rx) = command_queue();
         let (out_tx, mut out_rx) = tokio::sync::mpsc::channel(1 << 16);
         tx.count_undelivered(3);
@@ -543,7 +536,7 @@ mod tests {
     fn accepted_commands_keep_the_history_bounded_and_lean() {
         let (_tx, queue) = command_queue();
         let (out, mut rx) = tokio::sync::mpsc::channel(64);
-        let mut r = Runner::new(Parameters::default(), out, &queue);
+        let mut r = Runner::new(Configuration::default(), out, &queue);
         r.event(EventKind::Start, None)
             .unwrap_or_else(|_| panic!("start"));
         let mut warnings = 0;
@@ -587,7 +580,10 @@ mod tests {
         let (reply, _answer) = tokio::sync::oneshot::channel();
         r.apply(Command::Reset(reply))
             .unwrap_or_else(|_| panic!("reset"));
-        assert_eq!(r.history.complete().map(<[Event]>::len), Some(1));
+        assert_eq!(
+            r.history.complete().map(<[Event<Configuration>]>::len),
+            Some(1)
+        );
     }
 
     /// A step request is taken in chunks between commands (issue 19.6: 99 requests of 10 000 000
@@ -596,7 +592,7 @@ mod tests {
     fn a_step_request_goes_in_chunks_one_at_a_time_and_a_pause_or_reset_stops_it() {
         let (_tx, queue) = command_queue();
         let (out, mut rx) = tokio::sync::mpsc::channel(1 << 16);
-        let mut r = Runner::new(Parameters::default(), out, &queue);
+        let mut r = Runner::new(Configuration::default(), out, &queue);
         let drain = |rx: &mut tokio::sync::mpsc::Receiver<Output>| while rx.try_recv().is_ok() {};
         let ask = |r: &mut Runner, c: fn(Reply) -> Command| {
             let (reply, answer) = tokio::sync::oneshot::channel();

@@ -23,7 +23,7 @@ pub enum Command {
     /// Replace the excitation.
     Excitation(Excitation),
     /// A new, validated parameter set (the live parameters take effect).
-    Parameters(Box<Parameters>),
+    Parameters(Box<Configuration>),
     /// Stop stepping (publication of already computed samples goes on).
     Pause(Reply),
     /// Go on stepping, paced as before.
