@@ -454,55 +454,60 @@ fn draw_panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The scale of a drawing (pixels per point): lengths, fonts and line widths in points.
+#[derive(Clone, Copy)]
+struct Pen(f64);
+
+impl Pen {
+    /// A length of `v` points, in whole pixels (at least 1).
+    fn px(self, v: f64) -> u32 {
+        (v * self.0).round().max(1.0) as u32
+    }
+    /// The font of `size` points.
+    fn font(self, size: f64) -> FontDesc<'static> {
+        ("sans-serif", size * self.0).into_font()
+    }
+    /// The width of a series line of weight `w`.
+    fn line_width(self, w: f64) -> u32 {
+        self.px(1.6 * w)
+    }
+}
+
+/// The chart of one panel: its x axis linear, its y axis `Y` (linear or logarithmic).
+type Chart<'a, DB, Y> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>;
+
 /// What `draw_panel` draws inside the axes of `chart`, the same for a linear and a logarithmic
 /// y axis (`Y`, the coordinate type): the mesh, the rules, the series with their legend
 /// entries, the rules' labels and the legend. `s` is the scale (pixels per point), `y_fmt`
 /// the y tick labels, `(y_lo, y_hi)` the y axis' range.
 fn draw_body<'a, DB, Y>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    chart: &mut Chart<'a, DB, Y>,
     area: &DrawingArea<DB, Shift>,
     p: &Panel,
     s: f64,
     x_range: (f64, f64),
     y_fmt: &dyn Fn(&f64) -> String,
-    (y_lo, y_hi): (f64, f64),
+    y_box: (f64, f64),
 ) -> Result<(), String>
 where
     DB: DrawingBackend + 'a,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    let px = |v: f64| (v * s).round().max(1.0) as u32;
-    let font = |size: f64| ("sans-serif", size * s).into_font();
-    let line_width = |w: f64| px(1.6 * w);
-    // A rule (a horizontal or vertical reference line), dashed or solid.
-    macro_rules! rule_line {
-        ($pts:expr, $style:expr, $dashed:expr) => {
-            if $dashed {
-                chart
-                    .draw_series(DashedLineSeries::new($pts, px(6.0), px(4.0), $style))
-                    .map_err(|e| e.to_string())?;
-            } else {
-                chart
-                    .draw_series(LineSeries::new($pts, $style))
-                    .map_err(|e| e.to_string())?;
-            }
-        };
-    }
-    let y_box = (y_lo, y_hi);
+    let pen = Pen(s);
     chart
         .configure_mesh()
         .x_desc(p.x_label.as_str())
         .y_desc(p.y_label.as_str())
-        .axis_desc_style(font(14.0))
-        .label_style(font(12.5))
+        .axis_desc_style(pen.font(14.0))
+        .label_style(pen.font(12.5))
         .x_label_formatter(&|v: &f64| tick_label(*v))
         .y_label_formatter(y_fmt)
         .x_labels(7)
         .y_labels(7)
-        .bold_line_style(RGBColor(225, 225, 225).stroke_width(px(0.8)))
-        .light_line_style(RGBColor(245, 245, 245).stroke_width(px(0.5)))
-        .axis_style(BLACK.stroke_width(px(1.0)))
-        .set_all_tick_mark_size(px(4.0))
+        .bold_line_style(RGBColor(225, 225, 225).stroke_width(pen.px(0.8)))
+        .light_line_style(RGBColor(245, 245, 245).stroke_width(pen.px(0.5)))
+        .axis_style(BLACK.stroke_width(pen.px(1.0)))
+        .set_all_tick_mark_size(pen.px(4.0))
         .draw()
         .map_err(|e| e.to_string())?;
     for r in p
@@ -510,208 +515,22 @@ where
         .iter()
         .filter(|r| r.at >= y_box.0 && r.at <= y_box.1)
     {
-        let style = r.colour.stroke_width(px(1.2));
-        let pts = vec![(x_range.0, r.at), (x_range.1, r.at)];
-        rule_line!(pts, style, r.dashed);
+        let style = r.colour.stroke_width(pen.px(1.2));
+        rule(
+            chart,
+            pen,
+            vec![(x_range.0, r.at), (x_range.1, r.at)],
+            style,
+            r.dashed,
+        )?;
     }
-    for s_ in &p.series {
-        let style = s_.colour.stroke_width(line_width(s_.weight));
-        // Clip in the axis' own space (log10 for a log axis).
-        let to_axis = |v: f64| if p.log_y { v.log10() } else { v };
-        let from_axis = |v: f64| if p.log_y { 10f64.powf(v) } else { v };
-        let box_y = (to_axis(y_box.0), to_axis(y_box.1));
-        let pts: Vec<(f64, f64)> = s_
-            .points
-            .iter()
-            .copied()
-            .filter(|(x, y)| x.is_finite() && y.is_finite() && !(p.log_y && *y <= 0.0))
-            .map(|(x, y)| (x, to_axis(y)))
-            .collect();
-        let back = |v: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
-            v.into_iter().map(|(x, y)| (x, from_axis(y))).collect()
-        };
-        let inside = |q: &(f64, f64)| {
-            q.0 >= x_range.0 && q.0 <= x_range.1 && q.1 >= box_y.0 && q.1 <= box_y.1
-        };
-        let pieces: Vec<Vec<(f64, f64)>> = match s_.stroke {
-            Stroke::Solid | Stroke::Dashed | Stroke::Dotted | Stroke::LineMarkers => {
-                clip_polyline(&pts, x_range, box_y)
-                    .into_iter()
-                    .map(back)
-                    .collect()
-            }
-            Stroke::Markers => vec![back(pts.iter().copied().filter(inside).collect())],
-            Stroke::Stems => vec![back(
-                pts.iter()
-                    .copied()
-                    .filter(|q| q.0 >= x_range.0 && q.0 <= x_range.1 && q.1 > box_y.0)
-                    .map(|(x, y)| (x, y.min(box_y.1)))
-                    .collect(),
-            )],
-        };
-        let markers_of = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
-            v.iter()
-                .copied()
-                .map(|(x, y)| (x, to_axis(y)))
-                .filter(inside)
-                .map(|(x, y)| (x, from_axis(y)))
-                .collect()
-        };
-        let marker_points = markers_of(&s_.points);
-        for piece in pieces.iter() {
-            // Consecutive points on one pixel make zero-length segments, which the
-            // bitmap backend's wide-line code turns into spikes across the image.
-            let mut last_px = None;
-            let piece: Vec<(f64, f64)> = if matches!(
-                s_.stroke,
-                Stroke::Solid | Stroke::Dashed | Stroke::Dotted | Stroke::LineMarkers
-            ) {
-                piece
-                    .iter()
-                    .copied()
-                    .filter(|q| {
-                        let px_q = chart.backend_coord(q);
-                        let keep = last_px != Some(px_q);
-                        last_px = Some(px_q);
-                        keep
-                    })
-                    .collect()
-            } else {
-                piece.clone()
-            };
-            if piece.len() < 2 && !matches!(s_.stroke, Stroke::Markers | Stroke::Stems) {
-                continue;
-            }
-            match s_.stroke {
-                // The bitmap backend joins wide polyline segments by mitres that
-                // shoot off at sharp turns (an envelope's zigzag); separate segments
-                // have no joins.
-                Stroke::Solid | Stroke::LineMarkers if s > 1.0 => chart
-                    .draw_series(
-                        piece
-                            .windows(2)
-                            .map(|w| PathElement::new(vec![w[0], w[1]], style)),
-                    )
-                    .map_err(|e| e.to_string())?,
-                Stroke::Solid | Stroke::LineMarkers => chart
-                    .draw_series(LineSeries::new(piece.clone(), style))
-                    .map_err(|e| e.to_string())?,
-                Stroke::Dashed | Stroke::Dotted => {
-                    // Dash and gap lengths (px).
-                    let (dash, gap) = if matches!(s_.stroke, Stroke::Dashed) {
-                        (7.0, 4.0)
-                    } else {
-                        (2.0, 3.0)
-                    };
-                    chart
-                        .draw_series(DashedLineSeries::new(
-                            piece.clone(),
-                            px(dash),
-                            px(gap),
-                            style,
-                        ))
-                        .map_err(|e| e.to_string())?
-                }
-                Stroke::Markers => chart
-                    .draw_series(
-                        piece
-                            .iter()
-                            .map(|&q| Circle::new(q, px(2.6 * s_.weight), style.filled())),
-                    )
-                    .map_err(|e| e.to_string())?,
-                Stroke::Stems => chart
-                    .draw_series(
-                        piece
-                            .iter()
-                            .map(|&(x, y)| PathElement::new(vec![(x, y_lo), (x, y)], style)),
-                    )
-                    .map_err(|e| e.to_string())?,
-            };
-        }
-        if s_.stroke == Stroke::LineMarkers {
-            chart
-                .draw_series(
-                    marker_points
-                        .iter()
-                        .map(|&q| Circle::new(q, px(2.6 * s_.weight), style.filled())),
-                )
-                .map_err(|e| e.to_string())?;
-        }
-        if !s_.label.is_empty() {
-            // The legend entry rides on an empty series, so that every series gets one
-            // whatever of it lies inside the axes.
-            let anno = chart
-                .draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())
-                .map_err(|e| e.to_string())?;
-            let c = s_.colour;
-            let w = line_width(s_.weight);
-            let dashed = matches!(s_.stroke, Stroke::Dashed | Stroke::Dotted);
-            let dots = s_.stroke == Stroke::Dotted;
-            let markers = matches!(s_.stroke, Stroke::Markers | Stroke::LineMarkers);
-            let line = s_.stroke != Stroke::Markers;
-            let r = px(2.6 * s_.weight);
-            let len = px(22.0) as i32;
-            let style = c.stroke_width(w);
-            let seg = len / 3;
-            let anno = anno.label(s_.label.as_str());
-            if dots {
-                let d = (len / 7).max(1);
-                anno.legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (d, 0)], style)
-                        + PathElement::new(vec![(3 * d, 0), (4 * d, 0)], style)
-                        + PathElement::new(vec![(6 * d, 0), (7 * d, 0)], style)
-                });
-            } else if dashed {
-                anno.legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (seg, 0)], style)
-                        + PathElement::new(vec![(2 * seg, 0), (len, 0)], style)
-                });
-            } else if !line {
-                anno.legend(move |(x, y)| Circle::new((x + len / 2, y), r, c.filled()));
-            } else if markers {
-                anno.legend(move |(x, y)| {
-                    EmptyElement::at((x, y))
-                        + PathElement::new(vec![(0, 0), (len, 0)], style)
-                        + Circle::new((len / 2, 0), r, c.filled())
-                });
-            } else {
-                anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + len, y)], style));
-            }
+    for series in &p.series {
+        draw_series(chart, p, series, pen, x_range, y_box)?;
+        if !series.label.is_empty() {
+            legend_entry(chart, series, pen)?;
         }
     }
-    for r in p
-        .vertical
-        .iter()
-        .filter(|r| r.at >= x_range.0 && r.at <= x_range.1)
-    {
-        let style = r.colour.stroke_width(px(1.2));
-        let yr = chart.plotting_area().get_y_range();
-        let (ylo, yhi) = (yr.start, yr.end);
-        let pts = vec![(r.at, ylo), (r.at, yhi)];
-        rule_line!(pts, style, r.dashed);
-        if !r.label.is_empty() {
-            let pos = chart.backend_coord(&(r.at, yhi));
-            area.draw(&Text::new(
-                r.label.clone(),
-                (pos.0 + px(4.0) as i32, pos.1 + px(4.0) as i32),
-                font(12.0).color(&r.colour),
-            ))
-            .map_err(|e| e.to_string())?;
-        }
-    }
-    for r in &p.horizontal {
-        if !r.label.is_empty() {
-            let pos = chart.backend_coord(&(x_range.0, r.at));
-            area.draw(&Text::new(
-                r.label.clone(),
-                (pos.0 + px(6.0) as i32, pos.1 - px(16.0) as i32),
-                font(12.0).color(&r.colour),
-            ))
-            .map_err(|e| e.to_string())?;
-        }
-    }
+    rule_labels(chart, area, p, pen, x_range)?;
     let position = match p.legend {
         Legend::Auto => Some(auto_corner(p, x_range, y_box).0),
         Legend::LowerRight => Some(SeriesLabelPosition::LowerRight),
@@ -723,13 +542,278 @@ where
         chart
             .configure_series_labels()
             .position(position)
-            .margin(px(8.0))
-            .legend_area_size(px(30.0))
-            .label_font(font(12.5))
+            .margin(pen.px(8.0))
+            .legend_area_size(pen.px(30.0))
+            .label_font(pen.font(12.5))
             .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(160, 160, 160).stroke_width(px(0.8)))
+            .border_style(RGBColor(160, 160, 160).stroke_width(pen.px(0.8)))
             .draw()
             .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// A rule (a horizontal or vertical reference line) through `pts`, dashed or solid.
+fn rule<'a, DB, Y>(
+    chart: &mut Chart<'a, DB, Y>,
+    pen: Pen,
+    pts: Vec<(f64, f64)>,
+    style: ShapeStyle,
+    dashed: bool,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    if dashed {
+        chart
+            .draw_series(DashedLineSeries::new(pts, pen.px(6.0), pen.px(4.0), style))
+            .map_err(|e| e.to_string())?;
+    } else {
+        chart
+            .draw_series(LineSeries::new(pts, style))
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// The vertical rules with their labels, and the horizontal rules' labels.
+fn rule_labels<'a, DB, Y>(
+    chart: &mut Chart<'a, DB, Y>,
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+    pen: Pen,
+    x_range: (f64, f64),
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    for r in p
+        .vertical
+        .iter()
+        .filter(|r| r.at >= x_range.0 && r.at <= x_range.1)
+    {
+        let style = r.colour.stroke_width(pen.px(1.2));
+        let yr = chart.plotting_area().get_y_range();
+        let (ylo, yhi) = (yr.start, yr.end);
+        rule(chart, pen, vec![(r.at, ylo), (r.at, yhi)], style, r.dashed)?;
+        if !r.label.is_empty() {
+            let pos = chart.backend_coord(&(r.at, yhi));
+            area.draw(&Text::new(
+                r.label.clone(),
+                (pos.0 + pen.px(4.0) as i32, pos.1 + pen.px(4.0) as i32),
+                pen.font(12.0).color(&r.colour),
+            ))
+            .map_err(|e| e.to_string())?;
+        }
+    }
+    for r in &p.horizontal {
+        if !r.label.is_empty() {
+            let pos = chart.backend_coord(&(x_range.0, r.at));
+            area.draw(&Text::new(
+                r.label.clone(),
+                (pos.0 + pen.px(6.0) as i32, pos.1 - pen.px(16.0) as i32),
+                pen.font(12.0).color(&r.colour),
+            ))
+            .map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(())
+}
+
+/// One series of panel `p`, clipped to the axes (`x_range`, `y_box`) in the axis' own space,
+/// in its stroke.
+fn draw_series<'a, DB, Y>(
+    chart: &mut Chart<'a, DB, Y>,
+    p: &Panel,
+    s_: &Series,
+    pen: Pen,
+    x_range: (f64, f64),
+    y_box: (f64, f64),
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let (s, y_lo) = (pen.0, y_box.0);
+    let px = |v: f64| pen.px(v);
+    let line_width = |w: f64| pen.line_width(w);
+    let style = s_.colour.stroke_width(line_width(s_.weight));
+    // Clip in the axis' own space (log10 for a log axis).
+    let to_axis = |v: f64| if p.log_y { v.log10() } else { v };
+    let from_axis = |v: f64| if p.log_y { 10f64.powf(v) } else { v };
+    let box_y = (to_axis(y_box.0), to_axis(y_box.1));
+    let pts: Vec<(f64, f64)> = s_
+        .points
+        .iter()
+        .copied()
+        .filter(|(x, y)| x.is_finite() && y.is_finite() && !(p.log_y && *y <= 0.0))
+        .map(|(x, y)| (x, to_axis(y)))
+        .collect();
+    let back = |v: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+        v.into_iter().map(|(x, y)| (x, from_axis(y))).collect()
+    };
+    let inside =
+        |q: &(f64, f64)| q.0 >= x_range.0 && q.0 <= x_range.1 && q.1 >= box_y.0 && q.1 <= box_y.1;
+    let pieces: Vec<Vec<(f64, f64)>> = match s_.stroke {
+        Stroke::Solid | Stroke::Dashed | Stroke::Dotted | Stroke::LineMarkers => {
+            clip_polyline(&pts, x_range, box_y)
+                .into_iter()
+                .map(back)
+                .collect()
+        }
+        Stroke::Markers => vec![back(pts.iter().copied().filter(inside).collect())],
+        Stroke::Stems => vec![back(
+            pts.iter()
+                .copied()
+                .filter(|q| q.0 >= x_range.0 && q.0 <= x_range.1 && q.1 > box_y.0)
+                .map(|(x, y)| (x, y.min(box_y.1)))
+                .collect(),
+        )],
+    };
+    let markers_of = |v: &[(f64, f64)]| -> Vec<(f64, f64)> {
+        v.iter()
+            .copied()
+            .map(|(x, y)| (x, to_axis(y)))
+            .filter(inside)
+            .map(|(x, y)| (x, from_axis(y)))
+            .collect()
+    };
+    let marker_points = markers_of(&s_.points);
+    for piece in pieces.iter() {
+        // Consecutive points on one pixel make zero-length segments, which the
+        // bitmap backend's wide-line code turns into spikes across the image.
+        let mut last_px = None;
+        let piece: Vec<(f64, f64)> = if matches!(
+            s_.stroke,
+            Stroke::Solid | Stroke::Dashed | Stroke::Dotted | Stroke::LineMarkers
+        ) {
+            piece
+                .iter()
+                .copied()
+                .filter(|q| {
+                    let px_q = chart.backend_coord(q);
+                    let keep = last_px != Some(px_q);
+                    last_px = Some(px_q);
+                    keep
+                })
+                .collect()
+        } else {
+            piece.clone()
+        };
+        if piece.len() < 2 && !matches!(s_.stroke, Stroke::Markers | Stroke::Stems) {
+            continue;
+        }
+        match s_.stroke {
+            // The bitmap backend joins wide polyline segments by mitres that
+            // shoot off at sharp turns (an envelope's zigzag); separate segments
+            // have no joins.
+            Stroke::Solid | Stroke::LineMarkers if s > 1.0 => chart
+                .draw_series(
+                    piece
+                        .windows(2)
+                        .map(|w| PathElement::new(vec![w[0], w[1]], style)),
+                )
+                .map_err(|e| e.to_string())?,
+            Stroke::Solid | Stroke::LineMarkers => chart
+                .draw_series(LineSeries::new(piece.clone(), style))
+                .map_err(|e| e.to_string())?,
+            Stroke::Dashed | Stroke::Dotted => {
+                // Dash and gap lengths (px).
+                let (dash, gap) = if matches!(s_.stroke, Stroke::Dashed) {
+                    (7.0, 4.0)
+                } else {
+                    (2.0, 3.0)
+                };
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        piece.clone(),
+                        px(dash),
+                        px(gap),
+                        style,
+                    ))
+                    .map_err(|e| e.to_string())?
+            }
+            Stroke::Markers => chart
+                .draw_series(
+                    piece
+                        .iter()
+                        .map(|&q| Circle::new(q, px(2.6 * s_.weight), style.filled())),
+                )
+                .map_err(|e| e.to_string())?,
+            Stroke::Stems => chart
+                .draw_series(
+                    piece
+                        .iter()
+                        .map(|&(x, y)| PathElement::new(vec![(x, y_lo), (x, y)], style)),
+                )
+                .map_err(|e| e.to_string())?,
+        };
+    }
+    if s_.stroke == Stroke::LineMarkers {
+        chart
+            .draw_series(
+                marker_points
+                    .iter()
+                    .map(|&q| Circle::new(q, px(2.6 * s_.weight), style.filled())),
+            )
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+/// The legend entry of series `s_`: it rides on an empty series, so that every series gets one
+/// whatever of it lies inside the axes.
+fn legend_entry<'a, DB, Y>(
+    chart: &mut Chart<'a, DB, Y>,
+    s_: &Series,
+    pen: Pen,
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let px = |v: f64| pen.px(v);
+    let line_width = |w: f64| pen.line_width(w);
+    let anno = chart
+        .draw_series(std::iter::empty::<Circle<(f64, f64), u32>>())
+        .map_err(|e| e.to_string())?;
+    let c = s_.colour;
+    let w = line_width(s_.weight);
+    let dashed = matches!(s_.stroke, Stroke::Dashed | Stroke::Dotted);
+    let dots = s_.stroke == Stroke::Dotted;
+    let markers = matches!(s_.stroke, Stroke::Markers | Stroke::LineMarkers);
+    let line = s_.stroke != Stroke::Markers;
+    let r = px(2.6 * s_.weight);
+    let len = px(22.0) as i32;
+    let style = c.stroke_width(w);
+    let seg = len / 3;
+    let anno = anno.label(s_.label.as_str());
+    if dots {
+        let d = (len / 7).max(1);
+        anno.legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (d, 0)], style)
+                + PathElement::new(vec![(3 * d, 0), (4 * d, 0)], style)
+                + PathElement::new(vec![(6 * d, 0), (7 * d, 0)], style)
+        });
+    } else if dashed {
+        anno.legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (seg, 0)], style)
+                + PathElement::new(vec![(2 * seg, 0), (len, 0)], style)
+        });
+    } else if !line {
+        anno.legend(move |(x, y)| Circle::new((x + len / 2, y), r, c.filled()));
+    } else if markers {
+        anno.legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (len, 0)], style)
+                + Circle::new((len / 2, 0), r, c.filled())
+        });
+    } else {
+        anno.legend(move |(x, y)| PathElement::new(vec![(x, y), (x + len, y)], style));
     }
     Ok(())
 }
