@@ -27,14 +27,16 @@ echo "== cargo fmt --check"
 # This package only: the vendored crates keep their upstream formatting, so that their patches
 # stay diffs against upstream.
 cargo fmt -p blade_dynamics -- --check
-echo "== cargo clippy --all-targets --features bench -D warnings"
+echo "== cargo clippy --no-deps --all-targets --features bench -D warnings"
 # The release profile, as cargo doc and the tests below: the three share one build of the
 # build scripts and proc macros (openssl-sys, zstd's C library, the derives), and clippy and doc
 # one check of the dependencies.
 # The `bench` feature: the benches measured with criterion, which the tests do not build.
-cargo clippy --release --all-targets --features bench -- -D warnings
+# `--no-deps`: this package's lints only (the vendored crates are workspace members, and keep
+# their upstream code); they are still checked.
+cargo clippy --release --no-deps --all-targets --features bench -- -D warnings
 echo "== cargo clippy --no-default-features: the core (physics, session, analyses, storage) without DDS, OpenSSL or plotters"
-cargo clippy --release --no-default-features --features bench --lib --tests --examples --benches -- -D warnings
+cargo clippy --release --no-deps --no-default-features --features bench --lib --tests --examples --benches -- -D warnings
 echo "== cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet
 # The vendored crates' unit tests (rustdds with DDS Security, cdr-encoding; the receive-path

@@ -48,6 +48,9 @@
 //!   [`Sweep`], [`AnalysisError`]; the paper's Section 3: [`report::paper`].
 //! - The node: [`node::run`] of a [`node::NodeConfig`].
 
+// Every public item is documented (clippy turns this into an error in CI).
+#![warn(missing_docs)]
+
 pub mod analysis;
 pub mod bag;
 pub mod config;

@@ -288,6 +288,9 @@ const CASE_HEADER: [&str; 13] = [
     "largest even harmonic y1 / f1 (% of fundamental)",
 ];
 
+/// The paper report's headline figures as JSON (`headline.json`): each steady case's
+/// reduction rates, steady-state time and contact shares, the sweeps' points, the checks of
+/// the paper's conclusions and the stages' wall times (s), in SI units throughout.
 pub fn headline_json(
     cases: &[SteadyCase],
     fig10: &FullAnalysis,
@@ -329,6 +332,8 @@ pub fn headline_json(
     })
 }
 
+/// The paper report as one HTML page (`report.html`): the parameters (`base` and Table 3's),
+/// the steady cases, the figures, the sweeps, the conclusions checked and the timings.
 #[allow(clippy::too_many_arguments)]
 pub fn report_html(
     base: &Parameters,
