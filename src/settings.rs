@@ -260,14 +260,6 @@ impl ParameterSet for Configuration {
 }
 
 impl Configuration {
-    /// `physics` with the default settings.
-    pub fn of(physics: Parameters) -> Self {
-        Self {
-            physics,
-            settings: Settings::default(),
-        }
-    }
-
     /// The rules of what a node publishes and records, on top of [`ParameterSet::validate`]:
     /// rates against the step, the batch period, slow motion. The node applies them at start
     /// and to every parameter set, and so does a recording (`blade_sim run --bag`); an offline

@@ -1,5 +1,6 @@
-//! The node's sink: a session's samples become the batches, the recording's batches and the
-//! states at `publish_rate` with the pacing statistics, handed to the publisher and the recorder.
+//! The node's sink: a session's samples become, as `topics::Streams` decides, the batches, the
+//! recording's batches and the states at `publish_rate`, here with the pacing and statistics,
+//! handed to the publisher and the recorder.
 
 use super::*;
 
