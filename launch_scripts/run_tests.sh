@@ -40,7 +40,7 @@ cargo clippy --release --no-deps --all-targets --features bench -- -D warnings
 phase "cargo clippy --no-default-features: the core (physics, session, analyses, storage) without DDS, OpenSSL or plotters"
 cargo clippy --release --no-deps --no-default-features --features bench --lib --tests --examples --benches -- -D warnings
 phase "cargo doc (warnings are errors)"
-RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet
+RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --features bench --quiet
 # The vendored crates' unit tests (rustdds with DDS Security, cdr-encoding; the receive-path
 # fuzzer among them) are built and run in the same cargo invocations as ours: one feature
 # resolution, so that no dependency is built a second time with other features (a separate

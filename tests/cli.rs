@@ -365,7 +365,7 @@ fn params_lists_every_parameter() {
     let out = blade_sim(&["params"], tmp.path());
     assert_success(&out);
     let stdout = text(&out.stdout);
-    for spec in blade_dynamics::config::PARAMETERS {
+    for spec in blade_dynamics::settings::Configuration::params() {
         assert!(
             stdout
                 .lines()

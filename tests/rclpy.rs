@@ -6,7 +6,7 @@
 //! tests fail and say so. Each test has its own DDS domain and runs in the private loopback-only
 //! network namespace.
 
-use blade_dynamics::config::Parameters;
+use blade_dynamics::config::{ParameterSet, Parameters};
 use serde_json::Value as Json;
 
 mod common;
@@ -435,7 +435,7 @@ fn rclpy_parameter_client_lists_gets_sets_and_describes() {
     let _dds = exclusive();
     let (out, log) = rclpy(&[], "params", 1.0, 46, &[]);
     let names = strings(&out["names"]);
-    for spec in blade_dynamics::config::PARAMETERS {
+    for spec in blade_dynamics::settings::Configuration::params() {
         assert!(
             names.iter().any(|n| n == spec.name),
             "{} not listed\n{log}",

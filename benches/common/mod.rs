@@ -10,7 +10,9 @@ use std::process::Command;
 /// namespace, re-runs this binary inside `launch_scripts/netns.sh` and exits with its status.
 pub fn run_in_netns(name: &str) -> bool {
     if !std::env::args().any(|a| a == "--bench") {
-        println!("{name}: benchmark only; run `cargo bench --bench {name}`");
+        println!(
+            "{name}: benchmark only; run `cargo bench --bench {name}` (with `--features bench` for the criterion benches)"
+        );
         return false;
     }
     if std::env::var("BLADE_NETNS_INSIDE").as_deref() != Ok("1") {

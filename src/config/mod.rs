@@ -4,7 +4,8 @@
 //! [`Parameters`] here, the shells' settings in `settings`. Lookup, setting, validation and
 //! the parameters file are written once, for any set ([`ParameterSet`]).
 //!
-//! Data flow: YAML file / `name:=value` overrides -> [`Parameters`] -> [`ParameterSet::validate`]
+//! Data flow: YAML file / `name:=value` overrides -> a [`ParameterSet`] (the shells read files
+//! into `settings::Configuration`, which holds the [`Parameters`]) -> [`ParameterSet::validate`]
 //! -> [`Parameters::model`], [`Parameters::drive`], [`Parameters::integration`] for the core.
 
 mod error;

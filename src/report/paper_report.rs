@@ -13,6 +13,7 @@ use crate::report::figures::{
     Case, parameter_axis, phase_and_loop, save_with_data, steady_dynamics,
 };
 use crate::report::plot::{PlotError, Stroke, colour};
+use crate::settings::{Configuration, Settings};
 use serde_json::json;
 use std::path::Path;
 use thiserror::Error;
@@ -47,6 +48,9 @@ pub struct Cases<'a> {
     pub base: &'a Parameters,
     /// Table 3's.
     pub table3: &'a Parameters,
+    /// The settings the command was given, written beside the parameters in the parameter
+    /// files (so that `--params` of them runs the same).
+    pub settings: &'a Settings,
     /// The four steady cases, in [`CASE_NAMES`] order.
     pub steady: &'a [SteadyCase],
     /// The full analysis of the first (Fig. 10).
@@ -74,6 +78,7 @@ pub fn write_figures_and_tables(
         stroke: Stroke::Dashed,
     };
     let period = cases.period;
+    let settings = cases.settings;
     let (fig10, base, table3, cases) = (cases.fig10, cases.base, cases.table3, cases.steady);
     for (k, (fig_a, fig_b, table)) in [(5, 6, "Table 2"), (7, 8, "Table 3")]
         .into_iter()
@@ -150,7 +155,11 @@ pub fn write_figures_and_tables(
         ("parameters_table3.yaml", table3),
     ] {
         let path = out.join(name);
-        write_text(&path, &parameters_file(p)).map_err(at(&path))?;
+        let all = Configuration {
+            physics: p.clone(),
+            settings: settings.clone(),
+        };
+        write_text(&path, &parameters_file(&all)).map_err(at(&path))?;
     }
     Ok(())
 }
@@ -337,6 +346,7 @@ pub fn headline_json(
 #[allow(clippy::too_many_arguments)]
 pub fn report_html(
     base: &Parameters,
+    settings: &Settings,
     table3: &Parameters,
     cases: &[SteadyCase],
     fig10: &FullAnalysis,
@@ -568,6 +578,10 @@ pub fn report_html(
         timing.total, timing.steady, timing.points, timing.sweeps, timing.figures
     ));
     h.heading(2, "Parameters used (Table 2, YAML)");
-    h.pre(&base.to_yaml("/**"));
+    let all = Configuration {
+        physics: base.clone(),
+        settings: settings.clone(),
+    };
+    h.pre(&all.to_yaml("/**"));
     h.page("blade_dynamics: the paper's Section 3")
 }

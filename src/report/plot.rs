@@ -479,7 +479,7 @@ type Chart<'a, DB, Y> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>;
 /// What `draw_panel` draws inside the axes of `chart`, the same for a linear and a logarithmic
 /// y axis (`Y`, the coordinate type): the mesh, the rules, the series with their legend
 /// entries, the rules' labels and the legend. `s` is the scale (pixels per point), `y_fmt`
-/// the y tick labels, `(y_lo, y_hi)` the y axis' range.
+/// the y tick labels, `y_box` the y axis' range (low, high).
 fn draw_body<'a, DB, Y>(
     chart: &mut Chart<'a, DB, Y>,
     area: &DrawingArea<DB, Shift>,

@@ -42,7 +42,8 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     let started = Instant::now();
     let sweeps =
         paper::sweeps(args.points).map_err(|e| CliError::Input(format!("--points: {e}")))?;
-    let base = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?.physics;
+    let cfg = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?;
+    let base = cfg.physics.clone();
     let case_params = paper::case_parameters(&base)
         .map_err(|e| CliError::Input(format!("paper case parameters rejected: {e}")))?;
     std::fs::create_dir_all(&args.out).map_err(at(&args.out))?;
@@ -83,6 +84,7 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     let cases = Cases {
         base: &base,
         table3: &case_params[2],
+        settings: &cfg.settings,
         steady: &steady,
         fig10: &fig10,
         period: fig10_options.period,
@@ -109,6 +111,7 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
         &report_path,
         &report_html(
             &base,
+            &cfg.settings,
             &case_params[2],
             &steady,
             &fig10,
