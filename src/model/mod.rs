@@ -5,6 +5,7 @@
 //! functions, fed by the integrator (`crate::integrator`) and read by every shell.
 //! Position in the data flow: validated parameters -> [`BladeDamper`] + [`Drive`] -> integrator.
 
+pub mod bladed_disc;
 pub mod disc;
 pub mod equations;
 pub mod excitation;

@@ -1,0 +1,269 @@
+//! The bladed disc as the paper's Section 2.1 describes it before reducing it to one sector: N
+//! blades in a circle, blade j coupled to its neighbours through the disc (stiffness `kc`), and
+//! damper j between blade j and blade j+1 (indices mod N). This module holds its linear modes:
+//! the contacts stuck (each of damper j's two contacts a spring kd/2) or free (μ = 0, no contact
+//! force), at constant speed (α = 0), as the equations of motion relative to the disc give them:
+//!
+//! ```text
+//! m1 ÿ1_j + k1_j y1_j + kc (2 y1_j − y1_{j−1} − y1_{j+1}) = −f_A,j − f_B,j−1
+//! m2 ÿ2_j + k2 y2_j                                     =  f_A,j + f_B,j
+//! stuck: f_A,j = kd/2 (y1_j − y2_j),  f_B,j = kd/2 (y1_{j+1} − y2_j);   free: f = 0
+//! ```
+//!
+//! Tuned (every k1_j = k1), a travelling wave of nodal diameter n, `y_j = Y e^{i θ j}` with
+//! `θ = 2π n / N`, turns the 2N equations into one 2×2 Hermitian problem per n:
+//!
+//! ```text
+//! K(θ) = | k1 + 4 kc sin²(θ/2) + kd      −kd/2 (1 + e^{−iθ}) |     M = diag(m1, m2)
+//!        | −kd/2 (1 + e^{iθ})            k2 + kd             |
+//! ```
+//!
+//! (kd → 0 with the contacts free). At n = 0 it is the single blade's stuck system (the
+//! paper's reduction); at n = N/2 the damper's coupling `1 + e^{iθ}` vanishes: a damper between
+//! two blades moving in antiphase is not moved by them. Mistuned (`k1_j = k1 (1 + δ_j)²`), the
+//! modes are those of the full 2N × 2N problem ([`BladedDisc::modes`]), which for a tuned disc
+//! are the union of the per-diameter ones ([`BladedDisc::sector_modes`]).
+
+use super::BladeDamper;
+use nalgebra::{DMatrix, SymmetricEigen};
+use std::f64::consts::PI;
+
+/// How the dampers' contacts act in a linear mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Contacts {
+    /// Stuck: each of a damper's two contacts is a spring of half the contact stiffness.
+    Stuck,
+    /// Free (μ = 0): no contact force; blades and dampers are apart.
+    Free,
+}
+
+/// N sectors of the paper's blade and damper on one disc, the blades coupled through it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BladedDisc {
+    /// The sector: blade, damper and contact (its blade stiffness is the tuned k1).
+    pub sector: BladeDamper,
+    /// Blade-to-blade coupling stiffness through the disc, kc (N/m).
+    pub coupling_stiffness: f64,
+    /// Each blade's stiffness k1_j (N/m), N of them (N ≥ 2).
+    pub blade_stiffness: Vec<f64>,
+}
+
+impl BladedDisc {
+    /// `blades` identical sectors (`blades` ≥ 2) coupled by `coupling_stiffness` (N/m).
+    pub fn tuned(sector: BladeDamper, blades: usize, coupling_stiffness: f64) -> Self {
+        Self {
+            blade_stiffness: vec![sector.blade.stiffness; blades.max(2)],
+            sector,
+            coupling_stiffness,
+        }
+    }
+
+    /// The same disc mistuned: blade j's stiffness k1 (1 + δ_j)², one δ per blade.
+    pub fn with_deviations(mut self, deviations: &[f64]) -> Self {
+        let k1 = self.sector.blade.stiffness;
+        self.blade_stiffness = deviations.iter().map(|d| k1 * (1.0 + d).powi(2)).collect();
+        self
+    }
+
+    /// Number of blades N.
+    pub fn blades(&self) -> usize {
+        self.blade_stiffness.len()
+    }
+
+    /// The distinct nodal diameters, 0 to N/2 (n and N − n are the same standing modes).
+    pub fn nodal_diameters(&self) -> std::ops::RangeInclusive<usize> {
+        0..=self.blades() / 2
+    }
+
+    /// The contact stiffness of a damper in `contacts` (both of its contacts together, N/m).
+    fn contact_stiffness(&self, contacts: Contacts) -> f64 {
+        match contacts {
+            Contacts::Stuck => self.sector.contact.stiffness,
+            Contacts::Free => 0.0,
+        }
+    }
+
+    /// The two angular frequencies (rad/s, lowest first) of nodal diameter `n` of the tuned
+    /// disc (its sector's k1 for every blade), from the 2×2 Hermitian problem in closed form.
+    pub fn sector_modes(&self, n: usize, contacts: Contacts) -> [f64; 2] {
+        let (b, d) = (self.sector.blade, self.sector.damper);
+        let kd = self.contact_stiffness(contacts);
+        let theta = 2.0 * PI * n as f64 / self.blades() as f64;
+        let chain = 4.0 * self.coupling_stiffness * (theta / 2.0).sin().powi(2);
+        // M^{-1/2} K M^{-1/2} = [[a, c], [conj(c), e]]; |1 + e^{iθ}|² = 4 cos²(θ/2).
+        let a = (b.stiffness + chain + kd) / b.mass;
+        let e = (d.stiffness + kd) / d.mass;
+        let c2 = (kd / 2.0).powi(2) * 4.0 * (theta / 2.0).cos().powi(2) / (b.mass * d.mass);
+        let mean = (a + e) / 2.0;
+        let half = (((a - e) / 2.0).powi(2) + c2).sqrt();
+        [(mean - half).max(0.0).sqrt(), (mean + half).max(0.0).sqrt()]
+    }
+
+    /// Every angular frequency (rad/s, ascending, 2N of them) of the disc as it is (mistuned
+    /// or not), from the full 2N × 2N symmetric problem.
+    pub fn modes(&self, contacts: Contacts) -> Vec<f64> {
+        let n = self.blades();
+        let (b, d) = (self.sector.blade, self.sector.damper);
+        let (kc, kd) = (self.coupling_stiffness, self.contact_stiffness(contacts));
+        // Unknowns: y1_0 … y1_{N−1}, then y2_0 … y2_{N−1}.
+        let mut k = DMatrix::<f64>::zeros(2 * n, 2 * n);
+        let (blade, damper) = (|j: usize| j % n, |j: usize| n + j % n);
+        for j in 0..n {
+            k[(blade(j), blade(j))] += self.blade_stiffness[j] + 2.0 * kc;
+            k[(blade(j), blade(j + 1))] -= kc;
+            k[(blade(j + 1), blade(j))] -= kc;
+            k[(damper(j), damper(j))] += d.stiffness;
+            // Damper j's contacts: a spring kd/2 to blade j and one to blade j+1.
+            for other in [blade(j), blade(j + 1)] {
+                k[(other, other)] += kd / 2.0;
+                k[(damper(j), damper(j))] += kd / 2.0;
+                k[(other, damper(j))] -= kd / 2.0;
+                k[(damper(j), other)] -= kd / 2.0;
+            }
+        }
+        // Mass-normalised: M^{-1/2} K M^{-1/2}, symmetric, the eigenvalues of M^{-1} K.
+        let scale: Vec<f64> = (0..2 * n)
+            .map(|i| if i < n { b.mass } else { d.mass }.sqrt().recip())
+            .collect();
+        let k = DMatrix::from_fn(2 * n, 2 * n, |i, j| k[(i, j)] * scale[i] * scale[j]);
+        let mut w: Vec<f64> = SymmetricEigen::new(k)
+            .eigenvalues
+            .iter()
+            .map(|l| l.max(0.0).sqrt())
+            .collect();
+        w.sort_by(f64::total_cmp);
+        w
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Parameters;
+
+    fn disc(blades: usize) -> BladedDisc {
+        let sector = Parameters::default().model();
+        let kc = 0.2 * sector.blade.stiffness;
+        BladedDisc::tuned(sector, blades, kc)
+    }
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * a.abs().max(b.abs())
+    }
+
+    /// μ = 0: the blades are the linear cyclic chain, ω_n² = (k1 + 4 kc sin²(π n / N)) / m1,
+    /// and every damper rings alone at sqrt(k2 / m2).
+    #[test]
+    fn free_blades_are_the_cyclic_chain() {
+        for blades in [2, 7, 24] {
+            let disc = disc(blades);
+            let (b, d) = (disc.sector.blade, disc.sector.damper);
+            for n in disc.nodal_diameters() {
+                let s = (PI * n as f64 / blades as f64).sin();
+                let chain = ((b.stiffness + 4.0 * disc.coupling_stiffness * s * s) / b.mass).sqrt();
+                let alone = (d.stiffness / d.mass).sqrt();
+                let mut expected = [chain, alone];
+                expected.sort_by(f64::total_cmp);
+                let got = disc.sector_modes(n, Contacts::Free);
+                for (g, e) in got.iter().zip(expected) {
+                    assert!(
+                        close(*g, e, 1e-12),
+                        "N = {blades}, n = {n}: {g} against {e}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Tuned, nodal diameter 0, stuck: the paper's single-blade stuck system (its reduction).
+    #[test]
+    fn diameter_zero_is_the_single_blade() {
+        let disc = disc(24);
+        let single = disc.sector.stuck_mode_frequencies();
+        let got = disc.sector_modes(0, Contacts::Stuck);
+        for (g, s) in got.iter().zip(single) {
+            assert!(close(*g, s, 1e-12), "{g} against {s}");
+        }
+    }
+
+    /// At n = N/2 the damper is not moved by two blades in antiphase: blade and damper ring
+    /// apart, each with its contact springs.
+    #[test]
+    fn half_the_blades_decouple_blade_and_damper() {
+        let disc = disc(24);
+        let (b, d, kd) = (
+            disc.sector.blade,
+            disc.sector.damper,
+            disc.sector.contact.stiffness,
+        );
+        let blade = ((b.stiffness + 4.0 * disc.coupling_stiffness + kd) / b.mass).sqrt();
+        let damper = ((d.stiffness + kd) / d.mass).sqrt();
+        let mut expected = [blade, damper];
+        expected.sort_by(f64::total_cmp);
+        let got = disc.sector_modes(12, Contacts::Stuck);
+        for (g, e) in got.iter().zip(expected) {
+            assert!(close(*g, e, 1e-12), "{g} against {e}");
+        }
+    }
+
+    /// Tuned, the full 2N × 2N problem's frequencies are the per-diameter 2×2 ones, each n of
+    /// 0 … N−1 once (n and N − n the pair of a standing mode), stuck and free, N even and odd.
+    #[test]
+    fn the_full_problem_is_the_union_of_the_diameters() {
+        for blades in [7, 24] {
+            let disc = disc(blades);
+            for contacts in [Contacts::Stuck, Contacts::Free] {
+                let mut per_diameter: Vec<f64> = (0..blades)
+                    .flat_map(|n| disc.sector_modes(n, contacts))
+                    .collect();
+                per_diameter.sort_by(f64::total_cmp);
+                let full = disc.modes(contacts);
+                assert_eq!(full.len(), 2 * blades);
+                for (f, p) in full.iter().zip(&per_diameter) {
+                    assert!(
+                        close(*f, *p, 1e-9),
+                        "N = {blades}, {contacts:?}: {f} against {p}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Mistuned: the same deviation on every blade is the tuned disc of k1 (1 + δ)²; any
+    /// deviations keep the trace of M^{-1} K, the sum of the squared frequencies.
+    #[test]
+    fn mistuning_keeps_what_it_must() {
+        let tuned = disc(24);
+        let uniform = tuned.clone().with_deviations(&[0.03; 24]);
+        let mut stiffer = tuned.clone();
+        stiffer.sector.blade.stiffness *= 1.03_f64.powi(2);
+        let stiffer = BladedDisc::tuned(stiffer.sector, 24, tuned.coupling_stiffness);
+        for (u, s) in uniform
+            .modes(Contacts::Stuck)
+            .iter()
+            .zip(stiffer.modes(Contacts::Stuck))
+        {
+            assert!(close(*u, s, 1e-9), "{u} against {s}");
+        }
+        let deviations: Vec<f64> = (0..24).map(|j| 0.05 * ((j as f64) * 2.399).sin()).collect();
+        let mistuned = tuned.clone().with_deviations(&deviations);
+        let (b, d) = (tuned.sector.blade, tuned.sector.damper);
+        let (kc, kd) = (tuned.coupling_stiffness, tuned.sector.contact.stiffness);
+        let trace: f64 = mistuned
+            .blade_stiffness
+            .iter()
+            .map(|k1| (k1 + 2.0 * kc + kd) / b.mass + (d.stiffness + kd) / d.mass)
+            .sum();
+        let sum: f64 = mistuned.modes(Contacts::Stuck).iter().map(|w| w * w).sum();
+        assert!(close(sum, trace, 1e-9), "{sum} against {trace}");
+        // Mistuning splits the tuned disc's double frequencies (n and N − n).
+        let tuned_modes = tuned.modes(Contacts::Stuck);
+        let split = mistuned.modes(Contacts::Stuck);
+        let pairs = |w: &[f64]| w.windows(2).filter(|p| close(p[0], p[1], 1e-9)).count();
+        assert!(
+            pairs(&tuned_modes) >= 20,
+            "the tuned disc has its double modes"
+        );
+        assert!(pairs(&split) < pairs(&tuned_modes), "mistuning splits them");
+    }
+}
