@@ -1469,3 +1469,84 @@ fn params_files_are_bounded_one_document_of_text() {
     );
     assert!(stderr.len() < 4000, "{} bytes", stderr.len());
 }
+
+/// `disc modes`: one row per nodal diameter 0 … N/2, diameter 0 stuck being the single blade's
+/// stuck modes and the free blades the cyclic chain's closed form; with --out the CSV, the
+/// diagram and the parameters; a disc of one blade, or a negative coupling, refused with
+/// what is allowed.
+#[test]
+fn disc_modes_tabulates_every_nodal_diameter() {
+    let tmp = tempfile::tempdir().unwrap();
+    let kc = 8e4;
+    let out = blade_sim(
+        &[
+            "disc",
+            "modes",
+            "--blades",
+            "24",
+            "--coupling-stiffness",
+            "8e4",
+        ],
+        tmp.path(),
+    );
+    assert_success(&out);
+    let stdout = text(&out.stdout);
+    let mut lines = stdout.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, blade_dynamics::report::disc::MODES_COLUMNS);
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 13);
+    let model = blade_dynamics::Parameters::default().model();
+    let single = model.stuck_mode_frequencies();
+    assert!((rows[0][1] - single[0]).abs() < 1e-9 * single[0]);
+    assert!((rows[0][2] - single[1]).abs() < 1e-9 * single[1]);
+    for (n, row) in rows.iter().enumerate() {
+        assert_eq!(row[0], n as f64);
+        let s = (std::f64::consts::PI * n as f64 / 24.0).sin();
+        let chain = ((model.blade.stiffness + 4.0 * kc * s * s) / model.blade.mass).sqrt();
+        let free = [row[3], row[4]];
+        assert!(
+            free.iter().any(|w| (w - chain).abs() < 1e-9 * chain),
+            "n = {n}: {free:?} against the chain's {chain}"
+        );
+    }
+    let dir = tmp.path().join("modes");
+    let out = blade_sim(
+        &[
+            "disc",
+            "modes",
+            "--blades",
+            "24",
+            "--coupling-stiffness",
+            "8e4",
+            "-q",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        tmp.path(),
+    );
+    assert_success(&out);
+    for f in ["modes.csv", "modes.png", "modes.svg", "parameters.yaml"] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    for (args, says) in [
+        (
+            ["--blades", "1", "--coupling-stiffness", "1"],
+            "from 2 to 1024",
+        ),
+        (
+            ["--blades", "24", "--coupling-stiffness", "-1"],
+            "finite stiffness >= 0",
+        ),
+    ] {
+        let out = blade_sim(&[&["disc", "modes"][..], &args[..]].concat(), tmp.path());
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            text(&out.stderr).contains(says),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+    }
+}

@@ -4,6 +4,7 @@
 //! HTML report, the plotting layer ([`plot`]) and the paper's figures ([`figures`]). `blade_sim`
 //! parses arguments and calls them.
 
+pub mod disc;
 pub mod figures;
 pub mod frf;
 pub mod full;

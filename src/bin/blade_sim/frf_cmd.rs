@@ -182,7 +182,7 @@ fn check_range(
 }
 
 /// A table as CSV on stdout.
-fn print_csv((header, rows): (Vec<String>, Vec<Vec<String>>)) -> Result<(), CliError> {
+pub fn print_csv((header, rows): (Vec<String>, Vec<Vec<String>>)) -> Result<(), CliError> {
     let mut w = csv::Writer::from_writer(std::io::stdout());
     let fail = |e: csv::Error| match e.into_kind() {
         csv::ErrorKind::Io(e) => crate::console::stdout_error(e),

@@ -19,6 +19,7 @@
 #[macro_use]
 mod console;
 mod analyze;
+mod disc_cmd;
 mod frf_cmd;
 mod paper;
 mod params;
@@ -64,6 +65,10 @@ enum Command {
     /// Forced response at constant disc speed: harmonic balance with continuation over a
     /// frequency or speed range, checked by the time integration (stepping up and down).
     Frf(frf_cmd::FrfArgs),
+    /// The bladed disc of N coupled sectors, each damper between two neighbouring blades
+    /// (docs/disc.md): so far its linear modes per nodal diameter.
+    #[command(subcommand)]
+    Disc(disc_cmd::DiscCommand),
     /// Design curve: the resonant peak (harmonic balance) against a parameter, with
     /// time-domain spot checks and the optimum.
     Design(frf_cmd::DesignArgs),
@@ -123,6 +128,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep_cmd::sweep_command(&args),
         Command::Paper(args) => paper::paper_command(&args),
         Command::Frf(args) => frf_cmd::frf_command(&args),
+        Command::Disc(command) => disc_cmd::disc_command(&command),
         Command::Design(args) => frf_cmd::design_command(&args),
     };
     match result {

@@ -1,0 +1,149 @@
+//! The bladed disc's modes as an engineer reads them: a table per nodal diameter, stuck and free,
+//! and the nodal-diameter diagram with the excitation of the engine order in force.
+
+use super::plot::{Figure, Panel, PlotError, ReferenceLine, Series, Stroke, colour};
+use crate::model::bladed_disc::{BladedDisc, Contacts};
+use crate::output::{field, write_table};
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+/// The columns of [`modes_rows`], with their units.
+pub const MODES_COLUMNS: [&str; 9] = [
+    "nodal_diameter",
+    "stuck_1_rad_s",
+    "stuck_2_rad_s",
+    "free_1_rad_s",
+    "free_2_rad_s",
+    "stuck_1_hz",
+    "stuck_2_hz",
+    "free_1_hz",
+    "free_2_hz",
+];
+
+/// The tuned disc's two frequencies per nodal diameter, 0 to N/2, with the contacts stuck and
+/// free, in rad/s and Hz: the rows of `modes.csv` under [`MODES_COLUMNS`].
+pub fn modes_rows(disc: &BladedDisc) -> (Vec<String>, Vec<Vec<String>>) {
+    let header = MODES_COLUMNS.map(String::from).to_vec();
+    let rows = disc
+        .nodal_diameters()
+        .map(|n| {
+            let (s, f) = (
+                disc.sector_modes(n, Contacts::Stuck),
+                disc.sector_modes(n, Contacts::Free),
+            );
+            let w = [s[0], s[1], f[0], f[1]];
+            std::iter::once(n.to_string())
+                .chain(w.iter().map(|w| field(*w)))
+                .chain(w.iter().map(|w| field(w / (2.0 * PI))))
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+/// The nodal diameter that engine order `eo` excites on a disc of `blades` blades: the forcing
+/// pattern `sin(E θ + 2π E j / N)` is diameter `E mod N`, folded to 0 … N/2 (past N/2 the wave
+/// travels backward). `None` for an engine order that is not a whole number.
+pub fn excited_diameter(eo: f64, blades: usize) -> Option<usize> {
+    if eo.fract() != 0.0 || !eo.is_finite() || eo < 0.0 || blades == 0 {
+        return None;
+    }
+    let r = (eo as u64 % blades as u64) as usize;
+    Some(r.min(blades - r))
+}
+
+/// Writes `modes.csv` and the nodal-diameter diagram `modes.png` / `modes.svg` into `dir`:
+/// frequency (Hz) against nodal diameter, stuck and free, with the excitation frequency
+/// `E ω / 2π` of engine order `eo` at disc speed `speed` (rad/s) and the diameter it excites.
+pub fn write_modes(
+    dir: &Path,
+    disc: &BladedDisc,
+    eo: f64,
+    speed: f64,
+) -> Result<PathBuf, PlotError> {
+    let csv = dir.join("modes.csv");
+    let (header, rows) = modes_rows(disc);
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    write_table(&csv, &header, &rows).map_err(|e| PlotError::Draw {
+        path: csv.clone(),
+        message: e.to_string(),
+    })?;
+    let hz = |n: usize, contacts, i: usize| disc.sector_modes(n, contacts)[i] / (2.0 * PI);
+    let curve = |contacts, i| -> Vec<(f64, f64)> {
+        disc.nodal_diameters()
+            .map(|n| (n as f64, hz(n, contacts, i)))
+            .collect()
+    };
+    let mut panel = Panel::new(
+        &format!(
+            "{} blades, kc = {} N/m: modes per nodal diameter",
+            disc.blades(),
+            disc.coupling_stiffness
+        ),
+        "nodal diameter n",
+        "frequency (Hz)",
+    )
+    .with(
+        Series::line("stuck, 1st", curve(Contacts::Stuck, 0), colour::BLUE)
+            .stroke(Stroke::LineMarkers),
+    )
+    .with(
+        Series::line("stuck, 2nd", curve(Contacts::Stuck, 1), colour::RED)
+            .stroke(Stroke::LineMarkers),
+    )
+    .with(Series::line("free, 1st", curve(Contacts::Free, 0), colour::BLUE).stroke(Stroke::Dashed))
+    .with(Series::line("free, 2nd", curve(Contacts::Free, 1), colour::RED).stroke(Stroke::Dashed));
+    let excitation = eo * speed / (2.0 * PI);
+    let excited = excited_diameter(eo, disc.blades());
+    panel.horizontal.push(ReferenceLine {
+        label: format!(
+            "EO {eo} at {speed} rad/s: {excitation:.1} Hz{}",
+            excited.map_or(String::new(), |n| format!(", nodal diameter {n}"))
+        ),
+        ..ReferenceLine::line(excitation, colour::GREEN, true)
+    });
+    if let Some(n) = excited {
+        panel
+            .vertical
+            .push(ReferenceLine::line(n as f64, colour::GREEN, true));
+    }
+    let half = (disc.blades() / 2) as f64;
+    panel.x_range = Some((-0.02 * half.max(1.0), half * 1.02 + 0.02));
+    let [png, _svg] = Figure::single(panel).save(&dir.join("modes"))?;
+    Ok(png)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Engine orders fold onto the diameters as a cyclic disc's do: N = 24, E = 21 excites
+    /// nodal diameter 3 (backward), E = 24 diameter 0, E = 12 diameter 12.
+    #[test]
+    fn engine_orders_alias_onto_the_diameters() {
+        assert_eq!(excited_diameter(21.0, 24), Some(3));
+        assert_eq!(excited_diameter(3.0, 24), Some(3));
+        assert_eq!(excited_diameter(24.0, 24), Some(0));
+        assert_eq!(excited_diameter(12.0, 24), Some(12));
+        assert_eq!(excited_diameter(1.0, 7), Some(1));
+        assert_eq!(excited_diameter(5.0, 7), Some(2));
+        assert_eq!(excited_diameter(1.5, 24), None);
+    }
+
+    /// One row per diameter 0 … N/2, each the sector's frequencies in rad/s and in Hz.
+    #[test]
+    fn the_table_has_each_diameter_in_both_units() {
+        let sector = crate::config::Parameters::default().model();
+        let disc = BladedDisc::tuned(sector, 7, 4e4);
+        let (header, rows) = modes_rows(&disc);
+        assert_eq!(header.len(), MODES_COLUMNS.len());
+        assert_eq!(rows.len(), 4);
+        for (n, row) in rows.iter().enumerate() {
+            assert_eq!(row[0], n.to_string());
+            let w: f64 = row[1].parse().unwrap();
+            let f: f64 = row[5].parse().unwrap();
+            assert!((w / (2.0 * PI) - f).abs() <= 1e-9 * f);
+            assert_eq!(w, disc.sector_modes(n, Contacts::Stuck)[0]);
+        }
+    }
+}
