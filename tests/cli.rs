@@ -1478,17 +1478,15 @@ fn params_files_are_bounded_one_document_of_text() {
 fn disc_modes_tabulates_every_nodal_diameter() {
     let tmp = tempfile::tempdir().unwrap();
     let kc = 8e4;
-    let out = blade_sim(
-        &[
-            "disc",
-            "modes",
-            "--blades",
-            "24",
-            "--coupling-stiffness",
-            "8e4",
-        ],
-        tmp.path(),
-    );
+    let modes = [
+        "disc",
+        "modes",
+        "--blades",
+        "24",
+        "--coupling-stiffness",
+        "8e4",
+    ];
+    let out = blade_sim(&modes, tmp.path());
     assert_success(&out);
     let stdout = text(&out.stdout);
     let mut lines = stdout.lines();
@@ -1514,17 +1512,7 @@ fn disc_modes_tabulates_every_nodal_diameter() {
     }
     let dir = tmp.path().join("modes");
     let out = blade_sim(
-        &[
-            "disc",
-            "modes",
-            "--blades",
-            "24",
-            "--coupling-stiffness",
-            "8e4",
-            "-q",
-            "--out",
-            dir.to_str().unwrap(),
-        ],
+        &[&modes[..], &["-q", "--out", dir.to_str().unwrap()]].concat(),
         tmp.path(),
     );
     assert_success(&out);

@@ -126,13 +126,7 @@ impl BladedDisc {
             .map(|i| if i < n { b.mass } else { d.mass }.sqrt().recip())
             .collect();
         let k = DMatrix::from_fn(2 * n, 2 * n, |i, j| k[(i, j)] * scale[i] * scale[j]);
-        let mut w: Vec<f64> = SymmetricEigen::new(k)
-            .eigenvalues
-            .iter()
-            .map(|l| l.max(0.0).sqrt())
-            .collect();
-        w.sort_by(f64::total_cmp);
-        w
+        super::angular_frequencies(SymmetricEigen::new(k).eigenvalues.iter())
     }
 }
 

@@ -46,6 +46,14 @@ pub struct BladeDamper {
     pub coriolis: bool,
 }
 
+/// The angular frequencies (rad/s, ascending) of a mass-normalised stiffness' eigenvalues
+/// (rad²/s²; round-off below zero taken as zero).
+pub(crate) fn angular_frequencies<'a>(eigenvalues: impl Iterator<Item = &'a f64>) -> Vec<f64> {
+    let mut w: Vec<f64> = eigenvalues.map(|l| l.max(0.0).sqrt()).collect();
+    w.sort_by(f64::total_cmp);
+    w
+}
+
 impl BladeDamper {
     /// Normal load N (N) at disc speed `omega` (rad/s) and damper velocity `v2` (m/s).
     #[inline]
@@ -72,12 +80,7 @@ impl BladeDamper {
             -kd / (s1 * s2),
             (d.stiffness + kd) / d.mass,
         );
-        let mut w: Vec<f64> = SymmetricEigen::new(k)
-            .eigenvalues
-            .iter()
-            .map(|l| l.max(0.0).sqrt())
-            .collect();
-        w.sort_by(f64::total_cmp);
+        let w = angular_frequencies(SymmetricEigen::new(k).eigenvalues.iter());
         [w[0], w[1]]
     }
 
