@@ -139,10 +139,7 @@ pub enum ConfigParam {
 impl std::ops::Deref for ConfigParam {
     type Target = ParamInfo;
     fn deref(&self) -> &ParamInfo {
-        match self {
-            ConfigParam::Physics(s) => &s.info,
-            ConfigParam::Setting(s) => &s.info,
-        }
+        self.info()
     }
 }
 
@@ -183,49 +180,42 @@ fn group(name: &str) -> &str {
     name.rfind('.').map_or("", |i| &name[..=i])
 }
 
-/// Every parameter of a [`Configuration`], in order ([`PLACES`]).
+/// The settings of group `g`, in their table's order.
+fn settings_in(g: &str) -> impl Iterator<Item = ConfigParam> + '_ {
+    SETTINGS
+        .iter()
+        .filter(move |s| group(s.name) == g)
+        .map(ConfigParam::Setting)
+}
+
+/// Every parameter of a [`Configuration`], in order ([`PLACES`]): the physics' table with each
+/// settings group before the physics group it is placed at, then the settings groups placed
+/// nowhere that exists.
 static ORDER: LazyLock<Vec<ConfigParam>> = LazyLock::new(|| {
     let mut order = Vec::with_capacity(crate::config::PARAMETERS.len() + SETTINGS.len());
-    let mut placed = vec![false; PLACES.len()];
-    let mut settings_of = |before: &str, order: &mut Vec<ConfigParam>| {
-        for (i, (g, b)) in PLACES.iter().enumerate() {
-            if *b == before && !placed[i] {
+    let mut placed = [false; PLACES.len()];
+    for p in crate::config::PARAMETERS {
+        for (i, (g, before)) in PLACES.iter().enumerate() {
+            if !placed[i] && *before == group(p.name) {
                 placed[i] = true;
-                order.extend(
-                    SETTINGS
-                        .iter()
-                        .filter(|s| group(s.name) == *g)
-                        .map(ConfigParam::Setting),
-                );
+                order.extend(settings_in(g));
             }
         }
-    };
-    let mut last = None;
-    for p in crate::config::PARAMETERS {
-        let g = group(p.name);
-        if last != Some(g) {
-            settings_of(g, &mut order);
-            last = Some(g);
-        }
         order.push(ConfigParam::Physics(p));
+    }
+    for (i, (g, _)) in PLACES.iter().enumerate() {
+        if !placed[i] {
+            order.extend(settings_in(g));
+        }
     }
     order.extend(
         SETTINGS
             .iter()
-            .filter(|s| {
-                !PLACES
-                    .iter()
-                    .any(|(g, b)| group(s.name) == *g && group_exists(b))
-            })
+            .filter(|s| !PLACES.iter().any(|(g, _)| group(s.name) == *g))
             .map(ConfigParam::Setting),
     );
     order
 });
-
-/// Whether some physics parameter is in group `g`.
-fn group_exists(g: &str) -> bool {
-    crate::config::PARAMETERS.iter().any(|p| group(p.name) == g)
-}
 
 impl ParameterSet for Configuration {
     type Param = ConfigParam;

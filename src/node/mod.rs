@@ -169,7 +169,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         log: &log_tx,
         type_hashes: &type_hashes,
     }
-    .serve_all(read_only, &control_tx, &param_tx, &type_tx)?;
+    .serve_all(&control_tx, &param_tx, &type_tx)?;
     let logger = node.logging_handle();
 
     // Commands: validate against the current configuration, forward or refuse with a reason.

@@ -26,11 +26,10 @@ pub(super) struct Services<'a> {
 
 impl Services<'_> {
     /// Every service of the node: the control services (Trigger and simulation_interfaces; a
-    /// read-only node only those that read) into the controller's queue `control`, the
-    /// parameter services into `params`, `get_type_description` into `types`.
+    /// read-only node, `control.read_only`, only those that read) into the controller's queue
+    /// `control`, the parameter services into `params`, `get_type_description` into `types`.
     pub(super) fn serve_all(
         &mut self,
-        read_only: bool,
         control: &tokio::sync::mpsc::Sender<Control>,
         params: &tokio::sync::mpsc::Sender<ParameterRequest>,
         types: &tokio::sync::mpsc::Sender<TypeDescriptionRequest>,
@@ -44,7 +43,7 @@ impl Services<'_> {
             ("start_recording", |_, tx| Control::StartRecording(Some(tx))),
             ("stop_recording", |_, tx| Control::StopRecording(Some(tx))),
         ];
-        if !read_only {
+        if !self.cfg.parameters.settings.control.read_only {
             for (name, make) in triggers {
                 self.control::<Trigger>(name, control, make)?;
             }

@@ -402,19 +402,18 @@ fn draw_panel<DB: DrawingBackend>(
     p: &Panel,
     s: f64,
 ) -> Result<(), String> {
-    let px = |v: f64| (v * s).round().max(1.0) as u32;
-    let font = |size: f64| ("sans-serif", size * s).into_font();
+    let pen = Pen(s);
     let x_range = p.x_range.unwrap_or_else(|| padded(p.data_range(0), 0.02));
     let mut builder = ChartBuilder::on(area);
     builder
-        .margin_top(px(if p.title.is_empty() { 14.0 } else { 6.0 }))
-        .margin_right(px(22.0))
-        .margin_left(px(8.0))
-        .margin_bottom(px(6.0))
-        .x_label_area_size(px(46.0))
-        .y_label_area_size(px(72.0));
+        .margin_top(pen.px(if p.title.is_empty() { 14.0 } else { 6.0 }))
+        .margin_right(pen.px(22.0))
+        .margin_left(pen.px(8.0))
+        .margin_bottom(pen.px(6.0))
+        .x_label_area_size(pen.px(46.0))
+        .y_label_area_size(pen.px(72.0));
     if !p.title.is_empty() {
-        builder.caption(&p.title, font(15.0));
+        builder.caption(&p.title, pen.font(15.0));
     }
     if p.log_y {
         let (lo, hi) = p.y_range.unwrap_or_else(|| {
@@ -473,6 +472,10 @@ impl Pen {
     }
 }
 
+/// A panel's y axis: linear or logarithmic, over f64.
+trait YAxis: Ranged<ValueType = f64> + ValueFormatter<f64> {}
+impl<T: Ranged<ValueType = f64> + ValueFormatter<f64>> YAxis for T {}
+
 /// The chart of one panel: its x axis linear, its y axis `Y` (linear or logarithmic).
 type Chart<'a, DB, Y> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>;
 
@@ -480,7 +483,7 @@ type Chart<'a, DB, Y> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>;
 /// y axis (`Y`, the coordinate type): the mesh, the rules, the series with their legend
 /// entries, the rules' labels and the legend. `s` is the scale (pixels per point), `y_fmt`
 /// the y tick labels, `y_box` the y axis' range (low, high).
-fn draw_body<'a, DB, Y>(
+fn draw_body<'a, DB: DrawingBackend + 'a, Y: YAxis>(
     chart: &mut Chart<'a, DB, Y>,
     area: &DrawingArea<DB, Shift>,
     p: &Panel,
@@ -488,11 +491,7 @@ fn draw_body<'a, DB, Y>(
     x_range: (f64, f64),
     y_fmt: &dyn Fn(&f64) -> String,
     y_box: (f64, f64),
-) -> Result<(), String>
-where
-    DB: DrawingBackend + 'a,
-    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
-{
+) -> Result<(), String> {
     let pen = Pen(s);
     chart
         .configure_mesh()
@@ -554,17 +553,13 @@ where
 }
 
 /// A rule (a horizontal or vertical reference line) through `pts`, dashed or solid.
-fn rule<'a, DB, Y>(
+fn rule<'a, DB: DrawingBackend + 'a, Y: YAxis>(
     chart: &mut Chart<'a, DB, Y>,
     pen: Pen,
     pts: Vec<(f64, f64)>,
     style: ShapeStyle,
     dashed: bool,
-) -> Result<(), String>
-where
-    DB: DrawingBackend + 'a,
-    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
-{
+) -> Result<(), String> {
     if dashed {
         chart
             .draw_series(DashedLineSeries::new(pts, pen.px(6.0), pen.px(4.0), style))
@@ -578,17 +573,13 @@ where
 }
 
 /// The vertical rules with their labels, and the horizontal rules' labels.
-fn rule_labels<'a, DB, Y>(
+fn rule_labels<'a, DB: DrawingBackend + 'a, Y: YAxis>(
     chart: &mut Chart<'a, DB, Y>,
     area: &DrawingArea<DB, Shift>,
     p: &Panel,
     pen: Pen,
     x_range: (f64, f64),
-) -> Result<(), String>
-where
-    DB: DrawingBackend + 'a,
-    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
-{
+) -> Result<(), String> {
     for r in p
         .vertical
         .iter()
@@ -624,18 +615,14 @@ where
 
 /// One series of panel `p`, clipped to the axes (`x_range`, `y_box`) in the axis' own space,
 /// in its stroke.
-fn draw_series<'a, DB, Y>(
+fn draw_series<'a, DB: DrawingBackend + 'a, Y: YAxis>(
     chart: &mut Chart<'a, DB, Y>,
     p: &Panel,
     s_: &Series,
     pen: Pen,
     x_range: (f64, f64),
     y_box: (f64, f64),
-) -> Result<(), String>
-where
-    DB: DrawingBackend + 'a,
-    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
-{
+) -> Result<(), String> {
     let (s, y_lo) = (pen.0, y_box.0);
     let px = |v: f64| pen.px(v);
     let line_width = |w: f64| pen.line_width(w);
@@ -765,15 +752,11 @@ where
 
 /// The legend entry of series `s_`: it rides on an empty series, so that every series gets one
 /// whatever of it lies inside the axes.
-fn legend_entry<'a, DB, Y>(
+fn legend_entry<'a, DB: DrawingBackend + 'a, Y: YAxis>(
     chart: &mut Chart<'a, DB, Y>,
     s_: &Series,
     pen: Pen,
-) -> Result<(), String>
-where
-    DB: DrawingBackend + 'a,
-    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
-{
+) -> Result<(), String> {
     let px = |v: f64| pen.px(v);
     let line_width = |w: f64| pen.line_width(w);
     let anno = chart

@@ -1,5 +1,6 @@
-//! Shared by the test binaries that open DDS participants (`node_wire`, `node_control`,
-//! `fleet`): the private network namespace and one-at-a-time running.
+//! Shared by the test binaries that run the binaries or open DDS participants (the list of
+//! binaries and their DDS domains is below): the private network namespace and
+//! one-at-a-time running.
 
 #![allow(dead_code)]
 
