@@ -43,10 +43,13 @@
       spin_up_time: 3.0             # [s] spin-up from rest to w0, alpha = w0 (cos(2 pi t/3 + pi) + 1)/3; Section 3
       ramp_time: 1.0                # [s] duration of a commanded speed change; not in the paper (same cosine shape)
       max_speed: 3000.0             # [rad/s] highest accepted speed for w0 and commands; not in the paper (safety limit)
+      blades: 1                     # [-] blades on the disc N; 1 is the paper's reduction to one sector (Section 2.1); N >= 2: blade_sim disc (docs/disc.md)
+      coupling_stiffness: 0.0       # [N/m] blade-to-blade coupling through the disc kc; the disc only, not in the paper
     excitation:
       amplitude: 400.0              # [N] excitation amplitude F0; Tables 4 and 5 (Table 6 sweeps 200..800)
       phase: paper                  # [-] paper: Q1 = F0 sin(EO w(t) t), Table 1 literally; integrated: F0 sin(EO theta(t))
       engine_order: 1.0             # [-] engine order EO, excitations per revolution; Table 1 (Q1 = F0 sin(w(t) t))
+      nodal_diameter: -1            # [-] forcing's nodal diameter n on the disc, blade j at phase 2 pi n j / N; -1: EO mod N; the disc only, not in the paper
     integration:
       step: 2.0e-5                  # [s] fixed RK4 step h; Section 3 (RK4), value from the README convergence study
       event_tolerance: 1.0e-12      # [s] width to which stick/slip transitions are bisected; Section 2.3.2
@@ -64,6 +67,6 @@
     control:
       read_only: false              # [-] publish only: no command topics, no control services, parameter sets refused; not in the paper
     mistuning:
-      scatter: 0.0                  # [-] relative standard deviation of k1, kd and mu of this blade (0: tuned); not in the paper (a bladed disc's blades differ)
+      scatter: 0.0                  # [-] standard deviation of the blades' deviations delta, k1 (1 + delta)^2 (and of kd, mu on a fleet node); 0: tuned; not in the paper
       seed: 0                       # [-] seed of the scatter (integer >= 0); not in the paper
       blade: 0                      # [-] index of this blade on the disc (integer >= 0); not in the paper

@@ -7,8 +7,11 @@
 
 use crate::analysis::Record;
 use crate::integrator::Sample;
+use crate::integrator::{DiscSample, DiscSimulation};
 use crate::model::ContactKind;
-use crate::session::{BLADE_COLUMNS, Column, ColumnValue, Sink, SinkError, System};
+use crate::session::{
+    BLADE_COLUMNS, Column, ColumnValue, SECTOR_COLUMNS, SectorRow, Sink, SinkError, System,
+};
 use std::fs::File;
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
@@ -42,9 +45,19 @@ impl<S> CsvWriter<S> {
     /// Creates the file and writes the header row of `columns`.
     /// A header that cannot be written (a full disk) leaves no `.part` file.
     pub fn with_columns(path: &Path, columns: &'static [Column<S>]) -> io::Result<Self> {
+        Self::buffered(path, columns, 1 << 20)
+    }
+
+    /// [`CsvWriter::with_columns`] with a write buffer of `capacity` bytes (a disc writes a
+    /// file per blade, each with a smaller buffer).
+    pub fn buffered(
+        path: &Path,
+        columns: &'static [Column<S>],
+        capacity: usize,
+    ) -> io::Result<Self> {
         let part = part_path(path);
         let file = File::create(&part)?;
-        let mut writer = csv::Writer::from_writer(BufWriter::with_capacity(1 << 20, file));
+        let mut writer = csv::Writer::from_writer(BufWriter::with_capacity(capacity, file));
         if let Err(e) = writer.write_record(csv_header(columns)) {
             drop(writer);
             let _ = std::fs::remove_file(&part);
@@ -104,6 +117,14 @@ impl<S> CsvWriter<S> {
         flushed
     }
 
+    /// Removes the partial file, or the file this writer committed.
+    fn discard(&mut self) {
+        self.remove_part();
+        if std::mem::take(&mut self.committed) {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+
     /// Drops the partial file, if it is still being written.
     fn remove_part(&mut self) {
         if self.writer.take().is_some() {
@@ -131,10 +152,7 @@ impl<Y: System> Sink<Y> for CsvWriter<Y::Sample> {
     /// The partial file, or the file this run committed (a later sink of the run failed to
     /// commit): nothing of the run is left.
     fn abandon(&mut self) {
-        self.remove_part();
-        if std::mem::take(&mut self.committed) {
-            let _ = std::fs::remove_file(&self.path);
-        }
+        self.discard();
     }
 }
 
@@ -192,6 +210,56 @@ pub enum ReadError {
         /// Rows found.
         rows: usize,
     },
+}
+
+/// The bladed disc's time series: a file per blade (`blade_000.csv`, … in a directory), each
+/// with [`SECTOR_COLUMNS`]; every sample it is given (thin it with `session::Every`). Its
+/// lifecycle is the files' together: committed all, or none left.
+pub struct DiscCsv {
+    files: Vec<CsvWriter<SectorRow>>,
+}
+
+impl DiscCsv {
+    /// The file of blade `j` in `dir`.
+    pub fn blade_file(dir: &Path, j: usize) -> PathBuf {
+        dir.join(format!("blade_{j:03}.csv"))
+    }
+
+    /// Creates the `blades` files in `dir` (which exists) and writes their headers; on a
+    /// failure none is left.
+    pub fn create(dir: &Path, blades: usize) -> io::Result<Self> {
+        // 64 KiB each: 144 blades hold 9 MB of buffers, not 144 MB.
+        let files = (0..blades)
+            .map(|j| CsvWriter::buffered(&Self::blade_file(dir, j), SECTOR_COLUMNS, 1 << 16))
+            .collect::<io::Result<Vec<_>>>()?;
+        Ok(Self { files })
+    }
+}
+
+impl Sink<DiscSimulation> for DiscCsv {
+    fn sample(&mut self, _step: u64, s: &DiscSample) -> Result<(), SinkError> {
+        for (j, f) in self.files.iter_mut().enumerate() {
+            f.write(&SectorRow::of(s, j))
+                .map_err(|e| SinkError::file(&f.path, e))?;
+        }
+        Ok(())
+    }
+    fn finish(&mut self) -> Result<(), SinkError> {
+        for i in 0..self.files.len() {
+            let f = &mut self.files[i];
+            if let Err(e) = f.commit() {
+                let e = SinkError::file(&f.path, e);
+                self.abandon();
+                return Err(e);
+            }
+        }
+        Ok(())
+    }
+    fn abandon(&mut self) {
+        for f in &mut self.files {
+            f.discard();
+        }
+    }
 }
 
 /// Reads a `timeseries.csv` written by [`CsvWriter`] into a [`Record`] (every column; the

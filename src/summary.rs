@@ -10,7 +10,10 @@
 //! `f1 = s μ N` is smooth); its extremes elsewhere are at transitions, where `|f1| = μN` is
 //! bracketed by the slip samples around them.
 
-use crate::integrator::{EnergyAccount, Sample, TransitionCounts, TransitionEvent};
+use crate::integrator::{
+    DiscSample, DiscSimulation, DiscTransition, EnergyAccount, Sample, TransitionCounts,
+    TransitionEvent,
+};
 use crate::model::ContactKind;
 use serde::Serialize;
 
@@ -300,6 +303,184 @@ impl crate::session::Sink for SummaryAccumulator {
         self.observe_event(e);
     }
 }
+/// One blade of the disc's summary.
+#[derive(Debug, Clone, Serialize)]
+pub struct BladeSummary {
+    /// The blade j (damper j sits between it and blade j+1).
+    pub blade: usize,
+    /// Peak |y1_j| of the damped disc's blade (m).
+    pub max_abs_y1_damped_m: Peak,
+    /// Peak |y1_j| of the undamped disc's blade (m) (null without baseline).
+    pub max_abs_y1_undamped_m: Option<Peak>,
+    /// Range of damper j's normal load N_j (N).
+    pub normal_load_n: Range,
+    /// Range of contact A's friction force (damper j on blade j) (N).
+    pub friction_force_a_n: Range,
+    /// Range of contact B's friction force (damper j on blade j+1) (N).
+    pub friction_force_b_n: Range,
+}
+
+/// Summary of a run of the bladed disc (`summary.json` of `blade_sim disc run`; every key is
+/// documented in docs/disc.md).
+#[derive(Debug, Clone, Serialize)]
+pub struct DiscSummary {
+    /// Simulated time at the end (s).
+    pub simulated_time_s: f64,
+    /// Integration steps.
+    pub steps: u64,
+    /// Blades N.
+    pub blades: usize,
+    /// The forcing's nodal diameter n.
+    pub nodal_diameter: usize,
+    /// The blade whose peak |y1| is the largest.
+    pub worst_blade: usize,
+    /// Its peak |y1| (m).
+    pub max_abs_y1_damped_m: Peak,
+    /// The largest peak |y1| of the undamped disc's blades (m) (null without baseline).
+    pub max_abs_y1_undamped_m: Option<Peak>,
+    /// The worst blade's peak over the mean of every blade's peak (-): 1 when the blades
+    /// respond alike, above 1 where mistuning localises the response.
+    pub worst_over_mean: f64,
+    /// Contact transitions by kind, over all 2N contacts.
+    pub transitions: TransitionCounts,
+    /// Each blade.
+    pub per_blade: Vec<BladeSummary>,
+    /// Wall-clock time of the integration (s).
+    pub wall_time_s: f64,
+    /// Wall-clock nanoseconds per integration step (the whole disc) (ns).
+    pub ns_per_step: f64,
+    /// Simulated seconds per wall-clock second (-).
+    pub real_time_factor: f64,
+}
+
+/// Accumulates a [`DiscSummary`] sample by sample.
+#[derive(Debug, Clone, Default)]
+pub struct DiscSummaryAccumulator {
+    damped: Vec<PeakTracker>,
+    undamped: Vec<PeakTracker>,
+    has_baseline: bool,
+    normal_load: Vec<Range>,
+    friction: Vec<[Range; 2]>,
+    last_time: f64,
+}
+
+impl DiscSummaryAccumulator {
+    /// An empty accumulator.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Feeds one sample.
+    pub fn observe(&mut self, s: &DiscSample) {
+        let n = s.sectors.len();
+        if self.damped.len() != n {
+            *self = Self {
+                damped: vec![PeakTracker::default(); n],
+                undamped: vec![PeakTracker::default(); n],
+                normal_load: vec![Range::default(); n],
+                friction: vec![[Range::default(); 2]; n],
+                ..Self::default()
+            };
+        }
+        for (j, b) in s.sectors.iter().enumerate() {
+            self.damped[j].observe(s.time, b.y1, b.v1);
+            if b.undamped_y1.is_finite() {
+                self.has_baseline = true;
+                self.undamped[j].observe(s.time, b.undamped_y1, b.undamped_v1);
+            }
+            self.normal_load[j].observe(b.normal_load);
+            self.friction[j][0].observe(b.friction_force[0]);
+            self.friction[j][1].observe(b.friction_force[1]);
+        }
+        self.last_time = s.time;
+    }
+
+    /// Feeds a transition located inside a step (its force and load are exact values
+    /// between the samples).
+    pub fn observe_event(&mut self, e: &DiscTransition) {
+        if let Some(r) = self.friction.get_mut(e.damper) {
+            r[e.side as usize].observe(e.friction_force);
+            self.normal_load[e.damper].observe(e.normal_load);
+        }
+    }
+
+    /// The summary, given the integrator's totals and the wall time the shell measured.
+    pub fn finish(
+        &self,
+        steps: u64,
+        nodal_diameter: usize,
+        transitions: TransitionCounts,
+        wall_time_s: f64,
+    ) -> DiscSummary {
+        let per_blade: Vec<BladeSummary> = (0..self.damped.len())
+            .map(|j| BladeSummary {
+                blade: j,
+                max_abs_y1_damped_m: self.damped[j].peak(),
+                max_abs_y1_undamped_m: self.has_baseline.then(|| self.undamped[j].peak()),
+                normal_load_n: self.normal_load[j],
+                friction_force_a_n: self.friction[j][0],
+                friction_force_b_n: self.friction[j][1],
+            })
+            .collect();
+        let worst = per_blade
+            .iter()
+            .max_by(|a, b| {
+                a.max_abs_y1_damped_m
+                    .value
+                    .total_cmp(&b.max_abs_y1_damped_m.value)
+            })
+            .map_or(0, |b| b.blade);
+        let peak = per_blade
+            .get(worst)
+            .map_or(Peak::default(), |b| b.max_abs_y1_damped_m);
+        let mean = per_blade
+            .iter()
+            .map(|b| b.max_abs_y1_damped_m.value)
+            .sum::<f64>()
+            / per_blade.len().max(1) as f64;
+        DiscSummary {
+            simulated_time_s: self.last_time,
+            steps,
+            blades: per_blade.len(),
+            nodal_diameter,
+            worst_blade: worst,
+            max_abs_y1_damped_m: peak,
+            max_abs_y1_undamped_m: self.has_baseline.then(|| {
+                per_blade
+                    .iter()
+                    .filter_map(|b| b.max_abs_y1_undamped_m)
+                    .max_by(|a, b| a.value.total_cmp(&b.value))
+                    .unwrap_or_default()
+            }),
+            worst_over_mean: if mean > 0.0 { peak.value / mean } else { 1.0 },
+            transitions,
+            per_blade,
+            wall_time_s,
+            ns_per_step: if steps > 0 {
+                wall_time_s * 1e9 / steps as f64
+            } else {
+                0.0
+            },
+            real_time_factor: if wall_time_s > 0.0 {
+                self.last_time / wall_time_s
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
+/// The summary of a disc's run: every sample and every located transition.
+impl crate::session::Sink<DiscSimulation> for DiscSummaryAccumulator {
+    fn sample(&mut self, _step: u64, s: &DiscSample) -> Result<(), crate::session::SinkError> {
+        self.observe(s);
+        Ok(())
+    }
+    fn transition(&mut self, e: &DiscTransition) {
+        self.observe_event(e);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1481,10 +1481,10 @@ fn disc_modes_tabulates_every_nodal_diameter() {
     let modes = [
         "disc",
         "modes",
-        "--blades",
-        "24",
-        "--coupling-stiffness",
-        "8e4",
+        "-p",
+        "disc.blades:=24",
+        "-p",
+        "disc.coupling_stiffness:=8e4",
     ];
     let out = blade_sim(&modes, tmp.path());
     assert_success(&out);
@@ -1521,12 +1521,21 @@ fn disc_modes_tabulates_every_nodal_diameter() {
     }
     for (args, says) in [
         (
-            ["--blades", "1", "--coupling-stiffness", "1"],
-            "from 2 to 1024",
+            ["-p", "disc.blades:=1", "-p", "disc.coupling_stiffness:=1"],
+            "at least 2 blades",
         ),
         (
-            ["--blades", "24", "--coupling-stiffness", "-1"],
-            "finite stiffness >= 0",
+            [
+                "-p",
+                "disc.blades:=1025",
+                "-p",
+                "disc.coupling_stiffness:=1",
+            ],
+            "an integer from 1 to 1024",
+        ),
+        (
+            ["-p", "disc.blades:=24", "-p", "disc.coupling_stiffness:=-1"],
+            "disc.coupling_stiffness",
         ),
     ] {
         let out = blade_sim(&[&["disc", "modes"][..], &args[..]].concat(), tmp.path());
@@ -1536,5 +1545,105 @@ fn disc_modes_tabulates_every_nodal_diameter() {
             "{args:?}: {}",
             text(&out.stderr)
         );
+    }
+}
+
+/// `blade_sim disc run`: a file per blade with the table's columns, the summary (per-blade
+/// peaks, the worst blade), the figures and the parameters; one blade is the single blade's
+/// run (the same peaks); the single-blade commands refuse a disc, saying where it runs.
+#[test]
+fn disc_run_writes_every_blade_and_the_worst() {
+    use blade_dynamics::output::csv_header;
+    use blade_dynamics::session::SECTOR_COLUMNS;
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("disc");
+    let short = ["--duration", "0.5", "-p", "integration.output_every:=50"];
+    let out = blade_sim(
+        &[
+            &["disc", "run", "-q", "--out", dir.to_str().unwrap()][..],
+            &short[..],
+            &["-p", "disc.blades:=6", "-p", "disc.coupling_stiffness:=2e4"],
+            &["-p", "mistuning.scatter:=0.03", "-p", "mistuning.seed:=4"],
+        ]
+        .concat(),
+        tmp.path(),
+    );
+    assert_success(&out);
+    for j in 0..6 {
+        let path = dir.join(format!("blades/blade_{j:03}.csv"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(
+            lines.next().unwrap().split(',').collect::<Vec<_>>(),
+            csv_header(SECTOR_COLUMNS)
+        );
+        assert_eq!(lines.count(), 501, "{}", path.display());
+    }
+    assert!(!dir.join("blades/blade_006.csv").exists());
+    for f in [
+        "summary.json",
+        "parameters.yaml",
+        "envelopes.png",
+        "travelling_wave.svg",
+        "loops.png",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    let per_blade = summary["per_blade"].as_array().unwrap();
+    assert_eq!(per_blade.len(), 6);
+    let peaks: Vec<f64> = per_blade
+        .iter()
+        .map(|b| b["max_abs_y1_damped_m"]["value"].as_f64().unwrap())
+        .collect();
+    let worst = summary["worst_blade"].as_u64().unwrap() as usize;
+    assert!(peaks.iter().all(|p| *p <= peaks[worst]));
+    assert!(
+        peaks.iter().any(|p| *p < peaks[worst]),
+        "mistuned: the blades differ"
+    );
+    assert_eq!(
+        summary["max_abs_y1_damped_m"]["value"].as_f64(),
+        Some(peaks[worst])
+    );
+    assert_eq!(
+        summary["nodal_diameter"].as_u64(),
+        Some(1),
+        "EO 1 on 6 blades"
+    );
+    // One blade: the single blade's run.
+    let one = blade_sim(
+        &[&["disc", "run", "-q"][..], &short[..]].concat(),
+        tmp.path(),
+    );
+    assert_success(&one);
+    let single = blade_sim(&[&["run", "-q"][..], &short[..]].concat(), tmp.path());
+    assert_success(&single);
+    let (one, single): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_slice(&one.stdout).unwrap(),
+        serde_json::from_slice(&single.stdout).unwrap(),
+    );
+    let (a, b) = (
+        one["max_abs_y1_damped_m"]["value"].as_f64().unwrap(),
+        single["max_abs_y1_damped_m"]["value"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-12 * b, "{a} against {b}");
+    let nowhere = tmp.path().join("nowhere");
+    let nowhere = nowhere.to_str().unwrap();
+    for command in [
+        &["run"][..],
+        &["paper", "--out", nowhere],
+        &["sweep", "--param", "blade.mass", "--values", "0.5,0.6"],
+        &["frf"],
+    ] {
+        let out = blade_sim(&[command, &["-p", "disc.blades:=24"]].concat(), tmp.path());
+        assert_eq!(out.status.code(), Some(2), "{command:?}");
+        let e = text(&out.stderr);
+        assert!(
+            e.contains("disc.blades = 24") && e.contains("blade_sim disc run"),
+            "{command:?}: {e}"
+        );
+        assert!(!Path::new(nowhere).exists());
     }
 }

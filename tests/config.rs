@@ -925,14 +925,15 @@ fn mistuning_is_fixed_by_seed_and_blade() {
     // Masses, damping and radii are not scattered.
     assert_eq!(a.physics.model().blade.mass, tuned.blade.mass);
     assert_eq!(a.physics.model().damper, tuned.damper);
-    // Over 2000 blades: mean 1, standard deviation the scatter (within sampling error), and
-    // no factor beyond the 3-sigma clip.
+    // Over 2000 blades: the deviations δ (k1 (1 + δ)²) have mean 0 and standard deviation
+    // the scatter (within sampling error), and none is beyond the 3-sigma clip.
     let k: Vec<f64> = (0..2000)
         .map(|i| {
             mistuned(11, i, 0.05)
                 .physics
                 .mistuning_factors()
                 .blade_stiffness
+                .sqrt()
         })
         .collect();
     let mean = k.iter().sum::<f64>() / k.len() as f64;

@@ -16,12 +16,14 @@
 //!   for one run by [`steady_response`].
 //! - [`run`]: simulate one parameter set into a record and analyse it; the default duration.
 //! - [`sweep`] and [`expression`]: parameter sweeps with linked parameters (Fig. 11–16).
+//! - [`disc`]: what the bladed disc's figures need of a run (envelopes, the last samples).
 //! - [`linear`], [`harmonic_balance`] and [`forced`]: the forced response at constant speed —
 //!   closed-form linear limits, harmonic balance with continuation, and the time-domain steady
 //!   points that check it (speed and frequency sweeps, step up and down).
 
 pub mod continuation;
 pub mod correlation;
+pub mod disc;
 mod error;
 pub mod expression;
 pub mod forced;

@@ -21,6 +21,7 @@ pub use value::{
 pub use yaml::MAX_PARAMETERS_FILE_BYTES;
 
 use crate::integrator::IntegrationSettings;
+use crate::model::bladed_disc::{BladedDisc, Contacts};
 use crate::model::{BladeDamper, DiscMotion, Drive, Excitation, Jenkins, Oscillator, PhaseForm};
 
 /// Largest `h ω_max` accepted: RK4 is stable up to 2.83 on the imaginary axis, but its phase
@@ -148,6 +149,10 @@ define_parameters! {
         ramp_time: f64 = 1.0, unit "s", Rule::PositiveAtMost(MAX_RAMP_TIME), live true;
         /// Highest speed accepted, for w0 and for speed commands.
         max_speed: f64 = 3000.0, unit "rad/s", Rule::PositiveAtMost(MAX_DISC_SPEED), live false;
+        /// Blades on the disc N, each damper between blade j and blade j+1 (docs/disc.md); 1 is the paper's single sector (one blade, one damper), which every shell runs; the disc (N >= 2) runs in `blade_sim disc`.
+        blades: i64 = 1, unit "-", Rule::IntegerWithin(1, MAX_BLADES as i64), live false;
+        /// Blade-to-blade coupling stiffness through the disc kc (the disc only).
+        coupling_stiffness: f64 = 0.0, unit "N/m", Rule::Within(0.0, MAX_STIFFNESS), live false;
     }
     /// The aerodynamic excitation Q1 on the blade (Table 1).
     excitation("excitation."): ExcitationParams {
@@ -157,6 +162,8 @@ define_parameters! {
         phase: PhaseForm = PhaseForm::Paper, unit "-", Rule::Any, live true;
         /// Engine order EO: excitations per revolution.
         engine_order: f64 = 1.0, unit "-", Rule::Positive, live true;
+        /// Nodal diameter n of the forcing on the disc, blade j at phase 2 pi n j / N (0: every blade in phase); -1 takes EO mod N, the pattern an integer engine order makes (the disc only).
+        nodal_diameter: i64 = -1, unit "-", Rule::IntegerWithin(-1, MAX_BLADES as i64 - 1), live false;
     }
     /// The integrator (Section 3: fourth-order Runge-Kutta).
     integration("integration."): IntegrationParams {
@@ -178,14 +185,18 @@ define_parameters! {
     }
     /// Mistuning of a blade on a bladed disc: its properties scattered from a seed, so that every blade of a fleet differs and every run of one blade is the same.
     mistuning("mistuning."): MistuningParams {
-        /// Relative standard deviation of blade stiffness k1, contact stiffness kd and friction coefficient mu (0: the tuned blade); each factor is 1 + scatter z, z standard normal clipped to [-3, 3].
+        /// Standard deviation sigma of the blades' relative deviations delta = sigma z (z standard normal clipped to [-3, 3]; 0: tuned): a blade's stiffness is k1 (1 + delta)^2, its natural frequency sqrt(k1/m1) (1 + delta). On a fleet node (`mistuning.blade`) its contact stiffness kd and friction coefficient mu are also scaled, each by 1 + sigma z of its own; on the disc (`disc.blades` >= 2) each blade j draws delta_j as fleet blade j does, shifted to zero mean.
         scatter: f64 = 0.0, unit "-", Rule::NonNegative, live false;
-        /// Seed of the scatter; with `mistuning.blade` it fixes the blade's properties on any machine.
+        /// Seed of the scatter; with `mistuning.blade` it fixes the blade's properties on any machine, and the disc's blades' likewise.
         seed: i64 = 0, unit "-", Rule::IntegerAtLeast(0), live false;
         /// Index of this blade on the disc (0, 1, ...).
         blade: i64 = 0, unit "-", Rule::IntegerAtLeast(0), live false;
     }
 }
+
+/// Most blades on a disc (`disc.blades`): the largest turbomachinery stages have around a
+/// hundred and fifty; the full mistuned modal problem is 2N × 2N.
+pub const MAX_BLADES: usize = 1024;
 
 /// Largest `disc.max_speed` (rad/s): about 950 000 rpm, beyond any turbomachine.
 pub const MAX_DISC_SPEED: f64 = 1e5;
@@ -241,8 +252,8 @@ pub const MAX_EXCITATION_PHASE_PER_STEP: f64 = std::f64::consts::PI;
 /// Most integration steps in `simulation.duration`: 1e11 (about a day at a microsecond each).
 pub const MAX_STEPS: f64 = 1e11;
 
-/// Largest `mistuning.scatter`: with z clipped to 3 standard deviations, every factor stays
-/// above 0.7.
+/// Largest `mistuning.scatter`: with z clipped to 3 standard deviations, every deviation stays
+/// within ±0.3 (a stiffness factor from 0.49 to 1.69).
 pub const MAX_MISTUNING_SCATTER: f64 = 0.1;
 
 /// A set of parameters with a table: the physics ([`Parameters`]), or the physics with the
@@ -390,7 +401,7 @@ impl ParameterSet for Parameters {
                 ),
             ));
         }
-        let w_max = self.model().stuck_mode_frequencies()[1];
+        let w_max = self.stiffest_frequency();
         let h_max = MAX_STEP_TIMES_STIFFEST_FREQUENCY / w_max;
         if self.integration.step > h_max {
             errors.push(invalid(
@@ -443,6 +454,39 @@ impl ParameterSet for Parameters {
                      the step samples the excitation at least twice per period"
                 ),
             ));
+        }
+        if self.disc.blades >= 2 {
+            let n = self.disc.blades;
+            if self.excitation.nodal_diameter >= n {
+                errors.push(invalid(
+                    "excitation.nodal_diameter",
+                    self.excitation.nodal_diameter as f64,
+                    format!(
+                        "a nodal diameter from 0 to disc.blades - 1 = {}, or -1",
+                        n - 1
+                    ),
+                ));
+            }
+            if self.nodal_diameter().is_none() {
+                errors.push(invalid(
+                    "excitation.nodal_diameter",
+                    -1.0,
+                    format!(
+                        "a nodal diameter from 0 to {}: -1 takes EO mod N, and \
+                         excitation.engine_order = {} is not an integer",
+                        n - 1,
+                        shown_number(self.excitation.engine_order)
+                    ),
+                ));
+            }
+            if self.integration.energy_account {
+                errors.push(ConfigError::InvalidParameter {
+                    name: "integration.energy_account".into(),
+                    value: "true".into(),
+                    allowed: "false with disc.blades >= 2 (the disc keeps no energy account)"
+                        .into(),
+                });
+            }
         }
         if self.simulation.duration > MAX_STEPS * h {
             errors.push(invalid(
@@ -497,6 +541,8 @@ impl ParameterSet for Parameters {
             "excitation.engine_order" => {
                 "must be <= pi / (disc.max_speed integration.step)"
             }
+            "excitation.nodal_diameter" => "must be < disc.blades; -1 needs an integer excitation.engine_order (the disc only)",
+            "integration.energy_account" => "must be false with disc.blades >= 2",
             "mistuning.scatter" => {
                 return format!("must be <= {MAX_MISTUNING_SCATTER} (a relative standard deviation)");
             }
@@ -550,14 +596,64 @@ impl Parameters {
         seed[..8].copy_from_slice(&m.seed.to_le_bytes());
         seed[8..16].copy_from_slice(&m.blade.to_le_bytes());
         let mut rng = rand_chacha::ChaCha8Rng::from_seed(seed);
-        let mut factor = || {
+        let mut deviation = || {
             let z: f64 = rand_distr::StandardNormal.sample(&mut rng);
-            1.0 + m.scatter * z.clamp(-3.0, 3.0)
+            m.scatter * z.clamp(-3.0, 3.0)
         };
         MistuningFactors {
-            blade_stiffness: factor(),
-            contact_stiffness: factor(),
-            friction_coefficient: factor(),
+            blade_stiffness: (1.0 + deviation()).powi(2),
+            contact_stiffness: 1.0 + deviation(),
+            friction_coefficient: 1.0 + deviation(),
+        }
+    }
+
+    /// The blades' deviations δ_j of the bladed disc (`disc.blades` of them): blade j's
+    /// stiffness is k1 (1 + δ_j)². Drawn from `mistuning.seed` as the fleet's blade j draws
+    /// its own (the same stream, σ = `mistuning.scatter`, clipped to 3σ), then shifted to zero
+    /// mean; all zero when the scatter is.
+    pub fn stiffness_deviations(&self) -> Vec<f64> {
+        let n = self.disc.blades.max(1) as usize;
+        let mut blade = self.clone();
+        let mut d: Vec<f64> = (0..n)
+            .map(|j| {
+                blade.mistuning.blade = j as i64;
+                blade.mistuning_factors().blade_stiffness.sqrt() - 1.0
+            })
+            .collect();
+        let mean = d.iter().sum::<f64>() / n as f64;
+        d.iter_mut().for_each(|x| *x -= mean);
+        d
+    }
+
+    /// The bladed disc of `disc.blades` sectors: the tuned sector (no per-blade factors of the
+    /// fleet's `mistuning.blade`), `disc.coupling_stiffness`, and the blades' stiffnesses from
+    /// [`Parameters::stiffness_deviations`].
+    pub fn bladed_disc(&self) -> BladedDisc {
+        let mut tuned = self.clone();
+        tuned.mistuning.scatter = 0.0;
+        let sector = tuned.model();
+        let k1 = sector.blade.stiffness;
+        BladedDisc {
+            sector,
+            coupling_stiffness: self.disc.coupling_stiffness,
+            blade_stiffness: self
+                .stiffness_deviations()
+                .iter()
+                .map(|d| k1 * (1.0 + d).powi(2))
+                .collect(),
+        }
+    }
+
+    /// The forcing's nodal diameter on the disc: `excitation.nodal_diameter`, or with -1 the
+    /// engine order's, EO mod N (`None` when EO is not an integer then).
+    pub fn nodal_diameter(&self) -> Option<usize> {
+        let n = self.disc.blades.max(1);
+        match self.excitation.nodal_diameter {
+            -1 => {
+                let eo = self.excitation.engine_order;
+                (eo.fract() == 0.0 && eo < 1e15).then(|| (eo as i64).rem_euclid(n) as usize)
+            }
+            d => Some(d.rem_euclid(n) as usize),
         }
     }
 
@@ -589,6 +685,25 @@ impl Parameters {
             event_tolerance: self.integration.event_tolerance,
             energy_account: self.integration.energy_account,
         }
+    }
+
+    /// The stiffest mode with the contacts stuck (rad/s), which bounds the step: the single
+    /// blade's, or on the disc (`disc.blades` >= 2) the tuned disc's of the stiffest blade over
+    /// every nodal diameter (stiffening a blade raises every frequency, so this bounds the
+    /// mistuned disc's too).
+    pub fn stiffest_frequency(&self) -> f64 {
+        let single = self.model().stuck_mode_frequencies()[1];
+        if self.disc.blades < 2 {
+            return single;
+        }
+        let disc = self.bladed_disc();
+        let mut stiffest = disc.sector;
+        stiffest.blade.stiffness = disc.blade_stiffness.iter().copied().fold(0.0, f64::max);
+        let tuned = BladedDisc::tuned(stiffest, disc.blades(), disc.coupling_stiffness);
+        tuned
+            .nodal_diameters()
+            .map(|n| tuned.sector_modes(n, Contacts::Stuck)[1])
+            .fold(single, f64::max)
     }
 
     /// Shortest speed change the step resolves: [`MIN_RAMP_STEPS`] steps (s).

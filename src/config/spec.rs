@@ -14,6 +14,8 @@ pub enum Rule {
     NonNegative,
     /// An integer ≥ the bound.
     IntegerAtLeast(i64),
+    /// An integer in `[min, max]`.
+    IntegerWithin(i64, i64),
     /// A finite number in `[min, max]` (`max` infinite: no upper bound).
     Within(f64, f64),
     /// A finite number > 0 and ≤ the bound.
@@ -40,6 +42,7 @@ impl Rule {
             Rule::Positive => "a finite number > 0".into(),
             Rule::NonNegative => "a finite number >= 0".into(),
             Rule::IntegerAtLeast(n) => format!("an integer >= {n}"),
+            Rule::IntegerWithin(min, max) => format!("an integer from {min} to {max}"),
             Rule::Within(min, max) if max.is_infinite() => format!("a finite number >= {min:e}"),
             Rule::Within(min, max) => {
                 format!("a finite number in [{}, {}]", bound(*min), bound(*max))
@@ -69,6 +72,9 @@ impl Rule {
             Rule::Positive => x.is_finite() && x > 0.0,
             Rule::NonNegative => x.is_finite() && x >= 0.0,
             Rule::IntegerAtLeast(n) => matches!(v, Value::Integer(i) if i >= n),
+            Rule::IntegerWithin(min, max) => {
+                matches!(v, Value::Integer(i) if (*min..=*max).contains(i))
+            }
             Rule::Within(min, max) => x.is_finite() && (*min..=*max).contains(&x),
             Rule::PositiveAtMost(max) => x.is_finite() && x > 0.0 && x <= *max,
             Rule::Text(_) => true,

@@ -180,11 +180,41 @@ impl DriveCursor {
         (mid, end)
     }
 
+    /// [`DriveCursor::advance`], with the excitation's quadrature `F0 cos ψ` at the middle and
+    /// at the end (the bladed disc's blades are excited at phases `ψ + β_j`).
+    #[inline]
+    pub(crate) fn advance_with_quadrature(
+        &mut self,
+        drive: &Drive,
+    ) -> ((DriveSample, f64), (DriveSample, f64)) {
+        let mid = self.at_index(drive, self.k + 1);
+        let mid_quadrature = drive.excitation.amplitude * self.excitation.cos;
+        self.k += 2;
+        let end = self.at_index(drive, self.k);
+        self.current = end;
+        (
+            (mid, mid_quadrature),
+            (end, drive.excitation.amplitude * self.excitation.cos),
+        )
+    }
+
+    /// The excitation's quadrature `F0 cos ψ` at the current step boundary.
+    #[inline]
+    pub(crate) fn quadrature(&self, drive: &Drive) -> f64 {
+        drive.excitation.amplitude * self.excitation.cos
+    }
+
     /// The drive at any time `t` near the current instant (within a step or so): the phases
     /// are rotated from the current ones by short series, not recomputed. The integrator's
     /// event location evaluates the drive at many instants inside one step this way.
     #[inline(always)]
     pub(crate) fn near(&self, drive: &Drive, t: f64) -> DriveSample {
+        self.near_with_quadrature(drive, t).0
+    }
+
+    /// [`DriveCursor::near`], with the excitation's quadrature `F0 cos ψ` at `t`.
+    #[inline(always)]
+    pub(crate) fn near_with_quadrature(&self, drive: &Drive, t: f64) -> (DriveSample, f64) {
         let (start, len, inv_len) = drive.disc.ramp_window();
         let tau = t - start;
         let disc = if tau >= 0.0 && tau < len {
@@ -193,12 +223,15 @@ impl DriveCursor {
         } else {
             drive.disc.state(t)
         };
-        let (sin, _) = self.excitation.rotated_to(drive.excitation.phase(t, &disc));
-        DriveSample {
-            time: t,
-            disc,
-            force: drive.excitation.amplitude * sin,
-        }
+        let (sin, cos) = self.excitation.rotated_to(drive.excitation.phase(t, &disc));
+        (
+            DriveSample {
+                time: t,
+                disc,
+                force: drive.excitation.amplitude * sin,
+            },
+            drive.excitation.amplitude * cos,
+        )
     }
 
     /// `(sin, cos)` of the excitation phase at a time `t` near the current instant and after

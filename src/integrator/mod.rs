@@ -18,6 +18,7 @@
 //! calls nothing through a trait object.
 //! Position in the data flow: validated model + drive -> [`Simulation`] -> samples.
 
+pub mod disc;
 mod drive_cursor;
 mod rk4;
 mod step_map;
@@ -31,6 +32,7 @@ use crate::model::friction::ContactKinematics;
 use crate::model::{
     BladeDamper, Contact, ContactKind, DiscMotion, Drive, DriveSample, Excitation, Transition,
 };
+pub use disc::{DiscSample, DiscSimulation, DiscTransition, SectorSample, Side};
 use drive_cursor::DriveCursor;
 use rk4::{DampedStep, damped_step, damped_step_with, undamped_step};
 use step_map::{StepMaps, UndampedStepMap};

@@ -25,7 +25,7 @@
 //! are the union of the per-diameter ones ([`BladedDisc::sector_modes`]).
 
 use super::BladeDamper;
-use nalgebra::{DMatrix, SymmetricEigen};
+use nalgebra::{Complex, DMatrix, DVector, SymmetricEigen};
 use std::f64::consts::PI;
 
 /// How the dampers' contacts act in a linear mode.
@@ -103,9 +103,21 @@ impl BladedDisc {
     /// or not), from the full 2N × 2N symmetric problem.
     pub fn modes(&self, contacts: Contacts) -> Vec<f64> {
         let n = self.blades();
+        let k = self.stiffness_matrix(contacts);
         let (b, d) = (self.sector.blade, self.sector.damper);
+        // Mass-normalised: M^{-1/2} K M^{-1/2}, symmetric, the eigenvalues of M^{-1} K.
+        let scale: Vec<f64> = (0..2 * n)
+            .map(|i| if i < n { b.mass } else { d.mass }.sqrt().recip())
+            .collect();
+        let k = DMatrix::from_fn(2 * n, 2 * n, |i, j| k[(i, j)] * scale[i] * scale[j]);
+        super::angular_frequencies(SymmetricEigen::new(k).eigenvalues.iter())
+    }
+
+    /// The stiffness matrix K (N/m) of the 2N unknowns y1_0 … y1_{N−1}, y2_0 … y2_{N−1}.
+    fn stiffness_matrix(&self, contacts: Contacts) -> DMatrix<f64> {
+        let n = self.blades();
+        let d = self.sector.damper;
         let (kc, kd) = (self.coupling_stiffness, self.contact_stiffness(contacts));
-        // Unknowns: y1_0 … y1_{N−1}, then y2_0 … y2_{N−1}.
         let mut k = DMatrix::<f64>::zeros(2 * n, 2 * n);
         let (blade, damper) = (|j: usize| j % n, |j: usize| n + j % n);
         for j in 0..n {
@@ -121,13 +133,67 @@ impl BladedDisc {
                 k[(damper(j), other)] -= kd / 2.0;
             }
         }
-        // Mass-normalised: M^{-1/2} K M^{-1/2}, symmetric, the eigenvalues of M^{-1} K.
-        let scale: Vec<f64> = (0..2 * n)
-            .map(|i| if i < n { b.mass } else { d.mass }.sqrt().recip())
-            .collect();
-        let k = DMatrix::from_fn(2 * n, 2 * n, |i, j| k[(i, j)] * scale[i] * scale[j]);
-        super::angular_frequencies(SymmetricEigen::new(k).eigenvalues.iter())
+        k
     }
+
+    /// The steady response of the linear disc (contacts stuck or free, constant speed) to the
+    /// forces `F0 sin(Ω t + β_j)` on the blades, β_j = [`forcing_phase`]`(N, n, j)`: the
+    /// complex amplitudes of the blades and of the dampers. Ω is `frequency` (rad/s), n `nodal_diameter`, F0 `amplitude` (N); the
+    /// damping is the sector's c1 and c2. `None` where `K − Ω² M + iΩ C` is singular (an
+    /// undamped resonance).
+    pub fn linear_response(
+        &self,
+        contacts: Contacts,
+        frequency: f64,
+        nodal_diameter: usize,
+        amplitude: f64,
+    ) -> Option<DiscResponse> {
+        let n = self.blades();
+        let (b, d) = (self.sector.blade, self.sector.damper);
+        let k = self.stiffness_matrix(contacts);
+        let dynamic = DMatrix::from_fn(2 * n, 2 * n, |i, j| {
+            let (mass, damping) = if i < n {
+                (b.mass, b.damping)
+            } else {
+                (d.mass, d.damping)
+            };
+            let diagonal = if i == j {
+                Complex::new(-frequency * frequency * mass, frequency * damping)
+            } else {
+                Complex::new(0.0, 0.0)
+            };
+            Complex::new(k[(i, j)], 0.0) + diagonal
+        });
+        let force = DVector::from_fn(2 * n, |i, _| {
+            if i < n {
+                Complex::from_polar(amplitude, forcing_phase(n, nodal_diameter, i))
+            } else {
+                Complex::new(0.0, 0.0)
+            }
+        });
+        let y = dynamic.lu().solve(&force)?;
+        Some(DiscResponse {
+            blades: y.rows(0, n).iter().copied().collect(),
+            dampers: y.rows(n, n).iter().copied().collect(),
+        })
+    }
+}
+
+/// The steady response of the linear disc ([`BladedDisc::linear_response`]): complex amplitudes
+/// Y (m), each displacement being `Im(Y e^{iΩt})`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiscResponse {
+    /// Blade j's, j = 0 … N−1.
+    pub blades: Vec<Complex<f64>>,
+    /// Damper j's.
+    pub dampers: Vec<Complex<f64>>,
+}
+
+/// The phase β_j = 2π n j / N (rad, in [0, 2π)) of the excitation of blade j when the forcing
+/// has nodal diameter n on a disc of N blades (n = 0: every blade in phase).
+pub fn forcing_phase(blades: usize, nodal_diameter: usize, blade: usize) -> f64 {
+    let turns = (blade % blades) * (nodal_diameter % blades) % blades;
+    2.0 * PI * turns as f64 / blades as f64
 }
 
 #[cfg(test)]

@@ -309,6 +309,11 @@ pub fn descriptor(spec: &ParamInfo) -> ParameterDescriptor {
             to_value: i64::MAX,
             step: 0,
         }),
+        (Rule::IntegerWithin(from_value, to_value), _) => integer_range.push(IntegerRange {
+            from_value,
+            to_value,
+            step: 1,
+        }),
         (Rule::IntegerAtLeast(n), _) => integer_range.push(IntegerRange {
             from_value: n,
             to_value: i64::MAX,

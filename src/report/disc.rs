@@ -1,9 +1,13 @@
-//! The bladed disc's modes as an engineer reads them: a table per nodal diameter, stuck and free,
-//! and the nodal-diameter diagram with the excitation of the engine order in force.
+//! The bladed disc as an engineer reads it: its modes (a table per nodal diameter, stuck and
+//! free, and the nodal-diameter diagram with the excitation of the engine order in force), and
+//! a run's figures (the blades' envelopes, the travelling wave, a damper's loops).
 
 use super::plot::{Figure, Panel, PlotError, ReferenceLine, Series, Stroke, colour};
+use crate::analysis::disc::DiscTrace;
+use crate::integrator::DiscSample;
 use crate::model::bladed_disc::{BladedDisc, Contacts};
 use crate::output::{field, write_table};
+use crate::summary::DiscSummary;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
@@ -111,6 +115,124 @@ pub fn write_modes(
     panel.x_range = Some((-0.02 * half.max(1.0), half * 1.02 + 0.02));
     let [png, _svg] = Figure::single(panel).save(&dir.join("modes"))?;
     Ok(png)
+}
+
+/// The figures of a disc's run, into `dir`: `envelopes` (each blade's peak |y1| per window,
+/// the worst blade and the undamped disc's drawn out), `travelling_wave` (the blades'
+/// displacements across the disc at four instants of the last excitation period `period`, s)
+/// and `loops` (the worst blade's damper: both contacts' friction force against their
+/// relative displacement over the run's last samples); PNG and SVG each. Returns the PNGs.
+pub fn write_run_figures(
+    dir: &Path,
+    trace: &DiscTrace,
+    summary: &DiscSummary,
+    period: f64,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let mm = 1e3;
+    let worst = summary.worst_blade;
+    let n = summary.blades;
+    let envelope = trace.closed_envelope();
+    let mut panel = Panel::new(
+        &format!(
+            "{n} blades, nodal diameter {}: envelopes",
+            summary.nodal_diameter
+        ),
+        "time (s)",
+        "peak |y1| per window (mm)",
+    );
+    let blade = |j: usize, undamped: bool| -> Vec<(f64, f64)> {
+        envelope
+            .iter()
+            .map(|p| {
+                let v = if undamped { p.undamped[j] } else { p.damped[j] };
+                (p.time, v * mm)
+            })
+            .filter(|(_, v)| v.is_finite())
+            .collect()
+    };
+    for j in (0..n).filter(|&j| j != worst) {
+        let label = if j == usize::from(worst == 0) {
+            "other blades"
+        } else {
+            ""
+        };
+        panel = panel.with(Series::line(label, blade(j, false), colour::GREY).weight(0.6));
+    }
+    if summary.max_abs_y1_undamped_m.is_some() {
+        panel = panel.with(
+            Series::line(
+                &format!("undamped disc, blade {worst}"),
+                blade(worst, true),
+                colour::BLACK,
+            )
+            .stroke(Stroke::Dashed),
+        );
+    }
+    panel = panel.with(Series::line(
+        &format!("blade {worst} (worst)"),
+        blade(worst, false),
+        colour::RED,
+    ));
+    let mut pngs = vec![Figure::single(panel).save(&dir.join("envelopes"))?[0].clone()];
+
+    let tail: Vec<&DiscSample> = trace.tail().collect();
+    let Some(last) = tail.last() else {
+        return Ok(pngs);
+    };
+    let mut wave = Panel::new(
+        "travelling wave: the blades over the last excitation period",
+        "blade j",
+        "y1_j (mm)",
+    );
+    let colours = [colour::BLUE, colour::GREEN, colour::RED, colour::BLACK];
+    for (k, c) in colours.iter().enumerate() {
+        let t = last.time - period * (3 - k) as f64 / 4.0;
+        let Some(s) = tail
+            .iter()
+            .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+        else {
+            continue;
+        };
+        let points = s
+            .sectors
+            .iter()
+            .enumerate()
+            .map(|(j, b)| (j as f64, b.y1 * mm))
+            .collect();
+        wave = wave.with(
+            Series::line(&format!("t = {:.4} s", s.time), points, *c).stroke(Stroke::LineMarkers),
+        );
+    }
+    pngs.push(Figure::single(wave).save(&dir.join("travelling_wave"))?[0].clone());
+
+    let next = (worst + 1) % n.max(1);
+    let contact = |side: usize| -> Vec<(f64, f64)> {
+        tail.iter()
+            .map(|s| {
+                let (d, b) = (
+                    &s.sectors[worst],
+                    &s.sectors[if side == 0 { worst } else { next }],
+                );
+                ((b.y1 - d.y2) * mm, d.friction_force[side])
+            })
+            .collect()
+    };
+    let loops = Panel::new(
+        &format!("damper {worst} (between blades {worst} and {next}): hysteresis loops"),
+        "relative displacement, blade minus damper (mm)",
+        "friction force (N)",
+    )
+    .with(Series::line(
+        &format!("contact A, blade {worst}"),
+        contact(0),
+        colour::BLUE,
+    ))
+    .with(
+        Series::line(&format!("contact B, blade {next}"), contact(1), colour::RED)
+            .stroke(Stroke::Dashed),
+    );
+    pngs.push(Figure::single(loops).save(&dir.join("loops"))?[0].clone());
+    Ok(pngs)
 }
 
 #[cfg(test)]

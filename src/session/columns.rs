@@ -2,7 +2,7 @@
 //! files follow (the CSV header, its rows and its size bound, the reader of the CSV, the docs'
 //! column table) without a second list.
 
-use crate::integrator::Sample;
+use crate::integrator::{DiscSample, Sample, SectorSample};
 use crate::model::ContactKind;
 
 /// One output quantity of a system's sample.
@@ -159,6 +159,173 @@ pub const BLADE_COLUMNS: &[Column<Sample>] = &[
         description: "y1 of the undamped blade (NaN with `simulation.baseline: false`)",
         field: Some("undamped_blade_displacement"),
         value: ColumnValue::Number(|s| s.undamped_y1),
+    },
+];
+
+/// One blade's row of the bladed disc's time series: sector j of a [`DiscSample`] with the
+/// disc's time and speed (what `blade_sim disc run` writes to `blades/blade_NNN.csv`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SectorRow {
+    /// Time t (s).
+    pub time: f64,
+    /// Disc speed ω (rad/s).
+    pub disc_speed: f64,
+    /// Disc acceleration α (rad/s²).
+    pub disc_acceleration: f64,
+    /// Blade j, damper j and its contacts.
+    pub sector: SectorSample,
+}
+
+impl SectorRow {
+    /// Sector `j` of `s`.
+    pub fn of(s: &DiscSample, j: usize) -> Self {
+        Self {
+            time: s.time,
+            disc_speed: s.disc_speed,
+            disc_acceleration: s.disc_acceleration,
+            sector: s.sectors[j],
+        }
+    }
+}
+
+/// The columns of the bladed disc's sample that are the disc's, not a blade's.
+pub const DISC_COLUMNS: &[Column<DiscSample>] = &[
+    Column {
+        name: "time",
+        unit: "s",
+        description: "simulated time t",
+        field: None,
+        value: ColumnValue::Number(|s| s.time),
+    },
+    Column {
+        name: "disc_speed",
+        unit: "rad/s",
+        description: "ω",
+        field: None,
+        value: ColumnValue::Number(|s| s.disc_speed),
+    },
+    Column {
+        name: "disc_acceleration",
+        unit: "rad/s²",
+        description: "α",
+        field: None,
+        value: ColumnValue::Number(|s| s.disc_acceleration),
+    },
+];
+
+/// The columns of blade j's file of the bladed disc ([`SectorRow`]): blade j, damper j (between
+/// blade j and blade j+1) and its two contacts A (with blade j) and B (with blade j+1).
+pub const SECTOR_COLUMNS: &[Column<SectorRow>] = &[
+    Column {
+        name: "time",
+        unit: "s",
+        description: "simulated time t",
+        field: None,
+        value: ColumnValue::Number(|s| s.time),
+    },
+    Column {
+        name: "y1",
+        unit: "m",
+        description: "blade j's displacement relative to the disc",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.y1),
+    },
+    Column {
+        name: "v1",
+        unit: "m/s",
+        description: "blade j's velocity",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.v1),
+    },
+    Column {
+        name: "y2",
+        unit: "m",
+        description: "damper j's displacement relative to the disc",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.y2),
+    },
+    Column {
+        name: "v2",
+        unit: "m/s",
+        description: "damper j's velocity",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.v2),
+    },
+    Column {
+        name: "normal_load",
+        unit: "N",
+        description: "damper j's normal load N_j, half on each contact",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.normal_load),
+    },
+    Column {
+        name: "friction_force_a",
+        unit: "N",
+        description: "contact A's friction force f_A,j (damper j on blade j)",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.friction_force[0]),
+    },
+    Column {
+        name: "friction_force_b",
+        unit: "N",
+        description: "contact B's friction force f_B,j (damper j on blade j+1)",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.friction_force[1]),
+    },
+    Column {
+        name: "contact_state_a",
+        unit: "",
+        description: "contact A: `stick`, `slip` or `separated`",
+        field: None,
+        value: ColumnValue::Label {
+            of: |s| s.sector.contact[0] as usize,
+            names: ContactKind::NAMES,
+        },
+    },
+    Column {
+        name: "contact_state_b",
+        unit: "",
+        description: "contact B: `stick`, `slip` or `separated`",
+        field: None,
+        value: ColumnValue::Label {
+            of: |s| s.sector.contact[1] as usize,
+            names: ContactKind::NAMES,
+        },
+    },
+    Column {
+        name: "disc_speed",
+        unit: "rad/s",
+        description: "ω",
+        field: None,
+        value: ColumnValue::Number(|s| s.disc_speed),
+    },
+    Column {
+        name: "disc_acceleration",
+        unit: "rad/s²",
+        description: "α",
+        field: None,
+        value: ColumnValue::Number(|s| s.disc_acceleration),
+    },
+    Column {
+        name: "excitation_force",
+        unit: "N",
+        description: "Q_j = F0 sin(ψ + 2π n j / N)",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.excitation_force),
+    },
+    Column {
+        name: "undamped_y1",
+        unit: "m",
+        description: "blade j of the undamped disc (NaN with `simulation.baseline: false`)",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.undamped_y1),
+    },
+    Column {
+        name: "undamped_v1",
+        unit: "m/s",
+        description: "its velocity (NaN with `simulation.baseline: false`)",
+        field: None,
+        value: ColumnValue::Number(|s| s.sector.undamped_v1),
     },
 ];
 

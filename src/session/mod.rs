@@ -14,11 +14,13 @@ mod columns;
 mod event;
 
 pub use batch::{Batch, Batcher};
-pub use columns::{BLADE_COLUMNS, Column, ColumnValue};
+pub use columns::{BLADE_COLUMNS, Column, ColumnValue, DISC_COLUMNS, SECTOR_COLUMNS, SectorRow};
 pub use event::{Event, EventKind, History, MAX_HISTORY, apply_physics};
 
 use crate::config::Parameters;
-use crate::integrator::{Divergence, Sample, Simulation, TransitionEvent};
+use crate::integrator::{
+    DiscSample, DiscSimulation, DiscTransition, Divergence, Sample, Simulation, TransitionEvent,
+};
 use std::path::PathBuf;
 use thiserror::Error;
 
@@ -75,6 +77,32 @@ impl System for Simulation {
     #[inline(always)]
     fn step_events(&self) -> impl Iterator<Item = &TransitionEvent> {
         Simulation::step_events(self)
+    }
+}
+
+/// The bladed disc: N sectors, each damper between two neighbouring blades, with the
+/// undamped disc.
+impl System for DiscSimulation {
+    type Sample = DiscSample;
+    type Event = DiscTransition;
+    const COLUMNS: &'static [Column<DiscSample>] = DISC_COLUMNS;
+    fn step(&mut self) -> DiscSample {
+        DiscSimulation::step(self)
+    }
+    fn sample(&self) -> DiscSample {
+        DiscSimulation::sample(self)
+    }
+    fn steps(&self) -> u64 {
+        DiscSimulation::steps(self)
+    }
+    fn time(&self) -> f64 {
+        DiscSimulation::time(self)
+    }
+    fn divergence(&self) -> Option<Divergence> {
+        DiscSimulation::divergence(self)
+    }
+    fn step_events(&self) -> impl Iterator<Item = &DiscTransition> {
+        DiscSimulation::step_events(self)
     }
 }
 
@@ -261,6 +289,23 @@ impl Session {
     pub fn with_baseline(mut self, on: bool) -> Self {
         self.system = self.system.with_baseline(on);
         self
+    }
+}
+
+impl Session<DiscSimulation> {
+    /// The bladed disc of `p` at t = 0 at rest: [`Parameters::bladed_disc`], forced in
+    /// [`Parameters::nodal_diameter`] (0 where that has none: validation refuses it on a disc),
+    /// with `p`'s drive, integrator and baseline.
+    pub fn disc(p: &Parameters) -> Self {
+        Self {
+            system: DiscSimulation::new(
+                p.bladed_disc(),
+                p.nodal_diameter().unwrap_or(0),
+                p.drive(),
+                p.integration(),
+            )
+            .with_baseline(p.simulation.baseline),
+        }
     }
 }
 

@@ -1,16 +1,22 @@
-//! `blade_sim disc`: the bladed disc of N coupled sectors (docs/disc.md). So far its linear
-//! modes per nodal diameter (`disc modes`).
+//! `blade_sim disc`: the bladed disc of N coupled sectors, each damper between two neighbouring
+//! blades (docs/disc.md): its linear modes per nodal diameter (`disc modes`) and its run in
+//! the time domain (`disc run`). The disc is `disc.blades` (N >= 2) and
+//! `disc.coupling_stiffness`, mistuned by `mistuning.scatter` from `mistuning.seed`, forced
+//! in `excitation.nodal_diameter`.
 
 use crate::params::{ParamArgs, parameters_or_exit, write_parameters};
-use crate::ranges::{count, number};
+use crate::progress::StepProgress;
+use crate::run_cmd::{Stop, Written};
 use crate::{CliError, at};
-use blade_dynamics::model::bladed_disc::BladedDisc;
-use blade_dynamics::report::disc::{modes_rows, write_modes};
+use blade_dynamics::analysis::disc::DiscTrace;
+use blade_dynamics::output::{DiscCsv, write_text};
+use blade_dynamics::report::disc::{modes_rows, write_modes, write_run_figures};
+use blade_dynamics::session::{Every, Session, SessionError};
+use blade_dynamics::settings::Configuration;
+use blade_dynamics::summary::DiscSummaryAccumulator;
+use std::f64::consts::PI;
 use std::path::PathBuf;
-
-/// Most blades on a disc (`--blades`): the largest turbomachinery stages have around a hundred
-/// and fifty; the full mistuned problem is 2N × 2N.
-pub const MAX_BLADES: usize = 1024;
+use std::time::Instant;
 
 /// What `blade_sim disc` does.
 #[derive(clap::Subcommand, Debug)]
@@ -20,6 +26,11 @@ pub enum DiscCommand {
     /// diagram (with the excitation of `excitation.engine_order` at `disc.speed`) and the
     /// parameters.
     Modes(ModesArgs),
+    /// The disc through the spin-up (or at constant speed): with --out a CSV per blade
+    /// (blades/blade_NNN.csv), summary.json (per-blade peaks, the worst blade), the figures
+    /// (envelopes, travelling wave, the worst blade's damper's loops) and parameters.yaml;
+    /// without, the summary on stdout.
+    Run(DiscRunArgs),
 }
 
 /// `blade_sim disc modes`.
@@ -27,13 +38,6 @@ pub enum DiscCommand {
 pub struct ModesArgs {
     #[command(flatten)]
     pub params: ParamArgs,
-    /// Blades on the disc N (2 to 1024); each damper sits between two neighbours.
-    #[arg(long, value_name = "N", value_parser = count(2, MAX_BLADES))]
-    pub blades: usize,
-    /// Blade-to-blade coupling stiffness through the disc kc (N/m, finite, >= 0).
-    #[arg(long, value_name = "N_PER_M", allow_hyphen_values = true,
-          value_parser = number(|x| x.is_finite() && x >= 0.0, "a finite stiffness >= 0 (N/m)"))]
-    pub coupling_stiffness: f64,
     /// Write modes.csv, modes.png, modes.svg and parameters.yaml here.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -42,17 +46,44 @@ pub struct ModesArgs {
     pub quiet: bool,
 }
 
+/// `blade_sim disc run`.
+#[derive(clap::Args, Debug)]
+pub struct DiscRunArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// Write blades/blade_NNN.csv, summary.json, the figures and parameters.yaml here.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No progress bar and no summary on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
 /// Runs `blade_sim disc ...`.
 pub fn disc_command(command: &DiscCommand) -> Result<(), CliError> {
     match command {
         DiscCommand::Modes(args) => modes_command(args),
+        DiscCommand::Run(args) => run_command(args),
     }
 }
 
+/// The configuration of `params`, which must be a disc (`disc.blades` >= `fewest`).
+fn disc_parameters(params: &ParamArgs, fewest: i64) -> Result<Configuration, CliError> {
+    let cfg = parameters_or_exit(params, None)?;
+    let n = cfg.physics.disc.blades;
+    if n < fewest {
+        return Err(CliError::Input(format!(
+            "disc.blades = {n}: the disc needs at least {fewest} blades (-p disc.blades:=24); \
+             `blade_sim run` runs the single sector"
+        )));
+    }
+    Ok(cfg)
+}
+
 fn modes_command(args: &ModesArgs) -> Result<(), CliError> {
-    let cfg = parameters_or_exit(&args.params, None)?;
+    let cfg = disc_parameters(&args.params, 2)?;
     let p = &cfg.physics;
-    let disc = BladedDisc::tuned(p.model(), args.blades, args.coupling_stiffness);
+    let disc = p.bladed_disc();
     match &args.out {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(at(dir))?;
@@ -70,4 +101,127 @@ fn modes_command(args: &ModesArgs) -> Result<(), CliError> {
         }
         None => crate::frf_cmd::print_csv(modes_rows(&disc)),
     }
+}
+
+/// Excitation periods at the end of a run that its figures' travelling wave and loops show.
+const TAIL_PERIODS: f64 = 2.0;
+
+fn run_command(args: &DiscRunArgs) -> Result<(), CliError> {
+    // One blade is allowed: the disc's exact reduction to the paper's sector.
+    let cfg = disc_parameters(&args.params, 1)?;
+    let p = &cfg.physics;
+    let stop = Stop::install()?;
+    let n = p.disc.blades as usize;
+    let mut written = Written {
+        dir: args.out.clone().filter(|dir| !dir.exists()),
+        ..Written::default()
+    };
+    let csv = match &args.out {
+        Some(dir) => {
+            let blades = dir.join("blades");
+            std::fs::create_dir_all(&blades).map_err(at(&blades))?;
+            match DiscCsv::create(&blades, n) {
+                Ok(csv) => Some(csv),
+                Err(e) => {
+                    let _ = std::fs::remove_dir(&blades);
+                    written.remove();
+                    return Err(at(&blades)(e));
+                }
+            }
+        }
+        None => None,
+    };
+    let mut session = Session::disc(p);
+    let steps = p.steps();
+    let every = p.integration.output_every.max(1) as u64;
+    let period = 2.0 * PI / (p.excitation.engine_order * p.drive().disc.target().max(1e-9));
+    let tail = ((TAIL_PERIODS * period / p.integration.step).ceil() as usize).min(1 << 16);
+    let trace = DiscTrace::new(steps, 400, tail);
+    let mut sinks = (
+        &stop,
+        (
+            DiscSummaryAccumulator::new(),
+            (Every::new(every, csv), trace),
+        ),
+    );
+    let mut progress = StepProgress::new(steps, args.quiet);
+    let start = Instant::now();
+    let run = session.run_to_end(steps, &mut sinks, |i| progress.update(i));
+    progress.finish();
+    let wall = start.elapsed().as_secs_f64();
+    let remove = |written: Written| {
+        if let Some(dir) = &args.out {
+            let _ = std::fs::remove_dir(dir.join("blades"));
+        }
+        written.remove();
+    };
+    if let Err(e) = run {
+        remove(written);
+        let sim = session.system();
+        return Err(match (e, stop.signal()) {
+            (_, Some((signal, name))) => CliError::Interrupted {
+                signal,
+                message: format!(
+                    "interrupted by {name} at t = {:.6} s (step {} of {steps}); the partial \
+                     outputs were removed, nothing was written",
+                    sim.time(),
+                    sim.steps()
+                ),
+            },
+            (SessionError::Diverged(d), None) => {
+                CliError::Input(format!("{d}; nothing was written"))
+            }
+            (SessionError::Sink(e), None) => CliError::Failure(format!(
+                "{e}; the run stopped at t = {:.6} s and its outputs were removed",
+                sim.time()
+            )),
+        });
+    }
+    let sim = session.system();
+    let (acc, trace) = (&sinks.1.0, &sinks.1.1.1);
+    let summary = acc.finish(
+        sim.steps(),
+        sim.nodal_diameter(),
+        sim.transition_counts(),
+        wall,
+    );
+    let json =
+        serde_json::to_string_pretty(&summary).map_err(|e| CliError::Failure(e.to_string()))?;
+    let Some(dir) = &args.out else {
+        outln!("{json}");
+        return Ok(());
+    };
+    written
+        .files
+        .extend((0..n).map(|j| DiscCsv::blade_file(&dir.join("blades"), j)));
+    let finished = (|| {
+        let path = dir.join("summary.json");
+        write_text(&path, &(json + "\n")).map_err(at(&path))?;
+        written.files.push(path);
+        write_parameters(dir, &cfg)?;
+        written.files.push(dir.join("parameters.yaml"));
+        let pngs = write_run_figures(dir, trace, &summary, period)?;
+        for png in &pngs {
+            written.files.push(png.clone());
+            written.files.push(png.with_extension("svg"));
+        }
+        Ok::<_, CliError>(())
+    })();
+    if let Err(e) = finished {
+        remove(written);
+        return Err(e);
+    }
+    if !args.quiet {
+        errln!(
+            "{n} blades, nodal diameter {}: worst blade {} (peak |y1| {:.4} mm at t = {:.3} s, \
+             {:.3} times the mean blade's); wrote {} and blades/, summary.json, the figures",
+            summary.nodal_diameter,
+            summary.worst_blade,
+            summary.max_abs_y1_damped_m.value * 1e3,
+            summary.max_abs_y1_damped_m.time,
+            summary.worst_over_mean,
+            dir.display()
+        );
+    }
+    Ok(())
 }

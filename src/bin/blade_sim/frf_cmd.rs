@@ -199,6 +199,7 @@ pub fn print_csv((header, rows): (Vec<String>, Vec<Vec<String>>)) -> Result<(), 
 pub fn frf_command(args: &FrfArgs) -> Result<(), CliError> {
     let c = &args.curve;
     let cfg = parameters_or_exit(&c.params, None)?;
+    crate::params::single_blade_or_exit(&cfg, "frf")?;
     let p = &cfg.physics;
     let model = p.model();
     let force = p.excitation.amplitude;

@@ -43,6 +43,7 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     let sweeps =
         paper::sweeps(args.points).map_err(|e| CliError::Input(format!("--points: {e}")))?;
     let cfg = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?;
+    crate::params::single_blade_or_exit(&cfg, "paper")?;
     let base = cfg.physics.clone();
     let case_params = paper::case_parameters(&base)
         .map_err(|e| CliError::Input(format!("paper case parameters rejected: {e}")))?;

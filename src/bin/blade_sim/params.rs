@@ -91,6 +91,19 @@ pub fn parameters_or_exit(
     })
 }
 
+/// Refuses a configuration of the bladed disc (`disc.blades` >= 2) for `blade_sim <command>`,
+/// which runs the paper's single sector.
+pub fn single_blade_or_exit(cfg: &Configuration, command: &str) -> Result<(), CliError> {
+    match cfg.physics.disc.blades {
+        1 => Ok(()),
+        n => Err(CliError::Input(format!(
+            "disc.blades = {n}: `blade_sim {command}` runs the paper's single sector \
+             (disc.blades = 1); the bladed disc runs in `blade_sim disc run` and its modes in \
+             `blade_sim disc modes`"
+        ))),
+    }
+}
+
 /// Writes `parameters.yaml` (what the command ran with, as a parameters file: every parameter,
 /// the node's settings too, so that `--params` of it runs the same) into an output directory.
 pub fn write_parameters(dir: &Path, p: &Configuration) -> Result<(), CliError> {

@@ -1,14 +1,13 @@
 //! `blade_sim run`: one simulation, written as `timeseries.csv`, `summary.json` and the
 //! parameters used (`parameters.yaml`, which `blade_sim analyze` reads back), or printed.
 
-use crate::params::{ParamArgs, parameters_or_exit};
+use crate::params::{ParamArgs, parameters_or_exit, single_blade_or_exit};
 use crate::progress::StepProgress;
 use crate::{CliError, at};
 use blade_dynamics::bag::Recording;
 use blade_dynamics::config::Parameters;
-use blade_dynamics::integrator::Sample;
 use blade_dynamics::output::{CsvWriter, parameters_file, write_text};
-use blade_dynamics::session::{Every, Session, SessionError, Sink, SinkError};
+use blade_dynamics::session::{Every, Session, SessionError, Sink, SinkError, System};
 use blade_dynamics::settings::Configuration;
 use blade_dynamics::summary::{RunSummary, SummaryAccumulator};
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
@@ -38,6 +37,7 @@ pub struct RunArgs {
 /// Runs the command.
 pub fn run_command(args: &RunArgs) -> Result<(), CliError> {
     let params = parameters_or_exit(&args.params, None)?;
+    single_blade_or_exit(&params, "run")?;
     let stop = Stop::install()?;
     run(&params, args, &stop)
 }
@@ -51,10 +51,10 @@ const STOP_SIGNALS: [(i32, &str); 3] =
 
 /// Which stop signal arrived (0: none yet), set by the handlers; a [`Sink`] that ends the run
 /// once one has.
-struct Stop(Arc<AtomicUsize>);
+pub(crate) struct Stop(Arc<AtomicUsize>);
 
 impl Stop {
-    fn install() -> Result<Self, CliError> {
+    pub(crate) fn install() -> Result<Self, CliError> {
         let which = Arc::new(AtomicUsize::new(0));
         let stopping = Arc::new(AtomicBool::new(false));
         for (signal, name) in STOP_SIGNALS {
@@ -70,15 +70,15 @@ impl Stop {
     }
 
     /// The signal that arrived, with its name.
-    fn signal(&self) -> Option<(i32, &'static str)> {
+    pub(crate) fn signal(&self) -> Option<(i32, &'static str)> {
         let which = self.0.load(Ordering::Relaxed) as i32;
         STOP_SIGNALS.into_iter().find(|(s, _)| *s == which)
     }
 }
 
-impl Sink for &Stop {
+impl<Y: System> Sink<Y> for &Stop {
     #[inline(always)]
-    fn sample(&mut self, _step: u64, _sample: &Sample) -> Result<(), SinkError> {
+    fn sample(&mut self, _step: u64, _sample: &Y::Sample) -> Result<(), SinkError> {
         // One load a step; the signal's name is looked up once one has arrived.
         if self.0.load(Ordering::Relaxed) == 0 {
             return Ok(());
@@ -95,14 +95,14 @@ impl Sink for &Stop {
 /// and the output directory if this run made it (and it is empty then). The sinks' own
 /// partial files are theirs to remove (`Sink::abandon`, `Session::run_to_end`).
 #[derive(Default)]
-struct Written {
-    files: Vec<PathBuf>,
-    bag: Option<PathBuf>,
-    dir: Option<PathBuf>,
+pub(crate) struct Written {
+    pub(crate) files: Vec<PathBuf>,
+    pub(crate) bag: Option<PathBuf>,
+    pub(crate) dir: Option<PathBuf>,
 }
 
 impl Written {
-    fn remove(self) {
+    pub(crate) fn remove(self) {
         if let Some(dir) = &self.bag {
             let _ = std::fs::remove_dir_all(dir);
         }

@@ -102,6 +102,7 @@ fn sweep_from_args(args: &SweepArgs, base: &Parameters) -> Result<Sweep, CliErro
 /// Runs the command.
 pub fn sweep_command(args: &SweepArgs) -> Result<(), CliError> {
     let cfg = parameters_or_exit(&args.params, Some(DEFAULT_ANALYSIS_DURATION))?;
+    crate::params::single_blade_or_exit(&cfg, "sweep")?;
     let base = &cfg.physics;
     let sweep = sweep_from_args(args, base)?;
     let method = if args.method == "linear" {
