@@ -23,6 +23,8 @@ pub struct EnvelopePoint {
 #[derive(Debug, Clone)]
 pub struct DiscTrace {
     window: u64,
+    /// The first step the tail keeps (`steps - tail_len`).
+    tail_from: u64,
     current: Option<EnvelopePoint>,
     /// The envelope, window by window.
     pub envelope: Vec<EnvelopePoint>,
@@ -32,10 +34,11 @@ pub struct DiscTrace {
 
 impl DiscTrace {
     /// For a run of `steps` steps: an envelope of about `points` windows, and the last
-    /// `tail_len` samples kept.
+    /// `tail_len` samples kept (from step `steps - tail_len` on).
     pub fn new(steps: u64, points: usize, tail_len: usize) -> Self {
         Self {
             window: (steps / points.max(1) as u64).max(1),
+            tail_from: steps.saturating_sub(tail_len as u64),
             current: None,
             envelope: Vec::with_capacity(points + 2),
             tail: VecDeque::with_capacity(tail_len + 1),
@@ -78,10 +81,13 @@ impl Sink<DiscSimulation> for DiscTrace {
         {
             self.envelope.push(p);
         }
-        if self.tail.len() == self.tail_len {
-            self.tail.pop_front();
+        // Only the run's end is kept: a run stopped early keeps what it reached of it.
+        if step >= self.tail_from {
+            if self.tail.len() == self.tail_len {
+                self.tail.pop_front();
+            }
+            self.tail.push_back(s.clone());
         }
-        self.tail.push_back(s.clone());
         Ok(())
     }
 }

@@ -37,7 +37,7 @@ use super::drive_cursor::DriveCursor;
 use super::{Divergence, IntegrationSettings, MAX_EVENTS_PER_STEP, TransitionCounts, midpoint};
 use crate::model::bladed_disc::{BladedDisc, forcing_phase};
 use crate::model::friction::{ContactKinematics, STICK_LIMIT_SLACK};
-use crate::model::normal_load::{normal_load, normal_load_rate};
+use crate::model::normal_load::normal_load_rate;
 use crate::model::{Contact, ContactKind, Drive, DriveSample, Excitation, Jenkins, Transition};
 
 /// Sectors a bisection point integrates for one damper's contacts: j−2 … j+3 (module docs).
@@ -161,7 +161,7 @@ struct Coefficients {
 struct Segment<'a> {
     k1: &'a [f64],
     phase: &'a [(f64, f64)],
-    contacts: &'a [[Contact; 2]],
+    laws: &'a [[Law; 2]],
     wrap: bool,
 }
 
@@ -176,19 +176,44 @@ impl Segment<'_> {
             i
         }
     }
-    #[inline(always)]
-    fn prev(&self, i: usize) -> usize {
-        if i > 0 {
-            i - 1
-        } else if self.wrap {
-            self.k1.len() - 1
-        } else {
-            i
+}
+
+/// A contact's force in its frozen state as one expression, `k ((y1 − y2) − p) + m N/2`:
+/// stuck `k = kd/2` and `p` its offset, slipping `m = s μ`, separated all zero. It is the
+/// contact law's force (`Jenkins::friction_force`) to the bit, without a branch in the stage
+/// loop.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Law {
+    k: f64,
+    p: f64,
+    m: f64,
+}
+
+impl Law {
+    fn of(half: &Jenkins, contact: Contact) -> Self {
+        match contact {
+            Contact::Stick { offset } => Self {
+                k: half.stiffness,
+                p: offset,
+                m: 0.0,
+            },
+            Contact::Slip { direction } => Self {
+                k: 0.0,
+                p: 0.0,
+                m: direction * half.friction_coefficient,
+            },
+            Contact::Separated => Self::default(),
         }
+    }
+
+    #[inline(always)]
+    fn force(&self, y1: f64, y2: f64, half_load: f64) -> f64 {
+        self.k * ((y1 - y2) - self.p) + self.m * half_load
     }
 }
 
-/// The rates of every sector of `seg` at states `x` and drive `at`.
+/// The rates of every sector of `seg` at states `x` and drive `at`: one pass, damper j's
+/// contact B carried to blade j+1.
 #[inline(always)]
 fn rates(
     c: &Coefficients,
@@ -197,38 +222,64 @@ fn rates(
     at: &DriveInstant,
     out: &mut [SectorRates],
 ) {
+    let n = x.len();
+    assert!(seg.k1.len() == n && seg.phase.len() == n && seg.laws.len() == n && out.len() == n);
     let (omega, alpha) = (at.d.disc.speed, at.d.disc.acceleration);
-    for i in 0..x.len() {
-        let [_, _, y2, v2] = x[i];
-        let n = normal_load(c.m3, c.l2, omega, v2, c.coriolis);
-        let half = 0.5 * n;
-        let [a, b] = seg.contacts[i];
-        out[i].normal_load = n;
-        out[i].friction = [
-            c.half.friction_force(a, x[i][0], y2, half),
-            c.half.friction_force(b, x[seg.next(i)][0], y2, half),
-        ];
-    }
-    for i in 0..x.len() {
+    // N = m3 l2 ω² − 2 m3 ω v2, as `normal_load` forms it.
+    let centrifugal = c.m3 * c.l2 * omega * omega;
+    let coriolis = if c.coriolis { 2.0 * c.m3 * omega } else { 0.0 };
+    let load = |v2: f64| {
+        if c.coriolis {
+            centrifugal - coriolis * v2
+        } else {
+            centrifugal
+        }
+    };
+    let next_y1 = |i: usize| {
+        if i + 1 < n {
+            x[i + 1][0]
+        } else if seg.wrap {
+            x[0][0]
+        } else {
+            x[i][0]
+        }
+    };
+    // Contact B of the damper before blade 0: the last (ring), or blade 0's own (a window's
+    // end, wrong and unused).
+    let before = if seg.wrap { n - 1 } else { 0 };
+    let mut b_before = {
+        let [_, _, y2, v2] = x[before];
+        seg.laws[before][1].force(next_y1(before), y2, 0.5 * load(v2))
+    };
+    for i in 0..n {
         let [y1, v1, y2, v2] = x[i];
-        let (p, q) = (seg.prev(i), seg.next(i));
-        let coupling = c.kc * ((2.0 * y1 - x[p][0]) - x[q][0]);
+        let prev_y1 = if i > 0 {
+            x[i - 1][0]
+        } else if seg.wrap {
+            x[n - 1][0]
+        } else {
+            y1
+        };
+        let normal = load(v2);
+        let half = 0.5 * normal;
+        let [la, lb] = seg.laws[i];
+        let fa = la.force(y1, y2, half);
+        let fb = lb.force(next_y1(i), y2, half);
+        let coupling = c.kc * ((2.0 * y1 - prev_y1) - next_y1(i));
         let (cos_b, sin_b) = seg.phase[i];
         let force = (at.d.force * cos_b + at.quadrature * sin_b) - coupling;
-        let [fa, fb] = out[i].friction;
-        let on_blade = fa + out[p].friction[1];
+        let on_blade = fa + b_before;
         let a1 =
             ((force - c.c1 * v1 - seg.k1[i] * y1) * c.inv_m1 + c.l1 * alpha) - on_blade * c.inv_m1;
         let a2 = ((0.0 - c.c2 * v2 - c.k2 * y2) * c.inv_m2 + c.l2 * alpha) + (fa + fb) * c.inv_m2;
-        let slips = seg.contacts[i]
-            .iter()
-            .any(|k| matches!(k, Contact::Slip { .. }));
-        out[i].normal_load_rate = if slips {
-            normal_load_rate(c.m3, c.l2, omega, alpha, v2, a2, c.coriolis)
-        } else {
-            0.0
+        out[i] = SectorRates {
+            state: [v1, a1, v2, a2],
+            normal_load: normal,
+            // Read only where a contact slips (the slider's law); formed always, no branch.
+            normal_load_rate: normal_load_rate(c.m3, c.l2, omega, alpha, v2, a2, c.coriolis),
+            friction: [fa, fb],
         };
-        out[i].state = [v1, a1, v2, a2];
+        b_before = fb;
     }
 }
 
@@ -377,6 +428,7 @@ struct Window {
     k1: Vec<f64>,
     phase: Vec<(f64, f64)>,
     contacts: Vec<[Contact; 2]>,
+    laws: Vec<[Law; 2]>,
     x: Vec<SectorState>,
     rates: Vec<SectorRates>,
     end: Vec<SectorState>,
@@ -414,6 +466,8 @@ pub struct DiscSimulation {
     steps: u64,
     x: Vec<SectorState>,
     contacts: Vec<[Contact; 2]>,
+    /// The contacts' forces as [`Law`]s, kept with `contacts`.
+    laws: Vec<[Law; 2]>,
     rates: Vec<SectorRates>,
     undamped: Option<Vec<[f64; 2]>>,
     cursor: DriveCursor,
@@ -485,6 +539,7 @@ impl DiscSimulation {
             steps: 0,
             x: vec![[0.0; 4]; n],
             contacts: vec![[contact; 2]; n],
+            laws: vec![[Law::of(&c.half, contact); 2]; n],
             rates: vec![SectorRates::default(); n],
             undamped: Some(vec![[0.0; 2]; n]),
             cursor,
@@ -592,7 +647,7 @@ impl DiscSimulation {
         Segment {
             k1: &self.disc.blade_stiffness,
             phase: &self.phase,
-            contacts: &self.contacts,
+            laws: &self.laws,
             wrap: true,
         }
     }
@@ -737,7 +792,7 @@ impl DiscSimulation {
         let seg = Segment {
             k1: &self.disc.blade_stiffness,
             phase: &self.phase,
-            contacts: &self.contacts,
+            laws: &self.laws,
             wrap: true,
         };
         let w = &mut self.work;
@@ -777,7 +832,7 @@ impl DiscSimulation {
         let seg = Segment {
             k1: &self.disc.blade_stiffness,
             phase: &self.phase,
-            contacts: &self.contacts,
+            laws: &self.laws,
             wrap: true,
         };
         let w = &mut self.work;
@@ -938,7 +993,7 @@ impl DiscSimulation {
                 let seg = Segment {
                     k1: &w.k1,
                     phase: &w.phase,
-                    contacts: &w.contacts,
+                    laws: &w.laws,
                     wrap: false,
                 };
                 while i < due.len() && due[i].0 == j {
@@ -977,6 +1032,7 @@ impl DiscSimulation {
         w.k1.clear();
         w.phase.clear();
         w.contacts.clear();
+        w.laws.clear();
         w.x.clear();
         w.rates.clear();
         for i in 0..WINDOW {
@@ -984,6 +1040,7 @@ impl DiscSimulation {
             w.k1.push(self.disc.blade_stiffness[g]);
             w.phase.push(self.phase[g]);
             w.contacts.push(self.contacts[g]);
+            w.laws.push(self.laws[g]);
             w.x.push(self.x[g]);
             w.rates.push(self.rates[g]);
         }
@@ -997,7 +1054,7 @@ impl DiscSimulation {
         let seg = Segment {
             k1: &w.k1,
             phase: &w.phase,
-            contacts: &w.contacts,
+            laws: &w.laws,
             wrap: false,
         };
         rk4(
@@ -1022,7 +1079,7 @@ impl DiscSimulation {
         let seg = Segment {
             k1: &self.disc.blade_stiffness,
             phase: &self.phase,
-            contacts: &self.contacts,
+            laws: &self.laws,
             wrap: true,
         };
         for j in 0..self.x.len() {
@@ -1046,6 +1103,7 @@ impl DiscSimulation {
         }
         for &(j, side, contact) in &changes {
             self.contacts[j][side as usize] = contact;
+            self.laws[j][side as usize] = Law::of(&self.c.half, contact);
         }
         self.work.changes = changes;
         self.refresh_rates_at(&self.near(t));
@@ -1061,7 +1119,8 @@ impl DiscSimulation {
         let k1s = &self.disc.blade_stiffness;
         let phase = &self.phase;
         let accel = |x: &[[f64; 2]], i: usize, at: &DriveInstant| {
-            let (p, q) = ((i + n - 1) % n, (i + 1) % n);
+            let p = if i > 0 { i - 1 } else { n - 1 };
+            let q = if i + 1 < n { i + 1 } else { 0 };
             let coupling = c.kc * ((2.0 * x[i][0] - x[p][0]) - x[q][0]);
             let (cos_b, sin_b) = phase[i];
             let force = (at.d.force * cos_b + at.quadrature * sin_b) - coupling;
