@@ -36,7 +36,9 @@ fn disc(n: usize, variant: Variant, spin_up: bool) -> DiscSimulation {
         sector.contact.friction_coefficient = 100.0;
     }
     // A fixed, zero-mean pattern of deviations (no random source needed for a benchmark).
-    let deviations: Vec<f64> = (0..n).map(|j| 0.02 * (j as f64 * 2.399_963).sin()).collect();
+    let deviations: Vec<f64> = (0..n)
+        .map(|j| 0.02 * (j as f64 * 2.399_963).sin())
+        .collect();
     let mean = deviations.iter().sum::<f64>() / n as f64;
     let deviations: Vec<f64> = deviations.iter().map(|d| d - mean).collect();
     let disc =
@@ -68,7 +70,11 @@ fn main() {
         .skip(1)
         .filter_map(|a| a.parse().ok())
         .collect();
-    let sizes = if args.is_empty() { vec![4, 24, 72, 144] } else { args };
+    let sizes = if args.is_empty() {
+        vec![4, 24, 72, 144]
+    } else {
+        args
+    };
     let h = Parameters::default().integration.step;
     let (settle, measured) = ((0.3 / h) as u64, (0.2 / h) as u64);
     println!("cost per step at 600 rad/s (0.3 s settled, 0.2 s measured; fastest of 3)");

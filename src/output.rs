@@ -266,6 +266,19 @@ impl Sink<DiscSimulation> for DiscCsv {
 /// undamped velocity is not in the file, so `undamped_v1` stays empty). The time column must
 /// be uniform to 1e-6 of a sample interval.
 pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
+    read_columns(path, BLADE_COLUMNS)
+}
+
+/// Reads one blade's file of the bladed disc (`blades/blade_NNN.csv`, [`DiscCsv`]) into a
+/// [`Record`]: the blade's and its damper's displacements and velocities, the damper's normal
+/// load and the undamped disc's blade (the contacts' forces and states stay in the file).
+pub fn read_blade_timeseries(path: &Path) -> Result<Record, ReadError> {
+    read_columns(path, SECTOR_COLUMNS)
+}
+
+/// Reads a CSV of `columns` (its first the time) into a [`Record`]: each column the record
+/// has a signal of, and a label `contact_state`.
+fn read_columns<S>(path: &Path, columns: &[Column<S>]) -> Result<Record, ReadError> {
     let io_err = |source| ReadError::Io {
         path: path.to_path_buf(),
         source,
@@ -287,12 +300,12 @@ pub fn read_timeseries(path: &Path) -> Result<Record, ReadError> {
     };
     // The time column sets the grid; every other column of the table that the record keeps
     // is read into it, the contact state as its label.
-    let time_column = &BLADE_COLUMNS[0];
+    let time_column = &columns[0];
     let c_time = column(time_column.header())?;
     let mut record = Record::default();
     let mut numeric = Vec::new();
     let mut c_state = None;
-    for c in &BLADE_COLUMNS[1..] {
+    for c in &columns[1..] {
         match c.value {
             ColumnValue::Number(_) if record.signal_mut(c.name).is_some() => {
                 numeric.push((c.name, column(c.header())?));

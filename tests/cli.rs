@@ -1558,6 +1558,7 @@ fn disc_run_writes_every_blade_and_the_worst() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("disc");
     let short = ["--duration", "0.5", "-p", "integration.output_every:=50"];
+    let at_speed = ["-p", "disc.profile:=constant", "--duration", "1.5"];
     let out = blade_sim(
         &[
             &["disc", "run", "-q", "--out", dir.to_str().unwrap()][..],
@@ -1612,6 +1613,45 @@ fn disc_run_writes_every_blade_and_the_worst() {
         Some(1),
         "EO 1 on 6 blades"
     );
+    // Its analysis, blade by blade (the run ends in the spin-up: t0 is refused, by name).
+    let analyze = blade_sim(&["disc", "analyze", dir.to_str().unwrap()], tmp.path());
+    assert_eq!(analyze.status.code(), Some(2));
+    assert!(
+        text(&analyze.stderr).contains("blade_000.csv"),
+        "{}",
+        text(&analyze.stderr)
+    );
+    // At constant speed the analysis has a steady state: t0 and the rates of every blade.
+    let steady = tmp.path().join("steady");
+    let out = blade_sim(
+        &[
+            &["disc", "run", "-q", "--out", steady.to_str().unwrap()][..],
+            &at_speed[..],
+            &["-p", "integration.output_every:=5", "-p", "disc.blades:=4"],
+            &["-p", "blade.damping:=20.0"],
+        ]
+        .concat(),
+        tmp.path(),
+    );
+    assert_success(&out);
+    let analyze = blade_sim(&["disc", "analyze", steady.to_str().unwrap()], tmp.path());
+    assert_success(&analyze);
+    let table = text(&analyze.stdout);
+    let mut lines = table.lines();
+    assert_eq!(
+        lines.next().unwrap().split(',').collect::<Vec<_>>(),
+        blade_dynamics::report::disc::ANALYSIS_COLUMNS
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4);
+    for (j, r) in rows.iter().enumerate() {
+        assert_eq!(r[0], j.to_string());
+        let t0: f64 = r[1].parse().unwrap();
+        assert!(t0 > 0.0 && t0 < 1.5, "blade {j}: t0 {t0}");
+        let a_ds: f64 = r[5].parse().unwrap();
+        assert!(a_ds.is_finite(), "blade {j}: A_ds {a_ds}");
+    }
+    assert!(steady.join("analysis/disc_analysis.json").is_file());
     // One blade: the single blade's run.
     let one = blade_sim(
         &[&["disc", "run", "-q"][..], &short[..]].concat(),

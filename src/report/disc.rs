@@ -4,6 +4,7 @@
 
 use super::plot::{Figure, Panel, PlotError, ReferenceLine, Series, Stroke, colour};
 use crate::analysis::disc::DiscTrace;
+use crate::analysis::run::RunAnalysis;
 use crate::integrator::DiscSample;
 use crate::model::bladed_disc::{BladedDisc, Contacts};
 use crate::output::{field, write_table};
@@ -115,6 +116,45 @@ pub fn write_modes(
     panel.x_range = Some((-0.02 * half.max(1.0), half * 1.02 + 0.02));
     let [png, _svg] = Figure::single(panel).save(&dir.join("modes"))?;
     Ok(png)
+}
+
+/// The columns of [`analysis_rows`]: per blade, t0 of the damped and the undamped disc's blade
+/// and the reduction rates of eq. (8)-(10) against the undamped disc's same blade.
+pub const ANALYSIS_COLUMNS: [&str; 8] = [
+    "blade",
+    "t0_s",
+    "t0_undamped_s",
+    "steady_power_reduction",
+    "transient_power_reduction",
+    "steady_amplitude_reduction",
+    "transient_amplitude_reduction",
+    "peak_after_t0_m",
+];
+
+/// One row per blade of the analyses `blades` (blade j's at index j), under
+/// [`ANALYSIS_COLUMNS`]; a rate that does not exist (no baseline, or a blade steady from the
+/// start) is empty.
+pub fn analysis_rows(blades: &[RunAnalysis]) -> (Vec<String>, Vec<Vec<String>>) {
+    let header = ANALYSIS_COLUMNS.map(String::from).to_vec();
+    let opt = |x: Option<f64>| x.map_or(String::new(), field);
+    let rows = blades
+        .iter()
+        .enumerate()
+        .map(|(j, a)| {
+            let r = a.rates.as_ref();
+            vec![
+                j.to_string(),
+                field(a.damped.steady_state.time),
+                opt(a.undamped.as_ref().map(|u| u.steady_state.time)),
+                opt(r.map(|r| r.steady_power)),
+                opt(r.and_then(|r| r.transient_power)),
+                opt(r.map(|r| r.steady_amplitude)),
+                opt(r.and_then(|r| r.transient_amplitude)),
+                field(a.damped.metrics.steady_peak.value),
+            ]
+        })
+        .collect();
+    (header, rows)
 }
 
 /// The figures of a disc's run, into `dir`: `envelopes` (each blade's peak |y1| per window,

@@ -31,6 +31,24 @@ pub enum DiscCommand {
     /// (envelopes, travelling wave, the worst blade's damper's loops) and parameters.yaml;
     /// without, the summary on stdout.
     Run(DiscRunArgs),
+    /// The analyses of a `disc run --out DIR` directory, blade by blade: t0 and the reduction
+    /// rates (eq. 8-10) against the undamped disc's same blade; DIR/analysis/disc_analysis.csv
+    /// and .json, the table on stdout.
+    Analyze(DiscAnalyzeArgs),
+}
+
+/// `blade_sim disc analyze`.
+#[derive(clap::Args, Debug)]
+pub struct DiscAnalyzeArgs {
+    /// A directory written by `blade_sim disc run --out DIR` (blades/, parameters.yaml).
+    pub dir: PathBuf,
+    /// Threshold on C for t0 (-), strictly between 0 and 1.
+    #[arg(long, default_value_t = 0.999, allow_hyphen_values = true,
+          value_parser = crate::ranges::flag())]
+    pub flag: f64,
+    /// Where to write the results (default DIR/analysis).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
 }
 
 /// `blade_sim disc modes`.
@@ -64,6 +82,7 @@ pub fn disc_command(command: &DiscCommand) -> Result<(), CliError> {
     match command {
         DiscCommand::Modes(args) => modes_command(args),
         DiscCommand::Run(args) => run_command(args),
+        DiscCommand::Analyze(args) => analyze_command(args),
     }
 }
 
@@ -224,4 +243,51 @@ fn run_command(args: &DiscRunArgs) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+fn analyze_command(args: &DiscAnalyzeArgs) -> Result<(), CliError> {
+    use blade_dynamics::analysis::run::{AnalysisOptions, RunAnalysis};
+    use blade_dynamics::output::read_blade_timeseries;
+    use rayon::prelude::*;
+    let p = crate::analyze::run_parameters(&args.dir, None)?;
+    let n = p.disc.blades.max(1) as usize;
+    let mut options = AnalysisOptions::for_parameters(&p);
+    options.search.flag = args.flag;
+    let blades = args.dir.join("blades");
+    let analyses: Vec<RunAnalysis> = (0..n)
+        .into_par_iter()
+        .map(|j| {
+            let path = DiscCsv::blade_file(&blades, j);
+            let record =
+                read_blade_timeseries(&path).map_err(|e| CliError::Input(e.to_string()))?;
+            RunAnalysis::new(&record, &options)
+                .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
+        })
+        .collect::<Result<_, _>>()?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.dir.join("analysis"));
+    std::fs::create_dir_all(&out).map_err(at(&out))?;
+    let (header, rows) = blade_dynamics::report::disc::analysis_rows(&analyses);
+    let csv = out.join("disc_analysis.csv");
+    let names: Vec<&str> = header.iter().map(String::as_str).collect();
+    blade_dynamics::output::write_table(&csv, &names, &rows).map_err(at(&csv))?;
+    let json = serde_json::json!({
+        "blades": n,
+        "flag": args.flag,
+        "per_blade": rows.iter().map(|r| {
+            names.iter().zip(r).map(|(k, v)| ((*k).to_string(), serde_json::Value::from(v.parse::<f64>().ok()))).collect::<serde_json::Map<_, _>>()
+        }).collect::<Vec<_>>(),
+        "warnings": analyses.iter().enumerate().flat_map(|(j, a)| a.warnings.iter().map(move |w| format!("blade {j}: {w}"))).collect::<Vec<_>>(),
+    });
+    let path = out.join("disc_analysis.json");
+    let text = serde_json::to_string_pretty(&json).map_err(|e| CliError::Failure(e.to_string()))?;
+    write_text(&path, &(text + "\n")).map_err(at(&path))?;
+    for (j, a) in analyses.iter().enumerate() {
+        for w in &a.warnings {
+            errln!("warning: blade {j}: {w}");
+        }
+    }
+    crate::frf_cmd::print_csv((header, rows))
 }
