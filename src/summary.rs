@@ -173,6 +173,24 @@ impl PeakTracker {
     }
 }
 
+/// Wall-clock nanoseconds per step (0 without steps).
+fn ns_per_step(wall_time_s: f64, steps: u64) -> f64 {
+    if steps > 0 {
+        wall_time_s * 1e9 / steps as f64
+    } else {
+        0.0
+    }
+}
+
+/// Simulated seconds per wall-clock second (0 without wall time).
+fn real_time_factor(simulated_s: f64, wall_time_s: f64) -> f64 {
+    if wall_time_s > 0.0 {
+        simulated_s / wall_time_s
+    } else {
+        0.0
+    }
+}
+
 /// Summary of a run (`summary.json` of `blade_sim run`; every key is documented in docs/analysis.md).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
@@ -278,16 +296,8 @@ impl SummaryAccumulator {
             stored_energy_j: stored_energy,
             energy_balance_residual: residual,
             wall_time_s,
-            ns_per_step: if steps > 0 {
-                wall_time_s * 1e9 / steps as f64
-            } else {
-                0.0
-            },
-            real_time_factor: if wall_time_s > 0.0 {
-                self.last_time / wall_time_s
-            } else {
-                0.0
-            },
+            ns_per_step: ns_per_step(wall_time_s, steps),
+            real_time_factor: real_time_factor(self.last_time, wall_time_s),
         }
     }
 }
@@ -456,16 +466,8 @@ impl DiscSummaryAccumulator {
             transitions,
             per_blade,
             wall_time_s,
-            ns_per_step: if steps > 0 {
-                wall_time_s * 1e9 / steps as f64
-            } else {
-                0.0
-            },
-            real_time_factor: if wall_time_s > 0.0 {
-                self.last_time / wall_time_s
-            } else {
-                0.0
-            },
+            ns_per_step: ns_per_step(wall_time_s, steps),
+            real_time_factor: real_time_factor(self.last_time, wall_time_s),
         }
     }
 }

@@ -178,6 +178,17 @@ impl Segment<'_> {
     }
 }
 
+/// The whole ring of `disc` as a segment (a function of the fields it borrows, so that a
+/// step may borrow the others mutably beside it).
+fn ring<'a>(disc: &'a BladedDisc, phase: &'a [(f64, f64)], laws: &'a [[Law; 2]]) -> Segment<'a> {
+    Segment {
+        k1: &disc.blade_stiffness,
+        phase,
+        laws,
+        wrap: true,
+    }
+}
+
 /// A contact's force in its frozen state as one expression, `k ((y1 − y2) − p) + m N/2`:
 /// stuck `k = kd/2` and `p` its offset, slipping `m = s μ`, separated all zero. It is the
 /// contact law's force (`Jenkins::friction_force`) to the bit, without a branch in the stage
@@ -644,12 +655,7 @@ impl DiscSimulation {
     }
 
     fn ring(&self) -> Segment<'_> {
-        Segment {
-            k1: &self.disc.blade_stiffness,
-            phase: &self.phase,
-            laws: &self.laws,
-            wrap: true,
-        }
+        ring(&self.disc, &self.phase, &self.laws)
     }
 
     fn now(&self) -> DriveInstant {
@@ -789,12 +795,7 @@ impl DiscSimulation {
 
     /// An RK4 sub-step of the whole ring from the current state, into `work.end`.
     fn ring_sub_step(&mut self, dm: &DriveInstant, d1: &DriveInstant, h: f64) {
-        let seg = Segment {
-            k1: &self.disc.blade_stiffness,
-            phase: &self.phase,
-            laws: &self.laws,
-            wrap: true,
-        };
+        let seg = ring(&self.disc, &self.phase, &self.laws);
         let w = &mut self.work;
         rk4(
             &self.c,
@@ -829,12 +830,7 @@ impl DiscSimulation {
 
     /// Collects into `work.due` the contacts due for a transition at `work.end`; whether any is.
     fn collect_due_at_end(&mut self) -> bool {
-        let seg = Segment {
-            k1: &self.disc.blade_stiffness,
-            phase: &self.phase,
-            laws: &self.laws,
-            wrap: true,
-        };
+        let seg = ring(&self.disc, &self.phase, &self.laws);
         let w = &mut self.work;
         w.due.clear();
         for j in 0..self.x.len() {
@@ -1076,12 +1072,7 @@ impl DiscSimulation {
     fn switch_due(&mut self, t: f64) {
         let mut changes = std::mem::take(&mut self.work.changes);
         changes.clear();
-        let seg = Segment {
-            k1: &self.disc.blade_stiffness,
-            phase: &self.phase,
-            laws: &self.laws,
-            wrap: true,
-        };
+        let seg = ring(&self.disc, &self.phase, &self.laws);
         for j in 0..self.x.len() {
             for side in Side::BOTH {
                 let k = kinematics(&seg, &self.x, &self.rates, j, side);
@@ -1166,6 +1157,13 @@ mod tests {
         Parameters::default()
     }
 
+    /// `n` blades of stiffness k1 (1 + δ_j)², δ_j a fixed pattern within ±`amplitude`.
+    fn mistuned(k1: f64, n: usize, amplitude: f64) -> Vec<f64> {
+        (0..n)
+            .map(|j| k1 * (1.0 + amplitude * ((j * 7 % 11) as f64 / 5.0 - 1.0)).powi(2))
+            .collect()
+    }
+
     fn disc_of(p: &Parameters, k1: Vec<f64>, kc: f64) -> BladedDisc {
         BladedDisc {
             sector: p.model(),
@@ -1222,9 +1220,7 @@ mod tests {
         let p = paper();
         let k1 = p.model().blade.stiffness;
         let n = 24;
-        let stiffness = (0..n)
-            .map(|j| k1 * (1.0 + 0.03 * ((j * 7 % 11) as f64 / 5.0 - 1.0)).powi(2))
-            .collect::<Vec<_>>();
+        let stiffness = mistuned(k1, n, 0.03);
         let make = |windows| {
             DiscSimulation::new(
                 disc_of(&p, stiffness.clone(), 0.1 * k1),
@@ -1265,9 +1261,7 @@ mod tests {
         let p = paper();
         let k1 = p.model().blade.stiffness;
         let n = 17;
-        let stiffness = (0..n)
-            .map(|j| k1 * (1.0 + 0.04 * ((j * 5 % 7) as f64 / 3.0 - 1.0)).powi(2))
-            .collect::<Vec<_>>();
+        let stiffness = mistuned(k1, n, 0.04);
         let mut sim = DiscSimulation::new(
             disc_of(&p, stiffness, 0.2 * k1),
             2,

@@ -64,15 +64,42 @@ impl<S> Column<S> {
     }
 }
 
-/// The columns of the paper's blade and damper ([`Sample`]), in the order of `timeseries.csv`.
-pub const BLADE_COLUMNS: &[Column<Sample>] = &[
+/// The time column of a system's table (the messages carry it as their header's stamp).
+const fn time_column<S>(of: fn(&S) -> f64) -> Column<S> {
     Column {
         name: "time",
         unit: "s",
         description: "simulated time t",
         field: None,
-        value: ColumnValue::Number(|s| s.time),
-    },
+        value: ColumnValue::Number(of),
+    }
+}
+
+/// The disc's speed ω, carried by message field `field`.
+const fn disc_speed_column<S>(field: Option<&'static str>, of: fn(&S) -> f64) -> Column<S> {
+    Column {
+        name: "disc_speed",
+        unit: "rad/s",
+        description: "ω",
+        field,
+        value: ColumnValue::Number(of),
+    }
+}
+
+/// The disc's acceleration α, carried by message field `field`.
+const fn disc_acceleration_column<S>(field: Option<&'static str>, of: fn(&S) -> f64) -> Column<S> {
+    Column {
+        name: "disc_acceleration",
+        unit: "rad/s²",
+        description: "α",
+        field,
+        value: ColumnValue::Number(of),
+    }
+}
+
+/// The columns of the paper's blade and damper ([`Sample`]), in the order of `timeseries.csv`.
+pub const BLADE_COLUMNS: &[Column<Sample>] = &[
+    time_column(|s| s.time),
     Column {
         name: "y1",
         unit: "m",
@@ -132,20 +159,8 @@ pub const BLADE_COLUMNS: &[Column<Sample>] = &[
             names: ContactKind::NAMES,
         },
     },
-    Column {
-        name: "disc_speed",
-        unit: "rad/s",
-        description: "ω",
-        field: Some("disc_speed"),
-        value: ColumnValue::Number(|s| s.disc_speed),
-    },
-    Column {
-        name: "disc_acceleration",
-        unit: "rad/s²",
-        description: "α",
-        field: Some("disc_acceleration"),
-        value: ColumnValue::Number(|s| s.disc_acceleration),
-    },
+    disc_speed_column(Some("disc_speed"), |s| s.disc_speed),
+    disc_acceleration_column(Some("disc_acceleration"), |s| s.disc_acceleration),
     Column {
         name: "excitation_force",
         unit: "N",
@@ -190,39 +205,15 @@ impl SectorRow {
 
 /// The columns of the bladed disc's sample that are the disc's, not a blade's.
 pub const DISC_COLUMNS: &[Column<DiscSample>] = &[
-    Column {
-        name: "time",
-        unit: "s",
-        description: "simulated time t",
-        field: None,
-        value: ColumnValue::Number(|s| s.time),
-    },
-    Column {
-        name: "disc_speed",
-        unit: "rad/s",
-        description: "ω",
-        field: None,
-        value: ColumnValue::Number(|s| s.disc_speed),
-    },
-    Column {
-        name: "disc_acceleration",
-        unit: "rad/s²",
-        description: "α",
-        field: None,
-        value: ColumnValue::Number(|s| s.disc_acceleration),
-    },
+    time_column(|s| s.time),
+    disc_speed_column(None, |s| s.disc_speed),
+    disc_acceleration_column(None, |s| s.disc_acceleration),
 ];
 
 /// The columns of blade j's file of the bladed disc ([`SectorRow`]): blade j, damper j (between
 /// blade j and blade j+1) and its two contacts A (with blade j) and B (with blade j+1).
 pub const SECTOR_COLUMNS: &[Column<SectorRow>] = &[
-    Column {
-        name: "time",
-        unit: "s",
-        description: "simulated time t",
-        field: None,
-        value: ColumnValue::Number(|s| s.time),
-    },
+    time_column(|s| s.time),
     Column {
         name: "y1",
         unit: "m",
@@ -292,20 +283,8 @@ pub const SECTOR_COLUMNS: &[Column<SectorRow>] = &[
             names: ContactKind::NAMES,
         },
     },
-    Column {
-        name: "disc_speed",
-        unit: "rad/s",
-        description: "ω",
-        field: None,
-        value: ColumnValue::Number(|s| s.disc_speed),
-    },
-    Column {
-        name: "disc_acceleration",
-        unit: "rad/s²",
-        description: "α",
-        field: None,
-        value: ColumnValue::Number(|s| s.disc_acceleration),
-    },
+    disc_speed_column(None, |s| s.disc_speed),
+    disc_acceleration_column(None, |s| s.disc_acceleration),
     Column {
         name: "excitation_force",
         unit: "N",

@@ -6,12 +6,12 @@
 
 use crate::params::{ParamArgs, parameters_or_exit, write_parameters};
 use crate::progress::StepProgress;
-use crate::run_cmd::{Stop, Written};
+use crate::run_cmd::{Stop, Written, run_failure};
 use crate::{CliError, at};
 use blade_dynamics::analysis::disc::DiscTrace;
 use blade_dynamics::output::{DiscCsv, write_text};
 use blade_dynamics::report::disc::{modes_rows, write_modes, write_run_figures};
-use blade_dynamics::session::{Every, Session, SessionError};
+use blade_dynamics::session::{Every, Session};
 use blade_dynamics::settings::Configuration;
 use blade_dynamics::summary::DiscSummaryAccumulator;
 use std::f64::consts::PI;
@@ -25,12 +25,12 @@ pub enum DiscCommand {
     /// contacts stuck and free: a CSV on stdout, or with --out the CSV, the nodal-diameter
     /// diagram (with the excitation of `excitation.engine_order` at `disc.speed`) and the
     /// parameters.
-    Modes(ModesArgs),
+    Modes(DiscArgs),
     /// The disc through the spin-up (or at constant speed): with --out a CSV per blade
     /// (blades/blade_NNN.csv), summary.json (per-blade peaks, the worst blade), the figures
     /// (envelopes, travelling wave, the worst blade's damper's loops) and parameters.yaml;
     /// without, the summary on stdout.
-    Run(DiscRunArgs),
+    Run(DiscArgs),
     /// The analyses of a `disc run --out DIR` directory, blade by blade: t0 and the reduction
     /// rates (eq. 8-10) against the undamped disc's same blade; DIR/analysis/disc_analysis.csv
     /// and .json, the table on stdout.
@@ -51,25 +51,13 @@ pub struct DiscAnalyzeArgs {
     pub out: Option<PathBuf>,
 }
 
-/// `blade_sim disc modes`.
+/// `blade_sim disc modes` and `disc run`.
 #[derive(clap::Args, Debug)]
-pub struct ModesArgs {
+pub struct DiscArgs {
     #[command(flatten)]
     pub params: ParamArgs,
-    /// Write modes.csv, modes.png, modes.svg and parameters.yaml here.
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// No summary on stderr.
-    #[arg(short, long)]
-    pub quiet: bool,
-}
-
-/// `blade_sim disc run`.
-#[derive(clap::Args, Debug)]
-pub struct DiscRunArgs {
-    #[command(flatten)]
-    pub params: ParamArgs,
-    /// Write blades/blade_NNN.csv, summary.json, the figures and parameters.yaml here.
+    /// Write the command's files here with parameters.yaml (modes: modes.csv, .png, .svg;
+    /// run: blades/blade_NNN.csv, summary.json and the figures).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// No progress bar and no summary on stderr.
@@ -99,7 +87,7 @@ fn disc_parameters(params: &ParamArgs, fewest: i64) -> Result<Configuration, Cli
     Ok(cfg)
 }
 
-fn modes_command(args: &ModesArgs) -> Result<(), CliError> {
+fn modes_command(args: &DiscArgs) -> Result<(), CliError> {
     let cfg = disc_parameters(&args.params, 2)?;
     let p = &cfg.physics;
     let disc = p.bladed_disc();
@@ -125,7 +113,7 @@ fn modes_command(args: &ModesArgs) -> Result<(), CliError> {
 /// Excitation periods at the end of a run that its figures' travelling wave and loops show.
 const TAIL_PERIODS: f64 = 2.0;
 
-fn run_command(args: &DiscRunArgs) -> Result<(), CliError> {
+fn run_command(args: &DiscArgs) -> Result<(), CliError> {
     // One blade is allowed: the disc's exact reduction to the paper's sector.
     let cfg = disc_parameters(&args.params, 1)?;
     let p = &cfg.physics;
@@ -177,24 +165,7 @@ fn run_command(args: &DiscRunArgs) -> Result<(), CliError> {
     if let Err(e) = run {
         remove(written);
         let sim = session.system();
-        return Err(match (e, stop.signal()) {
-            (_, Some((signal, name))) => CliError::Interrupted {
-                signal,
-                message: format!(
-                    "interrupted by {name} at t = {:.6} s (step {} of {steps}); the partial \
-                     outputs were removed, nothing was written",
-                    sim.time(),
-                    sim.steps()
-                ),
-            },
-            (SessionError::Diverged(d), None) => {
-                CliError::Input(format!("{d}; nothing was written"))
-            }
-            (SessionError::Sink(e), None) => CliError::Failure(format!(
-                "{e}; the run stopped at t = {:.6} s and its outputs were removed",
-                sim.time()
-            )),
-        });
+        return Err(run_failure(e, &stop, sim, steps));
     }
     let sim = session.system();
     let (acc, trace) = (&sinks.1.0, &sinks.1.1.1);

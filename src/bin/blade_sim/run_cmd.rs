@@ -90,6 +90,33 @@ impl<Y: System> Sink<Y> for &Stop {
     }
 }
 
+/// What a failed or stopped run of `system` (of `steps` steps) tells its user: the signal
+/// that stopped it, the divergence, or the sink that failed, and that nothing was written.
+pub(crate) fn run_failure(
+    e: SessionError,
+    stop: &Stop,
+    system: &impl System,
+    steps: u64,
+) -> CliError {
+    match (e, stop.signal()) {
+        (_, Some((signal, name))) => CliError::Interrupted {
+            signal,
+            message: format!(
+                "interrupted by {name} at t = {:.6} s (step {} of {steps}); the partial \
+                 outputs were removed, nothing was written",
+                system.time(),
+                system.steps()
+            ),
+        },
+        (SessionError::Diverged(d), None) => CliError::Input(format!("{d}; nothing was written")),
+        (SessionError::Sink(e), None) => CliError::Failure(format!(
+            "{e}; the run stopped at t = {:.6} s and its outputs were removed, nothing \
+             was written",
+            system.time()
+        )),
+    }
+}
+
 /// What this run has put in place, so that a run whose later outputs fail or that is stopped
 /// while they are written leaves none of it: the files renamed into place, the finished bag,
 /// and the output directory if this run made it (and it is empty then). The sinks' own
@@ -183,25 +210,7 @@ fn run(cfg: &Configuration, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
     if let Err(e) = run {
         written.remove();
         let sim = session.system();
-        return Err(match (e, stop.signal()) {
-            (_, Some((signal, name))) => CliError::Interrupted {
-                signal,
-                message: format!(
-                    "interrupted by {name} at t = {:.6} s (step {} of {steps}); the partial \
-                     outputs were removed, nothing was written",
-                    sim.time(),
-                    sim.steps()
-                ),
-            },
-            (SessionError::Diverged(d), None) => {
-                CliError::Input(format!("{d}; nothing was written"))
-            }
-            (SessionError::Sink(e), None) => CliError::Failure(format!(
-                "{e}; the run stopped at t = {:.6} s and its outputs were removed, nothing \
-                 was written",
-                sim.time()
-            )),
-        });
+        return Err(run_failure(e, stop, sim, steps));
     }
     if let Some(path) = csv_path {
         written.files.push(path);
