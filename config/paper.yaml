@@ -45,6 +45,7 @@
       max_speed: 3000.0             # [rad/s] highest accepted speed for w0 and commands; not in the paper (safety limit)
       blades: 1                     # [-] blades on the disc N; 1 is the paper's reduction to one sector (Section 2.1); N >= 2: blade_sim disc (docs/disc.md)
       coupling_stiffness: 0.0       # [N/m] blade-to-blade coupling through the disc kc; the disc only, not in the paper
+      stiffness_deviations: []      # [-] blades' deviations delta_j, k1 (1 + delta_j)^2, one per blade; []: drawn from mistuning.scatter; the disc only, not in the paper
     excitation:
       amplitude: 400.0              # [N] excitation amplitude F0; Tables 4 and 5 (Table 6 sweeps 200..800)
       phase: paper                  # [-] paper: Q1 = F0 sin(EO w(t) t), Table 1 literally; integrated: F0 sin(EO theta(t))

@@ -226,11 +226,16 @@ impl DiscCsv {
     }
 
     /// Creates the `blades` files in `dir` (which exists) and writes their headers; on a
-    /// failure none is left.
+    /// failure (a full disk, or more files than the process may hold open: each is open until
+    /// the run ends) none is left, and the error names the file.
     pub fn create(dir: &Path, blades: usize) -> io::Result<Self> {
         // 64 KiB each: 144 blades hold 9 MB of buffers, not 144 MB.
         let files = (0..blades)
-            .map(|j| CsvWriter::buffered(&Self::blade_file(dir, j), SECTOR_COLUMNS, 1 << 16))
+            .map(|j| {
+                let path = Self::blade_file(dir, j);
+                CsvWriter::buffered(&path, SECTOR_COLUMNS, 1 << 16)
+                    .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))
+            })
             .collect::<io::Result<Vec<_>>>()?;
         Ok(Self { files })
     }

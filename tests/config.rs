@@ -407,9 +407,10 @@ fn invalid_yaml_is_a_file_error() {
 
 #[test]
 fn a_list_or_an_empty_value_is_a_wrong_type() {
+    // A list of numbers is a double_array (disc.stiffness_deviations), not a double.
     let e = load_error(&file("blade:\n  mass: [0.5, 0.6]"));
     assert!(
-        matches!(&e, ConfigError::WrongType { name, found: "array", .. } if name == "blade.mass"),
+        matches!(&e, ConfigError::WrongType { name, found: "double_array", .. } if name == "blade.mass"),
         "{e:?}"
     );
     let e = load_error(&file("blade:\n  mass:"));

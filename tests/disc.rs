@@ -243,3 +243,88 @@ fn the_disc_is_mistuned_from_the_seed_with_zero_mean() {
         assert!((k - 4.0e5 * (1.0 + d).powi(2)).abs() < 1e-9);
     }
 }
+
+/// Deviations given as a list (`disc.stiffness_deviations`, a ROS 2 `double_array`): as typed
+/// on the command line or in a parameters file, one per blade, and refused with the reason when
+/// there are too few, one is out of range, or the scatter is asked for as well.
+#[test]
+fn the_deviations_may_be_given_blade_by_blade() {
+    let typed = Value::parse_scalar("[0.01, -0.02, 0, 0.01]");
+    assert_eq!(typed, Value::DoubleArray(vec![0.01, -0.02, 0.0, 0.01]));
+    let with = |pairs: &[(&str, Value)]| {
+        Parameters::default().with_values(pairs.iter().map(|(n, v)| (*n, v)))
+    };
+    let p = with(&[
+        ("disc.blades", Value::Integer(4)),
+        ("disc.stiffness_deviations", typed.clone()),
+    ])
+    .unwrap();
+    assert_eq!(p.stiffness_deviations(), [0.01, -0.02, 0.0, 0.01]);
+    let k = p.bladed_disc().blade_stiffness;
+    assert!((k[1] - 4.0e5 * 0.98 * 0.98).abs() < 1e-9, "{}", k[1]);
+    // Back and forth through a parameters file.
+    let yaml = p.to_yaml("/**");
+    assert!(
+        yaml.contains("stiffness_deviations: [0.01, -0.02, 0.0, 0.01]"),
+        "{yaml}"
+    );
+    let again = Parameters::default()
+        .with_yaml(&yaml, "file", "/blade_node")
+        .unwrap();
+    assert_eq!(again.disc.stiffness_deviations, p.disc.stiffness_deviations);
+    for (pairs, says) in [
+        (
+            vec![
+                ("disc.blades", Value::Integer(5)),
+                ("disc.stiffness_deviations", typed.clone()),
+            ],
+            "disc.blades = 5 numbers (4 given)",
+        ),
+        (
+            vec![
+                ("disc.blades", Value::Integer(2)),
+                (
+                    "disc.stiffness_deviations",
+                    Value::DoubleArray(vec![0.1, 0.7]),
+                ),
+            ],
+            "0.7 is not",
+        ),
+        (
+            vec![
+                ("disc.blades", Value::Integer(4)),
+                ("disc.stiffness_deviations", typed.clone()),
+                ("mistuning.scatter", Value::Double(0.01)),
+            ],
+            "given or drawn, not both",
+        ),
+        (
+            vec![("disc.stiffness_deviations", Value::Double(0.1))],
+            "double_array",
+        ),
+        // One blade is a disc too (blade_sim disc run takes it): one deviation.
+        (
+            vec![(
+                "disc.stiffness_deviations",
+                Value::DoubleArray(vec![0.1, 0.2]),
+            )],
+            "disc.blades = 1 numbers (2 given)",
+        ),
+        (
+            vec![
+                ("disc.blades", Value::Integer(2)),
+                (
+                    "disc.stiffness_deviations",
+                    Value::DoubleArray(vec![f64::INFINITY, 0.0]),
+                ),
+            ],
+            "inf is not",
+        ),
+    ] {
+        let e = with(&pairs).unwrap_err().to_string();
+        assert!(
+            e.contains("disc.stiffness_deviations") && e.contains(says),
+            "{e}"
+        );
+    }
+}

@@ -153,6 +153,8 @@ define_parameters! {
         blades: i64 = 1, unit "-", Rule::IntegerWithin(1, MAX_BLADES as i64), live false;
         /// Blade-to-blade coupling stiffness through the disc kc (the disc only).
         coupling_stiffness: f64 = 0.0, unit "N/m", Rule::Within(0.0, MAX_STIFFNESS), live false;
+        /// The blades' deviations delta_j, blade j's stiffness k1 (1 + delta_j)^2, one per blade (disc.blades of them), each in [-0.5, 0.5]; empty (the default) draws them from mistuning.scatter and mistuning.seed (the disc only).
+        stiffness_deviations: Vec<f64> = Vec::new(), unit "-", Rule::Any, live false;
     }
     /// The aerodynamic excitation Q1 on the blade (Table 1).
     excitation("excitation."): ExcitationParams {
@@ -401,7 +403,49 @@ impl ParameterSet for Parameters {
                 ),
             ));
         }
-        let w_max = self.stiffest_frequency();
+        // The deviations first: the step's bound below is taken on the disc they make.
+        let blades = self.disc.blades.max(1) as usize;
+        let errors_before = errors.len();
+        let given = &self.disc.stiffness_deviations;
+        if !given.is_empty() {
+            let shown = Value::DoubleArray(given.clone()).to_string();
+            if given.len() != blades {
+                errors.push(ConfigError::InvalidParameter {
+                    name: "disc.stiffness_deviations".into(),
+                    value: shown.clone(),
+                    allowed: format!(
+                        "one deviation per blade: disc.blades = {blades} numbers ({} given), or [] \
+                         to draw them from mistuning.scatter",
+                        given.len()
+                    ),
+                });
+            }
+            if let Some(d) = given.iter().find(|d| !(d.is_finite() && d.abs() <= 0.5)) {
+                errors.push(ConfigError::InvalidParameter {
+                    name: "disc.stiffness_deviations".into(),
+                    value: shown.clone(),
+                    allowed: format!(
+                        "finite deviations in [-0.5, 0.5] (k1 (1 + delta)^2 from 0.25 k1 to \
+                         2.25 k1); {d:?} is not"
+                    ),
+                });
+            }
+            if self.mistuning.scatter != 0.0 {
+                errors.push(ConfigError::InvalidParameter {
+                    name: "disc.stiffness_deviations".into(),
+                    value: shown,
+                    allowed: "[] with mistuning.scatter > 0: the deviations are given or \
+                              drawn, not both"
+                        .into(),
+                });
+            }
+        }
+        let deviations_ok = errors.len() == errors_before;
+        let w_max = if deviations_ok {
+            self.stiffest_frequency()
+        } else {
+            self.model().stuck_mode_frequencies()[1]
+        };
         let h_max = MAX_STEP_TIMES_STIFFEST_FREQUENCY / w_max;
         if self.integration.step > h_max {
             errors.push(invalid(
@@ -473,7 +517,7 @@ impl ParameterSet for Parameters {
                     -1.0,
                     format!(
                         "a nodal diameter from 0 to {}: -1 takes EO mod N, and \
-                         excitation.engine_order = {} is not an integer",
+                         excitation.engine_order = {} is not an integer below 1e15",
                         n - 1,
                         shown_number(self.excitation.engine_order)
                     ),
@@ -543,6 +587,7 @@ impl ParameterSet for Parameters {
             }
             "excitation.nodal_diameter" => "must be < disc.blades; -1 needs an integer excitation.engine_order (the disc only)",
             "integration.energy_account" => "must be false with disc.blades >= 2",
+            "disc.stiffness_deviations" => "must hold disc.blades numbers in [-0.5, 0.5], or be empty; empty with mistuning.scatter > 0",
             "mistuning.scatter" => {
                 return format!("must be <= {MAX_MISTUNING_SCATTER} (a relative standard deviation)");
             }
@@ -608,11 +653,14 @@ impl Parameters {
     }
 
     /// The blades' deviations δ_j of the bladed disc (`disc.blades` of them): blade j's
-    /// stiffness is k1 (1 + δ_j)². Drawn from `mistuning.seed` as the fleet's blade j draws
+    /// stiffness is k1 (1 + δ_j)². `disc.stiffness_deviations` as given, or drawn from `mistuning.seed` as the fleet's blade j draws
     /// its own (the same stream, σ = `mistuning.scatter`, clipped to 3σ), then shifted to zero
     /// mean; all zero when the scatter is.
     pub fn stiffness_deviations(&self) -> Vec<f64> {
         let n = self.disc.blades.max(1) as usize;
+        if !self.disc.stiffness_deviations.is_empty() {
+            return self.disc.stiffness_deviations.clone();
+        }
         let mut blade = self.clone();
         let mut d: Vec<f64> = (0..n)
             .map(|j| {
@@ -693,7 +741,7 @@ impl Parameters {
     /// mistuned disc's too).
     pub fn stiffest_frequency(&self) -> f64 {
         let single = self.model().stuck_mode_frequencies()[1];
-        if self.disc.blades < 2 {
+        if self.disc.blades < 2 && self.disc.stiffness_deviations.is_empty() {
             return single;
         }
         let disc = self.bladed_disc();

@@ -16,7 +16,13 @@ pub enum Value {
     Bool(bool),
     /// `string`.
     String(String),
+    /// `double_array`: a list of numbers (`[0.01, -0.02]`).
+    DoubleArray(Vec<f64>),
 }
+
+/// Most numbers in a `double_array` value ([`Value::parse_scalar`], the parameters file): a
+/// list per blade of the largest disc.
+pub const MAX_ARRAY_LEN: usize = 1024;
 
 impl Value {
     /// The ROS 2 type name.
@@ -26,6 +32,7 @@ impl Value {
             Value::Integer(_) => "integer",
             Value::Bool(_) => "bool",
             Value::String(_) => "string",
+            Value::DoubleArray(_) => "double_array",
         }
     }
 
@@ -34,6 +41,9 @@ impl Value {
     /// octal), floats, booleans, else a string.
     pub fn parse_scalar(text: &str) -> Value {
         let t = text.trim();
+        if let Some(list) = parse_double_array(t) {
+            return Value::DoubleArray(list);
+        }
         if let Ok(i) = t.parse::<i64>() {
             return Value::Integer(i);
         }
@@ -54,6 +64,33 @@ impl Value {
             _ => Value::String(t.trim_matches(|c| c == '"' || c == '\'').to_string()),
         }
     }
+}
+
+/// A flow list of numbers, `[a, b, ...]` (integers taken as doubles), of at most
+/// [`MAX_ARRAY_LEN`] numbers; `None` for anything else (which then reads as a string and is
+/// refused by the parameter's type, naming what was given).
+fn parse_double_array(t: &str) -> Option<Vec<f64>> {
+    let inner = t.strip_prefix('[')?.strip_suffix(']')?.trim();
+    if inner.is_empty() {
+        return Some(Vec::new());
+    }
+    if inner.len() > MAX_ARRAY_LEN * 32 {
+        return None;
+    }
+    let items: Vec<&str> = inner.split(',').collect();
+    if items.len() > MAX_ARRAY_LEN {
+        return None;
+    }
+    items
+        .iter()
+        .map(|x| {
+            let x = x.trim();
+            x.parse::<i64>()
+                .ok()
+                .map(|i| i as f64)
+                .or_else(|| parse_yaml_float(x))
+        })
+        .collect()
 }
 
 /// YAML 1.2 core-schema floats, including `.nan` and `.inf` (so that a NaN can be given and
@@ -125,6 +162,15 @@ impl fmt::Display for Value {
             Value::Integer(i) => write!(f, "{i}"),
             Value::Bool(b) => write!(f, "{b}"),
             Value::String(s) => f.write_str(&shown(s)),
+            Value::DoubleArray(a) => {
+                let shown: Vec<String> = a.iter().take(8).map(|x| format!("{x:?}")).collect();
+                let more = if a.len() > 8 {
+                    format!(", … ({} numbers)", a.len())
+                } else {
+                    String::new()
+                };
+                write!(f, "[{}{more}]", shown.join(", "))
+            }
         }
     }
 }
@@ -215,6 +261,19 @@ impl ParamType for String {
     fn from_value(v: &Value) -> Result<Self, Mismatch> {
         match v {
             Value::String(s) => Ok(s.clone()),
+            _ => Err(Mismatch::Type),
+        }
+    }
+}
+
+impl ParamType for Vec<f64> {
+    const TYPE_NAME: &'static str = "double_array";
+    fn to_value(&self) -> Value {
+        Value::DoubleArray(self.clone())
+    }
+    fn from_value(v: &Value) -> Result<Self, Mismatch> {
+        match v {
+            Value::DoubleArray(a) => Ok(a.clone()),
             _ => Err(Mismatch::Type),
         }
     }

@@ -231,6 +231,25 @@ fn flatten(prefix: &str, node: &Yaml, out: &mut Vec<(String, Value)>, errors: &m
             Yaml::Integer(i) => out.push((name, Value::Integer(*i))),
             Yaml::Boolean(b) => out.push((name, Value::Bool(*b))),
             Yaml::String(s) => out.push((name, Value::String(s.clone()))),
+            Yaml::Array(items) if items.len() <= super::value::MAX_ARRAY_LEN => {
+                let numbers: Option<Vec<f64>> = items
+                    .iter()
+                    .map(|y| match y {
+                        Yaml::Real(s) => parse_yaml_float(s),
+                        Yaml::Integer(i) => Some(*i as f64),
+                        _ => None,
+                    })
+                    .collect();
+                match numbers {
+                    Some(a) => out.push((name, Value::DoubleArray(a))),
+                    None => errors.push_with(|| ConfigError::WrongType {
+                        name,
+                        found: "array",
+                        value: super::value::cut(format!("{v:?}"), super::value::SHOWN_CHARS),
+                        expected: "a list of numbers (a double_array)",
+                    }),
+                }
+            }
             other => errors.push_with(|| ConfigError::WrongType {
                 name,
                 found: match other {
@@ -239,7 +258,7 @@ fn flatten(prefix: &str, node: &Yaml, out: &mut Vec<(String, Value)>, errors: &m
                     _ => "unsupported YAML value",
                 },
                 value: super::value::cut(format!("{other:?}"), super::value::SHOWN_CHARS),
-                expected: "a double, integer, bool or string",
+                expected: "a double, integer, bool, string or list of at most 1024 numbers",
             }),
         }
     }
@@ -291,6 +310,10 @@ fn yaml_scalar(v: &Value) -> String {
                 Some(i) if !s[..i].contains('.') => format!("{}.0{}", &s[..i], &s[i..]),
                 _ => s,
             }
+        }
+        Value::DoubleArray(a) => {
+            let items: Vec<String> = a.iter().map(|x| yaml_scalar(&Value::Double(*x))).collect();
+            format!("[{}]", items.join(", "))
         }
         other => other.to_string(),
     }

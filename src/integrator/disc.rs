@@ -18,17 +18,22 @@
 //! coupling `kc (2 y − y − y)` is exactly zero.
 //!
 //! **A step.** RK4 over the whole ring in the current contact states. If contacts are due for a
-//! transition at the end, the first instant where one of them is due is bracketed by bisection
-//! on the length of an RK4 sub-step from the start (as for the single blade), the state there
-//! taken, every contact due there switched, and the rest of the step integrated; this repeats
-//! up to [`DiscSimulation::max_events_per_step`] times. The bisection does not re-integrate the ring: an RK4
-//! sub-step moves information by at most one sector every two stages (neighbours meet through
-//! positions, and a stage's accelerations reach the positions a stage later), so the state and
-//! rates that a contact of damper j reads at the end of a sub-step depend only on sectors
-//! j−2 … j+3 at its start. Each
-//! bisection point integrates that window of [`WINDOW`] sectors alone (with the same
-//! arithmetic, so the same bits as the whole ring: tested), and only the located instant and
-//! the rest of the step cost a sub-step of the whole ring.
+//! transition at the end, the first instant where one of them is due is bracketed to the event
+//! tolerance on the length of an RK4 sub-step from the start (as for the single blade: the
+//! lower end never due, the upper end due), the state there taken, every contact due there
+//! switched, and the rest of the step integrated; this repeats up to
+//! [`DiscSimulation::max_events_per_step`] times. The trial points are the Illinois method's on
+//! the contacts' distance to their transition (`trip`), with a halving whenever the bracket
+//! does not halve in two trials.
+//!
+//! A trial does not re-integrate the ring. An RK4 sub-step carries information from sector to
+//! sector slower than a sector a stage (a sector's rates read its neighbours' positions, and
+//! the damper before it its velocity through contact B's normal load; a stage's accelerations
+//! reach the positions a stage later), so what a contact of damper j reads at the end of a
+//! sub-step depends only on sectors j−2 … j+3 at its start. Each trial integrates that window
+//! of [`WINDOW`] sectors alone, with the same arithmetic, so the same bits as the whole ring
+//! (tested, with a window one sector shorter on either side failing the test); only the
+//! located instant and the rest of the step cost a sub-step of the whole ring.
 //!
 //! Not modelled (docs/disc.md): blade-to-blade aerodynamic coupling, more than one mode per
 //! blade, the damper's rotation; no energy account.

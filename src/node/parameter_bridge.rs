@@ -11,6 +11,7 @@ pub fn to_ros(v: &Value) -> ParameterValue {
         Value::Integer(i) => ParameterValue::Integer(*i),
         Value::Bool(b) => ParameterValue::Boolean(*b),
         Value::String(s) => ParameterValue::String(s.clone()),
+        Value::DoubleArray(a) => ParameterValue::DoubleArray(a.clone()),
     }
 }
 
@@ -21,6 +22,7 @@ pub fn from_ros(v: &ParameterValue) -> Option<Value> {
         ParameterValue::Integer(i) => Value::Integer(*i),
         ParameterValue::Boolean(b) => Value::Bool(*b),
         ParameterValue::String(s) => Value::String(s.clone()),
+        ParameterValue::DoubleArray(a) => Value::DoubleArray(a.clone()),
         _ => return None,
     })
 }

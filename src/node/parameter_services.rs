@@ -254,6 +254,7 @@ pub fn descriptor(spec: &ParamInfo) -> ParameterDescriptor {
         "double" => ParameterType::DOUBLE,
         "integer" => ParameterType::INTEGER,
         "bool" => ParameterType::BOOL,
+        "double_array" => ParameterType::DOUBLE_ARRAY,
         _ => ParameterType::STRING,
     };
     let text = spec.description.trim();

@@ -161,13 +161,15 @@ pub fn analysis_rows(blades: &[RunAnalysis]) -> (Vec<String>, Vec<Vec<String>>) 
 /// the worst blade and the undamped disc's drawn out), `travelling_wave` (the blades'
 /// displacements across the disc at four instants of the last excitation period `period`, s)
 /// and `loops` (the worst blade's damper: both contacts' friction force against their
-/// relative displacement over the run's last samples); PNG and SVG each. Returns the PNGs.
+/// relative displacement over the run's last samples); PNG and SVG each, each pushed onto
+/// `written` as it is saved (so that a caller whose later figure fails can remove the earlier).
 pub fn write_run_figures(
     dir: &Path,
     trace: &DiscTrace,
     summary: &DiscSummary,
     period: f64,
-) -> Result<Vec<PathBuf>, PlotError> {
+    written: &mut Vec<PathBuf>,
+) -> Result<(), PlotError> {
     let mm = 1e3;
     let worst = summary.worst_blade;
     let n = summary.blades;
@@ -213,11 +215,11 @@ pub fn write_run_figures(
         blade(worst, false),
         colour::RED,
     ));
-    let mut pngs = vec![Figure::single(panel).save(&dir.join("envelopes"))?[0].clone()];
+    written.extend(Figure::single(panel).save(&dir.join("envelopes"))?);
 
     let tail: Vec<&DiscSample> = trace.tail().collect();
     let Some(last) = tail.last() else {
-        return Ok(pngs);
+        return Ok(());
     };
     let mut wave = Panel::new(
         "travelling wave: the blades over the last excitation period",
@@ -243,7 +245,7 @@ pub fn write_run_figures(
             Series::line(&format!("t = {:.4} s", s.time), points, *c).stroke(Stroke::LineMarkers),
         );
     }
-    pngs.push(Figure::single(wave).save(&dir.join("travelling_wave"))?[0].clone());
+    written.extend(Figure::single(wave).save(&dir.join("travelling_wave"))?);
 
     let next = (worst + 1) % n.max(1);
     let contact = |side: usize| -> Vec<(f64, f64)> {
@@ -271,8 +273,8 @@ pub fn write_run_figures(
         Series::line(&format!("contact B, blade {next}"), contact(1), colour::RED)
             .stroke(Stroke::Dashed),
     );
-    pngs.push(Figure::single(loops).save(&dir.join("loops"))?[0].clone());
-    Ok(pngs)
+    written.extend(Figure::single(loops).save(&dir.join("loops"))?);
+    Ok(())
 }
 
 #[cfg(test)]

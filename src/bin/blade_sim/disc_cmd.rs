@@ -78,6 +78,13 @@ pub fn disc_command(command: &DiscCommand) -> Result<(), CliError> {
 fn disc_parameters(params: &ParamArgs, fewest: i64) -> Result<Configuration, CliError> {
     let cfg = parameters_or_exit(params, None)?;
     let n = cfg.physics.disc.blades;
+    if cfg.physics.integration.energy_account {
+        return Err(CliError::Input(
+            "integration.energy_account = true: the disc keeps no energy account (false, the \
+             default; `blade_sim run` keeps the single blade's)"
+                .into(),
+        ));
+    }
     if n < fewest {
         return Err(CliError::Input(format!(
             "disc.blades = {n}: the disc needs at least {fewest} blades (-p disc.blades:=24); \
@@ -123,6 +130,9 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
         dir: args.out.clone().filter(|dir| !dir.exists()),
         ..Written::default()
     };
+    if let Some(dir) = &args.out {
+        check_room(p, dir)?;
+    }
     let csv = match &args.out {
         Some(dir) => {
             let blades = dir.join("blades");
@@ -142,7 +152,10 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
     let steps = p.steps();
     let every = p.integration.output_every.max(1) as u64;
     let period = 2.0 * PI / (p.excitation.engine_order * p.drive().disc.target().max(1e-9));
-    let tail = ((TAIL_PERIODS * period / p.integration.step).ceil() as usize).min(1 << 16);
+    // At most 2^16 samples and 2^21 sectors' worth (about 200 MB), whatever N and the speed.
+    let tail = ((TAIL_PERIODS * period / p.integration.step).ceil() as usize)
+        .min(1 << 16)
+        .min((1 << 21) / n.max(1));
     let trace = DiscTrace::new(steps, 400, tail);
     let mut sinks = (
         &stop,
@@ -190,16 +203,33 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
         written.files.push(path);
         write_parameters(dir, &cfg)?;
         written.files.push(dir.join("parameters.yaml"));
-        let pngs = write_run_figures(dir, trace, &summary, period)?;
-        for png in &pngs {
-            written.files.push(png.clone());
-            written.files.push(png.with_extension("svg"));
-        }
+        let mut figures = Vec::new();
+        let drawn = write_run_figures(dir, trace, &summary, period, &mut figures);
+        written.files.extend(figures);
+        drawn?;
         Ok::<_, CliError>(())
     })();
-    if let Err(e) = finished {
-        remove(written);
-        return Err(e);
+    match (finished, stop.signal()) {
+        (Ok(()), None) => {}
+        (Ok(()), Some((signal, name))) => {
+            remove(written);
+            return Err(CliError::Interrupted {
+                signal,
+                message: format!(
+                    "interrupted by {name} while the outputs were written; they were removed, \
+                     nothing was written"
+                ),
+            });
+        }
+        (Err(e), _) => {
+            remove(written);
+            return Err(match e {
+                CliError::Failure(m) => CliError::Failure(format!(
+                    "{m}; this run's outputs were removed, nothing was written"
+                )),
+                other => other,
+            });
+        }
     }
     if !args.quiet {
         errln!(
@@ -214,6 +244,32 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// Refuses a run whose blade files cannot fit in the free space of `dir`'s file system, before
+/// anything is run or written.
+fn check_room(
+    p: &blade_dynamics::config::Parameters,
+    dir: &std::path::Path,
+) -> Result<(), CliError> {
+    use blade_dynamics::output::{free_bytes, max_row_bytes};
+    use blade_dynamics::session::SECTOR_COLUMNS;
+    let rows = p.steps() / p.integration.output_every.max(1) as u64 + 1;
+    let bytes = rows
+        .saturating_mul(max_row_bytes(SECTOR_COLUMNS))
+        .saturating_mul(p.disc.blades.max(1) as u64);
+    match free_bytes(dir) {
+        Some(free) if bytes > free => Err(CliError::Input(format!(
+            "--out {}: the {} blade files would take up to {:.3} GB ({rows} rows each), and its \
+             file system has {:.3} GB free: raise integration.output_every or shorten \
+             simulation.duration",
+            dir.display(),
+            p.disc.blades,
+            bytes as f64 / 1e9,
+            free as f64 / 1e9
+        ))),
+        _ => Ok(()),
+    }
 }
 
 fn analyze_command(args: &DiscAnalyzeArgs) -> Result<(), CliError> {

@@ -284,6 +284,7 @@ pub struct DesignArgs {
 pub fn design_command(args: &DesignArgs) -> Result<(), CliError> {
     let c = &args.curve;
     let cfg = parameters_or_exit(&c.params, None)?;
+    crate::params::single_blade_or_exit(&cfg, "design")?;
     let base = &cfg.physics;
     let input = |e: String| CliError::Input(e);
     let mut sweep = Sweep::range(&args.param, args.from, args.to, args.points)
