@@ -281,7 +281,8 @@ fn analyze_command(args: &DiscAnalyzeArgs) -> Result<(), CliError> {
     let mut options = AnalysisOptions::for_parameters(&p);
     options.search.flag = args.flag;
     let blades = args.dir.join("blades");
-    let analyses: Vec<RunAnalysis> = (0..n)
+    // In parallel, then in blade order: the error reported is the first blade's.
+    let results: Vec<Result<RunAnalysis, CliError>> = (0..n)
         .into_par_iter()
         .map(|j| {
             let path = DiscCsv::blade_file(&blades, j);
@@ -290,7 +291,8 @@ fn analyze_command(args: &DiscAnalyzeArgs) -> Result<(), CliError> {
             RunAnalysis::new(&record, &options)
                 .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))
         })
-        .collect::<Result<_, _>>()?;
+        .collect();
+    let analyses = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     let out = args
         .out
         .clone()
