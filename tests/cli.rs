@@ -1676,6 +1676,15 @@ fn disc_run_writes_every_blade_and_the_worst() {
         &["paper", "--out", nowhere],
         &["sweep", "--param", "blade.mass", "--values", "0.5,0.6"],
         &["frf"],
+        &[
+            "design",
+            "--param",
+            "contact.friction_coefficient",
+            "--from",
+            "0.1",
+            "--to",
+            "0.5",
+        ],
     ] {
         let out = blade_sim(&[command, &["-p", "disc.blades:=24"]].concat(), tmp.path());
         assert_eq!(out.status.code(), Some(2), "{command:?}");
