@@ -603,8 +603,12 @@ impl ParameterSet for Parameters {
 impl Parameters {
     /// The physical model (call after [`ParameterSet::validate`]).
     pub fn model(&self) -> BladeDamper {
+        self.model_with(self.mistuning_factors())
+    }
+
+    /// The model with mistuning factors `m` (the tuned sector with the default ones).
+    fn model_with(&self, m: MistuningFactors) -> BladeDamper {
         let (b, d, c) = (&self.blade, &self.damper, &self.contact);
-        let m = self.mistuning_factors();
         BladeDamper {
             blade: Oscillator {
                 mass: b.mass,
@@ -629,9 +633,20 @@ impl Parameters {
 
     /// The factors this blade's mistuning applies (all 1 when `mistuning.scatter` is 0).
     pub fn mistuning_factors(&self) -> MistuningFactors {
+        let [k1, kd, mu] = self.deviations_of(self.mistuning.blade);
+        MistuningFactors {
+            blade_stiffness: (1.0 + k1).powi(2),
+            contact_stiffness: 1.0 + kd,
+            friction_coefficient: 1.0 + mu,
+        }
+    }
+
+    /// The deviations σ z blade `blade` of `mistuning.seed` draws, for k1 (as (1 + δ)²), kd and
+    /// μ in that order (z standard normal clipped to ±3); all 0 when the scatter is.
+    fn deviations_of(&self, blade: i64) -> [f64; 3] {
         let m = &self.mistuning;
         if m.scatter == 0.0 {
-            return MistuningFactors::default();
+            return [0.0; 3];
         }
         // One stream per (seed, blade): ChaCha8 is specified, so the scatter is the same on
         // every platform and version of this program.
@@ -639,17 +654,12 @@ impl Parameters {
         use rand_distr::Distribution;
         let mut seed = [0u8; 32];
         seed[..8].copy_from_slice(&m.seed.to_le_bytes());
-        seed[8..16].copy_from_slice(&m.blade.to_le_bytes());
+        seed[8..16].copy_from_slice(&blade.to_le_bytes());
         let mut rng = rand_chacha::ChaCha8Rng::from_seed(seed);
-        let mut deviation = || {
+        std::array::from_fn(|_| {
             let z: f64 = rand_distr::StandardNormal.sample(&mut rng);
             m.scatter * z.clamp(-3.0, 3.0)
-        };
-        MistuningFactors {
-            blade_stiffness: (1.0 + deviation()).powi(2),
-            contact_stiffness: 1.0 + deviation(),
-            friction_coefficient: 1.0 + deviation(),
-        }
+        })
     }
 
     /// The blades' deviations δ_j of the bladed disc (`disc.blades` of them): blade j's
@@ -661,13 +671,7 @@ impl Parameters {
         if !self.disc.stiffness_deviations.is_empty() {
             return self.disc.stiffness_deviations.clone();
         }
-        let mut blade = self.clone();
-        let mut d: Vec<f64> = (0..n)
-            .map(|j| {
-                blade.mistuning.blade = j as i64;
-                blade.mistuning_factors().blade_stiffness.sqrt() - 1.0
-            })
-            .collect();
+        let mut d: Vec<f64> = (0..n).map(|j| self.deviations_of(j as i64)[0]).collect();
         let mean = d.iter().sum::<f64>() / n as f64;
         d.iter_mut().for_each(|x| *x -= mean);
         d
@@ -677,9 +681,7 @@ impl Parameters {
     /// fleet's `mistuning.blade`), `disc.coupling_stiffness`, and the blades' stiffnesses from
     /// [`Parameters::stiffness_deviations`].
     pub fn bladed_disc(&self) -> BladedDisc {
-        let mut tuned = self.clone();
-        tuned.mistuning.scatter = 0.0;
-        let sector = tuned.model();
+        let sector = self.model_with(MistuningFactors::default());
         let k1 = sector.blade.stiffness;
         BladedDisc {
             sector,
