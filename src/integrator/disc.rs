@@ -408,15 +408,22 @@ fn kinematics(
 fn law_due(law: &Jenkins, contact: Contact, k: &ContactKinematics) -> Option<Transition> {
     let t = law.pending_transition(contact, k);
     if let (Some(Transition::StickToSlip), Contact::Stick { offset }) = (t, contact) {
-        let n = k.normal_load;
-        let excess = law.friction_force(contact, k.y1, k.y2, n).abs()
-            - law.friction_coefficient * n * (1.0 + STICK_LIMIT_SLACK);
+        let excess = stick_excess(law, contact, k);
         let resolution = law.stiffness * 4.0 * f64::EPSILON * (k.y1 - k.y2).abs().max(offset.abs());
         if excess <= resolution {
             return None;
         }
     }
     t
+}
+
+/// How far a stuck contact's force is past its limit, `|f| − μN (1 + slack)` (N): positive
+/// where the law's stick→slip test trips.
+#[inline]
+fn stick_excess(law: &Jenkins, contact: Contact, k: &ContactKinematics) -> f64 {
+    let n = k.normal_load;
+    law.friction_force(contact, k.y1, k.y2, n).abs()
+        - law.friction_coefficient * n * (1.0 + STICK_LIMIT_SLACK)
 }
 
 /// How far contact `contact` is from its next transition at kinematics `k`, in newtons:
@@ -428,9 +435,7 @@ fn law_due(law: &Jenkins, contact: Contact, k: &ContactKinematics) -> Option<Tra
 fn trip(law: &Jenkins, contact: Contact, k: &ContactKinematics, h: f64) -> f64 {
     let n = k.normal_load;
     match contact {
-        Contact::Stick { .. } => (law.friction_force(contact, k.y1, k.y2, n).abs()
-            - law.friction_coefficient * n * (1.0 + STICK_LIMIT_SLACK))
-            .max(-n),
+        Contact::Stick { .. } => stick_excess(law, contact, k).max(-n),
         Contact::Slip { direction } => {
             (-law.slider_speed(direction, k) * law.stiffness * h).max(-n)
         }
@@ -441,14 +446,32 @@ fn trip(law: &Jenkins, contact: Contact, k: &ContactKinematics, h: f64) -> f64 {
 /// The window's copy of the ring around one damper, and its scratch.
 #[derive(Debug, Clone, Default)]
 struct Window {
-    k1: Vec<f64>,
-    phase: Vec<(f64, f64)>,
-    contacts: Vec<[Contact; 2]>,
-    laws: Vec<[Law; 2]>,
+    /// The sectors' constants and contact laws.
+    sectors: WindowSectors,
     x: Vec<SectorState>,
     rates: Vec<SectorRates>,
     end: Vec<SectorState>,
     end_rates: Vec<SectorRates>,
+}
+
+/// The constants and contact laws of a window's sectors.
+#[derive(Debug, Clone, Default)]
+struct WindowSectors {
+    k1: Vec<f64>,
+    phase: Vec<(f64, f64)>,
+    laws: Vec<[Law; 2]>,
+}
+
+impl WindowSectors {
+    /// The window as a segment: its ends read themselves for the neighbours it lacks.
+    fn segment(&self) -> Segment<'_> {
+        Segment {
+            k1: &self.k1,
+            phase: &self.phase,
+            laws: &self.laws,
+            wrap: false,
+        }
+    }
 }
 
 /// Scratch of a step (allocated once).
@@ -991,16 +1014,11 @@ impl DiscSimulation {
                 let j = due[i].0;
                 self.window_sub_step(j, &dm, &d1, tau);
                 let w = &self.work.window;
-                let seg = Segment {
-                    k1: &w.k1,
-                    phase: &w.phase,
-                    laws: &w.laws,
-                    wrap: false,
-                };
+                let seg = w.sectors.segment();
                 while i < due.len() && due[i].0 == j {
                     let side = due[i].1;
                     let k = kinematics(&seg, &w.end, &w.end_rates, WINDOW_BEFORE, side);
-                    judge(w.contacts[WINDOW_BEFORE][side as usize], &k, due[i]);
+                    judge(self.contacts[j][side as usize], &k, due[i]);
                     i += 1;
                 }
             }
@@ -1030,18 +1048,16 @@ impl DiscSimulation {
     fn window_sub_step(&mut self, j: usize, dm: &DriveInstant, d1: &DriveInstant, tau: f64) {
         let n = self.blades();
         let w = &mut self.work.window;
-        w.k1.clear();
-        w.phase.clear();
-        w.contacts.clear();
-        w.laws.clear();
+        w.sectors.k1.clear();
+        w.sectors.phase.clear();
+        w.sectors.laws.clear();
         w.x.clear();
         w.rates.clear();
         for i in 0..WINDOW {
             let g = (j + n + i - WINDOW_BEFORE) % n;
-            w.k1.push(self.disc.blade_stiffness[g]);
-            w.phase.push(self.phase[g]);
-            w.contacts.push(self.contacts[g]);
-            w.laws.push(self.laws[g]);
+            w.sectors.k1.push(self.disc.blade_stiffness[g]);
+            w.sectors.phase.push(self.phase[g]);
+            w.sectors.laws.push(self.laws[g]);
             w.x.push(self.x[g]);
             w.rates.push(self.rates[g]);
         }
@@ -1052,12 +1068,7 @@ impl DiscSimulation {
             w.end_rates.copy_from_slice(&w.rates);
             return;
         }
-        let seg = Segment {
-            k1: &w.k1,
-            phase: &w.phase,
-            laws: &w.laws,
-            wrap: false,
-        };
+        let seg = w.sectors.segment();
         rk4(
             &self.c,
             &seg,
