@@ -1652,6 +1652,30 @@ fn disc_run_writes_every_blade_and_the_worst() {
         assert!(a_ds.is_finite(), "blade {j}: A_ds {a_ds}");
     }
     assert!(steady.join("analysis/disc_analysis.json").is_file());
+    // A figure that cannot be written (a directory in its place): every output of the run is
+    // removed, and the directory is left as it was.
+    let taken = tmp.path().join("taken");
+    std::fs::create_dir_all(taken.join("loops.png")).unwrap();
+    let out = blade_sim(
+        &[
+            &["disc", "run", "-q", "--out", taken.to_str().unwrap()][..],
+            &short[..],
+            &["-p", "disc.blades:=3"],
+        ]
+        .concat(),
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(1));
+    let e = text(&out.stderr);
+    assert!(
+        e.contains("loops.png") && e.contains("outputs were removed"),
+        "{e}"
+    );
+    let left: Vec<_> = std::fs::read_dir(&taken)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left, ["loops.png"], "only what was there before");
     // One blade: the single blade's run.
     let one = blade_sim(
         &[&["disc", "run", "-q"][..], &short[..]].concat(),

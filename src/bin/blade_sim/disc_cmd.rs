@@ -6,7 +6,7 @@
 
 use crate::params::{ParamArgs, parameters_or_exit, write_parameters};
 use crate::progress::StepProgress;
-use crate::run_cmd::{Stop, Written, run_failure};
+use crate::run_cmd::{Stop, Written, run_failure, settle_outputs};
 use crate::{CliError, at};
 use blade_dynamics::analysis::disc::DiscTrace;
 use blade_dynamics::output::{DiscCsv, write_text};
@@ -136,11 +136,12 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
     let csv = match &args.out {
         Some(dir) => {
             let blades = dir.join("blades");
-            std::fs::create_dir_all(&blades).map_err(at(&blades))?;
-            match DiscCsv::create(&blades, n) {
+            if !blades.exists() {
+                written.subdirs.push(blades.clone());
+            }
+            match std::fs::create_dir_all(&blades).and_then(|()| DiscCsv::create(&blades, n)) {
                 Ok(csv) => Some(csv),
                 Err(e) => {
-                    let _ = std::fs::remove_dir(&blades);
                     written.remove();
                     return Err(at(&blades)(e));
                 }
@@ -169,14 +170,8 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
     let run = session.run_to_end(steps, &mut sinks, |i| progress.update(i));
     progress.finish();
     let wall = start.elapsed().as_secs_f64();
-    let remove = |written: Written| {
-        if let Some(dir) = &args.out {
-            let _ = std::fs::remove_dir(dir.join("blades"));
-        }
-        written.remove();
-    };
     if let Err(e) = run {
-        remove(written);
+        written.remove();
         let sim = session.system();
         return Err(run_failure(e, &stop, sim, steps));
     }
@@ -209,28 +204,7 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
         drawn?;
         Ok::<_, CliError>(())
     })();
-    match (finished, stop.signal()) {
-        (Ok(()), None) => {}
-        (Ok(()), Some((signal, name))) => {
-            remove(written);
-            return Err(CliError::Interrupted {
-                signal,
-                message: format!(
-                    "interrupted by {name} while the outputs were written; they were removed, \
-                     nothing was written"
-                ),
-            });
-        }
-        (Err(e), _) => {
-            remove(written);
-            return Err(match e {
-                CliError::Failure(m) => CliError::Failure(format!(
-                    "{m}; this run's outputs were removed, nothing was written"
-                )),
-                other => other,
-            });
-        }
-    }
+    settle_outputs(finished, &stop, || written.remove())?;
     if !args.quiet {
         errln!(
             "{n} blades, nodal diameter {}: worst blade {} (peak |y1| {:.4} mm at t = {:.3} s, \

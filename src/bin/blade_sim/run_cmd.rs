@@ -117,6 +117,39 @@ pub(crate) fn run_failure(
     }
 }
 
+/// The end of a run whose outputs were being written (`finished`): kept when they were
+/// written whole and no stop signal arrived meanwhile, else removed (`remove`) with the reason.
+pub(crate) fn settle_outputs(
+    finished: Result<(), CliError>,
+    stop: &Stop,
+    remove: impl FnOnce(),
+) -> Result<(), CliError> {
+    match (finished, stop.signal()) {
+        (Ok(()), None) => Ok(()),
+        // The outputs are whole; only the printed summary's reader went away.
+        (Err(CliError::Closed), None) => Err(CliError::Closed),
+        (Ok(()), Some((signal, name))) => {
+            remove();
+            Err(CliError::Interrupted {
+                signal,
+                message: format!(
+                    "interrupted by {name} while the outputs were written; they were removed, \
+                     nothing was written"
+                ),
+            })
+        }
+        (Err(e), _) => {
+            remove();
+            Err(match e {
+                CliError::Failure(m) => CliError::Failure(format!(
+                    "{m}; this run's outputs were removed, nothing was written"
+                )),
+                other => other,
+            })
+        }
+    }
+}
+
 /// What this run has put in place, so that a run whose later outputs fail or that is stopped
 /// while they are written leaves none of it: the files renamed into place, the finished bag,
 /// and the output directory if this run made it (and it is empty then). The sinks' own
@@ -125,6 +158,9 @@ pub(crate) fn run_failure(
 pub(crate) struct Written {
     pub(crate) files: Vec<PathBuf>,
     pub(crate) bag: Option<PathBuf>,
+    /// Directories this run made inside the output directory (`disc run`'s `blades/`),
+    /// removed once their files are.
+    pub(crate) subdirs: Vec<PathBuf>,
     pub(crate) dir: Option<PathBuf>,
 }
 
@@ -135,6 +171,9 @@ impl Written {
         }
         for f in &self.files {
             let _ = std::fs::remove_file(f);
+        }
+        for d in &self.subdirs {
+            let _ = std::fs::remove_dir(d);
         }
         if let Some(dir) = &self.dir {
             let _ = std::fs::remove_dir(dir);
@@ -227,31 +266,7 @@ fn run(cfg: &Configuration, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
         wall,
     );
     let finished = finish_outputs(args, cfg, &summary, bag.as_ref(), &mut written);
-    let interrupted = stop.signal();
-    match (finished, interrupted) {
-        (Ok(()), None) => Ok(()),
-        // The outputs are whole; only the printed summary's reader went away.
-        (Err(CliError::Closed), None) => Err(CliError::Closed),
-        (Ok(()), Some((signal, name))) => {
-            written.remove();
-            Err(CliError::Interrupted {
-                signal,
-                message: format!(
-                    "interrupted by {name} while the outputs were written; they were removed, \
-                     nothing was written"
-                ),
-            })
-        }
-        (Err(e), _) => {
-            written.remove();
-            Err(match e {
-                CliError::Failure(m) => CliError::Failure(format!(
-                    "{m}; this run's outputs were removed, nothing was written"
-                )),
-                other => other,
-            })
-        }
-    }
+    settle_outputs(finished, stop, || written.remove())
 }
 
 /// Reports the finished bag and writes `summary.json` and `parameters.yaml` beside the
