@@ -39,6 +39,7 @@
 //! blade, the damper's rotation; no energy account.
 
 use super::drive_cursor::DriveCursor;
+use super::rk4::axpy4;
 use super::{Divergence, IntegrationSettings, MAX_EVENTS_PER_STEP, TransitionCounts, midpoint};
 use crate::model::bladed_disc::{BladedDisc, forcing_phase};
 use crate::model::friction::{ContactKinematics, STICK_LIMIT_SLACK};
@@ -297,16 +298,6 @@ fn rates(
         };
         b_before = fb;
     }
-}
-
-#[inline(always)]
-fn axpy4(x: &SectorState, a: f64, k: &SectorState) -> SectorState {
-    [
-        x[0] + a * k[0],
-        x[1] + a * k[1],
-        x[2] + a * k[2],
-        x[3] + a * k[3],
-    ]
 }
 
 /// Scratch of one RK4 sub-step.

@@ -19,7 +19,7 @@ pub(crate) struct DampedStep {
 }
 
 #[inline(always)]
-fn axpy4(x: &DampedState, a: f64, k: &DampedState) -> DampedState {
+pub(super) fn axpy4(x: &DampedState, a: f64, k: &DampedState) -> DampedState {
     [
         x[0] + a * k[0],
         x[1] + a * k[1],
