@@ -25,6 +25,8 @@ find_package(std_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/BladeState.msg"
   "msg/BladeStateBatch.msg"
+  "msg/BladedDiscState.msg"
+  "msg/BladedDiscStateBatch.msg"
   "msg/DiscSpeedCommand.msg"
   "msg/ExcitationCommand.msg"
   "msg/SimulationEvent.msg"

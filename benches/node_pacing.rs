@@ -91,9 +91,17 @@ impl Rec {
             return None;
         }
         let dir = tempfile::tempdir().expect("temp dir");
-        let topics = blade_dynamics::bag::node_topics(blade_dynamics::bag::root_namespace);
-        let (rec, sink) =
-            recorder::BagRecorder::start(&dir.path().join("bag"), topics, None).expect("bag");
+        let topics = blade_dynamics::bag::node_topics(
+            blade_dynamics::topics::Published::BLADE,
+            blade_dynamics::bag::root_namespace,
+        );
+        let (rec, sink) = recorder::BagRecorder::start(
+            &dir.path().join("bag"),
+            blade_dynamics::topics::Published::BLADE,
+            topics,
+            None,
+        )
+        .expect("bag");
         let (reply, _) = tokio::sync::oneshot::channel();
         cmd.send_waiting(Command::StartRecording {
             sink,

@@ -13,7 +13,7 @@ use blade_dynamics::bag::{BagWriter, OutputWriter, node_topics, root_namespace};
 use blade_dynamics::config::Parameters;
 use blade_dynamics::integrator::Simulation;
 use blade_dynamics::session::Batch;
-use blade_dynamics::topics::Output;
+use blade_dynamics::topics::{Output, Published};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 
 /// One simulated second of outputs: state every `publish_every` steps, batches of `len`
@@ -48,7 +48,7 @@ fn outputs(every: usize, len: usize, publish_every: usize) -> (Vec<Output>, u64)
 }
 
 fn bench(c: &mut Criterion) {
-    let topics = node_topics(root_namespace);
+    let topics = node_topics(Published::BLADE, root_namespace);
     let mut g = c.benchmark_group("record");
     g.sample_size(20);
     for (name, every, len) in [("batch_10kHz", 5, 100), ("every_step", 1, 500)] {
@@ -58,7 +58,7 @@ fn bench(c: &mut Criterion) {
             b.iter_with_large_drop(|| {
                 let dir = tempfile::tempdir().expect("temp dir");
                 let w = BagWriter::create(&dir.path().join("bag"), topics.clone()).expect("bag");
-                let mut sink = OutputWriter::new(w);
+                let mut sink = OutputWriter::new(w, Published::BLADE);
                 for o in &outs {
                     sink.write(o).expect("write");
                 }

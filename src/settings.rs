@@ -5,8 +5,8 @@
 //! of them.
 
 use crate::config::{
-    ConfigError, ConfigErrors, Param, ParamInfo, ParamSpec, ParameterSet, Parameters, Rule,
-    TextRule, Value, define_parameters, invalid, shown_number,
+    ConfigErrors, Param, ParamInfo, ParamSpec, ParameterSet, Parameters, Rule, TextRule, Value,
+    define_parameters, invalid, shown_number,
 };
 use std::sync::LazyLock;
 
@@ -291,15 +291,6 @@ impl Configuration {
                 rtf,
                 format!("0 (as fast as possible) or at least {MIN_REAL_TIME_FACTOR} (slow motion)"),
             ));
-        }
-        if self.physics.disc.blades > 1 {
-            errors.push(ConfigError::InvalidParameter {
-                name: "disc.blades".into(),
-                value: self.physics.disc.blades.to_string(),
-                allowed: "1 for a node and its recordings in this version (the paper's sector); \
-                          the bladed disc (N >= 2) runs offline: blade_sim disc run"
-                    .into(),
-            });
         }
         if self.settings.batch.period / self.physics.integration.step > MAX_SAMPLES_PER_BATCH {
             errors.push(invalid(

@@ -6,12 +6,14 @@
 //! subscriber sees. No transport here: the DDS type names and the QoS are the node's.
 
 use crate::config::ParameterSet;
-use crate::integrator::{Sample, Simulation};
+use crate::integrator::{DiscSample, DiscSimulation, Sample, Simulation};
 use crate::msg::{
-    BladeState, BladeStateBatch, Clock, Header, JointState, RosMessage, SimulationEvent,
-    SimulationStats, Time, Vector3, Wrench, WrenchStamped,
+    BladeState, BladeStateBatch, BladedDiscState, BladedDiscStateBatch, Clock, Header, JointState,
+    RosMessage, SimulationEvent, SimulationStats, Time, Vector3, Wrench, WrenchStamped,
 };
-use crate::session::{BLADE_COLUMNS, Batch, Batcher, Event};
+use crate::session::{
+    BLADE_COLUMNS, Batch, Batcher, DISC_COLUMNS, Event, SECTOR_COLUMNS, SectorRow, System,
+};
 use crate::settings::Configuration;
 
 /// Messages on a latched topic (`events`) that a late joiner gets (transient local depth).
@@ -50,11 +52,29 @@ pub enum Published {
     Events,
     /// `/clock`: simulated time.
     Clock,
+    /// `disc_state`: [`BladedDiscState`] at `publish_rate` (the bladed disc, `disc.blades` ≥ 2).
+    DiscState,
+    /// `disc_state_batch`: every sample of the disc at `batch.sample_rate`.
+    DiscBatch,
 }
 
 impl Published {
     /// Every topic, in [`PUBLISHED`] order (a topic's index there is `topic as usize`).
-    pub const ALL: [Published; 7] = [
+    pub const ALL: [Published; 9] = [
+        Published::State,
+        Published::Joints,
+        Published::Wrench,
+        Published::Batch,
+        Published::Stats,
+        Published::Events,
+        Published::Clock,
+        Published::DiscState,
+        Published::DiscBatch,
+    ];
+
+    /// The topics of a node of the paper's blade (`disc.blades` 1), in [`ALL`](Self::ALL)
+    /// order.
+    pub const BLADE: &'static [Published] = &[
         Published::State,
         Published::Joints,
         Published::Wrench,
@@ -63,6 +83,27 @@ impl Published {
         Published::Events,
         Published::Clock,
     ];
+
+    /// The topics of a node of the bladed disc (`disc.blades` ≥ 2), in [`ALL`](Self::ALL)
+    /// order: the disc's state and batches instead of the blade's, no `contact_wrench` (2N
+    /// contacts are in the state).
+    pub const DISC: &'static [Published] = &[
+        Published::Joints,
+        Published::Stats,
+        Published::Events,
+        Published::Clock,
+        Published::DiscState,
+        Published::DiscBatch,
+    ];
+
+    /// The topics a node with `c` publishes (but `/rosout`).
+    pub fn of(c: &Configuration) -> &'static [Published] {
+        if c.physics.bladed_disc_on() {
+            Self::DISC
+        } else {
+            Self::BLADE
+        }
+    }
 
     /// Its name, type and durability.
     pub const fn spec(self) -> TopicSpec {
@@ -74,6 +115,8 @@ impl Published {
             Published::Stats => ("stats", SimulationStats::FULL_NAME, false),
             Published::Events => ("events", SimulationEvent::FULL_NAME, true),
             Published::Clock => ("/clock", Clock::FULL_NAME, false),
+            Published::DiscState => ("disc_state", BladedDiscState::FULL_NAME, false),
+            Published::DiscBatch => ("disc_state_batch", BladedDiscStateBatch::FULL_NAME, false),
         };
         TopicSpec {
             name,
@@ -83,9 +126,10 @@ impl Published {
     }
 }
 
-/// Every topic the node publishes (but `/rosout`), in [`Published::ALL`] order.
-pub const PUBLISHED: [TopicSpec; 7] = {
-    let mut out = [Published::State.spec(); 7];
+/// Every topic a node publishes (but `/rosout`), of the blade or of the disc, in
+/// [`Published::ALL`] order.
+pub const PUBLISHED: [TopicSpec; 9] = {
+    let mut out = [Published::State.spec(); 9];
     let mut i = 0;
     while i < Published::ALL.len() {
         out[i] = Published::ALL[i].spec();
@@ -111,6 +155,10 @@ pub enum Message {
     Event(SimulationEvent),
     /// `/clock`.
     Clock(Clock),
+    /// `disc_state`.
+    DiscState(BladedDiscState),
+    /// `disc_state_batch`.
+    DiscBatch(BladedDiscStateBatch),
 }
 
 impl Message {
@@ -124,6 +172,8 @@ impl Message {
             Message::Stats(_) => Published::Stats,
             Message::Event(_) => Published::Events,
             Message::Clock(_) => Published::Clock,
+            Message::DiscState(_) => Published::DiscState,
+            Message::DiscBatch(_) => Published::DiscBatch,
         }
     }
 
@@ -137,6 +187,8 @@ impl Message {
             Message::Stats(m) => m.header.stamp.seconds(),
             Message::Event(m) => m.header.stamp.seconds(),
             Message::Clock(m) => m.clock.seconds(),
+            Message::DiscState(m) => m.header.stamp.seconds(),
+            Message::DiscBatch(m) => m.header.stamp.seconds(),
         }
     }
 
@@ -151,6 +203,8 @@ impl Message {
             Message::Stats(m) => cdr(m),
             Message::Event(m) => cdr(m),
             Message::Clock(m) => cdr(m),
+            Message::DiscState(m) => cdr(m),
+            Message::DiscBatch(m) => cdr(m),
         }
     }
 }
@@ -187,6 +241,15 @@ pub enum Output {
     },
     /// A full batch (or the partial one before a reset or the end of a recording).
     Batch(Batch),
+    /// The bladed disc's sample at `publish_rate`; `clock` as for [`State`](Self::State).
+    DiscState {
+        /// The sample.
+        sample: DiscSample,
+        /// Publish `/clock` too.
+        clock: bool,
+    },
+    /// A full batch of the disc (or a partial one, as for [`Batch`](Self::Batch)).
+    DiscBatch(Batch<DiscSample>),
     /// Pacing statistics (the node's, against the wall clock).
     Stats(SimulationStats),
     /// A change to the simulation.
@@ -230,14 +293,19 @@ impl StreamRates {
     }
 
     /// The batcher of the published `state_batch` stream, from `sim`'s current step.
-    pub fn batcher(&self, h: f64, sim: &Simulation) -> Batcher {
+    pub fn batcher<Y: System>(&self, h: f64, sim: &Y) -> Batcher<Y::Sample> {
         Batcher::starting_at(self.batch_every, self.batch_len, h, sim)
     }
 
     /// The batcher of a recording that batches for itself, from `sim`'s current step: every
     /// step when `every_step`, else the `state_batch` stream's. (A node that publishes
     /// `state_batch` records its published batches instead, unless every step is recorded.)
-    pub fn recording_batcher(&self, every_step: bool, h: f64, sim: &Simulation) -> Batcher {
+    pub fn recording_batcher<Y: System>(
+        &self,
+        every_step: bool,
+        h: f64,
+        sim: &Y,
+    ) -> Batcher<Y::Sample> {
         if every_step {
             Batcher::starting_at(1, self.every_step_len, h, sim)
         } else {
@@ -254,31 +322,31 @@ impl StreamRates {
 /// offline `bag::Recording`, which publishes nothing, writes what it yields into a bag. So a
 /// recording of the node from t = 0 and `blade_sim run --bag` hold the same messages.
 #[derive(Debug)]
-pub struct Streams {
+pub struct Streams<S = Sample> {
     rates: StreamRates,
     h: f64,
     to_state: u64,
-    published: Option<Batcher>,
+    published: Option<Batcher<S>>,
     /// A recording in progress: `Some(own batcher, if it batches for itself)`.
-    recording: Option<Option<Batcher>>,
+    recording: Option<Option<Batcher<S>>>,
     every_step: bool,
 }
 
 /// What one sample became ([`Streams::push`]).
-#[derive(Debug, Default)]
-pub struct Step {
+#[derive(Debug)]
+pub struct Step<S = Sample> {
     /// A published batch completed (also the recording's, unless it batches for itself).
-    pub published: Option<Batch>,
+    pub published: Option<Batch<S>>,
     /// A recording's own batch completed.
-    pub recorded: Option<Batch>,
+    pub recorded: Option<Batch<S>>,
     /// This sample is a state instant.
     pub state: bool,
 }
 
-impl Streams {
+impl<S: crate::session::Timed> Streams<S> {
     /// The streams of `c` from `sim`'s current step, publishing batches when `publish_batches`
     /// (the node with `batch.enabled`; never offline).
-    pub fn new(c: &Configuration, publish_batches: bool, sim: &Simulation) -> Self {
+    pub fn new<Y: System<Sample = S>>(c: &Configuration, publish_batches: bool, sim: &Y) -> Self {
         let rates = StreamRates::of(c);
         let h = c.physics.integration.step;
         Self {
@@ -298,7 +366,7 @@ impl Streams {
 
     /// Takes the next sample `s`.
     #[inline(always)]
-    pub fn push(&mut self, s: &Sample) -> Step {
+    pub fn push(&mut self, s: &S) -> Step<S> {
         let published = self.published.as_mut().and_then(|b| b.push(s));
         let recorded = match &mut self.recording {
             Some(Some(b)) => b.push(s),
@@ -318,7 +386,7 @@ impl Streams {
 
     /// The published partial batch so far, taken (before a reset: the samples so far are
     /// data).
-    pub fn take_published(&mut self) -> Option<Batch> {
+    pub fn take_published(&mut self) -> Option<Batch<S>> {
         let b = self.published.as_mut()?.take();
         (!b.samples.is_empty()).then_some(b)
     }
@@ -332,7 +400,7 @@ impl Streams {
     /// batches for itself when it records every step or nothing is published, starting with
     /// the current sample when it is on its grid (so that a recording from t = 0 holds the
     /// initial state as `blade_sim run` writes it).
-    pub fn start_recording(&mut self, every_step: bool, sim: &Simulation) {
+    pub fn start_recording<Y: System<Sample = S>>(&mut self, every_step: bool, sim: &Y) {
         let own = (every_step || self.published.is_none())
             .then(|| self.rates.recording_batcher(every_step, self.h, sim));
         self.recording = Some(own);
@@ -341,7 +409,7 @@ impl Streams {
 
     /// The recording's partial batch so far (its own, or a copy of the published one); the
     /// recording goes on.
-    pub fn recording_partial(&mut self) -> Option<Batch> {
+    pub fn recording_partial(&mut self) -> Option<Batch<S>> {
         let partial = match self.recording.as_mut()? {
             Some(b) => b.take(),
             None => self
@@ -354,7 +422,7 @@ impl Streams {
     }
 
     /// The recording ends: its partial batch, if any.
-    pub fn stop_recording(&mut self) -> Option<Batch> {
+    pub fn stop_recording(&mut self) -> Option<Batch<S>> {
         let partial = self.recording_partial();
         self.recording = None;
         partial
@@ -372,7 +440,7 @@ impl Streams {
 
     /// Back to t = 0 (`sim` being the new simulation): new batches and the state grid from 0;
     /// a recording goes on with its own batches anew.
-    pub fn reset(&mut self, publish_batches: bool, sim: &Simulation) {
+    pub fn reset<Y: System<Sample = S>>(&mut self, publish_batches: bool, sim: &Y) {
         self.published = publish_batches.then(|| self.rates.batcher(self.h, sim));
         if self.recording.is_some() {
             self.start_recording(self.every_step, sim);
@@ -432,6 +500,135 @@ pub fn blade_state_batch(b: &Batch) -> BladeStateBatch {
     m
 }
 
+/// `BladedDiscState` from a disc sample: the disc's columns ([`DISC_COLUMNS`]) in their
+/// fields, and each column of [`SECTOR_COLUMNS`] that has a field as an array, sector by
+/// sector.
+pub fn bladed_disc_state(s: &DiscSample) -> BladedDiscState {
+    let mut m = BladedDiscState {
+        header: frame(s.time),
+        ..BladedDiscState::default()
+    };
+    for c in DISC_COLUMNS {
+        if let Some(field) = c.field {
+            m.set_number(field, c.number(s));
+        }
+    }
+    for c in SECTOR_COLUMNS {
+        let Some(field) = c.field else { continue };
+        for j in 0..s.sectors.len() {
+            m.push_number(field, c.number(&SectorRow::of(s, j)));
+        }
+    }
+    m
+}
+
+/// `BladedDiscStateBatch` from a batch of the disc: the disc's columns that it carries one per
+/// sample, and each sector column it carries sample by sample, N per sample (it leaves out
+/// the damper's velocity and `disc_acceleration`).
+pub fn bladed_disc_state_batch(b: &Batch<DiscSample>) -> BladedDiscStateBatch {
+    let blades = b.samples.first().map_or(0, |s| s.sectors.len());
+    let mut m = BladedDiscStateBatch {
+        header: frame(b.start_time),
+        sample_period: b.sample_period,
+        blades: blades as u32,
+        ..BladedDiscStateBatch::default()
+    };
+    for c in DISC_COLUMNS {
+        let Some(field) = c.field else { continue };
+        if m.numbers_len(field).is_none() {
+            continue;
+        }
+        for s in &b.samples {
+            m.push_number(field, c.number(s));
+        }
+    }
+    for c in SECTOR_COLUMNS {
+        let Some(field) = c.field else { continue };
+        if m.numbers_len(field).is_none() {
+            continue;
+        }
+        for s in &b.samples {
+            for j in 0..s.sectors.len() {
+                m.push_number(field, c.number(&SectorRow::of(s, j)));
+            }
+        }
+    }
+    m
+}
+
+/// The name of blade j's joint in `joint_states` (`blade_007`), and of damper j's
+/// (`damper_007`), as blade j's file is `blade_007.csv`.
+pub fn disc_joint_names(blades: usize) -> Vec<String> {
+    (0..blades)
+        .map(|j| format!("blade_{j:03}"))
+        .chain((0..blades).map(|j| format!("damper_{j:03}")))
+        .collect()
+}
+
+/// `joint_states` of the disc: the N blades, then the N dampers; the effort on blade j is
+/// −(f_A,j + f_B,j−1), on damper j f_A,j + f_B,j.
+pub fn disc_joint_state(s: &DiscSample) -> JointState {
+    let n = s.sectors.len();
+    let blades = s.sectors.iter();
+    let effort_on_blade = |j: usize| {
+        let before = s.sectors[(j + n - 1) % n].friction_force[1];
+        -(s.sectors[j].friction_force[0] + before)
+    };
+    JointState {
+        header: frame(s.time),
+        name: disc_joint_names(n),
+        position: blades
+            .clone()
+            .map(|x| x.y1)
+            .chain(s.sectors.iter().map(|x| x.y2))
+            .collect(),
+        velocity: blades
+            .clone()
+            .map(|x| x.v1)
+            .chain(s.sectors.iter().map(|x| x.v2))
+            .collect(),
+        effort: (0..n)
+            .map(effort_on_blade)
+            .chain(
+                s.sectors
+                    .iter()
+                    .map(|x| x.friction_force[0] + x.friction_force[1]),
+            )
+            .collect(),
+    }
+}
+
+/// A system a node runs: what its samples and batches become ([`Output`]) and the topics that
+/// carry them.
+pub trait Streamed: System {
+    /// The topics of a node running it (but `/rosout`).
+    const TOPICS: &'static [Published];
+    /// A sample at `publish_rate`; `clock` adds `/clock`.
+    fn state(sample: Self::Sample, clock: bool) -> Output;
+    /// A batch of its samples.
+    fn batch(batch: Batch<Self::Sample>) -> Output;
+}
+
+impl Streamed for Simulation {
+    const TOPICS: &'static [Published] = Published::BLADE;
+    fn state(sample: Sample, clock: bool) -> Output {
+        Output::State { sample, clock }
+    }
+    fn batch(batch: Batch) -> Output {
+        Output::Batch(batch)
+    }
+}
+
+impl Streamed for DiscSimulation {
+    const TOPICS: &'static [Published] = Published::DISC;
+    fn state(sample: DiscSample, clock: bool) -> Output {
+        Output::DiscState { sample, clock }
+    }
+    fn batch(batch: Batch<DiscSample>) -> Output {
+        Output::DiscBatch(batch)
+    }
+}
+
 /// `SimulationEvent` from an event.
 pub fn simulation_event<P: ParameterSet>(e: &Event<P>) -> SimulationEvent {
     let (target_speed, ramp_time) = e.disc_speed.unwrap_or((f64::NAN, f64::NAN));
@@ -483,6 +680,19 @@ pub fn messages(o: &Output, clock: bool, mut f: impl FnMut(Message)) {
             }
         }
         Output::Batch(b) => f(Message::Batch(blade_state_batch(b))),
+        Output::DiscState {
+            sample: s,
+            clock: c,
+        } => {
+            f(Message::DiscState(bladed_disc_state(s)));
+            f(Message::Joints(disc_joint_state(s)));
+            if *c || clock {
+                f(Message::Clock(Clock {
+                    clock: Time::from_seconds(s.time),
+                }));
+            }
+        }
+        Output::DiscBatch(b) => f(Message::DiscBatch(bladed_disc_state_batch(b))),
         Output::Stats(s) => f(Message::Stats(s.clone())),
         Output::Event(e) => f(Message::Event(simulation_event(e))),
         Output::Log(..) => {}
@@ -599,6 +809,105 @@ mod topic_tests {
         assert_eq!(recorded, 1000);
         assert_eq!(streams.stop_recording().map(|b| b.samples.len()), Some(1));
         assert!(!streams.recording());
+    }
+
+    /// The disc's messages carry its column tables: every sector column with a field is an
+    /// array of N in `BladedDiscState`, sector by sector; the batch holds them sample by sample
+    /// (element i N + j); the joints are the N blades then the N dampers, and their efforts
+    /// balance. Its streams batch and publish as the blade's do.
+    #[test]
+    fn the_disc_messages_carry_its_column_tables() {
+        let mut p = crate::config::Parameters::default();
+        p.disc.blades = 5;
+        p.disc.coupling_stiffness = 2e4;
+        p.mistuning.scatter = 0.03;
+        let mut session = crate::session::Session::disc(&p);
+        for _ in 0..30_000 {
+            session.advance().unwrap();
+        }
+        let s = session.system().sample();
+        let m = bladed_disc_state(&s);
+        assert_eq!(m.header.stamp.seconds(), s.time);
+        assert_eq!(
+            (m.disc_speed, m.disc_acceleration),
+            (s.disc_speed, s.disc_acceleration)
+        );
+        let mut fields = std::collections::BTreeSet::new();
+        for c in SECTOR_COLUMNS {
+            let Some(field) = c.field else {
+                assert!(
+                    ["time", "disc_speed", "disc_acceleration"].contains(&c.name),
+                    "{} has no field",
+                    c.name
+                );
+                continue;
+            };
+            assert!(fields.insert(field), "{field} twice");
+            assert_eq!(m.numbers_len(field), Some(5), "{field}");
+            for j in 0..5 {
+                assert_eq!(
+                    m.number_at(field, j),
+                    Some(c.number(&SectorRow::of(&s, j))),
+                    "{field} of blade {j}"
+                );
+            }
+        }
+        assert_eq!(m.contact_state_b[3], s.sectors[3].contact[1] as u8);
+        assert_eq!(m.undamped_blade_velocity[4], s.sectors[4].undamped_v1);
+        let mut next = s.clone();
+        next.time += 1e-4;
+        next.sectors[2].y1 = 7.0;
+        let b = bladed_disc_state_batch(&Batch {
+            start_time: s.time,
+            sample_period: 1e-4,
+            samples: vec![s.clone(), next],
+        });
+        assert_eq!((b.blades, b.disc_speed.len()), (5, 2));
+        assert_eq!(b.blade_displacement.len(), 10);
+        assert_eq!(b.blade_displacement[5 + 2], 7.0);
+        assert_eq!(b.blade_displacement[2], s.sectors[2].y1);
+        assert_eq!(b.friction_force_b[4], s.sectors[4].friction_force[1]);
+        let j = disc_joint_state(&s);
+        assert_eq!(j.name, disc_joint_names(5));
+        assert_eq!(
+            (j.name[0].as_str(), j.name[9].as_str()),
+            ("blade_000", "damper_004")
+        );
+        assert_eq!(
+            (j.position[1], j.position[6]),
+            (s.sectors[1].y1, s.sectors[1].y2)
+        );
+        let sum: f64 = j.effort.iter().sum();
+        let scale: f64 = j.effort.iter().map(|e| e.abs()).sum();
+        assert!(scale > 0.1, "the contacts carry load: {:?}", j.effort);
+        assert!(sum.abs() < 1e-12 * scale, "{sum} of {scale}");
+        // Blade 0 is pushed by its own contact A and by damper 4's contact B.
+        let f = |k: usize, side: usize| s.sectors[k].friction_force[side];
+        assert_eq!(j.effort[0], -(f(0, 0) + f(4, 1)));
+        // The streams of the disc: states at publish_rate, batches of every sample.
+        let c = Configuration {
+            physics: p,
+            ..Configuration::default()
+        };
+        let mut streams = Streams::new(&c, true, session.system());
+        let (mut states, mut samples) = (0, 0);
+        for _ in 0..1000 {
+            let made = streams.push(&session.advance().unwrap());
+            states += usize::from(made.state);
+            samples += made.published.map_or(0, |b| b.samples.len());
+        }
+        let rates = *streams.rates();
+        assert_eq!(states as u64, 1000 / rates.publish_every);
+        assert_eq!(samples, 200, "two batches of 100");
+        let mut o = Vec::new();
+        messages(&DiscSimulation::state(s, false), true, |m| {
+            o.push(m.topic())
+        });
+        assert_eq!(
+            o,
+            [Published::DiscState, Published::Joints, Published::Clock]
+        );
+        assert!(o.iter().all(|t| Published::DISC.contains(t)));
     }
 
     #[test]

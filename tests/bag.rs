@@ -282,8 +282,13 @@ fn record_runner(
             ("disc.profile", &Value::String("constant".into())),
         ])
         .unwrap();
-    let topics = blade_dynamics::bag::node_topics(blade_dynamics::bag::root_namespace);
-    let (rec, sink) = recorder::BagRecorder::start(bag, topics, None).unwrap();
+    let topics = blade_dynamics::bag::node_topics(
+        blade_dynamics::topics::Published::BLADE,
+        blade_dynamics::bag::root_namespace,
+    );
+    let (rec, sink) =
+        recorder::BagRecorder::start(bag, blade_dynamics::topics::Published::BLADE, topics, None)
+            .unwrap();
     let (cmd, queue) = runner::command_queue();
     let (reply, _) = tokio::sync::oneshot::channel();
     cmd.send_waiting(runner::Command::StartRecording {
@@ -465,8 +470,17 @@ fn the_node_and_the_offline_recording_write_the_same_messages() {
             dir.path().join(format!("offline_{every_step}")),
         );
         // The node: the recording is queued before the thread starts, as `--record` does.
-        let topics = blade_dynamics::bag::node_topics(blade_dynamics::bag::root_namespace);
-        let (rec, sink) = recorder::BagRecorder::start(&node_bag, topics, None).unwrap();
+        let topics = blade_dynamics::bag::node_topics(
+            blade_dynamics::topics::Published::BLADE,
+            blade_dynamics::bag::root_namespace,
+        );
+        let (rec, sink) = recorder::BagRecorder::start(
+            &node_bag,
+            blade_dynamics::topics::Published::BLADE,
+            topics,
+            None,
+        )
+        .unwrap();
         let (cmd, queue) = runner::command_queue();
         let (reply, _) = tokio::sync::oneshot::channel();
         cmd.send_waiting(runner::Command::StartRecording {

@@ -1623,9 +1623,11 @@ fn disc_run_writes_every_blade_and_the_worst() {
     );
     // At constant speed the analysis has a steady state: t0 and the rates of every blade.
     let steady = tmp.path().join("steady");
+    let steady_bag = tmp.path().join("steady_bag");
     let out = blade_sim(
         &[
             &["disc", "run", "-q", "--out", steady.to_str().unwrap()][..],
+            &["--bag", steady_bag.to_str().unwrap()],
             &at_speed[..],
             &["-p", "integration.output_every:=5", "-p", "disc.blades:=4"],
             &["-p", "blade.damping:=20.0"],
@@ -1652,6 +1654,71 @@ fn disc_run_writes_every_blade_and_the_worst() {
         assert!(a_ds.is_finite(), "blade {j}: A_ds {a_ds}");
     }
     assert!(steady.join("analysis/disc_analysis.json").is_file());
+    // The same run's bag (what the disc node records, at batch.sample_rate = every fifth
+    // step, the CSV's output_every): the same analysis, to round-off.
+    let from_bag = blade_sim(
+        &["disc", "analyze", steady_bag.to_str().unwrap()],
+        tmp.path(),
+    );
+    assert_success(&from_bag);
+    assert!(
+        text(&from_bag.stderr)
+            .contains("bag: 15001 samples per blade from 151 messages on /disc_state_batch"),
+        "{}",
+        text(&from_bag.stderr)
+    );
+    let bag_table = text(&from_bag.stdout);
+    let bag_rows: Vec<Vec<&str>> = bag_table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(bag_rows.len(), 4);
+    for (r, b) in rows.iter().zip(&bag_rows) {
+        for (x, y) in r.iter().zip(b) {
+            let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+            assert!(
+                (x - y).abs() <= 1e-9 * x.abs().max(1e-12),
+                "{r:?} from the CSV, {b:?} from the bag"
+            );
+        }
+    }
+    assert!(steady_bag.join("analysis/disc_analysis.csv").is_file());
+    // The single blade's analysis says where a disc's bag goes.
+    let wrong = blade_sim(&["analyze", steady_bag.to_str().unwrap()], tmp.path());
+    assert_eq!(wrong.status.code(), Some(2));
+    assert!(
+        text(&wrong.stderr).contains("blade_sim disc analyze"),
+        "{}",
+        text(&wrong.stderr)
+    );
+    // --bag: refused for the single sector, for disc modes and for a directory that exists,
+    // before anything runs.
+    for (extra, said) in [
+        (
+            &["disc", "run", "-p", "disc.blades:=1"][..],
+            "needs at least 2 blades",
+        ),
+        (
+            &["disc", "modes", "-p", "disc.blades:=4"][..],
+            "--bag is for disc run",
+        ),
+        (
+            &["disc", "run", "-p", "disc.blades:=4"][..],
+            "exists already",
+        ),
+    ] {
+        let out = blade_sim(
+            &[extra, &["-q", "--bag", steady_bag.to_str().unwrap()]].concat(),
+            tmp.path(),
+        );
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        assert!(
+            text(&out.stderr).contains(said),
+            "{extra:?}: {}",
+            text(&out.stderr)
+        );
+    }
     // A figure that cannot be written (a directory in its place): every output of the run is
     // removed, and the directory is left as it was.
     let taken = tmp.path().join("taken");

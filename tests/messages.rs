@@ -20,13 +20,14 @@
 use blade_dynamics::config::ParameterSet;
 use blade_dynamics::model::{ContactKind, PhaseForm};
 use blade_dynamics::node::msg::{
-    self, BladeState, BladeStateBatch, Clock, DEFINITION_SEPARATOR, DEFINITIONS, DdsTypeName,
-    DiscSpeedCommand, ExcitationCommand, Float64, GetSimulationState, GetSimulationStateRequest,
-    GetSimulatorFeatures, GetSimulatorFeaturesRequest, Header, JointState, ResetSimulation,
-    ResetSimulationRequest, RosMessage, RosService, SERVICES, SIMULATION_INTERFACES_MSGS,
-    ServiceDefinition, SetSimulationState, SetSimulationStateResponse, SimResult, SimulationEvent,
-    SimulationState, SimulationStats, SimulatorFeatures, StepSimulation, Trigger, TriggerRequest,
-    WireTypes, WrenchStamped, concatenated_definition,
+    self, BladeState, BladeStateBatch, BladedDiscState, BladedDiscStateBatch, Clock,
+    DEFINITION_SEPARATOR, DEFINITIONS, DdsTypeName, DiscSpeedCommand, ExcitationCommand, Float64,
+    GetSimulationState, GetSimulationStateRequest, GetSimulatorFeatures,
+    GetSimulatorFeaturesRequest, Header, JointState, ResetSimulation, ResetSimulationRequest,
+    RosMessage, RosService, SERVICES, SIMULATION_INTERFACES_MSGS, ServiceDefinition,
+    SetSimulationState, SetSimulationStateResponse, SimResult, SimulationEvent, SimulationState,
+    SimulationStats, SimulatorFeatures, StepSimulation, Trigger, TriggerRequest, WireTypes,
+    WrenchStamped, concatenated_definition,
 };
 use blade_dynamics::session::EventKind;
 use blade_dynamics::settings::Configuration;
@@ -512,6 +513,8 @@ fn rust_struct_names() -> &'static BTreeMap<String, String> {
         [
             entry::<BladeState>(),
             entry::<BladeStateBatch>(),
+            entry::<BladedDiscState>(),
+            entry::<BladedDiscStateBatch>(),
             entry::<DiscSpeedCommand>(),
             entry::<ExcitationCommand>(),
             entry::<SimulationStats>(),
@@ -720,6 +723,8 @@ fn every_msg_file_parses_with_the_ros2_idl_parser() {
     let structs = BTreeSet::from([
         BladeState::NAME,
         BladeStateBatch::NAME,
+        BladedDiscState::NAME,
+        BladedDiscStateBatch::NAME,
         DiscSpeedCommand::NAME,
         ExcitationCommand::NAME,
         SimulationEvent::NAME,
@@ -769,6 +774,8 @@ fn definitions_hold_our_msg_files_verbatim_and_every_type_the_node_uses() {
     for ros in [
         ros_name::<BladeState>(),
         ros_name::<BladeStateBatch>(),
+        ros_name::<BladedDiscState>(),
+        ros_name::<BladedDiscStateBatch>(),
         ros_name::<DiscSpeedCommand>(),
         ros_name::<ExcitationCommand>(),
         ros_name::<SimulationEvent>(),
@@ -796,6 +803,8 @@ fn message_structs_have_the_fields_of_their_msg_files() {
     let errors: Vec<String> = [
         message_errors::<BladeState>(&defs),
         message_errors::<BladeStateBatch>(&defs),
+        message_errors::<BladedDiscState>(&defs),
+        message_errors::<BladedDiscStateBatch>(&defs),
         message_errors::<DiscSpeedCommand>(&defs),
         message_errors::<ExcitationCommand>(&defs),
         message_errors::<SimulationEvent>(&defs),
@@ -806,6 +815,8 @@ fn message_structs_have_the_fields_of_their_msg_files() {
     for pkg in [
         BladeState::PACKAGE,
         BladeStateBatch::PACKAGE,
+        BladedDiscState::PACKAGE,
+        BladedDiscStateBatch::PACKAGE,
         DiscSpeedCommand::PACKAGE,
         ExcitationCommand::PACKAGE,
         SimulationEvent::PACKAGE,
@@ -928,30 +939,49 @@ fn the_layout_check_finds_swapped_fields_and_wrong_types() {
 
 #[test]
 fn message_constants_equal_the_rust_constants() {
-    let state = our_def(BladeState::NAME);
-    let constants: BTreeMap<&str, (&str, &Json)> = state
-        .constants
-        .iter()
-        .map(|(ty, name, value)| (name.as_str(), (ty.as_str(), value)))
-        .collect();
-    let expected = [
-        ("STICK", BladeState::STICK, ContactKind::Stick),
-        ("SLIP", BladeState::SLIP, ContactKind::Slip),
-        ("SEPARATED", BladeState::SEPARATED, ContactKind::Separated),
-    ];
-    assert_eq!(
-        constants.keys().copied().collect::<BTreeSet<_>>(),
-        expected.iter().map(|(n, ..)| *n).collect::<BTreeSet<_>>(),
-        "constants of BladeState.msg"
-    );
-    for (name, rust, kind) in expected {
-        let (ty, value) = constants[name];
-        assert_eq!(ty, "uint8", "BladeState.{name}: the type of contact_state");
-        assert_eq!(value.as_u64(), Some(rust as u64), "BladeState.{name}");
+    // The contact states of BladeState.msg and BladedDiscState.msg: ContactKind's.
+    for (message, expected) in [
+        (
+            BladeState::NAME,
+            [
+                ("STICK", BladeState::STICK, ContactKind::Stick),
+                ("SLIP", BladeState::SLIP, ContactKind::Slip),
+                ("SEPARATED", BladeState::SEPARATED, ContactKind::Separated),
+            ],
+        ),
+        (
+            BladedDiscState::NAME,
+            [
+                ("STICK", BladedDiscState::STICK, ContactKind::Stick),
+                ("SLIP", BladedDiscState::SLIP, ContactKind::Slip),
+                (
+                    "SEPARATED",
+                    BladedDiscState::SEPARATED,
+                    ContactKind::Separated,
+                ),
+            ],
+        ),
+    ] {
+        let state = our_def(message);
+        let constants: BTreeMap<&str, (&str, &Json)> = state
+            .constants
+            .iter()
+            .map(|(ty, name, value)| (name.as_str(), (ty.as_str(), value)))
+            .collect();
         assert_eq!(
-            kind as u8, rust,
-            "ContactKind::{kind:?} and BladeState::{name}"
+            constants.keys().copied().collect::<BTreeSet<_>>(),
+            expected.iter().map(|(n, ..)| *n).collect::<BTreeSet<_>>(),
+            "constants of {message}.msg"
         );
+        for (name, rust, kind) in expected {
+            let (ty, value) = constants[name];
+            assert_eq!(ty, "uint8", "{message}.{name}: the type of contact_state");
+            assert_eq!(value.as_u64(), Some(rust as u64), "{message}.{name}");
+            assert_eq!(
+                kind as u8, rust,
+                "ContactKind::{kind:?} and {message}::{name}"
+            );
+        }
     }
 
     let excitation = our_def(ExcitationCommand::NAME);
@@ -1013,6 +1043,7 @@ fn message_constants_equal_the_rust_constants() {
     for def in our_msgs() {
         if ![
             BladeState::NAME,
+            BladedDiscState::NAME,
             ExcitationCommand::NAME,
             SimulationEvent::NAME,
         ]

@@ -737,3 +737,211 @@ fn a_late_rosout_subscriber_gets_the_lines_logged_before_it_joined() {
         );
     }
 }
+
+/// The bladed disc on the node (`-p disc.blades:=4`), as rclpy sees it: its own topics (and
+/// not the blade's), every state equal to the core's disc until the first command, the batches
+/// lossless, 2N joints whose efforts balance, the speed and excitation commands taken (a
+/// fractional engine order refused on `/rosout`, saying why), and the node's recording of it
+/// from t = 0 holding the same samples.
+#[test]
+fn rclpy_runs_the_bladed_disc_node() {
+    use blade_dynamics::bag::disc::read_disc_run;
+    use blade_dynamics::session::Session;
+    if !inside_netns("rclpy_runs_the_bladed_disc_node") {
+        return;
+    }
+    let _dds = exclusive();
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("disc_bag");
+    let physics = [
+        "disc.blades:=4",
+        "disc.coupling_stiffness:=2e4",
+        "mistuning.scatter:=0.02",
+        "mistuning.seed:=1",
+    ];
+    let mut args = vec!["--record", bag.to_str().unwrap(), "--ros-args"];
+    for p in &physics {
+        args.extend(["-p", p]);
+    }
+    let (out, log) = rclpy(&args, "disc", 2.0, 53, &[]);
+    let topics = strings(&out["topics"]);
+    for t in [
+        "/disc_state",
+        "/disc_state_batch",
+        "/joint_states",
+        "/events",
+        "/clock",
+    ] {
+        assert!(topics.iter().any(|x| x == t), "{t} missing: {topics:?}");
+    }
+    for t in ["/state", "/state_batch", "/contact_wrench"] {
+        assert!(
+            !topics.iter().any(|x| x == t),
+            "{t} on a disc node: {topics:?}"
+        );
+    }
+    let mut p = Parameters::default();
+    for a in &physics {
+        let (name, value) = a.split_once(":=").unwrap();
+        p = p
+            .with_values([(name, &blade_dynamics::config::Value::parse_scalar(value))])
+            .unwrap();
+    }
+    let h = p.integration.step;
+    let commanded = f(&out["sent"][0][1]);
+    assert!(commanded > 0.5, "the first command at {commanded} s\n{log}");
+    let states = out["disc_state"].as_array().unwrap();
+    let before: Vec<&Json> = states.iter().filter(|s| f(&s[0]) <= commanded).collect();
+    assert!(
+        before.len() > 50,
+        "{} states before the command\n{log}",
+        before.len()
+    );
+    // The core's disc, stepped to each state's stamp.
+    let mut core = Session::disc(&p);
+    let mut at = |t: f64| {
+        let step = (t / h).round() as u64;
+        assert!(core.system().steps() <= step, "stamps in order");
+        while core.system().steps() < step {
+            core.advance().unwrap();
+        }
+        core.system().sample()
+    };
+    for s in &before {
+        let c = at(f(&s[0]));
+        assert!(same(f(&s[1]), c.disc_speed) && same(f(&s[2]), c.disc_acceleration));
+        for j in 0..4 {
+            let x = &c.sectors[j];
+            let expect = [
+                x.y1,
+                x.v1,
+                x.y2,
+                x.v2,
+                x.normal_load,
+                x.friction_force[0],
+                x.friction_force[1],
+                x.contact[0] as u8 as f64,
+                x.contact[1] as u8 as f64,
+                x.excitation_force,
+                x.undamped_y1,
+                x.undamped_v1,
+            ];
+            for (k, e) in expect.into_iter().enumerate() {
+                let got = f(&s[3 + k][j]);
+                assert!(
+                    same(got, e),
+                    "disc_state at {}: field {} of blade {j} is {got}, the core's {e}",
+                    c.time,
+                    3 + k
+                );
+            }
+        }
+    }
+    // The batches: none lost, 100 samples of 4 blades each, equal to the core before the
+    // command.
+    let batches = out["disc_state_batch"].as_array().unwrap();
+    assert!(batches.len() > 100, "{} batches", batches.len());
+    let mut core = Session::disc(&p);
+    let mut next: Option<f64> = None;
+    for b in batches {
+        let (start, period) = (f(&b[0]), f(&b[1]));
+        assert_eq!(b[2].as_u64(), Some(4));
+        let k = b[3].as_array().unwrap().len();
+        let y1: Vec<f64> = b[4].as_array().unwrap().iter().map(f).collect();
+        assert_eq!((k, y1.len()), (100, 400));
+        if let Some(e) = next {
+            assert!(
+                (start - e).abs() < 1e-9,
+                "a batch at {start}, expected {e}: lost"
+            );
+        }
+        next = Some(start + k as f64 * period);
+        if start + k as f64 * period < commanded {
+            for i in 0..k {
+                let step = ((start + i as f64 * period) / h).round() as u64;
+                while core.system().steps() < step {
+                    core.advance().unwrap();
+                }
+                let c = core.system().sample();
+                for j in 0..4 {
+                    assert!(
+                        same(y1[i * 4 + j], c.sectors[j].y1),
+                        "batch y1 at {}",
+                        c.time
+                    );
+                }
+            }
+        }
+    }
+    // 2N joints, the N blades then the N dampers; their efforts balance (each contact's force
+    // acts on a blade and, opposite, on a damper).
+    let joints = out["joint_states"].as_array().unwrap();
+    assert!(joints.len() > 100);
+    let names = strings(&joints[0][1]);
+    assert_eq!(
+        names,
+        [
+            "blade_000",
+            "blade_001",
+            "blade_002",
+            "blade_003",
+            "damper_000",
+            "damper_001",
+            "damper_002",
+            "damper_003"
+        ]
+    );
+    for jt in joints {
+        let effort: Vec<f64> = jt[4].as_array().unwrap().iter().map(f).collect();
+        let scale: f64 = effort.iter().map(|e| e.abs()).sum::<f64>().max(1.0);
+        assert!(
+            effort.iter().sum::<f64>().abs() < 1e-9 * scale,
+            "{effort:?}"
+        );
+        let t = f(&jt[0]);
+        if let Some(s) = states.iter().find(|s| f(&s[0]) == t) {
+            for j in 0..4 {
+                assert!(same(f(&jt[2][j]), f(&s[3][j])) && same(f(&jt[2][4 + j]), f(&s[5][j])));
+            }
+        }
+    }
+    // The commands: the speed reached, the fractional engine order refused, the integer one
+    // taken (nodal diameter 2 of 4: blades 0 and 2 in phase, 1 and 3 opposite).
+    let last = states.last().unwrap();
+    assert!((f(&last[1]) - 300.0).abs() < 1e-9, "disc speed {}", last[1]);
+    let rosout = out["rosout"].as_array().unwrap();
+    assert!(
+        rosout.iter().any(
+            |l| l["msg"].as_str().is_some_and(|m| m.contains("engine_order")
+                && m.contains("an integer on this bladed disc of 4 blades"))
+        ),
+        "no refusal of engine order 2.5 on /rosout: {rosout:?}"
+    );
+    let q: Vec<f64> = last[12].as_array().unwrap().iter().map(f).collect();
+    for (j, sign) in [(1, -1.0), (2, 1.0), (3, -1.0)] {
+        assert!((q[j] - sign * q[0]).abs() < 1e-9 * 200.0, "Q = {q:?}");
+    }
+    // The recording from t = 0: the same samples as the stream.
+    let run = read_disc_run(&bag).unwrap_or_else(|e| panic!("{e}\n{log}"));
+    assert_eq!(run.parameters.disc.blades, 4);
+    assert!(
+        run.report.events >= 3,
+        "START, the speed and the excitation: {:?}",
+        run.report
+    );
+    assert_eq!(run.blades.len(), 4);
+    let record = &run.blades[2];
+    assert_eq!(record.start_time, 0.0);
+    for b in batches {
+        let (start, period) = (f(&b[0]), f(&b[1]));
+        let i0 = ((start - record.start_time) / record.interval).round() as usize;
+        assert!((record.interval - period).abs() < 1e-15);
+        for i in 0..100 {
+            assert!(
+                same(record.y1[i0 + i], f(&b[4][i * 4 + 2])),
+                "the bag's blade 2 at {}",
+                start + i as f64 * period
+            );
+        }
+    }
+}

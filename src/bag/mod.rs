@@ -14,6 +14,7 @@
 //! compressed chunks, channels in any order, a missing summary or a truncated last chunk, as
 //! a killed recorder leaves it), and a bare `.mcap` file.
 
+pub mod disc;
 mod metadata;
 pub mod record;
 pub mod run;

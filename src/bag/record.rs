@@ -7,19 +7,20 @@
 //! time; the header stamps carry the simulated time itself.
 
 use super::{BagError, BagMetadata, BagWriter, Topic, qos_profile};
-use crate::integrator::{Sample, Simulation};
+use crate::integrator::Simulation;
 use crate::msg::concatenated_definition;
 use crate::session::{Event, EventKind, Sink, SinkError};
 use crate::settings::Configuration;
-use crate::topics::{self, LATCHED_DEPTH, Output, PUBLISHED, Streams, VOLATILE_DEPTH};
+use crate::topics::{self, LATCHED_DEPTH, Output, Published, Streamed, Streams, VOLATILE_DEPTH};
 use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
-/// The bag's topics (every one the node publishes but `/rosout`, in [`PUBLISHED`] order) for
-/// a node whose names `resolve` makes absolute.
-pub fn node_topics(resolve: impl Fn(&str) -> String) -> Vec<Topic> {
-    PUBLISHED
+/// The bag's topics: `published` (what the node publishes but `/rosout`, [`Published::of`]
+/// its parameters, in that order) for a node whose names `resolve` makes absolute.
+pub fn node_topics(published: &[Published], resolve: impl Fn(&str) -> String) -> Vec<Topic> {
+    published
         .iter()
+        .map(|p| p.spec())
         .map(|t| Topic {
             name: resolve(t.name),
             type_name: t.type_name.replacen('/', "/msg/", 1),
@@ -106,14 +107,16 @@ impl LogClock {
 /// times as the module docs say.
 pub struct OutputWriter {
     writer: BagWriter,
+    published: &'static [Published],
     clock: LogClock,
 }
 
 impl OutputWriter {
-    /// Writes into `writer`, whose topics are [`node_topics`].
-    pub fn new(writer: BagWriter) -> Self {
+    /// Writes into `writer`, whose topics are [`node_topics`] of `published`.
+    pub fn new(writer: BagWriter, published: &'static [Published]) -> Self {
         Self {
             writer,
+            published,
             clock: LogClock::new(),
         }
     }
@@ -135,7 +138,16 @@ impl OutputWriter {
         topics::messages(o, true, |m| {
             if result.is_ok() {
                 let t = self.clock.log_time(m.time(), sample);
-                result = self.writer.write(m.topic() as usize, t, &m.to_cdr());
+                result = match self.published.iter().position(|p| *p == m.topic()) {
+                    Some(i) => self.writer.write(i, t, &m.to_cdr()),
+                    None => Err(BagError::Format {
+                        path: self.writer.dir().to_path_buf(),
+                        message: format!(
+                            "a message of topic {} that this bag does not hold",
+                            m.topic().spec().name
+                        ),
+                    }),
+                };
             }
         });
         result
@@ -167,11 +179,11 @@ pub struct Recorded {
 /// then every state at `publish_rate` (with `/clock`) and the batches at `batch.sample_rate`
 /// (every step with `record.every_step`). There are no `stats`: pacing against a wall clock is the node's.
 /// A [`Sink`]: the first sample it takes is the run's first.
-pub struct Recording {
+pub struct Recording<Y: Streamed = Simulation> {
     /// `None` once finished or abandoned.
     out: Option<OutputWriter>,
     /// Publishing nothing, recording from the start.
-    streams: Streams,
+    streams: Streams<Y::Sample>,
     /// The START event, written with the first sample.
     start: Option<Box<Event<Configuration>>>,
     ended: Option<BagError>,
@@ -179,18 +191,20 @@ pub struct Recording {
     dir: PathBuf,
 }
 
-impl Recording {
+impl<Y: Streamed> Recording<Y> {
     /// Creates bag `dir` (which must not exist) for a run of `c` starting at `sim`'s state,
-    /// with the topic names of a node in the root namespace; `record.max_size` bounds it.
-    pub fn create(dir: &Path, c: &Configuration, sim: &Simulation) -> Result<Self, BagError> {
+    /// with the topics and names of a node of `Y` in the root namespace; `record.max_size`
+    /// bounds it.
+    pub fn create(dir: &Path, c: &Configuration, sim: &Y) -> Result<Self, BagError> {
         let record = &c.settings.record;
         let limit = super::ByteLimit::max_size(record.max_size);
-        let writer = BagWriter::create(dir, node_topics(root_namespace))?.with_size_limit(limit);
+        let writer =
+            BagWriter::create(dir, node_topics(Y::TOPICS, root_namespace))?.with_size_limit(limit);
         // Nothing is published offline: the recording's batches are its own.
         let mut streams = Streams::new(c, false, sim);
         streams.start_recording(record.every_step, sim);
         Ok(Self {
-            out: Some(OutputWriter::new(writer)),
+            out: Some(OutputWriter::new(writer, Y::TOPICS)),
             streams,
             start: Some(Box::new(Event {
                 sequence: 0,
@@ -206,27 +220,21 @@ impl Recording {
         })
     }
 
-    fn write(&mut self, s: &Sample) -> Result<(), BagError> {
+    fn write(&mut self, s: &Y::Sample) -> Result<(), BagError> {
         let Some(out) = self.out.as_mut() else {
             return Ok(());
         };
         if let Some(e) = self.start.take() {
             // The batcher holds the first sample already.
             out.write(&Output::Event(e))?;
-            return out.write(&Output::State {
-                sample: *s,
-                clock: true,
-            });
+            return out.write(&Y::state(s.clone(), true));
         }
         let made = self.streams.push(s);
         if let Some(b) = made.recorded {
-            out.write(&Output::Batch(b))?;
+            out.write(&Y::batch(b))?;
         }
         if made.state {
-            out.write(&Output::State {
-                sample: *s,
-                clock: true,
-            })?;
+            out.write(&Y::state(s.clone(), true))?;
         }
         Ok(())
     }
@@ -238,7 +246,7 @@ impl Recording {
         };
         let partial = self.streams.stop_recording();
         if let Some(partial) = partial.filter(|_| self.ended.is_none()) {
-            match out.write(&Output::Batch(partial)) {
+            match out.write(&Y::batch(partial)) {
                 Ok(()) => {}
                 Err(e @ BagError::SizeLimit { .. }) => self.ended = Some(e),
                 Err(e) => {
@@ -283,7 +291,7 @@ impl Recording {
 }
 
 /// Unfinished: the bag is removed (a finished one stays).
-impl Drop for Recording {
+impl<Y: Streamed> Drop for Recording<Y> {
     fn drop(&mut self) {
         if self.out.is_some() {
             self.remove();
@@ -291,8 +299,8 @@ impl Drop for Recording {
     }
 }
 
-impl Sink for Recording {
-    fn sample(&mut self, _step: u64, sample: &Sample) -> Result<(), SinkError> {
+impl<Y: Streamed> Sink<Y> for Recording<Y> {
+    fn sample(&mut self, _step: u64, sample: &Y::Sample) -> Result<(), SinkError> {
         if self.ended.is_some() {
             return Ok(());
         }

@@ -64,7 +64,7 @@ fn format_err(path: &Path, message: String) -> BagError {
 /// [`BagReader::read`], file by file, with a panic of the MCAP reader turned into an error
 /// naming the file: mcap 0.26 indexes past its buffer on a record whose length is near 2^64
 /// (`9 + len` wraps), and a damaged file must be refused, not crash the reader.
-fn read_guarded(
+pub(super) fn read_guarded(
     reader: &BagReader,
     mut f: impl FnMut(super::BagMessage<'_>),
 ) -> Result<ReadReport, BagError> {
@@ -381,7 +381,7 @@ fn last_run(
 
 /// The run's parameters: `given`, else those of its first event (a START or RESET at step 0);
 /// and whether it has that event (a replay needs it).
-fn run_parameters(
+pub(super) fn run_parameters(
     path: &Path,
     given: Option<Parameters>,
     events: &[SimulationEvent],
@@ -570,7 +570,11 @@ fn find_sample_topic(
             ([], []) => {
                 return Err(format_err(
                     path,
-                    format!("no {batch_type} or {state_type} topic: nothing to analyse"),
+                    format!(
+                        "no {batch_type} or {state_type} topic: nothing to analyse here (a \
+                         bag of the bladed disc, disc_state_batch, is read by blade_sim disc \
+                         analyze)"
+                    ),
                 ));
             }
             (b, s) => {

@@ -677,6 +677,12 @@ impl Parameters {
         d
     }
 
+    /// Whether these parameters are a bladed disc (`disc.blades` ≥ 2), not the paper's single
+    /// sector.
+    pub fn bladed_disc_on(&self) -> bool {
+        self.disc.blades >= 2
+    }
+
     /// The bladed disc of `disc.blades` sectors: the tuned sector (no per-blade factors of the
     /// fleet's `mistuning.blade`), `disc.coupling_stiffness`, and the blades' stiffnesses from
     /// [`Parameters::stiffness_deviations`].

@@ -162,6 +162,39 @@ struct Coefficients {
     half: Jenkins,
 }
 
+impl Coefficients {
+    fn of(disc: &BladedDisc) -> Self {
+        let m = disc.sector;
+        Self {
+            inv_m1: 1.0 / m.blade.mass,
+            c1: m.blade.damping,
+            l1: m.blade.radius,
+            inv_m2: 1.0 / m.damper.mass,
+            c2: m.damper.damping,
+            k2: m.damper.stiffness,
+            l2: m.damper.radius,
+            m3: m.contact_mass,
+            coriolis: m.coriolis,
+            kc: disc.coupling_stiffness,
+            half: Jenkins {
+                stiffness: m.contact.stiffness / 2.0,
+                friction_coefficient: m.contact.friction_coefficient,
+            },
+        }
+    }
+}
+
+/// (cos β_j, sin β_j), β_j = 2π n j / N: (1, 0) exactly where the phase is zero, so that a
+/// blade forced in phase is forced by the single blade's Q1 to the bit.
+fn phases(blades: usize, nodal_diameter: usize) -> Vec<(f64, f64)> {
+    (0..blades)
+        .map(|j| match forcing_phase(blades, nodal_diameter, j) {
+            0.0 => (1.0, 0.0),
+            b => (b.cos(), b.sin()),
+        })
+        .collect()
+}
+
 /// A run of consecutive sectors: the whole ring (`wrap`, its ends neighbours) or a window
 /// whose ends read themselves for their missing neighbours (wrong there, and unused).
 struct Segment<'a> {
@@ -519,31 +552,9 @@ impl DiscSimulation {
     ) -> Self {
         let n = disc.blades();
         let m = disc.sector;
-        let c = Coefficients {
-            inv_m1: 1.0 / m.blade.mass,
-            c1: m.blade.damping,
-            l1: m.blade.radius,
-            inv_m2: 1.0 / m.damper.mass,
-            c2: m.damper.damping,
-            k2: m.damper.stiffness,
-            l2: m.damper.radius,
-            m3: m.contact_mass,
-            coriolis: m.coriolis,
-            kc: disc.coupling_stiffness,
-            half: Jenkins {
-                stiffness: m.contact.stiffness / 2.0,
-                friction_coefficient: m.contact.friction_coefficient,
-            },
-        };
+        let c = Coefficients::of(&disc);
         let nodal_diameter = nodal_diameter % n;
-        // (1, 0) exactly where the phase is zero: a blade forced in phase is forced by the
-        // single blade's Q1 to the bit.
-        let phase = (0..n)
-            .map(|j| match forcing_phase(n, nodal_diameter, j) {
-                0.0 => (1.0, 0.0),
-                b => (b.cos(), b.sin()),
-            })
-            .collect();
+        let phase = phases(n, nodal_diameter);
         let cursor = DriveCursor::new(&drive, settings.step);
         let contact = if m.normal_load(cursor.sample().disc.speed, 0.0) > 0.0 {
             Contact::Stick { offset: 0.0 }
@@ -666,6 +677,26 @@ impl DiscSimulation {
     pub fn set_excitation(&mut self, excitation: Excitation) {
         self.drive.excitation = excitation;
         self.restart_cursor();
+    }
+
+    /// Replaces the disc (its sectors' constants, coupling and blade stiffnesses) and the
+    /// forcing's nodal diameter (taken mod N) from the next step on, the state and the contact
+    /// states kept (a stuck contact keeps its slider): a parameter change while running. False,
+    /// and nothing changed, if `disc` has another number of blades.
+    pub fn set_disc(&mut self, disc: BladedDisc, nodal_diameter: usize) -> bool {
+        let n = self.blades();
+        if disc.blades() != n {
+            return false;
+        }
+        self.c = Coefficients::of(&disc);
+        self.nodal_diameter = nodal_diameter % n;
+        self.phase = phases(n, self.nodal_diameter);
+        for (laws, contacts) in self.laws.iter_mut().zip(&self.contacts) {
+            *laws = contacts.map(|k| Law::of(&self.c.half, k));
+        }
+        self.disc = disc;
+        self.refresh_rates();
+        true
     }
 
     fn restart_cursor(&mut self) {
@@ -1316,5 +1347,39 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A parameter change while running: the same disc again changes nothing (bit for bit), a
+    /// disc of another number of blades is not taken, and a new friction coefficient is the
+    /// disc's from then on.
+    #[test]
+    fn set_disc_keeps_the_state_and_takes_the_new_constants() {
+        let mut p = Parameters::default();
+        p.disc.blades = 5;
+        p.disc.coupling_stiffness = 2e4;
+        p.mistuning.scatter = 0.02;
+        let new = || DiscSimulation::new(p.bladed_disc(), 1, p.drive(), p.integration());
+        let (mut a, mut b) = (new(), new());
+        for _ in 0..40_000 {
+            a.advance();
+            b.advance();
+        }
+        assert!(b.set_disc(p.bladed_disc(), 1));
+        let mut four = p.clone();
+        four.disc.blades = 4;
+        assert!(!b.set_disc(four.bladed_disc(), 1));
+        for _ in 0..5_000 {
+            assert_eq!(a.step(), b.step());
+        }
+        let mut slippery = p.clone();
+        slippery.contact.friction_coefficient = 0.05;
+        assert!(b.set_disc(slippery.bladed_disc(), 1));
+        assert_eq!(b.disc().sector.contact.friction_coefficient, 0.05);
+        for _ in 0..2_000 {
+            a.advance();
+            b.advance();
+        }
+        assert_ne!(a.sample(), b.sample(), "the new friction acts");
+        assert_eq!(b.blades(), 5);
     }
 }

@@ -165,6 +165,14 @@ pub static DEFINITIONS: &[(&str, &str)] = &[
         include_str!("../../msg/BladeStateBatch.msg"),
     ),
     (
+        "blade_dynamics/BladedDiscState",
+        include_str!("../../msg/BladedDiscState.msg"),
+    ),
+    (
+        "blade_dynamics/BladedDiscStateBatch",
+        include_str!("../../msg/BladedDiscStateBatch.msg"),
+    ),
+    (
         "blade_dynamics/DiscSpeedCommand",
         include_str!("../../msg/DiscSpeedCommand.msg"),
     ),

@@ -101,6 +101,21 @@ pub fn excitation(cmd: &ExcitationCommand, p: &Parameters) -> Result<Excitation,
             ),
         ));
     }
+    if p.bladed_disc_on()
+        && p.excitation.nodal_diameter == -1
+        && !(cmd.engine_order.fract() == 0.0 && cmd.engine_order < 1e15)
+    {
+        return Err(reject(
+            C,
+            "engine_order",
+            number(cmd.engine_order),
+            format!(
+                "an integer on this bladed disc of {} blades: with excitation.nodal_diameter -1 \
+                 the forcing's nodal diameter is EO mod N",
+                p.disc.blades
+            ),
+        ));
+    }
     let phase_form = match cmd.phase_form.as_str() {
         "" => current.phase_form,
         s => PhaseForm::from_name(s).ok_or_else(|| {
@@ -209,5 +224,32 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.to_string().contains("paper, integrated"));
+    }
+
+    /// On a bladed disc whose nodal diameter follows the engine order, a fractional engine
+    /// order has no nodal diameter: refused, saying why; an integer one, or a fixed nodal
+    /// diameter, is taken.
+    #[test]
+    fn a_disc_takes_only_integer_engine_orders_when_the_diameter_follows_them() {
+        let mut p = Parameters::default();
+        p.disc.blades = 24;
+        let cmd = |engine_order| ExcitationCommand {
+            amplitude: 100.0,
+            engine_order,
+            phase_form: String::new(),
+        };
+        let e = excitation(&cmd(2.5), &p).unwrap_err();
+        assert_eq!(e.field, "engine_order");
+        assert!(
+            e.to_string()
+                .contains("an integer on this bladed disc of 24 blades"),
+            "{e}"
+        );
+        assert_eq!(excitation(&cmd(21.0), &p).unwrap().engine_order, 21.0);
+        p.excitation.nodal_diameter = 3;
+        assert_eq!(excitation(&cmd(2.5), &p).unwrap().engine_order, 2.5);
+        p.disc.blades = 1;
+        p.excitation.nodal_diameter = -1;
+        assert_eq!(excitation(&cmd(2.5), &p).unwrap().engine_order, 2.5);
     }
 }

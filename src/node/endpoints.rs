@@ -11,41 +11,65 @@ pub(super) fn qos() -> QosProfile {
         .durability(Durability::Volatile)
 }
 
+/// The node's publishers: those of every topic the node's system publishes
+/// ([`Published::of`]), the others `None`.
 pub(super) struct Publishers {
-    pub(super) state: Publisher<BladeState>,
-    pub(super) joints: Publisher<JointState>,
-    pub(super) wrench: Publisher<WrenchStamped>,
-    pub(super) batch: Publisher<BladeStateBatch>,
-    pub(super) stats: Publisher<SimulationStats>,
-    pub(super) events: Publisher<SimulationEvent>,
-    pub(super) clock: Publisher<Clock>,
+    pub(super) state: Option<Publisher<BladeState>>,
+    pub(super) joints: Option<Publisher<JointState>>,
+    pub(super) wrench: Option<Publisher<WrenchStamped>>,
+    pub(super) batch: Option<Publisher<BladeStateBatch>>,
+    pub(super) stats: Option<Publisher<SimulationStats>>,
+    pub(super) events: Option<Publisher<SimulationEvent>>,
+    pub(super) clock: Option<Publisher<Clock>>,
+    pub(super) disc_state: Option<Publisher<BladedDiscState>>,
+    pub(super) disc_batch: Option<Publisher<BladedDiscStateBatch>>,
 }
 
 impl Publishers {
-    /// A publisher for every topic of [`Published::ALL`], each with its name and durability
-    /// ([`Published::spec`]).
+    /// A publisher for every topic the node publishes ([`Published::of`] its parameters: the
+    /// blade's or the disc's), each with its name and durability ([`Published::spec`]).
     pub(super) fn create(node: &mut Node, cfg: &NodeConfig) -> Result<Self, StartError> {
-        Ok(Self {
-            state: publisher(node, cfg, Published::State)?,
-            joints: publisher(node, cfg, Published::Joints)?,
-            wrench: publisher(node, cfg, Published::Wrench)?,
-            batch: publisher(node, cfg, Published::Batch)?,
-            stats: publisher(node, cfg, Published::Stats)?,
-            events: publisher(node, cfg, Published::Events)?,
-            clock: publisher(node, cfg, Published::Clock)?,
-        })
+        let topics = Published::of(&cfg.parameters);
+        let mut make = |t: Published| topics.contains(&t).then_some(t);
+        let mut p = Self {
+            state: None,
+            joints: None,
+            wrench: None,
+            batch: None,
+            stats: None,
+            events: None,
+            clock: None,
+            disc_state: None,
+            disc_batch: None,
+        };
+        for t in Published::ALL.into_iter().filter_map(&mut make) {
+            match t {
+                Published::State => p.state = Some(publisher(node, cfg, t)?),
+                Published::Joints => p.joints = Some(publisher(node, cfg, t)?),
+                Published::Wrench => p.wrench = Some(publisher(node, cfg, t)?),
+                Published::Batch => p.batch = Some(publisher(node, cfg, t)?),
+                Published::Stats => p.stats = Some(publisher(node, cfg, t)?),
+                Published::Events => p.events = Some(publisher(node, cfg, t)?),
+                Published::Clock => p.clock = Some(publisher(node, cfg, t)?),
+                Published::DiscState => p.disc_state = Some(publisher(node, cfg, t)?),
+                Published::DiscBatch => p.disc_batch = Some(publisher(node, cfg, t)?),
+            }
+        }
+        Ok(p)
     }
 
-    /// The writer of `topic`.
-    pub(super) fn guid(&self, topic: Published) -> rustdds::GUID {
+    /// The writer of `topic`, if the node publishes it.
+    pub(super) fn guid(&self, topic: Published) -> Option<rustdds::GUID> {
         match topic {
-            Published::State => self.state.guid(),
-            Published::Joints => self.joints.guid(),
-            Published::Wrench => self.wrench.guid(),
-            Published::Batch => self.batch.guid(),
-            Published::Stats => self.stats.guid(),
-            Published::Events => self.events.guid(),
-            Published::Clock => self.clock.guid(),
+            Published::State => self.state.as_ref().map(Publisher::guid),
+            Published::Joints => self.joints.as_ref().map(Publisher::guid),
+            Published::Wrench => self.wrench.as_ref().map(Publisher::guid),
+            Published::Batch => self.batch.as_ref().map(Publisher::guid),
+            Published::Stats => self.stats.as_ref().map(Publisher::guid),
+            Published::Events => self.events.as_ref().map(Publisher::guid),
+            Published::Clock => self.clock.as_ref().map(Publisher::guid),
+            Published::DiscState => self.disc_state.as_ref().map(Publisher::guid),
+            Published::DiscBatch => self.disc_batch.as_ref().map(Publisher::guid),
         }
     }
 
@@ -69,6 +93,8 @@ impl Publishers {
                 Message::Stats(m) => patiently(&self.stats, m, patience).await,
                 Message::Event(m) => patiently(&self.events, m, patience).await,
                 Message::Clock(m) => patiently(&self.clock, m, patience).await,
+                Message::DiscState(m) => patiently(&self.disc_state, m, patience).await,
+                Message::DiscBatch(m) => patiently(&self.disc_batch, m, patience).await,
             };
             if result.is_ok() {
                 result = r;
@@ -78,12 +104,20 @@ impl Publishers {
     }
 }
 
-/// Publishes `m`, retrying while the write would block, until `patience` has passed.
-pub(super) async fn patiently<M: serde::Serialize>(
-    p: &Publisher<M>,
+/// Publishes `m`, retrying while the write would block, until `patience` has passed; an error
+/// naming the topic if the node has no publisher of it (a message of the other system: a
+/// defect, reported, not a panic).
+pub(super) async fn patiently<M: serde::Serialize + RosMessage>(
+    p: &Option<Publisher<M>>,
     mut m: M,
     patience: std::time::Duration,
 ) -> Result<(), String> {
+    let Some(p) = p else {
+        return Err(format!(
+            "no publisher of {} on this node (it publishes the topics of disc.blades as it started)",
+            M::FULL_NAME
+        ));
+    };
     let deadline = tokio::time::Instant::now() + patience;
     loop {
         match p.publish(m) {

@@ -53,8 +53,9 @@ use crate::topics::{self, Message, Published};
 pub use crate::topics::{LATCHED_DEPTH, blade_state, blade_state_batch};
 use futures::StreamExt;
 use msg::{
-    BladeState, BladeStateBatch, Clock, DdsTypeName, DiscSpeedCommand, ExcitationCommand, Float64,
-    JointState, RosMessage, SimulationEvent, SimulationStats, WrenchStamped,
+    BladeState, BladeStateBatch, BladedDiscState, BladedDiscStateBatch, Clock, DdsTypeName,
+    DiscSpeedCommand, ExcitationCommand, Float64, JointState, RosMessage, SimulationEvent,
+    SimulationStats, WrenchStamped,
 };
 use msg::{
     GetSimulationState, GetSimulatorFeatures, ResetSimulation, RosService, SetSimulationState,
@@ -156,7 +157,7 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     // The node's writers whose readers' lag is watched (`reader_lag`): every topic's.
     let watched: Vec<(String, rustdds::GUID)> = Published::ALL
         .into_iter()
-        .map(|t| (cfg.resolve(t.spec().name), publishers.guid(t)))
+        .filter_map(|t| Some((cfg.resolve(t.spec().name), publishers.guid(t)?)))
         .collect();
     let mapping = services::service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref());
     let (param_tx, mut param_rx) = tokio::sync::mpsc::channel::<ParameterRequest>(64);
@@ -187,7 +188,8 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
     let mut controller = services::Controller::new(
         cmd_tx.clone(),
         Arc::clone(&shared),
-        crate::bag::node_topics(|n| cfg.resolve(n)),
+        Published::of(&cfg.parameters),
+        crate::bag::node_topics(Published::of(&cfg.parameters), |n| cfg.resolve(n)),
         cfg.fqn(),
         cfg.record_dir.clone(),
         Box::new(move |warn, text| {

@@ -8,7 +8,7 @@
 
 use super::runner::RecordSink;
 use crate::bag::{BagError, BagMetadata, BagWriter, OutputWriter, Topic};
-use crate::topics::Output;
+use crate::topics::{Output, Published};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
@@ -44,6 +44,7 @@ impl BagRecorder {
     /// cleanly, with a finished bag.
     pub fn start(
         dir: &Path,
+        published: &'static [Published],
         topics: Vec<Topic>,
         size_limit: Option<crate::bag::ByteLimit>,
     ) -> Result<(Self, RecordSink), BagError> {
@@ -51,7 +52,7 @@ impl BagRecorder {
         let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE_DEPTH);
         let thread = std::thread::Builder::new()
             .name("blade_rec".into())
-            .spawn(move || record(writer, rx))
+            .spawn(move || record(writer, published, rx))
             .map_err(|e| BagError::Io {
                 path: dir.to_path_buf(),
                 source: e,
@@ -89,9 +90,9 @@ impl BagRecorder {
     }
 }
 
-fn record(writer: BagWriter, rx: Receiver<Output>) -> Finished {
+fn record(writer: BagWriter, published: &'static [Published], rx: Receiver<Output>) -> Finished {
     let dir = writer.dir().to_path_buf();
-    let mut sink = OutputWriter::new(writer);
+    let mut sink = OutputWriter::new(writer, published);
     let mut last_flush = Instant::now();
     let mut result: Result<(), BagError> = Ok(());
     loop {

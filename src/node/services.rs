@@ -78,6 +78,8 @@ pub struct Effects {
 pub struct Controller {
     commands: CommandSender,
     params: Arc<ParameterOwner>,
+    /// The recorded topics (the node's), and what each is.
+    published: &'static [crate::topics::Published],
     topics: Vec<Topic>,
     recorder: Option<BagRecorder>,
     /// Reset and paused, with no step since (SetSimulationState STOPPED).
@@ -107,10 +109,11 @@ fn trigger(r: Result<String, String>) -> TriggerResponse {
 
 impl Controller {
     /// A controller sending to the simulation thread through `commands`; `topics` are the
-    /// recorded topics; `log` takes (is a warning, text).
+    /// recorded topics (`published`'s); `log` takes (is a warning, text).
     pub fn new(
         commands: CommandSender,
         params: Arc<ParameterOwner>,
+        published: &'static [crate::topics::Published],
         topics: Vec<Topic>,
         fqn: String,
         record_dir: PathBuf,
@@ -121,6 +124,7 @@ impl Controller {
             record_dir,
             commands,
             params,
+            published,
             topics,
             recorder: None,
             recorded: (0, 0),
@@ -181,7 +185,7 @@ impl Controller {
         let dir = Self::next_bag_dir(&self.record_dir, &p, &self.fqn);
         let limit = Self::recording_limit(&p, self.recorded)?;
         let (recorder, sink) = crate::bag::confined(&self.record_dir, &dir)
-            .and_then(|()| BagRecorder::start(&dir, self.topics.clone(), limit))
+            .and_then(|()| BagRecorder::start(&dir, self.published, self.topics.clone(), limit))
             .map_err(|e| format!("cannot record to {}: {e}", dir.display()))?;
         self.recorder = Some(recorder);
         let (reply, rx) = oneshot::channel();

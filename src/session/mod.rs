@@ -30,7 +30,7 @@ use thiserror::Error;
 /// implementing this.
 pub trait System {
     /// The state at one instant, as a step returns it.
-    type Sample: 'static;
+    type Sample: Timed + 'static;
     /// A transition located inside a step.
     type Event;
     /// Advances one step and returns the sample at its end.
@@ -47,6 +47,26 @@ pub trait System {
     fn step_events(&self) -> impl Iterator<Item = &Self::Event>;
     /// The sample's columns, in the order of a time-series file.
     const COLUMNS: &'static [Column<Self::Sample>];
+}
+
+/// A system's sample: the simulated time it is at (a batch is stamped with its first).
+pub trait Timed: Clone {
+    /// Simulated time t (s).
+    fn time(&self) -> f64;
+}
+
+impl Timed for Sample {
+    #[inline(always)]
+    fn time(&self) -> f64 {
+        self.time
+    }
+}
+
+impl Timed for DiscSample {
+    #[inline(always)]
+    fn time(&self) -> f64 {
+        self.time
+    }
 }
 
 /// The paper's blade and damper, with the undamped baseline.
@@ -103,6 +123,66 @@ impl System for DiscSimulation {
     }
     fn step_events(&self) -> impl Iterator<Item = &DiscTransition> {
         DiscSimulation::step_events(self)
+    }
+}
+
+/// A system a shell drives while it runs (the node): made from the parameters, commanded in
+/// disc speed, excitation and live parameters, as its events record.
+pub trait Driven: System + Sized {
+    /// At t = 0, at rest, with `p`'s model, drive, integrator and baseline.
+    fn of_parameters(p: &Parameters) -> Self;
+    /// Commands the disc from its current state to `target` (rad/s) over `ramp_time` (s).
+    fn command_disc_speed(&mut self, target: f64, ramp_time: f64);
+    /// Takes the excitation of `p` from the next step on (a commanded excitation, already in
+    /// `p`).
+    fn take_excitation(&mut self, p: &Parameters);
+    /// Applies the physics of parameter set `next` to the system running with `current`, as
+    /// the node does at a parameter set (and a replay of its events must); true if anything
+    /// changed.
+    fn apply_physics(&mut self, current: &Parameters, next: &Parameters) -> bool;
+}
+
+impl Driven for Simulation {
+    fn of_parameters(p: &Parameters) -> Self {
+        Session::new(p).system
+    }
+    fn command_disc_speed(&mut self, target: f64, ramp_time: f64) {
+        Simulation::command_disc_speed(self, target, ramp_time);
+    }
+    fn take_excitation(&mut self, p: &Parameters) {
+        self.set_excitation(p.excitation());
+    }
+    fn apply_physics(&mut self, current: &Parameters, next: &Parameters) -> bool {
+        apply_physics(self, current, next)
+    }
+}
+
+impl Driven for DiscSimulation {
+    fn of_parameters(p: &Parameters) -> Self {
+        Session::disc(p).system
+    }
+    fn command_disc_speed(&mut self, target: f64, ramp_time: f64) {
+        DiscSimulation::command_disc_speed(self, target, ramp_time);
+    }
+    fn take_excitation(&mut self, p: &Parameters) {
+        self.set_excitation(p.excitation());
+        let n = p.nodal_diameter().unwrap_or(0);
+        if n % self.blades() != self.nodal_diameter() {
+            self.set_disc(p.bladed_disc(), n);
+        }
+    }
+    /// The disc's model (sector, coupling, blade stiffnesses, nodal diameter) and excitation;
+    /// `disc.blades` is fixed while it runs (read-only on the node), and a `next` of another
+    /// number of blades changes nothing of the disc.
+    fn apply_physics(&mut self, current: &Parameters, next: &Parameters) -> bool {
+        let model = next.bladed_disc() != current.bladed_disc()
+            || next.nodal_diameter() != current.nodal_diameter();
+        let excitation = next.excitation() != current.excitation();
+        let model = model && self.set_disc(next.bladed_disc(), next.nodal_diameter().unwrap_or(0));
+        if excitation {
+            self.set_excitation(next.excitation());
+        }
+        model || excitation
     }
 }
 

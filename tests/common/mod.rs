@@ -17,7 +17,7 @@ static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 /// `cargo test`, by this lock; under `cargo nextest run`, where each test is a process of its
 /// own, by `.config/nextest.toml`'s test group of one thread a binary. Binaries run side by
 /// side there, so each has domains of its own: node_wire 11-16, node_control 21-28, fleet 31,
-/// rclpy 41-52, examples 60-62, hostile 70-75, rtps 80-86, security 90-93; rustdds's own
+/// rclpy 41-53, examples 60-62, hostile 70-75, rtps 80-86, security 90-93; rustdds's own
 /// tests 140-192 and 200-229, as `run_tests.sh` sets them.)
 pub fn exclusive() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner())
@@ -68,7 +68,8 @@ pub fn ok(out: std::process::Output) -> String {
     text(&out.stdout)
 }
 
-/// Starts `blade_node --ros-args NODE_ARGS` in DDS domain `domain`, runs the shell command
+/// Starts `blade_node --ros-args NODE_ARGS` (or `blade_node NODE_ARGS` when they hold
+/// `--ros-args`: node options first) in DDS domain `domain`, runs the shell command
 /// `peer` beside it with `env`, stops the node with SIGINT, and returns the peer's stdout and the
 /// node's stderr. Asserts that the peer and the node both exited 0. Every DDS test uses its own
 /// domain.
@@ -87,14 +88,20 @@ pub fn node_and_command(
         let dir = tempfile::tempdir().unwrap();
         let (out, log) = (dir.path().join("peer.out"), dir.path().join("node.log"));
         let script = format!(
-            "{node} --ros-args {args} 2>{log} & NODE=$!; \
+            "{node} {args} 2>{log} & NODE=$!; \
              {peer} >{out}; PEER=$?; \
              kill -INT $NODE; wait $NODE; NODE_RC=$?; \
              [ $PEER -eq 0 ] || {{ echo peer failed: $PEER >&2; \
              [ $PEER -eq {PEER_SEGFAULT} ] && [ $NODE_RC -eq 0 ] && exit {PEER_SEGFAULT}; exit 1; }}; \
              exit $NODE_RC",
             node = env!("CARGO_BIN_EXE_blade_node"),
-            args = node_args.join(" "),
+            // Node options (`--record PATH`) go before `--ros-args`: given with it, the
+            // arguments are as they are; else they are ROS arguments.
+            args = if node_args.contains(&"--ros-args") {
+                node_args.join(" ")
+            } else {
+                format!("--ros-args {}", node_args.join(" "))
+            },
             log = log.display(),
             out = out.display(),
         );

@@ -44,8 +44,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
-from blade_dynamics.msg import (BladeState, BladeStateBatch, DiscSpeedCommand, ExcitationCommand,
-                                SimulationEvent)
+from blade_dynamics.msg import (BladedDiscState, BladedDiscStateBatch, BladeState, BladeStateBatch,
+                                DiscSpeedCommand, ExcitationCommand, SimulationEvent)
 from simulation_interfaces.msg import SimulationState
 from simulation_interfaces.srv import (GetSimulationState, GetSimulatorFeatures, ResetSimulation,
                                        SetSimulationState,
@@ -259,6 +259,43 @@ def commands(node, seconds):
         spin_for(node, 0.3)
     spin_for(node, 1.0)
     return {"sent": sent, "rosout": log.lines, "states": states[-5:]}
+
+
+def disc(node, seconds):
+    """A disc node (disc.blades >= 2): its state, batches and joints for `seconds`, then a speed
+    command and two excitation commands (one with a fractional engine order, which the disc
+    refuses), and `seconds` more."""
+    log = Rosout(node)
+    out = {"disc_state": [], "disc_state_batch": [], "joint_states": [], "sent": []}
+    node.create_subscription(BladedDiscState, topic("disc_state"), lambda m: out["disc_state"].append(
+        [secs(m.header.stamp), m.disc_speed, m.disc_acceleration, list(m.blade_displacement),
+         list(m.blade_velocity), list(m.damper_displacement), list(m.damper_velocity),
+         list(m.normal_load), list(m.friction_force_a), list(m.friction_force_b),
+         list(m.contact_state_a), list(m.contact_state_b), list(m.excitation_force),
+         list(m.undamped_blade_displacement), list(m.undamped_blade_velocity)]), qos(1000))
+    node.create_subscription(BladedDiscStateBatch, topic("disc_state_batch"),
+                             lambda m: out["disc_state_batch"].append(
+        [secs(m.header.stamp), m.sample_period, m.blades, list(m.disc_speed),
+         list(m.blade_displacement), list(m.contact_state_a)]), qos(1000))
+    node.create_subscription(JointState, topic("joint_states"), lambda m: out["joint_states"].append(
+        [secs(m.header.stamp), list(m.name), list(m.position), list(m.velocity), list(m.effort)]),
+        qos(1000))
+    wait_for_node(node)
+    spin_for(node, seconds)
+    speed_cmd = node.create_publisher(DiscSpeedCommand, topic("disc_speed_command"), qos(10))
+    exc = node.create_publisher(ExcitationCommand, topic("excitation_cmd"), qos(10))
+    for name, pub, msg in [
+        ("disc_speed_command", speed_cmd, DiscSpeedCommand(target_speed=300.0, ramp_time=0.5)),
+        ("excitation_cmd", exc, ExcitationCommand(amplitude=200.0, engine_order=2.5, phase_form="")),
+        ("excitation_cmd", exc, ExcitationCommand(amplitude=200.0, engine_order=2.0, phase_form="")),
+    ]:
+        publish_matched(node, pub, msg)
+        out["sent"].append([name, out["disc_state"][-1][0] if out["disc_state"] else None])
+        spin_for(node, 0.3)
+    spin_for(node, seconds)
+    out["rosout"] = log.lines
+    out["topics"] = sorted(n for n, _ in node.get_topic_names_and_types())
+    return out
 
 
 def call(node, client, request, seconds=10.0):

@@ -64,13 +64,7 @@ pub fn run_parameters(dir: &Path, given: Option<&Path>) -> Result<Parameters, Cl
 
 /// Runs the command.
 pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
-    let is_bag = args.dir.is_file()
-        || args.dir.join("metadata.yaml").is_file()
-        || (!args.dir.join("timeseries.csv").exists()
-            && std::fs::read_dir(&args.dir).is_ok_and(|d| {
-                d.flatten()
-                    .any(|e| e.path().extension().is_some_and(|x| x == "mcap"))
-            }));
+    let is_bag = is_bag(&args.dir, "timeseries.csv");
     let mut bag_report = None;
     let (params, record) = if is_bag {
         let given = match &args.params {
@@ -169,11 +163,23 @@ pub fn analyze_command(args: &AnalyzeArgs) -> Result<(), CliError> {
     print_summary(&full, &out)
 }
 
+/// Whether `dir` is a bag: one file, a directory with `metadata.yaml`, or without the run's
+/// `own` output (`timeseries.csv`, `blades`) and with `.mcap` files.
+pub(crate) fn is_bag(dir: &std::path::Path, own: &str) -> bool {
+    dir.is_file()
+        || dir.join("metadata.yaml").is_file()
+        || (!dir.join(own).exists()
+            && std::fs::read_dir(dir).is_ok_and(|d| {
+                d.flatten()
+                    .any(|e| e.path().extension().is_some_and(|x| x == "mcap"))
+            }))
+}
+
 /// Runs `f` without the panic hook's output: the bag reader turns a panic of the MCAP crate
 /// on a damaged file into an error naming the file, which is what the user is to see, not a
 /// "panicked at" line before it. A panic that escapes `f` is still reported, with its message,
 /// and ends the process as before. (Nothing else runs while a bag is read.)
-fn without_panic_output<T>(f: impl FnOnce() -> T) -> T {
+pub(crate) fn without_panic_output<T>(f: impl FnOnce() -> T) -> T {
     use std::sync::{Arc, Mutex};
     let seen: Arc<Mutex<Option<String>>> = Arc::default();
     let hook = std::panic::take_hook();

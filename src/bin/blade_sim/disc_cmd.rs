@@ -9,6 +9,7 @@ use crate::progress::StepProgress;
 use crate::run_cmd::{Stop, Written, run_failure, settle_outputs};
 use crate::{CliError, at};
 use blade_dynamics::analysis::disc::DiscTrace;
+use blade_dynamics::bag::Recording;
 use blade_dynamics::output::{DiscCsv, write_text};
 use blade_dynamics::report::disc::{modes_rows, write_modes, write_run_figures};
 use blade_dynamics::session::{Every, Session};
@@ -40,7 +41,8 @@ pub enum DiscCommand {
 /// `blade_sim disc analyze`.
 #[derive(clap::Args, Debug)]
 pub struct DiscAnalyzeArgs {
-    /// A directory written by `blade_sim disc run --out DIR` (blades/, parameters.yaml).
+    /// A directory written by `blade_sim disc run --out DIR` (blades/, parameters.yaml), or a
+    /// disc bag: `disc run --bag`, or the disc node's recording from its start.
     pub dir: PathBuf,
     /// Threshold on C for t0 (-), strictly between 0 and 1.
     #[arg(long, default_value_t = 0.999, allow_hyphen_values = true,
@@ -60,6 +62,11 @@ pub struct DiscArgs {
     /// run: blades/blade_NNN.csv, summary.json and the figures).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// `disc run` only: also write the run as the disc node would record it from t = 0, a
+    /// rosbag2 directory (MCAP storage) holding every topic the node publishes (without
+    /// `stats`); DIR must not exist. `disc analyze DIR` reads it.
+    #[arg(long, value_name = "DIR")]
+    pub bag: Option<PathBuf>,
     /// No progress bar and no summary on stderr.
     #[arg(short, long)]
     pub quiet: bool,
@@ -95,6 +102,12 @@ fn disc_parameters(params: &ParamArgs, fewest: i64) -> Result<Configuration, Cli
 }
 
 fn modes_command(args: &DiscArgs) -> Result<(), CliError> {
+    if let Some(bag) = &args.bag {
+        return Err(CliError::Input(format!(
+            "--bag {}: disc modes runs nothing to record; --bag is for disc run",
+            bag.display()
+        )));
+    }
     let cfg = disc_parameters(&args.params, 2)?;
     let p = &cfg.physics;
     let disc = p.bladed_disc();
@@ -130,6 +143,25 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
         dir: args.out.clone().filter(|dir| !dir.exists()),
         ..Written::default()
     };
+    if let Some(bag) = &args.bag {
+        if n < 2 {
+            return Err(CliError::Input(format!(
+                "--bag {}: disc.blades = {n}: a disc node's bag needs at least 2 blades; \
+                 `blade_sim run --bag` records the single sector",
+                bag.display()
+            )));
+        }
+        // A bag holds what the node would publish: the node's rules apply.
+        cfg.validate_publishing().map_err(|e| {
+            CliError::Input(format!("--bag: bad configuration for a recording:\n{e}"))
+        })?;
+        if bag.exists() {
+            return Err(CliError::Input(format!(
+                "--bag {}: exists already; a bag needs a new directory",
+                bag.display()
+            )));
+        }
+    }
     if let Some(dir) = &args.out {
         check_room(p, dir)?;
     }
@@ -150,6 +182,19 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
         None => None,
     };
     let mut session = Session::disc(p);
+    let bag = match args
+        .bag
+        .as_ref()
+        .map(|dir| Recording::create(dir, &cfg, session.system()))
+        .transpose()
+    {
+        Ok(bag) => bag,
+        Err(e) => {
+            drop(csv);
+            written.remove();
+            return Err(CliError::Failure(format!("--bag: {e}")));
+        }
+    };
     let steps = p.steps();
     let every = p.integration.output_every.max(1) as u64;
     let period = 2.0 * PI / (p.excitation.engine_order * p.drive().disc.target().max(1e-9));
@@ -162,7 +207,7 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
         &stop,
         (
             DiscSummaryAccumulator::new(),
-            (Every::new(every, csv), trace),
+            ((Every::new(every, csv), trace), bag),
         ),
     );
     let mut progress = StepProgress::new(steps, args.quiet);
@@ -176,7 +221,24 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
         return Err(run_failure(e, &stop, sim, steps));
     }
     let sim = session.system();
-    let (acc, trace) = (&sinks.1.0, &sinks.1.1.1);
+    let (acc, trace, bag) = (&sinks.1.0, &sinks.1.1.0.1, &sinks.1.1.1);
+    if let (Some(dir), Some(r)) = (&args.bag, bag.as_ref().and_then(Recording::recorded)) {
+        written.bag = Some(dir.clone());
+        if let Some(why) = &r.ended {
+            errln!(
+                "warning: --bag {}: {why}; the bag holds the run up to there",
+                dir.display()
+            );
+        }
+        if !args.quiet {
+            errln!(
+                "wrote bag {}: {} messages on {} topics",
+                dir.display(),
+                r.metadata.message_count,
+                r.metadata.topics.len()
+            );
+        }
+    }
     let summary = acc.finish(
         sim.steps(),
         sim.nodal_diameter(),
@@ -250,15 +312,43 @@ fn analyze_command(args: &DiscAnalyzeArgs) -> Result<(), CliError> {
     use blade_dynamics::analysis::run::{AnalysisOptions, RunAnalysis};
     use blade_dynamics::output::read_blade_timeseries;
     use rayon::prelude::*;
-    let p = crate::analyze::run_parameters(&args.dir, None)?;
+    let blades = args.dir.join("blades");
+    let bag = if crate::analyze::is_bag(&args.dir, "blades") {
+        let run = crate::analyze::without_panic_output(|| {
+            blade_dynamics::bag::disc::read_disc_run(&args.dir)
+        })
+        .map_err(|e| CliError::Input(e.to_string()))?;
+        let r = &run.report;
+        errln!(
+            "bag: {} samples per blade from {} messages on {}, {} events",
+            r.samples,
+            r.messages,
+            r.topic,
+            r.events
+        );
+        for w in &r.warnings {
+            errln!("warning: {w}");
+        }
+        Some(run)
+    } else {
+        None
+    };
+    let p = match &bag {
+        Some(run) => run.parameters.clone(),
+        None => crate::analyze::run_parameters(&args.dir, None)?,
+    };
     let n = p.disc.blades.max(1) as usize;
     let mut options = AnalysisOptions::for_parameters(&p);
     options.search.flag = args.flag;
-    let blades = args.dir.join("blades");
     // In parallel, then in blade order: the error reported is the first blade's.
     let results: Vec<Result<RunAnalysis, CliError>> = (0..n)
         .into_par_iter()
         .map(|j| {
+            if let Some(run) = &bag {
+                return RunAnalysis::new(&run.blades[j], &options).map_err(|e| {
+                    CliError::Input(format!("{} blade {j}: {e}", args.dir.display()))
+                });
+            }
             let path = DiscCsv::blade_file(&blades, j);
             let record =
                 read_blade_timeseries(&path).map_err(|e| CliError::Input(e.to_string()))?;
@@ -267,10 +357,13 @@ fn analyze_command(args: &DiscAnalyzeArgs) -> Result<(), CliError> {
         })
         .collect();
     let analyses = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| args.dir.join("analysis"));
+    let out = args.out.clone().unwrap_or_else(|| {
+        if args.dir.is_file() {
+            args.dir.with_extension("analysis")
+        } else {
+            args.dir.join("analysis")
+        }
+    });
     std::fs::create_dir_all(&out).map_err(at(&out))?;
     let (header, rows) = blade_dynamics::report::disc::analysis_rows(&analyses);
     let csv = out.join("disc_analysis.csv");

@@ -6,11 +6,11 @@ use super::*;
 
 /// The node's sink: what one step of the session becomes (batches, the recording's batches,
 /// the published states with pacing and stats), handed to the publisher and the recording.
-pub(super) struct Fanout {
+pub(super) struct Fanout<Y: Streamed> {
     pub(super) h: f64,
     pub(super) node: NodeParams,
     /// What each sample becomes, for the publisher and the recording.
-    pub(super) streams: Streams,
+    pub(super) streams: Streams<Y::Sample>,
     /// The recording in progress.
     pub(super) recording: Option<RecordSink>,
     pub(super) pacing: Pacing,
@@ -29,10 +29,10 @@ pub(super) struct Fanout {
 /// The publisher has gone: the thread ends.
 pub(super) const PUBLISHER_GONE: &str = "the publisher has ended";
 
-impl Fanout {
+impl<Y: Streamed> Fanout<Y> {
     pub(super) fn new(
         p: &Configuration,
-        sim: &Simulation,
+        sim: &Y,
         out: Sender<Output>,
         queue: &CommandQueue,
     ) -> Self {
@@ -54,7 +54,7 @@ impl Fanout {
 
     /// Back to t = 0 (a reset, `sim` being the new simulation): new batches, the publication
     /// grid from 0, the pacing anchored at 0.
-    pub(super) fn reset(&mut self, batch_enabled: bool, sim: &Simulation) {
+    pub(super) fn reset(&mut self, batch_enabled: bool, sim: &Y) {
         self.streams.reset(batch_enabled, sim);
         self.transitions = 0;
         self.re_anchor(0.0);
@@ -83,7 +83,7 @@ impl Fanout {
     pub(super) fn send(&mut self, o: Output) -> Result<(), Ended> {
         if let Some(sink) = &self.recording {
             let to_record = match &o {
-                Output::Batch(_) => self.streams.recording_takes_published(),
+                Output::Batch(_) | Output::DiscBatch(_) => self.streams.recording_takes_published(),
                 Output::Log(..) => false,
                 _ => true,
             };
@@ -108,7 +108,7 @@ impl Fanout {
 
     /// A recording starts into `sink` at `sim`'s current step (of every step when
     /// `every_step`); one in progress ends first.
-    pub(super) fn start_recording(&mut self, sink: RecordSink, every_step: bool, sim: &Simulation) {
+    pub(super) fn start_recording(&mut self, sink: RecordSink, every_step: bool, sim: &Y) {
         self.stop_recording();
         self.streams.start_recording(every_step, sim);
         self.recording = Some(sink);
@@ -118,7 +118,7 @@ impl Fanout {
     pub(super) fn flush_recording_batch(&mut self) {
         if let Some(sink) = &self.recording
             && let Some(partial) = self.streams.recording_partial()
-            && sink.send(Output::Batch(partial)).is_err()
+            && sink.send(Y::batch(partial)).is_err()
         {
             self.end_recording();
         }
@@ -139,20 +139,18 @@ impl Fanout {
     /// A publication instant: waits for the wall clock when paced, then the state and, at
     /// `stats_rate` of wall time, the stats.
     #[inline(never)]
-    pub(super) fn publish(&mut self, step: u64, s: Sample) -> Result<(), Ended> {
+    pub(super) fn publish(&mut self, step: u64, s: Y::Sample) -> Result<(), Ended> {
         let factor = self.node.real_time_factor;
+        let time = s.time();
         if self.paced {
             self.pacing.wait_for(
-                s.time,
+                time,
                 Duration::from_secs_f64(
                     self.streams.rates().publish_every as f64 * self.h / factor.max(1e-9),
                 ),
             );
         }
-        self.send(Output::State {
-            sample: s,
-            clock: self.node.publish_clock,
-        })?;
+        self.send(Y::state(s, self.node.publish_clock))?;
         let since = self.last_stats.0.elapsed();
         if since.as_secs_f64() * self.node.stats_rate >= 1.0 {
             let (overruns, dropped) = (
@@ -161,12 +159,12 @@ impl Fanout {
             );
             let stats = SimulationStats {
                 header: Header {
-                    stamp: Time::from_seconds(s.time),
+                    stamp: Time::from_seconds(time),
                     frame_id: "disc".into(),
                 },
-                simulated_time: s.time,
+                simulated_time: time,
                 wall_time: self.start.elapsed().as_secs_f64(),
-                real_time_factor: (s.time - self.last_stats.1) / since.as_secs_f64(),
+                real_time_factor: (time - self.last_stats.1) / since.as_secs_f64(),
                 target_real_time_factor: factor,
                 steps: step,
                 transitions: self.transitions,
@@ -183,35 +181,35 @@ impl Fanout {
                 );
                 self.send(Output::Log(Level::Warn, text))?;
             }
-            self.last_stats = (Instant::now(), s.time, overruns, dropped);
+            self.last_stats = (Instant::now(), time, overruns, dropped);
             self.send(Output::Stats(stats))?;
         }
         Ok(())
     }
 }
 
-impl Sink for Fanout {
+impl<Y: Streamed> Sink<Y> for Fanout<Y> {
     #[inline(always)]
-    fn sample(&mut self, step: u64, s: &Sample) -> Result<(), SinkError> {
+    fn sample(&mut self, step: u64, s: &Y::Sample) -> Result<(), SinkError> {
         let gone = |_: Ended| SinkError::Refused(PUBLISHER_GONE.into());
         let made = self.streams.push(s);
         if let Some(b) = made.published {
-            self.send(Output::Batch(b)).map_err(gone)?;
+            self.send(Y::batch(b)).map_err(gone)?;
         }
         if let Some(b) = made.recorded
             && let Some(sink) = &self.recording
-            && sink.send(Output::Batch(b)).is_err()
+            && sink.send(Y::batch(b)).is_err()
         {
             self.end_recording();
         }
         if made.state {
-            self.publish(step, *s).map_err(gone)?;
+            self.publish(step, s.clone()).map_err(gone)?;
         }
         Ok(())
     }
 
     #[inline(always)]
-    fn transition(&mut self, _event: &TransitionEvent) {
+    fn transition(&mut self, _event: &Y::Event) {
         self.transitions += 1;
     }
 }

@@ -11,13 +11,13 @@ mod pacing;
 mod queue;
 
 use super::msg::{Header, SimulationStats, Time};
-use crate::integrator::{Divergence, Sample, Simulation, TransitionEvent};
+use crate::integrator::{DiscSimulation, Divergence, Simulation};
 use crate::model::Excitation;
 pub use crate::session::{Batch, Event, EventKind, apply_physics};
-use crate::session::{History, MAX_HISTORY, Session, SessionError, Sink, SinkError};
+use crate::session::{Driven, History, MAX_HISTORY, Session, SessionError, Sink, SinkError, Timed};
 use crate::settings::{Configuration, NodeParams};
 pub use crate::topics::Output;
-use crate::topics::{Level, StreamRates, Streams};
+use crate::topics::{Level, StreamRates, Streamed, Streams};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, TrySendError as StdTrySendError};
 use std::sync::{Arc, Mutex};
@@ -31,15 +31,15 @@ pub use pacing::MAX_CATCH_UP;
 use pacing::*;
 pub use queue::*;
 
-/// The simulation thread's state: the session, its history and the commands' effects; what
-/// a step becomes is the [`Fanout`]'s.
-struct Runner {
+/// The simulation thread's state: the session of system `Y` (the paper's blade or the bladed
+/// disc), its history and the commands' effects; what a step becomes is the [`Fanout`]'s.
+struct Runner<Y: Streamed + Driven> {
     /// The thread's parameters: each change arrives whole ([`Command::Parameters`]) from the
     /// node's one owner.
     params: Configuration,
-    session: Session,
+    session: Session<Y>,
     h: f64,
-    fan: Fanout,
+    fan: Fanout<Y>,
     /// Events since the last start or reset: a recording begins with them, so that it can be
     /// replayed from t = 0.
     history: History<Configuration>,
@@ -57,9 +57,9 @@ struct Runner {
 /// Why the thread ends.
 struct Ended;
 
-impl Runner {
+impl<Y: Streamed + Driven> Runner<Y> {
     fn new(params: Configuration, out: Sender<Output>, queue: &CommandQueue) -> Self {
-        let session = Session::new(&params.physics);
+        let session = Session::from_system(Y::of_parameters(&params.physics));
         let fan = Fanout::new(&params, session.system(), out, queue);
         Self {
             h: params.physics.integration.step,
@@ -147,7 +147,7 @@ impl Runner {
     }
 
     /// The simulation being run.
-    fn sim(&self) -> &Simulation {
+    fn sim(&self) -> &Y {
         self.session.system()
     }
 
@@ -206,17 +206,21 @@ impl Runner {
                 self.event(EventKind::DiscSpeed, Some((target, ramp_time)))?;
             }
             Command::Excitation(e) => {
-                self.session.system_mut().set_excitation(e);
                 let p = &mut self.params.physics.excitation;
                 p.amplitude = e.amplitude;
                 p.engine_order = e.engine_order;
                 p.phase = e.phase_form;
+                self.session
+                    .system_mut()
+                    .take_excitation(&self.params.physics);
                 self.event(EventKind::Excitation, None)?;
             }
             Command::Parameters(p) => {
                 let p = *p;
-                let physics_changed =
-                    apply_physics(self.session.system_mut(), &self.params.physics, &p.physics);
+                let physics_changed = self
+                    .session
+                    .system_mut()
+                    .apply_physics(&self.params.physics, &p.physics);
                 let (steps, t) = (self.sim().steps(), self.sim().time());
                 self.fan.set_parameters(&p, steps, t);
                 self.params = p;
@@ -300,10 +304,10 @@ impl Runner {
                 self.interrupt_stepping("a reset");
                 // The samples so far are data: the partial batch goes out before the reset.
                 if let Some(b) = self.fan.streams.take_published() {
-                    self.send(Output::Batch(b))?;
+                    self.send(Y::batch(b))?;
                 }
                 self.fan.flush_recording_batch();
-                self.session = Session::new(&self.params.physics);
+                self.session = Session::from_system(Y::of_parameters(&self.params.physics));
                 self.diverged = None;
                 *self
                     .diverged_shared
@@ -313,10 +317,7 @@ impl Runner {
                     .reset(self.params.settings.batch.enabled, self.session.system());
                 self.event(EventKind::Reset, None)?;
                 let sample = self.sim().sample();
-                self.send(Output::State {
-                    sample,
-                    clock: self.fan.node.publish_clock,
-                })?;
+                self.send(Y::state(sample, self.fan.node.publish_clock))?;
                 Self::reply(
                     reply,
                     Ok("reset to t = 0 with the current parameters".into()),
@@ -337,10 +338,7 @@ impl Runner {
                     }
                 }
                 let replayable = complete.is_some();
-                let _ = sink.send(Output::State {
-                    sample: self.sim().sample(),
-                    clock: true,
-                });
+                let _ = sink.send(Y::state(self.sim().sample(), true));
                 self.fan
                     .start_recording(sink, every_step, self.session.system());
                 Self::reply(
@@ -408,15 +406,26 @@ pub fn run_until(
     out: Sender<Output>,
     steps: Option<u64>,
 ) -> bool {
-    let mut r = Runner::new(params, out, &commands);
+    if params.physics.bladed_disc_on() {
+        run_system::<DiscSimulation>(params, commands, out, steps)
+    } else {
+        run_system::<Simulation>(params, commands, out, steps)
+    }
+}
+
+/// [`run_until`] of system `Y`.
+fn run_system<Y: Streamed + Driven>(
+    params: Configuration,
+    commands: CommandQueue,
+    out: Sender<Output>,
+    steps: Option<u64>,
+) -> bool {
+    let mut r = Runner::<Y>::new(params, out, &commands);
     let result = (|| -> Result<(), Ended> {
         r.event(EventKind::Start, None)?;
         // The initial state goes out first.
         let sample = r.session.system().sample();
-        r.send(Output::State {
-            sample,
-            clock: r.fan.node.publish_clock,
-        })?;
+        r.send(Y::state(sample, r.fan.node.publish_clock))?;
         loop {
             if r.paused && r.stepping.is_none() {
                 // Nothing to do until a command arrives.
@@ -536,7 +545,7 @@ mod tests {
     fn accepted_commands_keep_the_history_bounded_and_lean() {
         let (_tx, queue) = command_queue();
         let (out, mut rx) = tokio::sync::mpsc::channel(64);
-        let mut r = Runner::new(Configuration::default(), out, &queue);
+        let mut r = Runner::<Simulation>::new(Configuration::default(), out, &queue);
         r.event(EventKind::Start, None)
             .unwrap_or_else(|_| panic!("start"));
         let mut warnings = 0;
@@ -586,20 +595,77 @@ mod tests {
         );
     }
 
+    /// The node's thread runs the bladed disc when `disc.blades` >= 2: its states and batches
+    /// go out as the disc's, every batch sample there; an excitation command moves the
+    /// forcing's nodal diameter with the engine order, and a parameter set reaches the disc.
+    #[test]
+    fn the_thread_runs_the_disc_and_commands_reach_it() {
+        let mut p = Configuration::default();
+        p.physics.disc.blades = 4;
+        p.physics.disc.coupling_stiffness = 2e4;
+        p.settings.node.real_time_factor = 0.0;
+        let (_tx, queue) = command_queue();
+        let (out, mut rx) = tokio::sync::mpsc::channel(1 << 16);
+        let sim = std::thread::spawn({
+            let p = p.clone();
+            move || run_until(p, queue, out, Some(2_000))
+        });
+        let (mut states, mut samples) = (0, 0);
+        while let Some(o) = rx.blocking_recv() {
+            match o {
+                Output::DiscState { sample, .. } => {
+                    assert_eq!(sample.sectors.len(), 4);
+                    states += 1;
+                }
+                Output::DiscBatch(b) => samples += b.samples.len(),
+                Output::State { .. } | Output::Batch(_) => panic!("a blade's output"),
+                _ => {}
+            }
+        }
+        assert!(sim.join().unwrap());
+        // The initial state and one every 500 steps (100 Hz); 10 kHz samples from t = 0 in
+        // batches of 100: 401 samples, four batches whole.
+        assert_eq!((states, samples), (1 + 4, 400));
+        let (_tx, queue) = command_queue();
+        let (out, mut rx) = tokio::sync::mpsc::channel(1 << 16);
+        let mut r = Runner::<DiscSimulation>::new(p.clone(), out, &queue);
+        assert_eq!(r.sim().nodal_diameter(), 1);
+        r.apply(Command::Excitation(Excitation {
+            engine_order: 6.0,
+            ..p.physics.excitation()
+        }))
+        .unwrap_or_else(|_| panic!("excitation"));
+        assert_eq!(r.sim().nodal_diameter(), 2, "EO 6 on 4 blades");
+        let mut next = p.clone();
+        next.physics.contact.friction_coefficient = 0.5;
+        next.physics.excitation.engine_order = 6.0;
+        r.apply(Command::Parameters(Box::new(next)))
+            .unwrap_or_else(|_| panic!("parameters"));
+        let mu = |r: &Runner<DiscSimulation>| r.sim().disc().sector.contact.friction_coefficient;
+        assert_eq!(mu(&r), 0.5);
+        let kinds: Vec<EventKind> = std::iter::from_fn(|| rx.try_recv().ok())
+            .filter_map(|o| match o {
+                Output::Event(e) => Some(e.kind),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(kinds, [EventKind::Excitation, EventKind::Parameters]);
+    }
+
     /// A step request is taken in chunks between commands (issue 19.6: 99 requests of 10 000 000
     /// steps held every service for 5 minutes): one at a time, and a pause or reset stops it.
     #[test]
     fn a_step_request_goes_in_chunks_one_at_a_time_and_a_pause_or_reset_stops_it() {
         let (_tx, queue) = command_queue();
         let (out, mut rx) = tokio::sync::mpsc::channel(1 << 16);
-        let mut r = Runner::new(Configuration::default(), out, &queue);
+        let mut r = Runner::<Simulation>::new(Configuration::default(), out, &queue);
         let drain = |rx: &mut tokio::sync::mpsc::Receiver<Output>| while rx.try_recv().is_ok() {};
-        let ask = |r: &mut Runner, c: fn(Reply) -> Command| {
+        let ask = |r: &mut Runner<Simulation>, c: fn(Reply) -> Command| {
             let (reply, answer) = tokio::sync::oneshot::channel();
             r.apply(c(reply)).unwrap_or_else(|_| panic!("command"));
             answer
         };
-        let step = |r: &mut Runner, count: u64| {
+        let step = |r: &mut Runner<Simulation>, count: u64| {
             let (reply, answer) = tokio::sync::oneshot::channel();
             r.apply(Command::Step { count, reply })
                 .unwrap_or_else(|_| panic!("step"));
