@@ -1,6 +1,7 @@
-//! The rclpy examples (`examples/listener.py`, `commander.py`, `live_plot.py`) against the
-//! node, run as their headers run them: node and example in one private network namespace,
-//! the example's own command line, its printed lines and its `--json` summary checked.
+//! The rclpy examples (`examples/listener.py`, `commander.py`, `live_plot.py`,
+//! `disc_watch.py`) against the node, run as their headers run them: node and example in one
+//! private network namespace, the example's own command line, its printed lines and its
+//! `--json` summary checked.
 //!
 //! ```text
 //! launch_scripts/netns.sh bash -c '. launch_scripts/ros_env.sh; cargo test --release --test examples'
@@ -8,7 +9,7 @@
 //!
 //! The examples need rclpy (ROS 2 Kilted on Fast DDS), our messages and matplotlib for the
 //! `python3` on PATH, which `launch_scripts/ros_env.sh` provides (`run_tests.sh` sources it);
-//! without them these tests fail and say so. Each test has its own DDS domain (60-62).
+//! without them these tests fail and say so. Each test has its own DDS domain (60-63).
 
 use serde_json::Value as Json;
 
@@ -205,4 +206,72 @@ fn live_plot_writes_a_png_of_the_samples_it_received() {
         "{samples} samples over {span} s, {expected} on the grid"
     );
     assert!(out.contains(&format!("saved {}", png.display())), "{out}");
+}
+
+/// The disc watcher on a node of 8 mistuned blades: every batch there (none lost between the
+/// first and the last), each of 8 blades and of the size our own CDR encoding gives a batch of
+/// 100 samples, and the worst blade it reports the core's own disc's over the same samples.
+#[test]
+fn disc_watch_sees_every_batch_of_the_disc_and_its_worst_blade() {
+    use blade_dynamics::config::{ParameterSet, Parameters, Value};
+    use blade_dynamics::session::{Batch, Session};
+    if !inside_netns("disc_watch_sees_every_batch_of_the_disc_and_its_worst_blade") {
+        return;
+    }
+    let _dds = exclusive();
+    let physics = [
+        ("disc.blades", "8"),
+        ("disc.coupling_stiffness", "2e4"),
+        ("mistuning.scatter", "0.02"),
+    ];
+    let args: Vec<String> = physics
+        .iter()
+        .flat_map(|(n, v)| ["-p".to_string(), format!("{n}:={v}")])
+        .collect();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (out, log) = node_and_example(&args, "disc_watch.py", &["--duration", "4", "--json"], 63);
+    let s = summary(&out);
+    assert_eq!(s["lost"].as_u64(), Some(0), "{s}\n{out}\n{log}");
+    assert_eq!(s["blades"].as_u64(), Some(8), "{s}");
+    let (first, last) = (f(&s["first_stamp"]), f(&s["last_stamp"]));
+    let batches = s["batches"].as_u64().unwrap();
+    assert!(batches > 100, "{batches} batches\n{out}");
+    // Contiguous: as many batches of 10 ms as the stamps span.
+    assert_eq!(((last - first) / 0.01).round() as u64 + 1, batches, "{s}");
+    let mut p = Parameters::default();
+    for (n, v) in physics {
+        p = p.with_values([(n, &Value::parse_scalar(v))]).unwrap();
+    }
+    // The core's disc on the batch grid (every fifth step) over the batches received.
+    let mut core = Session::disc(&p);
+    let (mut worst, mut grid) = ((0.0f64, 0usize, 0.0f64), Vec::new());
+    let end = ((last + 0.01) / 2e-5).round() as u64;
+    while core.system().steps() < end {
+        let s = core.advance().unwrap();
+        let step = core.system().steps();
+        if step.is_multiple_of(5) && s.time > first - 1e-9 {
+            for (j, x) in s.sectors.iter().enumerate() {
+                if x.y1.abs() > worst.0 {
+                    worst = (x.y1.abs(), j, s.time);
+                }
+            }
+            if grid.len() < 100 {
+                grid.push(s);
+            }
+        }
+    }
+    assert_eq!(f(&s["worst_abs_y1_m"]), worst.0, "{s}");
+    assert_eq!(s["worst_blade"].as_u64(), Some(worst.1 as u64), "{s}");
+    // The size on the wire: our encoding of a batch of 100 samples of 8 blades, as rclpy
+    // serialises what it received.
+    let m = blade_dynamics::topics::bladed_disc_state_batch(&Batch {
+        start_time: first,
+        sample_period: 1e-4,
+        samples: grid,
+    });
+    assert_eq!(
+        s["bytes"].as_u64(),
+        Some(blade_dynamics::msg::cdr(&m).len() as u64),
+        "{s}"
+    );
 }

@@ -909,6 +909,18 @@ fn rclpy_runs_the_bladed_disc_node() {
     // taken (nodal diameter 2 of 4: blades 0 and 2 in phase, 1 and 3 opposite).
     let last = states.last().unwrap();
     assert!((f(&last[1]) - 300.0).abs() < 1e-9, "disc speed {}", last[1]);
+    let rosout_lines: Vec<&str> = out["rosout"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|l| l["msg"].as_str())
+        .collect();
+    assert!(
+        rosout_lines
+            .iter()
+            .any(|m| m.contains("the bladed disc of 4 blades")),
+        "{rosout_lines:?}"
+    );
     let rosout = out["rosout"].as_array().unwrap();
     assert!(
         rosout.iter().any(
@@ -921,6 +933,15 @@ fn rclpy_runs_the_bladed_disc_node() {
     for (j, sign) in [(1, -1.0), (2, 1.0), (3, -1.0)] {
         assert!((q[j] - sign * q[0]).abs() < 1e-9 * 200.0, "Q = {q:?}");
     }
+    // The control services act on the disc as on the blade: nothing while paused, 5000 steps
+    // (0.1 s) on request, running again after.
+    assert_eq!(out["pause"][0], Json::Bool(true), "{}", out["pause"]);
+    assert_eq!(out["received_while_paused"].as_u64(), Some(0));
+    assert_eq!(out["step"][0].as_u64(), Some(1), "{}", out["step"]);
+    let (t0, t1) = (f(&out["stepped_to"][0]), f(&out["stepped_to"][1]));
+    assert!((t1 - t0 - 0.1).abs() < 1e-9, "stepped from {t0} to {t1}");
+    assert_eq!(out["unpause"][0], Json::Bool(true), "{}", out["unpause"]);
+    assert!(f(&states.last().unwrap()[0]) > t1, "running again");
     // The recording from t = 0: the same samples as the stream.
     let run = read_disc_run(&bag).unwrap_or_else(|e| panic!("{e}\n{log}"));
     assert_eq!(run.parameters.disc.blades, 4);

@@ -486,8 +486,17 @@ fn log_start(cfg: &NodeConfig, log: &log::Log) {
     log.send(
         false,
         format!(
-            "started {}: disc {} to {} rad/s, F0 = {} N, real_time_factor {}, publish_rate {} Hz, domain {}",
+            "started {}: {}disc {} to {} rad/s, F0 = {} N, real_time_factor {}, publish_rate {} Hz, domain {}",
             if cfg.namespace == "/" { format!("/{}", cfg.name) } else { format!("{}/{}", cfg.namespace, cfg.name) },
+            if p.physics.bladed_disc_on() {
+                format!(
+                    "the bladed disc of {} blades (disc_state, disc_state_batch), nodal diameter {}; ",
+                    p.physics.disc.blades,
+                    p.physics.nodal_diameter().unwrap_or(0)
+                )
+            } else {
+                String::new()
+            },
             p.physics.disc.profile.name(),
             p.physics.disc.speed,
             p.physics.excitation.amplitude,

@@ -17,7 +17,7 @@ static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 /// `cargo test`, by this lock; under `cargo nextest run`, where each test is a process of its
 /// own, by `.config/nextest.toml`'s test group of one thread a binary. Binaries run side by
 /// side there, so each has domains of its own: node_wire 11-16, node_control 21-28, fleet 31,
-/// rclpy 41-53, examples 60-62, hostile 70-75, rtps 80-86, security 90-93; rustdds's own
+/// rclpy 41-53, examples 60-63, hostile 70-75, rtps 80-86, security 90-93; rustdds's own
 /// tests 140-192 and 200-229, as `run_tests.sh` sets them.)
 pub fn exclusive() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|p| p.into_inner())

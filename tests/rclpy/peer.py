@@ -293,6 +293,22 @@ def disc(node, seconds):
         out["sent"].append([name, out["disc_state"][-1][0] if out["disc_state"] else None])
         spin_for(node, 0.3)
     spin_for(node, seconds)
+    # The control services: paused, nothing is published; 5000 steps on request; running again.
+    c = lambda t, n: node.create_client(t, topic(n))
+    r = call(node, c(Trigger, "pause"), Trigger.Request())
+    out["pause"] = [r.success, r.message]
+    spin_for(node, 0.3)
+    n_paused = len(out["disc_state"])
+    spin_for(node, 0.5)
+    out["received_while_paused"] = len(out["disc_state"]) - n_paused
+    t_before = out["disc_state"][-1][0]
+    r = call(node, c(StepSimulation, "step_simulation"), StepSimulation.Request(steps=5000))
+    out["step"] = [r.result.result, r.result.error_message]
+    spin_for(node, 0.5)
+    out["stepped_to"] = [t_before, out["disc_state"][-1][0]]
+    r = call(node, c(Trigger, "unpause"), Trigger.Request())
+    out["unpause"] = [r.success, r.message]
+    spin_for(node, 0.5)
     out["rosout"] = log.lines
     out["topics"] = sorted(n for n, _ in node.get_topic_names_and_types())
     return out
