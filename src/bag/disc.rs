@@ -3,7 +3,7 @@
 //! its START or RESET event. Every length is checked against the message's `blades` before it
 //! is used, and a gap between batches is refused: the analyses need every sample.
 
-use super::run::{read_guarded, run_parameters};
+use super::run::{format_err, read_guarded, run_parameters};
 use super::{BagError, BagReader, ReadReport};
 use crate::analysis::Record;
 use crate::config::{MAX_BLADES, Parameters};
@@ -38,13 +38,6 @@ pub struct DiscBagReport {
     pub read: ReadReport,
     /// Things the analysis should say.
     pub warnings: Vec<String>,
-}
-
-fn format_err(path: &Path, message: String) -> BagError {
-    BagError::Format {
-        path: path.to_path_buf(),
-        message,
-    }
 }
 
 /// The columns of blade j's file that an analysis [`Record`] keeps and the batch carries:

@@ -54,7 +54,7 @@ pub struct BagRunReport {
     pub warnings: Vec<String>,
 }
 
-fn format_err(path: &Path, message: String) -> BagError {
+pub(super) fn format_err(path: &Path, message: String) -> BagError {
     BagError::Format {
         path: path.to_path_buf(),
         message,

@@ -224,20 +224,7 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
     let (acc, trace, bag) = (&sinks.1.0, &sinks.1.1.0.1, &sinks.1.1.1);
     if let (Some(dir), Some(r)) = (&args.bag, bag.as_ref().and_then(Recording::recorded)) {
         written.bag = Some(dir.clone());
-        if let Some(why) = &r.ended {
-            errln!(
-                "warning: --bag {}: {why}; the bag holds the run up to there",
-                dir.display()
-            );
-        }
-        if !args.quiet {
-            errln!(
-                "wrote bag {}: {} messages on {} topics",
-                dir.display(),
-                r.metadata.message_count,
-                r.metadata.topics.len()
-            );
-        }
+        crate::run_cmd::report_bag(dir, r, args.quiet);
     }
     let summary = acc.finish(
         sim.steps(),

@@ -269,6 +269,25 @@ fn run(cfg: &Configuration, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
     settle_outputs(finished, stop, || written.remove())
 }
 
+/// Says what the finished bag `dir` holds (unless `quiet`), and why it stopped before the run
+/// ended, if it did.
+pub(crate) fn report_bag(dir: &std::path::Path, r: &blade_dynamics::bag::Recorded, quiet: bool) {
+    if let Some(why) = &r.ended {
+        errln!(
+            "warning: --bag {}: {why}; the bag holds the run up to there",
+            dir.display()
+        );
+    }
+    if !quiet {
+        errln!(
+            "wrote bag {}: {} messages on {} topics",
+            dir.display(),
+            r.metadata.message_count,
+            r.metadata.topics.len()
+        );
+    }
+}
+
 /// Reports the finished bag and writes `summary.json` and `parameters.yaml` beside the
 /// committed CSV (or prints the summary), noting in `written` each that is in place.
 fn finish_outputs(
@@ -279,20 +298,7 @@ fn finish_outputs(
     written: &mut Written,
 ) -> Result<(), CliError> {
     if let (Some(dir), Some(r)) = (&args.bag, bag.and_then(Recording::recorded)) {
-        if let Some(why) = &r.ended {
-            errln!(
-                "warning: --bag {}: {why}; the bag holds the run up to there",
-                dir.display()
-            );
-        }
-        if !args.quiet {
-            errln!(
-                "wrote bag {}: {} messages on {} topics",
-                dir.display(),
-                r.metadata.message_count,
-                r.metadata.topics.len()
-            );
-        }
+        report_bag(dir, r, args.quiet);
     }
     match &args.out {
         Some(dir) => {
