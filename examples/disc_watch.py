@@ -59,7 +59,10 @@ class Watch:
         if n == 0 or len(m.blade_displacement) != n * k:
             print(f"t = {t:.4f} s: a batch of {len(m.blade_displacement)} values for {k} samples of {n} blades; skipped")
             return
-        if self.next is not None and abs(t - self.next) > 1e-3 * m.sample_period:
+        if self.next is not None and t < self.next - 1e-3 * m.sample_period:
+            # Time went back: the node was reset (or another run began); watch it from here.
+            print(f"t = {t:.4f} s: the simulation went back from t = {self.next:.4f} s (a reset)")
+        elif self.next is not None and t - self.next > 1e-3 * m.sample_period:
             missing = round((t - self.next) / m.sample_period)
             self.lost += max(missing, 1)
             print(f"t = {t:.4f} s: {missing} samples missing before this batch")

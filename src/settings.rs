@@ -239,7 +239,7 @@ impl ParameterSet for Configuration {
                 "must be <= 1 / integration.step (when batch.enabled)".to_string()
             }
             "batch.period" => format!(
-                "must be >= 1 / batch.sample_rate and <= {MAX_SAMPLES_PER_BATCH:.0} integration steps (when batch.enabled)"
+                "must be >= 1 / batch.sample_rate and <= {MAX_SAMPLES_PER_BATCH:.0} / max(disc.blades, 1) integration steps (when batch.enabled)"
             ),
             "real_time_factor" => {
                 format!("0 (as fast as possible) or >= {MIN_REAL_TIME_FACTOR} (slow motion)")
@@ -292,14 +292,27 @@ impl Configuration {
                 format!("0 (as fast as possible) or at least {MIN_REAL_TIME_FACTOR} (slow motion)"),
             ));
         }
-        if self.settings.batch.period / self.physics.integration.step > MAX_SAMPLES_PER_BATCH {
+        // A batch holds a sample of every sector: the bound is on sector-samples, so that a
+        // disc's batch (and a recording of its every step) stays as large as a blade's can be.
+        let sectors = self.physics.disc.blades.max(1) as f64;
+        if self.settings.batch.period / self.physics.integration.step * sectors
+            > MAX_SAMPLES_PER_BATCH
+        {
             errors.push(invalid(
                 "batch.period",
                 self.settings.batch.period,
-                format!(
-                    "at most {MAX_SAMPLES_PER_BATCH:.0} integration steps of {} s (a batch, and a recording of every step, holds one period)",
-                    shown_number(self.physics.integration.step)
-                ),
+                if sectors > 1.0 {
+                    format!(
+                        "at most {} integration steps of {} s on this disc of {sectors} blades ({MAX_SAMPLES_PER_BATCH:.0} sector-samples: a batch, and a recording of every step, holds one period of every blade)",
+                        shown_number((MAX_SAMPLES_PER_BATCH / sectors).floor()),
+                        shown_number(self.physics.integration.step)
+                    )
+                } else {
+                    format!(
+                        "at most {MAX_SAMPLES_PER_BATCH:.0} integration steps of {} s (a batch, and a recording of every step, holds one period)",
+                        shown_number(self.physics.integration.step)
+                    )
+                },
             ));
         }
         errors.into_result()
@@ -315,6 +328,29 @@ impl Configuration {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A batch holds a sample of every blade: its period is bounded by sector-samples, so a
+    /// disc of 144 blades takes a 1 s batch period no more than a blade takes 20 s of them.
+    #[test]
+    fn a_discs_batch_period_is_bounded_by_its_blades() {
+        let mut c = Configuration::default();
+        c.settings.batch.period = 1.0;
+        assert!(c.validate_publishing().is_ok(), "50 000 samples of a blade");
+        c.physics.disc.blades = 144;
+        let e = c.validate_publishing().unwrap_err().to_string();
+        assert!(
+            e.contains("batch.period")
+                && e.contains("at most 6944 integration steps")
+                && e.contains("144 blades"),
+            "{e}"
+        );
+        c.settings.batch.period = 0.01;
+        c.physics.disc.blades = 1024;
+        assert!(
+            c.validate_publishing().is_ok(),
+            "the defaults on the largest disc"
+        );
+    }
 
     #[test]
     fn every_parameter_is_in_the_order_once() {

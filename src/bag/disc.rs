@@ -53,7 +53,9 @@ fn carried() -> Vec<(&'static str, &'static str)> {
         .collect()
 }
 
-/// One batch, checked: its blades, sample period, and every per-sector array's length.
+/// One batch, checked: its blades, sample period, every per-sector array's length, and every
+/// value: finite numbers (NaN allowed in the undamped disc's, off with `simulation.baseline:
+/// false`), contact states among the column's labels (stick, slip, separated).
 fn checked(path: &Path, topic: &str, b: &BladedDiscStateBatch) -> Result<usize, BagError> {
     let n = b.blades as usize;
     let at = b.header.stamp.seconds();
@@ -70,17 +72,45 @@ fn checked(path: &Path, topic: &str, b: &BladedDiscStateBatch) -> Result<usize, 
         )));
     }
     let k = b.disc_speed.len();
+    if let Some(w) = b.disc_speed.iter().find(|w| !w.is_finite()) {
+        return Err(bad(format!(
+            "has disc_speed {w}: a finite number is needed"
+        )));
+    }
     let per_sector = SECTOR_COLUMNS
         .iter()
-        .filter_map(|c| c.field)
-        .filter(|f| b.numbers_len(f).is_some());
-    for field in per_sector {
+        .filter_map(|c| Some((c, c.field?)))
+        .filter(|(_, f)| b.numbers_len(f).is_some());
+    for (c, field) in per_sector {
         let len = b.numbers_len(field).unwrap_or(0);
         if len != k * n {
             return Err(bad(format!(
                 "has {len} values of {field}: {k} samples of {n} blades are {}",
                 k * n
             )));
+        }
+        let nan_allowed = c.name.starts_with("undamped_");
+        let label = match c.value {
+            ColumnValue::Label { names, .. } => Some(names),
+            ColumnValue::Number(_) => None,
+        };
+        for i in 0..len {
+            let x = b.number_at(field, i).unwrap_or(f64::NAN);
+            let fine = match label {
+                Some(names) => x >= 0.0 && (x as usize) < names.len(),
+                None => x.is_finite() || (nan_allowed && x.is_nan()),
+            };
+            if !fine {
+                return Err(bad(format!(
+                    "has {x} in {field} of blade {} at sample {}: {}",
+                    i % n,
+                    i / n,
+                    match label {
+                        Some(names) => format!("a contact state is 0 to {}", names.len() - 1),
+                        None => "a finite number is needed".to_string(),
+                    }
+                )));
+            }
         }
     }
     Ok(k)
@@ -142,9 +172,39 @@ pub fn read_disc_run(path: &Path) -> Result<DiscBagRun, BagError> {
             ));
         }
     };
+    // The node's events: the event topic in the batches' namespace (as the single blade's
+    // reader finds it, whatever the names were remapped to), each event once (a latched
+    // history may be delivered again).
+    let namespace = |t: &str| t.rsplit_once('/').map_or("", |(ns, _)| ns).to_string();
+    let mut event_topics: Vec<&str> = raw
+        .iter()
+        .filter(|r| !r.3 && namespace(&r.2) == namespace(&topic))
+        .map(|r| r.2.as_str())
+        .collect();
+    event_topics.sort_unstable();
+    event_topics.dedup();
+    let event_topic = match event_topics[..] {
+        [] => None,
+        [one] => Some(one.to_string()),
+        ref many => {
+            return Err(format_err(
+                path,
+                format!(
+                    "{} topics of {event_type} beside {topic} ({}): which is the disc's is not \
+                     known",
+                    many.len(),
+                    many.join(", ")
+                ),
+            ));
+        }
+    };
     // The last run: what follows the last START or RESET event.
     let mut events: Vec<SimulationEvent> = Vec::new();
     let mut batches: Vec<BladedDiscStateBatch> = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    // The batches of the run so far by their stamps (ns): one delivered twice is taken once.
+    let mut stamps = std::collections::BTreeSet::new();
+    let mut twice = 0usize;
     for (_, _, t, batch, data) in &raw {
         if *batch {
             if *t != topic {
@@ -153,23 +213,33 @@ pub fn read_disc_run(path: &Path) -> Result<DiscBagRun, BagError> {
             let b: BladedDiscStateBatch =
                 from_cdr(data).map_err(|m| format_err(path, format!("{topic}: {m}")))?;
             checked(path, &topic, &b)?;
+            if !stamps.insert((b.header.stamp.sec, b.header.stamp.nanosec)) {
+                twice += 1;
+                continue;
+            }
             batches.push(b);
-        } else {
+        } else if Some(t) == event_topic.as_ref() {
             let e: SimulationEvent =
                 from_cdr(data).map_err(|m| format_err(path, format!("{t}: {m}")))?;
+            if !seen.insert(e.sequence) {
+                continue;
+            }
             if matches!(
                 EventKind::from_u8(e.kind),
                 Some(EventKind::Start | EventKind::Reset)
             ) {
                 events.clear();
                 batches.clear();
+                stamps.clear();
             }
             events.push(e);
         }
     }
-    let event_topic = topic
-        .strip_suffix("disc_state_batch")
-        .map(|ns| format!("{ns}events"));
+    if twice > 0 {
+        report.warnings.push(format!(
+            "{topic}: {twice} batches delivered twice (the same stamp) were taken once"
+        ));
+    }
     let (parameters, _) = run_parameters(path, None, &events, event_topic.as_deref())?;
     let Some(first) = batches.first() else {
         return Err(format_err(
@@ -382,11 +452,78 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("blades = 4000: allowed is 1 to 1024"), "{e}");
+        let mut state = batch(0, 5);
+        state.contact_state_b[7] = 7;
+        let e = read_disc_run(&write("state", vec![state]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("7 in contact_state_b of blade 1 at sample 2: a contact state is 0 to 2"),
+            "{e}"
+        );
         let mut nan = batch(0, 5);
         nan.blade_displacement[4] = f64::NAN;
         let e = read_disc_run(&write("nan", vec![nan]))
             .unwrap_err()
             .to_string();
         assert!(e.contains("NaN in blade_displacement of blade 1"), "{e}");
+    }
+
+    /// `ros2 bag record -a` of a disc node and a fleet node in another namespace, the disc's
+    /// latched START delivered twice and one batch twice: the disc's run is read whole, with its
+    /// own parameters (not the other node's START, which comes later).
+    #[test]
+    fn another_nodes_events_and_repeated_messages_leave_the_disc_run_whole() {
+        let c = configuration();
+        let mut sim = Session::disc(&c.physics);
+        let samples: Vec<_> = (0..20).map(|_| sim.advance().unwrap()).collect();
+        let batch = |from: usize, to: usize| {
+            crate::topics::bladed_disc_state_batch(&Batch {
+                start_time: samples[from].time,
+                sample_period: 2e-5,
+                samples: samples[from..to].to_vec(),
+            })
+        };
+        let start = |c: &Configuration| {
+            crate::msg::cdr(&crate::topics::simulation_event(&Event {
+                sequence: 0,
+                kind: EventKind::Start,
+                step: 0,
+                time: 0.0,
+                parameters: Some(Box::new(c.clone())),
+                disc_speed: None,
+            }))
+        };
+        let tmp = tempfile::tempdir().unwrap();
+        let path = tmp.path().join("mixed");
+        let mut topics = node_topics(Published::DISC, root_namespace);
+        topics.extend(node_topics(Published::BLADE, |n| format!("/fleet/b0/{n}")));
+        let at = |t: Published| Published::DISC.iter().position(|p| *p == t).unwrap();
+        let other_events = Published::DISC.len()
+            + Published::BLADE
+                .iter()
+                .position(|p| *p == Published::Events)
+                .unwrap();
+        let mut w = BagWriter::create(&path, topics).unwrap();
+        w.write(at(Published::Events), 1, &start(&c)).unwrap();
+        w.write(at(Published::DiscBatch), 2, &crate::msg::cdr(&batch(0, 5)))
+            .unwrap();
+        w.write(at(Published::Events), 3, &start(&c)).unwrap();
+        w.write(other_events, 4, &start(&Configuration::default()))
+            .unwrap();
+        w.write(at(Published::DiscBatch), 5, &crate::msg::cdr(&batch(0, 5)))
+            .unwrap();
+        w.write(at(Published::DiscBatch), 6, &crate::msg::cdr(&batch(5, 10)))
+            .unwrap();
+        w.finish().unwrap();
+        let run = read_disc_run(&path).unwrap();
+        assert_eq!(run.parameters.disc.blades, 3);
+        assert_eq!((run.report.samples, run.report.events), (10, 1));
+        assert!(
+            run.report.warnings[0].contains("1 batches delivered twice"),
+            "{:?}",
+            run.report.warnings
+        );
+        assert_eq!(run.blades[1].y1[7], samples[7].sectors[1].y1);
     }
 }

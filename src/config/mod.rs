@@ -149,7 +149,7 @@ define_parameters! {
         ramp_time: f64 = 1.0, unit "s", Rule::PositiveAtMost(MAX_RAMP_TIME), live true;
         /// Highest speed accepted, for w0 and for speed commands.
         max_speed: f64 = 3000.0, unit "rad/s", Rule::PositiveAtMost(MAX_DISC_SPEED), live false;
-        /// Blades on the disc N, each damper between blade j and blade j+1 (docs/disc.md); 1 is the paper's single sector (one blade, one damper), which every shell runs; the disc (N >= 2) runs in `blade_sim disc`.
+        /// Blades on the disc N, each damper between blade j and blade j+1 (docs/disc.md); 1 is the paper's single sector (one blade, one damper), which every shell runs; the disc (N >= 2) runs in `blade_sim disc` and on the node (disc_state, disc_state_batch).
         blades: i64 = 1, unit "-", Rule::IntegerWithin(1, MAX_BLADES as i64), live false;
         /// Blade-to-blade coupling stiffness through the disc kc (the disc only).
         coupling_stiffness: f64 = 0.0, unit "N/m", Rule::Within(0.0, MAX_STIFFNESS), live false;

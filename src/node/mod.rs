@@ -14,6 +14,13 @@
 //! | `state_batch` | `blade_dynamics/BladeStateBatch` | one per `batch.period` |
 //! | `stats` | `blade_dynamics/SimulationStats` | `stats_rate` (wall time) |
 //! | `/clock` | `rosgraph_msgs/Clock` | `publish_rate`, when `publish_clock` |
+//!
+//! On the bladed disc (`disc.blades` >= 2, `topics::Published::DISC`), `disc_state`
+//! (`blade_dynamics/BladedDiscState`) and `disc_state_batch` (`BladedDiscStateBatch`) take
+//! the place of `state`, `state_batch` and `contact_wrench`, and `joint_states` has 2N joints.
+//!
+//! | command topic | type | content |
+//! |---|---|---|
 //! | `disc_speed_cmd` (sub) | `std_msgs/Float64` | target speed in rad/s |
 //! | `disc_speed_command` (sub) | `blade_dynamics/DiscSpeedCommand` | target and ramp time |
 //! | `excitation_cmd` (sub) | `blade_dynamics/ExcitationCommand` | amplitude, engine order, phase form |
