@@ -30,6 +30,7 @@ pub mod forced;
 pub mod harmonic_balance;
 pub mod hysteresis;
 pub mod linear;
+pub mod mistuning;
 pub mod phase_portrait;
 pub mod record;
 pub mod reduction;

@@ -644,17 +644,25 @@ impl Parameters {
     /// The deviations σ z blade `blade` of `mistuning.seed` draws, for k1 (as (1 + δ)²), kd and
     /// μ in that order (z standard normal clipped to ±3); all 0 when the scatter is.
     fn deviations_of(&self, blade: i64) -> [f64; 3] {
+        self.sample_draws(blade, 0)
+    }
+
+    /// The draws σ z of blade `blade` in mistuning sample `sample` of `mistuning.seed` (z
+    /// standard normal clipped to ±3), for k1, kd and μ; sample 0 is the disc's and the
+    /// fleet's own mistuning.
+    fn sample_draws(&self, blade: i64, sample: u64) -> [f64; 3] {
         let m = &self.mistuning;
         if m.scatter == 0.0 {
             return [0.0; 3];
         }
-        // One stream per (seed, blade): ChaCha8 is specified, so the scatter is the same on
-        // every platform and version of this program.
+        // One stream per (seed, blade, sample): ChaCha8 is specified, so the scatter is the
+        // same on every platform and version of this program.
         use rand::SeedableRng;
         use rand_distr::Distribution;
         let mut seed = [0u8; 32];
         seed[..8].copy_from_slice(&m.seed.to_le_bytes());
         seed[8..16].copy_from_slice(&blade.to_le_bytes());
+        seed[16..24].copy_from_slice(&sample.to_le_bytes());
         let mut rng = rand_chacha::ChaCha8Rng::from_seed(seed);
         std::array::from_fn(|_| {
             let z: f64 = rand_distr::StandardNormal.sample(&mut rng);
@@ -667,11 +675,22 @@ impl Parameters {
     /// its own (the same stream, σ = `mistuning.scatter`, clipped to 3σ), then shifted to zero
     /// mean; all zero when the scatter is.
     pub fn stiffness_deviations(&self) -> Vec<f64> {
-        let n = self.disc.blades.max(1) as usize;
         if !self.disc.stiffness_deviations.is_empty() {
             return self.disc.stiffness_deviations.clone();
         }
-        let mut d: Vec<f64> = (0..n).map(|j| self.deviations_of(j as i64)[0]).collect();
+        self.sample_deviations(0)
+    }
+
+    /// The blades' deviations δ_j of mistuning sample `sample` (a Monte Carlo study's,
+    /// `analysis::mistuning`): blade j draws σ z from its own stream of (`mistuning.seed`, j,
+    /// `sample`), clipped to 3σ, and the draws are shifted to zero mean, so that each sample is
+    /// reproducible alone. Sample 0 is the disc's own ([`Parameters::stiffness_deviations`]
+    /// without a list); `disc.stiffness_deviations` is not used.
+    pub fn sample_deviations(&self, sample: u64) -> Vec<f64> {
+        let n = self.disc.blades.max(1) as usize;
+        let mut d: Vec<f64> = (0..n)
+            .map(|j| self.sample_draws(j as i64, sample)[0])
+            .collect();
         let mean = d.iter().sum::<f64>() / n as f64;
         d.iter_mut().for_each(|x| *x -= mean);
         d

@@ -189,6 +189,168 @@ pub struct DiscResponse {
     pub dampers: Vec<Complex<f64>>,
 }
 
+/// How the blades of the free chain ([`FreeChain`]) are damped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ChainDamping {
+    /// The sector's viscous c1 on each blade (N s/m).
+    Viscous,
+    /// Hysteretic (structural) damping of loss factor η: blade j's stiffness k1_j (1 + iη), the
+    /// coupling's kc (1 + iη); no viscous term.
+    Hysteretic(f64),
+}
+
+/// The blades of the disc with the dampers' contacts free (μ = 0): the dampers decouple, and the
+/// blades are the cyclic chain `(k1_j − Ω² m1 + iΩ c1) Y_j + kc (2 Y_j − Y_{j−1} − Y_{j+1}) =
+/// F0 e^{iβ_j}`, solved per frequency in O(N) (the periodic tridiagonal system by the Thomas
+/// algorithm and one Sherman–Morrison correction), with its buffers allocated once: what a
+/// mistuning study solves millions of times.
+#[derive(Debug, Clone)]
+pub struct FreeChain {
+    stiffness: Vec<Complex<f64>>,
+    coupling: Complex<f64>,
+    mass: f64,
+    damping: f64,
+    /// 1 + iη.
+    loss: Complex<f64>,
+    force: Vec<Complex<f64>>,
+    work: Vec<Complex<f64>>,
+    x: Vec<Complex<f64>>,
+    z: Vec<Complex<f64>>,
+}
+
+impl FreeChain {
+    /// The blades of `disc`, forced in nodal diameter `nodal_diameter` with amplitude
+    /// `amplitude` (N), damped as `damping` says.
+    pub fn new(
+        disc: &BladedDisc,
+        nodal_diameter: usize,
+        amplitude: f64,
+        damping: ChainDamping,
+    ) -> Self {
+        let n = disc.blades();
+        let (eta, c) = match damping {
+            ChainDamping::Viscous => (0.0, disc.sector.blade.damping),
+            ChainDamping::Hysteretic(eta) => (eta, 0.0),
+        };
+        let complex = Complex::new(1.0, eta);
+        Self {
+            stiffness: disc.blade_stiffness.iter().map(|k| complex * k).collect(),
+            coupling: complex * disc.coupling_stiffness,
+            mass: disc.sector.blade.mass,
+            damping: c,
+            loss: complex,
+            force: (0..n)
+                .map(|j| Complex::from_polar(amplitude, forcing_phase(n, nodal_diameter, j)))
+                .collect(),
+            work: vec![Complex::new(0.0, 0.0); n],
+            x: vec![Complex::new(0.0, 0.0); n],
+            z: vec![Complex::new(0.0, 0.0); n],
+        }
+    }
+
+    /// Number of blades N.
+    pub fn blades(&self) -> usize {
+        self.force.len()
+    }
+
+    /// The blades' stiffnesses replaced by `k1 (1 + δ_j)²` (with the chain's damping), one δ
+    /// per blade: the next mistuning sample, without allocating.
+    pub fn set_deviations(&mut self, k1: f64, deviations: &[f64]) {
+        for (k, d) in self.stiffness.iter_mut().zip(deviations) {
+            *k = self.loss * (k1 * (1.0 + d).powi(2));
+        }
+    }
+
+    /// The blades' complex amplitudes Y_j (m) at `frequency` Ω (rad/s), into `out` (N of
+    /// them); false, with `out` unchanged, where the system is singular (an undamped
+    /// resonance).
+    pub fn solve(&mut self, frequency: f64, out: &mut [Complex<f64>]) -> bool {
+        let n = self.blades();
+        let dynamic = Complex::new(-frequency * frequency * self.mass, frequency * self.damping);
+        let diagonal = |j: usize| self.stiffness[j] + 2.0 * self.coupling + dynamic;
+        let off = -self.coupling;
+        match n {
+            0 => return true,
+            1 => {
+                // One blade is its own neighbour: the coupling cancels.
+                let d = self.stiffness[0] + dynamic;
+                if d == Complex::new(0.0, 0.0) {
+                    return false;
+                }
+                out[0] = self.force[0] / d;
+                return true;
+            }
+            2 => {
+                // Each blade is both neighbours of the other: off-diagonal 2 (−kc).
+                let (a, b, c) = (diagonal(0), diagonal(1), 2.0 * off);
+                let det = a * b - c * c;
+                if det == Complex::new(0.0, 0.0) {
+                    return false;
+                }
+                out[0] = (b * self.force[0] - c * self.force[1]) / det;
+                out[1] = (a * self.force[1] - c * self.force[0]) / det;
+                return true;
+            }
+            _ => {}
+        }
+        if off == Complex::new(0.0, 0.0) {
+            // Decoupled: each blade alone (checked whole first, so that `out` stays as it was).
+            if (0..n).any(|j| diagonal(j) == Complex::new(0.0, 0.0)) {
+                return false;
+            }
+            for (j, o) in out.iter_mut().enumerate().take(n) {
+                *o = self.force[j] / diagonal(j);
+            }
+            return true;
+        }
+        // Periodic tridiagonal: A = T + u v^T, T tridiagonal with its corners folded into the
+        // diagonal, u = (γ, 0, …, 0, off), v = (1, 0, …, 0, off / γ).
+        let gamma = -diagonal(0);
+        let last = n - 1;
+        let b = |j: usize| match j {
+            0 => diagonal(0) - gamma,
+            j if j == last => diagonal(last) - off * off / gamma,
+            j => diagonal(j),
+        };
+        // Thomas, both right-hand sides at once: the force into x, u into z.
+        let mut denom = b(0);
+        if denom == Complex::new(0.0, 0.0) {
+            return false;
+        }
+        self.x[0] = self.force[0] / denom;
+        self.z[0] = gamma / denom;
+        for j in 1..n {
+            self.work[j] = off / denom;
+            denom = b(j) - off * self.work[j];
+            if denom == Complex::new(0.0, 0.0) {
+                return false;
+            }
+            let u = if j == last {
+                off
+            } else {
+                Complex::new(0.0, 0.0)
+            };
+            self.x[j] = (self.force[j] - off * self.x[j - 1]) / denom;
+            self.z[j] = (u - off * self.z[j - 1]) / denom;
+        }
+        for j in (0..last).rev() {
+            let w = self.work[j + 1];
+            self.x[j] = self.x[j] - w * self.x[j + 1];
+            self.z[j] = self.z[j] - w * self.z[j + 1];
+        }
+        let v_last = off / gamma;
+        let den = Complex::new(1.0, 0.0) + self.z[0] + v_last * self.z[last];
+        if den == Complex::new(0.0, 0.0) {
+            return false;
+        }
+        let factor = (self.x[0] + v_last * self.x[last]) / den;
+        for ((o, x), z) in out.iter_mut().zip(&self.x).zip(&self.z) {
+            *o = x - factor * z;
+        }
+        true
+    }
+}
+
 /// The phase β_j = 2π n j / N (rad, in [0, 2π)) of the excitation of blade j when the forcing
 /// has nodal diameter n on a disc of N blades (n = 0: every blade in phase).
 pub fn forcing_phase(blades: usize, nodal_diameter: usize, blade: usize) -> f64 {

@@ -1,0 +1,502 @@
+//! Mistuning statistics of the bladed disc: the amplification factor of the worst blade, its
+//! Monte Carlo over random mistuning, and the pieces that make such a study shardable.
+//!
+//! **Amplification factor** (papers differ; this is ours): for one mistuning sample, forced in
+//! nodal diameter n with amplitude F0 and damped as the tuned disc is,
+//!
+//! ```text
+//! AF = max over blades j and over the band Ω ∈ [Ω_from, Ω_to] of |Y1_j(Ω)|
+//!      / max over the band of the tuned disc's |Y1(Ω)| (every tuned blade the same),
+//! ```
+//!
+//! the blades' fundamentals. The maxima are taken on the band's grid and then refined by a
+//! golden-section search between the grid's neighbours of the largest, so that a resonance
+//! between two grid points is not missed by the grid's spacing.
+//!
+//! Here the dampers' contacts are free (μ = 0, the linear chain of [`FreeChain`]); the
+//! dampers' own effect needs the disc's harmonic balance.
+//!
+//! **Samples.** Sample i of seed s draws blade j's deviation from its own stream
+//! ([`Parameters::sample_deviations`]), corrected to zero mean: each sample is reproducible
+//! alone, so a study splits into shards that are independent by construction, and merging them
+//! is concatenating their samples in index order.
+
+use crate::config::Parameters;
+use crate::model::bladed_disc::{BladedDisc, ChainDamping, Contacts, FreeChain};
+use nalgebra::Complex;
+use serde::{Deserialize, Serialize};
+
+/// The band of excitation frequency over which the maxima are taken: `points` frequencies from
+/// `from` to `to` (rad/s), evenly spaced.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Band {
+    /// Lowest frequency (rad/s).
+    pub from: f64,
+    /// Highest frequency (rad/s).
+    pub to: f64,
+    /// Grid points (at least 3).
+    pub points: usize,
+}
+
+impl Band {
+    /// Frequency of grid point `i` (rad/s).
+    pub fn at(&self, i: usize) -> f64 {
+        self.from + (self.to - self.from) * i as f64 / (self.points - 1) as f64
+    }
+
+    /// The band around the free chain's family of `disc` (nodal diameters 0 to N/2), widened
+    /// by `spread` (relative) on each side for the blades' scatter: every resonance of a
+    /// mistuned disc whose blades deviate by less than `spread` lies in it.
+    pub fn around(disc: &BladedDisc, spread: f64, points: usize) -> Self {
+        let (low, high) = disc
+            .nodal_diameters()
+            .map(|n| disc.sector_modes(n, Contacts::Free))
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), [w, _]| {
+                (lo.min(w), hi.max(w))
+            });
+        Band {
+            from: low * (1.0 - spread),
+            to: high * (1.0 + spread),
+            points,
+        }
+    }
+}
+
+/// The largest blade amplitude of one sample over a band, and where it is.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Peak {
+    /// |Y1| of the worst blade there (m).
+    pub amplitude: f64,
+    /// The worst blade.
+    pub blade: usize,
+    /// The frequency (rad/s).
+    pub frequency: f64,
+}
+
+/// Blades refined, at most: those of the largest grid maxima.
+const REFINED: usize = 8;
+/// A blade is refined if its grid maximum is at least this fraction of the grid's largest: a
+/// resonance that the grid's spacing straddles shows lower on the grid than it is.
+const REFINED_FRACTION: f64 = 0.25;
+/// Golden-section steps of a refinement: the bracket of two grid spacings shrinks 0.618^60,
+/// 3e-13 of it.
+const GOLDEN_STEPS: usize = 60;
+
+/// The worst blade's peak of `chain` over `band`. On the grid, each blade's largest amplitude
+/// and where; then, for the blades whose grid maximum is at least a quarter of the largest
+/// (the eight largest), that blade's amplitude refined by golden section between the grid
+/// neighbours of its maximum; the largest of them. Per blade, not of the largest blade
+/// amplitude: blades whose resonances lie closer than a grid spacing (nearly equal blades)
+/// make the largest amplitude multimodal between grid points, while each blade's own is not.
+/// The grid should resolve the resonances' widths.
+pub fn peak(chain: &mut FreeChain, band: &Band) -> Peak {
+    let n = chain.blades();
+    let mut y = vec![Complex::new(0.0, 0.0); n];
+    // Each blade's grid maximum: (amplitude, grid index).
+    let mut per_blade = vec![(f64::NEG_INFINITY, 0usize); n];
+    for i in 0..band.points {
+        if !chain.solve(band.at(i), &mut y) {
+            continue;
+        }
+        for (m, v) in per_blade.iter_mut().zip(&y) {
+            let a = v.norm();
+            if a > m.0 {
+                *m = (a, i);
+            }
+        }
+    }
+    let top = per_blade
+        .iter()
+        .map(|m| m.0)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if !top.is_finite() {
+        // No finite value on the grid (a singular chain everywhere): NaN, said by the caller.
+        return Peak {
+            amplitude: f64::NAN,
+            blade: 0,
+            frequency: f64::NAN,
+        };
+    }
+    let mut blades: Vec<usize> = (0..n)
+        .filter(|&j| per_blade[j].0 >= REFINED_FRACTION * top)
+        .collect();
+    blades.sort_by(|&a, &b| per_blade[b].0.total_cmp(&per_blade[a].0));
+    blades.truncate(REFINED);
+    let mut best = Peak {
+        amplitude: f64::NEG_INFINITY,
+        blade: 0,
+        frequency: band.from,
+    };
+    for j in blades {
+        let p = refine(chain, band, j, per_blade[j], &mut y);
+        if p.amplitude > best.amplitude {
+            best = p;
+        }
+    }
+    best
+}
+
+/// Blade `j`'s amplitude, its grid maximum `at` (amplitude, grid index), refined by golden
+/// section between the grid neighbours.
+fn refine(
+    chain: &mut FreeChain,
+    band: &Band,
+    j: usize,
+    at: (f64, usize),
+    y: &mut [Complex<f64>],
+) -> Peak {
+    let i = at.1;
+    let (mut a, mut b) = (
+        band.at(i.saturating_sub(1)),
+        band.at((i + 1).min(band.points - 1)),
+    );
+    let mut f = |w: f64| {
+        if chain.solve(w, y) {
+            y[j].norm()
+        } else {
+            f64::NAN
+        }
+    };
+    let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..GOLDEN_STEPS {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - ratio * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + ratio * (b - a);
+            fd = f(d);
+        }
+    }
+    let (refined, w) = if fc > fd { (fc, c) } else { (fd, d) };
+    let (amplitude, frequency) = if refined > at.0 {
+        (refined, w)
+    } else {
+        (at.0, band.at(i))
+    };
+    Peak {
+        amplitude,
+        blade: j,
+        frequency,
+    }
+}
+
+/// One mistuning sample's result.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Its index (its deviations are [`Parameters::sample_deviations`] of it).
+    pub index: u64,
+    /// Its amplification factor.
+    pub af: f64,
+    /// Its worst blade's peak.
+    pub peak: Peak,
+}
+
+/// A linear mistuning study of the disc of `p` (blades, coupling, forcing's nodal diameter,
+/// amplitude, σ and seed), damped as `damping` says, over `band`.
+#[derive(Debug, Clone)]
+pub struct Study {
+    disc: BladedDisc,
+    nodal_diameter: usize,
+    amplitude: f64,
+    damping: ChainDamping,
+    band: Band,
+    params: Parameters,
+    /// The tuned disc's peak over the band.
+    pub tuned: Peak,
+}
+
+impl Study {
+    /// The study of `p` (its mistuning drawn per sample; `disc.stiffness_deviations` is not
+    /// used).
+    pub fn new(p: &Parameters, damping: ChainDamping, band: Band) -> Self {
+        let mut tuned_params = p.clone();
+        tuned_params.disc.stiffness_deviations = vec![0.0; p.disc.blades.max(1) as usize];
+        let disc = tuned_params.bladed_disc();
+        let nodal_diameter = p.nodal_diameter().unwrap_or(0);
+        let amplitude = p.excitation.amplitude;
+        let mut chain = FreeChain::new(&disc, nodal_diameter, amplitude, damping);
+        let tuned = peak(&mut chain, &band);
+        Self {
+            disc,
+            nodal_diameter,
+            amplitude,
+            damping,
+            band,
+            params: p.clone(),
+            tuned,
+        }
+    }
+
+    /// The band.
+    pub fn band(&self) -> &Band {
+        &self.band
+    }
+
+    fn chain(&self) -> FreeChain {
+        FreeChain::new(
+            &self.disc,
+            self.nodal_diameter,
+            self.amplitude,
+            self.damping,
+        )
+    }
+
+    /// Sample `index` on `chain` (this study's).
+    fn sample(&self, chain: &mut FreeChain, index: u64) -> Sample {
+        let k1 = self.disc.sector.blade.stiffness;
+        chain.set_deviations(k1, &self.params.sample_deviations(index));
+        let peak = peak(chain, &self.band);
+        Sample {
+            index,
+            af: peak.amplitude / self.tuned.amplitude,
+            peak,
+        }
+    }
+
+    /// Samples `indices`, in their order, on this thread.
+    pub fn run(&self, indices: impl Iterator<Item = u64>) -> Vec<Sample> {
+        let mut chain = self.chain();
+        indices.map(|i| self.sample(&mut chain, i)).collect()
+    }
+
+    /// Samples `indices`, in their order, on every core (rayon): the same samples as
+    /// [`run`](Self::run), bit for bit (each is computed alone).
+    pub fn run_parallel(&self, indices: impl Iterator<Item = u64>) -> Vec<Sample> {
+        use rayon::prelude::*;
+        let indices: Vec<u64> = indices.collect();
+        indices
+            .par_iter()
+            .map_init(|| self.chain(), |chain, &i| self.sample(chain, i))
+            .collect()
+    }
+}
+
+/// Whitehead's bound on the amplification factor of a disc of N blades with one mode per blade
+/// (light damping): (1 + √N) / 2.
+pub fn whitehead_bound(blades: usize) -> f64 {
+    (1.0 + (blades as f64).sqrt()) / 2.0
+}
+
+/// The q-quantile of `values` (0 ≤ q ≤ 1), interpolated linearly between order statistics
+/// (Hyndman and Fan's type 7, R's and NumPy's default); NaN if there are none.
+pub fn quantile(values: &[f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let h = (v.len() - 1) as f64 * q.clamp(0.0, 1.0);
+    let (lo, frac) = (h.floor() as usize, h - h.floor());
+    if lo + 1 < v.len() {
+        v[lo] + frac * (v[lo + 1] - v[lo])
+    } else {
+        v[lo]
+    }
+}
+
+/// The standard deviation of the q-quantile of `values` by the bootstrap: `resamples`
+/// resamples with replacement, drawn from ChaCha8 of `seed` (reproducible).
+pub fn bootstrap_sd(values: &[f64], q: f64, resamples: usize, seed: u64) -> f64 {
+    use rand::{RngExt, SeedableRng};
+    if values.len() < 2 || resamples < 2 {
+        return f64::NAN;
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut resample = vec![0.0; values.len()];
+    let estimates: Vec<f64> = (0..resamples)
+        .map(|_| {
+            for r in resample.iter_mut() {
+                *r = values[rng.random_range(0..values.len())];
+            }
+            quantile(&resample, q)
+        })
+        .collect();
+    let mean = estimates.iter().sum::<f64>() / resamples as f64;
+    (estimates.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (resamples - 1) as f64).sqrt()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::bladed_disc::Contacts;
+
+    fn disc_params(blades: i64, kc_over_k1: f64, scatter: f64) -> Parameters {
+        let mut p = Parameters::default();
+        p.disc.blades = blades;
+        p.disc.coupling_stiffness = kc_over_k1 * p.blade.stiffness;
+        p.mistuning.scatter = scatter;
+        p.mistuning.seed = 3;
+        p
+    }
+
+    /// The O(N) chain solve is the full complex solve's blades (contacts free), mistuned, at
+    /// N = 1, 2, 3 and 7, in and out of resonance.
+    #[test]
+    fn the_free_chain_is_the_complex_solve() {
+        for blades in [1, 2, 3, 7] {
+            let p = disc_params(blades, 0.05, 0.04);
+            let disc = p.bladed_disc();
+            let mut chain =
+                FreeChain::new(&disc, 1 % blades as usize, 400.0, ChainDamping::Viscous);
+            let mut y = vec![Complex::new(0.0, 0.0); blades as usize];
+            for w in [500.0, 880.0, 894.0, 905.0, 1300.0] {
+                assert!(chain.solve(w, &mut y));
+                let full = disc
+                    .linear_response(Contacts::Free, w, 1 % blades as usize, 400.0)
+                    .unwrap();
+                let scale = full.blades.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                for (a, b) in y.iter().zip(&full.blades) {
+                    assert!(
+                        (a - b).norm() < 1e-12 * scale,
+                        "N = {blades}, w = {w}: {a} against {b}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// AF = 1 without mistuning; with the blades decoupled (kc = 0) and hysteretic damping,
+    /// AF = max_j k1 / k1_j (the softest blade's resonance, F0 / (k1_j η), over the tuned
+    /// F0 / (k1 η)), to 1e-9.
+    #[test]
+    fn af_is_one_tuned_and_the_softest_blade_decoupled() {
+        let band = |p: &Parameters| {
+            let mut t = p.clone();
+            t.disc.stiffness_deviations = vec![0.0; p.disc.blades as usize];
+            Band::around(&t.bladed_disc(), 0.2, 400)
+        };
+        let tuned = disc_params(10, 0.05, 0.0);
+        let s = Study::new(&tuned, ChainDamping::Hysteretic(0.002), band(&tuned));
+        assert!(s.run(0..3).iter().all(|x| x.af == 1.0));
+        let p = disc_params(10, 0.0, 0.03);
+        let study = Study::new(&p, ChainDamping::Hysteretic(0.002), band(&p));
+        for x in study.run(0..20) {
+            let d = p.sample_deviations(x.index);
+            let expected = d.iter().map(|d| (1.0 + d).powi(-2)).fold(0.0, f64::max);
+            assert!(
+                (x.af - expected).abs() < 1e-9 * expected,
+                "sample {}: AF {} against {expected}",
+                x.index,
+                x.af
+            );
+            let softest = d
+                .iter()
+                .enumerate()
+                .min_by(|a, b| a.1.total_cmp(b.1))
+                .unwrap()
+                .0;
+            assert_eq!(x.peak.blade, softest);
+        }
+    }
+
+    /// Whitehead's bound holds for every sample, N = 10 and 24, from weak to moderate coupling,
+    /// while mistuning does amplify (some sample above 1.2 where the coupling is weak against
+    /// the scatter); strong coupling brings AF to 1, as 1 / kc.
+    #[test]
+    fn whiteheads_bound_holds_and_strong_coupling_removes_the_amplification() {
+        assert!((whitehead_bound(10) - 2.0811).abs() < 1e-4);
+        assert!((whitehead_bound(24) - 2.9495).abs() < 1e-4);
+        for blades in [10, 24] {
+            let mut largest: f64 = 0.0;
+            for kc in [1e-3, 1e-2, 3e-2, 0.1] {
+                let p = disc_params(blades, kc, 0.02);
+                let band = {
+                    let mut t = p.clone();
+                    t.disc.stiffness_deviations = vec![0.0; blades as usize];
+                    Band::around(&t.bladed_disc(), 0.1, 2000)
+                };
+                let study = Study::new(&p, ChainDamping::Hysteretic(0.001), band);
+                for x in study.run_parallel(0..40) {
+                    assert!(
+                        x.af <= whitehead_bound(blades as usize),
+                        "N = {blades}, kc = {kc}: AF {}",
+                        x.af
+                    );
+                    largest = largest.max(x.af);
+                }
+            }
+            assert!(
+                largest > 1.2,
+                "N = {blades}: mistuning amplifies ({largest})"
+            );
+            // Strong coupling: the mistuned modes are the tuned ones perturbed by δ k1 / kc,
+            // and AF goes to 1 as 1 / kc. Diameter 0, not degenerate (mistuning does not split
+            // it into two standing modes).
+            let mut gaps = Vec::new();
+            for kc in [3.0, 30.0, 300.0] {
+                let mut p = disc_params(blades, kc, 0.02);
+                p.excitation.nodal_diameter = 0;
+                let w0 = (p.blade.stiffness / p.blade.mass).sqrt();
+                let band = Band {
+                    from: 0.9 * w0,
+                    to: 1.1 * w0,
+                    points: 2000,
+                };
+                let study = Study::new(&p, ChainDamping::Hysteretic(0.001), band);
+                let gap = study
+                    .run(0..10)
+                    .iter()
+                    .map(|x| (x.af - 1.0).abs())
+                    .fold(0.0, f64::max);
+                gaps.push(gap);
+            }
+            // A decade of kc takes |AF - 1| down by about ten (at least five asserted).
+            assert!(
+                gaps[1] < gaps[0] / 5.0 && gaps[2] < gaps[1] / 5.0 && gaps[2] < 0.005,
+                "N = {blades}: |AF - 1| {gaps:?}"
+            );
+            eprintln!("N = {blades}: |AF - 1| at kc = 3, 30, 300 k1: {gaps:?}");
+        }
+    }
+
+    /// A sample is the same alone, in a run and in a parallel run: shards are independent.
+    #[test]
+    fn a_sample_is_the_same_however_it_is_run() {
+        let p = disc_params(12, 0.02, 0.03);
+        let band = Band {
+            from: 850.0,
+            to: 950.0,
+            points: 300,
+        };
+        let study = Study::new(&p, ChainDamping::Viscous, band);
+        let all = study.run_parallel(0..16);
+        assert_eq!(all, study.run(0..16));
+        assert_eq!(study.run([9].into_iter())[0], all[9]);
+        assert_eq!(
+            p.sample_deviations(0),
+            p.stiffness_deviations(),
+            "sample 0 is the disc's own"
+        );
+        assert_ne!(p.sample_deviations(1), p.sample_deviations(0));
+        let d = p.sample_deviations(5);
+        assert!(d.iter().sum::<f64>().abs() < 1e-15, "zero mean");
+    }
+
+    /// The quantile interpolates between order statistics (type 7); the bootstrap's standard
+    /// deviation shrinks as the samples grow.
+    #[test]
+    fn quantile_and_bootstrap() {
+        let v: Vec<f64> = (1..=5).map(f64::from).collect();
+        assert_eq!(quantile(&v, 0.5), 3.0);
+        assert_eq!(quantile(&v, 0.95), 4.8);
+        assert_eq!(quantile(&v, 1.0), 5.0);
+        assert!(quantile(&[], 0.5).is_nan());
+        let many: Vec<f64> = (0..4000)
+            .map(|i| ((i * 7919) % 1000) as f64 / 1000.0)
+            .collect();
+        let (small, large) = (
+            bootstrap_sd(&many[..200], 0.95, 200, 1),
+            bootstrap_sd(&many, 0.95, 200, 1),
+        );
+        assert!(large < small, "{large} against {small}");
+        assert_eq!(bootstrap_sd(&many, 0.95, 200, 1), large, "reproducible");
+    }
+}
