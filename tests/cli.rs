@@ -1787,3 +1787,196 @@ fn disc_run_writes_every_blade_and_the_worst() {
         assert!(!Path::new(nowhere).exists());
     }
 }
+
+/// `disc mistuning` to convergence: its files, a 95 % quantile under Whitehead's bound and
+/// converged by its own criterion; four shards merged (in any order) are one run of all their
+/// samples, file for file, byte for byte; the worst sample's parameters run in the time domain;
+/// bad input is refused before anything is written.
+#[test]
+fn disc_mistuning_converges_and_its_shards_merge_exactly() {
+    let tmp = tempfile::tempdir().unwrap();
+    let disc = [
+        "-p",
+        "disc.blades:=24",
+        "-p",
+        "disc.coupling_stiffness:=2e4",
+        "-p",
+        "mistuning.scatter:=0.02",
+    ];
+    let study = tmp.path().join("study");
+    let out = blade_sim(
+        &[
+            &["disc", "mistuning", "--out", study.to_str().unwrap()][..],
+            &disc,
+        ]
+        .concat(),
+        tmp.path(),
+    );
+    assert_success(&out);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(study.join("summary.json")).unwrap())
+            .unwrap();
+    let q95 = summary["af"]["q95"].as_f64().unwrap();
+    let sd = summary["af"]["q95_bootstrap_sd"].as_f64().unwrap();
+    assert_eq!(
+        summary["converged"],
+        serde_json::Value::Bool(true),
+        "{summary}"
+    );
+    assert!(3.0 * sd < 0.05 * q95, "{summary}");
+    assert!(
+        q95 > 1.0 && summary["af"]["max"].as_f64().unwrap() < 2.9495,
+        "{summary}"
+    );
+    assert_eq!(
+        summary["whitehead_bound"].as_f64(),
+        Some((1.0 + 24f64.sqrt()) / 2.0)
+    );
+    let rows = std::fs::read_to_string(study.join("samples.csv")).unwrap();
+    assert_eq!(
+        rows.lines().count() as u64,
+        summary["samples"].as_u64().unwrap() + 1
+    );
+    let worst = study.join("worst.yaml");
+    let rerun = blade_sim(
+        &[
+            "disc",
+            "run",
+            "-q",
+            "--params",
+            worst.to_str().unwrap(),
+            "--duration",
+            "0.05",
+        ],
+        tmp.path(),
+    );
+    assert_success(&rerun);
+    // Four shards, merged in another order, against one run.
+    let mut shards = Vec::new();
+    for k in 0..4 {
+        let dir = tmp.path().join(format!("shard{k}"));
+        let shard = format!("{k}/4");
+        let out = blade_sim(
+            &[
+                &[
+                    "disc",
+                    "mistuning",
+                    "-q",
+                    "--samples",
+                    "120",
+                    "--shard",
+                    &shard,
+                ][..],
+                &["--points", "500", "--out", dir.to_str().unwrap()],
+                &disc,
+            ]
+            .concat(),
+            tmp.path(),
+        );
+        assert_success(&out);
+        shards.push(dir);
+    }
+    let whole = tmp.path().join("whole");
+    let out = blade_sim(
+        &[
+            &[
+                "disc",
+                "mistuning",
+                "-q",
+                "--samples",
+                "120",
+                "--points",
+                "500",
+            ][..],
+            &["--out", whole.to_str().unwrap()],
+            &disc,
+        ]
+        .concat(),
+        tmp.path(),
+    );
+    assert_success(&out);
+    let merged = tmp.path().join("merged");
+    let order = [&shards[2], &shards[0], &shards[3], &shards[1]];
+    let args: Vec<&str> = ["disc", "merge"]
+        .into_iter()
+        .chain(order.iter().map(|p| p.to_str().unwrap()))
+        .chain(["--out", merged.to_str().unwrap()])
+        .collect();
+    assert_success(&blade_sim(&args, tmp.path()));
+    for f in [
+        "samples.csv",
+        "summary.json",
+        "study.json",
+        "worst.yaml",
+        "parameters.yaml",
+    ] {
+        assert_eq!(
+            std::fs::read(whole.join(f)).unwrap(),
+            std::fs::read(merged.join(f)).unwrap(),
+            "{f} of the merged shards"
+        );
+    }
+    // Refusals, each naming what is wrong, nothing written.
+    let nowhere = tmp.path().join("nowhere");
+    let nowhere = nowhere.to_str().unwrap();
+    for (args, said) in [
+        (&["-p", "disc.blades:=1"][..], "at least 2 blades"),
+        (&["-p", "disc.blades:=8"][..], "mistuning.scatter = 0"),
+        (
+            &[
+                "--shard",
+                "1/4",
+                "-p",
+                "disc.blades:=8",
+                "-p",
+                "mistuning.scatter:=0.02",
+            ][..],
+            "--shard needs --samples",
+        ),
+        (&["--shard", "4/4"][..], "0 <= K < M"),
+        (&["--band", "900:800"][..], "0 < FROM < TO"),
+        (&["--samples", "0"][..], "an integer from 1"),
+        (&["--loss-factor", "-1"][..], "a loss factor > 0"),
+    ] {
+        let out = blade_sim(
+            &[&["disc", "mistuning", "--out", nowhere][..], args].concat(),
+            tmp.path(),
+        );
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            text(&out.stderr).contains(said),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        assert!(!Path::new(nowhere).exists());
+    }
+    let missing: Vec<&str> = ["disc", "merge"]
+        .into_iter()
+        .chain(shards[..3].iter().map(|p| p.to_str().unwrap()))
+        .chain(["--out", nowhere])
+        .collect();
+    let out = blade_sim(&missing, tmp.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("shards [3] of 4 are missing"),
+        "{}",
+        text(&out.stderr)
+    );
+    let foreign: Vec<&str> = [
+        "disc",
+        "merge",
+        shards[0].to_str().unwrap(),
+        study.to_str().unwrap(),
+        "--out",
+        nowhere,
+    ]
+    .into();
+    let out = blade_sim(&foreign, tmp.path());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("not a shard"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!Path::new(nowhere).exists());
+}

@@ -32,6 +32,13 @@ pub enum DiscCommand {
     /// (envelopes, travelling wave, the worst blade's damper's loops) and parameters.yaml;
     /// without, the summary on stdout.
     Run(DiscArgs),
+    /// The amplification factor of the worst blade over random mistuning, the dampers' contacts
+    /// free (mu = 0): a Monte Carlo study to convergence of its 95 % quantile, or of --samples
+    /// (a shard of them with --shard K/M); samples.csv, summary.json, worst.yaml.
+    Mistuning(crate::mistuning_cmd::MistuningArgs),
+    /// Joins the shards of one `disc mistuning --shard K/M` study into what one run of all its
+    /// samples writes.
+    Merge(crate::mistuning_cmd::MergeArgs),
     /// The analyses of a `disc run --out DIR` directory, blade by blade: t0 and the reduction
     /// rates (eq. 8-10) against the undamped disc's same blade; DIR/analysis/disc_analysis.csv
     /// and .json, the table on stdout.
@@ -78,6 +85,8 @@ pub fn disc_command(command: &DiscCommand) -> Result<(), CliError> {
         DiscCommand::Modes(args) => modes_command(args),
         DiscCommand::Run(args) => run_command(args),
         DiscCommand::Analyze(args) => analyze_command(args),
+        DiscCommand::Mistuning(args) => crate::mistuning_cmd::mistuning_command(args),
+        DiscCommand::Merge(args) => crate::mistuning_cmd::merge_command(args),
     }
 }
 

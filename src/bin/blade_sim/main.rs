@@ -21,6 +21,7 @@ mod console;
 mod analyze;
 mod disc_cmd;
 mod frf_cmd;
+mod mistuning_cmd;
 mod paper;
 mod params;
 mod progress;

@@ -13,6 +13,10 @@ pub const MAX_SWEEP_POINTS: usize = 10_000;
 /// continuation's own limit).
 pub const MAX_FRF_POINTS: usize = 100_000;
 
+/// Most samples of a mistuning study (`disc mistuning`): a million of N = 24 over a band of
+/// 2000 points are about three hours on two cores.
+pub const MAX_MISTUNING_SAMPLES: usize = 1_000_000;
+
 /// Most harmonics of the balance (its own limit).
 pub const MAX_HARMONICS: usize = 256;
 

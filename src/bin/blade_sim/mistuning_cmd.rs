@@ -1,0 +1,486 @@
+//! `blade_sim disc mistuning` and `disc merge`: the amplification factor of the bladed disc's
+//! worst blade over random mistuning (docs/disc.md, "Mistuning statistics"), with the dampers'
+//! contacts free (μ = 0), by Monte Carlo: to convergence of its 95 % quantile, or a fixed number
+//! of samples, split into shards that `disc merge` joins exactly.
+
+use crate::params::{ParamArgs, parameters_or_exit};
+use crate::{CliError, at};
+use blade_dynamics::analysis::mistuning::{
+    Band, Sample, Study, bootstrap_sd, quantile, whitehead_bound,
+};
+use blade_dynamics::config::ParameterSet;
+use blade_dynamics::model::bladed_disc::ChainDamping;
+use blade_dynamics::output::{parameters_file, write_table, write_text};
+use blade_dynamics::settings::Configuration;
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+
+/// The quantile whose convergence is watched.
+const QUANTILE: f64 = 0.95;
+/// Samples added between two convergence checks.
+const CHUNK: u64 = 100;
+/// Bootstrap resamples of a convergence check.
+const RESAMPLES: usize = 200;
+
+/// `blade_sim disc mistuning`.
+#[derive(clap::Args, Debug)]
+pub struct MistuningArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// A fixed number of samples (indices 0 to S-1); without it, samples are added 100 at a
+    /// time until the 95 % quantile of AF has converged (3 bootstrap standard deviations below
+    /// 5 % of it) or --max-samples is reached.
+    #[arg(long, value_name = "S", allow_hyphen_values = true,
+          value_parser = crate::ranges::count(1, crate::ranges::MAX_MISTUNING_SAMPLES))]
+    pub samples: Option<usize>,
+    /// The most samples of a run to convergence.
+    #[arg(long, default_value_t = 10_000, value_name = "S", allow_hyphen_values = true,
+          value_parser = crate::ranges::count(200, crate::ranges::MAX_MISTUNING_SAMPLES))]
+    pub max_samples: usize,
+    /// This shard of the samples, K of M (0 <= K < M): indices i with i mod M = K; needs
+    /// --samples. `disc merge` joins the M shards' directories.
+    #[arg(long, value_name = "K/M", value_parser = parse_shard)]
+    pub shard: Option<(u64, u64)>,
+    /// Hysteretic damping of loss factor ETA on the blades' (and the coupling's) stiffness
+    /// instead of the sector's viscous blade.damping.
+    #[arg(long, value_name = "ETA", allow_hyphen_values = true,
+          value_parser = crate::ranges::number(|x| x > 0.0 && x <= 1.0, "a loss factor > 0 and <= 1"))]
+    pub loss_factor: Option<f64>,
+    /// The band of excitation frequency, FROM:TO in rad/s (default: the free blades' family of
+    /// nodal diameters, widened by 3 sigma + 2 % on each side).
+    #[arg(long, value_name = "FROM:TO", value_parser = parse_band)]
+    pub band: Option<(f64, f64)>,
+    /// Frequencies of the band's grid (the maxima are then refined between grid points).
+    #[arg(long, default_value_t = 2000, allow_hyphen_values = true,
+          value_parser = crate::ranges::count(3, crate::ranges::MAX_FRF_POINTS))]
+    pub points: usize,
+    /// Write samples.csv, summary.json, study.json, worst.yaml (the worst sample's
+    /// disc.stiffness_deviations, to rerun with `disc run --params`) and parameters.yaml here;
+    /// without, the summary on stdout.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No progress on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+/// `blade_sim disc merge`.
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// The shards' output directories (`disc mistuning --shard K/M --out DIR`), every K of one
+    /// study once.
+    #[arg(required = true)]
+    pub shards: Vec<PathBuf>,
+    /// Where to write the merged study (as one run of all its samples writes it).
+    #[arg(long, value_name = "DIR", required = true)]
+    pub out: PathBuf,
+}
+
+fn parse_shard(s: &str) -> Result<(u64, u64), String> {
+    let bad = || format!("`{s}`: allowed is K/M with whole numbers 0 <= K < M, e.g. 0/4");
+    let (k, m) = s.split_once('/').ok_or_else(bad)?;
+    let (k, m): (u64, u64) = (
+        k.trim().parse().map_err(|_| bad())?,
+        m.trim().parse().map_err(|_| bad())?,
+    );
+    if k >= m {
+        return Err(bad());
+    }
+    Ok((k, m))
+}
+
+fn parse_band(s: &str) -> Result<(f64, f64), String> {
+    let bad = || format!("`{s}`: allowed is FROM:TO in rad/s, 0 < FROM < TO, e.g. 800:1000");
+    let (a, b) = s.split_once(':').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if !(a.is_finite() && b.is_finite() && a > 0.0 && a < b) {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+/// What defines a study (every shard of it the same): compared by `disc merge`.
+fn definition(
+    cfg: &Configuration,
+    study: &Study,
+    damping: ChainDamping,
+    samples: Option<u64>,
+) -> Value {
+    json!({
+        "parameters": parameters_file(cfg),
+        "damping": damping_json(damping),
+        "band": study.band(),
+        "samples": samples,
+    })
+}
+
+fn damping_json(d: ChainDamping) -> Value {
+    match d {
+        ChainDamping::Viscous => json!({"viscous": "blade.damping"}),
+        ChainDamping::Hysteretic(eta) => json!({"loss_factor": eta}),
+    }
+}
+
+/// The summary of `samples` (in index order): the same for one run and for merged shards.
+fn summary(
+    cfg: &Configuration,
+    study: &Study,
+    samples: &[Sample],
+    converged: Option<bool>,
+) -> Value {
+    let p = &cfg.physics;
+    let af: Vec<f64> = samples.iter().map(|s| s.af).collect();
+    let worst = samples.iter().fold(None::<&Sample>, |w, s| match w {
+        Some(w) if w.af >= s.af => Some(w),
+        _ => Some(s),
+    });
+    let mean = af.iter().sum::<f64>() / af.len().max(1) as f64;
+    json!({
+        "blades": p.disc.blades,
+        "nodal_diameter": p.nodal_diameter(),
+        "coupling_stiffness_n_per_m": p.disc.coupling_stiffness,
+        "scatter": p.mistuning.scatter,
+        "seed": p.mistuning.seed,
+        "tuned_peak": study.tuned,
+        "samples": samples.len(),
+        "af": {
+            "q95": quantile(&af, QUANTILE),
+            "q95_bootstrap_sd": bootstrap_sd(&af, QUANTILE, RESAMPLES, p.mistuning.seed as u64),
+            "mean": mean,
+            "min": af.iter().copied().fold(f64::INFINITY, f64::min),
+            "max": af.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        },
+        "converged": converged,
+        "whitehead_bound": whitehead_bound(p.disc.blades.max(1) as usize),
+        "worst": worst.map(|w| json!({"index": w.index, "af": w.af, "blade": w.peak.blade, "frequency_rad_per_s": w.peak.frequency})),
+    })
+}
+
+const SAMPLE_COLUMNS: [&str; 5] = [
+    "index",
+    "af",
+    "worst_blade",
+    "frequency_rad_per_s",
+    "peak_m",
+];
+
+fn sample_rows(samples: &[Sample]) -> Vec<Vec<String>> {
+    samples
+        .iter()
+        .map(|s| {
+            vec![
+                s.index.to_string(),
+                s.af.to_string(),
+                s.peak.blade.to_string(),
+                s.peak.frequency.to_string(),
+                s.peak.amplitude.to_string(),
+            ]
+        })
+        .collect()
+}
+
+/// Runs `blade_sim disc mistuning`.
+pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
+    let cfg = parameters_or_exit(&args.params, None)?;
+    let p = &cfg.physics;
+    if p.disc.blades < 2 {
+        return Err(CliError::Input(format!(
+            "disc.blades = {}: a mistuning study needs a disc of at least 2 blades (-p disc.blades:=24)",
+            p.disc.blades
+        )));
+    }
+    if !p.disc.stiffness_deviations.is_empty() {
+        return Err(CliError::Input(
+            "disc.stiffness_deviations is given: a mistuning study draws every sample's deviations from mistuning.scatter and mistuning.seed; leave it empty ([])".into(),
+        ));
+    }
+    if p.mistuning.scatter <= 0.0 {
+        return Err(CliError::Input(
+            "mistuning.scatter = 0: every sample would be the tuned disc (AF = 1); give sigma, e.g. -p mistuning.scatter:=0.02".into(),
+        ));
+    }
+    if args.shard.is_some() && args.samples.is_none() {
+        return Err(CliError::Input(
+            "--shard needs --samples: a shard is a fixed part of a fixed set of samples (a run to convergence is not shardable)".into(),
+        ));
+    }
+    if let Some(dir) = &args.out
+        && dir.exists()
+    {
+        return Err(CliError::Input(format!(
+            "--out {}: exists already; a study needs a new directory",
+            dir.display()
+        )));
+    }
+    let damping = args
+        .loss_factor
+        .map_or(ChainDamping::Viscous, ChainDamping::Hysteretic);
+    let tuned = {
+        let mut t = p.clone();
+        t.disc.stiffness_deviations = vec![0.0; p.disc.blades as usize];
+        t.bladed_disc()
+    };
+    let band = match args.band {
+        Some((from, to)) => Band {
+            from,
+            to,
+            points: args.points,
+        },
+        None => Band::around(&tuned, 3.0 * p.mistuning.scatter + 0.02, args.points),
+    };
+    let study = Study::new(p, damping, band);
+    if !(study.tuned.amplitude.is_finite() && study.tuned.amplitude > 0.0) {
+        return Err(CliError::Input(format!(
+            "the tuned disc has no finite peak in the band {}..{} rad/s (undamped: blade.damping = 0 without --loss-factor?)",
+            band.from, band.to
+        )));
+    }
+    let (samples, converged) = match (args.samples.map(|s| s as u64), args.shard) {
+        (Some(s), None) => (study.run_parallel(0..s), None),
+        (Some(s), Some((k, m))) => (study.run_parallel((k..s).step_by(m as usize)), None),
+        (None, _) => {
+            let mut all = Vec::new();
+            let mut converged = false;
+            while all.len() < args.max_samples {
+                let from = all.len() as u64;
+                let to = (from + CHUNK).min(args.max_samples as u64);
+                all.extend(study.run_parallel(from..to));
+                let af: Vec<f64> = all.iter().map(|s: &Sample| s.af).collect();
+                let q = quantile(&af, QUANTILE);
+                let sd = bootstrap_sd(&af, QUANTILE, RESAMPLES, p.mistuning.seed as u64);
+                if !args.quiet {
+                    errln!(
+                        "{} samples: AF q95 = {q:.5}, bootstrap sd {sd:.2e} ({:.2} % of it, 3 sd)",
+                        all.len(),
+                        300.0 * sd / q
+                    );
+                }
+                if all.len() >= 200 && 3.0 * sd < 0.05 * q {
+                    converged = true;
+                    break;
+                }
+            }
+            if !converged {
+                errln!(
+                    "warning: the 95 % quantile did not converge in --max-samples = {} samples; the figures are those of the samples run",
+                    args.max_samples
+                );
+            }
+            (all, Some(converged))
+        }
+    };
+    let s = summary(&cfg, &study, &samples, converged);
+    let Some(dir) = &args.out else {
+        outln!(
+            "{}",
+            serde_json::to_string_pretty(&s).map_err(|e| CliError::Failure(e.to_string()))?
+        );
+        return Ok(());
+    };
+    let shard = args.shard.map(|(k, m)| json!({"k": k, "m": m}));
+    write_study(
+        dir,
+        &cfg,
+        &study,
+        damping,
+        args.samples.map(|s| s as u64),
+        shard,
+        &samples,
+        &s,
+    )?;
+    if !args.quiet {
+        errln!(
+            "{} samples: AF q95 = {}, max {} (sample {}); Whitehead's bound {:.4}; wrote {}",
+            samples.len(),
+            s["af"]["q95"],
+            s["af"]["max"],
+            s["worst"]["index"],
+            s["whitehead_bound"].as_f64().unwrap_or(f64::NAN),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write_study(
+    dir: &Path,
+    cfg: &Configuration,
+    study: &Study,
+    damping: ChainDamping,
+    samples_asked: Option<u64>,
+    shard: Option<Value>,
+    samples: &[Sample],
+    summary: &Value,
+) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(at(dir))?;
+    let csv = dir.join("samples.csv");
+    write_table(&csv, &SAMPLE_COLUMNS, &sample_rows(samples)).map_err(at(&csv))?;
+    let json_file = |name: &str, v: &Value| {
+        let path = dir.join(name);
+        let text = serde_json::to_string_pretty(v).map_err(|e| CliError::Failure(e.to_string()))?;
+        write_text(&path, &(text + "\n")).map_err(at(&path))
+    };
+    json_file("summary.json", summary)?;
+    json_file(
+        "study.json",
+        &json!({"definition": definition(cfg, study, damping, samples_asked), "shard": shard}),
+    )?;
+    crate::params::write_parameters(dir, cfg)?;
+    if let Some(index) = summary["worst"]["index"].as_u64() {
+        let mut worst = cfg.clone();
+        worst.physics.disc.stiffness_deviations = cfg.physics.sample_deviations(index);
+        worst.physics.mistuning.scatter = 0.0;
+        let path = dir.join("worst.yaml");
+        write_text(&path, &parameters_file(&worst)).map_err(at(&path))?;
+    }
+    Ok(())
+}
+
+/// Runs `blade_sim disc merge`: the shards of one study into the files one run of all its
+/// samples writes, bit for bit.
+pub fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
+    if args.out.exists() {
+        return Err(CliError::Input(format!(
+            "--out {}: exists already; the merged study needs a new directory",
+            args.out.display()
+        )));
+    }
+    let mut definition: Option<Value> = None;
+    let mut shards = std::collections::BTreeSet::new();
+    let mut modulus = None;
+    let mut samples: Vec<Sample> = Vec::new();
+    for dir in &args.shards {
+        let path = dir.join("study.json");
+        let text = std::fs::read_to_string(&path).map_err(at(&path))?;
+        let study: Value = serde_json::from_str(&text)
+            .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+        let (Some(k), Some(m)) = (study["shard"]["k"].as_u64(), study["shard"]["m"].as_u64())
+        else {
+            return Err(CliError::Input(format!(
+                "{}: not a shard (written without --shard K/M)",
+                path.display()
+            )));
+        };
+        match (&definition, modulus) {
+            (None, _) => {
+                definition = Some(study["definition"].clone());
+                modulus = Some(m);
+            }
+            (Some(d), Some(mm)) if *d == study["definition"] && mm == m => {}
+            _ => {
+                return Err(CliError::Input(format!(
+                    "{}: a shard of another study (its parameters, damping, band, samples or M differ from {}'s)",
+                    dir.display(),
+                    args.shards[0].display()
+                )));
+            }
+        }
+        if !shards.insert(k) {
+            return Err(CliError::Input(format!(
+                "{}: shard {k}/{m} given twice",
+                dir.display()
+            )));
+        }
+        let csv = dir.join("samples.csv");
+        samples.extend(read_samples(&csv)?);
+    }
+    let (Some(definition), Some(m)) = (definition, modulus) else {
+        return Err(CliError::Input("no shard given".into()));
+    };
+    let missing: Vec<u64> = (0..m).filter(|k| !shards.contains(k)).collect();
+    if !missing.is_empty() {
+        return Err(CliError::Input(format!(
+            "shards {missing:?} of {m} are missing: give every shard K/{m} of the study once"
+        )));
+    }
+    let yaml = definition["parameters"].as_str().unwrap_or_default();
+    let cfg = Configuration::default()
+        .with_yaml(yaml, "study.json", "/blade_node")
+        .map_err(|e| CliError::Input(format!("study.json's parameters: {e}")))?;
+    let damping = match definition["damping"]["loss_factor"].as_f64() {
+        Some(eta) => ChainDamping::Hysteretic(eta),
+        None => ChainDamping::Viscous,
+    };
+    let band: Band = serde_json::from_value(definition["band"].clone())
+        .map_err(|e| CliError::Input(format!("study.json's band: {e}")))?;
+    let total = definition["samples"].as_u64().unwrap_or(0);
+    samples.sort_by_key(|s| s.index);
+    if samples.len() as u64 != total || samples.iter().enumerate().any(|(i, s)| s.index != i as u64)
+    {
+        return Err(CliError::Input(format!(
+            "the shards hold {} samples, not each of the study's {total} once",
+            samples.len()
+        )));
+    }
+    let study = Study::new(&cfg.physics, damping, band);
+    let s = summary(&cfg, &study, &samples, None);
+    write_study(
+        &args.out,
+        &cfg,
+        &study,
+        damping,
+        Some(total),
+        None,
+        &samples,
+        &s,
+    )?;
+    errln!(
+        "merged {m} shards, {} samples, into {}",
+        samples.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// The samples of a `samples.csv`, every field checked.
+fn read_samples(path: &Path) -> Result<Vec<Sample>, CliError> {
+    use blade_dynamics::analysis::mistuning::Peak;
+    let mut reader = csv::Reader::from_path(path)
+        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?
+        .iter()
+        .map(String::from)
+        .collect();
+    if header != SAMPLE_COLUMNS {
+        return Err(CliError::Input(format!(
+            "{}: columns {header:?}, expected {SAMPLE_COLUMNS:?}",
+            path.display()
+        )));
+    }
+    let mut out = Vec::new();
+    for (line, row) in reader.records().enumerate() {
+        let bad =
+            |what: String| CliError::Input(format!("{} line {}: {what}", path.display(), line + 2));
+        let row = row.map_err(|e| bad(e.to_string()))?;
+        let number = |i: usize| -> Result<f64, CliError> {
+            let t = row.get(i).unwrap_or("");
+            t.parse::<f64>()
+                .map_err(|_| bad(format!("`{t}` in {} is not a number", SAMPLE_COLUMNS[i])))
+        };
+        let whole = |i: usize| -> Result<u64, CliError> {
+            let t = row.get(i).unwrap_or("");
+            t.parse::<u64>().map_err(|_| {
+                bad(format!(
+                    "`{t}` in {} is not a whole number",
+                    SAMPLE_COLUMNS[i]
+                ))
+            })
+        };
+        out.push(Sample {
+            index: whole(0)?,
+            af: number(1)?,
+            peak: Peak {
+                blade: whole(2)? as usize,
+                frequency: number(3)?,
+                amplitude: number(4)?,
+            },
+        });
+    }
+    Ok(out)
+}
