@@ -1962,6 +1962,63 @@ fn disc_mistuning_converges_and_its_shards_merge_exactly() {
         "{}",
         text(&out.stderr)
     );
+    // A sweep over the coupling: a row and a point per value, under Whitehead's bound.
+    let sweep = tmp.path().join("sweep");
+    let out = blade_sim(
+        &[
+            &[
+                "disc",
+                "mistuning",
+                "-q",
+                "--sweep",
+                "coupling:1e-3:1:3",
+                "--samples",
+                "40",
+            ][..],
+            &[
+                "--points",
+                "400",
+                "--loss-factor",
+                "0.002",
+                "--out",
+                sweep.to_str().unwrap(),
+            ],
+            &disc,
+        ]
+        .concat(),
+        tmp.path(),
+    );
+    assert_success(&out);
+    let table = std::fs::read_to_string(sweep.join("sweep.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = table
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    for (r, kc) in rows.iter().zip([1e-3, 1e-1 / 3.162_277_660_168_379_5, 1.0]) {
+        assert!((r[0] - kc).abs() < 1e-9 * kc, "{r:?}");
+        assert_eq!(r[1], r[0] * 4e5);
+        assert!(r[3] >= 1.0 && r[5] <= (1.0 + 24f64.sqrt()) / 2.0, "{r:?}");
+    }
+    assert!(sweep.join("af_sweep.png").is_file() && sweep.join("af_sweep.svg").is_file());
+    let out = blade_sim(
+        &[
+            "disc",
+            "mistuning",
+            "--sweep",
+            "coupling:0:1:3",
+            "--out",
+            nowhere,
+        ],
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("0 < FROM < TO <= 1000"),
+        "{}",
+        text(&out.stderr)
+    );
     let foreign: Vec<&str> = [
         "disc",
         "merge",

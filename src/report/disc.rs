@@ -118,6 +118,52 @@ pub fn write_modes(
     Ok(png)
 }
 
+/// One point of an amplification-factor sweep ([`write_af_sweep`]): the swept value and the
+/// factors of its samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AfPoint {
+    /// Where on the x axis (as plotted: log10(kc / k1) for a coupling sweep, σ for a scatter
+    /// sweep).
+    pub x: f64,
+    /// The 95 % quantile of AF.
+    pub q95: f64,
+    /// Mean AF.
+    pub mean: f64,
+    /// Largest AF.
+    pub max: f64,
+}
+
+/// The amplification factor against the swept quantity: the 95 % quantile, the mean and the
+/// largest of each point's samples, with Whitehead's bound (1 + √N) / 2 as a line; `stem`.png
+/// and .svg.
+pub fn write_af_sweep(
+    stem: &Path,
+    title: &str,
+    x_label: &str,
+    points: &[AfPoint],
+    whitehead: f64,
+) -> Result<PathBuf, PlotError> {
+    let series = |f: fn(&AfPoint) -> f64| points.iter().map(|p| (p.x, f(p))).collect::<Vec<_>>();
+    let mut panel = Panel::new(title, x_label, "amplification factor AF (-)")
+        .with(
+            Series::line("95 % quantile", series(|p| p.q95), colour::BLUE)
+                .stroke(Stroke::LineMarkers),
+        )
+        .with(Series::line("mean", series(|p| p.mean), colour::GREEN).stroke(Stroke::LineMarkers))
+        .with(
+            Series::line("largest sample", series(|p| p.max), colour::RED).stroke(Stroke::Dashed),
+        );
+    panel.horizontal.push(ReferenceLine {
+        label: format!("Whitehead's bound (1 + sqrt N) / 2 = {whitehead:.4}"),
+        ..ReferenceLine::line(whitehead, colour::BLACK, true)
+    });
+    panel
+        .horizontal
+        .push(ReferenceLine::line(1.0, colour::BLACK, false));
+    let [png, _svg] = Figure::single(panel).save(stem)?;
+    Ok(png)
+}
+
 /// The columns of [`analysis_rows`]: per blade, t0 of the damped and the undamped disc's blade
 /// and the reduction rates of eq. (8)-(10) against the undamped disc's same blade.
 pub const ANALYSIS_COLUMNS: [&str; 8] = [

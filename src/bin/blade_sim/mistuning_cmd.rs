@@ -59,9 +59,77 @@ pub struct MistuningArgs {
     /// without, the summary on stdout.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// A sweep instead of one study: `coupling:FROM:TO:POINTS` (kc / k1, log-spaced) or
+    /// `scatter:FROM:TO:POINTS` (sigma, evenly spaced), each point a study of --samples
+    /// (default 200); with --out, sweep.csv and af_sweep.png/.svg with Whitehead's bound.
+    #[arg(long, value_name = "WHAT:FROM:TO:POINTS", value_parser = parse_sweep)]
+    pub sweep: Option<Sweep>,
     /// No progress on stderr.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// What `--sweep` varies, over which values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sweep {
+    /// The coupling (kc / k1, log-spaced), else the scatter σ (evenly spaced).
+    pub coupling: bool,
+    /// From.
+    pub from: f64,
+    /// To.
+    pub to: f64,
+    /// Points (2 to 200).
+    pub points: usize,
+}
+
+impl Sweep {
+    fn values(&self) -> Vec<f64> {
+        (0..self.points)
+            .map(|i| {
+                let t = i as f64 / (self.points - 1) as f64;
+                if self.coupling {
+                    (self.from.ln() + t * (self.to.ln() - self.from.ln())).exp()
+                } else {
+                    self.from + t * (self.to - self.from)
+                }
+            })
+            .collect()
+    }
+}
+
+fn parse_sweep(s: &str) -> Result<Sweep, String> {
+    let bad = || {
+        format!(
+            "`{s}`: allowed is coupling:FROM:TO:POINTS (kc / k1, 0 < FROM < TO <= 1000) or \
+             scatter:FROM:TO:POINTS (sigma, 0 < FROM < TO <= 0.5), POINTS from 2 to 200"
+        )
+    };
+    let parts: Vec<&str> = s.split(':').collect();
+    let [what, from, to, points] = parts[..] else {
+        return Err(bad());
+    };
+    let (from, to): (f64, f64) = (
+        from.parse().map_err(|_| bad())?,
+        to.parse().map_err(|_| bad())?,
+    );
+    let points: usize = points.parse().map_err(|_| bad())?;
+    let coupling = match what {
+        "coupling" => true,
+        "scatter" => false,
+        _ => return Err(bad()),
+    };
+    let top = if coupling { 1000.0 } else { 0.5 };
+    if !(from.is_finite() && to.is_finite() && from > 0.0 && from < to && to <= top)
+        || !(2..=200).contains(&points)
+    {
+        return Err(bad());
+    }
+    Ok(Sweep {
+        coupling,
+        from,
+        to,
+        points,
+    })
 }
 
 /// `blade_sim disc merge`.
@@ -197,10 +265,13 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
             "disc.stiffness_deviations is given: a mistuning study draws every sample's deviations from mistuning.scatter and mistuning.seed; leave it empty ([])".into(),
         ));
     }
-    if p.mistuning.scatter <= 0.0 {
+    if p.mistuning.scatter <= 0.0 && args.sweep.is_none_or(|s| s.coupling) {
         return Err(CliError::Input(
             "mistuning.scatter = 0: every sample would be the tuned disc (AF = 1); give sigma, e.g. -p mistuning.scatter:=0.02".into(),
         ));
+    }
+    if let Some(sweep) = args.sweep {
+        return sweep_command(args, &cfg, sweep);
     }
     if args.shard.is_some() && args.samples.is_none() {
         return Err(CliError::Input(
@@ -218,26 +289,7 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
     let damping = args
         .loss_factor
         .map_or(ChainDamping::Viscous, ChainDamping::Hysteretic);
-    let tuned = {
-        let mut t = p.clone();
-        t.disc.stiffness_deviations = vec![0.0; p.disc.blades as usize];
-        t.bladed_disc()
-    };
-    let band = match args.band {
-        Some((from, to)) => Band {
-            from,
-            to,
-            points: args.points,
-        },
-        None => Band::around(&tuned, 3.0 * p.mistuning.scatter + 0.02, args.points),
-    };
-    let study = Study::new(p, damping, band);
-    if !(study.tuned.amplitude.is_finite() && study.tuned.amplitude > 0.0) {
-        return Err(CliError::Input(format!(
-            "the tuned disc has no finite peak in the band {}..{} rad/s (undamped: blade.damping = 0 without --loss-factor?)",
-            band.from, band.to
-        )));
-    }
+    let study = study_of(args, p, damping)?;
     let (samples, converged) = match (args.samples.map(|s| s as u64), args.shard) {
         (Some(s), None) => (study.run_parallel(0..s), None),
         (Some(s), Some((k, m))) => (study.run_parallel((k..s).step_by(m as usize)), None),
@@ -301,6 +353,143 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
             s["whitehead_bound"].as_f64().unwrap_or(f64::NAN),
             dir.display()
         );
+    }
+    Ok(())
+}
+
+/// The study of `p` as `args` set its band, damping checked to give the tuned disc a peak.
+fn study_of(
+    args: &MistuningArgs,
+    p: &blade_dynamics::config::Parameters,
+    damping: ChainDamping,
+) -> Result<Study, CliError> {
+    let tuned = {
+        let mut t = p.clone();
+        t.disc.stiffness_deviations = vec![0.0; p.disc.blades as usize];
+        t.bladed_disc()
+    };
+    let band = match args.band {
+        Some((from, to)) => Band {
+            from,
+            to,
+            points: args.points,
+        },
+        None => Band::around(&tuned, 3.0 * p.mistuning.scatter + 0.02, args.points),
+    };
+    let study = Study::new(p, damping, band);
+    if !(study.tuned.amplitude.is_finite() && study.tuned.amplitude > 0.0) {
+        return Err(CliError::Input(format!(
+            "the tuned disc has no finite peak in the band {}..{} rad/s (undamped: blade.damping = 0 without --loss-factor?)",
+            band.from, band.to
+        )));
+    }
+    Ok(study)
+}
+
+/// `--sweep`: a study of `--samples` (default 200) at each value.
+fn sweep_command(args: &MistuningArgs, cfg: &Configuration, sweep: Sweep) -> Result<(), CliError> {
+    use blade_dynamics::report::disc::{AfPoint, write_af_sweep};
+    if args.shard.is_some() {
+        return Err(CliError::Input(
+            "--shard with --sweep: a sweep is not sharded; shard one study at a time".into(),
+        ));
+    }
+    if let Some(dir) = &args.out
+        && dir.exists()
+    {
+        return Err(CliError::Input(format!(
+            "--out {}: exists already; a sweep needs a new directory",
+            dir.display()
+        )));
+    }
+    let damping = args
+        .loss_factor
+        .map_or(ChainDamping::Viscous, ChainDamping::Hysteretic);
+    let samples = args.samples.unwrap_or(200) as u64;
+    let k1 = cfg.physics.blade.stiffness;
+    let mut rows = Vec::new();
+    let mut points = Vec::new();
+    for v in sweep.values() {
+        let mut p = cfg.physics.clone();
+        if sweep.coupling {
+            p.disc.coupling_stiffness = v * k1;
+        } else {
+            p.mistuning.scatter = v;
+        }
+        let study = study_of(args, &p, damping)?;
+        let af: Vec<f64> = study
+            .run_parallel(0..samples)
+            .iter()
+            .map(|s| s.af)
+            .collect();
+        let point = AfPoint {
+            x: if sweep.coupling { v.log10() } else { v },
+            q95: quantile(&af, QUANTILE),
+            mean: af.iter().sum::<f64>() / af.len() as f64,
+            max: af.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        };
+        if !args.quiet {
+            errln!(
+                "{} = {v:.4e}: AF q95 {:.4}, mean {:.4}, max {:.4}",
+                if sweep.coupling { "kc / k1" } else { "sigma" },
+                point.q95,
+                point.mean,
+                point.max
+            );
+        }
+        rows.push(vec![
+            v.to_string(),
+            p.disc.coupling_stiffness.to_string(),
+            p.mistuning.scatter.to_string(),
+            point.q95.to_string(),
+            point.mean.to_string(),
+            point.max.to_string(),
+        ]);
+        points.push(point);
+    }
+    let header = [
+        "value",
+        "coupling_stiffness_n_per_m",
+        "scatter",
+        "af_q95",
+        "af_mean",
+        "af_max",
+    ];
+    let Some(dir) = &args.out else {
+        return crate::frf_cmd::print_csv((header.iter().map(|h| h.to_string()).collect(), rows));
+    };
+    std::fs::create_dir_all(dir).map_err(at(dir))?;
+    let csv = dir.join("sweep.csv");
+    write_table(&csv, &header, &rows).map_err(at(&csv))?;
+    let n = cfg.physics.disc.blades as usize;
+    let (title, x_label) = if sweep.coupling {
+        (
+            format!(
+                "{n} blades, sigma = {}: AF against the coupling",
+                cfg.physics.mistuning.scatter
+            ),
+            "log10(kc / k1)",
+        )
+    } else {
+        (
+            format!(
+                "{n} blades, kc = {} N/m: AF against the scatter",
+                cfg.physics.disc.coupling_stiffness
+            ),
+            "sigma (-)",
+        )
+    };
+    let png = write_af_sweep(
+        &dir.join("af_sweep"),
+        &title,
+        x_label,
+        &points,
+        whitehead_bound(n),
+    )
+    .map_err(|e| CliError::Failure(e.to_string()))?;
+    crate::params::write_parameters(dir, cfg)?;
+    if !args.quiet {
+        errln!("wrote {} and sweep.csv beside it", png.display());
     }
     Ok(())
 }
