@@ -119,9 +119,8 @@ fn parse_sweep(s: &str) -> Result<Sweep, String> {
         _ => return Err(bad()),
     };
     let top = if coupling { 1000.0 } else { 0.5 };
-    if !(from.is_finite() && to.is_finite() && from > 0.0 && from < to && to <= top)
-        || !(2..=200).contains(&points)
-    {
+    let fine = from.is_finite() && to.is_finite() && from > 0.0 && from < to && to <= top;
+    if !(fine && (2..=200).contains(&points)) {
         return Err(bad());
     }
     Ok(Sweep {
