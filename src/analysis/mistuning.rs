@@ -64,7 +64,7 @@ impl Band {
 
 /// The largest blade amplitude of one sample over a band, and where it is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Peak {
+pub struct BandPeak {
     /// |Y1| of the worst blade there (m).
     pub amplitude: f64,
     /// The worst blade.
@@ -89,7 +89,7 @@ const GOLDEN_STEPS: usize = 60;
 /// amplitude: blades whose resonances lie closer than a grid spacing (nearly equal blades)
 /// make the largest amplitude multimodal between grid points, while each blade's own is not.
 /// The grid should resolve the resonances' widths.
-pub fn peak(chain: &mut FreeChain, band: &Band) -> Peak {
+pub fn peak(chain: &mut FreeChain, band: &Band) -> BandPeak {
     let n = chain.blades();
     let mut y = vec![Complex::new(0.0, 0.0); n];
     // Each blade's grid maximum: (amplitude, grid index).
@@ -111,7 +111,7 @@ pub fn peak(chain: &mut FreeChain, band: &Band) -> Peak {
         .fold(f64::NEG_INFINITY, f64::max);
     if !top.is_finite() {
         // No finite value on the grid (a singular chain everywhere): NaN, said by the caller.
-        return Peak {
+        return BandPeak {
             amplitude: f64::NAN,
             blade: 0,
             frequency: f64::NAN,
@@ -122,7 +122,7 @@ pub fn peak(chain: &mut FreeChain, band: &Band) -> Peak {
         .collect();
     blades.sort_by(|&a, &b| per_blade[b].0.total_cmp(&per_blade[a].0));
     blades.truncate(REFINED);
-    let mut best = Peak {
+    let mut best = BandPeak {
         amplitude: f64::NEG_INFINITY,
         blade: 0,
         frequency: band.from,
@@ -144,7 +144,7 @@ fn refine(
     j: usize,
     at: (f64, usize),
     y: &mut [Complex<f64>],
-) -> Peak {
+) -> BandPeak {
     let i = at.1;
     let (mut a, mut b) = (
         band.at(i.saturating_sub(1)),
@@ -181,7 +181,7 @@ fn refine(
     } else {
         (at.0, band.at(i))
     };
-    Peak {
+    BandPeak {
         amplitude,
         blade: j,
         frequency,
@@ -190,13 +190,13 @@ fn refine(
 
 /// One mistuning sample's result.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Sample {
+pub struct MistuningSample {
     /// Its index (its deviations are [`Parameters::sample_deviations`] of it).
     pub index: u64,
     /// Its amplification factor.
     pub af: f64,
     /// Its worst blade's peak.
-    pub peak: Peak,
+    pub peak: BandPeak,
 }
 
 /// A linear mistuning study of the disc of `p` (blades, coupling, forcing's nodal diameter,
@@ -210,7 +210,7 @@ pub struct Study {
     band: Band,
     params: Parameters,
     /// The tuned disc's peak over the band.
-    pub tuned: Peak,
+    pub tuned: BandPeak,
 }
 
 impl Study {
@@ -250,11 +250,11 @@ impl Study {
     }
 
     /// Sample `index` on `chain` (this study's).
-    fn sample(&self, chain: &mut FreeChain, index: u64) -> Sample {
+    fn sample(&self, chain: &mut FreeChain, index: u64) -> MistuningSample {
         let k1 = self.disc.sector.blade.stiffness;
         chain.set_deviations(k1, &self.params.sample_deviations(index));
         let peak = peak(chain, &self.band);
-        Sample {
+        MistuningSample {
             index,
             af: peak.amplitude / self.tuned.amplitude,
             peak,
@@ -262,14 +262,14 @@ impl Study {
     }
 
     /// Samples `indices`, in their order, on this thread.
-    pub fn run(&self, indices: impl Iterator<Item = u64>) -> Vec<Sample> {
+    pub fn run(&self, indices: impl Iterator<Item = u64>) -> Vec<MistuningSample> {
         let mut chain = self.chain();
         indices.map(|i| self.sample(&mut chain, i)).collect()
     }
 
     /// Samples `indices`, in their order, on every core (rayon): the same samples as
     /// [`run`](Self::run), bit for bit (each is computed alone).
-    pub fn run_parallel(&self, indices: impl Iterator<Item = u64>) -> Vec<Sample> {
+    pub fn run_parallel(&self, indices: impl Iterator<Item = u64>) -> Vec<MistuningSample> {
         use rayon::prelude::*;
         let indices: Vec<u64> = indices.collect();
         indices

@@ -6,7 +6,7 @@
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::{CliError, at};
 use blade_dynamics::analysis::mistuning::{
-    Band, Sample, Study, bootstrap_sd, quantile, whitehead_bound,
+    Band, MistuningSample, Study, bootstrap_sd, quantile, whitehead_bound,
 };
 use blade_dynamics::config::ParameterSet;
 use blade_dynamics::model::bladed_disc::ChainDamping;
@@ -19,6 +19,8 @@ use std::path::{Path, PathBuf};
 const QUANTILE: f64 = 0.95;
 /// Samples added between two convergence checks.
 const CHUNK: u64 = 100;
+/// Samples between two updates of the progress bar of a fixed number of samples.
+const PROGRESS_CHUNK: usize = 1000;
 /// Bootstrap resamples of a convergence check.
 const RESAMPLES: usize = 200;
 
@@ -63,7 +65,7 @@ pub struct MistuningArgs {
     /// `scatter:FROM:TO:POINTS` (sigma, evenly spaced), each point a study of --samples
     /// (default 200); with --out, sweep.csv and af_sweep.png/.svg with Whitehead's bound.
     #[arg(long, value_name = "WHAT:FROM:TO:POINTS", value_parser = parse_sweep)]
-    pub sweep: Option<Sweep>,
+    pub sweep: Option<AfSweep>,
     /// No progress on stderr.
     #[arg(short, long)]
     pub quiet: bool,
@@ -71,7 +73,7 @@ pub struct MistuningArgs {
 
 /// What `--sweep` varies, over which values.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sweep {
+pub struct AfSweep {
     /// The coupling (kc / k1, log-spaced), else the scatter σ (evenly spaced).
     pub coupling: bool,
     /// From.
@@ -82,7 +84,7 @@ pub struct Sweep {
     pub points: usize,
 }
 
-impl Sweep {
+impl AfSweep {
     fn values(&self) -> Vec<f64> {
         (0..self.points)
             .map(|i| {
@@ -97,7 +99,7 @@ impl Sweep {
     }
 }
 
-fn parse_sweep(s: &str) -> Result<Sweep, String> {
+fn parse_sweep(s: &str) -> Result<AfSweep, String> {
     let bad = || {
         format!(
             "`{s}`: allowed is coupling:FROM:TO:POINTS (kc / k1, 0 < FROM < TO <= 1000) or \
@@ -123,7 +125,7 @@ fn parse_sweep(s: &str) -> Result<Sweep, String> {
     if !(fine && (2..=200).contains(&points)) {
         return Err(bad());
     }
-    Ok(Sweep {
+    Ok(AfSweep {
         coupling,
         from,
         to,
@@ -195,15 +197,17 @@ fn damping_json(d: ChainDamping) -> Value {
 fn summary(
     cfg: &Configuration,
     study: &Study,
-    samples: &[Sample],
+    samples: &[MistuningSample],
     converged: Option<bool>,
 ) -> Value {
     let p = &cfg.physics;
     let af: Vec<f64> = samples.iter().map(|s| s.af).collect();
-    let worst = samples.iter().fold(None::<&Sample>, |w, s| match w {
-        Some(w) if w.af >= s.af => Some(w),
-        _ => Some(s),
-    });
+    let worst = samples
+        .iter()
+        .fold(None::<&MistuningSample>, |w, s| match w {
+            Some(w) if w.af >= s.af => Some(w),
+            _ => Some(s),
+        });
     let mean = af.iter().sum::<f64>() / af.len().max(1) as f64;
     json!({
         "blades": p.disc.blades,
@@ -234,7 +238,7 @@ const SAMPLE_COLUMNS: [&str; 5] = [
     "peak_m",
 ];
 
-fn sample_rows(samples: &[Sample]) -> Vec<Vec<String>> {
+fn sample_rows(samples: &[MistuningSample]) -> Vec<Vec<String>> {
     samples
         .iter()
         .map(|s| {
@@ -290,8 +294,19 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
         .map_or(ChainDamping::Viscous, ChainDamping::Hysteretic);
     let study = study_of(args, p, damping)?;
     let (samples, converged) = match (args.samples.map(|s| s as u64), args.shard) {
-        (Some(s), None) => (study.run_parallel(0..s), None),
-        (Some(s), Some((k, m))) => (study.run_parallel((k..s).step_by(m as usize)), None),
+        (Some(s), shard) => {
+            let (k, m) = shard.unwrap_or((0, 1));
+            let indices: Vec<u64> = (k..s).step_by(m as usize).collect();
+            // In chunks, for the progress bar (the samples are the same: each is alone).
+            let bar = crate::progress::sample_bar(indices.len() as u64, args.quiet);
+            let mut all = Vec::with_capacity(indices.len());
+            for chunk in indices.chunks(PROGRESS_CHUNK) {
+                all.extend(study.run_parallel(chunk.iter().copied()));
+                bar.set_position(all.len() as u64);
+            }
+            bar.finish_and_clear();
+            (all, None)
+        }
         (None, _) => {
             let mut all = Vec::new();
             let mut converged = false;
@@ -299,7 +314,7 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
                 let from = all.len() as u64;
                 let to = (from + CHUNK).min(args.max_samples as u64);
                 all.extend(study.run_parallel(from..to));
-                let af: Vec<f64> = all.iter().map(|s: &Sample| s.af).collect();
+                let af: Vec<f64> = all.iter().map(|s: &MistuningSample| s.af).collect();
                 let q = quantile(&af, QUANTILE);
                 let sd = bootstrap_sd(&af, QUANTILE, RESAMPLES, p.mistuning.seed as u64);
                 if !args.quiet {
@@ -386,7 +401,11 @@ fn study_of(
 }
 
 /// `--sweep`: a study of `--samples` (default 200) at each value.
-fn sweep_command(args: &MistuningArgs, cfg: &Configuration, sweep: Sweep) -> Result<(), CliError> {
+fn sweep_command(
+    args: &MistuningArgs,
+    cfg: &Configuration,
+    sweep: AfSweep,
+) -> Result<(), CliError> {
     use blade_dynamics::report::disc::{AfPoint, write_af_sweep};
     if args.shard.is_some() {
         return Err(CliError::Input(
@@ -501,7 +520,7 @@ fn write_study(
     damping: ChainDamping,
     samples_asked: Option<u64>,
     shard: Option<Value>,
-    samples: &[Sample],
+    samples: &[MistuningSample],
     summary: &Value,
 ) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).map_err(at(dir))?;
@@ -540,7 +559,7 @@ pub fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
     let mut definition: Option<Value> = None;
     let mut shards = std::collections::BTreeSet::new();
     let mut modulus = None;
-    let mut samples: Vec<Sample> = Vec::new();
+    let mut samples: Vec<MistuningSample> = Vec::new();
     for dir in &args.shards {
         let path = dir.join("study.json");
         let text = std::fs::read_to_string(&path).map_err(at(&path))?;
@@ -625,8 +644,8 @@ pub fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
 }
 
 /// The samples of a `samples.csv`, every field checked.
-fn read_samples(path: &Path) -> Result<Vec<Sample>, CliError> {
-    use blade_dynamics::analysis::mistuning::Peak;
+fn read_samples(path: &Path) -> Result<Vec<MistuningSample>, CliError> {
+    use blade_dynamics::analysis::mistuning::BandPeak;
     let mut reader = csv::Reader::from_path(path)
         .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
     let header: Vec<String> = reader
@@ -660,10 +679,10 @@ fn read_samples(path: &Path) -> Result<Vec<Sample>, CliError> {
                 ))
             })
         };
-        out.push(Sample {
+        out.push(MistuningSample {
             index: whole(0)?,
             af: number(1)?,
-            peak: Peak {
+            peak: BandPeak {
                 blade: whole(2)? as usize,
                 frequency: number(3)?,
                 amplitude: number(4)?,
