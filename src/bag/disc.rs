@@ -351,6 +351,27 @@ mod tests {
         c
     }
 
+    /// The first 20 steps' samples of `c`'s disc, and the batch of those from one index to
+    /// another, every step a sample.
+    fn batches(
+        c: &Configuration,
+    ) -> (
+        Vec<crate::integrator::DiscSample>,
+        impl Fn(usize, usize) -> BladedDiscStateBatch,
+    ) {
+        let mut sim = Session::disc(&c.physics);
+        let samples: Vec<_> = (0..20).map(|_| sim.advance().unwrap()).collect();
+        let held = samples.clone();
+        let batch = move |from: usize, to: usize| {
+            crate::topics::bladed_disc_state_batch(&Batch {
+                start_time: held[from].time,
+                sample_period: 2e-5,
+                samples: held[from..to].to_vec(),
+            })
+        };
+        (samples, batch)
+    }
+
     /// A disc recorded as the node records it reads back blade by blade, every sample of the
     /// batch grid equal to the session's.
     #[test]
@@ -399,15 +420,7 @@ mod tests {
     #[test]
     fn gaps_and_bad_lengths_are_refused_with_why() {
         let c = configuration();
-        let mut sim = Session::disc(&c.physics);
-        let samples: Vec<_> = (0..20).map(|_| sim.advance().unwrap()).collect();
-        let batch = |from: usize, to: usize| {
-            crate::topics::bladed_disc_state_batch(&Batch {
-                start_time: samples[from].time,
-                sample_period: 2e-5,
-                samples: samples[from..to].to_vec(),
-            })
-        };
+        let (_, batch) = batches(&c);
         let tmp = tempfile::tempdir().unwrap();
         let write = |name: &str, batches: Vec<BladedDiscStateBatch>| {
             let path = tmp.path().join(name);
@@ -475,15 +488,7 @@ mod tests {
     #[test]
     fn another_nodes_events_and_repeated_messages_leave_the_disc_run_whole() {
         let c = configuration();
-        let mut sim = Session::disc(&c.physics);
-        let samples: Vec<_> = (0..20).map(|_| sim.advance().unwrap()).collect();
-        let batch = |from: usize, to: usize| {
-            crate::topics::bladed_disc_state_batch(&Batch {
-                start_time: samples[from].time,
-                sample_period: 2e-5,
-                samples: samples[from..to].to_vec(),
-            })
-        };
+        let (samples, batch) = batches(&c);
         let start = |c: &Configuration| {
             crate::msg::cdr(&crate::topics::simulation_event(&Event {
                 sequence: 0,

@@ -160,16 +160,7 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
                 bag.display()
             )));
         }
-        // A bag holds what the node would publish: the node's rules apply.
-        cfg.validate_publishing().map_err(|e| {
-            CliError::Input(format!("--bag: bad configuration for a recording:\n{e}"))
-        })?;
-        if bag.exists() {
-            return Err(CliError::Input(format!(
-                "--bag {}: exists already; a bag needs a new directory",
-                bag.display()
-            )));
-        }
+        crate::run_cmd::check_bag(&cfg, bag)?;
     }
     if let Some(dir) = &args.out {
         check_room(p, dir)?;

@@ -171,6 +171,17 @@ fn parse_band(s: &str) -> Result<(f64, f64), String> {
     Ok((a, b))
 }
 
+/// Refuses `--out DIR` for `what` if DIR exists: a study's files are never mixed with others.
+fn new_dir(dir: &Path, what: &str) -> Result<(), CliError> {
+    if dir.exists() {
+        return Err(CliError::Input(format!(
+            "--out {}: exists already; {what} needs a new directory",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
 /// What defines a study (every shard of it the same): compared by `disc merge`.
 fn definition(
     cfg: &Configuration,
@@ -281,13 +292,8 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
             "--shard needs --samples: a shard is a fixed part of a fixed set of samples (a run to convergence is not shardable)".into(),
         ));
     }
-    if let Some(dir) = &args.out
-        && dir.exists()
-    {
-        return Err(CliError::Input(format!(
-            "--out {}: exists already; a study needs a new directory",
-            dir.display()
-        )));
+    if let Some(dir) = &args.out {
+        new_dir(dir, "a study")?;
     }
     let damping = args
         .loss_factor
@@ -412,13 +418,8 @@ fn sweep_command(
             "--shard with --sweep: a sweep is not sharded; shard one study at a time".into(),
         ));
     }
-    if let Some(dir) = &args.out
-        && dir.exists()
-    {
-        return Err(CliError::Input(format!(
-            "--out {}: exists already; a sweep needs a new directory",
-            dir.display()
-        )));
+    if let Some(dir) = &args.out {
+        new_dir(dir, "a sweep")?;
     }
     let damping = args
         .loss_factor
@@ -550,12 +551,7 @@ fn write_study(
 /// Runs `blade_sim disc merge`: the shards of one study into the files one run of all its
 /// samples writes, bit for bit.
 pub fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
-    if args.out.exists() {
-        return Err(CliError::Input(format!(
-            "--out {}: exists already; the merged study needs a new directory",
-            args.out.display()
-        )));
-    }
+    new_dir(&args.out, "the merged study")?;
     let mut definition: Option<Value> = None;
     let mut shards = std::collections::BTreeSet::new();
     let mut modulus = None;

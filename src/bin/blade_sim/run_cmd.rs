@@ -184,17 +184,7 @@ impl Written {
 fn run(cfg: &Configuration, args: &RunArgs, stop: &Stop) -> Result<(), CliError> {
     let params = &cfg.physics;
     if let Some(bag) = &args.bag {
-        // A bag holds what the node would publish: the node's rules apply.
-        cfg.validate_publishing().map_err(|e| {
-            CliError::Input(format!("--bag: bad configuration for a recording:\n{e}"))
-        })?;
-        // Checked before the run, so that a bad directory costs nothing.
-        if bag.exists() {
-            return Err(CliError::Input(format!(
-                "--bag {}: exists already; a bag needs a new directory",
-                bag.display()
-            )));
-        }
+        check_bag(cfg, bag)?;
     }
     if let Some(dir) = &args.out {
         check_room(params, dir, args.quiet)?;
@@ -267,6 +257,20 @@ fn run(cfg: &Configuration, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
     );
     let finished = finish_outputs(args, cfg, &summary, bag.as_ref(), &mut written);
     settle_outputs(finished, stop, || written.remove())
+}
+
+/// Refuses `--bag DIR` before anything runs: a bag holds what the node would publish (the
+/// node's rules apply), and needs a new directory.
+pub(crate) fn check_bag(cfg: &Configuration, bag: &std::path::Path) -> Result<(), CliError> {
+    cfg.validate_publishing()
+        .map_err(|e| CliError::Input(format!("--bag: bad configuration for a recording:\n{e}")))?;
+    if bag.exists() {
+        return Err(CliError::Input(format!(
+            "--bag {}: exists already; a bag needs a new directory",
+            bag.display()
+        )));
+    }
+    Ok(())
 }
 
 /// Says what the finished bag `dir` holds (unless `quiet`), and why it stopped before the run
