@@ -314,6 +314,31 @@ impl StreamRates {
     }
 }
 
+/// Bytes a queue of outputs between the simulation thread and a consumer (the publisher, a
+/// recorder) may hold when full of its largest outputs, the batches ([`output_queue_depth`]).
+pub const OUTPUT_QUEUE_BYTES: usize = 256 << 20;
+
+/// The depth of a queue of `c`'s outputs: `most`, or fewer where `c`'s batches are large (a
+/// disc's hold a sample of every blade; a recording of every step holds one per step), so that
+/// the queue full of batches holds at most [`OUTPUT_QUEUE_BYTES`]; at least 8. The blade's
+/// queues keep `most` at any batch the parameters allow.
+pub fn output_queue_depth(c: &Configuration, most: usize) -> usize {
+    let rates = StreamRates::of(c);
+    let len = if c.settings.record.every_step {
+        rates.batch_len.max(rates.every_step_len)
+    } else {
+        rates.batch_len
+    };
+    let n = c.physics.disc.blades.max(1) as usize;
+    let sample = if c.physics.bladed_disc_on() {
+        std::mem::size_of::<DiscSample>()
+            + n * std::mem::size_of::<crate::integrator::SectorSample>()
+    } else {
+        std::mem::size_of::<Sample>()
+    };
+    (OUTPUT_QUEUE_BYTES / (len * sample).max(1)).clamp(8, most.max(8))
+}
+
 /// The streams of a run, decided once for every consumer: what each step's sample becomes.
 /// A state every `publish_every` steps (on the grid from the start or a reset), the published
 /// `state_batch` batches (when batches are published), and a recording's own batches (when it
@@ -908,6 +933,36 @@ mod topic_tests {
             [Published::DiscState, Published::Joints, Published::Clock]
         );
         assert!(o.iter().all(|t| Published::DISC.contains(t)));
+    }
+
+    /// The queues of outputs keep their depth for the blade at any batch the parameters
+    /// allow, and hold a disc's batches within the byte budget: fewer of them, at least 8.
+    #[test]
+    fn output_queues_are_bounded_in_bytes() {
+        let mut c = Configuration::default();
+        assert_eq!(output_queue_depth(&c, 4096), 4096);
+        c.settings.record.every_step = true;
+        assert_eq!(
+            output_queue_depth(&c, 4096),
+            4096,
+            "a blade's batch of every step"
+        );
+        c.physics.disc.blades = 24;
+        let per_batch = 500
+            * (std::mem::size_of::<DiscSample>()
+                + 24 * std::mem::size_of::<crate::integrator::SectorSample>());
+        let depth = output_queue_depth(&c, 4096);
+        assert!(
+            depth < 4096 && depth * per_batch <= OUTPUT_QUEUE_BYTES,
+            "{depth}"
+        );
+        assert!(
+            (depth + 1) * per_batch > OUTPUT_QUEUE_BYTES,
+            "{depth}: as many as fit"
+        );
+        c.physics.disc.blades = 1024;
+        c.settings.batch.period = 0.019;
+        assert_eq!(output_queue_depth(&c, 4096), 8, "at least 8");
     }
 
     #[test]

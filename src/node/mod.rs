@@ -91,6 +91,10 @@ use subscriptions::*;
 /// Default node name.
 pub const NODE_NAME: &str = "blade_node";
 
+/// Outputs queued between the simulation thread and the publisher, at most (a disc's large
+/// batches queue fewer: `topics::output_queue_depth`).
+pub const PUBLISHER_QUEUE_DEPTH: usize = 1024;
+
 /// Why the node could not start.
 #[derive(Debug, Error)]
 pub enum StartError {
@@ -212,7 +216,12 @@ async fn run_async(cfg: NodeConfig) -> Result<(), StartError> {
         .enabled
         .then(|| controller.open_recording());
     // The simulation thread and the publisher.
-    let (out_tx, out_rx) = tokio::sync::mpsc::channel::<Output>(1024);
+    // 1024 outputs, fewer for a disc's large batches (a bounded memory when the publisher
+    // falls behind: paced, the simulation then drops and counts).
+    let (out_tx, out_rx) = tokio::sync::mpsc::channel::<Output>(topics::output_queue_depth(
+        &cfg.parameters,
+        PUBLISHER_QUEUE_DEPTH,
+    ));
     let params = cfg.parameters.clone();
     let sim_thread = std::thread::Builder::new()
         .name("blade_sim".into())

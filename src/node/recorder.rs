@@ -16,8 +16,9 @@ use std::time::{Duration, Instant};
 /// Wall time between two flushes (a chunk and `metadata.yaml`).
 pub const FLUSH_PERIOD: Duration = Duration::from_millis(500);
 
-/// Outputs queued between the simulation thread and the recorder; when full, the simulation
-/// waits (a recording loses nothing).
+/// Outputs queued between the simulation thread and the recorder, at most; when full, the
+/// simulation waits (a recording loses nothing). A disc's recorder queues fewer
+/// (`topics::output_queue_depth`).
 pub const QUEUE_DEPTH: usize = 4096;
 
 /// How a recording ended.
@@ -48,8 +49,21 @@ impl BagRecorder {
         topics: Vec<Topic>,
         size_limit: Option<crate::bag::ByteLimit>,
     ) -> Result<(Self, RecordSink), BagError> {
+        Self::start_with_depth(dir, published, topics, size_limit, QUEUE_DEPTH)
+    }
+
+    /// [`start`](Self::start) with a queue of `depth` outputs (`topics::output_queue_depth`:
+    /// fewer for a disc's large batches, so that a recorder behind a slow disk holds a bounded
+    /// memory while the simulation waits for it).
+    pub fn start_with_depth(
+        dir: &Path,
+        published: &'static [Published],
+        topics: Vec<Topic>,
+        size_limit: Option<crate::bag::ByteLimit>,
+        depth: usize,
+    ) -> Result<(Self, RecordSink), BagError> {
         let writer = BagWriter::create(dir, topics)?.with_size_limit(size_limit);
-        let (tx, rx) = std::sync::mpsc::sync_channel(QUEUE_DEPTH);
+        let (tx, rx) = std::sync::mpsc::sync_channel(depth.max(1));
         let thread = std::thread::Builder::new()
             .name("blade_rec".into())
             .spawn(move || record(writer, published, rx))

@@ -185,7 +185,15 @@ impl Controller {
         let dir = Self::next_bag_dir(&self.record_dir, &p, &self.fqn);
         let limit = Self::recording_limit(&p, self.recorded)?;
         let (recorder, sink) = crate::bag::confined(&self.record_dir, &dir)
-            .and_then(|()| BagRecorder::start(&dir, self.published, self.topics.clone(), limit))
+            .and_then(|()| {
+                BagRecorder::start_with_depth(
+                    &dir,
+                    self.published,
+                    self.topics.clone(),
+                    limit,
+                    crate::topics::output_queue_depth(&p, super::recorder::QUEUE_DEPTH),
+                )
+            })
             .map_err(|e| format!("cannot record to {}: {e}", dir.display()))?;
         self.recorder = Some(recorder);
         let (reply, rx) = oneshot::channel();
