@@ -302,25 +302,16 @@ pub fn read_disc_run(path: &Path) -> Result<DiscBagRun, BagError> {
         .collect();
     for (signal, field) in &columns {
         for (j, record) in blades.iter_mut().enumerate() {
-            let Some((values, nan_allowed)) = record.signal_mut(signal) else {
+            let Some((values, _)) = record.signal_mut(signal) else {
                 continue;
             };
+            // Every value was checked with its batch (`checked`).
             values.reserve_exact(samples);
             for b in &batches {
-                for i in 0..b.disc_speed.len() {
-                    let x = b.number_at(field, i * n + j).unwrap_or(f64::NAN);
-                    if !(x.is_finite() || (nan_allowed && x.is_nan())) {
-                        return Err(format_err(
-                            path,
-                            format!(
-                                "{topic}: {x} in {field} of blade {j} at t = {} s: a finite \
-                                 number is needed",
-                                b.header.stamp.seconds() + i as f64 * period
-                            ),
-                        ));
-                    }
-                    values.push(x);
-                }
+                values.extend(
+                    (0..b.disc_speed.len())
+                        .map(|i| b.number_at(field, i * n + j).unwrap_or(f64::NAN)),
+                );
             }
         }
     }

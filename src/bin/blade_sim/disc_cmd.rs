@@ -182,17 +182,12 @@ fn run_command(args: &DiscArgs) -> Result<(), CliError> {
         None => None,
     };
     let mut session = Session::disc(p);
-    let bag = match args
-        .bag
-        .as_ref()
-        .map(|dir| Recording::create(dir, &cfg, session.system()))
-        .transpose()
-    {
+    let bag = match crate::run_cmd::open_bag(args.bag.as_deref(), &cfg, session.system()) {
         Ok(bag) => bag,
         Err(e) => {
             drop(csv);
             written.remove();
-            return Err(CliError::Failure(format!("--bag: {e}")));
+            return Err(e);
         }
     };
     let steps = p.steps();

@@ -197,6 +197,15 @@ fn definition(
     })
 }
 
+/// The damping `damping_json` wrote.
+fn damping_of_json(v: &Value) -> ChainDamping {
+    match v["loss_factor"].as_f64() {
+        Some(eta) => ChainDamping::Hysteretic(eta),
+        None => ChainDamping::Viscous,
+    }
+}
+
+/// How study.json says a study's damping ([`damping_of_json`] reads it back).
 fn damping_json(d: ChainDamping) -> Value {
     match d {
         ChainDamping::Viscous => json!({"viscous": "blade.damping"}),
@@ -604,10 +613,7 @@ pub fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
     let cfg = Configuration::default()
         .with_yaml(yaml, "study.json", "/blade_node")
         .map_err(|e| CliError::Input(format!("study.json's parameters: {e}")))?;
-    let damping = match definition["damping"]["loss_factor"].as_f64() {
-        Some(eta) => ChainDamping::Hysteretic(eta),
-        None => ChainDamping::Viscous,
-    };
+    let damping = damping_of_json(&definition["damping"]);
     let band: Band = serde_json::from_value(definition["band"].clone())
         .map_err(|e| CliError::Input(format!("study.json's band: {e}")))?;
     let total = definition["samples"].as_u64().unwrap_or(0);

@@ -208,17 +208,12 @@ fn run(cfg: &Configuration, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
         None => None,
     };
     let mut session = Session::new(params);
-    let bag = match args
-        .bag
-        .as_ref()
-        .map(|dir| Recording::create(dir, cfg, session.system()))
-        .transpose()
-    {
+    let bag = match open_bag(args.bag.as_deref(), cfg, session.system()) {
         Ok(bag) => bag,
         Err(e) => {
             drop(csv);
             written.remove();
-            return Err(CliError::Failure(format!("--bag: {e}")));
+            return Err(e);
         }
     };
     let steps = params.steps();
@@ -257,6 +252,17 @@ fn run(cfg: &Configuration, args: &RunArgs, stop: &Stop) -> Result<(), CliError>
     );
     let finished = finish_outputs(args, cfg, &summary, bag.as_ref(), &mut written);
     settle_outputs(finished, stop, || written.remove())
+}
+
+/// The recording of `--bag DIR` (if given) of a run of `sim` from its start.
+pub(crate) fn open_bag<Y: blade_dynamics::topics::Streamed>(
+    bag: Option<&std::path::Path>,
+    cfg: &Configuration,
+    sim: &Y,
+) -> Result<Option<Recording<Y>>, CliError> {
+    bag.map(|dir| Recording::create(dir, cfg, sim))
+        .transpose()
+        .map_err(|e| CliError::Failure(format!("--bag: {e}")))
 }
 
 /// Refuses `--bag DIR` before anything runs: a bag holds what the node would publish (the
