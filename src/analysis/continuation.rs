@@ -57,6 +57,30 @@ pub trait Problem {
     fn mark(&self, point: &mut Self::Point, forwards: bool);
     /// The error of a continuation that stalled at `λ` after `points` points.
     fn stalled(&self, lambda: f64, points: usize) -> Self::Error;
+    /// `[J; rowᵀ]` factorised, to solve with: a dense LU unless the problem knows a structure
+    /// of its Jacobian `J` (`n × (n + 1)`) to exploit. `None` where it is singular.
+    fn factor(&self, j: &DMatrix<f64>, row: &DVector<f64>) -> Option<Box<dyn Factored>> {
+        dense_factor(j, row)
+    }
+}
+
+/// `[J; rowᵀ]` by a dense LU, `None` where it is singular.
+pub fn dense_factor(j: &DMatrix<f64>, row: &DVector<f64>) -> Option<Box<dyn Factored>> {
+    let lu = bordered(j, row).lu();
+    lu.is_invertible()
+        .then(|| Box::new(lu) as Box<dyn Factored>)
+}
+
+/// A square system factorised: what the corrector and the tangent solve with.
+pub trait Factored {
+    /// The solution for `rhs`, `None` where it cannot be had.
+    fn solve(&self, rhs: &DVector<f64>) -> Option<DVector<f64>>;
+}
+
+impl Factored for nalgebra::linalg::LU<f64, nalgebra::Dyn, nalgebra::Dyn> {
+    fn solve(&self, rhs: &DVector<f64>) -> Option<DVector<f64>> {
+        nalgebra::linalg::LU::solve(self, rhs)
+    }
 }
 
 /// `[J; rowᵀ]`: a Jacobian bordered by the arclength condition's row.
@@ -76,7 +100,7 @@ fn correct<P: Problem>(
     p: &P,
     pred: &DVector<f64>,
     plane: &DVector<f64>,
-    chord: &nalgebra::linalg::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    chord: &dyn Factored,
     tol: f64,
 ) -> Option<(DVector<f64>, usize)> {
     let n = p.unknowns();
@@ -89,7 +113,7 @@ fn correct<P: Problem>(
             }
             let g = r.push(plane.dot(&(&y - pred)));
             let step = match j {
-                Some(j) => bordered(&j, plane).lu().solve(&g),
+                Some(j) => p.factor(&j, plane).and_then(|f| f.solve(&g)),
                 None => chord.solve(&g),
             };
             match step {
@@ -139,10 +163,12 @@ pub fn continuation<P: Problem>(
         let Some(j) = j else {
             return Err(p.stalled(z[n], out.len()));
         };
-        let lu = bordered(&j, &tangent).lu();
         let mut rhs = DVector::zeros(n + 1);
         rhs[n] = 1.0;
-        let Some(t) = lu.solve(&rhs) else {
+        let Some((lu, t)) = p
+            .factor(&j, &tangent)
+            .and_then(|lu| lu.solve(&rhs).map(|t| (lu, t)))
+        else {
             return Err(p.stalled(z[n], out.len()));
         };
         let t = t.normalize();
@@ -162,7 +188,7 @@ pub fn continuation<P: Problem>(
                 break None;
             }
             let pred = &z + &tangent * ds;
-            match correct(p, &pred, &plane, &lu, tolerance) {
+            match correct(p, &pred, &plane, &*lu, tolerance) {
                 Some((y, it)) if within(&y) => break Some((y, it)),
                 _ => ds *= 0.5,
             }

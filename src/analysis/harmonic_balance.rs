@@ -47,7 +47,8 @@
 //! [`crate::analysis::forced::floquet`], from the time integration, are what the `frf` command
 //! reports; the rule stands in only where they cannot be had.
 
-use crate::analysis::continuation::{Problem, continuation};
+use crate::analysis::block_cyclic::{BlockCyclic, Bordered};
+use crate::analysis::continuation::{Factored, Problem, continuation, dense_factor};
 use crate::model::BladeDamper;
 use nalgebra::{DMatrix, DVector};
 use thiserror::Error;
@@ -152,6 +153,49 @@ impl Default for HbSettings {
     }
 }
 
+impl HbSettings {
+    /// Checks the settings with the problem's excitation amplitude `force` (N) and sweep
+    /// `kind`, and returns the AFT samples per period (chosen where `samples` is 0).
+    pub fn checked(&self, force: f64, kind: &SweepKind) -> Result<usize, HbError> {
+        let h = self.harmonics;
+        if h == 0 || h > 256 {
+            return Err(HbError::Invalid {
+                name: "harmonics",
+                value: h as f64,
+                allowed: "1 to 256",
+            });
+        }
+        let n = if self.samples == 0 {
+            (16 * h).max(256).next_power_of_two()
+        } else {
+            self.samples
+        };
+        if n <= 2 * h || n > 1 << 16 {
+            return Err(HbError::Invalid {
+                name: "samples",
+                value: n as f64,
+                allowed: "more than 2H and at most 65536 (0 chooses)",
+            });
+        }
+        if !(force.is_finite() && force > 0.0) {
+            return Err(HbError::Invalid {
+                name: "excitation amplitude (N)",
+                value: force,
+                allowed: "a positive number",
+            });
+        }
+        kind.check()?;
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return Err(HbError::Invalid {
+                name: "tolerance",
+                value: self.tolerance,
+                allowed: "a positive number",
+            });
+        }
+        Ok(n)
+    }
+}
+
 /// Why a harmonic-balance solve or continuation failed.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum HbError {
@@ -250,100 +294,73 @@ impl HbSolution {
     }
 }
 
-/// The harmonic-balance problem: model, excitation amplitude, sweep kind and discretisation.
+/// The Fourier basis of a balance up to harmonic H at `n` AFT samples per period, its
+/// derivative and projections, and a contact's AFT on it: what the single blade's balance and
+/// the disc's ([`crate::analysis::disc_balance`]) share.
 #[derive(Debug, Clone)]
-pub struct HarmonicBalance {
-    model: BladeDamper,
-    force: f64,
-    kind: SweepKind,
-    settings: HbSettings,
+pub(crate) struct Fourier {
+    /// Highest harmonic H.
+    pub(crate) h: usize,
     /// Coefficients per displacement, 2H + 1.
-    m: usize,
+    pub(crate) m: usize,
     /// AFT samples per period.
-    n: usize,
+    pub(crate) n: usize,
     /// Synthesis, m × n: column i holds [1, cos τ_i, sin τ_i, …].
-    st: DMatrix<f64>,
+    pub(crate) st: DMatrix<f64>,
     /// Its transpose, n × m.
-    s: DMatrix<f64>,
+    pub(crate) s: DMatrix<f64>,
     /// d/dτ of the synthesis, n × m.
-    sd: DMatrix<f64>,
+    pub(crate) sd: DMatrix<f64>,
     /// Its transpose, m × n.
-    sdt: DMatrix<f64>,
+    pub(crate) sdt: DMatrix<f64>,
     /// cos pτ_i and sin pτ_i for p = 0..2H, (2H + 1) × n: the masks' harmonics.
     harm2c: DMatrix<f64>,
     /// The sines.
     harm2s: DMatrix<f64>,
     /// Projection weights per coefficient (1/n for the mean, 2/n otherwise).
-    weights: DVector<f64>,
-    /// Reference displacement F0/k1 (m).
-    x_ref: f64,
+    pub(crate) weights: DVector<f64>,
 }
 
-/// The sample a stick segment starts after, which fixes the constant part of its Jacobian.
+/// A Jenkins contact as the AFT steps it: its stiffness and friction coefficient, and its
+/// normal load `centrifugal − coriolis ẏ2` at the disc speed of the point.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Anchor {
-    /// Stuck since the first sample of the first pass, from an unloaded spring.
-    Start,
-    /// A slip sample, with the sign of its force.
-    Slip(usize, f64),
-    /// A separated sample.
-    Separated(usize),
+pub(crate) struct ContactLaw {
+    /// Tangential stiffness (N/m).
+    pub(crate) stiffness: f64,
+    /// Friction coefficient (-).
+    pub(crate) friction: f64,
+    /// Centrifugal part of the normal load (N).
+    pub(crate) centrifugal: f64,
+    /// The Coriolis factor 2 m3 ω (N s/m), 0 where Coriolis is off.
+    pub(crate) coriolis: f64,
 }
 
-/// The AFT's outputs at one point.
-struct Aft {
-    /// Force coefficients (N), length m.
-    coefficients: DVector<f64>,
-    /// ∂(force coefficients)/∂x, m × 2m, if asked for.
-    jacobian: Option<DMatrix<f64>>,
-    summary: PeriodSummary,
-    /// The contact state (0 stick, 1 slip, 2 separated) and force at τ = 0.
-    first: (usize, f64),
+impl ContactLaw {
+    /// The single blade's contact at disc speed `w` (rad/s).
+    pub(crate) fn of(md: &BladeDamper, w: f64) -> Self {
+        let (m3, l2) = (md.contact_mass, md.damper.radius);
+        Self {
+            stiffness: md.contact.stiffness,
+            friction: md.contact.friction_coefficient,
+            centrifugal: m3 * l2 * w * w,
+            coriolis: if md.coriolis { 2.0 * m3 * w } else { 0.0 },
+        }
+    }
+
+    /// One of the two half contacts of a disc's damper: half the stiffness and half the
+    /// normal load (as μ/2: halving is exact), as the time domain has them.
+    pub(crate) fn half(self) -> Self {
+        Self {
+            stiffness: 0.5 * self.stiffness,
+            friction: 0.5 * self.friction,
+            ..self
+        }
+    }
 }
 
-impl HarmonicBalance {
-    /// The problem for `model` under `F0 sin(Ω t)` of amplitude `force` (N), swept as `kind`.
-    pub fn new(
-        model: BladeDamper,
-        force: f64,
-        kind: SweepKind,
-        settings: HbSettings,
-    ) -> Result<Self, HbError> {
-        let h = settings.harmonics;
-        if h == 0 || h > 256 {
-            return Err(HbError::Invalid {
-                name: "harmonics",
-                value: h as f64,
-                allowed: "1 to 256",
-            });
-        }
-        let n = if settings.samples == 0 {
-            (16 * h).max(256).next_power_of_two()
-        } else {
-            settings.samples
-        };
-        if n <= 2 * h || n > 1 << 16 {
-            return Err(HbError::Invalid {
-                name: "samples",
-                value: n as f64,
-                allowed: "more than 2H and at most 65536 (0 chooses)",
-            });
-        }
-        if !(force.is_finite() && force > 0.0) {
-            return Err(HbError::Invalid {
-                name: "excitation amplitude (N)",
-                value: force,
-                allowed: "a positive number",
-            });
-        }
-        kind.check()?;
-        if !(settings.tolerance.is_finite() && settings.tolerance > 0.0) {
-            return Err(HbError::Invalid {
-                name: "tolerance",
-                value: settings.tolerance,
-                allowed: "a positive number",
-            });
-        }
+impl Fourier {
+    /// The basis up to harmonic `h` at `n` samples (checked by the caller: n > 2h).
+    pub(crate) fn new(h: usize, n: usize) -> Self {
         let m = 2 * h + 1;
         let mut st = DMatrix::zeros(m, n);
         let mut sdt = DMatrix::zeros(m, n);
@@ -366,8 +383,10 @@ impl HarmonicBalance {
         });
         let mut weights = DVector::from_element(m, 2.0 / n as f64);
         weights[0] = 1.0 / n as f64;
-        Ok(Self {
-            x_ref: force / model.blade.stiffness,
+        Self {
+            h,
+            m,
+            n,
             s: st.transpose(),
             harm2c,
             harm2s,
@@ -375,45 +394,14 @@ impl HarmonicBalance {
             st,
             sdt,
             weights,
-            model,
-            force,
-            kind,
-            settings,
-            m,
-            n,
-        })
-    }
-
-    /// The model.
-    pub fn model(&self) -> &BladeDamper {
-        &self.model
-    }
-
-    /// The excitation amplitude F0 (N).
-    pub fn force(&self) -> f64 {
-        self.force
-    }
-
-    /// The sweep kind.
-    pub fn kind(&self) -> SweepKind {
-        self.kind
-    }
-
-    /// AFT samples per period in use.
-    pub fn samples(&self) -> usize {
-        self.n
-    }
-
-    /// The harmonics H.
-    pub fn harmonics(&self) -> usize {
-        self.settings.harmonics
+        }
     }
 
     /// `G[i][j] = Σ_n w_n b_i(τ_n) b_j(τ_n)` over the basis `b = [1, cos τ, sin τ, …]`, from
     /// the mask's harmonics up to 2H by the product formulas: O(n H + H²), where the product
     /// `E diag(w) S` would cost O(n H²).
     fn mask_gram(&self, w: &[f64]) -> DMatrix<f64> {
-        let h = self.settings.harmonics;
+        let h = self.h;
         let wv = nalgebra::DVectorView::from_slice(w, self.n);
         let wc = &self.harm2c * wv;
         let ws = &self.harm2s * wv;
@@ -443,7 +431,7 @@ impl HarmonicBalance {
         let m = self.m;
         let mut p = if derivative {
             let mut q = DMatrix::zeros(m, m);
-            for k in 1..=self.settings.harmonics {
+            for k in 1..=self.h {
                 let (c, s) = (2 * k - 1, 2 * k);
                 // d/dτ cos kτ = −k sin kτ; d/dτ sin kτ = k cos kτ.
                 q.column_mut(c).copy_from(&(g.column(s) * -(k as f64)));
@@ -461,10 +449,10 @@ impl HarmonicBalance {
 
     /// The dynamic-stiffness block of one body at Ω: per harmonic k,
     /// `[[k − (kΩ)² m, c kΩ], [−c kΩ, k − (kΩ)² m]]` on `(c_k, s_k)`.
-    fn linear_block(&self, body: &crate::model::Oscillator, omega: f64) -> DMatrix<f64> {
+    pub(crate) fn linear_block(&self, body: &crate::model::Oscillator, omega: f64) -> DMatrix<f64> {
         let mut l = DMatrix::zeros(self.m, self.m);
         l[(0, 0)] = body.stiffness;
-        for k in 1..=self.settings.harmonics {
+        for k in 1..=self.h {
             let w = k as f64 * omega;
             let d = body.stiffness - w * w * body.mass;
             let (c, s) = (2 * k - 1, 2 * k);
@@ -476,23 +464,49 @@ impl HarmonicBalance {
         l
     }
 
-    /// The friction force over one period by AFT (module docs).
-    fn aft(&self, x: &DVector<f64>, omega: f64, with_jacobian: bool) -> Aft {
+    /// `R(φ)`: the coefficients of `y(τ + φ)` from those of `y(τ)`, per harmonic k the
+    /// rotation `c' = c cos kφ + s sin kφ`, `s' = −c sin kφ + s cos kφ` (the mean kept).
+    pub(crate) fn shift(&self, phi: f64) -> DMatrix<f64> {
+        let mut r = DMatrix::zeros(self.m, self.m);
+        r[(0, 0)] = 1.0;
+        for k in 1..=self.h {
+            let (sin, cos) = (k as f64 * phi).sin_cos();
+            let (c, s) = (2 * k - 1, 2 * k);
+            r[(c, c)] = cos;
+            r[(c, s)] = sin;
+            r[(s, c)] = -sin;
+            r[(s, s)] = cos;
+        }
+        r
+    }
+
+    /// A displacement of coefficients `c` (m) and its velocity (m/s) at τ = 0, at Ω (rad/s).
+    pub(crate) fn at_zero(&self, c: nalgebra::DVectorView<f64>, omega: f64) -> (f64, f64) {
+        let y: f64 = (0..self.m).map(|j| c[j] * self.st[(j, 0)]).sum();
+        let v: f64 = (0..self.m).map(|j| c[j] * self.sdt[(j, 0)]).sum::<f64>() * omega;
+        (y, v)
+    }
+
+    /// One contact's friction force over one period by AFT (module docs): the Jenkins element
+    /// `law` between a blade of coefficients `x1` and a damper of coefficients `x2` (m), at
+    /// Ω = `omega` (rad/s), and the force coefficients' Jacobian with respect to both if asked.
+    pub(crate) fn aft(
+        &self,
+        law: &ContactLaw,
+        x1: nalgebra::DVectorView<f64>,
+        x2: nalgebra::DVectorView<f64>,
+        omega: f64,
+        with_jacobian: bool,
+    ) -> Aft {
         let (m, n) = (self.m, self.n);
-        let md = &self.model;
-        let (kd, mu) = (md.contact.stiffness, md.contact.friction_coefficient);
-        let (m3, l2) = (md.contact_mass, md.damper.radius);
-        let x1 = x.rows(0, m);
-        let x2 = x.rows(m, m);
+        let (kd, mu) = (law.stiffness, law.friction);
+        let (centrifugal, coriolis) = (law.centrifugal, law.coriolis);
         let xu = x1 - x2;
         let u = &self.s * &xu;
         let y1 = &self.s * x1;
         let y2 = &self.s * x2;
         let du = &self.sd * &xu; // d(y1 − y2)/dτ
         let v2 = (&self.sd * x2) * omega;
-        let w = self.kind.disc_speed(omega);
-        let centrifugal = m3 * l2 * w * w;
-        let coriolis = if md.coriolis { 2.0 * m3 * w } else { 0.0 };
         // ∂N/∂(damper coefficient j) at sample i = −coriolis Ω sd[i][j].
         let dn_scale = -coriolis * omega;
         let mut forces = vec![0.0; n];
@@ -594,9 +608,9 @@ impl HarmonicBalance {
         let energy = std::f64::consts::TAU / n as f64 * fv.dot(&du);
         let summary = PeriodSummary {
             y1_peak: half_range(&y1),
-            y1_fundamental: fundamental(x.rows(0, m)),
+            y1_fundamental: fundamental(x1),
             y2_peak: half_range(&y2),
-            y2_fundamental: fundamental(x.rows(m, m)),
+            y2_fundamental: fundamental(x2),
             friction_force: (fv.min(), fv.max()),
             normal_load: normal,
             shares: states.map(|c| c as f64 / n as f64),
@@ -609,6 +623,95 @@ impl HarmonicBalance {
             first,
         }
     }
+}
+
+/// The harmonic-balance problem: model, excitation amplitude, sweep kind and discretisation.
+#[derive(Debug, Clone)]
+pub struct HarmonicBalance {
+    model: BladeDamper,
+    force: f64,
+    kind: SweepKind,
+    settings: HbSettings,
+    /// The Fourier basis and its AFT.
+    f: Fourier,
+    /// Reference displacement F0/k1 (m).
+    x_ref: f64,
+}
+
+/// The sample a stick segment starts after, which fixes the constant part of its Jacobian.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Anchor {
+    /// Stuck since the first sample of the first pass, from an unloaded spring.
+    Start,
+    /// A slip sample, with the sign of its force.
+    Slip(usize, f64),
+    /// A separated sample.
+    Separated(usize),
+}
+
+/// The AFT's outputs at one point.
+pub(crate) struct Aft {
+    /// Force coefficients (N), length m.
+    pub(crate) coefficients: DVector<f64>,
+    /// ∂(force coefficients)/∂x, m × 2m, if asked for.
+    pub(crate) jacobian: Option<DMatrix<f64>>,
+    pub(crate) summary: PeriodSummary,
+    /// The contact state (0 stick, 1 slip, 2 separated) and force at τ = 0.
+    pub(crate) first: (usize, f64),
+}
+
+impl HarmonicBalance {
+    /// The problem for `model` under `F0 sin(Ω t)` of amplitude `force` (N), swept as `kind`.
+    pub fn new(
+        model: BladeDamper,
+        force: f64,
+        kind: SweepKind,
+        settings: HbSettings,
+    ) -> Result<Self, HbError> {
+        let h = settings.harmonics;
+        let n = settings.checked(force, &kind)?;
+        Ok(Self {
+            x_ref: force / model.blade.stiffness,
+            f: Fourier::new(h, n),
+            model,
+            force,
+            kind,
+            settings,
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &BladeDamper {
+        &self.model
+    }
+
+    /// The excitation amplitude F0 (N).
+    pub fn force(&self) -> f64 {
+        self.force
+    }
+
+    /// The sweep kind.
+    pub fn kind(&self) -> SweepKind {
+        self.kind
+    }
+
+    /// AFT samples per period in use.
+    pub fn samples(&self) -> usize {
+        self.f.n
+    }
+
+    /// The harmonics H.
+    pub fn harmonics(&self) -> usize {
+        self.settings.harmonics
+    }
+
+    /// The friction force over one period by AFT (module docs).
+    fn aft(&self, x: &DVector<f64>, omega: f64, with_jacobian: bool) -> Aft {
+        let m = self.f.m;
+        let law = ContactLaw::of(&self.model, self.kind.disc_speed(omega));
+        self.f
+            .aft(&law, x.rows(0, m), x.rows(m, m), omega, with_jacobian)
+    }
 
     /// The residual (N) of the balance at coefficients `x` (m) and Ω, and its Jacobian
     /// (N/m) if asked for.
@@ -618,11 +721,11 @@ impl HarmonicBalance {
         omega: f64,
         with_jacobian: bool,
     ) -> (DVector<f64>, Option<DMatrix<f64>>, PeriodSummary) {
-        let m = self.m;
+        let m = self.f.m;
         let aft = self.aft(x, omega, with_jacobian);
         let (l1, l2) = (
-            self.linear_block(&self.model.blade, omega),
-            self.linear_block(&self.model.damper, omega),
+            self.f.linear_block(&self.model.blade, omega),
+            self.f.linear_block(&self.model.damper, omega),
         );
         let mut r = DVector::zeros(2 * m);
         r.rows_mut(0, m)
@@ -660,14 +763,9 @@ impl HarmonicBalance {
     /// zero of the excitation): where a time integration starts to follow the same orbit.
     pub fn start_state(&self, sol: &HbSolution) -> ([f64; 4], crate::model::Contact) {
         use crate::model::Contact;
-        let m = self.m;
+        let m = self.f.m;
         let x = &sol.coefficients;
-        let at = |b: usize| {
-            let c = x.rows(b * m, m);
-            let y: f64 = (0..m).map(|j| c[j] * self.st[(j, 0)]).sum();
-            let v: f64 = (0..m).map(|j| c[j] * self.sdt[(j, 0)]).sum::<f64>() * sol.omega;
-            (y, v)
-        };
+        let at = |b: usize| self.f.at_zero(x.rows(b * m, m), sol.omega);
         let ((y1, v1), (y2, v2)) = (at(0), at(1));
         let aft = self.aft(x, sol.omega, false);
         let (state, f) = aft.first;
@@ -691,61 +789,18 @@ impl HarmonicBalance {
             omega,
             self.force,
         );
-        let mut x = DVector::zeros(2 * self.m);
+        let mut x = DVector::zeros(2 * self.f.m);
         x[1] = r.blade.im;
         x[2] = r.blade.re;
-        x[self.m + 1] = r.damper.im;
-        x[self.m + 2] = r.damper.re;
+        x[self.f.m + 1] = r.damper.im;
+        x[self.f.m + 2] = r.damper.re;
         x
     }
 
     /// The periodic solution at Ω (rad/s) by Newton from `guess` (coefficients, m; the stuck
     /// linear response if `None`).
     pub fn solve(&self, omega: f64, guess: Option<&DVector<f64>>) -> Result<HbSolution, HbError> {
-        if !(omega.is_finite() && omega > 0.0) {
-            return Err(HbError::Invalid {
-                name: "excitation frequency (rad/s)",
-                value: omega,
-                allowed: "a positive number",
-            });
-        }
-        let mut x = guess.cloned().unwrap_or_else(|| self.stuck_guess(omega));
-        let mut best = f64::INFINITY;
-        for it in 0..self.settings.max_iterations {
-            let (r, j, _) = self.residual(&x, omega, true);
-            let res = r.amax() / self.force;
-            best = best.min(res);
-            if res < self.settings.tolerance {
-                return Ok(self.solution(x, omega, it));
-            }
-            let Some(dx) = j.and_then(|j| j.lu().solve(&r)) else {
-                break;
-            };
-            // Damped step: halve while the residual grows (the force is only piecewise smooth).
-            let mut step = 1.0;
-            loop {
-                let trial = &x - &dx * step;
-                let (rt, _, _) = self.residual(&trial, omega, false);
-                let finite = rt.iter().all(|v| v.is_finite());
-                if finite && (rt.amax() < r.amax() || step < 1e-3) {
-                    x = trial;
-                    break;
-                }
-                if step < 1e-3 {
-                    return Err(HbError::NoConvergence {
-                        omega,
-                        iterations: it + 1,
-                        residual: best,
-                    });
-                }
-                step *= 0.5;
-            }
-        }
-        Err(HbError::NoConvergence {
-            omega,
-            iterations: self.settings.max_iterations,
-            residual: best,
-        })
+        newton(self, omega, guess)
     }
 
     /// Pseudo-arclength continuation from Ω = `from` to `to` (rad/s; either order), with steps
@@ -757,60 +812,216 @@ impl HarmonicBalance {
         to: f64,
         points: usize,
     ) -> Result<Vec<HbSolution>, HbError> {
-        if !(2..=100_000).contains(&points) {
-            return Err(HbError::Invalid {
-                name: "points",
-                value: points as f64,
-                allowed: "2 to 100000",
-            });
-        }
-        for (name, v) in [("from (rad/s)", from), ("to (rad/s)", to)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(HbError::Invalid {
-                    name,
-                    value: v,
-                    allowed: "a positive number",
-                });
-            }
-        }
-        if from == to {
-            return Err(HbError::Invalid {
-                name: "to (rad/s)",
-                value: to,
-                allowed: "a frequency other than from",
-            });
-        }
-        let sweep = Sweep {
-            hb: self,
-            from,
-            span: to - from,
-            to,
-        };
-        continuation(&sweep, points, self.settings.tolerance)
+        continue_balance(self, from, to, points)
     }
 }
 
-/// A frequency sweep of a [`HarmonicBalance`] as a continuation problem: unknowns
-/// `x / x_ref`, residuals relative to F0, `Ω = from + λ (to − from)` (`to` exactly at the end).
-struct Sweep<'a> {
-    hb: &'a HarmonicBalance,
+impl Balance for HarmonicBalance {
+    type Solution = HbSolution;
+
+    fn unknowns(&self) -> usize {
+        2 * self.f.m
+    }
+
+    fn force(&self) -> f64 {
+        self.force
+    }
+
+    fn scale(&self) -> f64 {
+        self.x_ref
+    }
+
+    fn settings(&self) -> &HbSettings {
+        &self.settings
+    }
+
+    fn residual(
+        &self,
+        x: &DVector<f64>,
+        omega: f64,
+        jacobian: bool,
+    ) -> (DVector<f64>, Option<DMatrix<f64>>) {
+        let (r, j, _) = HarmonicBalance::residual(self, x, omega, jacobian);
+        (r, j)
+    }
+
+    fn start(&self, omega: f64) -> DVector<f64> {
+        self.stuck_guess(omega)
+    }
+
+    fn solution(&self, x: DVector<f64>, omega: f64, iterations: usize) -> HbSolution {
+        HarmonicBalance::solution(self, x, omega, iterations)
+    }
+
+    fn coefficients(s: &HbSolution) -> &DVector<f64> {
+        &s.coefficients
+    }
+
+    fn iterations(s: &HbSolution) -> usize {
+        s.iterations
+    }
+
+    fn mark(s: &mut HbSolution, forwards: bool) {
+        s.stable = Some(forwards);
+    }
+}
+
+/// A harmonic balance at constant speed, the single blade's or the disc's: what Newton
+/// ([`newton`]) and the continuation in frequency ([`continue_balance`]) need of it.
+pub(crate) trait Balance {
+    /// A solved point.
+    type Solution;
+    /// Number of unknown coefficients.
+    fn unknowns(&self) -> usize;
+    /// The excitation amplitude F0 (N), the residuals' scale.
+    fn force(&self) -> f64;
+    /// The coefficients' scale F0/k1 (m).
+    fn scale(&self) -> f64;
+    /// Harmonics, tolerance and iterations.
+    fn settings(&self) -> &HbSettings;
+    /// The residual (N) at coefficients `x` (m) and Ω (rad/s), and its Jacobian (N/m).
+    fn residual(
+        &self,
+        x: &DVector<f64>,
+        omega: f64,
+        jacobian: bool,
+    ) -> (DVector<f64>, Option<DMatrix<f64>>);
+    /// The number of blocks where the Jacobian is periodic block tridiagonal (the disc's full
+    /// annulus, [`crate::analysis::block_cyclic`]), `None` where it is solved dense.
+    fn blocks(&self) -> Option<usize> {
+        None
+    }
+    /// The first guess at Ω: the stuck linear response.
+    fn start(&self, omega: f64) -> DVector<f64>;
+    /// The point at coefficients `x` found in `iterations`.
+    fn solution(&self, x: DVector<f64>, omega: f64, iterations: usize) -> Self::Solution;
+    /// A point's coefficients (m).
+    fn coefficients(s: &Self::Solution) -> &DVector<f64>;
+    /// Its Newton iterations.
+    fn iterations(s: &Self::Solution) -> usize;
+    /// Marks its stability by the turning-point rule.
+    fn mark(s: &mut Self::Solution, forwards: bool);
+}
+
+/// The periodic solution of `b` at Ω (rad/s) by damped Newton from `guess` (m; the problem's
+/// stuck start if `None`), to residuals below the tolerance of F0.
+pub(crate) fn newton<B: Balance>(
+    b: &B,
+    omega: f64,
+    guess: Option<&DVector<f64>>,
+) -> Result<B::Solution, HbError> {
+    if !(omega.is_finite() && omega > 0.0) {
+        return Err(HbError::Invalid {
+            name: "excitation frequency (rad/s)",
+            value: omega,
+            allowed: "a positive number",
+        });
+    }
+    let settings = *b.settings();
+    let mut x = guess.cloned().unwrap_or_else(|| b.start(omega));
+    let mut best = f64::INFINITY;
+    for it in 0..settings.max_iterations {
+        let (r, j) = b.residual(&x, omega, true);
+        let res = r.amax() / b.force();
+        best = best.min(res);
+        if res < settings.tolerance {
+            return Ok(b.solution(x, omega, it));
+        }
+        let dx = j.and_then(|j| match b.blocks() {
+            Some(blocks) => BlockCyclic::factor(&j, blocks).and_then(|f| f.solve(&r)),
+            None => j.lu().solve(&r),
+        });
+        let Some(dx) = dx else {
+            break;
+        };
+        // Damped step: halve while the residual grows (the force is only piecewise smooth).
+        let mut step = 1.0;
+        loop {
+            let trial = &x - &dx * step;
+            let (rt, _) = b.residual(&trial, omega, false);
+            let finite = rt.iter().all(|v| v.is_finite());
+            if finite && (rt.amax() < r.amax() || step < 1e-3) {
+                x = trial;
+                break;
+            }
+            if step < 1e-3 {
+                return Err(HbError::NoConvergence {
+                    omega,
+                    iterations: it + 1,
+                    residual: best,
+                });
+            }
+            step *= 0.5;
+        }
+    }
+    Err(HbError::NoConvergence {
+        omega,
+        iterations: settings.max_iterations,
+        residual: best,
+    })
+}
+
+/// Pseudo-arclength continuation of `b` from Ω = `from` to `to` (rad/s; either order) with at
+/// least `points` points (module docs).
+pub(crate) fn continue_balance<B: Balance>(
+    b: &B,
+    from: f64,
+    to: f64,
+    points: usize,
+) -> Result<Vec<B::Solution>, HbError> {
+    if !(2..=100_000).contains(&points) {
+        return Err(HbError::Invalid {
+            name: "points",
+            value: points as f64,
+            allowed: "2 to 100000",
+        });
+    }
+    for (name, v) in [("from (rad/s)", from), ("to (rad/s)", to)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(HbError::Invalid {
+                name,
+                value: v,
+                allowed: "a positive number",
+            });
+        }
+    }
+    if from == to {
+        return Err(HbError::Invalid {
+            name: "to (rad/s)",
+            value: to,
+            allowed: "a frequency other than from",
+        });
+    }
+    let sweep = Sweep {
+        hb: b,
+        from,
+        span: to - from,
+        to,
+    };
+    continuation(&sweep, points, b.settings().tolerance)
+}
+
+/// A frequency sweep of a [`Balance`] as a continuation problem: unknowns `x / x_ref`,
+/// residuals relative to F0, `Ω = from + λ (to − from)` (`to` exactly at the end).
+struct Sweep<'a, B> {
+    hb: &'a B,
     from: f64,
     span: f64,
     to: f64,
 }
 
-impl Sweep<'_> {
+impl<B> Sweep<'_, B> {
     fn omega(&self, lambda: f64) -> f64 {
         self.from + lambda * self.span
     }
 }
 
-impl Problem for Sweep<'_> {
-    type Point = HbSolution;
+impl<B: Balance> Problem for Sweep<'_, B> {
+    type Point = B::Solution;
     type Error = HbError;
 
     fn unknowns(&self) -> usize {
-        2 * self.hb.m
+        self.hb.unknowns()
     }
 
     fn residual(
@@ -819,54 +1030,63 @@ impl Problem for Sweep<'_> {
         lambda: f64,
         jacobian: bool,
     ) -> (DVector<f64>, Option<DMatrix<f64>>) {
-        let (hb, m2, scale) = (self.hb, 2 * self.hb.m, self.hb.x_ref);
+        let (hb, m2, scale) = (self.hb, self.hb.unknowns(), self.hb.scale());
         let x = z * scale;
-        let (r, j, _) = hb.residual(&x, self.omega(lambda), jacobian);
-        let r = r / hb.force;
+        let (r, j) = hb.residual(&x, self.omega(lambda), jacobian);
+        let r = r / hb.force();
         let j = j.map(|j| {
             let mut full = DMatrix::zeros(m2, m2 + 1);
             full.view_mut((0, 0), (m2, m2))
-                .copy_from(&(j * (scale / hb.force)));
+                .copy_from(&(j * (scale / hb.force())));
             // ∂R/∂λ by a difference (the AFT's dependence on Ω is through ẏ2 and ω).
             let dl = 1e-7;
-            let (r2, _, _) = hb.residual(&x, self.omega(lambda + dl), false);
-            let col = (r2 / hb.force - &r) / dl;
+            let (r2, _) = hb.residual(&x, self.omega(lambda + dl), false);
+            let col = (r2 / hb.force() - &r) / dl;
             full.column_mut(m2).copy_from(&col);
             full
         });
         (r, j)
     }
 
-    fn solve(&self, lambda: f64, guess: Option<&DVector<f64>>) -> Result<HbSolution, HbError> {
-        let guess = guess.map(|g| g * self.hb.x_ref);
-        self.hb.solve(self.omega(lambda), guess.as_ref())
+    fn solve(&self, lambda: f64, guess: Option<&DVector<f64>>) -> Result<B::Solution, HbError> {
+        let guess = guess.map(|g| g * self.hb.scale());
+        newton(self.hb, self.omega(lambda), guess.as_ref())
     }
 
-    fn solve_end(&self, guess: &DVector<f64>) -> Result<HbSolution, HbError> {
-        self.hb.solve(self.to, Some(&(guess * self.hb.x_ref)))
+    fn solve_end(&self, guess: &DVector<f64>) -> Result<B::Solution, HbError> {
+        newton(self.hb, self.to, Some(&(guess * self.hb.scale())))
     }
 
-    fn point(&self, z: &DVector<f64>, lambda: f64, iterations: usize) -> HbSolution {
+    fn point(&self, z: &DVector<f64>, lambda: f64, iterations: usize) -> B::Solution {
         self.hb
-            .solution(z * self.hb.x_ref, self.omega(lambda), iterations)
+            .solution(z * self.hb.scale(), self.omega(lambda), iterations)
     }
 
-    fn unknowns_of(&self, point: &HbSolution) -> DVector<f64> {
-        &point.coefficients / self.hb.x_ref
+    fn unknowns_of(&self, point: &B::Solution) -> DVector<f64> {
+        B::coefficients(point) / self.hb.scale()
     }
 
-    fn iterations_of(&self, point: &HbSolution) -> usize {
-        point.iterations
+    fn iterations_of(&self, point: &B::Solution) -> usize {
+        B::iterations(point)
     }
 
-    fn mark(&self, point: &mut HbSolution, forwards: bool) {
-        point.stable = Some(forwards);
+    fn mark(&self, point: &mut B::Solution, forwards: bool) {
+        B::mark(point, forwards);
     }
 
     fn stalled(&self, lambda: f64, points: usize) -> HbError {
         HbError::Stalled {
             omega: self.omega(lambda),
             points,
+        }
+    }
+
+    fn factor(&self, j: &DMatrix<f64>, row: &DVector<f64>) -> Option<Box<dyn Factored>> {
+        match self.hb.blocks() {
+            Some(blocks) => {
+                Bordered::factor(j, row, blocks).map(|f| Box::new(f) as Box<dyn Factored>)
+            }
+            None => dense_factor(j, row),
         }
     }
 }
@@ -892,7 +1112,7 @@ pub fn harmonic_convergence(
                 ..HbSettings::default()
             },
         )?;
-        let start = guess.map(|g| resized(&g.coefficients, hb.m));
+        let start = guess.map(|g| resized(&g.coefficients, hb.f.m));
         let s = hb.solve(omega, start.as_ref())?;
         let a = s.contact.y1_fundamental;
         let change = out.last().map(|p| (a - p.1).abs() / a);

@@ -21,9 +21,11 @@
 //!   closed-form linear limits, harmonic balance with continuation, and the time-domain steady
 //!   points that check it (speed and frequency sweeps, step up and down).
 
+pub mod block_cyclic;
 pub mod continuation;
 pub mod correlation;
 pub mod disc;
+pub mod disc_balance;
 mod error;
 pub mod expression;
 pub mod forced;

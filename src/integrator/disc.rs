@@ -607,6 +607,22 @@ impl DiscSimulation {
         self
     }
 
+    /// Starts from sector states `[y1, ẏ1, y2, ẏ2]` (m, m/s) and the contacts' states (A, B),
+    /// one of each per sector (a periodic orbit's state at phase zero, say); `None`, and
+    /// nothing used, if either has another length than N.
+    pub fn with_state(mut self, states: &[[f64; 4]], contacts: &[[Contact; 2]]) -> Option<Self> {
+        if states.len() != self.blades() || contacts.len() != self.blades() {
+            return None;
+        }
+        self.x = states.to_vec();
+        self.contacts = contacts.to_vec();
+        for (laws, contacts) in self.laws.iter_mut().zip(&self.contacts) {
+            *laws = contacts.map(|k| Law::of(&self.c.half, k));
+        }
+        self.refresh_rates();
+        Some(self)
+    }
+
     /// Number of blades N.
     pub fn blades(&self) -> usize {
         self.x.len()

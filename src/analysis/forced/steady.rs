@@ -114,7 +114,7 @@ impl Sink for PeriodBuffer {
 }
 
 /// The model at constant disc speed under `F0 sin(Ω t)` for the time integration.
-pub(super) fn drive(kind: &SweepKind, omega: f64, force: f64) -> Drive {
+pub(crate) fn drive(kind: &SweepKind, omega: f64, force: f64) -> Drive {
     let disc_speed = kind.disc_speed(omega);
     Drive {
         disc: DiscMotion::constant(disc_speed),
@@ -318,7 +318,7 @@ fn period_summary(
 pub const MAX_STEPS_PER_PERIOD: f64 = 1e6;
 
 /// The largest step not above `max_step` that divides the period of Ω into whole steps.
-pub(super) fn period_step(omega: f64, max_step: f64) -> Result<(usize, f64), ForcedError> {
+pub(crate) fn period_step(omega: f64, max_step: f64) -> Result<(usize, f64), ForcedError> {
     let period = std::f64::consts::TAU / omega;
     let steps = (period / max_step).ceil().max(8.0);
     if steps.is_nan() || steps > MAX_STEPS_PER_PERIOD {
