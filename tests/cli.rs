@@ -2037,3 +2037,108 @@ fn disc_mistuning_converges_and_its_shards_merge_exactly() {
     );
     assert!(!Path::new(nowhere).exists());
 }
+
+/// Issue 23: `disc frf` continues the disc's forced response with friction. A tuned disc by
+/// its cyclic sector is its own reference (AF = 1 exactly); over the full annulus, the same
+/// tuned disc carries the travelling wave (every blade's amplitude the same to 1e-8 at every
+/// point); mistuned, its worst blade peaks above the tuned disc's. Bad input is refused with
+/// the reason and nothing written.
+#[test]
+fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let disc = [
+        "-p",
+        "disc.blades:=4",
+        "-p",
+        "disc.coupling_stiffness:=8e4",
+        "-p",
+        "excitation.amplitude:=40",
+        "-p",
+        "excitation.engine_order:=1",
+    ];
+    let curve = [
+        "--from",
+        "900",
+        "--to",
+        "1300",
+        "--curve-points",
+        "30",
+        "--harmonics",
+        "4",
+    ];
+    let run = |name: &str, extra: &[&str]| {
+        let dir = tmp.path().join(name);
+        let out = blade_sim(
+            &[
+                &["disc", "frf", "--out", dir.to_str().unwrap()][..],
+                &disc,
+                &curve,
+                extra,
+            ]
+            .concat(),
+            tmp.path(),
+        );
+        assert_success(&out);
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
+        for f in [
+            "frf.csv",
+            "tuned.csv",
+            "frf.png",
+            "frf.svg",
+            "parameters.yaml",
+        ] {
+            assert!(dir.join(f).exists(), "{name}: {f}");
+        }
+        (dir, summary)
+    };
+    let (_, tuned) = run("tuned", &[]);
+    assert_eq!(tuned["reduction"], "cyclic");
+    assert_eq!(tuned["amplification_factor"].as_f64(), Some(1.0), "{tuned}");
+    let (dir, full) = run("full", &["--full-annulus"]);
+    assert_eq!(full["reduction"], "full annulus");
+    let (header, rows) = read_csv(&dir.join("frf.csv"));
+    let blades: Vec<usize> = (0..4)
+        .map(|j| {
+            header
+                .iter()
+                .position(|h| *h == format!("blade_{j:03}_y1_m"))
+                .unwrap()
+        })
+        .collect();
+    assert!(rows.len() >= 30);
+    for row in &rows {
+        let a: Vec<f64> = blades.iter().map(|&c| row[c].parse().unwrap()).collect();
+        let spread = a.iter().fold(0.0_f64, |m, x| m.max((x - a[0]).abs())) / a[0];
+        assert!(spread < 1e-8, "travelling wave: {a:?}");
+    }
+    let (_, mistuned) = run("mistuned", &["-p", "mistuning.scatter:=0.03"]);
+    let af = mistuned["amplification_factor"].as_f64().unwrap();
+    assert!(af > 1.01 && af < 3.0, "{mistuned}");
+    for (args, expected) in [
+        (&["-p", "disc.blades:=1"][..], "at least 2 blades"),
+        (
+            &["-p", "excitation.engine_order:=1.5"][..],
+            "-1 takes EO mod N",
+        ),
+        (&["--from", "0", "--to", "1000"][..], "--from 0 --to 1000"),
+        (
+            &["--harmonics", "0"][..],
+            "invalid value '0' for '--harmonics",
+        ),
+    ] {
+        let dir = tmp.path().join("refused");
+        let all = [
+            &["disc", "frf", "--out", dir.to_str().unwrap()][..],
+            &disc,
+            args,
+        ]
+        .concat();
+        let out = blade_sim(&all, tmp.path());
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!dir.exists(), "{args:?} wrote its directory");
+    }
+}

@@ -552,8 +552,8 @@ impl Balance for DiscBalance {
         }
     }
 
-    fn coefficients(s: &DiscHbSolution) -> &DVector<f64> {
-        &s.coefficients
+    fn unknowns_of(&self, s: &DiscHbSolution) -> DVector<f64> {
+        DiscBalance::unknowns_of(self, s)
     }
 
     fn iterations(s: &DiscHbSolution) -> usize {

@@ -853,8 +853,8 @@ impl Balance for HarmonicBalance {
         HarmonicBalance::solution(self, x, omega, iterations)
     }
 
-    fn coefficients(s: &HbSolution) -> &DVector<f64> {
-        &s.coefficients
+    fn unknowns_of(&self, s: &HbSolution) -> DVector<f64> {
+        s.coefficients.clone()
     }
 
     fn iterations(s: &HbSolution) -> usize {
@@ -895,8 +895,8 @@ pub(crate) trait Balance {
     fn start(&self, omega: f64) -> DVector<f64>;
     /// The point at coefficients `x` found in `iterations`.
     fn solution(&self, x: DVector<f64>, omega: f64, iterations: usize) -> Self::Solution;
-    /// A point's coefficients (m).
-    fn coefficients(s: &Self::Solution) -> &DVector<f64>;
+    /// A point's unknowns (m): its coefficients, as this problem solves for them.
+    fn unknowns_of(&self, s: &Self::Solution) -> DVector<f64>;
     /// Its Newton iterations.
     fn iterations(s: &Self::Solution) -> usize;
     /// Marks its stability by the turning-point rule.
@@ -1063,7 +1063,7 @@ impl<B: Balance> Problem for Sweep<'_, B> {
     }
 
     fn unknowns_of(&self, point: &B::Solution) -> DVector<f64> {
-        B::coefficients(point) / self.hb.scale()
+        self.hb.unknowns_of(point) / self.hb.scale()
     }
 
     fn iterations_of(&self, point: &B::Solution) -> usize {

@@ -4,6 +4,7 @@
 
 use super::plot::{Figure, Panel, PlotError, ReferenceLine, Series, Stroke, colour};
 use crate::analysis::disc::DiscTrace;
+use crate::analysis::disc_balance::DiscHbSolution;
 use crate::analysis::run::RunAnalysis;
 use crate::integrator::DiscSample;
 use crate::model::bladed_disc::{BladedDisc, Contacts};
@@ -356,4 +357,110 @@ mod tests {
             assert_eq!(w, disc.sector_modes(n, Contacts::Stuck)[0]);
         }
     }
+}
+
+/// The columns of [`disc_frf_rows`] before the blades' (`blade_NNN_y1_m`, the fundamental's
+/// amplitude of each) and after them.
+pub const DISC_FRF_COLUMNS: [&str; 3] = [
+    "excitation_frequency_rad_s",
+    "disc_speed_rad_s",
+    "stable_turning_point_rule",
+];
+
+/// The columns after the blades'.
+pub const DISC_FRF_WORST: [&str; 4] = ["worst_blade", "worst_y1_m", "stick_share", "slip_share"];
+
+/// One row per point of a disc's continued curve, in order along it: Ω, ω, the turning-point
+/// rule's stability, every blade's |Y1_j| (m), the worst blade and its amplitude, and the
+/// shares of stick and slip over every contact.
+pub fn disc_frf_rows(curve: &[DiscHbSolution]) -> (Vec<String>, Vec<Vec<String>>) {
+    let blades = curve.first().map_or(0, DiscHbSolution::blades);
+    let header = DISC_FRF_COLUMNS
+        .iter()
+        .map(|c| c.to_string())
+        .chain((0..blades).map(|j| format!("blade_{j:03}_y1_m")))
+        .chain(DISC_FRF_WORST.iter().map(|c| c.to_string()))
+        .collect();
+    let rows = curve
+        .iter()
+        .map(|p| {
+            let (worst, amplitude) = p.worst_blade();
+            let shares = p.shares();
+            [field(p.omega), field(p.disc_speed), stable_field(p.stable)]
+                .into_iter()
+                .chain(p.blade_amplitudes().into_iter().map(field))
+                .chain([
+                    worst.to_string(),
+                    field(amplitude),
+                    field(shares[0]),
+                    field(shares[1]),
+                ])
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+fn stable_field(stable: Option<bool>) -> String {
+    stable.map_or(String::new(), |s| s.to_string())
+}
+
+/// The peak of a curve's worst blade: (Ω (rad/s), blade, |Y1| (m)); `None` for no points.
+pub fn worst_peak(curve: &[DiscHbSolution]) -> Option<(f64, usize, f64)> {
+    curve
+        .iter()
+        .map(|p| {
+            let (j, a) = p.worst_blade();
+            (p.omega, j, a)
+        })
+        .max_by(|a, b| a.2.total_cmp(&b.2))
+}
+
+/// The disc's forced response in one figure: every blade's |Y1_j| against Ω (thin), the worst
+/// blade's at each Ω (thick), and the tuned disc's (dashed, its cyclic sector), with the
+/// points the turning-point rule calls unstable marked; `stem`.png and .svg.
+pub fn write_disc_frf(
+    stem: &Path,
+    title: &str,
+    curve: &[DiscHbSolution],
+    tuned: &[DiscHbSolution],
+) -> Result<PathBuf, PlotError> {
+    let blades = curve.first().map_or(0, DiscHbSolution::blades);
+    let mm = |a: f64| a * 1e3;
+    let mut panel = Panel::new(
+        title,
+        "excitation frequency (rad/s)",
+        "|Y1| fundamental (mm)",
+    );
+    for j in 0..blades {
+        let points = curve
+            .iter()
+            .map(|p| (p.omega, mm(p.blade_fundamental(j).norm())))
+            .collect();
+        let label = if j == 0 { "each blade" } else { "" };
+        panel = panel.with(Series::line(label, points, colour::GREY).weight(0.6));
+    }
+    let worst = curve
+        .iter()
+        .map(|p| (p.omega, mm(p.worst_blade().1)))
+        .collect();
+    panel = panel.with(Series::line("worst blade", worst, colour::RED).weight(2.0));
+    let unstable: Vec<(f64, f64)> = curve
+        .iter()
+        .filter(|p| p.stable == Some(false))
+        .map(|p| (p.omega, mm(p.worst_blade().1)))
+        .collect();
+    if !unstable.is_empty() {
+        panel = panel.with(
+            Series::line("unstable (turning-point rule)", unstable, colour::RED)
+                .stroke(Stroke::Markers),
+        );
+    }
+    let reference = tuned
+        .iter()
+        .map(|p| (p.omega, mm(p.worst_blade().1)))
+        .collect();
+    panel = panel.with(Series::line("tuned disc", reference, colour::BLACK).stroke(Stroke::Dashed));
+    let [png, _svg] = Figure::single(panel).save(stem)?;
+    Ok(png)
 }

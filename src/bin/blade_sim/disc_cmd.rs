@@ -9,9 +9,15 @@ use crate::progress::StepProgress;
 use crate::run_cmd::{Stop, Written, run_failure, settle_outputs};
 use crate::{CliError, at};
 use blade_dynamics::analysis::disc::DiscTrace;
+use blade_dynamics::analysis::disc_balance::{DiscBalance, Reduction};
+use blade_dynamics::analysis::harmonic_balance::{HbError, HbSettings, SweepKind};
 use blade_dynamics::bag::Recording;
+use blade_dynamics::model::bladed_disc::{BladedDisc, Contacts};
+use blade_dynamics::output::write_table;
 use blade_dynamics::output::{DiscCsv, write_text};
-use blade_dynamics::report::disc::{modes_rows, write_modes, write_run_figures};
+use blade_dynamics::report::disc::{
+    disc_frf_rows, modes_rows, worst_peak, write_disc_frf, write_modes, write_run_figures,
+};
 use blade_dynamics::session::{Every, Session};
 use blade_dynamics::settings::Configuration;
 use blade_dynamics::summary::DiscSummaryAccumulator;
@@ -32,6 +38,12 @@ pub enum DiscCommand {
     /// (envelopes, travelling wave, the worst blade's damper's loops) and parameters.yaml;
     /// without, the summary on stdout.
     Run(DiscArgs),
+    /// The disc's forced response at constant speed by harmonic balance with continuation in
+    /// excitation frequency, the dampers' friction by AFT over all 2N contacts: the tuned disc
+    /// by its cyclic sector, a mistuned one over the full annulus; per-blade curves, the worst
+    /// blade's, and the tuned reference (frf.csv, tuned.csv, frf.png/.svg, summary.json with
+    /// the amplification factor of this disc's mistuning at this forcing).
+    Frf(DiscFrfArgs),
     /// The amplification factor of the worst blade over random mistuning, the dampers' contacts
     /// free (mu = 0): a Monte Carlo study to convergence of its 95 % quantile, or of --samples
     /// (a shard of them with --shard K/M); samples.csv, summary.json, worst.yaml.
@@ -60,6 +72,46 @@ pub struct DiscAnalyzeArgs {
     pub out: Option<PathBuf>,
 }
 
+/// `blade_sim disc frf`.
+#[derive(clap::Args, Debug)]
+pub struct DiscFrfArgs {
+    #[command(flatten)]
+    pub params: ParamArgs,
+    /// First excitation frequency (rad/s); default 0.7 times the free blades' frequency of the
+    /// forced nodal diameter, less 3 sigma of the mistuning.
+    #[arg(long, requires = "to", allow_hyphen_values = true)]
+    pub from: Option<f64>,
+    /// Last excitation frequency (rad/s); default 1.3 times the diameter's first stuck
+    /// frequency, plus 3 sigma.
+    #[arg(long, requires = "from", allow_hyphen_values = true)]
+    pub to: Option<f64>,
+    /// Least points of each continued curve (2 to 100000).
+    #[arg(long, default_value_t = 100, allow_hyphen_values = true,
+          value_parser = crate::ranges::count(2, crate::ranges::MAX_FRF_POINTS))]
+    pub curve_points: usize,
+    /// Harmonics H of the balance (even and odd; 1 to 256): 8 resolves the fundamental to
+    /// about 1e-3 of the default 32 (docs/disc.md) at a 64th of the full annulus's cost.
+    #[arg(long, default_value_t = 8, allow_hyphen_values = true,
+          value_parser = crate::ranges::count(1, crate::ranges::MAX_HARMONICS))]
+    pub harmonics: usize,
+    /// AFT samples per period (more than 2H, at most 65536; 0 chooses max(256, 16H) rounded
+    /// up to a multiple of N).
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true,
+          value_parser = crate::ranges::count(0, crate::ranges::MAX_AFT_SAMPLES))]
+    pub samples: usize,
+    /// Solve a tuned disc over the full annulus too, not by its cyclic sector (a mistuned one
+    /// always is).
+    #[arg(long)]
+    pub full_annulus: bool,
+    /// Write frf.csv, tuned.csv, frf.png/.svg, summary.json and parameters.yaml here; without,
+    /// frf.csv on stdout.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// No summary on stderr.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
 /// `blade_sim disc modes` and `disc run`.
 #[derive(clap::Args, Debug)]
 pub struct DiscArgs {
@@ -85,6 +137,7 @@ pub fn disc_command(command: &DiscCommand) -> Result<(), CliError> {
         DiscCommand::Modes(args) => modes_command(args),
         DiscCommand::Run(args) => run_command(args),
         DiscCommand::Analyze(args) => analyze_command(args),
+        DiscCommand::Frf(args) => frf_command(args),
         DiscCommand::Mistuning(args) => crate::mistuning_cmd::mistuning_command(args),
         DiscCommand::Merge(args) => crate::mistuning_cmd::merge_command(args),
     }
@@ -368,4 +421,160 @@ fn analyze_command(args: &DiscAnalyzeArgs) -> Result<(), CliError> {
         }
     }
     crate::frf_cmd::print_csv((header, rows))
+}
+
+/// The balance's failure as the command's: a bad setting is the user's input.
+fn hb_error(e: HbError) -> CliError {
+    match e {
+        HbError::Invalid { .. } => CliError::Input(e.to_string()),
+        _ => CliError::Failure(e.to_string()),
+    }
+}
+
+fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
+    let cfg = disc_parameters(&args.params, 2)?;
+    let p = &cfg.physics;
+    let Some(n) = p.nodal_diameter() else {
+        return Err(CliError::Input(format!(
+            "excitation.engine_order = {}: the forcing's nodal diameter follows a whole engine \
+             order (excitation.nodal_diameter = -1); give an integer engine order or \
+             -p excitation.nodal_diameter:=N",
+            p.excitation.engine_order
+        )));
+    };
+    let disc = p.bladed_disc();
+    let force = p.excitation.amplitude;
+    let kind = SweepKind::Frequency {
+        disc_speed: p.disc.speed,
+    };
+    let (from, to) = match (args.from, args.to) {
+        (Some(a), Some(b)) => (a, b),
+        _ => {
+            let spread = 1.0 - 3.0 * p.mistuning.scatter;
+            // The free blades' frequency of diameter n: (k1 + 4 kc sin²(π n / N)) / m1.
+            let b = disc.sector.blade;
+            let chain = (PI * n as f64 / disc.blades() as f64).sin().powi(2);
+            let blade = ((b.stiffness + 4.0 * disc.coupling_stiffness * chain) / b.mass).sqrt();
+            let stuck = disc.sector_modes(n, Contacts::Stuck)[0];
+            (0.7 * blade * spread.max(0.1), 1.3 * stuck * (2.0 - spread))
+        }
+    };
+    crate::frf_cmd::check_range(("--from", "--to"), (from, to), &kind, p)?;
+    let settings = HbSettings {
+        harmonics: args.harmonics,
+        samples: args.samples,
+        ..HbSettings::default()
+    };
+    let mistuned = disc
+        .blade_stiffness
+        .iter()
+        .any(|k| *k != disc.sector.blade.stiffness);
+    let tuned_disc = BladedDisc::tuned(disc.sector, disc.blades(), disc.coupling_stiffness);
+    let reference = DiscBalance::new(tuned_disc, n, force, kind, settings, Reduction::Cyclic)
+        .map_err(hb_error)?;
+    let reduction = if mistuned || args.full_annulus {
+        Reduction::FullAnnulus
+    } else {
+        Reduction::Cyclic
+    };
+    let hb =
+        DiscBalance::new(disc.clone(), n, force, kind, settings, reduction).map_err(hb_error)?;
+    let clock = Instant::now();
+    let tuned = reference
+        .continuation(from, to, args.curve_points)
+        .map_err(hb_error)?;
+    let curve = if reduction == Reduction::Cyclic {
+        tuned.clone()
+    } else {
+        if !args.quiet {
+            errln!(
+                "continuing the full annulus: {} unknowns, {} blades, H = {}",
+                hb.unknowns(),
+                disc.blades(),
+                args.harmonics
+            );
+        }
+        hb.continuation(from, to, args.curve_points)
+            .map_err(hb_error)?
+    };
+    let seconds = clock.elapsed().as_secs_f64();
+    let (peak, tuned_peak) = (worst_peak(&curve), worst_peak(&tuned));
+    let summary = match (peak, tuned_peak) {
+        (Some((w, j, a)), Some((wt, _, at))) => serde_json::json!({
+            "blades": disc.blades(),
+            "nodal_diameter": n,
+            "excitation_amplitude_n": force,
+            "disc_speed_rad_s": p.disc.speed,
+            "harmonics": args.harmonics,
+            "aft_samples": hb.samples(),
+            "reduction": if reduction == Reduction::Cyclic { "cyclic" } else { "full annulus" },
+            "points": curve.len(),
+            "tuned_points": tuned.len(),
+            "worst_blade": j,
+            "worst_peak_m": a,
+            "worst_peak_frequency_rad_s": w,
+            "tuned_peak_m": at,
+            "tuned_peak_frequency_rad_s": wt,
+            "amplification_factor": a / at,
+            "seconds": seconds,
+        }),
+        _ => {
+            return Err(CliError::Failure(
+                "the continuation returned no point".into(),
+            ));
+        }
+    };
+    let report = format!(
+        "{} blades, nodal diameter {n}, F0 = {force} N at {} rad/s: worst blade {} peaks at \
+         {:.4e} m (Ω = {:.2} rad/s); the tuned disc at {:.4e} m (Ω = {:.2} rad/s): AF = {:.4} \
+         ({} and {} points, {seconds:.2} s)",
+        disc.blades(),
+        p.disc.speed,
+        summary["worst_blade"],
+        summary["worst_peak_m"].as_f64().unwrap_or(f64::NAN),
+        summary["worst_peak_frequency_rad_s"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        summary["tuned_peak_m"].as_f64().unwrap_or(f64::NAN),
+        summary["tuned_peak_frequency_rad_s"]
+            .as_f64()
+            .unwrap_or(f64::NAN),
+        summary["amplification_factor"].as_f64().unwrap_or(f64::NAN),
+        curve.len(),
+        tuned.len(),
+    );
+    match &args.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).map_err(at(dir))?;
+            let (header, rows) = disc_frf_rows(&curve);
+            let header: Vec<&str> = header.iter().map(String::as_str).collect();
+            let csv = dir.join("frf.csv");
+            write_table(&csv, &header, &rows).map_err(at(&csv))?;
+            let (header, rows) = disc_frf_rows(&tuned);
+            let header: Vec<&str> = header.iter().map(String::as_str).collect();
+            let csv = dir.join("tuned.csv");
+            write_table(&csv, &header, &rows).map_err(at(&csv))?;
+            let json = dir.join("summary.json");
+            write_text(&json, &format!("{:#}\n", summary)).map_err(at(&json))?;
+            let title = format!(
+                "{} blades, nodal diameter {n}, F0 = {force} N, {} rad/s",
+                disc.blades(),
+                p.disc.speed
+            );
+            let png = write_disc_frf(&dir.join("frf"), &title, &curve, &tuned)?;
+            write_parameters(dir, &cfg)?;
+            if !args.quiet {
+                errln!("{report}");
+                errln!("wrote {} and the CSVs beside it", png.display());
+            }
+            Ok(())
+        }
+        None => {
+            crate::frf_cmd::print_csv(disc_frf_rows(&curve))?;
+            if !args.quiet {
+                errln!("{report}");
+            }
+            Ok(())
+        }
+    }
 }

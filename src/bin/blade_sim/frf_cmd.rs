@@ -140,7 +140,7 @@ fn forced_error(e: ForcedError) -> CliError {
 /// domain resolves at `p`'s step h: at most π / h (the step samples the excitation at least
 /// twice per period) and at least 2π / (MAX_STEPS_PER_PERIOD h) (a period of at most a
 /// million steps); a swept disc speed also at most `disc.max_speed`.
-fn check_range(
+pub(crate) fn check_range(
     names: (&str, &str),
     (from, to): (f64, f64),
     kind: &SweepKind,
