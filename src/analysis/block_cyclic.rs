@@ -52,7 +52,7 @@ impl BlockCyclic {
     /// caller's matrix must have none. `None` if `a` is singular.
     pub fn factor(a: &DMatrix<f64>, blocks: usize) -> Option<Self> {
         let n = a.nrows();
-        if blocks < 3 || n % blocks != 0 || a.ncols() != n {
+        if blocks < 3 || !n.is_multiple_of(blocks) || a.ncols() != n {
             return Self::dense(a);
         }
         match Blocks::factor(a, blocks) {

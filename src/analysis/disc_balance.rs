@@ -24,8 +24,8 @@
 //!   sector couples only to its neighbours, so the Jacobian is periodic block tridiagonal and
 //!   is solved by [`crate::analysis::block_cyclic`] in O(N (4H)³), not by a dense LU.
 //!
-//! Newton and the pseudo-arclength continuation are the single blade's ([`newton`],
-//! [`continue_balance`]); stability along a curve is its turning-point rule only (no Floquet
+//! Newton and the pseudo-arclength continuation are the single blade's (`harmonic_balance::newton`,
+//! `continue_balance`); stability along a curve is its turning-point rule only (no Floquet
 //! multipliers for the disc: see docs/disc.md).
 
 use crate::analysis::forced::{ForcedError, drive, period_step};

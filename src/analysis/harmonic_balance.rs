@@ -1195,7 +1195,7 @@ mod tests {
     #[test]
     fn the_balance_conserves_energy_over_a_period() {
         let hb = problem(0.2, 40.0, 16);
-        let m = hb.m;
+        let m = hb.f.m;
         for omega in [850.0, 930.0, 1200.0] {
             let s = hb.solve(omega, None).unwrap();
             let x = &s.coefficients;

@@ -324,41 +324,6 @@ pub fn write_run_figures(
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Engine orders fold onto the diameters as a cyclic disc's do: N = 24, E = 21 excites
-    /// nodal diameter 3 (backward), E = 24 diameter 0, E = 12 diameter 12.
-    #[test]
-    fn engine_orders_alias_onto_the_diameters() {
-        assert_eq!(excited_diameter(21.0, 24), Some(3));
-        assert_eq!(excited_diameter(3.0, 24), Some(3));
-        assert_eq!(excited_diameter(24.0, 24), Some(0));
-        assert_eq!(excited_diameter(12.0, 24), Some(12));
-        assert_eq!(excited_diameter(1.0, 7), Some(1));
-        assert_eq!(excited_diameter(5.0, 7), Some(2));
-        assert_eq!(excited_diameter(1.5, 24), None);
-    }
-
-    /// One row per diameter 0 … N/2, each the sector's frequencies in rad/s and in Hz.
-    #[test]
-    fn the_table_has_each_diameter_in_both_units() {
-        let sector = crate::config::Parameters::default().model();
-        let disc = BladedDisc::tuned(sector, 7, 4e4);
-        let (header, rows) = modes_rows(&disc);
-        assert_eq!(header.len(), MODES_COLUMNS.len());
-        assert_eq!(rows.len(), 4);
-        for (n, row) in rows.iter().enumerate() {
-            assert_eq!(row[0], n.to_string());
-            let w: f64 = row[1].parse().unwrap();
-            let f: f64 = row[5].parse().unwrap();
-            assert!((w / (2.0 * PI) - f).abs() <= 1e-9 * f);
-            assert_eq!(w, disc.sector_modes(n, Contacts::Stuck)[0]);
-        }
-    }
-}
-
 /// The columns of [`disc_frf_rows`] before the blades' (`blade_NNN_y1_m`, the fundamental's
 /// amplitude of each) and after them.
 pub const DISC_FRF_COLUMNS: [&str; 3] = [
@@ -463,4 +428,39 @@ pub fn write_disc_frf(
     panel = panel.with(Series::line("tuned disc", reference, colour::BLACK).stroke(Stroke::Dashed));
     let [png, _svg] = Figure::single(panel).save(stem)?;
     Ok(png)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Engine orders fold onto the diameters as a cyclic disc's do: N = 24, E = 21 excites
+    /// nodal diameter 3 (backward), E = 24 diameter 0, E = 12 diameter 12.
+    #[test]
+    fn engine_orders_alias_onto_the_diameters() {
+        assert_eq!(excited_diameter(21.0, 24), Some(3));
+        assert_eq!(excited_diameter(3.0, 24), Some(3));
+        assert_eq!(excited_diameter(24.0, 24), Some(0));
+        assert_eq!(excited_diameter(12.0, 24), Some(12));
+        assert_eq!(excited_diameter(1.0, 7), Some(1));
+        assert_eq!(excited_diameter(5.0, 7), Some(2));
+        assert_eq!(excited_diameter(1.5, 24), None);
+    }
+
+    /// One row per diameter 0 … N/2, each the sector's frequencies in rad/s and in Hz.
+    #[test]
+    fn the_table_has_each_diameter_in_both_units() {
+        let sector = crate::config::Parameters::default().model();
+        let disc = BladedDisc::tuned(sector, 7, 4e4);
+        let (header, rows) = modes_rows(&disc);
+        assert_eq!(header.len(), MODES_COLUMNS.len());
+        assert_eq!(rows.len(), 4);
+        for (n, row) in rows.iter().enumerate() {
+            assert_eq!(row[0], n.to_string());
+            let w: f64 = row[1].parse().unwrap();
+            let f: f64 = row[5].parse().unwrap();
+            assert!((w / (2.0 * PI) - f).abs() <= 1e-9 * f);
+            assert_eq!(w, disc.sector_modes(n, Contacts::Stuck)[0]);
+        }
+    }
 }
