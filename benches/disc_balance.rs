@@ -12,7 +12,7 @@
 //! cargo bench --bench disc_balance -- 16    # another H
 //! ```
 //!
-//! A benchmark: it prints a table and asserts nothing.
+//! A benchmark: it prints a table; it checks only that both solves gave finite numbers.
 
 use blade_dynamics::analysis::block_cyclic::BlockCyclic;
 use blade_dynamics::analysis::disc_balance::{DiscBalance, Reduction};

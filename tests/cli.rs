@@ -2038,10 +2038,10 @@ fn disc_mistuning_converges_and_its_shards_merge_exactly() {
     assert!(!Path::new(nowhere).exists());
 }
 
-/// Issue 23: `disc frf` continues the disc's forced response with friction. A tuned disc by
-/// its cyclic sector is its own reference (AF = 1 exactly); over the full annulus, the same
-/// tuned disc carries the travelling wave (every blade's amplitude the same to 1e-8 at every
-/// point); mistuned, its worst blade peaks above the tuned disc's. Bad input is refused with
+/// Issue 23: `disc frf` continues the disc's forced response with friction. Over the full
+/// annulus a tuned disc carries the travelling wave (every blade's amplitude the same to 1e-8
+/// at every point) and peaks where its cyclic sector does (AF = 1 within 1e-3); mistuned, its
+/// worst blade peaks above the tuned disc's. Bad input is refused with
 /// the reason and nothing written.
 #[test]
 fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
@@ -2095,9 +2095,12 @@ fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
     };
     let (_, tuned) = run("tuned", &[]);
     assert_eq!(tuned["reduction"], "cyclic");
-    assert_eq!(tuned["amplification_factor"].as_f64(), Some(1.0), "{tuned}");
     let (dir, full) = run("full", &["--full-annulus"]);
     assert_eq!(full["reduction"], "full annulus");
+    // The tuned disc over the full annulus against its cyclic sector: the peaks of two
+    // continuations (their points differ).
+    let af = full["amplification_factor"].as_f64().unwrap();
+    assert!((af - 1.0).abs() < 1e-3, "{full}");
     let (header, rows) = read_csv(&dir.join("frf.csv"));
     let blades: Vec<usize> = (0..4)
         .map(|j| {

@@ -500,9 +500,9 @@ mod balance {
         }
     }
 
-    /// Continued over a resonance, the mistuned disc's curve is resolved and every point
-    /// solves the equations; its worst blade is above the tuned disc's at its own peak
-    /// somewhere, and refusals name what is wrong.
+    /// Continued over a resonance, the mistuned disc's curve is resolved (at least the points
+    /// asked for, each marked by the turning-point rule, the last at the end of the range), and
+    /// refusals name what is wrong.
     #[test]
     fn the_mistuned_curve_is_continued_and_bad_problems_are_refused() {
         let deviations = mistuning(4);
@@ -532,5 +532,18 @@ mod balance {
         let e = DiscBalance::new(disc(4, None), 1, -1.0, KIND, settings(4), Reduction::Cyclic)
             .unwrap_err();
         assert!(e.to_string().contains("excitation amplitude"), "{e}");
+        // 144 blades at H = 8 over the full annulus: 4896 unknowns, refused; cyclic, allowed.
+        let big = disc(144, None);
+        let e = DiscBalance::new(
+            big.clone(),
+            1,
+            40.0,
+            KIND,
+            settings(8),
+            Reduction::FullAnnulus,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("at most 4096"), "{e}");
+        assert!(DiscBalance::new(big, 1, 40.0, KIND, settings(8), Reduction::Cyclic).is_ok());
     }
 }

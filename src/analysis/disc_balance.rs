@@ -39,6 +39,11 @@ use crate::model::Contact;
 use crate::model::bladed_disc::{BladedDisc, Contacts, forcing_phase};
 use nalgebra::{DMatrix, DVector};
 
+/// The most unknowns a full-annulus balance may have: its Jacobian is assembled dense
+/// (4096² doubles are 128 MB, and the continuation holds about three such copies), though
+/// solved by blocks. N = 24 at H = 32 has 3120, N = 144 at H = 8 would have 4896.
+pub const MAX_ANNULUS_UNKNOWNS: usize = 4096;
+
 /// How the disc is solved (module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reduction {
@@ -163,7 +168,7 @@ impl DiscBalance {
     ) -> Result<Self, HbError> {
         let n = settings.checked(force, &kind)?;
         let blades = disc.blades();
-        // Chosen samples are a multiple of N, so that the travelling wave's shift by θ moves
+        // Chosen samples (the single blade's choice) are rounded up to a multiple of N, so that the travelling wave's shift by θ moves
         // the AFT's sample grid onto itself (docs/disc.md: the reductions then agree to
         // rounding; otherwise to the AFT's own discretisation error).
         let n = if settings.samples == 0 {
@@ -172,13 +177,13 @@ impl DiscBalance {
             n
         };
         let k1 = disc.sector.blade.stiffness;
-        if reduction == Reduction::Cyclic {
+        if reduction == Reduction::Cyclic && !disc.is_tuned() {
             let spread = disc
                 .blade_stiffness
                 .iter()
                 .map(|k| (k / k1 - 1.0).abs())
                 .fold(0.0, f64::max);
-            if spread != 0.0 {
+            {
                 return Err(HbError::Invalid {
                     name: "largest blade stiffness deviation, |k1_j / k1 − 1|",
                     value: spread,
@@ -186,6 +191,15 @@ impl DiscBalance {
                               solved over the full annulus)",
                 });
             }
+        }
+        let unknowns = 2 * (2 * settings.harmonics + 1) * blades;
+        if reduction == Reduction::FullAnnulus && unknowns > MAX_ANNULUS_UNKNOWNS {
+            return Err(HbError::Invalid {
+                name: "full-annulus unknowns, 2 N (2H + 1)",
+                value: unknowns as f64,
+                allowed: "at most 4096: fewer harmonics or blades (the tuned disc by its cyclic \
+                          sector has 2 (2H + 1) whatever N)",
+            });
         }
         let nodal_diameter = nodal_diameter % blades;
         let f = Fourier::new(settings.harmonics, n);
@@ -482,15 +496,7 @@ impl DiscBalance {
                     let aft = self
                         .f
                         .aft(&law, x.rows(b, m), x.rows(d, m), sol.omega, false);
-                    match aft.first {
-                        (0, f) => Contact::Stick {
-                            offset: states[other][0] - states[j][2] - f / law.stiffness,
-                        },
-                        (1, f) => Contact::Slip {
-                            direction: f.signum(),
-                        },
-                        _ => Contact::Separated,
-                    }
+                    aft.contact_at_start(states[other][0] - states[j][2], law.stiffness)
                 })
             })
             .collect();

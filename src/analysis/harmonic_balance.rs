@@ -649,6 +649,24 @@ enum Anchor {
     Separated(usize),
 }
 
+impl Aft {
+    /// The contact's state at τ = 0 as the time integration holds it, where the relative
+    /// displacement blade − damper is `u` (m) and the contact's stiffness `stiffness` (N/m): a
+    /// stuck contact's slider where the AFT's force puts it.
+    pub(crate) fn contact_at_start(&self, u: f64, stiffness: f64) -> crate::model::Contact {
+        use crate::model::Contact;
+        match self.first {
+            (0, f) => Contact::Stick {
+                offset: u - f / stiffness,
+            },
+            (1, f) => Contact::Slip {
+                direction: f.signum(),
+            },
+            _ => Contact::Separated,
+        }
+    }
+}
+
 /// The AFT's outputs at one point.
 pub(crate) struct Aft {
     /// Force coefficients (N), length m.
@@ -762,22 +780,12 @@ impl HarmonicBalance {
     /// The state `[y1, ẏ1, y2, ẏ2]` (m, m/s) and contact state of a solution at t = 0 (phase
     /// zero of the excitation): where a time integration starts to follow the same orbit.
     pub fn start_state(&self, sol: &HbSolution) -> ([f64; 4], crate::model::Contact) {
-        use crate::model::Contact;
         let m = self.f.m;
         let x = &sol.coefficients;
         let at = |b: usize| self.f.at_zero(x.rows(b * m, m), sol.omega);
         let ((y1, v1), (y2, v2)) = (at(0), at(1));
         let aft = self.aft(x, sol.omega, false);
-        let (state, f) = aft.first;
-        let contact = match state {
-            0 => Contact::Stick {
-                offset: y1 - y2 - f / self.model.contact.stiffness,
-            },
-            1 => Contact::Slip {
-                direction: f.signum(),
-            },
-            _ => Contact::Separated,
-        };
+        let contact = aft.contact_at_start(y1 - y2, self.model.contact.stiffness);
         ([y1, v1, y2, v2], contact)
     }
 

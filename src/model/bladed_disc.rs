@@ -70,6 +70,13 @@ impl BladedDisc {
         self.blade_stiffness.len()
     }
 
+    /// Tuned: every blade's stiffness is the sector's k1.
+    pub fn is_tuned(&self) -> bool {
+        self.blade_stiffness
+            .iter()
+            .all(|k| *k == self.sector.blade.stiffness)
+    }
+
     /// The distinct nodal diameters, 0 to N/2 (n and N − n are the same standing modes).
     pub fn nodal_diameters(&self) -> std::ops::RangeInclusive<usize> {
         0..=self.blades() / 2

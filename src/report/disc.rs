@@ -325,7 +325,7 @@ pub fn write_run_figures(
 }
 
 /// The columns of [`disc_frf_rows`] before the blades' (`blade_NNN_y1_m`, the fundamental's
-/// amplitude of each) and after them.
+/// amplitude of each).
 pub const DISC_FRF_COLUMNS: [&str; 3] = [
     "excitation_frequency_rad_s",
     "disc_speed_rad_s",

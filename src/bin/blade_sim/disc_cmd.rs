@@ -72,6 +72,11 @@ pub struct DiscAnalyzeArgs {
     pub out: Option<PathBuf>,
 }
 
+/// The most values a `disc frf` curve's points may hold, `--curve-points` times the
+/// coefficients a point (the continuation keeps up to 20 times that many points): 800 MB at
+/// the worst.
+const MAX_CURVE_VALUES: usize = 5_000_000;
+
 /// `blade_sim disc frf`.
 #[derive(clap::Args, Debug)]
 pub struct DiscFrfArgs {
@@ -89,13 +94,14 @@ pub struct DiscFrfArgs {
     #[arg(long, default_value_t = 100, allow_hyphen_values = true,
           value_parser = crate::ranges::count(2, crate::ranges::MAX_FRF_POINTS))]
     pub curve_points: usize,
-    /// Harmonics H of the balance (even and odd; 1 to 256): 8 resolves the fundamental to
-    /// about 1e-3 of the default 32 (docs/disc.md) at a 64th of the full annulus's cost.
+    /// Harmonics H of the balance (even and odd; 1 to 256): on the paper's blade 8 is within
+    /// about 1e-2 of the frf's default 32 (docs/forced_response.md), at a 64th of the full
+    /// annulus's cost per factorisation.
     #[arg(long, default_value_t = 8, allow_hyphen_values = true,
           value_parser = crate::ranges::count(1, crate::ranges::MAX_HARMONICS))]
     pub harmonics: usize,
     /// AFT samples per period (more than 2H, at most 65536; 0 chooses max(256, 16H) rounded
-    /// up to a multiple of N).
+    /// up to a power of 2, then to a multiple of N).
     #[arg(long, default_value_t = 0, allow_hyphen_values = true,
           value_parser = crate::ranges::count(0, crate::ranges::MAX_AFT_SAMPLES))]
     pub samples: usize,
@@ -434,14 +440,10 @@ fn hb_error(e: HbError) -> CliError {
 fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
     let cfg = disc_parameters(&args.params, 2)?;
     let p = &cfg.physics;
-    let Some(n) = p.nodal_diameter() else {
-        return Err(CliError::Input(format!(
-            "excitation.engine_order = {}: the forcing's nodal diameter follows a whole engine \
-             order (excitation.nodal_diameter = -1); give an integer engine order or \
-             -p excitation.nodal_diameter:=N",
-            p.excitation.engine_order
-        )));
-    };
+    // The parameters' own check has refused a fractional EO with the diameter following it.
+    let n = p.nodal_diameter().ok_or_else(|| {
+        CliError::Failure("excitation.nodal_diameter: no diameter for this engine order".into())
+    })?;
     let disc = p.bladed_disc();
     let force = p.excitation.amplitude;
     let kind = SweepKind::Frequency {
@@ -465,10 +467,7 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
         samples: args.samples,
         ..HbSettings::default()
     };
-    let mistuned = disc
-        .blade_stiffness
-        .iter()
-        .any(|k| *k != disc.sector.blade.stiffness);
+    let mistuned = !disc.is_tuned();
     let tuned_disc = BladedDisc::tuned(disc.sector, disc.blades(), disc.coupling_stiffness);
     let reference = DiscBalance::new(tuned_disc, n, force, kind, settings, Reduction::Cyclic)
         .map_err(hb_error)?;
@@ -479,6 +478,18 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
     };
     let hb =
         DiscBalance::new(disc.clone(), n, force, kind, settings, reduction).map_err(hb_error)?;
+    // A curve holds up to 20 times --curve-points points, each with every sector's
+    // coefficients (a cyclic point's spread over the annulus): bounded.
+    let stored = 2 * (2 * args.harmonics + 1) * disc.blades();
+    if args.curve_points.saturating_mul(stored) > MAX_CURVE_VALUES {
+        return Err(CliError::Input(format!(
+            "--curve-points {} with {stored} coefficients a point (2 N (2H + 1)): expected at \
+             most {} points here (--curve-points times the coefficients at most \
+             {MAX_CURVE_VALUES}: a curve's memory bounded)",
+            args.curve_points,
+            MAX_CURVE_VALUES / stored
+        )));
+    }
     let clock = Instant::now();
     let tuned = reference
         .continuation(from, to, args.curve_points)
@@ -546,14 +557,12 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
     match &args.out {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(at(dir))?;
-            let (header, rows) = disc_frf_rows(&curve);
-            let header: Vec<&str> = header.iter().map(String::as_str).collect();
-            let csv = dir.join("frf.csv");
-            write_table(&csv, &header, &rows).map_err(at(&csv))?;
-            let (header, rows) = disc_frf_rows(&tuned);
-            let header: Vec<&str> = header.iter().map(String::as_str).collect();
-            let csv = dir.join("tuned.csv");
-            write_table(&csv, &header, &rows).map_err(at(&csv))?;
+            for (name, points) in [("frf.csv", &curve), ("tuned.csv", &tuned)] {
+                let (header, rows) = disc_frf_rows(points);
+                let header: Vec<&str> = header.iter().map(String::as_str).collect();
+                let csv = dir.join(name);
+                write_table(&csv, &header, &rows).map_err(at(&csv))?;
+            }
             let json = dir.join("summary.json");
             write_text(&json, &format!("{:#}\n", summary)).map_err(at(&json))?;
             let title = format!(
