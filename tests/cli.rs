@@ -2145,3 +2145,98 @@ fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
         assert!(!dir.exists(), "{args:?} wrote its directory");
     }
 }
+
+/// Issue 23: `disc mistuning --friction`, AF with the dampers. Every sample is the full
+/// annulus continued by harmonic balance; two shards merged equal one run byte for byte; the
+/// worst sample reruns in the time domain; --friction with --loss-factor is refused.
+#[test]
+fn disc_mistuning_with_friction_samples_the_full_annulus_and_its_shards_merge() {
+    let tmp = tempfile::tempdir().unwrap();
+    let disc = [
+        "-p",
+        "disc.blades:=4",
+        "-p",
+        "disc.coupling_stiffness:=8e4",
+        "-p",
+        "mistuning.scatter:=0.03",
+        "-p",
+        "excitation.amplitude:=40",
+        "-p",
+        "excitation.engine_order:=1",
+    ];
+    let study = [
+        "disc",
+        "mistuning",
+        "-q",
+        "--friction",
+        "--harmonics",
+        "2",
+        "--points",
+        "20",
+        "--band",
+        "850:1300",
+        "--samples",
+        "6",
+    ];
+    let run = |name: &str, extra: &[&str]| {
+        let dir = tmp.path().join(name);
+        let out = blade_sim(
+            &[&study[..], extra, &["--out", dir.to_str().unwrap()], &disc].concat(),
+            tmp.path(),
+        );
+        assert_success(&out);
+        dir
+    };
+    let whole = run("whole", &[]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["samples"].as_u64(), Some(6), "{summary}");
+    let (lo, hi) = (
+        summary["af"]["min"].as_f64().unwrap(),
+        summary["af"]["max"].as_f64().unwrap(),
+    );
+    assert!(lo > 0.5 && hi > 1.0 && hi < 3.0, "{summary}");
+    let definition = std::fs::read_to_string(whole.join("study.json")).unwrap();
+    assert!(definition.contains("\"friction\""), "{definition}");
+    let shards: Vec<_> = (0..2)
+        .map(|k| run(&format!("shard{k}"), &["--shard", &format!("{k}/2")]))
+        .collect();
+    let merged = tmp.path().join("merged");
+    let args: Vec<&str> = ["disc", "merge"]
+        .into_iter()
+        .chain(shards.iter().rev().map(|p| p.to_str().unwrap()))
+        .chain(["--out", merged.to_str().unwrap()])
+        .collect();
+    assert_success(&blade_sim(&args, tmp.path()));
+    for f in ["samples.csv", "summary.json", "study.json", "worst.yaml"] {
+        assert_eq!(
+            std::fs::read(whole.join(f)).unwrap(),
+            std::fs::read(merged.join(f)).unwrap(),
+            "{f} of the merged shards"
+        );
+    }
+    let worst = whole.join("worst.yaml");
+    assert_success(&blade_sim(
+        &[
+            "disc",
+            "run",
+            "-q",
+            "--params",
+            worst.to_str().unwrap(),
+            "--duration",
+            "0.05",
+        ],
+        tmp.path(),
+    ));
+    let out = blade_sim(
+        &[&study[..], &["--loss-factor", "0.01"], &disc].concat(),
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("--loss-factor"),
+        "{}",
+        text(&out.stderr)
+    );
+}

@@ -571,6 +571,22 @@ impl Balance for DiscBalance {
     }
 }
 
+/// The default range of excitation frequency (rad/s) of a forced response with friction in
+/// nodal diameter `nodal_diameter`: from 0.7 of the free blades' frequency of that diameter,
+/// `(k1 + 4 kc sin²(π n / N)) / m1`, to 1.3 of its first stuck frequency, widened by 3σ of the
+/// blades' scatter `scatter` on each side (the friction's resonance lies between the free and
+/// the stuck disc's).
+pub fn default_range(disc: &BladedDisc, nodal_diameter: usize, scatter: f64) -> (f64, f64) {
+    let spread = 1.0 - 3.0 * scatter;
+    let b = disc.sector.blade;
+    let chain = (std::f64::consts::PI * nodal_diameter as f64 / disc.blades() as f64)
+        .sin()
+        .powi(2);
+    let blade = ((b.stiffness + 4.0 * disc.coupling_stiffness * chain) / b.mass).sqrt();
+    let stuck = disc.sector_modes(nodal_diameter, Contacts::Stuck)[0];
+    (0.7 * blade * spread.max(0.1), 1.3 * stuck * (2.0 - spread))
+}
+
 /// The time integration of the disc on a balance's orbit: every blade's fundamental over the
 /// last period, and how far from periodic it still was.
 #[derive(Debug, Clone, PartialEq)]

@@ -13,14 +13,22 @@
 //! golden-section search between the grid's neighbours of the largest, so that a resonance
 //! between two grid points is not missed by the grid's spacing.
 //!
-//! Here the dampers' contacts are free (μ = 0, the linear chain of [`FreeChain`]); the
-//! dampers' own effect needs the disc's harmonic balance.
+//! Two models ([`StudyModel`]): the dampers' contacts free (μ = 0, the linear chain of
+//! [`FreeChain`]), or the dampers' friction at the parameters' F0, μ and disc speed, each
+//! sample's full annulus continued over the band by the disc's harmonic balance
+//! ([`crate::analysis::disc_balance`]; the tuned disc by its cyclic sector). With friction the
+//! maximum is taken on the continued curve's points and then refined by golden section on the
+//! worst blade between the neighbours of its largest point, each trial a Newton solve from
+//! that point ([`friction_peak`]); at a fold (Ω not increasing through the three points) the
+//! curve's point is kept.
 //!
 //! **Samples.** Sample i of seed s draws blade j's deviation from its own stream
 //! ([`Parameters::sample_deviations`]), corrected to zero mean: each sample is reproducible
 //! alone, so a study splits into shards that are independent by construction, and merging them
 //! is concatenating their samples in index order.
 
+use crate::analysis::disc_balance::{DiscBalance, Reduction};
+use crate::analysis::harmonic_balance::{HbError, HbSettings, SweepKind};
 use crate::config::Parameters;
 use crate::model::bladed_disc::{BladedDisc, ChainDamping, Contacts, FreeChain};
 use nalgebra::Complex;
@@ -199,13 +207,105 @@ pub struct MistuningSample {
     pub peak: BandPeak,
 }
 
-/// A linear mistuning study of the disc of `p` (blades, coupling, forcing's nodal diameter,
-/// amplitude, σ and seed), damped as `damping` says, over `band`.
+/// What a study solves per sample (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StudyModel {
+    /// The dampers' contacts free (μ = 0): the linear chain damped as given, on the band's grid.
+    Free(ChainDamping),
+    /// The dampers' friction: each sample's full annulus by harmonic balance of `harmonics`
+    /// H, continued over the band with at least `band.points` points.
+    Friction {
+        /// Harmonics H.
+        harmonics: usize,
+    },
+}
+
+/// A sample whose balance failed, and why.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("mistuning sample {index}: {error}")]
+pub struct SampleError {
+    /// The sample's index (the tuned disc's failure is said as `u64::MAX`).
+    pub index: u64,
+    /// The balance's failure.
+    pub error: HbError,
+}
+
+/// Golden-section steps of a friction peak's refinement, each a Newton solve: the bracket of
+/// two curve steps shrinks 0.618^24, 1e-5 of it.
+const FRICTION_GOLDEN_STEPS: usize = 24;
+
+/// The worst blade's peak of the balance `hb` over `band`, continued with at least
+/// `band.points` points and refined on the worst blade (module docs).
+pub fn friction_peak(hb: &DiscBalance, band: &Band) -> Result<BandPeak, HbError> {
+    let curve = hb.continuation(band.from, band.to, band.points)?;
+    let Some((k, (j, a))) = curve
+        .iter()
+        .map(|p| p.worst_blade())
+        .enumerate()
+        .max_by(|x, y| x.1.1.total_cmp(&y.1.1))
+    else {
+        return Err(HbError::Stalled {
+            omega: band.from,
+            points: 0,
+        });
+    };
+    let best = BandPeak {
+        amplitude: a,
+        blade: j,
+        frequency: curve[k].omega,
+    };
+    if k == 0 || k + 1 >= curve.len() {
+        return Ok(best);
+    }
+    let (lo, mid, hi) = (curve[k - 1].omega, curve[k].omega, curve[k + 1].omega);
+    if !(lo < mid && mid < hi) {
+        return Ok(best);
+    }
+    let guess = hb.unknowns_of(&curve[k]);
+    let f = |w: f64| {
+        hb.solve(w, Some(&guess))
+            .map_or(f64::NAN, |s| s.blade_fundamental(j).norm())
+    };
+    let ratio = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut a, mut b) = (lo, hi);
+    let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..FRICTION_GOLDEN_STEPS {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - ratio * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + ratio * (b - a);
+            fd = f(d);
+        }
+    }
+    let (refined, w) = if fc > fd { (fc, c) } else { (fd, d) };
+    Ok(if refined > best.amplitude {
+        BandPeak {
+            amplitude: refined,
+            blade: j,
+            frequency: w,
+        }
+    } else {
+        best
+    })
+}
+
+/// A mistuning study of the disc of `p` (blades, coupling, forcing's nodal diameter,
+/// amplitude, σ and seed), of the model `model`, over `band`.
 #[derive(Debug, Clone)]
 pub struct Study {
     disc: BladedDisc,
     nodal_diameter: usize,
     amplitude: f64,
+    model: StudyModel,
+    /// The chain's damping (the free model's; viscous under friction, unused).
     damping: ChainDamping,
     band: Band,
     params: Parameters,
@@ -217,22 +317,80 @@ impl Study {
     /// The study of `p` (its mistuning drawn per sample; `disc.stiffness_deviations` is not
     /// used).
     pub fn new(p: &Parameters, damping: ChainDamping, band: Band) -> Self {
+        let mut s = Self::unsolved(p, StudyModel::Free(damping), band);
+        s.tuned = peak(&mut s.chain(), &band);
+        s
+    }
+
+    /// The study of `p` with the dampers' friction (module docs): the tuned disc's peak by its
+    /// cyclic sector, each sample's over the full annulus, by harmonic balance of `harmonics`
+    /// H. Errors: the balance's settings, and the tuned disc's curve.
+    pub fn with_friction(
+        p: &Parameters,
+        harmonics: usize,
+        band: Band,
+    ) -> Result<Self, SampleError> {
+        let mut s = Self::unsolved(p, StudyModel::Friction { harmonics }, band);
+        let tuned = |error| SampleError {
+            index: u64::MAX,
+            error,
+        };
+        let hb = s
+            .balance(s.disc.clone(), Reduction::Cyclic)
+            .map_err(tuned)?;
+        s.tuned = friction_peak(&hb, &band).map_err(tuned)?;
+        // Every sample's problem is checked here once (the unknowns' bound, say).
+        s.balance(s.disc.clone(), Reduction::FullAnnulus)
+            .map_err(tuned)?;
+        Ok(s)
+    }
+
+    fn unsolved(p: &Parameters, model: StudyModel, band: Band) -> Self {
         let mut tuned_params = p.clone();
         tuned_params.disc.stiffness_deviations = vec![0.0; p.disc.blades.max(1) as usize];
-        let disc = tuned_params.bladed_disc();
-        let nodal_diameter = p.nodal_diameter().unwrap_or(0);
-        let amplitude = p.excitation.amplitude;
-        let mut chain = FreeChain::new(&disc, nodal_diameter, amplitude, damping);
-        let tuned = peak(&mut chain, &band);
         Self {
-            disc,
-            nodal_diameter,
-            amplitude,
-            damping,
+            disc: tuned_params.bladed_disc(),
+            nodal_diameter: p.nodal_diameter().unwrap_or(0),
+            amplitude: p.excitation.amplitude,
+            model,
+            damping: match model {
+                StudyModel::Free(d) => d,
+                StudyModel::Friction { .. } => ChainDamping::Viscous,
+            },
             band,
             params: p.clone(),
-            tuned,
+            tuned: BandPeak {
+                amplitude: f64::NAN,
+                blade: 0,
+                frequency: f64::NAN,
+            },
         }
+    }
+
+    /// The model.
+    pub fn model(&self) -> StudyModel {
+        self.model
+    }
+
+    /// The balance of `disc` under this study's forcing at the disc speed of its parameters.
+    fn balance(&self, disc: BladedDisc, reduction: Reduction) -> Result<DiscBalance, HbError> {
+        let harmonics = match self.model {
+            StudyModel::Friction { harmonics } => harmonics,
+            StudyModel::Free(_) => 1,
+        };
+        DiscBalance::new(
+            disc,
+            self.nodal_diameter,
+            self.amplitude,
+            SweepKind::Frequency {
+                disc_speed: self.params.disc.speed,
+            },
+            HbSettings {
+                harmonics,
+                ..HbSettings::default()
+            },
+            reduction,
+        )
     }
 
     /// The band.
@@ -249,27 +407,44 @@ impl Study {
         )
     }
 
-    /// Sample `index` on `chain` (this study's).
-    fn sample(&self, chain: &mut FreeChain, index: u64) -> MistuningSample {
+    /// Sample `index` on `chain` (this study's; the free model's).
+    fn sample(&self, chain: &mut FreeChain, index: u64) -> Result<MistuningSample, SampleError> {
         let k1 = self.disc.sector.blade.stiffness;
-        chain.set_deviations(k1, &self.params.sample_deviations(index));
-        let peak = peak(chain, &self.band);
-        MistuningSample {
+        let deviations = self.params.sample_deviations(index);
+        let peak = match self.model {
+            StudyModel::Free(_) => {
+                chain.set_deviations(k1, &deviations);
+                peak(chain, &self.band)
+            }
+            StudyModel::Friction { .. } => {
+                let disc = self.disc.clone().with_deviations(&deviations);
+                self.balance(disc, Reduction::FullAnnulus)
+                    .and_then(|hb| friction_peak(&hb, &self.band))
+                    .map_err(|error| SampleError { index, error })?
+            }
+        };
+        Ok(MistuningSample {
             index,
             af: peak.amplitude / self.tuned.amplitude,
             peak,
-        }
+        })
     }
 
-    /// Samples `indices`, in their order, on this thread.
-    pub fn run(&self, indices: impl Iterator<Item = u64>) -> Vec<MistuningSample> {
+    /// Samples `indices`, in their order, on this thread; the first failure stops it.
+    pub fn run(
+        &self,
+        indices: impl Iterator<Item = u64>,
+    ) -> Result<Vec<MistuningSample>, SampleError> {
         let mut chain = self.chain();
         indices.map(|i| self.sample(&mut chain, i)).collect()
     }
 
     /// Samples `indices`, in their order, on every core (rayon): the same samples as
     /// [`run`](Self::run), bit for bit (each is computed alone).
-    pub fn run_parallel(&self, indices: impl Iterator<Item = u64>) -> Vec<MistuningSample> {
+    pub fn run_parallel(
+        &self,
+        indices: impl Iterator<Item = u64>,
+    ) -> Result<Vec<MistuningSample>, SampleError> {
         use rayon::prelude::*;
         let indices: Vec<u64> = indices.collect();
         indices
@@ -375,10 +550,10 @@ mod tests {
         };
         let tuned = disc_params(10, 0.05, 0.0);
         let s = Study::new(&tuned, ChainDamping::Hysteretic(0.002), band(&tuned));
-        assert!(s.run(0..3).iter().all(|x| x.af == 1.0));
+        assert!(s.run(0..3).unwrap().iter().all(|x| x.af == 1.0));
         let p = disc_params(10, 0.0, 0.03);
         let study = Study::new(&p, ChainDamping::Hysteretic(0.002), band(&p));
-        for x in study.run(0..20) {
+        for x in study.run(0..20).unwrap() {
             let d = p.sample_deviations(x.index);
             let expected = d.iter().map(|d| (1.0 + d).powi(-2)).fold(0.0, f64::max);
             assert!(
@@ -414,7 +589,7 @@ mod tests {
                     Band::around(&t.bladed_disc(), 0.1, 2000)
                 };
                 let study = Study::new(&p, ChainDamping::Hysteretic(0.001), band);
-                for x in study.run_parallel(0..40) {
+                for x in study.run_parallel(0..40).unwrap() {
                     assert!(
                         x.af <= whitehead_bound(blades as usize),
                         "N = {blades}, kc = {kc}: AF {}",
@@ -443,6 +618,7 @@ mod tests {
                 let study = Study::new(&p, ChainDamping::Hysteretic(0.001), band);
                 let gap = study
                     .run(0..10)
+                    .unwrap()
                     .iter()
                     .map(|x| (x.af - 1.0).abs())
                     .fold(0.0, f64::max);
@@ -458,6 +634,54 @@ mod tests {
     }
 
     /// A sample is the same alone, in a run and in a parallel run: shards are independent.
+    /// The friction study's machinery against what it must reduce to: with μ = 0 (the dampers
+    /// decoupled, the blades viscous) every sample's AF is the free chain's, the continued and
+    /// refined curve's peak against the grid's golden-refined one; and with zero scatter the
+    /// full annulus's peak is the cyclic sector's (AF = 1).
+    #[test]
+    fn the_friction_study_reduces_to_the_free_chain_and_to_the_tuned_disc() {
+        let mut p = disc_params(4, 0.2, 0.03);
+        p.contact.friction_coefficient = 0.0;
+        p.excitation.amplitude = 40.0;
+        let band = Band {
+            from: 800.0,
+            to: 1100.0,
+            points: 40,
+        };
+        let friction = Study::with_friction(&p, 2, band).unwrap();
+        let free = Study::new(
+            &p,
+            ChainDamping::Viscous,
+            Band {
+                points: 3000,
+                ..band
+            },
+        );
+        let rel = |a: f64, b: f64| (a - b).abs() / b;
+        let e = rel(friction.tuned.amplitude, free.tuned.amplitude);
+        eprintln!("tuned peak: {e:.1e} from the chain's");
+        assert!(e < 1e-10, "tuned: {e:.1e}");
+        let (a, b) = (friction.run(0..6).unwrap(), free.run(0..6).unwrap());
+        for (x, y) in a.iter().zip(&b) {
+            let e = rel(x.af, y.af);
+            eprintln!(
+                "sample {}: AF {:.6} against {:.6} ({e:.1e})",
+                x.index, x.af, y.af
+            );
+            assert!(e < 1e-10, "sample {}: {} against {}", x.index, x.af, y.af);
+            assert_eq!(x.peak.blade, y.peak.blade);
+        }
+        assert!(a.iter().any(|x| x.af > 1.01), "mistuned samples amplify");
+        // Zero scatter, with friction: every sample is the tuned disc over the full annulus.
+        let mut tuned = disc_params(4, 0.2, 0.0);
+        tuned.excitation.amplitude = 40.0;
+        let study = Study::with_friction(&tuned, 2, band).unwrap();
+        for x in study.run(0..2).unwrap() {
+            eprintln!("tuned sample {}: AF - 1 = {:.1e}", x.index, x.af - 1.0);
+            assert!((x.af - 1.0).abs() < 1e-10, "{}", x.af);
+        }
+    }
+
     #[test]
     fn a_sample_is_the_same_however_it_is_run() {
         let p = disc_params(12, 0.02, 0.03);
@@ -467,9 +691,9 @@ mod tests {
             points: 300,
         };
         let study = Study::new(&p, ChainDamping::Viscous, band);
-        let all = study.run_parallel(0..16);
-        assert_eq!(all, study.run(0..16));
-        assert_eq!(study.run([9].into_iter())[0], all[9]);
+        let all = study.run_parallel(0..16).unwrap();
+        assert_eq!(all, study.run(0..16).unwrap());
+        assert_eq!(study.run([9].into_iter()).unwrap()[0], all[9]);
         assert_eq!(
             p.sample_deviations(0),
             p.stiffness_deviations(),

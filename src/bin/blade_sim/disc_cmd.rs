@@ -9,10 +9,10 @@ use crate::progress::StepProgress;
 use crate::run_cmd::{Stop, Written, run_failure, settle_outputs};
 use crate::{CliError, at};
 use blade_dynamics::analysis::disc::DiscTrace;
-use blade_dynamics::analysis::disc_balance::{DiscBalance, Reduction};
+use blade_dynamics::analysis::disc_balance::{DiscBalance, Reduction, default_range};
 use blade_dynamics::analysis::harmonic_balance::{HbError, HbSettings, SweepKind};
 use blade_dynamics::bag::Recording;
-use blade_dynamics::model::bladed_disc::{BladedDisc, Contacts};
+use blade_dynamics::model::bladed_disc::BladedDisc;
 use blade_dynamics::output::write_table;
 use blade_dynamics::output::{DiscCsv, write_text};
 use blade_dynamics::report::disc::{
@@ -451,15 +451,7 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
     };
     let (from, to) = match (args.from, args.to) {
         (Some(a), Some(b)) => (a, b),
-        _ => {
-            let spread = 1.0 - 3.0 * p.mistuning.scatter;
-            // The free blades' frequency of diameter n: (k1 + 4 kc sin²(π n / N)) / m1.
-            let b = disc.sector.blade;
-            let chain = (PI * n as f64 / disc.blades() as f64).sin().powi(2);
-            let blade = ((b.stiffness + 4.0 * disc.coupling_stiffness * chain) / b.mass).sqrt();
-            let stuck = disc.sector_modes(n, Contacts::Stuck)[0];
-            (0.7 * blade * spread.max(0.1), 1.3 * stuck * (2.0 - spread))
-        }
+        _ => default_range(&disc, n, p.mistuning.scatter),
     };
     crate::frf_cmd::check_range(("--from", "--to"), (from, to), &kind, p)?;
     let settings = HbSettings {

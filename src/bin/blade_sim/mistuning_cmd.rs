@@ -5,8 +5,10 @@
 
 use crate::params::{ParamArgs, parameters_or_exit};
 use crate::{CliError, at};
+use blade_dynamics::analysis::disc_balance::default_range;
+use blade_dynamics::analysis::harmonic_balance::HbError;
 use blade_dynamics::analysis::mistuning::{
-    Band, MistuningSample, Study, bootstrap_sd, quantile, whitehead_bound,
+    Band, MistuningSample, SampleError, Study, StudyModel, bootstrap_sd, quantile, whitehead_bound,
 };
 use blade_dynamics::config::ParameterSet;
 use blade_dynamics::model::bladed_disc::ChainDamping;
@@ -52,10 +54,22 @@ pub struct MistuningArgs {
     /// nodal diameters, widened by 3 sigma + 2 % on each side).
     #[arg(long, value_name = "FROM:TO", value_parser = parse_band)]
     pub band: Option<(f64, f64)>,
-    /// Frequencies of the band's grid (the maxima are then refined between grid points).
-    #[arg(long, default_value_t = 2000, allow_hyphen_values = true,
+    /// Frequencies of the band's grid (the maxima are then refined between grid points);
+    /// with --friction, the least points of each sample's continued curve. Default 2000, and
+    /// 40 with --friction.
+    #[arg(long, allow_hyphen_values = true,
           value_parser = crate::ranges::count(3, crate::ranges::MAX_FRF_POINTS))]
-    pub points: usize,
+    pub points: Option<usize>,
+    /// With the dampers' friction (contact.friction_coefficient, excitation.amplitude at
+    /// disc.speed): each sample's full annulus continued over the band by harmonic balance
+    /// (docs/disc.md), the tuned disc by its cyclic sector; the blades' viscous damping. The
+    /// default band is then that of `disc frf`.
+    #[arg(long, conflicts_with = "loss_factor")]
+    pub friction: bool,
+    /// With --friction: harmonics H of the balance (1 to 256).
+    #[arg(long, default_value_t = 8, requires = "friction", allow_hyphen_values = true,
+          value_parser = crate::ranges::count(1, crate::ranges::MAX_HARMONICS))]
+    pub harmonics: usize,
     /// Write samples.csv, summary.json, study.json, worst.yaml (the worst sample's
     /// disc.stiffness_deviations, to rerun with `disc run --params`) and parameters.yaml here;
     /// without, the summary on stdout.
@@ -183,33 +197,67 @@ fn new_dir(dir: &Path, what: &str) -> Result<(), CliError> {
 }
 
 /// What defines a study (every shard of it the same): compared by `disc merge`.
-fn definition(
-    cfg: &Configuration,
-    study: &Study,
-    damping: ChainDamping,
-    samples: Option<u64>,
-) -> Value {
+fn definition(cfg: &Configuration, study: &Study, samples: Option<u64>) -> Value {
     json!({
         "parameters": parameters_file(cfg),
-        "damping": damping_json(damping),
+        "damping": model_json(study.model()),
         "band": study.band(),
         "samples": samples,
     })
 }
 
-/// The damping `damping_json` wrote.
-fn damping_of_json(v: &Value) -> ChainDamping {
+/// The model `model_json` wrote.
+fn model_of_json(v: &Value) -> StudyModel {
+    if let Some(h) = v["friction"]["harmonics"].as_u64() {
+        return StudyModel::Friction {
+            harmonics: h as usize,
+        };
+    }
     match v["loss_factor"].as_f64() {
-        Some(eta) => ChainDamping::Hysteretic(eta),
-        None => ChainDamping::Viscous,
+        Some(eta) => StudyModel::Free(ChainDamping::Hysteretic(eta)),
+        None => StudyModel::Free(ChainDamping::Viscous),
     }
 }
 
-/// How study.json says a study's damping ([`damping_of_json`] reads it back).
-fn damping_json(d: ChainDamping) -> Value {
-    match d {
-        ChainDamping::Viscous => json!({"viscous": "blade.damping"}),
-        ChainDamping::Hysteretic(eta) => json!({"loss_factor": eta}),
+/// How study.json says a study's model and damping ([`model_of_json`] reads it back).
+fn model_json(m: StudyModel) -> Value {
+    match m {
+        StudyModel::Free(ChainDamping::Viscous) => json!({"viscous": "blade.damping"}),
+        StudyModel::Free(ChainDamping::Hysteretic(eta)) => json!({"loss_factor": eta}),
+        StudyModel::Friction { harmonics } => {
+            json!({"viscous": "blade.damping", "friction": {"harmonics": harmonics}})
+        }
+    }
+}
+
+/// The model `args` ask for.
+fn model_of(args: &MistuningArgs) -> StudyModel {
+    if args.friction {
+        StudyModel::Friction {
+            harmonics: args.harmonics,
+        }
+    } else {
+        StudyModel::Free(
+            args.loss_factor
+                .map_or(ChainDamping::Viscous, ChainDamping::Hysteretic),
+        )
+    }
+}
+
+/// Samples between two convergence checks, and between two updates of the progress bar.
+fn chunks(model: StudyModel) -> (u64, usize) {
+    match model {
+        StudyModel::Free(_) => (CHUNK, PROGRESS_CHUNK),
+        // A sample is a continued curve: fewer at a time.
+        StudyModel::Friction { .. } => (20, 4),
+    }
+}
+
+/// A sample's failure as the command's.
+fn sample_error(e: SampleError) -> CliError {
+    match e.error {
+        HbError::Invalid { .. } => CliError::Input(e.to_string()),
+        _ => CliError::Failure(e.to_string()),
     }
 }
 
@@ -304,10 +352,9 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.out {
         new_dir(dir, "a study")?;
     }
-    let damping = args
-        .loss_factor
-        .map_or(ChainDamping::Viscous, ChainDamping::Hysteretic);
-    let study = study_of(args, p, damping)?;
+    let model = model_of(args);
+    let (chunk, progress_chunk) = chunks(model);
+    let study = study_of(args, p, model)?;
     let (samples, converged) = match (args.samples.map(|s| s as u64), args.shard) {
         (Some(s), shard) => {
             let (k, m) = shard.unwrap_or((0, 1));
@@ -315,8 +362,12 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
             // In chunks, for the progress bar (the samples are the same: each is alone).
             let bar = crate::progress::sample_bar(indices.len() as u64, args.quiet);
             let mut all = Vec::with_capacity(indices.len());
-            for chunk in indices.chunks(PROGRESS_CHUNK) {
-                all.extend(study.run_parallel(chunk.iter().copied()));
+            for part in indices.chunks(progress_chunk) {
+                all.extend(
+                    study
+                        .run_parallel(part.iter().copied())
+                        .map_err(sample_error)?,
+                );
                 bar.set_position(all.len() as u64);
             }
             bar.finish_and_clear();
@@ -327,8 +378,8 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
             let mut converged = false;
             while all.len() < args.max_samples {
                 let from = all.len() as u64;
-                let to = (from + CHUNK).min(args.max_samples as u64);
-                all.extend(study.run_parallel(from..to));
+                let to = (from + chunk).min(args.max_samples as u64);
+                all.extend(study.run_parallel(from..to).map_err(sample_error)?);
                 let af: Vec<f64> = all.iter().map(|s: &MistuningSample| s.af).collect();
                 let q = quantile(&af, QUANTILE);
                 let sd = bootstrap_sd(&af, QUANTILE, RESAMPLES, p.mistuning.seed as u64);
@@ -366,7 +417,6 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
         dir,
         &cfg,
         &study,
-        damping,
         args.samples.map(|s| s as u64),
         shard,
         &samples,
@@ -390,22 +440,39 @@ pub fn mistuning_command(args: &MistuningArgs) -> Result<(), CliError> {
 fn study_of(
     args: &MistuningArgs,
     p: &blade_dynamics::config::Parameters,
-    damping: ChainDamping,
+    model: StudyModel,
 ) -> Result<Study, CliError> {
     let tuned = {
         let mut t = p.clone();
         t.disc.stiffness_deviations = vec![0.0; p.disc.blades as usize];
         t.bladed_disc()
     };
-    let band = match args.band {
-        Some((from, to)) => Band {
-            from,
-            to,
-            points: args.points,
-        },
-        None => Band::around(&tuned, 3.0 * p.mistuning.scatter + 0.02, args.points),
+    let friction = matches!(model, StudyModel::Friction { .. });
+    let points = args.points.unwrap_or(if friction { 40 } else { 2000 });
+    let band = match (args.band, friction) {
+        (Some((from, to)), _) => Band { from, to, points },
+        (None, false) => Band::around(&tuned, 3.0 * p.mistuning.scatter + 0.02, points),
+        (None, true) => {
+            let (from, to) =
+                default_range(&tuned, p.nodal_diameter().unwrap_or(0), p.mistuning.scatter);
+            Band { from, to, points }
+        }
     };
-    let study = Study::new(p, damping, band);
+    make_study(p, model, band)
+}
+
+/// The study of `p` of `model` over `band`, its tuned disc checked to have a peak.
+fn make_study(
+    p: &blade_dynamics::config::Parameters,
+    model: StudyModel,
+    band: Band,
+) -> Result<Study, CliError> {
+    let study = match model {
+        StudyModel::Free(damping) => Study::new(p, damping, band),
+        StudyModel::Friction { harmonics } => {
+            Study::with_friction(p, harmonics, band).map_err(sample_error)?
+        }
+    };
     if !(study.tuned.amplitude.is_finite() && study.tuned.amplitude > 0.0) {
         return Err(CliError::Input(format!(
             "the tuned disc has no finite peak in the band {}..{} rad/s (undamped: blade.damping = 0 without --loss-factor?)",
@@ -430,9 +497,7 @@ fn sweep_command(
     if let Some(dir) = &args.out {
         new_dir(dir, "a sweep")?;
     }
-    let damping = args
-        .loss_factor
-        .map_or(ChainDamping::Viscous, ChainDamping::Hysteretic);
+    let model = model_of(args);
     let samples = args.samples.unwrap_or(200) as u64;
     let k1 = cfg.physics.blade.stiffness;
     let mut rows = Vec::new();
@@ -444,9 +509,10 @@ fn sweep_command(
         } else {
             p.mistuning.scatter = v;
         }
-        let study = study_of(args, &p, damping)?;
+        let study = study_of(args, &p, model)?;
         let af: Vec<f64> = study
             .run_parallel(0..samples)
+            .map_err(sample_error)?
             .iter()
             .map(|s| s.af)
             .collect();
@@ -527,7 +593,6 @@ fn write_study(
     dir: &Path,
     cfg: &Configuration,
     study: &Study,
-    damping: ChainDamping,
     samples_asked: Option<u64>,
     shard: Option<Value>,
     samples: &[MistuningSample],
@@ -544,7 +609,7 @@ fn write_study(
     json_file("summary.json", summary)?;
     json_file(
         "study.json",
-        &json!({"definition": definition(cfg, study, damping, samples_asked), "shard": shard}),
+        &json!({"definition": definition(cfg, study, samples_asked), "shard": shard}),
     )?;
     crate::params::write_parameters(dir, cfg)?;
     if let Some(index) = summary["worst"]["index"].as_u64() {
@@ -613,7 +678,7 @@ pub fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
     let cfg = Configuration::default()
         .with_yaml(yaml, "study.json", "/blade_node")
         .map_err(|e| CliError::Input(format!("study.json's parameters: {e}")))?;
-    let damping = damping_of_json(&definition["damping"]);
+    let model = model_of_json(&definition["damping"]);
     let band: Band = serde_json::from_value(definition["band"].clone())
         .map_err(|e| CliError::Input(format!("study.json's band: {e}")))?;
     let total = definition["samples"].as_u64().unwrap_or(0);
@@ -625,18 +690,9 @@ pub fn merge_command(args: &MergeArgs) -> Result<(), CliError> {
             samples.len()
         )));
     }
-    let study = Study::new(&cfg.physics, damping, band);
+    let study = make_study(&cfg.physics, model, band)?;
     let s = summary(&cfg, &study, &samples, None);
-    write_study(
-        &args.out,
-        &cfg,
-        &study,
-        damping,
-        Some(total),
-        None,
-        &samples,
-        &s,
-    )?;
+    write_study(&args.out, &cfg, &study, Some(total), None, &samples, &s)?;
     errln!(
         "merged {m} shards, {} samples, into {}",
         samples.len(),
