@@ -2041,7 +2041,7 @@ fn disc_mistuning_converges_and_its_shards_merge_exactly() {
 /// Issue 23: `disc frf` continues the disc's forced response with friction. Over the full
 /// annulus a tuned disc carries the travelling wave (every blade's amplitude the same to 1e-8
 /// at every point) and peaks where its cyclic sector does (AF = 1 within 1e-3); mistuned, its
-/// worst blade peaks above the tuned disc's. Bad input is refused with
+/// worst blade peaks above the tuned disc's, and --floquet gives most points their multipliers. Bad input is refused with
 /// the reason and nothing written.
 #[test]
 fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
@@ -2116,9 +2116,25 @@ fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
         let spread = a.iter().fold(0.0_f64, |m, x| m.max((x - a[0]).abs())) / a[0];
         assert!(spread < 1e-8, "travelling wave: {a:?}");
     }
-    let (_, mistuned) = run("mistuned", &["-p", "mistuning.scatter:=0.03"]);
+    let (dir, mistuned) = run("mistuned", &["-p", "mistuning.scatter:=0.03", "--floquet"]);
     let af = mistuned["amplification_factor"].as_f64().unwrap();
     assert!(af > 1.01 && af < 3.0, "{mistuned}");
+    // --floquet: every point's largest multiplier where the section does not graze a
+    // transition, and the stability it says.
+    let (header, rows) = read_csv(&dir.join("frf.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (largest, stable) = (col("largest_multiplier"), col("stable_floquet"));
+    let found: Vec<f64> = rows
+        .iter()
+        .filter_map(|r| r[largest].parse().ok())
+        .collect();
+    assert!(found.len() * 2 > rows.len(), "most points have multipliers");
+    for r in &rows {
+        if let Ok(m) = r[largest].parse::<f64>() {
+            assert!(m > 0.0 && m < 10.0, "{m}");
+            assert_eq!(r[stable], (m < 1.0).to_string());
+        }
+    }
     for (args, expected) in [
         (&["-p", "disc.blades:=1"][..], "at least 2 blades"),
         (

@@ -500,6 +500,94 @@ mod balance {
         }
     }
 
+    /// The disc's Floquet multipliers (`disc_balance::floquet`). Stuck throughout (μ = 1e6), the
+    /// flow is linear and the period map's multipliers are `exp(λ T)` of the linear disc's
+    /// `[[0, I], [−M⁻¹K, −M⁻¹C]]` (contact springs kd/2 each), to 1e-4 (mistuned, N = 4). On a
+    /// slipping orbit of the tuned disc forced in phase, the in-phase motions are the single
+    /// blade's, so the single blade's multipliers on its own orbit are among the disc's (N = 3,
+    /// within 1e-5; seen 2026-12-25: 7e-7 at most).
+    #[test]
+    fn the_disc_multipliers_are_the_linear_flow_stuck_and_contain_the_single_blade() {
+        use blade_dynamics::analysis::disc_balance::floquet;
+        use nalgebra::DMatrix;
+        let deviations = mistuning(4);
+        let mut d = disc(4, Some(&deviations));
+        d.sector.contact.friction_coefficient = 1e6;
+        let hb =
+            DiscBalance::new(d.clone(), 1, 2.0, KIND, settings(4), Reduction::FullAnnulus).unwrap();
+        let omega = 700.0;
+        let sol = hb.solve(omega, None).unwrap();
+        assert_eq!(sol.shares(), [1.0, 0.0, 0.0], "stuck throughout");
+        let f = floquet(&hb, &sol, 2e-5).unwrap().expect("multipliers");
+        let n = 2 * d.blades();
+        let k = d.stiffness_matrix(Contacts::Stuck);
+        let (b, dm) = (d.sector.blade, d.sector.damper);
+        let blades = d.blades();
+        let mass = |i: usize| if i < blades { b.mass } else { dm.mass };
+        let damping = |i: usize| if i < blades { b.damping } else { dm.damping };
+        let a = DMatrix::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
+            (true, false) => f64::from(u8::from(j == i + n)),
+            (false, true) => -k[(i - n, j)] / mass(i - n),
+            (false, false) if i == j => -damping(i - n) / mass(i - n),
+            _ => 0.0,
+        });
+        let period = std::f64::consts::TAU / omega;
+        let mut expected: Vec<f64> = a
+            .complex_eigenvalues()
+            .iter()
+            .map(|l| (l.re * period).exp())
+            .collect();
+        let mut found: Vec<f64> = f.multipliers.iter().map(|m| m.norm()).collect();
+        expected.sort_by(f64::total_cmp);
+        found.sort_by(f64::total_cmp);
+        assert_eq!(found.len(), 2 * n);
+        for (x, y) in found.iter().zip(&expected) {
+            assert!(
+                (x - y).abs() < 1e-4 * y.max(1e-3),
+                "{found:?} vs {expected:?}"
+            );
+        }
+        // Slipping, tuned, in phase: the single blade's multipliers are among the disc's.
+        let d = disc(3, None);
+        let same = HbSettings {
+            samples: 384,
+            ..settings(16)
+        };
+        let disc_hb =
+            DiscBalance::new(d.clone(), 0, 40.0, KIND, same, Reduction::FullAnnulus).unwrap();
+        let single = HarmonicBalance::new(d.sector, 40.0, KIND, same).unwrap();
+        let w = 1000.0;
+        let (s_disc, s_single) = (
+            disc_hb.solve(w, None).unwrap(),
+            single.solve(w, None).unwrap(),
+        );
+        assert!(least_slip(&s_disc) > 0.05, "slipping");
+        let fd = floquet(&disc_hb, &s_disc, 2e-5)
+            .unwrap()
+            .expect("disc multipliers");
+        let fs = blade_dynamics::analysis::forced::floquet(&single, &s_single, 2e-5)
+            .unwrap()
+            .expect("single-blade multipliers");
+        eprintln!(
+            "single blade {:?}\ndisc largest {:.6}",
+            fs.multipliers, fd.largest
+        );
+        for m in &fs.multipliers {
+            let nearest = fd
+                .multipliers
+                .iter()
+                .map(|z| (z - m).norm())
+                .fold(f64::INFINITY, f64::min);
+            eprintln!("single-blade multiplier {m:.6}: the disc's nearest {nearest:.1e} away");
+            assert!(
+                nearest < 1e-5,
+                "{m} not among the disc's {:?}",
+                fd.multipliers
+            );
+        }
+        assert!(fd.largest >= fs.largest - 1e-3);
+    }
+
     /// Continued over a resonance, the mistuned disc's curve is resolved (at least the points
     /// asked for, each marked by the turning-point rule, the last at the end of the range), and
     /// refusals name what is wrong.

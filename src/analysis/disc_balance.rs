@@ -28,7 +28,7 @@
 //! `continue_balance`); stability along a curve is its turning-point rule only (no Floquet
 //! multipliers for the disc: see docs/disc.md).
 
-use crate::analysis::forced::{ForcedError, drive, period_step};
+use crate::analysis::forced::{Floquet, ForcedError, drive, period_step};
 use crate::analysis::harmonic_balance::{
     Balance, ContactLaw, Fourier, HbError, HbSettings, PeriodSummary, SweepKind, continue_balance,
     newton,
@@ -674,4 +674,134 @@ pub fn time_domain_orbit(
         periods: max_periods.max(1),
         change,
     })
+}
+
+/// Floquet multipliers of the disc's orbit `sol` of `hb`: the Jacobian of the time
+/// integration's map over one period, by central differences about the orbit's state at phase
+/// zero ([`DiscBalance::start_state`]), as the single blade's
+/// ([`crate::analysis::forced::floquet`]). The state is every sector's `[y1, ẏ1, y2, ẏ2]`,
+/// and the slider's offset of every contact stuck at phase zero that leaves stick somewhere in
+/// the period as the integration runs the orbit (one stuck throughout has a neutral offset, a
+/// multiplier of exactly 1: it is held). The step is the largest not above `max_step` that divides the
+/// period. `None` if a perturbed run ends with a contact in another state than it started in
+/// (the section grazes a transition).
+pub fn floquet(
+    hb: &DiscBalance,
+    sol: &DiscHbSolution,
+    max_step: f64,
+) -> Result<Option<Floquet>, ForcedError> {
+    let (states, contacts) = hb.start_state(sol);
+    let blades = hb.disc.blades();
+    let (steps, step) = period_step(sol.omega, max_step)?;
+    let settings = IntegrationSettings {
+        step,
+        ..IntegrationSettings::default()
+    };
+    let new_sim = |x: &[[f64; 4]], c: &[[Contact; 2]]| {
+        DiscSimulation::new(
+            hb.disc.clone(),
+            hb.nodal_diameter,
+            drive(&hb.kind, sol.omega, hb.force),
+            settings,
+        )
+        .with_baseline(false)
+        .with_state(x, c)
+    };
+    // The contacts whose sliders are in the state: stuck at phase zero and leaving stick in
+    // the orbit's own period, as the time integration runs it (the AFT's samples may call a
+    // contact slipping that the integration keeps stuck, whose slider is then neutral).
+    let Some(mut base_run) = new_sim(&states, &contacts) else {
+        return Ok(None);
+    };
+    let mut moved = vec![[false; 2]; blades];
+    for _ in 0..steps {
+        base_run.advance();
+        for e in base_run.step_events() {
+            moved[e.damper][e.side as usize] = true;
+        }
+    }
+    let held: Vec<(usize, usize)> = (0..blades)
+        .flat_map(|j| [(j, 0), (j, 1)])
+        .filter(|&(j, side)| matches!(contacts[j][side], Contact::Stick { .. }) && moved[j][side])
+        .collect();
+    let dim = 4 * blades + held.len();
+    let pack = |x: &[[f64; 4]], c: &[[Contact; 2]]| -> Option<Vec<f64>> {
+        for j in 0..blades {
+            for side in 0..2 {
+                if c[j][side].kind() != contacts[j][side].kind() {
+                    return None;
+                }
+            }
+        }
+        let mut v: Vec<f64> = x.iter().flatten().copied().collect();
+        for &(j, side) in &held {
+            match c[j][side] {
+                Contact::Stick { offset } => v.push(offset),
+                _ => return None,
+            }
+        }
+        Some(v)
+    };
+    let run = |v: &[f64]| -> Result<Option<Vec<f64>>, ForcedError> {
+        let x: Vec<[f64; 4]> = (0..blades)
+            .map(|j| [v[4 * j], v[4 * j + 1], v[4 * j + 2], v[4 * j + 3]])
+            .collect();
+        let mut c = contacts.clone();
+        for (k, &(j, side)) in held.iter().enumerate() {
+            c[j][side] = Contact::Stick {
+                offset: v[4 * blades + k],
+            };
+        }
+        let Some(mut sim) = new_sim(&x, &c) else {
+            return Ok(None);
+        };
+        for _ in 0..steps {
+            sim.advance();
+        }
+        if let Some(divergence) = sim.divergence() {
+            return Err(ForcedError::Diverged {
+                omega: sol.omega,
+                divergence,
+            });
+        }
+        let end: Vec<[f64; 4]> = sim
+            .sample()
+            .sectors
+            .iter()
+            .map(|s| [s.y1, s.v1, s.y2, s.v2])
+            .collect();
+        Ok(pack(&end, sim.contacts()))
+    };
+    let Some(base) = pack(&states, &contacts) else {
+        return Ok(None);
+    };
+    let a = sol.worst_blade().1.max(f64::MIN_POSITIVE);
+    let scale = |i: usize| {
+        if i < 4 * blades && i % 2 == 1 {
+            a * sol.omega
+        } else {
+            a
+        }
+    };
+    let mut jac = DMatrix::zeros(dim, dim);
+    for j in 0..dim {
+        // As the single blade's: large enough that the located transitions do not blur the
+        // difference, small enough to stay in the linear range.
+        let d = 1e-4 * scale(j);
+        let (mut plus, mut minus) = (base.clone(), base.clone());
+        plus[j] += d;
+        minus[j] -= d;
+        let (Some(fp), Some(fm)) = (run(&plus)?, run(&minus)?) else {
+            return Ok(None);
+        };
+        for i in 0..dim {
+            jac[(i, j)] = (fp[i] - fm[i]) / (2.0 * d);
+        }
+    }
+    let multipliers: Vec<Complex64> = jac.complex_eigenvalues().iter().copied().collect();
+    let largest = multipliers.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    Ok(Some(Floquet {
+        multipliers,
+        largest,
+    }))
 }

@@ -235,9 +235,15 @@ pub struct SampleError {
 const FRICTION_GOLDEN_STEPS: usize = 24;
 
 /// The worst blade's peak of the balance `hb` over `band`, continued with at least
-/// `band.points` points and refined on the worst blade (module docs).
+/// `band.points` points (four times that if the continuation stalls) and refined on the worst
+/// blade (module docs).
 pub fn friction_peak(hb: &DiscBalance, band: &Band) -> Result<BandPeak, HbError> {
-    let curve = hb.continuation(band.from, band.to, band.points)?;
+    // A curve whose kinks take more than the continuation's 20 points per point asked for is
+    // tried once more with four times the points (a sample of a study is not given up lightly).
+    let curve = match hb.continuation(band.from, band.to, band.points) {
+        Err(HbError::Stalled { .. }) => hb.continuation(band.from, band.to, 4 * band.points)?,
+        other => other?,
+    };
     let Some((k, (j, a))) = curve
         .iter()
         .map(|p| p.worst_blade())

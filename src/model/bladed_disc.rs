@@ -121,7 +121,7 @@ impl BladedDisc {
     }
 
     /// The stiffness matrix K (N/m) of the 2N unknowns y1_0 … y1_{N−1}, y2_0 … y2_{N−1}.
-    fn stiffness_matrix(&self, contacts: Contacts) -> DMatrix<f64> {
+    pub fn stiffness_matrix(&self, contacts: Contacts) -> DMatrix<f64> {
         let n = self.blades();
         let d = self.sector.damper;
         let (kc, kd) = (self.coupling_stiffness, self.contact_stiffness(contacts));

@@ -5,6 +5,7 @@
 use super::plot::{Figure, Panel, PlotError, ReferenceLine, Series, Stroke, colour};
 use crate::analysis::disc::DiscTrace;
 use crate::analysis::disc_balance::DiscHbSolution;
+use crate::analysis::forced::{Floquet, stability};
 use crate::analysis::run::RunAnalysis;
 use crate::integrator::DiscSample;
 use crate::model::bladed_disc::{BladedDisc, Contacts};
@@ -135,13 +136,15 @@ pub struct AfPoint {
 }
 
 /// The amplification factor against the swept quantity: the 95 % quantile, the mean and the
-/// largest of each point's samples, with Whitehead's bound (1 + √N) / 2 as a line; `stem`.png
-/// and .svg.
+/// largest of each point's samples, with Whitehead's bound (1 + √N) / 2 as a line; with
+/// `free` (a sweep with friction's reference), the same disc's 95 % quantile with the
+/// contacts free; `stem`.png and .svg.
 pub fn write_af_sweep(
     stem: &Path,
     title: &str,
     x_label: &str,
     points: &[AfPoint],
+    free: &[AfPoint],
     whitehead: f64,
 ) -> Result<PathBuf, PlotError> {
     let series = |f: fn(&AfPoint) -> f64| points.iter().map(|p| (p.x, f(p))).collect::<Vec<_>>();
@@ -154,6 +157,19 @@ pub fn write_af_sweep(
         .with(
             Series::line("largest sample", series(|p| p.max), colour::RED).stroke(Stroke::Dashed),
         );
+    if !free.is_empty() {
+        let q: Vec<(f64, f64)> = free.iter().map(|p| (p.x, p.q95)).collect();
+        let max: Vec<(f64, f64)> = free.iter().map(|p| (p.x, p.max)).collect();
+        panel = panel
+            .with(
+                Series::line("95 % quantile, contacts free (mu = 0)", q, colour::GREY)
+                    .stroke(Stroke::LineMarkers),
+            )
+            .with(
+                Series::line("largest sample, contacts free", max, colour::GREY)
+                    .stroke(Stroke::Dotted),
+            );
+    }
     panel.horizontal.push(ReferenceLine {
         label: format!("Whitehead's bound (1 + sqrt N) / 2 = {whitehead:.4}"),
         ..ReferenceLine::line(whitehead, colour::BLACK, true)
@@ -335,22 +351,44 @@ pub const DISC_FRF_COLUMNS: [&str; 3] = [
 /// The columns after the blades'.
 pub const DISC_FRF_WORST: [&str; 4] = ["worst_blade", "worst_y1_m", "stick_share", "slip_share"];
 
+/// The columns after those, where the Floquet multipliers were found.
+pub const DISC_FRF_FLOQUET: [&str; 2] = ["largest_multiplier", "stable_floquet"];
+
 /// One row per point of a disc's continued curve, in order along it: Ω, ω, the turning-point
 /// rule's stability, every blade's |Y1_j| (m), the worst blade and its amplitude, and the
-/// shares of stick and slip over every contact.
-pub fn disc_frf_rows(curve: &[DiscHbSolution]) -> (Vec<String>, Vec<Vec<String>>) {
+/// shares of stick and slip over every contact; with `floquet` (one per point, or empty), the
+/// largest multiplier's modulus and the stability it says (empty where none was found).
+pub fn disc_frf_rows(
+    curve: &[DiscHbSolution],
+    floquet: &[Option<Floquet>],
+) -> (Vec<String>, Vec<Vec<String>>) {
     let blades = curve.first().map_or(0, DiscHbSolution::blades);
+    let with_floquet = !floquet.is_empty();
     let header = DISC_FRF_COLUMNS
         .iter()
         .map(|c| c.to_string())
         .chain((0..blades).map(|j| format!("blade_{j:03}_y1_m")))
         .chain(DISC_FRF_WORST.iter().map(|c| c.to_string()))
+        .chain(
+            DISC_FRF_FLOQUET
+                .iter()
+                .filter(|_| with_floquet)
+                .map(|c| c.to_string()),
+        )
         .collect();
     let rows = curve
         .iter()
-        .map(|p| {
+        .enumerate()
+        .map(|(i, p)| {
             let (worst, amplitude) = p.worst_blade();
             let shares = p.shares();
+            let f = floquet.get(i).and_then(Option::as_ref);
+            let floquet_fields = with_floquet.then(|| {
+                [
+                    f.map_or(String::new(), |f| field(f.largest)),
+                    stable_field(f.map(Floquet::stable)),
+                ]
+            });
             [field(p.omega), field(p.disc_speed), stable_field(p.stable)]
                 .into_iter()
                 .chain(p.blade_amplitudes().into_iter().map(field))
@@ -360,6 +398,7 @@ pub fn disc_frf_rows(curve: &[DiscHbSolution]) -> (Vec<String>, Vec<Vec<String>>
                     field(shares[0]),
                     field(shares[1]),
                 ])
+                .chain(floquet_fields.into_iter().flatten())
                 .collect()
         })
         .collect();
@@ -383,11 +422,13 @@ pub fn worst_peak(curve: &[DiscHbSolution]) -> Option<(f64, usize, f64)> {
 
 /// The disc's forced response in one figure: every blade's |Y1_j| against Ω (thin), the worst
 /// blade's at each Ω (thick), and the tuned disc's (dashed, its cyclic sector), with the
-/// points the turning-point rule calls unstable marked; `stem`.png and .svg.
+/// points marked that are unstable by their Floquet multipliers (`floquet`, one per point, or
+/// empty) where found and by the turning-point rule otherwise; `stem`.png and .svg.
 pub fn write_disc_frf(
     stem: &Path,
     title: &str,
     curve: &[DiscHbSolution],
+    floquet: &[Option<Floquet>],
     tuned: &[DiscHbSolution],
 ) -> Result<PathBuf, PlotError> {
     let blades = curve.first().map_or(0, DiscHbSolution::blades);
@@ -412,14 +453,19 @@ pub fn write_disc_frf(
     panel = panel.with(Series::line("worst blade", worst, colour::RED).weight(2.0));
     let unstable: Vec<(f64, f64)> = curve
         .iter()
-        .filter(|p| p.stable == Some(false))
-        .map(|p| (p.omega, mm(p.worst_blade().1)))
+        .enumerate()
+        .filter(|(i, p)| {
+            stability(floquet.get(*i).and_then(Option::as_ref), p.stable) == Some(false)
+        })
+        .map(|(_, p)| (p.omega, mm(p.worst_blade().1)))
         .collect();
     if !unstable.is_empty() {
-        panel = panel.with(
-            Series::line("unstable (turning-point rule)", unstable, colour::RED)
-                .stroke(Stroke::Markers),
-        );
+        let label = if floquet.is_empty() {
+            "unstable (turning-point rule)"
+        } else {
+            "unstable (Floquet)"
+        };
+        panel = panel.with(Series::line(label, unstable, colour::RED).stroke(Stroke::Markers));
     }
     let reference = tuned
         .iter()

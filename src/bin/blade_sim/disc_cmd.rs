@@ -6,10 +6,14 @@
 
 use crate::params::{ParamArgs, parameters_or_exit, write_parameters};
 use crate::progress::StepProgress;
+use crate::progress::job_bar;
 use crate::run_cmd::{Stop, Written, run_failure, settle_outputs};
 use crate::{CliError, at};
 use blade_dynamics::analysis::disc::DiscTrace;
-use blade_dynamics::analysis::disc_balance::{DiscBalance, Reduction, default_range};
+use blade_dynamics::analysis::disc_balance::{
+    DiscBalance, Reduction, default_range, floquet as disc_floquet,
+};
+use blade_dynamics::analysis::forced::Floquet;
 use blade_dynamics::analysis::harmonic_balance::{HbError, HbSettings, SweepKind};
 use blade_dynamics::bag::Recording;
 use blade_dynamics::model::bladed_disc::BladedDisc;
@@ -109,6 +113,11 @@ pub struct DiscFrfArgs {
     /// always is).
     #[arg(long)]
     pub full_annulus: bool,
+    /// Also the Floquet multipliers of every point of the disc's curve, from the time
+    /// integration (4N states and the sliders, two periods each): the stability the figure
+    /// and frf.csv then say. Costly on a large disc (about 0.5 s a point at N = 24).
+    #[arg(long)]
+    pub floquet: bool,
     /// Write frf.csv, tuned.csv, frf.png/.svg, summary.json and parameters.yaml here; without,
     /// frf.csv on stdout.
     #[arg(long, value_name = "DIR")]
@@ -500,6 +509,23 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
         hb.continuation(from, to, args.curve_points)
             .map_err(hb_error)?
     };
+    let multipliers: Vec<Option<Floquet>> = if args.floquet {
+        use rayon::prelude::*;
+        let bar = job_bar(curve.len(), "Floquet multipliers", args.quiet);
+        let out = curve
+            .par_iter()
+            .map(|point| {
+                let f = disc_floquet(&hb, point, p.integration.step);
+                bar.inc(1);
+                f
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| CliError::Failure(e.to_string()))?;
+        bar.finish_and_clear();
+        out
+    } else {
+        Vec::new()
+    };
     let seconds = clock.elapsed().as_secs_f64();
     let (peak, tuned_peak) = (worst_peak(&curve), worst_peak(&tuned));
     let summary = match (peak, tuned_peak) {
@@ -549,8 +575,11 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
     match &args.out {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(at(dir))?;
-            for (name, points) in [("frf.csv", &curve), ("tuned.csv", &tuned)] {
-                let (header, rows) = disc_frf_rows(points);
+            for (name, points, f) in [
+                ("frf.csv", &curve, &multipliers[..]),
+                ("tuned.csv", &tuned, &[][..]),
+            ] {
+                let (header, rows) = disc_frf_rows(points, f);
                 let header: Vec<&str> = header.iter().map(String::as_str).collect();
                 let csv = dir.join(name);
                 write_table(&csv, &header, &rows).map_err(at(&csv))?;
@@ -562,7 +591,7 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
                 disc.blades(),
                 p.disc.speed
             );
-            let png = write_disc_frf(&dir.join("frf"), &title, &curve, &tuned)?;
+            let png = write_disc_frf(&dir.join("frf"), &title, &curve, &multipliers, &tuned)?;
             write_parameters(dir, &cfg)?;
             if !args.quiet {
                 errln!("{report}");
@@ -571,7 +600,7 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
             Ok(())
         }
         None => {
-            crate::frf_cmd::print_csv(disc_frf_rows(&curve))?;
+            crate::frf_cmd::print_csv(disc_frf_rows(&curve, &multipliers))?;
             if !args.quiet {
                 errln!("{report}");
             }

@@ -502,6 +502,14 @@ fn sweep_command(
     let k1 = cfg.physics.blade.stiffness;
     let mut rows = Vec::new();
     let mut points = Vec::new();
+    let friction = matches!(model, StudyModel::Friction { .. });
+    let stats = |af: &[f64]| AfPoint {
+        x: 0.0,
+        q95: quantile(af, QUANTILE),
+        mean: af.iter().sum::<f64>() / af.len() as f64,
+        max: af.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    };
+    let mut free_points = Vec::new();
     for v in sweep.values() {
         let mut p = cfg.physics.clone();
         if sweep.coupling {
@@ -509,66 +517,108 @@ fn sweep_command(
         } else {
             p.mistuning.scatter = v;
         }
-        let study = study_of(args, &p, model)?;
-        let af: Vec<f64> = study
-            .run_parallel(0..samples)
-            .map_err(sample_error)?
-            .iter()
-            .map(|s| s.af)
-            .collect();
+        let x = if sweep.coupling { v.log10() } else { v };
+        let run = |study: &Study| -> Result<Vec<f64>, CliError> {
+            Ok(study
+                .run_parallel(0..samples)
+                .map_err(sample_error)?
+                .iter()
+                .map(|s| s.af)
+                .collect())
+        };
         let point = AfPoint {
-            x: if sweep.coupling { v.log10() } else { v },
-            q95: quantile(&af, QUANTILE),
-            mean: af.iter().sum::<f64>() / af.len() as f64,
-            max: af.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            x,
+            ..stats(&run(&study_of(args, &p, model)?)?)
+        };
+        // With friction, the same samples with the contacts free (the viscous chain, its own
+        // default grid of 2000 points), for the figure's reference.
+        let free = if friction {
+            let tuned = {
+                let mut t = p.clone();
+                t.disc.stiffness_deviations = vec![0.0; p.disc.blades as usize];
+                t.bladed_disc()
+            };
+            let band = match args.band {
+                Some((from, to)) => Band {
+                    from,
+                    to,
+                    points: 2000,
+                },
+                None => Band::around(&tuned, 3.0 * p.mistuning.scatter + 0.02, 2000),
+            };
+            let study = make_study(&p, StudyModel::Free(ChainDamping::Viscous), band)?;
+            Some(AfPoint {
+                x,
+                ..stats(&run(&study)?)
+            })
+        } else {
+            None
         };
         if !args.quiet {
             errln!(
-                "{} = {v:.4e}: AF q95 {:.4}, mean {:.4}, max {:.4}",
+                "{} = {v:.4e}: AF q95 {:.4}, mean {:.4}, max {:.4}{}",
                 if sweep.coupling { "kc / k1" } else { "sigma" },
                 point.q95,
                 point.mean,
-                point.max
+                point.max,
+                free.map_or(String::new(), |f| format!(
+                    "; contacts free: q95 {:.4}, max {:.4}",
+                    f.q95, f.max
+                ))
             );
         }
-        rows.push(vec![
+        let mut row = vec![
             v.to_string(),
             p.disc.coupling_stiffness.to_string(),
             p.mistuning.scatter.to_string(),
             point.q95.to_string(),
             point.mean.to_string(),
             point.max.to_string(),
-        ]);
+        ];
+        if let Some(f) = free {
+            row.extend([f.q95.to_string(), f.mean.to_string(), f.max.to_string()]);
+            free_points.push(f);
+        }
+        rows.push(row);
         points.push(point);
     }
-    let header = [
+    let all = [
         "value",
         "coupling_stiffness_n_per_m",
         "scatter",
         "af_q95",
         "af_mean",
         "af_max",
+        "af_free_q95",
+        "af_free_mean",
+        "af_free_max",
     ];
+    let header = &all[..if friction { 9 } else { 6 }];
     let Some(dir) = &args.out else {
         return crate::frf_cmd::print_csv((header.iter().map(|h| h.to_string()).collect(), rows));
     };
     std::fs::create_dir_all(dir).map_err(at(dir))?;
     let csv = dir.join("sweep.csv");
-    write_table(&csv, &header, &rows).map_err(at(&csv))?;
+    write_table(&csv, header, &rows).map_err(at(&csv))?;
     let n = cfg.physics.disc.blades as usize;
+    let with_dampers = if friction {
+        format!(", dampers at F0 = {} N", cfg.physics.excitation.amplitude)
+    } else {
+        String::new()
+    };
     let (title, x_label) = if sweep.coupling {
         (
             format!(
-                "{n} blades, sigma = {}: AF against the coupling",
-                cfg.physics.mistuning.scatter
+                "{n} blades, sigma = {}{}: AF against the coupling",
+                cfg.physics.mistuning.scatter, with_dampers
             ),
             "log10(kc / k1)",
         )
     } else {
         (
             format!(
-                "{n} blades, kc = {} N/m: AF against the scatter",
-                cfg.physics.disc.coupling_stiffness
+                "{n} blades, kc = {} N/m{}: AF against the scatter",
+                cfg.physics.disc.coupling_stiffness, with_dampers
             ),
             "sigma (-)",
         )
@@ -578,6 +628,7 @@ fn sweep_command(
         &title,
         x_label,
         &points,
+        &free_points,
         whitehead_bound(n),
     )
     .map_err(|e| CliError::Failure(e.to_string()))?;
