@@ -2116,7 +2116,16 @@ fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
         let spread = a.iter().fold(0.0_f64, |m, x| m.max((x - a[0]).abs())) / a[0];
         assert!(spread < 1e-8, "travelling wave: {a:?}");
     }
-    let (dir, mistuned) = run("mistuned", &["-p", "mistuning.scatter:=0.03", "--floquet"]);
+    let (dir, mistuned) = run(
+        "mistuned",
+        &[
+            "-p",
+            "mistuning.scatter:=0.03",
+            "--floquet",
+            "--time-domain",
+            "5",
+        ],
+    );
     let af = mistuned["amplification_factor"].as_f64().unwrap();
     assert!(af > 1.01 && af < 3.0, "{mistuned}");
     // --floquet: every point's largest multiplier where the section does not graze a
@@ -2133,6 +2142,30 @@ fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
         if let Ok(m) = r[largest].parse::<f64>() {
             assert!(m > 0.0 && m < 10.0, "{m}");
             assert_eq!(r[stable], (m < 1.0).to_string());
+        }
+    }
+    // --time-domain 5: each point steady, swept up and down; at the range's ends (where the
+    // continued curve has its first and last points) the worst blade's amplitude is the
+    // balance's to the H = 4 balance's own accuracy.
+    let worst = col("worst_y1_m");
+    let ends = [&rows[0], &rows[rows.len() - 1]].map(|r| r[worst].parse::<f64>().unwrap());
+    let (th, tr) = read_csv(&dir.join("time_domain.csv"));
+    assert_eq!(tr.len(), 10, "5 points up and 5 down");
+    let tcol = |name: &str| th.iter().position(|h| h == name).unwrap();
+    for r in &tr {
+        let remaining: f64 = r[tcol("remaining")].parse().unwrap();
+        assert!(remaining < 1e-6, "steady: {r:?}");
+        let w: f64 = r[tcol("excitation_frequency_rad_s")].parse().unwrap();
+        let a: f64 = r[tcol("worst_y1_m")].parse().unwrap();
+        let end = if w == 900.0 {
+            Some(ends[0])
+        } else if w == 1300.0 {
+            Some(ends[1])
+        } else {
+            None
+        };
+        if let Some(e) = end {
+            assert!((a - e).abs() < 1e-2 * e, "Ω = {w}: time {a}, balance {e}");
         }
     }
     for (args, expected) in [

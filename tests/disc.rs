@@ -472,8 +472,8 @@ mod balance {
     }
 
     /// The exact result 4: the balance (H = 32) against the time integration of the
-    /// disc started on its orbit at phase zero and run until no blade's fundamental changes
-    /// by 1e-9 over a period: every blade's fundamental within 1e-3 of the largest, tuned
+    /// disc started on its orbit at phase zero and run until the distance left to the periodic
+    /// orbit (estimated from the change per period and its contraction) is below 1e-9: every blade's fundamental within 1e-3 of the largest, tuned
     /// (cyclic, n = 1) and mistuned (full annulus), with every contact slipping for part of
     /// the period (seen 2026-12-25: 1e-5 to 1.7e-4).
     #[test]
@@ -486,7 +486,7 @@ mod balance {
                 let s = hb.solve(w, None).unwrap();
                 assert!(least_slip(&s) > 0.05, "every contact slips");
                 let o = time_domain_orbit(&hb, &s, 2e-5, 1e-9, 4000).unwrap();
-                assert!(o.change < 1e-9, "steady: {o:?}");
+                assert!(o.remaining < 1e-9, "steady: {o:?}");
                 let worst = (0..4)
                     .map(|j| (o.blades[j] - s.blade_fundamental(j)).norm())
                     .fold(0.0, f64::max)

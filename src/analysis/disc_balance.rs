@@ -587,10 +587,13 @@ pub fn default_range(disc: &BladedDisc, nodal_diameter: usize, scatter: f64) -> 
     (0.7 * blade * spread.max(0.1), 1.3 * stuck * (2.0 - spread))
 }
 
-/// The time integration of the disc on a balance's orbit: every blade's fundamental over the
-/// last period, and how far from periodic it still was.
+/// The time integration of the disc at one excitation frequency until periodic: every blade's
+/// fundamental over the last period, how far from periodic it still was, and the state it
+/// ended in (at phase zero: whole periods), where a sweep's next point starts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DiscOrbit {
+    /// Excitation frequency Ω (rad/s).
+    pub omega: f64,
     /// Blade j's fundamental over the last period, `Re sin + Im cos` (m).
     pub blades: Vec<Complex64>,
     /// Periods integrated.
@@ -598,33 +601,52 @@ pub struct DiscOrbit {
     /// The largest change of a blade's fundamental over the last period, relative to the
     /// largest blade's amplitude (-).
     pub change: f64,
+    /// The distance left to the periodic orbit, estimated from the contraction per period
+    /// (relative, -): the point is steady when it is below the tolerance.
+    pub remaining: f64,
+    /// Every sector's `[y1, ẏ1, y2, ẏ2]` at the end.
+    pub states: Vec<[f64; 4]>,
+    /// Every contact's state at the end.
+    pub contacts: Vec<[Contact; 2]>,
 }
 
-/// Integrates the disc of `hb` at the orbit `sol`'s frequency and speed, from `sol`'s state at
-/// phase zero ([`DiscBalance::start_state`]), with the largest step not above `max_step` that
-/// divides the period, until no blade's fundamental changes over a period by more than
-/// `tolerance` of the largest amplitude, or for `max_periods`.
-pub fn time_domain_orbit(
+impl DiscOrbit {
+    /// The blade of the largest fundamental, and that amplitude (m).
+    pub fn worst_blade(&self) -> (usize, f64) {
+        self.blades.iter().map(|y| y.norm()).enumerate().fold(
+            (0, f64::NEG_INFINITY),
+            |w, (j, a)| if a > w.1 { (j, a) } else { w },
+        )
+    }
+}
+
+/// Integrates the disc of `hb` at Ω = `omega` (rad/s) and `hb`'s disc speed from `states` and
+/// `contacts` at phase zero, with the largest step not above `max_step` that divides the
+/// period, until the distance left to the periodic orbit, estimated from the blades'
+/// fundamentals' change per period and its contraction (`change ρ / (1 − ρ)`, as the single
+/// blade's steady points), is below `tolerance` of the largest amplitude, or for `max_periods`.
+pub fn steady_orbit(
     hb: &DiscBalance,
-    sol: &DiscHbSolution,
+    omega: f64,
+    states: &[[f64; 4]],
+    contacts: &[[Contact; 2]],
     max_step: f64,
     tolerance: f64,
     max_periods: usize,
 ) -> Result<DiscOrbit, ForcedError> {
-    let (steps, step) = period_step(sol.omega, max_step)?;
+    let (steps, step) = period_step(omega, max_step)?;
     let settings = IntegrationSettings {
         step,
         ..IntegrationSettings::default()
     };
-    let (states, contacts) = hb.start_state(sol);
     let mut sim = DiscSimulation::new(
         hb.disc.clone(),
         hb.nodal_diameter,
-        drive(&hb.kind, sol.omega, hb.force),
+        drive(&hb.kind, omega, hb.force),
         settings,
     )
     .with_baseline(false)
-    .with_state(&states, &contacts)
+    .with_state(states, contacts)
     .ok_or(ForcedError::Invalid {
         name: "start state",
         value: states.len() as f64,
@@ -635,8 +657,10 @@ pub fn time_domain_orbit(
         .map(|i| (std::f64::consts::TAU * i as f64 / steps as f64).sin_cos())
         .collect();
     let mut last: Option<Vec<Complex64>> = None;
-    let mut change = f64::INFINITY;
-    for period in 1..=max_periods.max(1) {
+    let (mut change, mut remaining) = (f64::INFINITY, f64::INFINITY);
+    let mut periods = 0;
+    while periods < max_periods.max(1) {
+        periods += 1;
         let mut sums = vec![Complex64::new(0.0, 0.0); blades];
         for &(sin, cos) in &basis {
             for (s, sector) in sums.iter_mut().zip(&sim.sample().sectors) {
@@ -644,36 +668,129 @@ pub fn time_domain_orbit(
             }
             sim.advance();
             if let Some(divergence) = sim.divergence() {
-                return Err(ForcedError::Diverged {
-                    omega: sol.omega,
-                    divergence,
-                });
+                return Err(ForcedError::Diverged { omega, divergence });
             }
         }
         let fundamentals: Vec<Complex64> = sums.iter().map(|s| s * (2.0 / steps as f64)).collect();
         if let Some(prev) = &last {
             let largest = fundamentals.iter().map(|y| y.norm()).fold(0.0, f64::max);
+            let previous = change;
             change = fundamentals
                 .iter()
                 .zip(prev)
                 .map(|(a, b)| (a - b).norm())
                 .fold(0.0, f64::max)
                 / largest.max(f64::MIN_POSITIVE);
-            if change < tolerance {
-                return Ok(DiscOrbit {
-                    blades: fundamentals,
-                    periods: period,
-                    change,
-                });
-            }
+            // The single blade's rule: with the contraction per period ρ from successive
+            // changes, the distance left is about change ρ / (1 − ρ).
+            let rho = change / previous;
+            remaining = if change == 0.0 {
+                0.0
+            } else if previous.is_finite() && rho < 1.0 {
+                change * rho / (1.0 - rho)
+            } else {
+                f64::INFINITY
+            };
         }
         last = Some(fundamentals);
+        if remaining < tolerance {
+            break;
+        }
     }
+    let end = sim.sample();
     Ok(DiscOrbit {
+        omega,
         blades: last.unwrap_or_default(),
-        periods: max_periods.max(1),
+        periods,
         change,
+        remaining,
+        states: end
+            .sectors
+            .iter()
+            .map(|s| [s.y1, s.v1, s.y2, s.v2])
+            .collect(),
+        contacts: sim.contacts().to_vec(),
     })
+}
+
+/// [`steady_orbit`] from the balance's solution `sol` at its phase zero
+/// ([`DiscBalance::start_state`]): the time integration on the same orbit.
+pub fn time_domain_orbit(
+    hb: &DiscBalance,
+    sol: &DiscHbSolution,
+    max_step: f64,
+    tolerance: f64,
+    max_periods: usize,
+) -> Result<DiscOrbit, ForcedError> {
+    let (states, contacts) = hb.start_state(sol);
+    steady_orbit(
+        hb,
+        sol.omega,
+        &states,
+        &contacts,
+        max_step,
+        tolerance,
+        max_periods,
+    )
+}
+
+/// Steady orbits of the disc over `omegas` (rad/s, in grid order) in `direction`, each from
+/// the state the previous one ended in (the first from the stuck linear disc at phase zero,
+/// every slider unloaded), so that multiple solutions and jumps show between the sweeps up
+/// and down; `done` is called after each point. The results in grid order; after a failed
+/// point the next starts again from the stuck linear disc.
+#[allow(clippy::too_many_arguments)]
+pub fn time_sweep(
+    hb: &DiscBalance,
+    omegas: &[f64],
+    direction: crate::analysis::forced::Direction,
+    max_step: f64,
+    tolerance: f64,
+    max_periods: usize,
+    done: &(dyn Fn() + Sync),
+) -> Vec<Result<DiscOrbit, ForcedError>> {
+    let blades = hb.disc.blades();
+    let stuck = |omega: f64| {
+        let states: Vec<[f64; 4]> =
+            match hb
+                .disc
+                .linear_response(Contacts::Stuck, omega, hb.nodal_diameter, hb.force)
+            {
+                // y = Re(Y) sin Ωt + Im(Y) cos Ωt: at t = 0, y = Im(Y), ẏ = Ω Re(Y).
+                Some(r) => (0..blades)
+                    .map(|j| {
+                        let (b, d) = (r.blades[j], r.dampers[j]);
+                        [b.im, omega * b.re, d.im, omega * d.re]
+                    })
+                    .collect(),
+                None => vec![[0.0; 4]; blades],
+            };
+        (states, vec![[Contact::Stick { offset: 0.0 }; 2]; blades])
+    };
+    let order: Vec<usize> = match direction {
+        crate::analysis::forced::Direction::Up => (0..omegas.len()).collect(),
+        crate::analysis::forced::Direction::Down => (0..omegas.len()).rev().collect(),
+    };
+    let mut out: Vec<Option<Result<DiscOrbit, ForcedError>>> = vec![None; omegas.len()];
+    let mut start: Option<(Vec<[f64; 4]>, Vec<[Contact; 2]>)> = None;
+    for i in order {
+        let (states, contacts) = start.take().unwrap_or_else(|| stuck(omegas[i]));
+        let r = steady_orbit(
+            hb,
+            omegas[i],
+            &states,
+            &contacts,
+            max_step,
+            tolerance,
+            max_periods,
+        );
+        if let Ok(o) = &r {
+            start = Some((o.states.clone(), o.contacts.clone()));
+        }
+        out[i] = Some(r);
+        done();
+    }
+    out.into_iter().flatten().collect()
 }
 
 /// Floquet multipliers of the disc's orbit `sol` of `hb`: the Jacobian of the time

@@ -4,7 +4,7 @@
 
 use super::plot::{Figure, Panel, PlotError, ReferenceLine, Series, Stroke, colour};
 use crate::analysis::disc::DiscTrace;
-use crate::analysis::disc_balance::DiscHbSolution;
+use crate::analysis::disc_balance::{DiscHbSolution, DiscOrbit};
 use crate::analysis::forced::{Floquet, stability};
 use crate::analysis::run::RunAnalysis;
 use crate::integrator::DiscSample;
@@ -409,6 +409,50 @@ fn stable_field(stable: Option<bool>) -> String {
     stable.map_or(String::new(), |s| s.to_string())
 }
 
+/// The time domain's rows, swept up then down (each in grid order): Ω, the direction, every
+/// blade's |Y1_j| (m) over the last period, the worst blade and its amplitude, the periods
+/// integrated, the last period's change and the distance left it implies.
+pub fn time_domain_rows(up: &[DiscOrbit], down: &[DiscOrbit]) -> (Vec<String>, Vec<Vec<String>>) {
+    let blades = up.first().or(down.first()).map_or(0, |o| o.blades.len());
+    let header = [
+        "excitation_frequency_rad_s".to_string(),
+        "direction".to_string(),
+    ]
+    .into_iter()
+    .chain((0..blades).map(|j| format!("blade_{j:03}_y1_m")))
+    .chain(
+        [
+            "worst_blade",
+            "worst_y1_m",
+            "periods",
+            "change",
+            "remaining",
+        ]
+        .map(String::from),
+    )
+    .collect();
+    let rows = [("up", up), ("down", down)]
+        .into_iter()
+        .flat_map(|(direction, orbits)| {
+            orbits.iter().map(move |o| {
+                let (j, a) = o.worst_blade();
+                [field(o.omega), direction.to_string()]
+                    .into_iter()
+                    .chain(o.blades.iter().map(|y| field(y.norm())))
+                    .chain([
+                        j.to_string(),
+                        field(a),
+                        o.periods.to_string(),
+                        field(o.change),
+                        field(o.remaining),
+                    ])
+                    .collect()
+            })
+        })
+        .collect();
+    (header, rows)
+}
+
 /// The peak of a curve's worst blade: (Ω (rad/s), blade, |Y1| (m)); `None` for no points.
 pub fn worst_peak(curve: &[DiscHbSolution]) -> Option<(f64, usize, f64)> {
     curve
@@ -423,13 +467,15 @@ pub fn worst_peak(curve: &[DiscHbSolution]) -> Option<(f64, usize, f64)> {
 /// The disc's forced response in one figure: every blade's |Y1_j| against Ω (thin), the worst
 /// blade's at each Ω (thick), and the tuned disc's (dashed, its cyclic sector), with the
 /// points marked that are unstable by their Floquet multipliers (`floquet`, one per point, or
-/// empty) where found and by the turning-point rule otherwise; `stem`.png and .svg.
+/// empty) where found and by the turning-point rule otherwise, and the time domain's worst
+/// blade swept up and down (markers, where given); `stem`.png and .svg.
 pub fn write_disc_frf(
     stem: &Path,
     title: &str,
     curve: &[DiscHbSolution],
     floquet: &[Option<Floquet>],
     tuned: &[DiscHbSolution],
+    (up, down): (&[DiscOrbit], &[DiscOrbit]),
 ) -> Result<PathBuf, PlotError> {
     let blades = curve.first().map_or(0, DiscHbSolution::blades);
     let mm = |a: f64| a * 1e3;
@@ -466,6 +512,18 @@ pub fn write_disc_frf(
             "unstable (Floquet)"
         };
         panel = panel.with(Series::line(label, unstable, colour::RED).stroke(Stroke::Markers));
+    }
+    for (label, orbits, c) in [
+        ("time domain, swept up (worst blade)", up, colour::BLUE),
+        ("time domain, swept down (worst blade)", down, colour::GREEN),
+    ] {
+        if !orbits.is_empty() {
+            let points = orbits
+                .iter()
+                .map(|o| (o.omega, mm(o.worst_blade().1)))
+                .collect();
+            panel = panel.with(Series::line(label, points, c).stroke(Stroke::Markers));
+        }
     }
     let reference = tuned
         .iter()

@@ -11,16 +11,17 @@ use crate::run_cmd::{Stop, Written, run_failure, settle_outputs};
 use crate::{CliError, at};
 use blade_dynamics::analysis::disc::DiscTrace;
 use blade_dynamics::analysis::disc_balance::{
-    DiscBalance, Reduction, default_range, floquet as disc_floquet,
+    DiscBalance, DiscOrbit, Reduction, default_range, floquet as disc_floquet, time_sweep,
 };
-use blade_dynamics::analysis::forced::Floquet;
+use blade_dynamics::analysis::forced::{Direction, Floquet, ForcedError};
 use blade_dynamics::analysis::harmonic_balance::{HbError, HbSettings, SweepKind};
 use blade_dynamics::bag::Recording;
 use blade_dynamics::model::bladed_disc::BladedDisc;
 use blade_dynamics::output::write_table;
 use blade_dynamics::output::{DiscCsv, write_text};
 use blade_dynamics::report::disc::{
-    disc_frf_rows, modes_rows, worst_peak, write_disc_frf, write_modes, write_run_figures,
+    disc_frf_rows, modes_rows, time_domain_rows, worst_peak, write_disc_frf, write_modes,
+    write_run_figures,
 };
 use blade_dynamics::session::{Every, Session};
 use blade_dynamics::settings::Configuration;
@@ -118,6 +119,23 @@ pub struct DiscFrfArgs {
     /// and frf.csv then say. Costly on a large disc (about 0.5 s a point at N = 24).
     #[arg(long)]
     pub floquet: bool,
+    /// Also the time domain on a grid of this many points of the range, stepped up and down
+    /// (in parallel), each point from the previous one's end state, until no blade's
+    /// fundamental changes by --tolerance over a period: time_domain.csv and the figure's
+    /// markers, where jumps and multiple solutions show (2 to 100000).
+    #[arg(long, value_name = "POINTS", allow_hyphen_values = true,
+          value_parser = crate::ranges::count(2, crate::ranges::MAX_FRF_POINTS))]
+    pub time_domain: Option<usize>,
+    /// Time domain: a point is steady when no blade's fundamental changes by more than this
+    /// fraction of the largest over a period (> 0, at most 1).
+    #[arg(long, default_value_t = 1e-6, allow_hyphen_values = true,
+          value_parser = crate::ranges::number(|x| x > 0.0 && x <= 1.0, "a fraction > 0 and at most 1"))]
+    pub tolerance: f64,
+    /// Time domain: simulated seconds allowed per point (> 0, at most 3600).
+    #[arg(long, default_value_t = 20.0, value_name = "S", allow_hyphen_values = true,
+          value_parser = crate::ranges::number(|x| x > 0.0 && x <= crate::ranges::MAX_POINT_TIME,
+                                "a time in seconds > 0 and at most 3600 (an hour per point)"))]
+    pub max_time: f64,
     /// Write frf.csv, tuned.csv, frf.png/.svg, summary.json and parameters.yaml here; without,
     /// frf.csv on stdout.
     #[arg(long, value_name = "DIR")]
@@ -526,6 +544,39 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
     } else {
         Vec::new()
     };
+    let (up, down) = match args.time_domain {
+        Some(points) => {
+            let grid: Vec<f64> = (0..points)
+                .map(|i| from + (to - from) * i as f64 / (points - 1) as f64)
+                .collect();
+            let step = p.integration.step;
+            let bar = job_bar(2 * points, "time domain", args.quiet);
+            let sweep = |direction| {
+                let max_periods =
+                    |w: f64| (args.max_time * w / std::f64::consts::TAU).ceil() as usize;
+                let periods = grid.iter().map(|&w| max_periods(w)).max().unwrap_or(1);
+                time_sweep(
+                    &hb,
+                    &grid,
+                    direction,
+                    step,
+                    args.tolerance,
+                    periods,
+                    &|| bar.inc(1),
+                )
+            };
+            let (up, down) = rayon::join(|| sweep(Direction::Up), || sweep(Direction::Down));
+            bar.finish_and_clear();
+            let keep =
+                |r: Vec<Result<DiscOrbit, ForcedError>>| -> Result<Vec<DiscOrbit>, CliError> {
+                    r.into_iter()
+                        .map(|o| o.map_err(|e| CliError::Failure(e.to_string())))
+                        .collect()
+                };
+            (keep(up)?, keep(down)?)
+        }
+        None => (Vec::new(), Vec::new()),
+    };
     let seconds = clock.elapsed().as_secs_f64();
     let (peak, tuned_peak) = (worst_peak(&curve), worst_peak(&tuned));
     let summary = match (peak, tuned_peak) {
@@ -591,7 +642,20 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
                 disc.blades(),
                 p.disc.speed
             );
-            let png = write_disc_frf(&dir.join("frf"), &title, &curve, &multipliers, &tuned)?;
+            if args.time_domain.is_some() {
+                let (header, rows) = time_domain_rows(&up, &down);
+                let header: Vec<&str> = header.iter().map(String::as_str).collect();
+                let csv = dir.join("time_domain.csv");
+                write_table(&csv, &header, &rows).map_err(at(&csv))?;
+            }
+            let png = write_disc_frf(
+                &dir.join("frf"),
+                &title,
+                &curve,
+                &multipliers,
+                &tuned,
+                (&up, &down),
+            )?;
             write_parameters(dir, &cfg)?;
             if !args.quiet {
                 errln!("{report}");
