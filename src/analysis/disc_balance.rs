@@ -734,6 +734,9 @@ pub fn time_domain_orbit(
     )
 }
 
+/// Every sector's `[y1, ẏ1, y2, ẏ2]` and every contact's state at phase zero.
+type PhaseZero = (Vec<[f64; 4]>, Vec<[Contact; 2]>);
+
 /// Steady orbits of the disc over `omegas` (rad/s, in grid order) in `direction`, each from
 /// the state the previous one ended in (the first from the stuck linear disc at phase zero,
 /// every slider unloaded), so that multiple solutions and jumps show between the sweeps up
@@ -772,7 +775,7 @@ pub fn time_sweep(
         crate::analysis::forced::Direction::Down => (0..omegas.len()).rev().collect(),
     };
     let mut out: Vec<Option<Result<DiscOrbit, ForcedError>>> = vec![None; omegas.len()];
-    let mut start: Option<(Vec<[f64; 4]>, Vec<[Contact; 2]>)> = None;
+    let mut start: Option<PhaseZero> = None;
     for i in order {
         let (states, contacts) = start.take().unwrap_or_else(|| stuck(omegas[i]));
         let r = steady_orbit(
