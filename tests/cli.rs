@@ -2138,10 +2138,12 @@ fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
         .filter_map(|r| r[largest].parse().ok())
         .collect();
     assert!(found.len() * 2 > rows.len(), "most points have multipliers");
+    // This curve has no fold and its time domain settles from both sides: every point with
+    // multipliers is stable (seen with H = 16 in docs/disc.md, here at H = 4).
     for r in &rows {
         if let Ok(m) = r[largest].parse::<f64>() {
-            assert!(m > 0.0 && m < 10.0, "{m}");
-            assert_eq!(r[stable], (m < 1.0).to_string());
+            assert!(m > 0.0 && m < 1.0, "largest multiplier {m}");
+            assert_eq!(r[stable], "true");
         }
     }
     // --time-domain 5: each point steady, swept up and down; at the range's ends (where the
@@ -2155,6 +2157,7 @@ fn disc_frf_continues_the_disc_with_friction_and_refuses_bad_input() {
     for r in &tr {
         let remaining: f64 = r[tcol("remaining")].parse().unwrap();
         assert!(remaining < 1e-6, "steady: {r:?}");
+        assert_eq!(r[tcol("steady")], "true");
         let w: f64 = r[tcol("excitation_frequency_rad_s")].parse().unwrap();
         let a: f64 = r[tcol("worst_y1_m")].parse().unwrap();
         let end = if w == 900.0 {
@@ -2288,4 +2291,23 @@ fn disc_mistuning_with_friction_samples_the_full_annulus_and_its_shards_merge() 
         "{}",
         text(&out.stderr)
     );
+    let out = blade_sim(
+        &[
+            &[
+                "disc",
+                "mistuning",
+                "--friction",
+                "--points",
+                "100000",
+                "--samples",
+                "2",
+            ][..],
+            &disc,
+        ]
+        .concat(),
+        tmp.path(),
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = text(&out.stderr);
+    assert!(stderr.contains("a sample's memory bounded"), "{stderr}");
 }

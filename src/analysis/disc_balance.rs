@@ -25,10 +25,13 @@
 //!   is solved by [`crate::analysis::block_cyclic`] in O(N (4H)³), not by a dense LU.
 //!
 //! Newton and the pseudo-arclength continuation are the single blade's (`harmonic_balance::newton`,
-//! `continue_balance`); stability along a curve is its turning-point rule only (no Floquet
-//! multipliers for the disc: see docs/disc.md).
+//! `continue_balance`); stability along a curve is its turning-point rule, and [`floquet`]
+//! gives a point's Floquet multipliers from the time integration. [`steady_orbit`] and
+//! [`time_sweep`] run the time domain at constant speed.
 
-use crate::analysis::forced::{Floquet, ForcedError, drive, period_step};
+use crate::analysis::forced::{
+    Floquet, ForcedError, distance_left, drive, period_map_multipliers, period_step,
+};
 use crate::analysis::harmonic_balance::{
     Balance, ContactLaw, Fourier, HbError, HbSettings, PeriodSummary, SweepKind, continue_balance,
     newton,
@@ -444,6 +447,27 @@ impl DiscBalance {
         x
     }
 
+    /// The stuck linear disc's state at Ω (rad/s) and phase zero, every slider unloaded (its
+    /// spring force `kd/2 (y1 − y2)`): where a time sweep starts. At rest where the linear disc
+    /// is singular.
+    pub fn stuck_start(&self, omega: f64) -> (Vec<[f64; 4]>, Vec<[Contact; 2]>) {
+        let blades = self.disc.blades();
+        let response =
+            self.disc
+                .linear_response(Contacts::Stuck, omega, self.nodal_diameter, self.force);
+        let states = match response {
+            // y = Re(Y) sin Ωt + Im(Y) cos Ωt: at t = 0, y = Im(Y), ẏ = Ω Re(Y).
+            Some(r) => (0..blades)
+                .map(|j| {
+                    let (b, d) = (r.blades[j], r.dampers[j]);
+                    [b.im, omega * b.re, d.im, omega * d.re]
+                })
+                .collect(),
+            None => vec![[0.0; 4]; blades],
+        };
+        (states, vec![[Contact::Stick { offset: 0.0 }; 2]; blades])
+    }
+
     /// The periodic solution at Ω (rad/s) by Newton from `guess` (the reduction's unknowns, m;
     /// the stuck linear disc if `None`).
     pub fn solve(
@@ -602,8 +626,10 @@ pub struct DiscOrbit {
     /// largest blade's amplitude (-).
     pub change: f64,
     /// The distance left to the periodic orbit, estimated from the contraction per period
-    /// (relative, -): the point is steady when it is below the tolerance.
+    /// (relative, -).
     pub remaining: f64,
+    /// Whether `remaining` came below the tolerance within the periods allowed.
+    pub steady: bool,
     /// Every sector's `[y1, ẏ1, y2, ẏ2]` at the end.
     pub states: Vec<[f64; 4]>,
     /// Every contact's state at the end.
@@ -622,9 +648,10 @@ impl DiscOrbit {
 
 /// Integrates the disc of `hb` at Ω = `omega` (rad/s) and `hb`'s disc speed from `states` and
 /// `contacts` at phase zero, with the largest step not above `max_step` that divides the
-/// period, until the distance left to the periodic orbit, estimated from the blades'
-/// fundamentals' change per period and its contraction (`change ρ / (1 − ρ)`, as the single
-/// blade's steady points), is below `tolerance` of the largest amplitude, or for `max_periods`.
+/// period, until the distance left to the periodic orbit is below `tolerance` of the largest
+/// amplitude, or for `max_periods` (at least 4). The distance is the single blade's estimate
+/// (`forced::distance_left`: the change times `ρ / (1 − ρ)`, ρ the slowest contraction of the
+/// last three periods, below 1) applied to the blades' fundamentals' change per period.
 pub fn steady_orbit(
     hb: &DiscBalance,
     omega: f64,
@@ -658,8 +685,9 @@ pub fn steady_orbit(
         .collect();
     let mut last: Option<Vec<Complex64>> = None;
     let (mut change, mut remaining) = (f64::INFINITY, f64::INFINITY);
+    let mut changes = Vec::new();
     let mut periods = 0;
-    while periods < max_periods.max(1) {
+    while periods < max_periods.max(4) {
         periods += 1;
         let mut sums = vec![Complex64::new(0.0, 0.0); blades];
         for &(sin, cos) in &basis {
@@ -674,23 +702,19 @@ pub fn steady_orbit(
         let fundamentals: Vec<Complex64> = sums.iter().map(|s| s * (2.0 / steps as f64)).collect();
         if let Some(prev) = &last {
             let largest = fundamentals.iter().map(|y| y.norm()).fold(0.0, f64::max);
-            let previous = change;
             change = fundamentals
                 .iter()
                 .zip(prev)
                 .map(|(a, b)| (a - b).norm())
                 .fold(0.0, f64::max)
                 / largest.max(f64::MIN_POSITIVE);
-            // The single blade's rule: with the contraction per period ρ from successive
-            // changes, the distance left is about change ρ / (1 − ρ).
-            let rho = change / previous;
-            remaining = if change == 0.0 {
-                0.0
-            } else if previous.is_finite() && rho < 1.0 {
-                change * rho / (1.0 - rho)
-            } else {
-                f64::INFINITY
-            };
+            changes.push(change);
+            // The single blade's rule on the changes (`forced::distance_left`).
+            if change == 0.0 {
+                remaining = 0.0;
+            } else if let Some(d) = distance_left(&changes) {
+                remaining = d;
+            }
         }
         last = Some(fundamentals);
         if remaining < tolerance {
@@ -704,6 +728,7 @@ pub fn steady_orbit(
         periods,
         change,
         remaining,
+        steady: remaining < tolerance,
         states: end
             .sectors
             .iter()
@@ -739,8 +764,9 @@ type PhaseZero = (Vec<[f64; 4]>, Vec<[Contact; 2]>);
 
 /// Steady orbits of the disc over `omegas` (rad/s, in grid order) in `direction`, each from
 /// the state the previous one ended in (the first from the stuck linear disc at phase zero,
-/// every slider unloaded), so that multiple solutions and jumps show between the sweeps up
-/// and down; `done` is called after each point. The results in grid order; after a failed
+/// [`DiscBalance::stuck_start`]), so that multiple solutions and jumps show between the sweeps
+/// up and down, each allowed `max_time` simulated seconds (at least 4 periods); `done` is
+/// called after each point. The results in grid order; after a failed
 /// point the next starts again from the stuck linear disc.
 #[allow(clippy::too_many_arguments)]
 pub fn time_sweep(
@@ -749,27 +775,9 @@ pub fn time_sweep(
     direction: crate::analysis::forced::Direction,
     max_step: f64,
     tolerance: f64,
-    max_periods: usize,
+    max_time: f64,
     done: &(dyn Fn() + Sync),
 ) -> Vec<Result<DiscOrbit, ForcedError>> {
-    let blades = hb.disc.blades();
-    let stuck = |omega: f64| {
-        let states: Vec<[f64; 4]> =
-            match hb
-                .disc
-                .linear_response(Contacts::Stuck, omega, hb.nodal_diameter, hb.force)
-            {
-                // y = Re(Y) sin Ωt + Im(Y) cos Ωt: at t = 0, y = Im(Y), ẏ = Ω Re(Y).
-                Some(r) => (0..blades)
-                    .map(|j| {
-                        let (b, d) = (r.blades[j], r.dampers[j]);
-                        [b.im, omega * b.re, d.im, omega * d.re]
-                    })
-                    .collect(),
-                None => vec![[0.0; 4]; blades],
-            };
-        (states, vec![[Contact::Stick { offset: 0.0 }; 2]; blades])
-    };
     let order: Vec<usize> = match direction {
         crate::analysis::forced::Direction::Up => (0..omegas.len()).collect(),
         crate::analysis::forced::Direction::Down => (0..omegas.len()).rev().collect(),
@@ -777,15 +785,13 @@ pub fn time_sweep(
     let mut out: Vec<Option<Result<DiscOrbit, ForcedError>>> = vec![None; omegas.len()];
     let mut start: Option<PhaseZero> = None;
     for i in order {
-        let (states, contacts) = start.take().unwrap_or_else(|| stuck(omegas[i]));
+        let (states, contacts) = start.take().unwrap_or_else(|| hb.stuck_start(omegas[i]));
+        // At most a million periods a point (`--max-time` is bounded at an hour).
+        let periods = (max_time * omegas[i] / std::f64::consts::TAU)
+            .ceil()
+            .clamp(4.0, 1e6) as usize;
         let r = steady_orbit(
-            hb,
-            omegas[i],
-            &states,
-            &contacts,
-            max_step,
-            tolerance,
-            max_periods,
+            hb, omegas[i], &states, &contacts, max_step, tolerance, periods,
         );
         if let Ok(o) = &r {
             start = Some((o.states.clone(), o.contacts.clone()));
@@ -840,11 +846,10 @@ pub fn floquet(
             moved[e.damper][e.side as usize] = true;
         }
     }
-    let held: Vec<(usize, usize)> = (0..blades)
+    let in_state: Vec<(usize, usize)> = (0..blades)
         .flat_map(|j| [(j, 0), (j, 1)])
         .filter(|&(j, side)| matches!(contacts[j][side], Contact::Stick { .. }) && moved[j][side])
         .collect();
-    let dim = 4 * blades + held.len();
     let pack = |x: &[[f64; 4]], c: &[[Contact; 2]]| -> Option<Vec<f64>> {
         for j in 0..blades {
             for side in 0..2 {
@@ -854,7 +859,7 @@ pub fn floquet(
             }
         }
         let mut v: Vec<f64> = x.iter().flatten().copied().collect();
-        for &(j, side) in &held {
+        for &(j, side) in &in_state {
             match c[j][side] {
                 Contact::Stick { offset } => v.push(offset),
                 _ => return None,
@@ -867,7 +872,7 @@ pub fn floquet(
             .map(|j| [v[4 * j], v[4 * j + 1], v[4 * j + 2], v[4 * j + 3]])
             .collect();
         let mut c = contacts.clone();
-        for (k, &(j, side)) in held.iter().enumerate() {
+        for (k, &(j, side)) in in_state.iter().enumerate() {
             c[j][side] = Contact::Stick {
                 offset: v[4 * blades + k],
             };
@@ -903,25 +908,5 @@ pub fn floquet(
             a
         }
     };
-    let mut jac = DMatrix::zeros(dim, dim);
-    for j in 0..dim {
-        // As the single blade's: large enough that the located transitions do not blur the
-        // difference, small enough to stay in the linear range.
-        let d = 1e-4 * scale(j);
-        let (mut plus, mut minus) = (base.clone(), base.clone());
-        plus[j] += d;
-        minus[j] -= d;
-        let (Some(fp), Some(fm)) = (run(&plus)?, run(&minus)?) else {
-            return Ok(None);
-        };
-        for i in 0..dim {
-            jac[(i, j)] = (fp[i] - fm[i]) / (2.0 * d);
-        }
-    }
-    let multipliers: Vec<Complex64> = jac.complex_eigenvalues().iter().copied().collect();
-    let largest = multipliers.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    Ok(Some(Floquet {
-        multipliers,
-        largest,
-    }))
+    period_map_multipliers(&base, scale, run)
 }

@@ -144,31 +144,13 @@ pub fn peak(chain: &mut FreeChain, band: &Band) -> BandPeak {
     best
 }
 
-/// Blade `j`'s amplitude, its grid maximum `at` (amplitude, grid index), refined by golden
-/// section between the grid neighbours.
-fn refine(
-    chain: &mut FreeChain,
-    band: &Band,
-    j: usize,
-    at: (f64, usize),
-    y: &mut [Complex<f64>],
-) -> BandPeak {
-    let i = at.1;
-    let (mut a, mut b) = (
-        band.at(i.saturating_sub(1)),
-        band.at((i + 1).min(band.points - 1)),
-    );
-    let mut f = |w: f64| {
-        if chain.solve(w, y) {
-            y[j].norm()
-        } else {
-            f64::NAN
-        }
-    };
+/// The largest of `f` on `[a, b]` by `steps` golden-section steps, and where: the better of
+/// the last two trial points (a NaN trial counts as smaller).
+fn golden_max(mut f: impl FnMut(f64) -> f64, mut a: f64, mut b: f64, steps: usize) -> (f64, f64) {
     let ratio = (5f64.sqrt() - 1.0) / 2.0;
     let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
     let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..GOLDEN_STEPS {
+    for _ in 0..steps {
         if fc > fd {
             b = d;
             d = c;
@@ -183,7 +165,31 @@ fn refine(
             fd = f(d);
         }
     }
-    let (refined, w) = if fc > fd { (fc, c) } else { (fd, d) };
+    if fc > fd { (fc, c) } else { (fd, d) }
+}
+
+/// Blade `j`'s amplitude, its grid maximum `at` (amplitude, grid index), refined by golden
+/// section between the grid neighbours.
+fn refine(
+    chain: &mut FreeChain,
+    band: &Band,
+    j: usize,
+    at: (f64, usize),
+    y: &mut [Complex<f64>],
+) -> BandPeak {
+    let i = at.1;
+    let (a, b) = (
+        band.at(i.saturating_sub(1)),
+        band.at((i + 1).min(band.points - 1)),
+    );
+    let f = |w: f64| {
+        if chain.solve(w, y) {
+            y[j].norm()
+        } else {
+            f64::NAN
+        }
+    };
+    let (refined, w) = golden_max(f, a, b, GOLDEN_STEPS);
     let (amplitude, frequency) = if refined > at.0 {
         (refined, w)
     } else {
@@ -221,14 +227,28 @@ pub enum StudyModel {
 }
 
 /// A sample whose balance failed, and why.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("mistuning sample {index}: {error}")]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SampleError {
-    /// The sample's index (the tuned disc's failure is said as `u64::MAX`).
-    pub index: u64,
+    /// The sample's index; `None` for the study's tuned disc.
+    pub index: Option<u64>,
     /// The balance's failure.
     pub error: HbError,
 }
+
+impl std::fmt::Display for SampleError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.index {
+            Some(i) => write!(f, "mistuning sample {i}: {}", self.error),
+            None => write!(f, "the study's tuned disc: {}", self.error),
+        }
+    }
+}
+
+impl std::error::Error for SampleError {}
+
+/// The most points a friction sample's continuation is asked for (the continuation's own
+/// bound).
+const MAX_FRICTION_POINTS: usize = 100_000;
 
 /// Golden-section steps of a friction peak's refinement, each a Newton solve: the bracket of
 /// two curve steps shrinks 0.618^24, 1e-5 of it.
@@ -241,7 +261,11 @@ pub fn friction_peak(hb: &DiscBalance, band: &Band) -> Result<BandPeak, HbError>
     // A curve whose kinks take more than the continuation's 20 points per point asked for is
     // tried once more with four times the points (a sample of a study is not given up lightly).
     let curve = match hb.continuation(band.from, band.to, band.points) {
-        Err(HbError::Stalled { .. }) => hb.continuation(band.from, band.to, 4 * band.points)?,
+        Err(HbError::Stalled { .. }) => hb.continuation(
+            band.from,
+            band.to,
+            (4 * band.points).min(MAX_FRICTION_POINTS),
+        )?,
         other => other?,
     };
     let Some((k, (j, a))) = curve
@@ -272,26 +296,7 @@ pub fn friction_peak(hb: &DiscBalance, band: &Band) -> Result<BandPeak, HbError>
         hb.solve(w, Some(&guess))
             .map_or(f64::NAN, |s| s.blade_fundamental(j).norm())
     };
-    let ratio = (5f64.sqrt() - 1.0) / 2.0;
-    let (mut a, mut b) = (lo, hi);
-    let (mut c, mut d) = (b - ratio * (b - a), a + ratio * (b - a));
-    let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..FRICTION_GOLDEN_STEPS {
-        if fc > fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - ratio * (b - a);
-            fc = f(c);
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + ratio * (b - a);
-            fd = f(d);
-        }
-    }
-    let (refined, w) = if fc > fd { (fc, c) } else { (fd, d) };
+    let (refined, w) = golden_max(f, lo, hi, FRICTION_GOLDEN_STEPS);
     Ok(if refined > best.amplitude {
         BandPeak {
             amplitude: refined,
@@ -337,10 +342,7 @@ impl Study {
         band: Band,
     ) -> Result<Self, SampleError> {
         let mut s = Self::unsolved(p, StudyModel::Friction { harmonics }, band);
-        let tuned = |error| SampleError {
-            index: u64::MAX,
-            error,
-        };
+        let tuned = |error| SampleError { index: None, error };
         let hb = s
             .balance(s.disc.clone(), Reduction::Cyclic)
             .map_err(tuned)?;
@@ -426,7 +428,10 @@ impl Study {
                 let disc = self.disc.clone().with_deviations(&deviations);
                 self.balance(disc, Reduction::FullAnnulus)
                     .and_then(|hb| friction_peak(&hb, &self.band))
-                    .map_err(|error| SampleError { index, error })?
+                    .map_err(|error| SampleError {
+                        index: Some(index),
+                        error,
+                    })?
             }
         };
         Ok(MistuningSample {
@@ -639,7 +644,6 @@ mod tests {
         }
     }
 
-    /// A sample is the same alone, in a run and in a parallel run: shards are independent.
     /// The friction study's machinery against what it must reduce to: with μ = 0 (the dampers
     /// decoupled, the blades viscous) every sample's AF is the free chain's, the continued and
     /// refined curve's peak against the grid's golden-refined one; and with zero scatter the
@@ -688,6 +692,7 @@ mod tests {
         }
     }
 
+    /// A sample is the same alone, in a run and in a parallel run: shards are independent.
     #[test]
     fn a_sample_is_the_same_however_it_is_run() {
         let p = disc_params(12, 0.02, 0.03);

@@ -411,7 +411,8 @@ fn stable_field(stable: Option<bool>) -> String {
 
 /// The time domain's rows, swept up then down (each in grid order): Ω, the direction, every
 /// blade's |Y1_j| (m) over the last period, the worst blade and its amplitude, the periods
-/// integrated, the last period's change and the distance left it implies.
+/// integrated, the last period's change, the distance left it implies and whether that came
+/// below the tolerance.
 pub fn time_domain_rows(up: &[DiscOrbit], down: &[DiscOrbit]) -> (Vec<String>, Vec<Vec<String>>) {
     let blades = up.first().or(down.first()).map_or(0, |o| o.blades.len());
     let header = [
@@ -427,6 +428,7 @@ pub fn time_domain_rows(up: &[DiscOrbit], down: &[DiscOrbit]) -> (Vec<String>, V
             "periods",
             "change",
             "remaining",
+            "steady",
         ]
         .map(String::from),
     )
@@ -445,6 +447,7 @@ pub fn time_domain_rows(up: &[DiscOrbit], down: &[DiscOrbit]) -> (Vec<String>, V
                         o.periods.to_string(),
                         field(o.change),
                         field(o.remaining),
+                        o.steady.to_string(),
                     ])
                     .collect()
             })

@@ -47,7 +47,6 @@ pub fn floquet(
     // Stuck throughout, the slider's offset is neutral (every offset is a periodic orbit, a
     // multiplier of exactly 1): it is held, and the map is of the four states.
     let stick = matches!(contact, Contact::Stick { .. }) && sol.contact.shares[0] < 1.0;
-    let dim = if stick { 5 } else { 4 };
     let pack = |x: [f64; 4], c: Contact| -> Option<Vec<f64>> {
         let mut v = x.to_vec();
         match (c, stick) {
@@ -82,13 +81,27 @@ pub fn floquet(
     let base = pack(x0, contact).unwrap_or_default();
     let a = sol.contact.y1_peak.max(f64::MIN_POSITIVE);
     let scale = [a, a * sol.omega, a, a * sol.omega, a];
+    period_map_multipliers(&base, |j| scale[j], run)
+}
+
+/// The Floquet multipliers of a period map `run` (a state to the state one period later, or
+/// `None` where the run ends in another contact state) about its fixed point `base`: the
+/// map's Jacobian by central differences of `1e-4 × scale(j)` in each state j, and its
+/// eigenvalues. `None` if a perturbed run returns `None`. The single blade's and the disc's
+/// ([`crate::analysis::disc_balance::floquet`]) share it.
+pub(crate) fn period_map_multipliers(
+    base: &[f64],
+    scale: impl Fn(usize) -> f64,
+    run: impl Fn(&[f64]) -> Result<Option<Vec<f64>>, ForcedError>,
+) -> Result<Option<Floquet>, ForcedError> {
+    let dim = base.len();
     let mut jac = nalgebra::DMatrix::zeros(dim, dim);
     for j in 0..dim {
         // Large enough that the transitions, located to 1e-12 s, do not blur the
         // difference; small enough to stay in the linear range.
-        let d = 1e-4 * scale[j];
-        let mut plus = base.clone();
-        let mut minus = base.clone();
+        let d = 1e-4 * scale(j);
+        let mut plus = base.to_vec();
+        let mut minus = base.to_vec();
         plus[j] += d;
         minus[j] -= d;
         let (Some(fp), Some(fm)) = (run(&plus)?, run(&minus)?) else {

@@ -204,14 +204,8 @@ pub fn steady_point(
         .iter()
         .fold(0.0f64, |m, v| m.max(v.abs()));
         mismatches.push(r);
-        if mismatches.len() >= 4 {
-            let k = mismatches.len();
-            // The slowest contraction of the last three periods, kept below 1.
-            let rho = (1..4)
-                .map(|j| mismatches[k - j] / mismatches[k - j - 1].max(f64::MIN_POSITIVE))
-                .fold(0.0f64, f64::max)
-                .min(0.999_999);
-            remaining = r * rho / (1.0 - rho);
+        if let Some(d) = distance_left(&mismatches) {
+            remaining = d;
             if r == 0.0 || remaining < settings.tolerance {
                 break;
             }
@@ -310,6 +304,22 @@ fn period_summary(
         shares,
         energy_per_cycle: energy,
     }
+}
+
+/// The distance left to a periodic orbit from the mismatches of successive periods (module
+/// docs): the last one times `ρ / (1 − ρ)`, with ρ the slowest contraction of the last three
+/// periods, kept below 1; `None` before four periods. The disc's steady orbits
+/// ([`crate::analysis::disc_balance::steady_orbit`]) use it too.
+pub(crate) fn distance_left(mismatches: &[f64]) -> Option<f64> {
+    let k = mismatches.len();
+    if k < 4 {
+        return None;
+    }
+    let rho = (1..4)
+        .map(|j| mismatches[k - j] / mismatches[k - j - 1].max(f64::MIN_POSITIVE))
+        .fold(0.0f64, f64::max)
+        .min(0.999_999);
+    Some(mismatches[k - 1] * rho / (1.0 - rho))
 }
 
 /// The most steps one excitation period may take (20 s at the default 2e-5 s step): below

@@ -80,7 +80,7 @@ pub struct DiscAnalyzeArgs {
 /// The most values a `disc frf` curve's points may hold, `--curve-points` times the
 /// coefficients a point (the continuation keeps up to 20 times that many points): 800 MB at
 /// the worst.
-const MAX_CURVE_VALUES: usize = 5_000_000;
+pub const MAX_CURVE_VALUES: usize = 5_000_000;
 
 /// `blade_sim disc frf`.
 #[derive(clap::Args, Debug)]
@@ -120,19 +120,21 @@ pub struct DiscFrfArgs {
     #[arg(long)]
     pub floquet: bool,
     /// Also the time domain on a grid of this many points of the range, stepped up and down
-    /// (in parallel), each point from the previous one's end state, until no blade's
-    /// fundamental changes by --tolerance over a period: time_domain.csv and the figure's
-    /// markers, where jumps and multiple solutions show (2 to 100000).
-    #[arg(long, value_name = "POINTS", allow_hyphen_values = true,
+    /// (in parallel), each point from the previous one's end state until steady (--tolerance,
+    /// --max-time): time_domain.csv and the figure's markers, where jumps and multiple
+    /// solutions show (2 to 100000; needs --out).
+    #[arg(long, value_name = "POINTS", requires = "out", allow_hyphen_values = true,
           value_parser = crate::ranges::count(2, crate::ranges::MAX_FRF_POINTS))]
     pub time_domain: Option<usize>,
-    /// Time domain: a point is steady when no blade's fundamental changes by more than this
-    /// fraction of the largest over a period (> 0, at most 1).
-    #[arg(long, default_value_t = 1e-6, allow_hyphen_values = true,
+    /// Time domain: a point is steady when its estimated distance to the periodic orbit (from
+    /// the blades' fundamentals' change per period and its contraction) is below this fraction
+    /// of the largest blade's amplitude (> 0, at most 1).
+    #[arg(long, default_value_t = 1e-6, requires = "time_domain", allow_hyphen_values = true,
           value_parser = crate::ranges::number(|x| x > 0.0 && x <= 1.0, "a fraction > 0 and at most 1"))]
     pub tolerance: f64,
     /// Time domain: simulated seconds allowed per point (> 0, at most 3600).
-    #[arg(long, default_value_t = 20.0, value_name = "S", allow_hyphen_values = true,
+    #[arg(long, default_value_t = 20.0, value_name = "S", requires = "time_domain",
+          allow_hyphen_values = true,
           value_parser = crate::ranges::number(|x| x > 0.0 && x <= crate::ranges::MAX_POINT_TIME,
                                 "a time in seconds > 0 and at most 3600 (an hour per point)"))]
     pub max_time: f64,
@@ -533,12 +535,20 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
         let out = curve
             .par_iter()
             .map(|point| {
-                let f = disc_floquet(&hb, point, p.integration.step);
+                // A perturbed run that diverges leaves that point without multipliers.
+                let f = disc_floquet(&hb, point, p.integration.step)
+                    .map_err(|e| {
+                        errln!(
+                            "warning: Floquet multipliers at Ω = {} rad/s: {e}",
+                            point.omega
+                        )
+                    })
+                    .ok()
+                    .flatten();
                 bar.inc(1);
                 f
             })
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| CliError::Failure(e.to_string()))?;
+            .collect::<Vec<_>>();
         bar.finish_and_clear();
         out
     } else {
@@ -552,28 +562,38 @@ fn frf_command(args: &DiscFrfArgs) -> Result<(), CliError> {
             let step = p.integration.step;
             let bar = job_bar(2 * points, "time domain", args.quiet);
             let sweep = |direction| {
-                let max_periods =
-                    |w: f64| (args.max_time * w / std::f64::consts::TAU).ceil() as usize;
-                let periods = grid.iter().map(|&w| max_periods(w)).max().unwrap_or(1);
                 time_sweep(
                     &hb,
                     &grid,
                     direction,
                     step,
                     args.tolerance,
-                    periods,
+                    args.max_time,
                     &|| bar.inc(1),
                 )
             };
             let (up, down) = rayon::join(|| sweep(Direction::Up), || sweep(Direction::Down));
             bar.finish_and_clear();
-            let keep =
-                |r: Vec<Result<DiscOrbit, ForcedError>>| -> Result<Vec<DiscOrbit>, CliError> {
-                    r.into_iter()
-                        .map(|o| o.map_err(|e| CliError::Failure(e.to_string())))
-                        .collect()
-                };
-            (keep(up)?, keep(down)?)
+            // A point that failed is said and left out; the sweep went on from the stuck disc.
+            let keep = |r: Vec<Result<DiscOrbit, ForcedError>>, direction: &str| {
+                r.into_iter()
+                    .filter_map(|o| {
+                        o.map_err(|e| errln!("warning: time domain, swept {direction}: {e}"))
+                            .ok()
+                    })
+                    .collect::<Vec<_>>()
+            };
+            let (up, down) = (keep(up, "up"), keep(down, "down"));
+            let unsteady = up.iter().chain(&down).filter(|o| !o.steady).count();
+            if unsteady > 0 {
+                errln!(
+                    "warning: {unsteady} time-domain points not steady to --tolerance {} in \
+                     --max-time {} s (time_domain.csv's `steady` column)",
+                    args.tolerance,
+                    args.max_time
+                );
+            }
+            (up, down)
         }
         None => (Vec::new(), Vec::new()),
     };

@@ -449,6 +449,20 @@ fn study_of(
     };
     let friction = matches!(model, StudyModel::Friction { .. });
     let points = args.points.unwrap_or(if friction { 40 } else { 2000 });
+    if let StudyModel::Friction { harmonics } = model {
+        // A sample's curve holds up to 20 times 4 times (the retry) --points points of every
+        // sector's coefficients, one curve a thread: bounded as `disc frf`'s.
+        let stored = 2 * (2 * harmonics + 1) * p.disc.blades.max(1) as usize;
+        if (4 * points).saturating_mul(stored) > crate::disc_cmd::MAX_CURVE_VALUES {
+            return Err(CliError::Input(format!(
+                "--points {points} with --friction and {stored} coefficients a point \
+                 (2 N (2H + 1)): expected at most {} (4 times --points times the coefficients \
+                 at most {}: a sample's memory bounded)",
+                crate::disc_cmd::MAX_CURVE_VALUES / (4 * stored),
+                crate::disc_cmd::MAX_CURVE_VALUES
+            )));
+        }
+    }
     let band = match (args.band, friction) {
         (Some((from, to)), _) => Band { from, to, points },
         (None, false) => Band::around(&tuned, 3.0 * p.mistuning.scatter + 0.02, points),
