@@ -27,8 +27,9 @@ pub fn stability(floquet: Option<&Floquet>, turning_point_rule: Option<bool>) ->
 
 /// Floquet multipliers of the balance's orbit `sol`: the Jacobian of the time integration's
 /// map over one period, by central differences about the orbit's state at phase zero. The
-/// state is `[y1, ẏ1, y2, ẏ2]`, and the slider's offset too where the contact sticks there
-/// (a slip or separation in the period wipes the element's memory). Transitions are located by
+/// state is `[y1, ẏ1, y2, ẏ2]`, and the slider's offset too where the contact sticks there and
+/// leaves stick in the integrated period (a slip or separation in the period wipes the
+/// element's memory; stuck all period, the offset is neutral and held). Transitions are located by
 /// the integrator, so the differences carry the jumps of the non-smooth flow (saltation).
 /// `None` if a perturbed run ends in another contact state (the section grazes a transition).
 pub fn floquet(
@@ -45,8 +46,27 @@ pub fn floquet(
         ..IntegrationSettings::default()
     };
     // Stuck throughout, the slider's offset is neutral (every offset is a periodic orbit, a
-    // multiplier of exactly 1): it is held, and the map is of the four states.
-    let stick = matches!(contact, Contact::Stick { .. }) && sol.contact.shares[0] < 1.0;
+    // multiplier of exactly 1): it is held, and the map is of the four states. Whether it is
+    // stuck throughout is the integration's word on the orbit's own period, not the AFT's
+    // samples (which may show a slip of one sample where the integration never leaves stick).
+    let stuck_at_start = matches!(contact, Contact::Stick { .. });
+    let leaves_stick = stuck_at_start && {
+        let mut session = Session::from_system(
+            Simulation::new(model, drive(&kind, sol.omega, hb.force()), integration)
+                .with_baseline(false)
+                .with_initial_state(x0, contact),
+        );
+        for _ in 0..steps {
+            session
+                .advance()
+                .map_err(|divergence| ForcedError::Diverged {
+                    omega: sol.omega,
+                    divergence,
+                })?;
+        }
+        session.system().transition_counts().total() > 0
+    };
+    let stick = stuck_at_start && leaves_stick;
     let pack = |x: [f64; 4], c: Contact| -> Option<Vec<f64>> {
         let mut v = x.to_vec();
         match (c, stick) {
