@@ -646,10 +646,14 @@ impl DiscOrbit {
     }
 }
 
+/// The fewest periods a steady orbit is integrated for: the first change needs two, and the
+/// distance rule four changes.
+const MIN_PERIODS: usize = 5;
+
 /// Integrates the disc of `hb` at Ω = `omega` (rad/s) and `hb`'s disc speed from `states` and
 /// `contacts` at phase zero, with the largest step not above `max_step` that divides the
 /// period, until the distance left to the periodic orbit is below `tolerance` of the largest
-/// amplitude, or for `max_periods` (at least 4). The distance is the single blade's estimate
+/// amplitude, or for `max_periods` (at least 5). The distance is the single blade's estimate
 /// (`forced::distance_left`: the change times `ρ / (1 − ρ)`, ρ the slowest contraction of the
 /// last three periods, below 1) applied to the blades' fundamentals' change per period.
 pub fn steady_orbit(
@@ -687,7 +691,7 @@ pub fn steady_orbit(
     let (mut change, mut remaining) = (f64::INFINITY, f64::INFINITY);
     let mut changes = Vec::new();
     let mut periods = 0;
-    while periods < max_periods.max(4) {
+    while periods < max_periods.max(MIN_PERIODS) {
         periods += 1;
         let mut sums = vec![Complex64::new(0.0, 0.0); blades];
         for &(sin, cos) in &basis {
@@ -709,11 +713,10 @@ pub fn steady_orbit(
                 .fold(0.0, f64::max)
                 / largest.max(f64::MIN_POSITIVE);
             changes.push(change);
-            // The single blade's rule on the changes (`forced::distance_left`).
-            if change == 0.0 {
-                remaining = 0.0;
-            } else if let Some(d) = distance_left(&changes) {
-                remaining = d;
+            // The single blade's rule on the changes (`forced::distance_left`): once four
+            // changes are in (five periods), the estimate, or zero where the change is.
+            if let Some(d) = distance_left(&changes) {
+                remaining = if change == 0.0 { 0.0 } else { d };
             }
         }
         last = Some(fundamentals);
@@ -765,7 +768,8 @@ type PhaseZero = (Vec<[f64; 4]>, Vec<[Contact; 2]>);
 /// Steady orbits of the disc over `omegas` (rad/s, in grid order) in `direction`, each from
 /// the state the previous one ended in (the first from the stuck linear disc at phase zero,
 /// [`DiscBalance::stuck_start`]), so that multiple solutions and jumps show between the sweeps
-/// up and down, each allowed `max_time` simulated seconds (at least 4 periods); `done` is
+/// up and down, each allowed `max_time` simulated seconds (at least 5 periods, at most a
+/// million); `done` is
 /// called after each point. The results in grid order; after a failed
 /// point the next starts again from the stuck linear disc.
 #[allow(clippy::too_many_arguments)]
@@ -786,10 +790,11 @@ pub fn time_sweep(
     let mut start: Option<PhaseZero> = None;
     for i in order {
         let (states, contacts) = start.take().unwrap_or_else(|| hb.stuck_start(omegas[i]));
-        // At most a million periods a point (`--max-time` is bounded at an hour).
+        // At most a million periods a point: above Ω = 2π 1e6 / max_time that cuts --max-time
+        // short (docs/disc.md).
         let periods = (max_time * omegas[i] / std::f64::consts::TAU)
             .ceil()
-            .clamp(4.0, 1e6) as usize;
+            .clamp(MIN_PERIODS as f64, 1e6) as usize;
         let r = steady_orbit(
             hb, omegas[i], &states, &contacts, max_step, tolerance, periods,
         );

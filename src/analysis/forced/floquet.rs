@@ -66,7 +66,7 @@ pub fn floquet(
         }
         session.system().transition_counts().total() > 0
     };
-    let stick = stuck_at_start && leaves_stick;
+    let stick = leaves_stick;
     let pack = |x: [f64; 4], c: Contact| -> Option<Vec<f64>> {
         let mut v = x.to_vec();
         match (c, stick) {
