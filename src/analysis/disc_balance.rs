@@ -91,14 +91,17 @@ impl DiscHbSolution {
     /// Blade j's fundamental as a complex amplitude `Re sin + Im cos` (the single blade's and
     /// [`BladedDisc::linear_response`]'s convention: `y = Im(Y e^{iΩt})`).
     pub fn blade_fundamental(&self, j: usize) -> Complex64 {
-        let b = 2 * self.m() * j;
-        Complex64::new(self.coefficients[b + 2], self.coefficients[b + 1])
+        self.fundamental_at(2 * self.m() * j)
     }
 
     /// Damper j's fundamental, the same way.
     pub fn damper_fundamental(&self, j: usize) -> Complex64 {
-        let d = 2 * self.m() * j + self.m();
-        Complex64::new(self.coefficients[d + 2], self.coefficients[d + 1])
+        self.fundamental_at(2 * self.m() * j + self.m())
+    }
+
+    /// The fundamental of the body whose coefficients start at `i`: `s1 + i c1`.
+    fn fundamental_at(&self, i: usize) -> Complex64 {
+        Complex64::new(self.coefficients[i + 2], self.coefficients[i + 1])
     }
 
     /// Every blade's fundamental amplitude |Y1_j| (m).

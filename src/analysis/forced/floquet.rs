@@ -49,12 +49,13 @@ pub fn floquet(
     // multiplier of exactly 1): it is held, and the map is of the four states. Whether it is
     // stuck throughout is the integration's word on the orbit's own period, not the AFT's
     // samples (which may show a slip of one sample where the integration never leaves stick).
-    let stuck_at_start = matches!(contact, Contact::Stick { .. });
-    let leaves_stick = stuck_at_start && {
+    // One period of the time integration from a state and contact: the state, contact and
+    // transitions at its end.
+    let period = |x: [f64; 4], c: Contact| -> Result<([f64; 4], Contact, u64), ForcedError> {
         let mut session = Session::from_system(
             Simulation::new(model, drive(&kind, sol.omega, hb.force()), integration)
                 .with_baseline(false)
-                .with_initial_state(x0, contact),
+                .with_initial_state(x, c),
         );
         for _ in 0..steps {
             session
@@ -64,9 +65,14 @@ pub fn floquet(
                     divergence,
                 })?;
         }
-        session.system().transition_counts().total() > 0
+        let (s, system) = (session.system().sample(), session.system());
+        Ok((
+            [s.y1, s.v1, s.y2, s.v2],
+            system.contact(),
+            system.transition_counts().total(),
+        ))
     };
-    let stick = leaves_stick;
+    let stick = matches!(contact, Contact::Stick { .. }) && period(x0, contact)?.2 > 0;
     let pack = |x: [f64; 4], c: Contact| -> Option<Vec<f64>> {
         let mut v = x.to_vec();
         match (c, stick) {
@@ -82,21 +88,8 @@ pub fn floquet(
             Contact::Stick { .. } if stick => Contact::Stick { offset: v[4] },
             other => other,
         };
-        let mut session = Session::from_system(
-            Simulation::new(model, drive(&kind, sol.omega, hb.force()), integration)
-                .with_baseline(false)
-                .with_initial_state([v[0], v[1], v[2], v[3]], c),
-        );
-        for _ in 0..steps {
-            session
-                .advance()
-                .map_err(|divergence| ForcedError::Diverged {
-                    omega: sol.omega,
-                    divergence,
-                })?;
-        }
-        let s = session.system().sample();
-        Ok(pack([s.y1, s.v1, s.y2, s.v2], session.system().contact()))
+        let (x, c, _) = period([v[0], v[1], v[2], v[3]], c)?;
+        Ok(pack(x, c))
     };
     let base = pack(x0, contact).unwrap_or_default();
     let a = sol.contact.y1_peak.max(f64::MIN_POSITIVE);
