@@ -107,7 +107,45 @@ fn bisection_needs_far_fewer_correlations_than_the_plain_scan_on_a_clean_switch(
     assert_eq!(l.correlations, 12_000 - 200 - 1233 + 1);
     // Bisection: about (N − 2n − k)/n steps of a period, then log2(n) halvings.
     assert!(b.correlations < 120, "{}", b.correlations);
-    assert_eq!(b.evaluations, b.correlations);
+    assert!(b.evaluations <= b.correlations);
+}
+
+#[test]
+fn the_fast_bisection_equals_the_bisection_of_every_window() {
+    // Without a trace the bisection decides windows by a lower bound of C where it can: the
+    // windows tested, t0, the failing window and its C must be those of evaluating every
+    // window (the traced search), for every flag and signal, at whole and fractional
+    // samples per period.
+    for (dt, period) in [(2e-4, 0.01), (2e-4, 0.010_037)] {
+        let signals = [
+            beating_signal(60_000, dt, period),
+            decaying_harmonic(60_000, dt, period, 1.0, 1.0),
+            switched_signal(60_000, dt, period, 12_345),
+        ];
+        for y in &signals {
+            for flag in [0.9999, 0.999, 0.998, 0.99, 0.9] {
+                let how = search(flag, SearchMethod::Bisection);
+                let fast = steady_state_time(&signal(y, dt), period, &how);
+                let every = blade_dynamics::analysis::steady_state::steady_state_time_traced(
+                    &signal(y, dt),
+                    period,
+                    &how,
+                );
+                match (fast, every) {
+                    (Ok(fast), Ok((every, path))) => {
+                        assert_eq!(fast.index, every.index, "flag {flag}");
+                        assert_eq!(fast.failing, every.failing, "flag {flag}");
+                        assert_eq!(fast.correlations, every.correlations);
+                        assert_eq!(every.evaluations, every.correlations);
+                        assert_eq!(path.len(), every.correlations);
+                        assert!(fast.evaluations <= fast.correlations);
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a, b, "flag {flag}"),
+                    (a, b) => panic!("flag {flag}: {a:?} against {b:?}"),
+                }
+            }
+        }
+    }
 }
 
 /// sin ωt plus a 3rd harmonic of amplitude `a e^{−t/τ}`: over a window of whole periods the

@@ -38,6 +38,8 @@ pub const MIN_WINDOW: usize = 8;
 pub struct Correlator {
     n: usize,
     reference: Vec<f64>,
+    /// The reference twice over, so that a circular shift of it is a contiguous slice.
+    doubled: Vec<f64>,
     reference_norm: f64,
     reference_spectrum: Vec<Complex<f64>>,
     forward: Arc<dyn Fft<f64>>,
@@ -81,6 +83,7 @@ impl Correlator {
         Ok(Self {
             n,
             reference: reference.to_vec(),
+            doubled: reference.iter().chain(reference).copied().collect(),
             reference_norm,
             reference_spectrum,
             forward,
@@ -143,6 +146,63 @@ impl Correlator {
             coefficient,
             largest_lag_correlation: largest,
         }
+    }
+
+    /// A lower bound of C of window `x` (n samples), from the lags `lag − 1, lag, lag + 1`
+    /// (circular) alone, by direct sums: their largest `c[L]` over `‖x‖ ‖r‖`, and the lag
+    /// that gave it. C is the maximum over every lag, refined upwards by the parabola
+    /// ([`normalised_peak`]), so it is at least this bound (to rounding). It costs four
+    /// sums of n products instead of two FFTs, and near a lag that was the best of the
+    /// window before, it is within `(ωΔt)²/8` of C.
+    pub fn lower_bound_near(&self, x: &[f64], lag: usize) -> (f64, usize) {
+        debug_assert_eq!(x.len(), self.n);
+        let n = self.n;
+        let lags = [(lag + n - 1) % n, lag % n, (lag + 1) % n];
+        let shifted = lags.map(|l| &self.doubled[l..l + n]);
+        const LANES: usize = 4;
+        let mut energy = [0.0; LANES];
+        let mut sums = [[0.0; LANES]; 3];
+        let chunks = n / LANES * LANES;
+        for k in (0..chunks).step_by(LANES) {
+            for j in 0..LANES {
+                let v = x[k + j];
+                energy[j] += v * v;
+                for (s, r) in sums.iter_mut().zip(&shifted) {
+                    s[j] += v * r[k + j];
+                }
+            }
+        }
+        let mut energy = energy.iter().sum::<f64>();
+        let mut totals = sums.map(|s| s.iter().sum::<f64>());
+        for k in chunks..n {
+            energy += x[k] * x[k];
+            for (t, r) in totals.iter_mut().zip(&shifted) {
+                *t += x[k] * r[k];
+            }
+        }
+        let (best, largest) =
+            totals
+                .iter()
+                .enumerate()
+                .fold((1, f64::NEG_INFINITY), |(bi, bv), (i, &v)| {
+                    if v > bv { (i, v) } else { (bi, bv) }
+                });
+        let denominator = energy.sqrt() * self.reference_norm;
+        let bound = if denominator > 0.0 && denominator.is_finite() {
+            largest / denominator
+        } else {
+            f64::NEG_INFINITY
+        };
+        (bound, lags[best])
+    }
+
+    /// The lag of the largest `c[L]` of the last window given to [`Correlator::evaluate`].
+    pub fn last_best_lag(&self) -> usize {
+        self.lags
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map_or(0, |(m, _)| m)
     }
 
     /// `c[L]` of the last window given to [`Correlator::evaluate`] (or `coefficient`).
@@ -319,6 +379,33 @@ mod tests {
             if !sliding.step_back() {
                 break;
             }
+        }
+    }
+
+    /// The bound near a lag is C at most, and within the integer-lag loss of C at the best
+    /// lag.
+    #[test]
+    fn the_bound_near_the_best_lag_is_below_c_and_close_to_it() {
+        let y = signal(5000);
+        let n = 170;
+        let mut c = Correlator::new(&y[y.len() - n..], "y").unwrap();
+        for i in (0..y.len() - n).step_by(97) {
+            let x = &y[i..i + n];
+            let exact = c.coefficient(x);
+            let best = c.last_best_lag();
+            for lag in [best, (best + 1) % n, (best + n - 1) % n, (best + 40) % n] {
+                let (bound, at) = c.lower_bound_near(x, lag);
+                assert!(
+                    bound <= exact + 1e-12,
+                    "window {i} lag {lag}: {bound} > {exact}"
+                );
+                let direct: f64 = (0..n).map(|k| x[k] * c.reference()[(k + at) % n]).sum();
+                let norm = x.iter().map(|v| v * v).sum::<f64>().sqrt() * c.reference_norm();
+                assert!((bound - direct / norm).abs() < 1e-12, "lag {at}");
+            }
+            let (bound, at) = c.lower_bound_near(x, best);
+            assert_eq!(at, best);
+            assert!(exact - bound < 1e-3, "window {i}: {bound} vs {exact}");
         }
     }
 

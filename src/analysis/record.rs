@@ -245,26 +245,79 @@ pub fn peak_abs(
     if range.is_empty() {
         return None;
     }
-    let mut best = (f64::NEG_INFINITY, start);
-    for i in range.clone() {
-        if y[i].abs() > best.0 {
-            best = (y[i].abs(), start + i as f64 * dt);
+    // The first sample of largest |y| (NaN skipped), as a scan keeping the first strictly
+    // larger value finds it; in two passes that vectorise.
+    let samples = &y[range.clone()];
+    let largest = largest_abs(samples);
+    let mut best = match samples.iter().position(|x| x.abs() == largest) {
+        Some(i) => (largest, start + (range.start + i) as f64 * dt),
+        None => (f64::NEG_INFINITY, start),
+    };
+    if let Some(v) = v.filter(|v| v.len() == y.len()) {
+        let intervals = range.start..range.end.saturating_sub(1);
+        for_each_sign_change(&v[intervals.start..intervals.end + 1], |k| {
+            let i = intervals.start + k;
+            let t0 = start + i as f64 * dt;
+            if let Some((te, ye)) =
+                crate::summary::hermite_extremum(t0, y[i], v[i], t0 + dt, y[i + 1], v[i + 1])
+                && ye.abs() > best.0
+            {
+                best = (ye.abs(), te);
+            }
+        });
+    }
+    Some(best)
+}
+
+/// Largest |x| of `x`, NaN skipped (−∞ if there is none).
+fn largest_abs(x: &[f64]) -> f64 {
+    const LANES: usize = 8;
+    let mut lanes = [f64::NEG_INFINITY; LANES];
+    let chunks = x.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (m, v) in lanes.iter_mut().zip(chunk) {
+            let a = v.abs();
+            *m = if a > *m { a } else { *m };
         }
     }
-    if let Some(v) = v.filter(|v| v.len() == y.len()) {
-        for i in range.start..range.end.saturating_sub(1) {
-            if v[i].signum() != v[i + 1].signum() {
-                let t0 = start + i as f64 * dt;
-                if let Some((te, ye)) =
-                    crate::summary::hermite_extremum(t0, y[i], v[i], t0 + dt, y[i + 1], v[i + 1])
-                    && ye.abs() > best.0
-                {
-                    best = (ye.abs(), te);
+    let mut m = f64::NEG_INFINITY;
+    for a in lanes.into_iter().chain(rest.iter().map(|v| v.abs())) {
+        m = if a > m { a } else { m };
+    }
+    m
+}
+
+/// Calls `f(i)`, in increasing order, for every `i` with `v[i].signum() != v[i + 1].signum()`
+/// (a sign change, or a NaN on either side). Runs of eight pairs without one are passed over
+/// by a test on their sign bits.
+fn for_each_sign_change(v: &[f64], mut f: impl FnMut(usize)) {
+    const LANES: usize = 8;
+    let pairs = v.len().saturating_sub(1);
+    let changes = |i: usize| v[i].signum() != v[i + 1].signum();
+    let mut i = 0;
+    while i + LANES <= pairs {
+        let a = &v[i..i + LANES];
+        let b = &v[i + 1..i + 1 + LANES];
+        let mut any = false;
+        for (x, y) in a.iter().zip(b) {
+            // The sign bits differ, or either is NaN: the cases where signum differs.
+            any |= ((x.to_bits() ^ y.to_bits()) >> 63) != 0 || x.is_nan() || y.is_nan();
+        }
+        if any {
+            for k in i..i + LANES {
+                if changes(k) {
+                    f(k);
                 }
             }
         }
+        i += LANES;
     }
-    Some(best)
+    for k in i..pairs {
+        if changes(k) {
+            f(k);
+        }
+    }
 }
 
 /// The analysis record: every sample it is given (thin it with `session::Every`).
@@ -287,6 +340,91 @@ mod tests {
             .collect();
         let v = integral_of_square(&y, 0.0, dt, 0.31, 1.31);
         assert!((v - 0.5).abs() < 1e-4, "{v}");
+    }
+
+    /// The scan `peak_abs` replaced: the first strictly larger |y|, then the Hermite extrema
+    /// of every interval whose velocity changes sign, in order.
+    fn peak_abs_by_plain_scan(
+        y: &[f64],
+        v: Option<&[f64]>,
+        start: f64,
+        dt: f64,
+        range: std::ops::Range<usize>,
+    ) -> Option<(f64, f64)> {
+        let range = range.start.min(y.len())..range.end.min(y.len());
+        if range.is_empty() {
+            return None;
+        }
+        let mut best = (f64::NEG_INFINITY, start);
+        for i in range.clone() {
+            if y[i].abs() > best.0 {
+                best = (y[i].abs(), start + i as f64 * dt);
+            }
+        }
+        if let Some(v) = v.filter(|v| v.len() == y.len()) {
+            for i in range.start..range.end.saturating_sub(1) {
+                if v[i].signum() != v[i + 1].signum() {
+                    let t0 = start + i as f64 * dt;
+                    if let Some((te, ye)) = crate::summary::hermite_extremum(
+                        t0,
+                        y[i],
+                        v[i],
+                        t0 + dt,
+                        y[i + 1],
+                        v[i + 1],
+                    ) && ye.abs() > best.0
+                    {
+                        best = (ye.abs(), te);
+                    }
+                }
+            }
+        }
+        Some(best)
+    }
+
+    /// The same value and time, bit for bit, as the plain scan: on a sampled oscillation, and
+    /// with ties, signed zeros, NaN and infinities, over ranges of every length and offset.
+    #[test]
+    fn peak_abs_is_the_plain_scan() {
+        let dt = 1e-3;
+        let mut y: Vec<f64> = (0..300)
+            .map(|i| (0.37 * i as f64).sin() * (1.0 + 0.01 * i as f64))
+            .collect();
+        let mut v: Vec<f64> = (0..300)
+            .map(|i| 0.37 * (0.37 * i as f64).cos() / dt)
+            .collect();
+        let same = |y: &[f64], v: &[f64]| {
+            for a in 0..40 {
+                for b in (a..y.len() + 3).step_by(7) {
+                    for vel in [None, Some(v)] {
+                        let fast = peak_abs(y, vel, 0.5, dt, a..b);
+                        let plain = peak_abs_by_plain_scan(y, vel, 0.5, dt, a..b);
+                        assert_eq!(
+                            fast.map(|(p, t)| (p.to_bits(), t.to_bits())),
+                            plain.map(|(p, t)| (p.to_bits(), t.to_bits())),
+                            "range {a}..{b}, velocity {}: {fast:?} vs {plain:?}",
+                            vel.is_some()
+                        );
+                    }
+                }
+            }
+        };
+        same(&y, &v);
+        // Ties (a repeated largest value), signed zeros in both signals, NaN and infinities.
+        y[50] = 2.5;
+        y[120] = -2.5;
+        y[121] = 2.5;
+        y[7] = -0.0;
+        v[9] = -0.0;
+        v[10] = 0.0;
+        v[33] = f64::NAN;
+        y[200] = f64::NAN;
+        same(&y, &v);
+        y[260] = f64::NEG_INFINITY;
+        v[140] = f64::INFINITY;
+        same(&y, &v);
+        let nan = vec![f64::NAN; 20];
+        same(&nan, &nan);
     }
 
     #[test]

@@ -193,7 +193,7 @@ pub fn steady_state_time(
     period: f64,
     search: &SteadyStateSearch,
 ) -> Result<SteadyState, AnalysisError> {
-    search_windows(signal, period, search, &mut |_, _| {})
+    search_windows(signal, period, search, None)
 }
 
 /// The same, also returning every window the search evaluated as `(start time (s), C)`, in
@@ -204,17 +204,27 @@ pub fn steady_state_time_traced(
     search: &SteadyStateSearch,
 ) -> Result<(SteadyState, Vec<(f64, f64)>), AnalysisError> {
     let mut path = Vec::new();
-    let s = search_windows(signal, period, search, &mut |i, c| {
-        path.push((signal.time(i), c))
-    })?;
+    let s = search_windows(
+        signal,
+        period,
+        search,
+        Some(&mut |i, c| path.push((signal.time(i), c))),
+    )?;
     Ok((s, path))
 }
 
+/// The search of the module docs. With `visit`, every window the method tests is evaluated
+/// and passed to it as `(start index, C)`. Without, the bisection decides a window by the
+/// lower bound of C near the best lag of the window before
+/// ([`Correlator::lower_bound_near`]) where that bound exceeds `flag`, and evaluates C only
+/// where it does not: the same windows are tested with the same outcome, so t0, the failing
+/// window and its C are those of evaluating every window, at a fraction of the cost
+/// (`evaluations` counts the windows whose C was computed).
 fn search_windows(
     signal: &Signal<'_>,
     period: f64,
     search: &SteadyStateSearch,
-    visit: &mut dyn FnMut(usize, f64),
+    mut visit: Option<&mut dyn FnMut(usize, f64)>,
 ) -> Result<SteadyState, AnalysisError> {
     check_flag(search.flag)?;
     let (n, mut correlator) = prepare(signal, period)?;
@@ -230,37 +240,63 @@ fn search_windows(
     let (index, correlations, failing) = match search.method {
         SearchMethod::Bisection => {
             let c = correlator.coefficient(&y[first..first + n]);
-            visit(first, c);
+            if let Some(visit) = visit.as_mut() {
+                visit(first, c);
+            }
             if c <= flag {
                 return Err(not_steady(c));
             }
+            // The lag of the largest correlation of the last window decided (module docs).
+            let mut lag = correlator.last_best_lag();
+            let certify = visit.is_none();
             let mut k = first;
             let mut step = n;
             let mut count = 1;
+            evaluations = 1;
             let mut failing = None;
             while k > 0 {
                 let d = step.min(k);
                 let i = k - d;
-                let c = correlator.coefficient(&y[i..i + n]);
-                visit(i, c);
+                let x = &y[i..i + n];
                 count += 1;
-                if c > flag {
-                    k = i;
-                    continue;
+                let steady = if certify {
+                    let (bound, at) = correlator.lower_bound_near(x, lag);
+                    lag = at;
+                    bound > flag + CERTIFY_MARGIN
+                } else {
+                    false
+                };
+                if !steady {
+                    let c = correlator.coefficient(x);
+                    evaluations += 1;
+                    lag = correlator.last_best_lag();
+                    if let Some(visit) = visit.as_mut() {
+                        visit(i, c);
+                    }
+                    if c <= flag {
+                        failing = Some((i, c));
+                        if d == 1 {
+                            break;
+                        }
+                        step = d / 2;
+                        continue;
+                    }
                 }
-                failing = Some((i, c));
-                if d == 1 {
-                    break;
-                }
-                step = d / 2;
+                k = i;
             }
             // The search ends on a failure with step 1 (the window at k − 1) or at k = 0.
             let failing = if k == 0 { None } else { failing };
-            evaluations = count;
             (k, count, failing)
         }
         SearchMethod::LinearScan => {
-            let (count, failing) = linear_scan(y, correlator, first, flag, &mut evaluations, visit);
+            let (count, failing) = linear_scan(
+                y,
+                correlator,
+                first,
+                flag,
+                &mut evaluations,
+                visit.unwrap_or(&mut |_, _| {}),
+            );
             match failing {
                 Some((i, c)) if i == first => return Err(not_steady(c)),
                 Some((i, c)) => (i + 1, count, Some((i, c))),
