@@ -229,11 +229,64 @@ pub struct SummaryAccumulator {
     damped: PeakTracker,
     undamped: PeakTracker,
     has_baseline: bool,
+    contact: ContactRanges,
+    last_time: f64,
+}
+
+/// The ranges of the normal load N and the friction force f1 over a run, refined between
+/// samples (f1 only inside slip, where it is smooth) and including the values at located
+/// transitions: the part of the summary that an analysis of a run keeps.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ContactRanges {
     normal_load: RangeTracker,
     friction_force: RangeTracker,
     slipping: bool,
     last_friction_sign: f64,
-    last_time: f64,
+}
+
+impl ContactRanges {
+    /// Feeds one sample.
+    #[inline]
+    pub fn observe(&mut self, s: &Sample) {
+        self.normal_load
+            .observe(s.time, s.normal_load, s.normal_load_rate, true);
+        let slipping = s.contact == ContactKind::Slip;
+        let smooth =
+            slipping && self.slipping && s.friction_force.signum() == self.last_friction_sign;
+        self.friction_force
+            .observe(s.time, s.friction_force, s.friction_force_rate, smooth);
+        self.slipping = slipping;
+        self.last_friction_sign = s.friction_force.signum();
+    }
+
+    /// Feeds a transition located inside a step: N and f1 there are exact values between the
+    /// samples (the extremes of |f1| are often at a stick→slip transition).
+    pub fn observe_event(&mut self, e: &TransitionEvent) {
+        self.normal_load.range.observe(e.normal_load);
+        self.friction_force.range.observe(e.friction_force);
+    }
+
+    /// Range of N so far (N).
+    pub fn normal_load(&self) -> Range {
+        self.normal_load.range()
+    }
+
+    /// Range of f1 so far (N).
+    pub fn friction_force(&self) -> Range {
+        self.friction_force.range()
+    }
+}
+
+/// The contact's ranges alone: every sample and every located transition.
+impl crate::session::Sink for ContactRanges {
+    #[inline(always)]
+    fn sample(&mut self, _step: u64, s: &Sample) -> Result<(), crate::session::SinkError> {
+        self.observe(s);
+        Ok(())
+    }
+    fn transition(&mut self, e: &TransitionEvent) {
+        self.observe_event(e);
+    }
 }
 
 impl SummaryAccumulator {
@@ -249,23 +302,13 @@ impl SummaryAccumulator {
             self.has_baseline = true;
             self.undamped.observe(s.time, s.undamped_y1, s.undamped_v1);
         }
-        self.normal_load
-            .observe(s.time, s.normal_load, s.normal_load_rate, true);
-        let slipping = s.contact == ContactKind::Slip;
-        let smooth =
-            slipping && self.slipping && s.friction_force.signum() == self.last_friction_sign;
-        self.friction_force
-            .observe(s.time, s.friction_force, s.friction_force_rate, smooth);
-        self.slipping = slipping;
-        self.last_friction_sign = s.friction_force.signum();
+        self.contact.observe(s);
         self.last_time = s.time;
     }
 
-    /// Feeds a transition located inside a step: N and f1 there are exact values between the
-    /// samples (the extremes of |f1| are often at a stick→slip transition).
+    /// Feeds a transition located inside a step (see [`ContactRanges::observe_event`]).
     pub fn observe_event(&mut self, e: &TransitionEvent) {
-        self.normal_load.range.observe(e.normal_load);
-        self.friction_force.range.observe(e.friction_force);
+        self.contact.observe_event(e);
     }
 
     /// The summary, given the integrator's totals and the wall time the shell measured.
@@ -289,8 +332,8 @@ impl SummaryAccumulator {
             steps,
             max_abs_y1_damped_m: self.damped.peak(),
             max_abs_y1_undamped_m: self.has_baseline.then(|| self.undamped.peak()),
-            normal_load_n: self.normal_load.range(),
-            friction_force_n: self.friction_force.range(),
+            normal_load_n: self.contact.normal_load(),
+            friction_force_n: self.contact.friction_force(),
             transitions,
             energy_j: energy,
             stored_energy_j: stored_energy,

@@ -589,6 +589,52 @@ fn a_sweep_sets_linked_parameters_and_reports_bad_points() {
 }
 
 #[test]
+fn a_sweep_sharing_one_baseline_equals_each_point_run_on_its_own() {
+    // Over the contact stiffness the undamped blade is the same at every point: the sweep
+    // runs it once and the other points integrate the damped blade alone. Every outcome,
+    // rejected points and cross-checks included, must equal the point run with its own
+    // baseline; the excitation amplitude changes the baseline, so that sweep shares nothing.
+    let base = quick(1.5);
+    let options = |p: &Parameters| {
+        let mut o = AnalysisOptions::for_parameters(p);
+        o.cross_check = true;
+        o
+    };
+    let sweeps = [
+        Sweep::list(
+            "damper.stiffness",
+            vec![
+                Value::Double(6e5),
+                Value::Double(-1.0),
+                Value::Double(8e5),
+                Value::Double(1e6),
+            ],
+        ),
+        Sweep::range("excitation.amplitude", 200.0, 800.0, 3).unwrap(),
+        Sweep::list(
+            "contact.friction_coefficient",
+            vec![Value::Double(0.1), Value::Double(0.3)],
+        ),
+    ];
+    for sweep in &sweeps {
+        let points = run_sweep(&base, sweep, &options, &|_| {}).unwrap();
+        assert_eq!(points.len(), sweep.values.len());
+        for point in &points {
+            let alone = match sweep.point(&base, point.index) {
+                Ok((p, _)) => blade_dynamics::analysis::sweep::run_point(&p, &options(&p)),
+                Err(e) => Err(e),
+            };
+            assert_eq!(
+                point.outcome, alone,
+                "{} point {}",
+                sweep.parameter, point.index
+            );
+        }
+        assert!(points.iter().filter(|p| p.outcome.is_ok()).count() >= 2);
+    }
+}
+
+#[test]
 fn a_simulated_run_is_analysed_with_both_blades_steady() {
     let p = quick(1.5);
     let run = simulate(&p, Columns::Full, &mut |_, _| {}).expect("a finite run");

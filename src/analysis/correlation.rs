@@ -198,11 +198,7 @@ impl Correlator {
 
     /// The lag of the largest `c[L]` of the last window given to [`Correlator::evaluate`].
     pub fn last_best_lag(&self) -> usize {
-        self.lags
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .map_or(0, |(m, _)| m)
+        last_largest(&self.lags).unwrap_or(0)
     }
 
     /// `c[L]` of the last window given to [`Correlator::evaluate`] (or `coefficient`).
@@ -228,11 +224,8 @@ pub fn normalised_peak(c: &[f64], x_norm: f64, r_norm: f64) -> f64 {
         return 0.0;
     }
     let n = c.len();
-    let (m, &b) = c
-        .iter()
-        .enumerate()
-        .max_by(|a, b| a.1.total_cmp(b.1))
-        .unwrap_or((0, &0.0));
+    let m = last_largest(c).unwrap_or(0);
+    let b = c[m];
     let a = c[(m + n - 1) % n];
     let d = c[(m + 1) % n];
     let curvature = a - 2.0 * b + d;
@@ -242,6 +235,38 @@ pub fn normalised_peak(c: &[f64], x_norm: f64, r_norm: f64) -> f64 {
         b
     };
     (peak / denominator).clamp(-1.0, 1.0)
+}
+
+/// The index of the largest value of `c` by `f64::total_cmp`, the last of equals (what
+/// `iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))` gives); `None` if `c` is empty.
+/// Where every value is finite and the largest is not zero (so that `==` and `total_cmp`
+/// agree on it), the largest is found lane by lane and then its last position; otherwise
+/// (NaN, infinities, signed zeros) by the comparison itself.
+pub fn last_largest(c: &[f64]) -> Option<usize> {
+    const LANES: usize = 8;
+    let mut lanes = [f64::NEG_INFINITY; LANES];
+    let mut finite = true;
+    let chunks = c.chunks_exact(LANES);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (m, &v) in lanes.iter_mut().zip(chunk) {
+            finite &= v.is_finite();
+            *m = if v > *m { v } else { *m };
+        }
+    }
+    let mut largest = f64::NEG_INFINITY;
+    for &v in lanes.iter().chain(rest) {
+        finite &= v.is_finite();
+        largest = if v > largest { v } else { largest };
+    }
+    if finite && largest != 0.0 {
+        c.iter().rposition(|&v| v == largest)
+    } else {
+        c.iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))
+            .map(|(m, _)| m)
+    }
 }
 
 /// C for the windows `y[i..i+n]` as `i` moves from a start index towards 0, one sample per
@@ -406,6 +431,39 @@ mod tests {
             let (bound, at) = c.lower_bound_near(x, best);
             assert_eq!(at, best);
             assert!(exact - bound < 1e-3, "window {i}: {bound} vs {exact}");
+        }
+    }
+
+    /// The fast position of the largest value is that of `max_by(total_cmp)`, on ties,
+    /// signed zeros, NaN and infinities.
+    #[test]
+    fn last_largest_is_max_by_total_cmp() {
+        let reference = |c: &[f64]| {
+            c.iter()
+                .enumerate()
+                .max_by(|a, b| a.1.total_cmp(b.1))
+                .map(|(m, _)| m)
+        };
+        let base: Vec<f64> = (0..37).map(|i| ((i * 7919) % 23) as f64 - 11.0).collect();
+        let mut cases = vec![base.clone(), Vec::new(), vec![0.0; 9], vec![-3.0; 20]];
+        for (i, v) in [
+            (3, 11.0),
+            (30, f64::NAN),
+            (5, f64::INFINITY),
+            (8, -0.0),
+            (2, f64::NEG_INFINITY),
+            (36, -f64::NAN),
+        ] {
+            let mut c = base.clone();
+            c[i] = v;
+            cases.push(c);
+        }
+        cases.push(vec![
+            -0.0, 0.0, -0.0, -1.0, 0.0, -0.0, -2.0, -0.0, -5.0, -0.0,
+        ]);
+        cases.push(vec![-0.0; 12]);
+        for c in &cases {
+            assert_eq!(last_largest(c), reference(c), "{c:?}");
         }
     }
 

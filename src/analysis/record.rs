@@ -121,22 +121,39 @@ pub struct Recorder {
 impl Recorder {
     /// An empty recorder for samples `interval` (s) apart, with room for `capacity` samples.
     pub fn new(columns: Columns, interval: f64, capacity: usize) -> Self {
+        Self::reusing(columns, interval, capacity, Record::default())
+    }
+
+    /// [`Recorder::new`], in the memory of `spent`, a record no longer needed: its values are
+    /// cleared and its buffers kept, grown to `capacity` where they are smaller.
+    pub fn reusing(columns: Columns, interval: f64, capacity: usize, spent: Record) -> Self {
         let full = columns == Columns::Full;
-        let cap = |keep: bool| Vec::with_capacity(if keep { capacity } else { 0 });
+        let take = |mut v: Vec<f64>, keep: bool| {
+            v.clear();
+            if keep {
+                v.reserve(capacity);
+            }
+            v
+        };
+        let mut contact = spent.contact;
+        contact.clear();
+        if full {
+            contact.reserve(capacity);
+        }
         Self {
             columns,
             record: Record {
                 start_time: 0.0,
                 interval,
-                y1: cap(true),
-                v1: cap(true),
-                y2: cap(full),
-                v2: cap(full),
-                friction_force: cap(full),
-                normal_load: cap(full),
-                contact: Vec::with_capacity(if full { capacity } else { 0 }),
-                undamped_y1: cap(true),
-                undamped_v1: cap(true),
+                y1: take(spent.y1, true),
+                v1: take(spent.v1, true),
+                y2: take(spent.y2, full),
+                v2: take(spent.v2, full),
+                friction_force: take(spent.friction_force, full),
+                normal_load: take(spent.normal_load, full),
+                contact,
+                undamped_y1: take(spent.undamped_y1, true),
+                undamped_v1: take(spent.undamped_v1, true),
             },
         }
     }

@@ -21,7 +21,7 @@ use super::steady_state::{
 };
 use crate::config::{DiscProfile, Parameters};
 use crate::session::{Every, Session, SessionError};
-use crate::summary::{Range, SummaryAccumulator};
+use crate::summary::{ContactRanges, Range};
 use std::f64::consts::PI;
 
 /// Default simulated duration (s) for analyses (`blade_sim sweep`, `blade_sim paper`): long
@@ -125,35 +125,40 @@ pub fn simulate(
     columns: Columns,
     progress: &mut dyn FnMut(u64, u64),
 ) -> Result<SimulatedRun, AnalysisError> {
+    simulate_reusing(p, columns, Record::default(), progress)
+}
+
+/// [`simulate`], recording into the memory of `spent`, a record that is no longer needed (its
+/// values are cleared first). A sweep passes each point the record of its previous one: a
+/// 20 s record is 32 MB, and memory fresh from the system costs a page fault per 4 KiB.
+pub fn simulate_reusing(
+    p: &Parameters,
+    columns: Columns,
+    spent: Record,
+    progress: &mut dyn FnMut(u64, u64),
+) -> Result<SimulatedRun, AnalysisError> {
     let mut session = Session::new(p);
     let steps = p.steps();
     let every = p.integration.output_every.max(1) as u64;
-    let recorder = Recorder::new(
+    let recorder = Recorder::reusing(
         columns,
         p.integration.step * every as f64,
         (steps / every + 1) as usize,
+        spent,
     );
-    let mut sinks = (SummaryAccumulator::new(), Every::new(every, recorder));
+    let mut sinks = (ContactRanges::default(), Every::new(every, recorder));
     let run = session.run(steps, &mut sinks, |i| progress(i, steps));
     match run {
         Ok(()) => {}
         Err(SessionError::Diverged(d)) => return Err(AnalysisError::Diverged(d)),
         Err(SessionError::Sink(e)) => return Err(AnalysisError::Sink(e)),
     }
-    let (acc, recorder) = (sinks.0, sinks.1.inner);
-    let sim = session.system();
-    let summary = acc.finish(
-        sim.steps(),
-        sim.transition_counts(),
-        None,
-        sim.stored_energy(),
-        0.0,
-    );
+    let (contact, recorder) = (sinks.0, sinks.1.inner);
     Ok(SimulatedRun {
         record: recorder.finish(),
-        normal_load: summary.normal_load_n,
-        friction_force: summary.friction_force_n,
-        transitions: summary.transitions.total(),
+        normal_load: contact.normal_load(),
+        friction_force: contact.friction_force(),
+        transitions: session.system().transition_counts().total(),
     })
 }
 
@@ -275,71 +280,154 @@ pub struct CrossCheck {
     pub rates: Option<ReductionRates>,
 }
 
-impl RunAnalysis {
-    /// Analyses `record` with `options`.
-    pub fn new(record: &Record, options: &AnalysisOptions) -> Result<Self, AnalysisError> {
-        let end = record.start_time + record.len().saturating_sub(1) as f64 * record.interval;
-        if end <= options.at_speed_from {
-            return Err(AnalysisError::EndsBeforeWorkingSpeed {
-                end,
-                at_speed_from: options.at_speed_from,
-            });
-        }
-        let signal = |name, values| Signal {
-            name,
-            values,
-            start_time: record.start_time,
-            interval: record.interval,
-        };
-        let v1 = (record.v1.len() == record.len()).then_some(&record.v1[..]);
-        let damped = BladeAnalysis::new(&signal("y1", &record.y1), v1, options)?;
-        let uv = (record.undamped_v1.len() == record.len()
-            && record.undamped_v1.iter().all(|v| v.is_finite()))
-        .then_some(&record.undamped_v1[..]);
-        let undamped = if record.has_baseline() {
-            Some(BladeAnalysis::new(
-                &signal("y1'", &record.undamped_y1),
-                uv,
-                options,
-            )?)
-        } else {
-            None
-        };
-        let end_time = record.end_time();
-        let mut warnings = Vec::new();
-        let blades = [("y1", Some(&damped)), ("y1'", undamped.as_ref())];
-        for (name, blade) in blades {
-            if let Some(b) = blade
-                && end_time - b.steady_state.time < options.steady_margin
-            {
-                warnings.push(AnalysisWarning::ShortSteadyState {
-                    signal: name,
-                    steady_state_time: b.steady_state.time,
-                    end_time,
-                    margin: options.steady_margin,
-                });
-            }
-        }
-        let cross_check = if options.cross_check {
-            let other = SteadyStateSearch {
+/// One blade's analysis, and its t0 by the other search method with the metrics at that t0
+/// (with [`AnalysisOptions::cross_check`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct CheckedBlade {
+    main: BladeAnalysis,
+    other: Option<(SteadyState, BladeMetrics)>,
+}
+
+impl CheckedBlade {
+    fn new(
+        signal: &Signal<'_>,
+        velocity: Option<&[f64]>,
+        options: &AnalysisOptions,
+    ) -> Result<Self, AnalysisError> {
+        let main = BladeAnalysis::new(signal, velocity, options)?;
+        let other = if options.cross_check {
+            let search = SteadyStateSearch {
                 flag: options.search.flag,
                 method: match options.search.method {
                     SearchMethod::Bisection => SearchMethod::LinearScan,
                     SearchMethod::LinearScan => SearchMethod::Bisection,
                 },
             };
-            let d = steady_state_time(&signal("y1", &record.y1), options.period, &other)?;
-            let u = match &undamped {
-                Some(_) => Some(steady_state_time(
-                    &signal("y1'", &record.undamped_y1),
-                    options.period,
-                    &other,
-                )?),
-                None => None,
-            };
+            let state = steady_state_time(signal, options.period, &search)?;
+            // The metrics read t0 alone: at the same t0 they are the main ones.
+            let metrics =
+                if (state.index, state.time) == (main.steady_state.index, main.steady_state.time) {
+                    main.metrics
+                } else {
+                    BladeMetrics::new(
+                        signal,
+                        velocity,
+                        &state,
+                        options.period,
+                        &options.companions,
+                    )
+                };
+            Some((state, metrics))
+        } else {
+            None
+        };
+        Ok(Self { main, other })
+    }
+}
+
+/// The undamped blade's analysis of a record, which every run with the same blade, drive,
+/// step, duration and analysis options shares: its response does not depend on the damper
+/// or the contact. A sweep over a damper's or the contact's parameter analyses it once
+/// ([`super::sweep::run_sweep`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaselineAnalysis {
+    blade: CheckedBlade,
+}
+
+impl BaselineAnalysis {
+    /// The undamped blade of `record` (`None` if the record has none).
+    pub fn of(record: &Record, options: &AnalysisOptions) -> Result<Option<Self>, AnalysisError> {
+        if !record.has_baseline() {
+            return Ok(None);
+        }
+        check_end(record, options)?;
+        let uv = (record.undamped_v1.len() == record.len()
+            && record.undamped_v1.iter().all(|v| v.is_finite()))
+        .then_some(&record.undamped_v1[..]);
+        let blade = CheckedBlade::new(
+            &record_signal(record, "y1'", &record.undamped_y1),
+            uv,
+            options,
+        )?;
+        Ok(Some(Self { blade }))
+    }
+}
+
+fn record_signal<'a>(record: &Record, name: &'static str, values: &'a [f64]) -> Signal<'a> {
+    Signal {
+        name,
+        values,
+        start_time: record.start_time,
+        interval: record.interval,
+    }
+}
+
+/// A record that ends before the disc reaches its working speed is refused.
+fn check_end(record: &Record, options: &AnalysisOptions) -> Result<(), AnalysisError> {
+    let end = record.start_time + record.len().saturating_sub(1) as f64 * record.interval;
+    if end <= options.at_speed_from {
+        return Err(AnalysisError::EndsBeforeWorkingSpeed {
+            end,
+            at_speed_from: options.at_speed_from,
+        });
+    }
+    Ok(())
+}
+
+impl RunAnalysis {
+    /// Analyses `record` with `options`.
+    pub fn new(record: &Record, options: &AnalysisOptions) -> Result<Self, AnalysisError> {
+        Self::with_baseline(record, &BaselineAnalysis::of(record, options), options)
+    }
+
+    /// Analyses the damped blade of `record` against `baseline`: the undamped blade's
+    /// analysis ([`BaselineAnalysis::of`]) of a record with the same blade, drive,
+    /// integration, duration and options (the record's own baseline, if any, is not read).
+    /// It equals [`RunAnalysis::new`] of the record that holds both blades, errors included:
+    /// the damped blade's come first, then the baseline's.
+    pub fn with_baseline(
+        record: &Record,
+        baseline: &Result<Option<BaselineAnalysis>, AnalysisError>,
+        options: &AnalysisOptions,
+    ) -> Result<Self, AnalysisError> {
+        check_end(record, options)?;
+        let v1 = (record.v1.len() == record.len()).then_some(&record.v1[..]);
+        let damped = CheckedBlade::new(&record_signal(record, "y1", &record.y1), v1, options)?;
+        let baseline = baseline.clone()?;
+        Ok(Self::assemble(record, options, damped, baseline))
+    }
+
+    fn assemble(
+        record: &Record,
+        options: &AnalysisOptions,
+        damped: CheckedBlade,
+        baseline: Option<BaselineAnalysis>,
+    ) -> Self {
+        let undamped = baseline.map(|b| b.blade);
+        let end_time = record.end_time();
+        let mut warnings = Vec::new();
+        let blades = [("y1", Some(&damped)), ("y1'", undamped.as_ref())];
+        for (name, blade) in blades {
+            if let Some(b) = blade
+                && end_time - b.main.steady_state.time < options.steady_margin
+            {
+                warnings.push(AnalysisWarning::ShortSteadyState {
+                    signal: name,
+                    steady_state_time: b.main.steady_state.time,
+                    end_time,
+                    margin: options.steady_margin,
+                });
+            }
+        }
+        let cross_check = damped.other.map(|(d, d_metrics)| {
+            let u = undamped.and_then(|u| u.other);
             let pairs = [
-                ("y1", Some(damped.steady_state), Some(d)),
-                ("y1'", undamped.as_ref().map(|u| u.steady_state), u),
+                ("y1", Some(damped.main.steady_state), Some(d)),
+                (
+                    "y1'",
+                    undamped.map(|u| u.main.steady_state),
+                    u.map(|(state, _)| state),
+                ),
             ];
             for (name, main, alt) in pairs {
                 if let (Some(a), Some(b)) = (main, alt)
@@ -357,44 +445,24 @@ impl RunAnalysis {
                     });
                 }
             }
-            let metrics = |values, velocity, state: &SteadyState| {
-                BladeMetrics::new(
-                    &signal("y", values),
-                    velocity,
-                    state,
-                    options.period,
-                    &options.companions,
-                )
-            };
-            let rates = u.map(|u| {
-                ReductionRates::new(
-                    &metrics(&record.y1, v1, &d),
-                    &metrics(&record.undamped_y1, uv, &u),
-                )
-            });
-            Some(CrossCheck {
+            CrossCheck {
                 damped: d,
-                undamped: u,
-                rates,
-            })
-        } else {
-            None
-        };
-        let rates = undamped
-            .as_ref()
-            .map(|u| ReductionRates::new(&damped.metrics, &u.metrics));
-        let companions = undamped
-            .as_ref()
-            .map(|u| CompanionRates::new(&damped.metrics, &u.metrics));
-        Ok(Self {
+                undamped: u.map(|(state, _)| state),
+                rates: u.map(|(_, u_metrics)| ReductionRates::new(&d_metrics, &u_metrics)),
+            }
+        });
+        let rates = undamped.map(|u| ReductionRates::new(&damped.main.metrics, &u.main.metrics));
+        let companions =
+            undamped.map(|u| CompanionRates::new(&damped.main.metrics, &u.main.metrics));
+        Self {
             options: *options,
             end_time,
-            damped,
-            undamped,
+            damped: damped.main,
+            undamped: undamped.map(|u| u.main),
             rates,
             companions,
             cross_check,
             warnings,
-        })
+        }
     }
 }

@@ -430,11 +430,7 @@ fn linear_scan(
             return (first - i + 1, Some((i, c)));
         }
         let lags = correlator.last_lags();
-        let best = lags
-            .iter()
-            .enumerate()
-            .max_by(|a, b| a.1.total_cmp(b.1))
-            .map_or(0, |(m, _)| m);
+        let best = correlator.last_best_lag();
         for (k, (l, v)) in lag.iter_mut().zip(value.iter_mut()).enumerate() {
             *l = (best + n + k - TRACKED_LAGS) % n;
             *v = lags[*l];

@@ -11,7 +11,8 @@
 use super::AnalysisError;
 use super::expression::{ExpressionError, Link};
 use super::record::Columns;
-use super::run::{AnalysisOptions, RunAnalysis, simulate};
+use super::record::Record;
+use super::run::{AnalysisOptions, BaselineAnalysis, RunAnalysis, SimulatedRun, simulate_reusing};
 use crate::config::{ConfigError, ConfigErrors, ParameterSet, Parameters, Value};
 use crate::summary::Range;
 use rayon::prelude::*;
@@ -221,22 +222,109 @@ pub struct SweepPoint {
 
 /// Simulates and analyses one point.
 pub fn run_point(p: &Parameters, options: &AnalysisOptions) -> Result<PointAnalysis, SweepError> {
+    let (point, _) = run_leader(p, options, &mut Record::default())?;
+    point
+}
+
+/// [`run_point`] into the memory of `spent` (left holding this point's record), returning
+/// also the undamped blade's analysis for the points that share it; an error of the
+/// simulation is the point's and leaves no baseline to share.
+fn run_leader(
+    p: &Parameters,
+    options: &AnalysisOptions,
+    spent: &mut Record,
+) -> Result<(Result<PointAnalysis, SweepError>, Baseline), SweepError> {
     if !p.simulation.baseline {
         return Err(SweepError::NoBaseline);
     }
-    let run = simulate(p, Columns::Displacements, &mut |_, _| {})?;
-    let analysis = RunAnalysis::new(&run.record, options)?;
+    let run = simulate_reusing(
+        p,
+        Columns::Displacements,
+        std::mem::take(spent),
+        &mut |_, _| {},
+    )?;
+    let baseline = BaselineAnalysis::of(&run.record, options);
+    let point = point_of(&run, &baseline, options);
+    *spent = run.record;
+    Ok((point, baseline))
+}
+
+/// The analysis of a point whose undamped blade is shared.
+type Baseline = Result<Option<BaselineAnalysis>, AnalysisError>;
+
+/// A point whose undamped blade is that of its group's leader: the damped blade alone is
+/// integrated (the undamped blade's response does not depend on the damper or the contact:
+/// [`BaselineKey`]).
+fn run_member(
+    p: &Parameters,
+    options: &AnalysisOptions,
+    baseline: &Baseline,
+    spent: &mut Record,
+) -> Result<PointAnalysis, SweepError> {
+    let mut damped_only = p.clone();
+    damped_only.simulation.baseline = false;
+    let run = simulate_reusing(
+        &damped_only,
+        Columns::Displacements,
+        std::mem::take(spent),
+        &mut |_, _| {},
+    )?;
+    let point = point_of(&run, baseline, options);
+    *spent = run.record;
+    point
+}
+
+fn point_of(
+    run: &SimulatedRun,
+    baseline: &Baseline,
+    options: &AnalysisOptions,
+) -> Result<PointAnalysis, SweepError> {
     Ok(PointAnalysis {
-        analysis,
+        analysis: RunAnalysis::with_baseline(&run.record, baseline, options)?,
         normal_load: run.normal_load,
         friction_force: run.friction_force,
         transitions: run.transitions,
     })
 }
 
+/// What the undamped blade's record and analysis depend on: the blade, the drive, the
+/// integration, the run's length and sampling, and the analysis options. Points of a sweep
+/// with equal keys have the same baseline to the last bit.
+#[derive(Debug)]
+#[expect(
+    dead_code,
+    reason = "read through its Debug text, the key of the grouping"
+)]
+struct BaselineKey {
+    blade: crate::model::Oscillator,
+    drive: crate::model::Drive,
+    integration: crate::integrator::IntegrationSettings,
+    steps: u64,
+    output_every: i64,
+    options: AnalysisOptions,
+}
+
+impl BaselineKey {
+    fn of(p: &Parameters, options: &AnalysisOptions) -> Self {
+        Self {
+            blade: p.model().blade,
+            drive: p.drive(),
+            integration: p.integration(),
+            steps: p.steps(),
+            output_every: p.integration.output_every,
+            options: *options,
+        }
+    }
+}
+
 /// Runs every point of `sweep` on top of `base`, in parallel; `options(p)` gives the analysis
 /// settings of a point's parameters and `done(index)` is called as each point finishes (from
 /// the worker threads).
+///
+/// Points whose undamped blade is the same ([`BaselineKey`]: a sweep over a damper's or the
+/// contact's parameter) share it: the first of them runs both blades, the others the damped
+/// blade alone against its baseline's analysis. The results are those of [`run_point`] at
+/// every point, to the last bit (a test checks it).
 pub fn run_sweep(
     base: &Parameters,
     sweep: &Sweep,
@@ -244,21 +332,85 @@ pub fn run_sweep(
     done: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<SweepPoint>, SweepError> {
     sweep.check(base)?;
-    Ok((0..sweep.values.len())
-        .into_par_iter()
+    let n = sweep.values.len();
+    let prepared: Vec<Result<(Parameters, Vec<(String, f64)>, AnalysisOptions), SweepError>> = (0
+        ..n)
         .map(|index| {
-            let (outcome, linked) = match sweep.point(base, index) {
-                Ok((p, linked)) => (run_point(&p, &options(&p)), linked),
-                Err(e) => (Err(e), Vec::new()),
+            sweep.point(base, index).map(|(p, linked)| {
+                let o = options(&p);
+                (p, linked, o)
+            })
+        })
+        .collect();
+    // The group of each point: the index of the first point with its key. The key's Debug
+    // text writes every number so that it reads back to the same bits: equal texts are equal
+    // keys.
+    let mut groups = std::collections::HashMap::new();
+    let leader: Vec<usize> = prepared
+        .iter()
+        .enumerate()
+        .map(|(i, point)| match point {
+            Ok((p, _, o)) if p.simulation.baseline => *groups
+                .entry(format!("{:?}", BaselineKey::of(p, o)))
+                .or_insert(i),
+            _ => i,
+        })
+        .collect();
+    let outcome = |index: usize, outcome: Result<PointAnalysis, SweepError>| {
+        done(index);
+        outcome
+    };
+    // The leaders (and every point without a group), then the members against their
+    // leader's baseline.
+    let first: Vec<(usize, Result<PointAnalysis, SweepError>, Option<Baseline>)> = (0..n)
+        .filter(|&i| leader[i] == i)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map_init(Record::default, |spent, index| match &prepared[index] {
+            Ok((p, _, o)) => match run_leader(p, o, spent) {
+                Ok((point, baseline)) => (index, outcome(index, point), Some(baseline)),
+                Err(e) => (index, outcome(index, Err(e)), None),
+            },
+            Err(e) => (index, outcome(index, Err(e.clone())), None),
+        })
+        .collect();
+    let baseline_of = |index: usize| {
+        first
+            .iter()
+            .find(|(i, _, _)| *i == leader[index])
+            .and_then(|(_, _, b)| b.as_ref())
+    };
+    let members: Vec<(usize, Result<PointAnalysis, SweepError>)> = (0..n)
+        .filter(|&i| leader[i] != i)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map_init(Record::default, |spent, index| {
+            let point = match (&prepared[index], baseline_of(index)) {
+                (Ok((p, _, o)), Some(baseline)) => run_member(p, o, baseline, spent),
+                // The leader's run ended before its baseline: each point on its own.
+                (Ok((p, _, o)), None) => run_leader(p, o, spent).and_then(|(point, _)| point),
+                (Err(e), _) => Err(e.clone()),
             };
-            done(index);
-            SweepPoint {
-                index,
-                value: sweep.values[index].clone(),
-                abscissa: sweep.abscissa(index),
-                linked,
-                outcome,
-            }
+            (index, outcome(index, point))
+        })
+        .collect();
+    // Every index is a leader or a member, once.
+    let mut outcomes: Vec<(usize, Result<PointAnalysis, SweepError>)> = first
+        .into_iter()
+        .map(|(index, point, _)| (index, point))
+        .chain(members)
+        .collect();
+    outcomes.sort_by_key(|(index, _)| *index);
+    Ok(outcomes
+        .into_iter()
+        .map(|(index, outcome)| SweepPoint {
+            index,
+            value: sweep.values[index].clone(),
+            abscissa: sweep.abscissa(index),
+            linked: prepared[index]
+                .as_ref()
+                .map_or_else(|_| Vec::new(), |(_, linked, _)| linked.clone()),
+            outcome,
         })
         .collect())
 }
