@@ -331,86 +331,107 @@ pub fn run_sweep(
     options: &(dyn Fn(&Parameters) -> AnalysisOptions + Sync),
     done: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<SweepPoint>, SweepError> {
-    sweep.check(base)?;
-    let n = sweep.values.len();
-    let prepared: Vec<Result<(Parameters, Vec<(String, f64)>, AnalysisOptions), SweepError>> = (0
-        ..n)
-        .map(|index| {
-            sweep.point(base, index).map(|(p, linked)| {
-                let o = options(&p);
-                (p, linked, o)
-            })
-        })
+    let mut all = run_sweeps(base, &[sweep], options, &|_, index| done(index))?;
+    Ok(all.pop().unwrap_or_default())
+}
+
+/// [`run_sweep`] of several sweeps on the same base as one parallel job (no core idles at the
+/// end of one sweep while the next waits), their points sharing baselines across sweeps too;
+/// `done(sweep, index)` as each point finishes. One result per sweep, in order.
+pub fn run_sweeps(
+    base: &Parameters,
+    sweeps: &[&Sweep],
+    options: &(dyn Fn(&Parameters) -> AnalysisOptions + Sync),
+    done: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<Vec<SweepPoint>>, SweepError> {
+    for sweep in sweeps {
+        sweep.check(base)?;
+    }
+    // Every point of every sweep, as (sweep, index) and its parameters.
+    let jobs: Vec<(usize, usize)> = sweeps
+        .iter()
+        .enumerate()
+        .flat_map(|(s, sweep)| (0..sweep.values.len()).map(move |i| (s, i)))
         .collect();
-    // The group of each point: the index of the first point with its key. The key's Debug
-    // text writes every number so that it reads back to the same bits: equal texts are equal
-    // keys.
+    let prepared: Vec<Result<(Parameters, Vec<(String, f64)>, AnalysisOptions), SweepError>> =
+        jobs.iter()
+            .map(|&(s, index)| {
+                sweeps[s].point(base, index).map(|(p, linked)| {
+                    let o = options(&p);
+                    (p, linked, o)
+                })
+            })
+            .collect();
+    // The group of each job: the first job with its key. The key's Debug text writes every
+    // number so that it reads back to the same bits: equal texts are equal keys.
     let mut groups = std::collections::HashMap::new();
     let leader: Vec<usize> = prepared
         .iter()
         .enumerate()
-        .map(|(i, point)| match point {
-            Ok((p, _, o)) if p.simulation.baseline => *groups
-                .entry(format!("{:?}", BaselineKey::of(p, o)))
-                .or_insert(i),
-            _ => i,
+        .map(|(j, point)| match point {
+            Ok((p, _, o)) if p.simulation.baseline => {
+                *groups.entry(format!("{:?}", BaselineKey::of(p, o))).or_insert(j)
+            }
+            _ => j,
         })
         .collect();
-    let outcome = |index: usize, outcome: Result<PointAnalysis, SweepError>| {
-        done(index);
+    let outcome = |j: usize, outcome: Result<PointAnalysis, SweepError>| {
+        done(jobs[j].0, jobs[j].1);
         outcome
     };
-    // The leaders (and every point without a group), then the members against their
-    // leader's baseline.
-    let first: Vec<(usize, Result<PointAnalysis, SweepError>, Option<Baseline>)> = (0..n)
-        .filter(|&i| leader[i] == i)
+    // The leaders (and every job without a group), then the members against their leader's
+    // baseline.
+    let first: Vec<(usize, Result<PointAnalysis, SweepError>, Option<Baseline>)> = (0..jobs
+        .len())
+        .filter(|&j| leader[j] == j)
         .collect::<Vec<_>>()
         .into_par_iter()
-        .map_init(Record::default, |spent, index| match &prepared[index] {
+        .map_init(Record::default, |spent, j| match &prepared[j] {
             Ok((p, _, o)) => match run_leader(p, o, spent) {
-                Ok((point, baseline)) => (index, outcome(index, point), Some(baseline)),
-                Err(e) => (index, outcome(index, Err(e)), None),
+                Ok((point, baseline)) => (j, outcome(j, point), Some(baseline)),
+                Err(e) => (j, outcome(j, Err(e)), None),
             },
-            Err(e) => (index, outcome(index, Err(e.clone())), None),
+            Err(e) => (j, outcome(j, Err(e.clone())), None),
         })
         .collect();
-    let baseline_of = |index: usize| {
+    let baseline_of = |j: usize| {
         first
             .iter()
-            .find(|(i, _, _)| *i == leader[index])
+            .find(|(i, _, _)| *i == leader[j])
             .and_then(|(_, _, b)| b.as_ref())
     };
-    let members: Vec<(usize, Result<PointAnalysis, SweepError>)> = (0..n)
-        .filter(|&i| leader[i] != i)
+    let members: Vec<(usize, Result<PointAnalysis, SweepError>)> = (0..jobs.len())
+        .filter(|&j| leader[j] != j)
         .collect::<Vec<_>>()
         .into_par_iter()
-        .map_init(Record::default, |spent, index| {
-            let point = match (&prepared[index], baseline_of(index)) {
+        .map_init(Record::default, |spent, j| {
+            let point = match (&prepared[j], baseline_of(j)) {
                 (Ok((p, _, o)), Some(baseline)) => run_member(p, o, baseline, spent),
                 // The leader's run ended before its baseline: each point on its own.
                 (Ok((p, _, o)), None) => run_leader(p, o, spent).and_then(|(point, _)| point),
                 (Err(e), _) => Err(e.clone()),
             };
-            (index, outcome(index, point))
+            (j, outcome(j, point))
         })
         .collect();
-    // Every index is a leader or a member, once.
+    // Every job is a leader or a member, once.
     let mut outcomes: Vec<(usize, Result<PointAnalysis, SweepError>)> = first
         .into_iter()
-        .map(|(index, point, _)| (index, point))
+        .map(|(j, point, _)| (j, point))
         .chain(members)
         .collect();
-    outcomes.sort_by_key(|(index, _)| *index);
-    Ok(outcomes
-        .into_iter()
-        .map(|(index, outcome)| SweepPoint {
+    outcomes.sort_by_key(|(j, _)| *j);
+    let mut results: Vec<Vec<SweepPoint>> = sweeps.iter().map(|_| Vec::new()).collect();
+    for ((j, outcome), linked) in outcomes.into_iter().zip(prepared) {
+        let (s, index) = jobs[j];
+        let sweep = sweeps[s];
+        results[s].push(SweepPoint {
             index,
             value: sweep.values[index].clone(),
             abscissa: sweep.abscissa(index),
-            linked: prepared[index]
-                .as_ref()
-                .map_or_else(|_| Vec::new(), |(_, linked, _)| linked.clone()),
+            linked: linked.map_or_else(|_| Vec::new(), |(_, linked, _)| linked),
             outcome,
-        })
-        .collect())
+        });
+    }
+    Ok(results)
 }

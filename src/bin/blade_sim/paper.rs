@@ -9,9 +9,9 @@
 //! `report::paper_report`; this command runs them with progress and timing.
 
 use crate::params::{ParamArgs, parameters_or_exit};
-use crate::sweep_cmd::run_sweep_with_bar;
 use crate::{CliError, at};
 use blade_dynamics::analysis::run::DEFAULT_ANALYSIS_DURATION;
+use blade_dynamics::analysis::sweep::run_sweeps;
 use blade_dynamics::output::write_text;
 use blade_dynamics::report::full::FullAnalysis;
 use blade_dynamics::report::paper::{self, SteadyCase, conclusions};
@@ -50,34 +50,39 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
     std::fs::create_dir_all(&args.out).map_err(at(&args.out))?;
     blade_dynamics::report::plot::ensure_font()?;
 
-    // 1. The four steady cases, in parallel.
+    // 1. The four steady cases with Fig. 10's analysis, and 2. the sweeps: one parallel job,
+    // so that no core waits at the end of one part while the next has work.
     let t = Instant::now();
     if !args.quiet {
-        errln!("steady cases (Table 2 and 3, with and without Coriolis) ...");
+        errln!("steady cases (Table 2 and 3, with and without Coriolis) and sweeps ...");
     }
-    let steady: Vec<SteadyCase> = case_params
-        .par_iter()
-        .map(SteadyCase::compute)
-        .collect::<Result<_, _>>()
-        .map_err(|e| CliError::Failure(e.to_string()))?;
     let fig10_options = paper::options(&base);
-    let fig10 = FullAnalysis::new(&steady[0].record, &fig10_options)?;
-    let steady_time = t.elapsed().as_secs_f64();
-
-    // 2. The sweeps.
-    let t = Instant::now();
-    let mut sweep_results = Vec::new();
-    for (name, _, _, sweep) in &sweeps {
-        let points = run_sweep_with_bar(
-            &base,
-            sweep,
-            &paper::options,
-            &format!("sweep {name}"),
-            args.quiet,
-        )?;
-        sweep_results.push(points);
-    }
-    let sweep_time = t.elapsed().as_secs_f64();
+    let bar = crate::progress::job_bar(
+        sweeps.iter().map(|(_, _, _, s)| s.values.len()).sum(),
+        "sweeps",
+        args.quiet,
+    );
+    let (steady, sweep_results) = rayon::join(
+        || -> Result<_, CliError> {
+            let steady: Vec<SteadyCase> = case_params
+                .par_iter()
+                .map(SteadyCase::compute)
+                .collect::<Result<_, _>>()
+                .map_err(|e| CliError::Failure(e.to_string()))?;
+            let fig10 = FullAnalysis::new(&steady[0].record, &fig10_options)?;
+            Ok((steady, fig10, t.elapsed().as_secs_f64()))
+        },
+        || {
+            let list: Vec<&_> = sweeps.iter().map(|(_, _, _, sweep)| sweep).collect();
+            let points = run_sweeps(&base, &list, &paper::options, &|_, _| bar.inc(1))
+                .map_err(|e| CliError::Input(e.to_string()));
+            (points, t.elapsed().as_secs_f64())
+        },
+    );
+    bar.finish_and_clear();
+    let (steady, fig10, steady_time) = steady?;
+    let (sweep_results, sweep_time) = sweep_results;
+    let sweep_results = sweep_results?;
 
     // 3. Figures, CSV, report.
     let t = Instant::now();
