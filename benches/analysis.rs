@@ -6,11 +6,14 @@
 //! cargo bench --features bench --bench analysis
 //! ```
 //!
+//! `sweep_point_20s` times the integration of such a point into its record, with both blades
+//! and with the damped blade alone.
+//!
 //! The record is the paper's default case run for 20 s (1 000 001 samples of y1 and y1'), made
 //! once before the timings.
 
 use blade_dynamics::analysis::reduction::BladeMetrics;
-use blade_dynamics::analysis::run::{AnalysisOptions, RunAnalysis, simulate};
+use blade_dynamics::analysis::run::{AnalysisOptions, RunAnalysis, simulate, simulate_reusing};
 use blade_dynamics::analysis::{
     Columns, Record, SearchMethod, Signal, SteadyStateSearch, steady_state_time,
 };
@@ -78,5 +81,33 @@ fn analysis(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, analysis);
+/// The integration of one sweep point into its record: both blades (a sweep's first point),
+/// and the damped blade alone (the points that share its baseline).
+fn sweep_point(c: &mut Criterion) {
+    let (p, _) = paper_record();
+    let mut damped_only = p.clone();
+    damped_only.simulation.baseline = false;
+    let mut g = c.benchmark_group("sweep_point_20s");
+    g.sample_size(10);
+    for (name, p) in [("both_blades", &p), ("damped_only", &damped_only)] {
+        let mut spent = Some(Record::default());
+        g.bench_function(format!("simulate/{name}"), |b| {
+            b.iter(|| {
+                let run = simulate_reusing(
+                    p,
+                    Columns::Displacements,
+                    spent.take().unwrap_or_default(),
+                    &mut |_, _| {},
+                )
+                .expect("the run");
+                let y = run.record.y1[run.record.len() / 2];
+                spent = Some(run.record);
+                black_box(y)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, analysis, sweep_point);
 criterion_main!(benches);

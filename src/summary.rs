@@ -202,6 +202,10 @@ pub struct RunSummary {
     pub max_abs_y1_damped_m: Peak,
     /// Peak |y1'| of the undamped blade (m) (null without baseline).
     pub max_abs_y1_undamped_m: Option<Peak>,
+    /// y1 of the damped blade at the end (m): what a comparison of integrators reads.
+    pub final_y1_damped_m: f64,
+    /// y1' of the undamped blade at the end (m) (null without baseline).
+    pub final_y1_undamped_m: Option<f64>,
     /// Range of the normal load N over the run (N).
     pub normal_load_n: Range,
     /// Range of the friction force f1 over the run (N).
@@ -231,6 +235,8 @@ pub struct SummaryAccumulator {
     has_baseline: bool,
     contact: ContactRanges,
     last_time: f64,
+    last_y1: f64,
+    last_undamped_y1: f64,
 }
 
 /// The ranges of the normal load N and the friction force f1 over a run, refined between
@@ -304,6 +310,8 @@ impl SummaryAccumulator {
         }
         self.contact.observe(s);
         self.last_time = s.time;
+        self.last_y1 = s.y1;
+        self.last_undamped_y1 = s.undamped_y1;
     }
 
     /// Feeds a transition located inside a step (see [`ContactRanges::observe_event`]).
@@ -332,6 +340,8 @@ impl SummaryAccumulator {
             steps,
             max_abs_y1_damped_m: self.damped.peak(),
             max_abs_y1_undamped_m: self.has_baseline.then(|| self.undamped.peak()),
+            final_y1_damped_m: self.last_y1,
+            final_y1_undamped_m: self.has_baseline.then_some(self.last_undamped_y1),
             normal_load_n: self.contact.normal_load(),
             friction_force_n: self.contact.friction_force(),
             transitions,

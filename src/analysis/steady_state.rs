@@ -414,12 +414,21 @@ fn linear_scan(
     evaluations: &mut usize,
     visit: &mut dyn FnMut(usize, f64),
 ) -> (usize, Option<(usize, f64)>) {
+    const WIDTH: usize = 2 * TRACKED_LAGS + 1;
     let n = correlator.window();
     let r_norm = correlator.reference_norm();
-    let reference = correlator.reference().to_vec();
-    let width = 2 * TRACKED_LAGS + 1;
-    let mut lag = vec![0usize; width];
-    let mut value = vec![0.0f64; width];
+    // The reference twice over: the tracked lags `base .. base + WIDTH` (mod n) are one
+    // contiguous slice of it.
+    let doubled: Vec<f64> = correlator
+        .reference()
+        .iter()
+        .chain(correlator.reference())
+        .copied()
+        .collect();
+    // A window is certified when largest² > (flag + margin)² ‖x‖² ‖r‖² with largest > 0:
+    // `largest / (‖x‖ ‖r‖) > flag + margin` without a root or a division per window.
+    let threshold = (flag + CERTIFY_MARGIN) * (flag + CERTIFY_MARGIN) * r_norm * r_norm;
+    let mut value = [0.0f64; WIDTH];
     let mut i = first;
     loop {
         let x = &y[i..i + n];
@@ -431,9 +440,10 @@ fn linear_scan(
         }
         let lags = correlator.last_lags();
         let best = correlator.last_best_lag();
-        for (k, (l, v)) in lag.iter_mut().zip(value.iter_mut()).enumerate() {
-            *l = (best + n + k - TRACKED_LAGS) % n;
-            *v = lags[*l];
+        // The lag of value[0]; value[k] is the lag base + k (mod n).
+        let mut base = (best + n - TRACKED_LAGS) % n;
+        for (k, v) in value.iter_mut().enumerate() {
+            *v = lags[(base + k) % n];
         }
         let mut energy = x.iter().map(|v| v * v).sum::<f64>();
         // Walk back while the bound certifies the next window.
@@ -441,15 +451,15 @@ fn linear_scan(
         while j > 0 {
             let (entering, leaving) = (y[j - 1], y[j - 1 + n]);
             let d = entering - leaving;
+            base = if base == 0 { n - 1 } else { base - 1 };
+            let r = &doubled[base..base + WIDTH];
             let mut largest = f64::NEG_INFINITY;
-            for (l, v) in lag.iter_mut().zip(value.iter_mut()) {
-                *l = if *l == 0 { n - 1 } else { *l - 1 };
-                *v += d * reference[*l];
-                largest = largest.max(*v);
+            for (v, rv) in value.iter_mut().zip(r) {
+                *v += d * rv;
+                largest = if *v > largest { *v } else { largest };
             }
             energy += entering * entering - leaving * leaving;
-            let norm = energy.max(0.0).sqrt() * r_norm;
-            if !(largest > 0.0 && norm > 0.0 && largest / norm > flag + CERTIFY_MARGIN) {
+            if !(largest > 0.0 && energy > 0.0 && largest * largest > threshold * energy) {
                 break;
             }
             j -= 1;

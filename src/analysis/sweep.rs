@@ -353,15 +353,15 @@ pub fn run_sweeps(
         .enumerate()
         .flat_map(|(s, sweep)| (0..sweep.values.len()).map(move |i| (s, i)))
         .collect();
-    let prepared: Vec<Result<(Parameters, Vec<(String, f64)>, AnalysisOptions), SweepError>> =
-        jobs.iter()
-            .map(|&(s, index)| {
-                sweeps[s].point(base, index).map(|(p, linked)| {
-                    let o = options(&p);
-                    (p, linked, o)
-                })
+    let prepared: Vec<Result<(Parameters, Vec<(String, f64)>, AnalysisOptions), SweepError>> = jobs
+        .iter()
+        .map(|&(s, index)| {
+            sweeps[s].point(base, index).map(|(p, linked)| {
+                let o = options(&p);
+                (p, linked, o)
             })
-            .collect();
+        })
+        .collect();
     // The group of each job: the first job with its key. The key's Debug text writes every
     // number so that it reads back to the same bits: equal texts are equal keys.
     let mut groups = std::collections::HashMap::new();
@@ -369,9 +369,9 @@ pub fn run_sweeps(
         .iter()
         .enumerate()
         .map(|(j, point)| match point {
-            Ok((p, _, o)) if p.simulation.baseline => {
-                *groups.entry(format!("{:?}", BaselineKey::of(p, o))).or_insert(j)
-            }
+            Ok((p, _, o)) if p.simulation.baseline => *groups
+                .entry(format!("{:?}", BaselineKey::of(p, o)))
+                .or_insert(j),
             _ => j,
         })
         .collect();
@@ -381,8 +381,7 @@ pub fn run_sweeps(
     };
     // The leaders (and every job without a group), then the members against their leader's
     // baseline.
-    let first: Vec<(usize, Result<PointAnalysis, SweepError>, Option<Baseline>)> = (0..jobs
-        .len())
+    let first: Vec<(usize, Result<PointAnalysis, SweepError>, Option<Baseline>)> = (0..jobs.len())
         .filter(|&j| leader[j] == j)
         .collect::<Vec<_>>()
         .into_par_iter()

@@ -176,8 +176,20 @@ impl DriveCursor {
         // Returned from the local, not read back from `self.current`: the store and a wider
         // reload would miss the store-to-load forwarding and stall.
         let end = self.at_index(drive, self.k);
-        self.current = end;
+        self.keep(&end);
         (mid, end)
+    }
+
+    /// `self.current = *end`, field by field: a copy of the whole struct compiles to 16-byte
+    /// moves out of the 8-byte stores that just wrote `end`, which miss the store-to-load
+    /// forwarding and stall (a quarter of a smooth step's time, in a profile).
+    #[inline(always)]
+    fn keep(&mut self, end: &DriveSample) {
+        self.current.time = end.time;
+        self.current.disc.speed = end.disc.speed;
+        self.current.disc.acceleration = end.disc.acceleration;
+        self.current.disc.angle = end.disc.angle;
+        self.current.force = end.force;
     }
 
     /// [`DriveCursor::advance`], with the excitation's quadrature `F0 cos ψ` at the middle and
@@ -191,7 +203,7 @@ impl DriveCursor {
         let mid_quadrature = drive.excitation.amplitude * self.excitation.cos;
         self.k += 2;
         let end = self.at_index(drive, self.k);
-        self.current = end;
+        self.keep(&end);
         (
             (mid, mid_quadrature),
             (end, drive.excitation.amplitude * self.excitation.cos),

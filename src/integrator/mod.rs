@@ -623,17 +623,10 @@ impl Simulation {
     /// Bisection for the first instant in `(0, len]` after `t` where a transition is due:
     /// returns the upper bracket and the sub-step that reaches it.
     fn locate(&self, t: f64, len: f64) -> (f64, DampedStep) {
-        let (mut lo, mut hi) = (0.0, len);
-        let mut at_hi = None;
-        while let Some(mid) = midpoint(lo, hi, self.settings.event_tolerance) {
+        let (hi, at_hi) = bisect(len, self.settings.event_tolerance, (), |_, _, mid| {
             let s = self.sub_step(t, mid);
-            if self.pending(&s).is_some() {
-                hi = mid;
-                at_hi = Some(s);
-            } else {
-                lo = mid;
-            }
-        }
+            (self.pending(&s).is_some(), s, ())
+        });
         let s = at_hi.unwrap_or_else(|| self.sub_step(t, hi));
         (hi, s)
     }
@@ -664,9 +657,8 @@ impl Simulation {
             let dm = self.cursor.near(&self.drive, t + tau / 2.0);
             sub_step_at(tau, &dm, &d1)
         };
-        let (mut lo, mut hi) = (0.0, len);
-        let mut at_hi = None;
-        if uniform {
+        let tolerance = self.settings.event_tolerance;
+        let (hi, at_hi) = if uniform {
             let rate = self.drive.excitation.engine_order * speed;
             let amplitude = self.drive.excitation.amplitude;
             // The right-hand side reads speed, acceleration and force only.
@@ -682,39 +674,32 @@ impl Simulation {
             let rotate =
                 |(s, c): (f64, f64), (sd, cd): (f64, f64)| (s * cd + c * sd, c * cd - s * sd);
             // (sin, cos) of the phase at t + lo (end) and at t + lo/2 (middle stage).
-            let mut end = self.cursor.uniform_excitation_sin_cos(&self.drive, t);
-            let mut middle = end;
-            while let Some(mid) = midpoint(lo, hi, self.settings.event_tolerance) {
-                let half_width = mid - lo;
-                let mid_end = rotate(end, drive_cursor::increment_sin_cos(rate * half_width));
-                let mid_middle = rotate(
-                    middle,
-                    drive_cursor::increment_sin_cos(rate * 0.5 * half_width),
-                );
-                let s = sub_step_at(
-                    mid,
-                    &drive_at(t + 0.5 * mid, mid_middle.0),
-                    &drive_at(t + mid, mid_end.0),
-                );
-                if self.pending(&s).is_some() {
-                    hi = mid;
-                    at_hi = Some(s);
-                } else {
-                    lo = mid;
-                    (end, middle) = (mid_end, mid_middle);
-                }
-            }
+            let end = self.cursor.uniform_excitation_sin_cos(&self.drive, t);
+            bisect(
+                len,
+                tolerance,
+                (end, end),
+                |lo, &(end, middle): &((f64, f64), (f64, f64)), mid| {
+                    let half_width = mid - lo;
+                    let mid_end = rotate(end, drive_cursor::increment_sin_cos(rate * half_width));
+                    let mid_middle = rotate(
+                        middle,
+                        drive_cursor::increment_sin_cos(rate * 0.5 * half_width),
+                    );
+                    let s = sub_step_at(
+                        mid,
+                        &drive_at(t + 0.5 * mid, mid_middle.0),
+                        &drive_at(t + mid, mid_end.0),
+                    );
+                    (self.pending(&s).is_some(), s, (mid_end, mid_middle))
+                },
+            )
         } else {
-            while let Some(mid) = midpoint(lo, hi, self.settings.event_tolerance) {
+            bisect(len, tolerance, (), |_, _, mid| {
                 let s = sub_step(mid);
-                if self.pending(&s).is_some() {
-                    hi = mid;
-                    at_hi = Some(s);
-                } else {
-                    lo = mid;
-                }
-            }
-        }
+                (self.pending(&s).is_some(), s, ())
+            })
+        };
         let s = at_hi.unwrap_or_else(|| sub_step(hi));
         (hi, s)
     }
@@ -759,6 +744,35 @@ fn kinematics(x: &DampedState, r: &DampedRates) -> ContactKinematics {
     }
 }
 
+/// The bisection for the first instant in `(0, len]` where a transition is due: the upper end
+/// of the final bracket and the sub-step that reached it (none if no point was found due).
+/// `eval(lo, at_lo, mid)` gives whether it is due at `mid`, the sub-step there, and what the
+/// next evaluation needs if `mid` becomes the lower end (`at_lo` is that of `lo`). One loop
+/// for the three ways a sub-step is evaluated (`Simulation::locate`, and
+/// `Simulation::locate_linear` during and after a speed change).
+#[inline(always)]
+fn bisect<S: Copy, T>(
+    len: f64,
+    tolerance: f64,
+    at_zero: S,
+    eval: impl Fn(f64, &S, f64) -> (bool, T, S),
+) -> (f64, Option<T>) {
+    let (mut lo, mut hi) = (0.0, len);
+    let mut at_lo = at_zero;
+    let mut at_hi = None;
+    while let Some(mid) = midpoint(lo, hi, tolerance) {
+        let (due, step, at_mid) = eval(lo, &at_lo, mid);
+        if due {
+            hi = mid;
+            at_hi = Some(step);
+        } else {
+            lo = mid;
+            at_lo = at_mid;
+        }
+    }
+    (hi, at_hi)
+}
+
 /// The next bisection point of the bracket `[lo, hi]`, or `None` once the bracket is no longer
 /// than `tolerance` or has no float strictly inside it. The second condition ends every
 /// bisection by construction: each point strictly shrinks the bracket, and there are finitely
@@ -772,6 +786,54 @@ fn midpoint(lo: f64, hi: f64, tolerance: f64) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bisection of the loop `bisect` replaced.
+    fn plain_bisection(len: f64, tolerance: f64, due: &dyn Fn(f64) -> bool) -> (f64, Vec<f64>) {
+        let (mut lo, mut hi) = (0.0, len);
+        let mut points = Vec::new();
+        while let Some(mid) = midpoint(lo, hi, tolerance) {
+            points.push(mid);
+            if due(mid) {
+                hi = mid
+            } else {
+                lo = mid
+            }
+        }
+        (hi, points)
+    }
+
+    /// The same points, final bracket and sub-step as the loop it replaced, for one switch,
+    /// several (the predicate need not be monotonic), none, and a switch at the start, at
+    /// tolerances from coarse to below the resolution of the bracket; and the state carried
+    /// from the lower end is that of the last lower end.
+    #[test]
+    fn bisect_is_the_plain_bisection() {
+        let len = 2e-5;
+        let predicates: Vec<Box<dyn Fn(f64) -> bool>> = vec![
+            Box::new(|x| x >= 7.3e-6),
+            Box::new(|x| x >= 1.9999e-5),
+            Box::new(|_| false),
+            Box::new(|_| true),
+            Box::new(|x| (x * 1.7e6).sin() > 0.3),
+            Box::new(|x| (x * 9.1e5).cos() < -0.2 || x > 1.5e-5),
+        ];
+        for due in &predicates {
+            for tolerance in [1e-6, 1e-9, 1e-12, 1e-15, 0.0] {
+                let (hi, points) = plain_bisection(len, tolerance, due);
+                let evaluated = std::cell::RefCell::new(Vec::new());
+                let (fast_hi, at_hi) = bisect(len, tolerance, 0.0, |lo, at_lo: &f64, mid| {
+                    evaluated.borrow_mut().push(mid);
+                    // The carried state is the lower end the plain loop has at this point.
+                    assert_eq!(*at_lo, lo);
+                    (due(mid), mid, mid)
+                });
+                assert_eq!(fast_hi.to_bits(), hi.to_bits(), "tolerance {tolerance:e}");
+                let last_due = points.iter().rev().find(|&&p| p == hi).copied();
+                assert_eq!(at_hi, last_due, "tolerance {tolerance:e}");
+                assert_eq!(evaluated.into_inner(), points, "tolerance {tolerance:e}");
+            }
+        }
+    }
 
     #[test]
     fn a_bisection_ends_below_the_resolution_of_its_bracket() {

@@ -422,12 +422,25 @@ impl<Y: System> Session<Y> {
     /// non-finite goes nowhere and ends the run.
     #[inline(always)]
     pub fn step(&mut self, sink: &mut impl Sink<Y>) -> Result<Y::Sample, SessionError> {
-        let s = self.advance().map_err(SessionError::Diverged)?;
+        let s = self.system.step();
+        self.deliver(sink, &s)?;
+        Ok(s)
+    }
+
+    /// The divergence check, then the step's transitions and its sample `s` into `sink`. The
+    /// sample is read where the step wrote it: moved through a `Result`, its fields written
+    /// 8 bytes at a time were copied 16 at a time, which misses the store-to-load forwarding
+    /// and stalled a sixth of a step (in a profile).
+    #[inline(always)]
+    fn deliver(&mut self, sink: &mut impl Sink<Y>, s: &Y::Sample) -> Result<(), SessionError> {
+        if let Some(d) = self.system.divergence() {
+            return Err(SessionError::Diverged(d));
+        }
         for e in self.system.step_events() {
             sink.transition(e);
         }
-        sink.sample(self.system.steps(), &s)?;
-        Ok(s)
+        sink.sample(self.system.steps(), s)?;
+        Ok(())
     }
 
     /// The current sample (the initial state of a new session), then `steps` steps, into
@@ -441,7 +454,8 @@ impl<Y: System> Session<Y> {
     ) -> Result<(), SessionError> {
         sink.sample(self.system.steps(), &self.system.sample())?;
         for i in 1..=steps {
-            self.step(sink)?;
+            let s = self.system.step();
+            self.deliver(sink, &s)?;
             if i % PROGRESS_EVERY == 0 {
                 progress(i);
             }
