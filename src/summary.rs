@@ -52,19 +52,28 @@ pub struct RangeTracker {
 impl RangeTracker {
     /// Feeds the sample `(t, y, ẏ)`; `smooth` says whether the signal is continuously
     /// differentiable since the previous sample (refinement is skipped if not).
+    #[inline(always)]
     pub fn observe(&mut self, t: f64, y: f64, rate: f64, smooth: bool) {
         self.range.observe(y);
         if let Some((t0, y0, r0)) = self.last.filter(|_| smooth)
             && r0.signum() != rate.signum()
         {
-            for (_, value) in hermite_critical_points(t0, y0, r0, t, y, rate)
-                .into_iter()
-                .flatten()
-            {
-                self.range.observe(value);
-            }
+            self.refine(t0, y0, r0, t, y, rate);
         }
         self.last = Some((t, y, rate));
+    }
+
+    /// The interior extremes of the interpolant between two samples whose rates differ in
+    /// sign (a few in a thousand samples: out of the line of [`RangeTracker::observe`]).
+    #[cold]
+    #[inline(never)]
+    fn refine(&mut self, t0: f64, y0: f64, r0: f64, t: f64, y: f64, rate: f64) {
+        for (_, value) in hermite_critical_points(t0, y0, r0, t, y, rate)
+            .into_iter()
+            .flatten()
+        {
+            self.range.observe(value);
+        }
     }
 
     /// The range so far.
@@ -145,26 +154,38 @@ pub struct PeakTracker {
 
 impl PeakTracker {
     /// Feeds the sample `(t, y, v)`.
+    #[inline(always)]
     pub fn observe(&mut self, t: f64, y: f64, v: f64) {
         if !y.is_finite() {
             return;
         }
-        let mut consider = |time: f64, value: f64| {
-            if value.abs() > self.peak.value {
-                self.peak = Peak {
-                    value: value.abs(),
-                    time,
-                };
-            }
-        };
-        consider(t, y);
+        self.consider(t, y);
         if let Some((t0, y0, v0)) = self.last
             && v0.signum() != v.signum()
-            && let Some((te, ye)) = hermite_extremum(t0, y0, v0, t, y, v)
         {
-            consider(te, ye);
+            self.refine(t0, y0, v0, t, y, v);
         }
         self.last = Some((t, y, v));
+    }
+
+    #[inline(always)]
+    fn consider(&mut self, time: f64, value: f64) {
+        if value.abs() > self.peak.value {
+            self.peak = Peak {
+                value: value.abs(),
+                time,
+            };
+        }
+    }
+
+    /// The extremum of the interpolant between two samples whose velocities differ in sign
+    /// (out of the line of [`PeakTracker::observe`]).
+    #[cold]
+    #[inline(never)]
+    fn refine(&mut self, t0: f64, y0: f64, v0: f64, t: f64, y: f64, v: f64) {
+        if let Some((te, ye)) = hermite_extremum(t0, y0, v0, t, y, v) {
+            self.consider(te, ye);
+        }
     }
 
     /// The peak so far.
@@ -252,7 +273,7 @@ pub struct ContactRanges {
 
 impl ContactRanges {
     /// Feeds one sample.
-    #[inline]
+    #[inline(always)]
     pub fn observe(&mut self, s: &Sample) {
         self.normal_load
             .observe(s.time, s.normal_load, s.normal_load_rate, true);
@@ -302,6 +323,7 @@ impl SummaryAccumulator {
     }
 
     /// Feeds one sample.
+    #[inline(always)]
     pub fn observe(&mut self, s: &Sample) {
         self.damped.observe(s.time, s.y1, s.v1);
         if s.undamped_y1.is_finite() {

@@ -159,6 +159,7 @@ impl Recorder {
     }
 
     /// Appends one sample (the first one sets the record's start time).
+    #[inline]
     pub fn observe(&mut self, s: &Sample) {
         let r = &mut self.record;
         if r.y1.is_empty() {
@@ -339,6 +340,7 @@ fn for_each_sign_change(v: &[f64], mut f: impl FnMut(usize)) {
 
 /// The analysis record: every sample it is given (thin it with `session::Every`).
 impl crate::session::Sink for Recorder {
+    #[inline]
     fn sample(&mut self, _step: u64, s: &Sample) -> Result<(), crate::session::SinkError> {
         self.observe(s);
         Ok(())

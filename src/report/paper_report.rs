@@ -14,6 +14,7 @@ use crate::report::figures::{
 };
 use crate::report::plot::{PlotError, Stroke, colour};
 use crate::settings::{Configuration, Settings};
+use rayon::prelude::*;
 use serde_json::json;
 use std::path::Path;
 use thiserror::Error;
@@ -80,10 +81,9 @@ pub fn write_figures_and_tables(
     let period = cases.period;
     let settings = cases.settings;
     let (fig10, base, table3, cases) = (cases.fig10, cases.base, cases.table3, cases.steady);
-    for (k, (fig_a, fig_b, table)) in [(5, 6, "Table 2"), (7, 8, "Table 3")]
-        .into_iter()
-        .enumerate()
-    {
+    // Each figure on its own: written side by side on the pool's threads.
+    let steady_figures = |k: usize| -> Result<(), PaperError> {
+        let (fig_a, fig_b, table) = [(5, 6, "Table 2"), (7, 8, "Table 3")][k];
         let (a, b) = (&cases[2 * k], &cases[2 * k + 1]);
         save_with_data(
             &phase_and_loop(
@@ -125,12 +125,10 @@ pub fn write_figures_and_tables(
             ),
             &out.join(format!("fig{fig_b:02}_steady_response_spectra")),
         )?;
-    }
-    save_with_data(
-        &fig10.steady_state_figure(&cases[0].record),
-        &out.join("fig10_steady_state_time"),
-    )?;
-    for ((name, title, figs, sweep), points) in sweeps.iter().zip(sweep_results) {
+        Ok(())
+    };
+    let sweep_figures = |i: usize| -> Result<(), PaperError> {
+        let ((name, title, figs, sweep), points) = (&sweeps[i], &sweep_results[i]);
         let csv = out.join(format!("sweep_{name}.csv"));
         write_sweep_csv(&csv, sweep, points).map_err(at(&csv))?;
         let pngs = write_sweep_plots(out, &format!("sweep_{name}"), title, sweep, points)?;
@@ -144,7 +142,24 @@ pub fn write_figures_and_tables(
                 std::fs::rename(stem.with_extension(ext), &to).map_err(at(&to))?;
             }
         }
-    }
+        Ok(())
+    };
+    let fig10_figure = || -> Result<(), PaperError> {
+        save_with_data(
+            &fig10.steady_state_figure(&cases[0].record),
+            &out.join("fig10_steady_state_time"),
+        )?;
+        Ok(())
+    };
+    let jobs = 2 + 1 + sweeps.len().min(sweep_results.len());
+    (0..jobs)
+        .into_par_iter()
+        .map(|j| match j {
+            0 | 1 => steady_figures(j),
+            2 => fig10_figure(),
+            _ => sweep_figures(j - 3),
+        })
+        .collect::<Result<(), PaperError>>()?;
     for (k, table) in ["table2", "table3"].into_iter().enumerate() {
         let (header, rows) = harmonics_table(&cases[2 * k], &cases[2 * k + 1]);
         let path = out.join(format!("harmonics_{table}.csv"));
@@ -164,7 +179,8 @@ pub fn write_figures_and_tables(
     Ok(())
 }
 
-/// Wall times of the stages (s).
+/// Wall times of the stages (s). The steady cases and the sweeps run side by side: each is
+/// the time from their common start until that part was done.
 pub struct Timing {
     /// The steady cases and Fig. 10's analysis.
     pub steady: f64,
@@ -573,8 +589,9 @@ pub fn report_html(
 
     h.heading(2, "Run time");
     h.para(&format!(
-        "This report took {:.1} s of wall time: steady cases and Fig. 10 {:.1} s, the three \
-         sweeps of {} points {:.1} s, figures and report {:.1} s.",
+        "This report took {:.1} s of wall time. The steady cases with Fig. 10 and the three \
+         sweeps ran side by side: the former were done after {:.1} s, the sweeps of {} points \
+         after {:.1} s; then figures and report {:.1} s.",
         timing.total, timing.steady, timing.points, timing.sweeps, timing.figures
     ));
     h.heading(2, "Parameters used (Table 2, YAML)");

@@ -136,7 +136,7 @@ pub fn paper_command(args: &PaperArgs) -> Result<(), CliError> {
         }
     }
     outln!(
-        "paper: {} sweep points in {:.1} s, steady cases {:.1} s, figures {:.1} s, total {:.1} s; wrote {}",
+        "paper: {} sweep points done after {:.1} s and the steady cases after {:.1} s (side by side), figures {:.1} s, total {:.1} s; wrote {}",
         3 * args.points,
         sweep_time,
         steady_time,
