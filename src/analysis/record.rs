@@ -15,6 +15,9 @@ pub enum Columns {
     /// y1, ẏ1 and the undamped y1', ẏ1': enough for t0, t0' and the reduction rates
     /// (what a sweep point needs; about 32 bytes per sample).
     Displacements,
+    /// y1 and ẏ1 alone: the damped blade of a sweep's point whose undamped blade is another
+    /// point's ([`crate::analysis::sweep::run_sweep`]).
+    Damped,
     /// Every column: also y2, ẏ2, f1, N and the contact state (spectra, loops, portraits).
     Full,
 }
@@ -128,6 +131,7 @@ impl Recorder {
     /// cleared and its buffers kept, grown to `capacity` where they are smaller.
     pub fn reusing(columns: Columns, interval: f64, capacity: usize, spent: Record) -> Self {
         let full = columns == Columns::Full;
+        let baseline = columns != Columns::Damped;
         let take = |mut v: Vec<f64>, keep: bool| {
             v.clear();
             if keep {
@@ -152,8 +156,8 @@ impl Recorder {
                 friction_force: take(spent.friction_force, full),
                 normal_load: take(spent.normal_load, full),
                 contact,
-                undamped_y1: take(spent.undamped_y1, true),
-                undamped_v1: take(spent.undamped_v1, true),
+                undamped_y1: take(spent.undamped_y1, baseline),
+                undamped_v1: take(spent.undamped_v1, baseline),
             },
         }
     }
@@ -167,6 +171,9 @@ impl Recorder {
         }
         r.y1.push(s.y1);
         r.v1.push(s.v1);
+        if self.columns == Columns::Damped {
+            return;
+        }
         r.undamped_y1.push(s.undamped_y1);
         r.undamped_v1.push(s.undamped_v1);
         if self.columns == Columns::Full {

@@ -265,7 +265,7 @@ fn run_member(
     damped_only.simulation.baseline = false;
     let run = simulate_reusing(
         &damped_only,
-        Columns::Displacements,
+        Columns::Damped,
         std::mem::take(spent),
         &mut |_, _| {},
     )?;
