@@ -458,7 +458,11 @@ impl Simulation {
         }
     }
 
-    /// Advances both blades by one step and returns the sample at its end.
+    /// Advances both blades by one step and returns the sample at its end. Inlined into the
+    /// session's loop, so that the sample's fields reach the sinks in registers: returned
+    /// through memory, they were written 8 bytes at a time and read 16 at a time, which
+    /// misses the store-to-load forwarding.
+    #[inline(always)]
     pub fn step(&mut self) -> Sample {
         let h = self.settings.step;
         let d0 = self.cursor.sample();
