@@ -1,8 +1,11 @@
 //! Parameter sweeps (paper Fig. 11–16): any parameter over a range or a list, optionally with
 //! linked parameters set from expressions at each point (the paper's mass sweep sets
 //! m2 = m3 + 0.009 kg: [`Link`] `damper.equivalent_mass=damper.mass+0.009`). Each point is a
-//! whole run ([`simulate`], then [`RunAnalysis`]); the points run in parallel over all cores
-//! with rayon, and come back in sweep order.
+//! whole run ([`super::run::simulate`], then [`RunAnalysis`]); the points run in parallel over
+//! all cores with rayon, and come back in sweep order. The undamped blade does not depend on
+//! the damper or the contact: points that would integrate the same one share it (the first
+//! runs both blades, the others the damped blade alone), with the same results to the last
+//! bit ([`run_sweep`]). [`run_sweeps`] runs several sweeps as one parallel job.
 //!
 //! At each point the swept value is set first, then each link in order (a link may refer to
 //! the swept parameter and to earlier links), and the parameter set is validated as a whole; a
@@ -249,6 +252,9 @@ fn run_leader(
     Ok((point, baseline))
 }
 
+/// A point's parameters, its linked values and its analysis options.
+type Prepared = (Parameters, Vec<(String, f64)>, AnalysisOptions);
+
 /// The analysis of a point whose undamped blade is shared.
 type Baseline = Result<Option<BaselineAnalysis>, AnalysisError>;
 
@@ -321,8 +327,8 @@ impl BaselineKey {
 /// settings of a point's parameters and `done(index)` is called as each point finishes (from
 /// the worker threads).
 ///
-/// Points whose undamped blade is the same ([`BaselineKey`]: a sweep over a damper's or the
-/// contact's parameter) share it: the first of them runs both blades, the others the damped
+/// Points whose undamped blade is the same (equal blade, drive, integration, length, sampling
+/// and analysis options: a sweep over a damper's or the contact's parameter) share it: the first of them runs both blades, the others the damped
 /// blade alone against its baseline's analysis. The results are those of [`run_point`] at
 /// every point, to the last bit (a test checks it).
 pub fn run_sweep(
@@ -353,7 +359,7 @@ pub fn run_sweeps(
         .enumerate()
         .flat_map(|(s, sweep)| (0..sweep.values.len()).map(move |i| (s, i)))
         .collect();
-    let prepared: Vec<Result<(Parameters, Vec<(String, f64)>, AnalysisOptions), SweepError>> = jobs
+    let prepared: Vec<Result<Prepared, SweepError>> = jobs
         .iter()
         .map(|&(s, index)| {
             sweeps[s].point(base, index).map(|(p, linked)| {

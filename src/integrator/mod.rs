@@ -797,11 +797,7 @@ mod tests {
         let mut points = Vec::new();
         while let Some(mid) = midpoint(lo, hi, tolerance) {
             points.push(mid);
-            if due(mid) {
-                hi = mid
-            } else {
-                lo = mid
-            }
+            if due(mid) { hi = mid } else { lo = mid }
         }
         (hi, points)
     }
