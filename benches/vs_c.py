@@ -11,7 +11,8 @@ What it does (docs/performance.md, "Time to the same answer"):
    1.25e-6 s, and checks it against 6.25e-7 s;
 3. finds, for the C kernel, the largest step of 2e-5 s / 2^k whose y1(duration) is within
    `tolerance` (relative) of it, and for each blade_sim configuration (`--config`, default:
-   the paper's step 2e-5 s, and 4e-5 s) whether it is;
+   the paper's step 2e-5 s, 4e-5 s and 5e-5 s) whether it is (`--c-step S` times the C
+   kernel at a step of your choice instead);
 4. times whole processes, alternating C and each configuration `--runs` times, and prints the
    medians and the ratios blade_sim / C.
 
@@ -38,13 +39,19 @@ def main():
     ap.add_argument("--tolerance", type=float, default=1e-6, help="relative error of y1")
     ap.add_argument("--runs", type=int, default=5, help="timed runs of each, alternating")
     ap.add_argument(
+        "--c-step",
+        type=float,
+        help="time the C kernel at this step instead of the largest that meets the tolerance "
+        "(its error is printed either way)",
+    )
+    ap.add_argument(
         "--config",
         action="append",
         help="blade_sim overrides of one configuration, e.g. 'integration.step:=4e-5' "
-        "(repeatable; default: the paper's step and 4e-5 s)",
+        "(repeatable; default: the paper's step, 4e-5 s and 5e-5 s)",
     )
     args = ap.parse_args()
-    configs = args.config or ["", "integration.step:=4e-5"]
+    configs = args.config or ["", "integration.step:=4e-5", "integration.step:=5e-5"]
 
     out = os.path.join(ROOT, "target", "vs_c")
     os.makedirs(out, exist_ok=True)
@@ -91,6 +98,10 @@ def main():
             c_step = step
             break
         step /= 2
+    if args.c_step:
+        print(f"  timed at the step asked for, {args.c_step:.4g} s: relative error "
+              f"{error(c_y1(args.c_step)):.2e}")
+        c_step = args.c_step
     if c_step is None:
         sys.exit(f"the C kernel did not reach {args.tolerance:g} down to a step of {step * 2:.3g} s")
 
