@@ -11,8 +11,9 @@ What it does (docs/performance.md, "Time to the same answer"):
    1.25e-6 s, and checks it against 6.25e-7 s;
 3. finds, for the C kernel, the largest step of 2e-5 s / 2^k whose y1(duration) is within
    `tolerance` (relative) of it, and for each blade_sim configuration (`--config`, default:
-   the paper's step 2e-5 s, 4e-5 s and 5e-5 s) whether it is (`--c-step S` times the C
-   kernel at a step of your choice instead);
+   the paper's step 2e-5 s, 4e-5 s, 5e-5 s, and 5e-5 s with the transitions located to 1e-9 s
+   instead of 1e-12 s) whether it is (`--c-step S` times the C kernel at a step of your choice
+   instead);
 4. times whole processes, alternating C and each configuration `--runs` times, and prints the
    medians and the ratios blade_sim / C.
 
@@ -48,10 +49,16 @@ def main():
         "--config",
         action="append",
         help="blade_sim overrides of one configuration, e.g. 'integration.step:=4e-5' "
-        "(repeatable; default: the paper's step, 4e-5 s and 5e-5 s)",
+        "(repeatable; default: the paper's step, 4e-5 s, 5e-5 s, and 5e-5 s with transitions "
+        "located to 1e-9 s)",
     )
     args = ap.parse_args()
-    configs = args.config or ["", "integration.step:=4e-5", "integration.step:=5e-5"]
+    configs = args.config or [
+        "",
+        "integration.step:=4e-5",
+        "integration.step:=5e-5",
+        "integration.step:=5e-5 integration.event_tolerance:=1e-9",
+    ]
 
     out = os.path.join(ROOT, "target", "vs_c")
     os.makedirs(out, exist_ok=True)
