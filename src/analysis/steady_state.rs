@@ -122,9 +122,10 @@ pub struct SteadyState {
     /// Number of windows whose coefficient C the method decides: every window it tests (for
     /// the linear scan, one per sample from `N − 2n` back to the failing window).
     pub correlations: usize,
-    /// Of these, the ones whose C was computed (by FFT or by the sliding update); the linear
-    /// scan certifies the others steady by a lower bound (`linear_scan`), which gives the same
-    /// t0 at a fraction of the cost.
+    /// Of these, the ones whose C was computed (by FFT or by the sliding update); both methods
+    /// certify the others steady by a lower bound of C (`linear_scan`, and the bisection when
+    /// its windows are not traced: `search_windows`), which gives the same t0 at a fraction
+    /// of the cost. (The traced bisection evaluates every window, as before 2026-12-25.)
     pub evaluations: usize,
     /// The window just before t0, which is not steady (none when steady from the start).
     pub failing: Option<FailingWindow>,

@@ -399,12 +399,12 @@ pub fn run_sweeps(
             Err(e) => (j, outcome(j, Err(e.clone())), None),
         })
         .collect();
-    let baseline_of = |j: usize| {
-        first
-            .iter()
-            .find(|(i, _, _)| *i == leader[j])
-            .and_then(|(_, _, b)| b.as_ref())
-    };
+    // Each leader's baseline by job index (none for a job that is no leader or has none).
+    let mut baselines: Vec<Option<&Baseline>> = vec![None; jobs.len()];
+    for (j, _, baseline) in &first {
+        baselines[*j] = baseline.as_ref();
+    }
+    let baseline_of = |j: usize| baselines[leader[j]];
     let members: Vec<(usize, Result<PointAnalysis, SweepError>)> = (0..jobs.len())
         .filter(|&j| leader[j] != j)
         .collect::<Vec<_>>()

@@ -182,14 +182,25 @@ impl DriveCursor {
 
     /// `self.current = *end`, field by field: a copy of the whole struct compiles to 16-byte
     /// moves out of the 8-byte stores that just wrote `end`, which miss the store-to-load
-    /// forwarding and stall (a quarter of a smooth step's time, in a profile).
+    /// forwarding and stall (a quarter of a smooth step's time, in a profile). Destructured,
+    /// so that a field added to the sample is a compile error here, not a field left behind.
     #[inline(always)]
     fn keep(&mut self, end: &DriveSample) {
-        self.current.time = end.time;
-        self.current.disc.speed = end.disc.speed;
-        self.current.disc.acceleration = end.disc.acceleration;
-        self.current.disc.angle = end.disc.angle;
-        self.current.force = end.force;
+        let DriveSample {
+            time,
+            disc:
+                crate::model::DiscState {
+                    speed,
+                    acceleration,
+                    angle,
+                },
+            force,
+        } = *end;
+        self.current.time = time;
+        self.current.disc.speed = speed;
+        self.current.disc.acceleration = acceleration;
+        self.current.disc.angle = angle;
+        self.current.force = force;
     }
 
     /// [`DriveCursor::advance`], with the excitation's quadrature `F0 cos ψ` at the middle and
