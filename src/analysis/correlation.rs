@@ -104,6 +104,12 @@ impl Correlator {
         &self.reference
     }
 
+    /// The reference period twice over (2n samples): its circular shift by `L` is the
+    /// contiguous slice `[L, L + n)`.
+    pub fn doubled_reference(&self) -> &[f64] {
+        &self.doubled
+    }
+
     /// ‖r‖ (signal unit).
     pub fn reference_norm(&self) -> f64 {
         self.reference_norm

@@ -420,12 +420,7 @@ fn linear_scan(
     let r_norm = correlator.reference_norm();
     // The reference twice over: the tracked lags `base .. base + WIDTH` (mod n) are one
     // contiguous slice of it.
-    let doubled: Vec<f64> = correlator
-        .reference()
-        .iter()
-        .chain(correlator.reference())
-        .copied()
-        .collect();
+    let doubled = correlator.doubled_reference().to_vec();
     // A window is certified when largest² > (flag + margin)² ‖x‖² ‖r‖² with largest > 0:
     // `largest / (‖x‖ ‖r‖) > flag + margin` without a root or a division per window.
     let threshold = (flag + CERTIFY_MARGIN) * (flag + CERTIFY_MARGIN) * r_norm * r_norm;

@@ -225,31 +225,33 @@ pub struct SweepPoint {
 
 /// Simulates and analyses one point.
 pub fn run_point(p: &Parameters, options: &AnalysisOptions) -> Result<PointAnalysis, SweepError> {
-    let (point, _) = run_leader(p, options, &mut Record::default())?;
-    point
+    run_leader(p, options, &mut Record::default()).0
 }
 
-/// [`run_point`] into the memory of `spent` (left holding this point's record), returning
-/// also the undamped blade's analysis for the points that share it; an error of the
-/// simulation is the point's and leaves no baseline to share.
+/// [`run_point`] into the memory of `spent` (left holding this point's record), with the
+/// undamped blade's analysis for the points that share it; none where the simulation failed
+/// (the point's error).
 fn run_leader(
     p: &Parameters,
     options: &AnalysisOptions,
     spent: &mut Record,
-) -> Result<(Result<PointAnalysis, SweepError>, Baseline), SweepError> {
+) -> (Result<PointAnalysis, SweepError>, Option<Baseline>) {
     if !p.simulation.baseline {
-        return Err(SweepError::NoBaseline);
+        return (Err(SweepError::NoBaseline), None);
     }
-    let run = simulate_reusing(
+    let run = match simulate_reusing(
         p,
         Columns::Displacements,
         std::mem::take(spent),
         &mut |_, _| {},
-    )?;
+    ) {
+        Ok(run) => run,
+        Err(e) => return (Err(e.into()), None),
+    };
     let baseline = BaselineAnalysis::of(&run.record, options);
     let point = point_of(&run, &baseline, options);
     *spent = run.record;
-    Ok((point, baseline))
+    (point, Some(baseline))
 }
 
 /// A point's parameters, its linked values and its analysis options.
@@ -392,10 +394,10 @@ pub fn run_sweeps(
         .collect::<Vec<_>>()
         .into_par_iter()
         .map_init(Record::default, |spent, j| match &prepared[j] {
-            Ok((p, _, o)) => match run_leader(p, o, spent) {
-                Ok((point, baseline)) => (j, outcome(j, point), Some(baseline)),
-                Err(e) => (j, outcome(j, Err(e)), None),
-            },
+            Ok((p, _, o)) => {
+                let (point, baseline) = run_leader(p, o, spent);
+                (j, outcome(j, point), baseline)
+            }
             Err(e) => (j, outcome(j, Err(e.clone())), None),
         })
         .collect();
@@ -413,7 +415,7 @@ pub fn run_sweeps(
             let point = match (&prepared[j], baseline_of(j)) {
                 (Ok((p, _, o)), Some(baseline)) => run_member(p, o, baseline, spent),
                 // The leader's run ended before its baseline: each point on its own.
-                (Ok((p, _, o)), None) => run_leader(p, o, spent).and_then(|(point, _)| point),
+                (Ok((p, _, o)), None) => run_leader(p, o, spent).0,
                 (Err(e), _) => Err(e.clone()),
             };
             (j, outcome(j, point))
